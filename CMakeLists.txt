@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.25)
+project(shadediff VERSION 0.1.0 LANGUAGES CXX)
+
+# shadediff: an Embree reference ray caster and an OpenGL rasterizer that render the same scene
+# with the same local shading model, and a comparator that measures where they differ.
+# Dependencies point one way: cli -> {raytracer, raster, compare} -> core.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SHADEDIFF_WERROR "Treat warnings as errors (on in CI)" OFF)
+option(SHADEDIFF_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SHADEDIFF_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(SHADEDIFF_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+set(SHADEDIFF_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(ShadediffDeps)
+
+# Warnings for our own targets only (never for imported ones).
+add_library(shadediff_warnings INTERFACE)
+target_compile_options(shadediff_warnings INTERFACE -Wall -Wextra -Wpedantic -Wimplicit-fallthrough)
+if(SHADEDIFF_WERROR)
+  target_compile_options(shadediff_warnings INTERFACE -Werror)
+endif()
+if(SHADEDIFF_SANITIZE)
+  target_compile_options(shadediff_warnings INTERFACE -fsanitize=${SHADEDIFF_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(shadediff_warnings INTERFACE -fsanitize=${SHADEDIFF_SANITIZE})
+endif()
+
+add_subdirectory(core)
+add_subdirectory(raytracer)
+add_subdirectory(raster)
+add_subdirectory(compare)
+add_subdirectory(cli)
+
+if(SHADEDIFF_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SHADEDIFF_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(SHADEDIFF_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,13 @@
+# The shadediff executable: argument parsing and dispatch only.
+add_executable(shadediff
+  main.cpp
+  cmd_info.cpp
+  cmd_ray.cpp
+  cmd_raster.cpp
+  cmd_view.cpp
+  cmd_compare.cpp
+  cmd_diff.cpp
+  cmd_bench.cpp
+)
+target_include_directories(shadediff PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(shadediff PRIVATE shadediff_warnings core raytracer raster compare CLI11::CLI11 TBB::tbb)

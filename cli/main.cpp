@@ -1,0 +1,47 @@
+// shadediff: one program, subcommands. Only this file catches errors: it prints one line,
+// "shadediff: error: ...", and returns the documented exit code (docs/cli.md).
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include "cli/commands.h"
+#include "core/error.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{"shadediff: a reference ray caster, an OpenGL rasterizer and a comparator for local "
+                 "illumination (flat, Gouraud, Phong)",
+                 "shadediff"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "shadediff 0.1.0");
+    std::vector<cli::Command> commands = {
+        cli::addInfoCommand(app),    cli::addRayCommand(app),  cli::addRasterCommand(app),
+        cli::addViewCommand(app),    cli::addCompareCommand(app), cli::addDiffCommand(app),
+        cli::addBenchCommand(app),
+    };
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "shadediff: error: %s (see 'shadediff --help')\n", e.what());
+        return core::kExitBadInput;
+    }
+    try {
+        for (auto& c : commands)
+            if (c.app && c.app->parsed()) return c.run();
+    } catch (const core::Error& e) {
+        std::fprintf(stderr, "shadediff: error: %s\n", e.what());
+        return e.exitCode();
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "shadediff: error: out of memory\n");
+        return core::kExitEnvironment;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "shadediff: error: %s\n", e.what());
+        return core::kExitBadInput;
+    }
+    return core::kExitBadInput;
+}

@@ -1,0 +1,35 @@
+# Every dependency is a Debian 12 package found through its CMake config or pkg-config.
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(glfw3 3.3 REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS EGL)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+
+find_package(OpenImageIO REQUIRED)
+# Debian 12's OpenImageIOTargets.cmake lists /usr/include/opencv4 as an include directory; it
+# exists only with libopencv-dev and CMake refuses non-existent include paths. We do not use
+# OpenCV, so drop every entry that does not exist rather than installing OpenCV.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
+  if(dirs)
+    set(kept "")
+    foreach(d IN LISTS dirs)
+      if(EXISTS "${d}" OR d MATCHES "^\\$<")
+        list(APPEND kept "${d}")
+      endif()
+    endforeach()
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${kept}")
+  endif()
+endforeach()
+
+if(SHADEDIFF_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(SHADEDIFF_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()

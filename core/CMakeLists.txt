@@ -1,0 +1,18 @@
+# core: scene model and loading, shapes, OBJ, textures and sampler, camera, shading model, image I/O.
+add_library(core STATIC
+  src/camera.cpp
+  src/error.cpp
+  src/image.cpp
+  src/mesh.cpp
+  src/obj.cpp
+  src/progress.cpp
+  src/scene.cpp
+  src/shading.cpp
+  src/shapes.cpp
+  src/texture.cpp
+)
+target_include_directories(core PUBLIC include)
+target_link_libraries(core
+  PUBLIC glm::glm
+  PRIVATE shadediff_warnings nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader
+          OpenImageIO::OpenImageIO)

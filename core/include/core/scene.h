@@ -1,0 +1,84 @@
+#pragma once
+// The scene model: plain data that both renderers consume without re-reading or re-tessellating.
+// Everything is in world space; transforms are baked into the meshes by the loader.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/camera.h"
+#include "core/mesh.h"
+#include "core/shading.h"
+#include "core/texture.h"
+
+namespace core {
+
+struct Material {
+    std::string name;
+    glm::vec3 ambient{0.8f};  // ka (default: = diffuse)
+    glm::vec3 diffuse{0.8f};  // kd
+    glm::vec3 specular{0};    // ks
+    glm::vec3 emission{0};    // ke
+    float shininess = 32;     // f >= 0
+    int texture = -1;         // index into Scene::textures, -1 for none (diffuse texture T(uv))
+};
+
+// An analytic sphere for the `exact` mode: the object-space sphere |p - center| = radius seen
+// through worldFromObject (so a non-uniform scale gives an ellipsoid).
+struct AnalyticSphere {
+    glm::vec3 center{0};         // object space
+    float radius = 1;            // object space
+    glm::mat4 worldFromObject{1};
+};
+
+struct Object {
+    std::string shape;           // "sphere", "plane", "cube", "torus", "cylinder", "quad", "mesh"
+    std::string source;          // for meshes: the OBJ path as written in the scene; else empty
+    Mesh mesh;                   // world space
+    std::optional<AnalyticSphere> sphere; // set for shape "sphere"
+    int material = -1;           // the object's material when it has one for all triangles, else -1
+};
+
+struct Scene {
+    std::filesystem::path file;  // the scene file it was loaded from (empty when built in code)
+    int width = 800;             // pixels
+    int height = 600;            // pixels
+    glm::vec3 background{0};     // linear RGB
+    Camera camera;
+    SpecularModel specularModel = SpecularModel::Phong;
+    bool twoSided = true;
+    std::vector<Material> materials;
+    std::vector<Texture> textures;
+    std::vector<Light> lights;
+    std::vector<Object> objects;  // object id in AOVs = index + 1
+
+    size_t triangleCount() const;
+    size_t vertexCount() const;
+    Bounds worldBounds() const;
+};
+
+// Limits checked before allocating (each an exit-2 error naming the limit).
+inline constexpr int kMaxImageSize = 16384;      // width and height, pixels
+inline constexpr int kMaxTextureSize = 16384;    // width and height, texels
+inline constexpr size_t kMaxLights = 4096;
+inline constexpr size_t kMaxTessellation = 1 << 16; // segments, rings, subdivisions per shape
+
+// Loads and validates a scene file (JSON with // and /* */ comments). Strict: unknown keys, wrong
+// types, out-of-range values, dangling names and missing files throw core::Error with
+// "FILE: /json/path: what" and, for unknown keys, the nearest valid key.
+Scene loadScene(const std::filesystem::path& file);
+// The same from text already in memory; relative paths resolve against baseDir and messages name
+// `displayName`.
+Scene loadSceneFromText(std::string_view text, const std::filesystem::path& displayName,
+                        const std::filesystem::path& baseDir);
+
+// Overrides the image size (the CLI's --width/--height); checks the limits.
+void setImageSize(Scene& scene, int width, int height);
+
+// The nearest of `candidates` to `word` by edit distance, or "" when none is close enough.
+std::string nearestKey(std::string_view word, const std::vector<std::string>& candidates);
+
+} // namespace core

@@ -1,0 +1,37 @@
+#pragma once
+// Procedural shapes in object space, each with texture coordinates and outward unit normals.
+// Triangle counts (docs/scene-format.md):
+//   sphere    2 * segments * (rings - 1)     (segments >= 3, rings >= 2; pole caps are fans)
+//   plane     2 * sx * sz                    (subdivisions [sx, sz] >= 1)
+//   cube      12 * n * n                     (n subdivisions per face edge >= 1)
+//   torus     2 * segments * rings           (segments >= 3 around the main axis, rings >= 3 around the tube)
+//   cylinder  2 * segments * (1 + rings) ... see cylinderTriangles()
+//   quad      2
+#include <cstddef>
+
+#include <glm/glm.hpp>
+
+#include "core/mesh.h"
+
+namespace core {
+
+// Unit sphere direction -> texture coordinates, the same formula the tessellated sphere uses at
+// its vertices: s = atan2(-z, x) / (2 pi) wrapped to [0, 1), t = 1 - acos(y) / pi (t = 1 at +Y).
+glm::vec2 sphereUv(const glm::vec3& unitDir);
+
+Mesh makeSphere(glm::vec3 center, float radius, int segments, int rings);
+Mesh makePlane(glm::vec2 size, glm::ivec2 subdivisions);               // XZ plane, normal +Y, centred
+Mesh makeCube(float size, int subdivisions);                             // centred, edge `size`
+Mesh makeTorus(float majorRadius, float minorRadius, int segments, int rings); // around +Y
+Mesh makeCylinder(float radius, float height, int segments, int rings, bool caps); // axis +Y, centred
+// Four corners top-left, top-right, bottom-left, bottom-right seen from the front; triangles
+// (0 2 1) and (1 2 3), all four vertices carry the front normal.
+Mesh makeQuad(const glm::vec3 corners[4], const glm::vec2 uvs[4]);
+
+size_t sphereTriangles(int segments, int rings);
+size_t planeTriangles(glm::ivec2 subdivisions);
+size_t cubeTriangles(int subdivisions);
+size_t torusTriangles(int segments, int rings);
+size_t cylinderTriangles(int segments, int rings, bool caps);
+
+} // namespace core

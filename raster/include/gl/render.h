@@ -1,0 +1,39 @@
+#pragma once
+// The OpenGL 3.3 core rasterizer: draws core's world-space meshes with the flat, Gouraud or Phong
+// shader into float render targets (one per AOV) and reads them back.
+#include <string>
+
+#include "core/image.h"
+#include "core/scene.h"
+
+namespace gl {
+
+enum class Backend { Auto, Egl, Glfw };
+Backend parseBackend(const std::string& name); // "auto" | "egl" | "glfw"; throws core::Error
+
+struct RenderOptions {
+    core::ShadingMode shading = core::ShadingMode::Phong; // Exact is refused (exit 2)
+    Backend backend = Backend::Auto;
+    int msaa = 1;         // samples per pixel (1: one sample at the pixel centre)
+    bool verbose = false; // print the GL renderer and version on stderr
+};
+
+struct RenderStats {
+    std::string backend;        // "egl" or "glfw"
+    std::string renderer;       // GL_RENDERER
+    std::string version;        // GL_VERSION
+    double contextSeconds = 0;  // context creation
+    double uploadSeconds = 0;   // buffers, textures, shaders
+    double drawSeconds = 0;     // the frame (glFinish'ed)
+    double readbackSeconds = 0; // glReadPixels of every layer
+};
+
+// Renders every AOV of `scene`. Throws core::Error with exit 3 when no GL 3.3 core context can be
+// made (the message says what was tried and how to get one), exit 2 on bad options.
+core::Frame render(const core::Scene& scene, const RenderOptions& options, RenderStats* stats = nullptr);
+
+// True when a GL 3.3 context can be made with `backend` (for diff's fallback to the ray twins);
+// on false, `why` holds the reason.
+bool available(Backend backend, std::string* why = nullptr);
+
+} // namespace gl

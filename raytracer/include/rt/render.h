@@ -1,0 +1,29 @@
+#pragma once
+// The Embree reference ray caster: one primary ray per pixel centre (or N stratified samples),
+// shading by core::shade at every hit, in the mode asked for.
+#include <cstdint>
+
+#include "core/image.h"
+#include "core/scene.h"
+
+namespace rt {
+
+struct RenderOptions {
+    core::ShadingMode shading = core::ShadingMode::Exact;
+    int spp = 1;          // a square (1, 4, 9, ...): stratified sub-pixel samples, box filter
+    bool shadows = false; // shadow rays for point, spot and distant lights (beyond the local model)
+    int threads = 0;      // 0: all hardware threads
+    bool progress = true; // a bar on stderr when it is a terminal
+};
+
+struct RenderStats {
+    double buildSeconds = 0;   // Embree scene construction (BVH build)
+    double renderSeconds = 0;  // tracing and shading
+    uint64_t rays = 0;         // primary + shadow rays cast
+};
+
+// Renders every AOV of `scene` at scene.width x scene.height. Throws core::Error on bad options
+// (exit 2) or when Embree fails (exit 3, with Embree's message).
+core::Frame render(const core::Scene& scene, const RenderOptions& options, RenderStats* stats = nullptr);
+
+} // namespace rt

@@ -1,0 +1,40 @@
+# Unit tests: tests/<module>_*_test.cpp, one executable per file, linked against that module.
+# The module is the prefix of the file name: core_, rt_, gl_, cmp_, cli_ (cli_ tests run the real
+# executable, whose path they get as SHADEDIFF_EXE).
+include(GoogleTest)
+
+set(SHADEDIFF_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(SHADEDIFF_SCENES ${PROJECT_SOURCE_DIR}/scenes)
+
+function(shadediff_add_test file)
+  get_filename_component(name ${file} NAME_WE)
+  string(REGEX MATCH "^[a-z]+" prefix ${name})
+  set(libs core)
+  if(prefix STREQUAL "rt")
+    set(libs raytracer core)
+  elseif(prefix STREQUAL "gl")
+    set(libs raster raytracer core)
+  elseif(prefix STREQUAL "cmp")
+    set(libs compare raytracer core)
+  endif()
+  add_executable(${name} ${file})
+  target_link_libraries(${name} PRIVATE shadediff_warnings ${libs} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    SHADEDIFF_TEST_DATA="${SHADEDIFF_TEST_DATA}"
+    SHADEDIFF_SCENES="${SHADEDIFF_SCENES}"
+    SHADEDIFF_EXE="$<TARGET_FILE:shadediff>"
+    SHADEDIFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} shadediff)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${prefix})
+endfunction()
+
+file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(f IN LISTS test_sources)
+  shadediff_add_test(${f})
+endforeach()
+
+# Extra CTest scripts (end-to-end, bad-input suite, ...) registered by each module.
+file(GLOB test_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(f IN LISTS test_scripts)
+  include(${f})
+endforeach()
