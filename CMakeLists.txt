@@ -3,7 +3,7 @@ project(shadediff VERSION 0.1.0 LANGUAGES CXX)
 
 # shadediff: an Embree reference ray caster and an OpenGL rasterizer that render the same scene
 # with the same local shading model, and a comparator that measures where they differ.
-# Dependencies point one way: cli -> {raytracer, raster, compare} -> core.
+# Dependencies point one way: cli -> pipeline -> {raytracer, raster, compare} -> core.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -42,6 +42,7 @@ add_subdirectory(core)
 add_subdirectory(raytracer)
 add_subdirectory(raster)
 add_subdirectory(compare)
+add_subdirectory(pipeline)
 add_subdirectory(cli)
 
 if(SHADEDIFF_BUILD_TESTS)

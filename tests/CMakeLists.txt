@@ -1,5 +1,5 @@
 # Unit tests: tests/<module>_*_test.cpp, one executable per file, linked against that module.
-# The module is the prefix of the file name: core_, rt_, gl_, cmp_, cli_ (cli_ tests run the real
+# The module is the prefix of the file name: core_, rt_, gl_, cmp_, pipe_, cli_ (cli_ tests run the real
 # executable, whose path they get as SHADEDIFF_EXE).
 include(GoogleTest)
 
@@ -16,6 +16,8 @@ function(shadediff_add_test file)
     set(libs raster raytracer core)
   elseif(prefix STREQUAL "cmp")
     set(libs compare raytracer core)
+  elseif(prefix STREQUAL "pipe")
+    set(libs pipeline compare raster raytracer core)
   endif()
   add_executable(${name} ${file})
   target_link_libraries(${name} PRIVATE shadediff_warnings ${libs} GTest::gtest_main)
