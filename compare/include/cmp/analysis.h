@@ -1,0 +1,56 @@
+#pragma once
+// Highlight analysis of one AOV layer (specular, diffuse): where the reference's bright regions are,
+// and how much of their energy the test keeps. Luminance is Rec. 709 (0.2126, 0.7152, 0.0722) of
+// the layer's linear RGB.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "cmp/metrics.h"
+
+namespace cmp {
+
+// One connected highlight (8-connectivity) of the reference.
+struct Highlight {
+    double centroidX = 0;    // pixels, luminance-weighted, x to the right (pixel centre = x + 0.5)
+    double centroidY = 0;    // pixels, y downwards
+    size_t area = 0;         // pixels
+    double refPeak = 0;      // max reference luminance over the highlight
+    double testPeak = 0;     // max test luminance over the same pixels
+    double refEnergy = 0;    // sum of reference luminance over the highlight
+    double testEnergy = 0;   // sum of test luminance over the same pixels
+    double energyLost = 0;   // 1 - testEnergy / refEnergy (negative when the test is brighter)
+    bool missed = false;     // testPeak < 0.5 * refPeak
+};
+
+struct AnalysisOptions {
+    double threshold = 0.1;  // highlight pixels: reference luminance >= threshold * its maximum
+    size_t minArea = 1;      // smaller components are ignored (still counted in `loss`)
+};
+
+struct LayerAnalysis {
+    std::string layer;              // "specular", "diffuse", ...
+    double threshold = 0.1;         // as used
+    double refMax = 0;              // max reference luminance over the mask
+    size_t highlightPixels = 0;     // pixels at or over threshold * refMax (in the mask)
+    double refEnergy = 0;           // sum over highlight pixels
+    double testEnergy = 0;
+    double loss = 0;                // 1 - testEnergy / refEnergy over highlight pixels (0 when refEnergy == 0)
+    int highlightsMissed = 0;       // highlights whose test peak is below half the reference's
+    std::vector<Highlight> highlights; // largest reference energy first
+    std::vector<float> lostEnergy;  // width * height: max(refLum - testLum, 0) on every masked pixel
+    int width = 0;
+    int height = 0;
+};
+
+// Connected components of `on` (8-connectivity), labels 1..n (0 = off); returns n.
+int labelComponents(const std::vector<uint8_t>& on, int width, int height, std::vector<int>& labels);
+
+// Rec. 709 luminance per pixel.
+std::vector<float> luminance(const RgbImage& image);
+
+// The analysis of one layer's RGB (ref and test the same size), over `mask`.
+LayerAnalysis analyzeLayer(const RgbImage& ref, const RgbImage& test, const Mask& mask,
+                           const std::string& layerName, const AnalysisOptions& options = {});
+
+} // namespace cmp

@@ -1,0 +1,73 @@
+#pragma once
+// The `diff` job: the ray-traced reference (`exact`) against the rasterizer's phong, gouraud and
+// flat images (the ray caster's twins when no GL context can be made), each compared with
+// cmp::compareImages, with report.html, report.json, images and maps written to one folder.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "cmp/compare.h"
+#include "core/image.h"
+#include "core/scene.h"
+#include "gl/render.h"
+
+namespace pipeline {
+
+struct DiffOptions {
+    std::filesystem::path out;       // output folder (created); must be writable (exit 3)
+    int width = 0;                   // 0: the scene's size
+    int height = 0;
+    int spp = 1;                     // reference samples per pixel (a square)
+    gl::Backend backend = gl::Backend::Auto;
+    bool againstRayPhong = true;     // also compare each raster image against ray `phong`
+    bool progress = true;            // bars on stderr when it is a terminal
+    bool writeFiles = true;          // false: compute only (for sweeps)
+    double highlightThreshold = 0.1; // fraction of the reference's max specular luminance
+};
+
+// One rendered image: which renderer and mode made it, and the frame.
+struct Render {
+    std::string name;                // "reference", "raster-phong", "ray-gouraud", ...
+    std::string renderer;            // "ray" or "raster"
+    core::ShadingMode shading = core::ShadingMode::Exact;
+    core::Frame frame;
+    double seconds = 0;              // wall-clock render time
+};
+
+// One comparison: test `test` against reference `against`.
+struct DiffEntry {
+    std::string test;                // Render::name of the test
+    std::string against;             // Render::name of the reference ("reference" or "ray-phong")
+    cmp::Report report;              // mask interior, all six metrics, specular/diffuse analyses
+    std::string heatmapFile, signedFile, specularLossFile, diffuseLossFile; // relative to out ("" = none)
+};
+
+struct DiffResult {
+    std::string scene;               // the scene file as given
+    int width = 0;
+    int height = 0;
+    bool rasterAvailable = true;     // false: the ray caster's twins were used
+    std::string fallbackReason;      // why no GL context (when rasterAvailable is false)
+    std::vector<Render> renders;     // reference first
+    std::vector<DiffEntry> entries;
+    std::filesystem::path html, json; // written files (empty when writeFiles is false)
+};
+
+// Renders a frame with the ray caster or rasterizer (renderer "ray" or "raster").
+Render renderOne(const core::Scene& scene, const std::string& renderer, core::ShadingMode shading,
+                 int spp, gl::Backend backend, bool progress);
+
+// Compares two frames as `compare --mask interior` does, keeping the maps.
+cmp::Report compareFrames(const core::Frame& ref, const core::Frame& test, const std::string& refName,
+                          const std::string& testName, double highlightThreshold = 0.1);
+
+// The whole job. Throws core::Error (exit 2 bad scene/options, 3 output folder not writable).
+DiffResult runDiff(const core::Scene& scene, const std::string& sceneName, const DiffOptions& options);
+
+// The stdout summary table (one row per entry).
+std::string diffSummary(const DiffResult& result);
+
+// The report files (report.html with PNGs beside it, report.json, reference/test EXRs).
+void writeDiffReport(const DiffResult& result, const DiffOptions& options);
+
+} // namespace pipeline
