@@ -1,1 +1,196 @@
-// Being written: see core/include/core/texture.h
+#include "core/texture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include <OpenImageIO/imageio.h>
+
+#include "core/error.h"
+#include "core/scene.h"
+
+namespace core {
+
+float srgbToLinear(float v) {
+    // IEC 61966-2-1: linear segment below the 0.04045 knee, 2.4 power law above it.
+    if (v <= 0.04045f) return v / 12.92f;
+    return std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+
+float linearToSrgb(float v) {
+    v = std::clamp(v, 0.0f, 1.0f);
+    if (v <= 0.0031308f) return v * 12.92f;
+    return 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+
+namespace {
+
+// OIIO keeps errors per thread until someone reads them and complains on stderr otherwise; read
+// them here so a failure produces exactly one line, ours.
+std::string takeOiioError(const OIIO::ImageInput* in) {
+    std::string msg = in ? in->geterror() : std::string();
+    std::string global = OIIO::geterror();
+    if (msg.empty()) msg = global;
+    // OIIO messages may span lines; the user gets one.
+    std::replace(msg.begin(), msg.end(), '\n', ' ');
+    while (!msg.empty() && msg.back() == ' ') msg.pop_back();
+    return msg.empty() ? std::string("unknown error") : msg;
+}
+
+} // namespace
+
+Texture loadTextureFile(const std::filesystem::path& file, ColorSpace colorSpace) {
+    const std::string name = file.string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec))
+        fail(name + ": texture file not found or not a regular file");
+    // Texels as stored in the file: OIIO would otherwise premultiply PNG/TIFF colour by alpha,
+    // which glTexImage2D does not do.
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(name, &config);
+    if (!in) fail(name + ": cannot read texture: " + takeOiioError(nullptr));
+    const OIIO::ImageSpec& spec = in->spec();
+    const int w = spec.width, h = spec.height, nc = spec.nchannels;
+    // Checked from the header, before any pixel memory is allocated.
+    if (w <= 0 || h <= 0 || w > kMaxTextureSize || h > kMaxTextureSize) {
+        in->close();
+        fail(name + ": texture size " + std::to_string(w) + " x " + std::to_string(h) +
+             " outside 1 .. " + std::to_string(kMaxTextureSize) + " texels per side");
+    }
+    if (nc < 1) {
+        in->close();
+        fail(name + ": texture has no channels");
+    }
+    std::vector<float> raw(size_t(w) * size_t(h) * size_t(nc));
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, raw.data())) {
+        std::string msg = takeOiioError(in.get());
+        in->close();
+        fail(name + ": cannot read texture pixels: " + msg);
+    }
+    in->close();
+
+    Texture tex;
+    tex.name = name;
+    tex.width = w;
+    tex.height = h;
+    tex.texels.resize(size_t(w) * size_t(h));
+    const bool decode = colorSpace == ColorSpace::Srgb;
+    auto rgb = [decode](float v) { return decode ? srgbToLinear(v) : v; };
+    for (int y = 0; y < h; ++y) {
+        const int row = h - 1 - y; // file row 0 is the top; GL row 0 is the bottom
+        for (int x = 0; x < w; ++x) {
+            const float* p = &raw[(size_t(y) * size_t(w) + size_t(x)) * size_t(nc)];
+            glm::vec4 t;
+            switch (nc) {
+            case 1: t = glm::vec4(rgb(p[0]), rgb(p[0]), rgb(p[0]), 1.0f); break;
+            case 2: t = glm::vec4(rgb(p[0]), rgb(p[0]), rgb(p[0]), p[1]); break;
+            case 3: t = glm::vec4(rgb(p[0]), rgb(p[1]), rgb(p[2]), 1.0f); break;
+            default: t = glm::vec4(rgb(p[0]), rgb(p[1]), rgb(p[2]), p[3]); break; // extra channels ignored
+            }
+            tex.texels[size_t(row) * size_t(w) + size_t(x)] = t;
+        }
+    }
+    return tex;
+}
+
+Texture makeChecker(glm::ivec2 squares, glm::vec3 a, glm::vec3 b, glm::ivec2 resolution) {
+    if (squares.x < 1 || squares.y < 1)
+        fail("checker: squares must be at least 1 x 1");
+    if (resolution.x < 1 || resolution.y < 1 || resolution.x > kMaxTextureSize ||
+        resolution.y > kMaxTextureSize)
+        fail("checker: resolution outside 1 .. " + std::to_string(kMaxTextureSize) + " texels per side");
+    Texture tex;
+    tex.name = "checker";
+    tex.width = resolution.x;
+    tex.height = resolution.y;
+    tex.texels.resize(size_t(resolution.x) * size_t(resolution.y));
+    for (int j = 0; j < resolution.y; ++j) {     // j = 0 is the bottom row (t = 0)
+        const long sy = long(j) * squares.y / resolution.y; // square index, integer to avoid rounding
+        for (int i = 0; i < resolution.x; ++i) {
+            const long sx = long(i) * squares.x / resolution.x;
+            const glm::vec3 c = ((sx + sy) % 2 == 0) ? a : b;
+            tex.texels[size_t(j) * size_t(resolution.x) + size_t(i)] = glm::vec4(c, 1.0f);
+        }
+    }
+    return tex;
+}
+
+namespace {
+
+int imod(int a, int b) { // GL's mod: result in [0, b) also for negative a
+    int m = a % b;
+    return m < 0 ? m + b : m;
+}
+
+int mirror(int a) { return a >= 0 ? a : -(1 + a); } // GL 4.5 eq. in table 8.20
+
+// floor() of a float texel coordinate as an int, saturated so that huge or non-finite
+// coordinates cannot overflow (they wrap or clamp like any far-away index).
+int floorToInt(float u) {
+    if (!(u == u)) return 0; // NaN: GL leaves it undefined; pick texel 0
+    const float f = std::floor(u);
+    if (f >= 1.0e9f) return 1000000000;
+    if (f <= -1.0e9f) return -1000000000;
+    return int(f);
+}
+
+glm::vec4 fetch(const Texture& tex, int i, int j) {
+    const int wi = wrapTexelIndex(i, tex.width, tex.wrapS);
+    const int wj = wrapTexelIndex(j, tex.height, tex.wrapT);
+    if (wi < 0 || wj < 0) return tex.borderColor; // a border texel (CLAMP_TO_BORDER only)
+    return tex.texel(wi, wj);
+}
+
+glm::vec4 lerp(const glm::vec4& t0, const glm::vec4& t1, float w) {
+    // The form llvmpipe uses for float textures: fma(w, t1 - t0, t0), per channel.
+    const glm::vec4 d = t1 - t0;
+    return {std::fma(w, d.x, t0.x), std::fma(w, d.y, t0.y), std::fma(w, d.z, t0.z),
+            std::fma(w, d.w, t0.w)};
+}
+
+} // namespace
+
+int wrapTexelIndex(int i, int size, Wrap wrap) {
+    SD_CHECK(size > 0);
+    switch (wrap) {
+    case Wrap::Repeat: return imod(i, size);
+    case Wrap::MirroredRepeat: return (size - 1) - mirror(imod(i, 2 * size) - size);
+    case Wrap::ClampToEdge: return std::clamp(i, 0, size - 1);
+    case Wrap::ClampToBorder: return (i < 0 || i >= size) ? -1 : i;
+    }
+    return -1;
+}
+
+glm::vec4 sampleFilter(const Texture& tex, glm::vec2 uv, Filter filter) {
+    SD_CHECK(tex.width > 0 && tex.height > 0 && tex.texels.size() == size_t(tex.width) * size_t(tex.height));
+    const float u = uv.x * float(tex.width);  // texel space
+    const float v = uv.y * float(tex.height);
+    if (filter == Filter::Nearest) return fetch(tex, floorToInt(u), floorToInt(v));
+    // GL 4.5 eq. 8.10-8.12: i0 = floor(u - 1/2), i1 = i0 + 1, alpha = frac(u - 1/2).
+    const float us = u - 0.5f, vs = v - 0.5f;
+    const float fu = std::floor(us), fv = std::floor(vs);
+    const int i0 = floorToInt(us), j0 = floorToInt(vs);
+    const float alpha = us - fu, beta = vs - fv;
+    const glm::vec4 bottom = lerp(fetch(tex, i0, j0), fetch(tex, i0 + 1, j0), alpha);
+    const glm::vec4 top = lerp(fetch(tex, i0, j0 + 1), fetch(tex, i0 + 1, j0 + 1), alpha);
+    return lerp(bottom, top, beta);
+}
+
+glm::vec4 sampleTexture(const Texture& tex, glm::vec2 uv, float lambda) {
+    // No mipmaps, so GL's switch-over point c is 0 (eq. 8.9 with non-mipmapped filters).
+    return sampleFilter(tex, uv, lambda > 0.0f ? tex.minFilter : tex.magFilter);
+}
+
+float textureLambda(const Texture& tex, glm::vec2 duvdx, glm::vec2 duvdy) {
+    const float w = float(tex.width), h = float(tex.height);
+    // GL 4.5 eq. 8.7 with u = s * w, v = t * h.
+    const float rx = std::sqrt(duvdx.x * w * duvdx.x * w + duvdx.y * h * duvdx.y * h);
+    const float ry = std::sqrt(duvdy.x * w * duvdy.x * w + duvdy.y * h * duvdy.y * h);
+    const float rho = std::max(rx, ry);
+    // lambda is clamped to [TEXTURE_MIN_LOD, TEXTURE_MAX_LOD] = [-1000, 1000] by default.
+    if (!(rho > 0.0f)) return -1000.0f; // no footprint (or NaN): magnification
+    return std::clamp(std::log2(rho), -1000.0f, 1000.0f);
+}
+
+} // namespace core

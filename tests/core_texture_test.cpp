@@ -1,0 +1,365 @@
+// The CPU sampler against the GL 4.5 formulas (section 8.14), written out again here independently:
+// wrap modes in texture-coordinate form where GL 3.x states them that way, weights in double.
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/image.h"
+#include "core/scene.h"
+#include "core/texture.h"
+
+namespace fs = std::filesystem;
+using core::Filter;
+using core::Texture;
+using core::Wrap;
+
+namespace {
+
+// A texture whose every texel is different, so any wrong index shows up.
+Texture makeNumbered(int w, int h) {
+    Texture t;
+    t.name = "numbered";
+    t.width = w;
+    t.height = h;
+    for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i)
+            t.texels.push_back(glm::vec4(float(i) / 8, float(j) / 8, float(i + w * j) / 32, 0.25f + 0.01f * float(i)));
+    t.borderColor = glm::vec4(0.9f, 0.1f, 0.7f, 0.3f);
+    return t;
+}
+
+double srgbReference(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
+
+// Texel index of a GL integer coordinate, as table 8.20 defines it, in a second formulation.
+// Returns -1 for a border texel.
+int wrapReference(long i, int size, Wrap wrap) {
+    switch (wrap) {
+    case Wrap::Repeat: return int(((i % size) + size) % size);
+    case Wrap::MirroredRepeat: {
+        long period = 2L * size;
+        long m = ((i % period) + period) % period; // position in one forward+backward period
+        return int(m < size ? m : period - 1 - m);
+    }
+    case Wrap::ClampToEdge: return int(std::min<long>(std::max<long>(i, 0), size - 1));
+    case Wrap::ClampToBorder: return (i < 0 || i >= size) ? -1 : int(i);
+    }
+    return -1;
+}
+
+glm::dvec4 texelReference(const Texture& t, long i, long j) {
+    int a = wrapReference(i, t.width, t.wrapS), b = wrapReference(j, t.height, t.wrapT);
+    if (a < 0 || b < 0) return glm::dvec4(t.borderColor);
+    return glm::dvec4(t.texels[size_t(b) * size_t(t.width) + size_t(a)]);
+}
+
+// Nearest in texture-coordinate form (GL 3.x wording): repeat uses frac(s), mirrored repeat
+// reflects s on odd periods, clamp modes clamp the index.
+int nearestIndexReference(double s, int size, Wrap wrap) {
+    switch (wrap) {
+    case Wrap::Repeat: return std::min(int(std::floor((s - std::floor(s)) * size)), size - 1);
+    case Wrap::MirroredRepeat: {
+        double fl = std::floor(s);
+        double f = s - fl;
+        bool odd = std::fmod(std::fabs(fl), 2.0) == 1.0;
+        double m = odd ? 1.0 - f : f;
+        return std::min(int(std::floor(m * size)), size - 1);
+    }
+    case Wrap::ClampToEdge: return std::clamp(int(std::floor(s * size)), 0, size - 1);
+    case Wrap::ClampToBorder: {
+        double u = std::floor(s * size);
+        return (u < 0 || u >= size) ? -1 : int(u);
+    }
+    }
+    return -1;
+}
+
+glm::dvec4 nearestReference(const Texture& t, double s, double tc) {
+    int i = nearestIndexReference(s, t.width, t.wrapS), j = nearestIndexReference(tc, t.height, t.wrapT);
+    if (i < 0 || j < 0) return glm::dvec4(t.borderColor);
+    return glm::dvec4(t.texels[size_t(j) * size_t(t.width) + size_t(i)]);
+}
+
+// GL 4.5 eq. 8.11: the bilinear sum with weights (1-a)(1-b), a(1-b), (1-a)b, ab.
+glm::dvec4 linearReference(const Texture& t, double s, double tc) {
+    double u = s * t.width - 0.5, v = tc * t.height - 0.5;
+    long i0 = long(std::floor(u)), j0 = long(std::floor(v));
+    double a = u - std::floor(u), b = v - std::floor(v);
+    return (1 - a) * (1 - b) * texelReference(t, i0, j0) + a * (1 - b) * texelReference(t, i0 + 1, j0) +
+           (1 - a) * b * texelReference(t, i0, j0 + 1) + a * b * texelReference(t, i0 + 1, j0 + 1);
+}
+
+const Wrap kWraps[] = {Wrap::Repeat, Wrap::MirroredRepeat, Wrap::ClampToEdge, Wrap::ClampToBorder};
+const char* wrapName(Wrap w) {
+    switch (w) {
+    case Wrap::Repeat: return "repeat";
+    case Wrap::MirroredRepeat: return "mirrored_repeat";
+    case Wrap::ClampToEdge: return "clamp_to_edge";
+    case Wrap::ClampToBorder: return "clamp_to_border";
+    }
+    return "?";
+}
+// Below 0, inside, above 1; none of them lands on a texel boundary of a 4 x 3 texture (a tie
+// there is implementation-defined).
+const double kCoords[] = {-2.2, -1.3, -0.61, -0.07, 0.13, 0.49, 0.77, 0.95, 1.01, 1.49, 1.7, 2.7};
+
+void expectNear(const glm::vec4& got, const glm::dvec4& want, double tol, const std::string& what) {
+    for (int c = 0; c < 4; ++c)
+        EXPECT_NEAR(got[c], want[c], tol) << what << " channel " << c;
+}
+
+fs::path tempFolder(const std::string& tag) {
+    fs::path dir = fs::temp_directory_path() / ("shadediff-texture-" + tag + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+} // namespace
+
+TEST(Srgb, ExactFormulaAtKnownValues) {
+    // 128/255 is the classic mid-grey: 0.2158605 linear.
+    EXPECT_NEAR(core::srgbToLinear(128.0f / 255.0f), 0.2158605, 1e-6);
+    EXPECT_NEAR(core::srgbToLinear(128.0f / 255.0f), srgbReference(128.0 / 255.0), 1e-6);
+    EXPECT_NEAR(core::srgbToLinear(10.0f / 255.0f), 10.0 / 255.0 / 12.92, 1e-8); // linear segment
+    EXPECT_EQ(core::srgbToLinear(0.0f), 0.0f);
+    EXPECT_NEAR(core::srgbToLinear(1.0f), 1.0, 1e-6);
+    for (int k = 0; k <= 255; ++k) {
+        double v = k / 255.0;
+        EXPECT_NEAR(core::srgbToLinear(float(v)), srgbReference(v), 1e-6) << k;
+        EXPECT_NEAR(core::linearToSrgb(core::srgbToLinear(float(v))), v, 2e-6) << k;
+    }
+    EXPECT_EQ(core::linearToSrgb(-0.5f), 0.0f); // clamped
+    EXPECT_NEAR(core::linearToSrgb(7.0f), 1.0f, 1e-6);
+}
+
+TEST(WrapTexelIndex, TableOfGlSpec) {
+    for (Wrap w : kWraps)
+        for (int size : {1, 2, 3, 4, 7})
+            for (long i = -20; i <= 20; ++i)
+                EXPECT_EQ(core::wrapTexelIndex(int(i), size, w), wrapReference(i, size, w))
+                    << wrapName(w) << " size " << size << " i " << i;
+    // Hand-checked rows of a 4-texel axis.
+    EXPECT_EQ(core::wrapTexelIndex(-1, 4, Wrap::MirroredRepeat), 0);
+    EXPECT_EQ(core::wrapTexelIndex(4, 4, Wrap::MirroredRepeat), 3);
+    EXPECT_EQ(core::wrapTexelIndex(8, 4, Wrap::MirroredRepeat), 0);
+    EXPECT_EQ(core::wrapTexelIndex(-5, 4, Wrap::Repeat), 3);
+    EXPECT_EQ(core::wrapTexelIndex(-5, 4, Wrap::ClampToEdge), 0);
+    EXPECT_EQ(core::wrapTexelIndex(4, 4, Wrap::ClampToBorder), -1);
+    EXPECT_EQ(core::wrapTexelIndex(-1, 4, Wrap::ClampToBorder), -1);
+}
+
+TEST(SampleFilter, NearestEveryWrapCombination) {
+    Texture t = makeNumbered(4, 3);
+    for (Wrap ws : kWraps)
+        for (Wrap wt : kWraps) {
+            t.wrapS = ws;
+            t.wrapT = wt;
+            for (double s : kCoords)
+                for (double tc : kCoords) {
+                    glm::vec4 got = core::sampleFilter(t, glm::vec2(float(s), float(tc)), Filter::Nearest);
+                    expectNear(got, nearestReference(t, s, tc), 0.0,
+                               std::string(wrapName(ws)) + "/" + wrapName(wt) + " at " + std::to_string(s) + "," +
+                                   std::to_string(tc));
+                }
+        }
+}
+
+TEST(SampleFilter, LinearEveryWrapCombination) {
+    Texture t = makeNumbered(4, 3);
+    for (Wrap ws : kWraps)
+        for (Wrap wt : kWraps) {
+            t.wrapS = ws;
+            t.wrapT = wt;
+            for (double s : kCoords)
+                for (double tc : kCoords) {
+                    glm::vec4 got = core::sampleFilter(t, glm::vec2(float(s), float(tc)), Filter::Linear);
+                    // float32 coordinates and lerps against a double bilinear sum.
+                    expectNear(got, linearReference(t, double(float(s)), double(float(tc))), 2e-6,
+                               std::string(wrapName(ws)) + "/" + wrapName(wt) + " at " + std::to_string(s) + "," +
+                                   std::to_string(tc));
+                }
+        }
+}
+
+TEST(SampleFilter, HandCheckedValues) {
+    Texture t = makeNumbered(4, 3);
+    // Texel centres return the texel exactly, for both filters.
+    for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 4; ++i) {
+            glm::vec2 c((i + 0.5f) / 4, (j + 0.5f) / 3);
+            EXPECT_EQ(core::sampleFilter(t, c, Filter::Nearest), t.texel(i, j));
+            glm::vec4 l = core::sampleFilter(t, c, Filter::Linear);
+            for (int k = 0; k < 4; ++k) EXPECT_NEAR(l[k], t.texel(i, j)[k], 1e-6);
+        }
+    // Halfway between texels (0,0) and (1,0) on the bottom row: their mean.
+    glm::vec4 mid = core::sampleFilter(t, glm::vec2(0.25f, 0.5f / 3), Filter::Linear);
+    EXPECT_NEAR(mid.x, (t.texel(0, 0).x + t.texel(1, 0).x) / 2, 1e-6);
+    // Repeat at the left edge (u = 0) blends the last and first column half and half.
+    t.wrapS = Wrap::Repeat;
+    glm::vec4 seam = core::sampleFilter(t, glm::vec2(0.0f, 0.5f / 3), Filter::Linear);
+    EXPECT_NEAR(seam.x, (t.texel(3, 0).x + t.texel(0, 0).x) / 2, 1e-6);
+    // Clamp to border at u = 0 blends half border colour in; far outside it is the border colour.
+    t.wrapS = Wrap::ClampToBorder;
+    t.wrapT = Wrap::ClampToBorder;
+    glm::vec4 edge = core::sampleFilter(t, glm::vec2(0.0f, 0.5f / 3), Filter::Linear);
+    EXPECT_NEAR(edge.x, (t.borderColor.x + t.texel(0, 0).x) / 2, 1e-6);
+    EXPECT_NEAR(edge.w, (t.borderColor.w + t.texel(0, 0).w) / 2, 1e-6);
+    EXPECT_EQ(core::sampleFilter(t, glm::vec2(-1.3f, 2.7f), Filter::Linear), t.borderColor);
+    EXPECT_EQ(core::sampleFilter(t, glm::vec2(-1.3f, 0.5f), Filter::Nearest), t.borderColor);
+    // Clamp to edge far outside: the corner texel.
+    t.wrapS = Wrap::ClampToEdge;
+    t.wrapT = Wrap::ClampToEdge;
+    EXPECT_EQ(core::sampleFilter(t, glm::vec2(2.7f, -1.3f), Filter::Linear), t.texel(3, 0));
+    // Mirrored repeat: s = 1.2 mirrors to 0.8, i.e. texel floor(0.8 * 4) = 3; s = -0.1 -> 0.1 -> 0.
+    t.wrapS = Wrap::MirroredRepeat;
+    EXPECT_EQ(core::sampleFilter(t, glm::vec2(1.2f, 0.5f), Filter::Nearest), t.texel(3, 1));
+    EXPECT_EQ(core::sampleFilter(t, glm::vec2(-0.1f, 0.5f), Filter::Nearest), t.texel(0, 1));
+    EXPECT_EQ(core::sampleFilter(t, glm::vec2(1.9f, 0.5f), Filter::Nearest), t.texel(0, 1));
+}
+
+TEST(TextureLambda, GlEquation87) {
+    Texture t = makeNumbered(64, 32);
+    t.texels.assign(64 * 32, glm::vec4(0));
+    // rho = max(|(du/dx W, dv/dx H)|, |(du/dy W, dv/dy H)|).
+    EXPECT_NEAR(core::textureLambda(t, {1.0f / 32, 0}, {0, 0}), 1.0, 1e-6);    // rho = 2
+    EXPECT_NEAR(core::textureLambda(t, {1.0f / 128, 0}, {0, 1.0f / 64}), -1.0, 1e-6); // rho = 0.5
+    EXPECT_NEAR(core::textureLambda(t, {0, 0}, {0, 1.0f / 8}), 2.0, 1e-6);      // dv/dy * H = 4
+    EXPECT_NEAR(core::textureLambda(t, {3.0f / 64, 4.0f / 32}, {0, 0}), std::log2(5.0), 1e-6); // |(3,4)| = 5
+    EXPECT_NEAR(core::textureLambda(t, {1.0f / 64, 0}, {0, 1.0f / 32}), 0.0, 1e-6); // one texel per pixel
+    EXPECT_LE(core::textureLambda(t, {0, 0}, {0, 0}), 0.0f);                    // no footprint: magnified
+}
+
+TEST(SampleTexture, LambdaPicksMinOrMag) {
+    Texture t = makeNumbered(4, 3);
+    t.minFilter = Filter::Nearest;
+    t.magFilter = Filter::Linear;
+    glm::vec2 uv(0.3f, 0.4f); // not a texel centre, so the two filters differ
+    glm::vec4 nearest = core::sampleFilter(t, uv, Filter::Nearest);
+    glm::vec4 linear = core::sampleFilter(t, uv, Filter::Linear);
+    ASSERT_NE(nearest, linear);
+    EXPECT_EQ(core::sampleTexture(t, uv, 0.5f), nearest);  // minified
+    EXPECT_EQ(core::sampleTexture(t, uv, 0.0f), linear);   // lambda = 0 is magnification
+    EXPECT_EQ(core::sampleTexture(t, uv, -3.0f), linear);
+    t.minFilter = Filter::Linear;
+    t.magFilter = Filter::Nearest;
+    EXPECT_EQ(core::sampleTexture(t, uv, 1e-4f), linear);
+    EXPECT_EQ(core::sampleTexture(t, uv, 0.0f), nearest);
+}
+
+TEST(MakeChecker, SquaresAndOrientation) {
+    glm::vec3 a(1, 0.5f, 0.25f), b(0.1f, 0.2f, 0.3f);
+    Texture t = core::makeChecker({2, 2}, a, b, {4, 4});
+    ASSERT_EQ(t.width, 4);
+    ASSERT_EQ(t.height, 4);
+    EXPECT_EQ(t.texel(0, 0), glm::vec4(a, 1)); // bottom-left square is a
+    EXPECT_EQ(t.texel(1, 1), glm::vec4(a, 1));
+    EXPECT_EQ(t.texel(2, 0), glm::vec4(b, 1));
+    EXPECT_EQ(t.texel(0, 3), glm::vec4(b, 1));
+    EXPECT_EQ(t.texel(3, 3), glm::vec4(a, 1));
+    // uv (0,0) samples a; 8x8 squares alternate along a row.
+    Texture big = core::makeChecker({8, 8}, a, b, {256, 256});
+    EXPECT_EQ(core::sampleFilter(big, {0.01f, 0.01f}, Filter::Nearest), glm::vec4(a, 1));
+    EXPECT_EQ(core::sampleFilter(big, {0.01f + 1.0f / 8, 0.01f}, Filter::Nearest), glm::vec4(b, 1));
+    EXPECT_THROW(core::makeChecker({0, 2}, a, b, {4, 4}), core::Error);
+    EXPECT_THROW(core::makeChecker({2, 2}, a, b, {core::kMaxTextureSize + 1, 4}), core::Error);
+}
+
+TEST(LoadTextureFile, RowsFlippedAndSrgbDecoded) {
+    fs::path dir = tempFolder("load");
+    // A 2 x 2 RGBA PNG as stored: top row (file row 0) then bottom row.
+    core::Image img;
+    img.width = 2;
+    img.height = 2;
+    img.channels = {"R", "G", "B", "A"};
+    img.pixels = {128 / 255.f, 0, 0, 1,   0, 128 / 255.f, 0, 128 / 255.f,   // top: red-ish, green-ish
+                  0, 0, 1, 1,             1, 1, 1, 0};                       // bottom: blue, white
+    core::writeImage(img, dir / "t.png");
+    Texture s = core::loadTextureFile(dir / "t.png", core::ColorSpace::Srgb);
+    ASSERT_EQ(s.width, 2);
+    ASSERT_EQ(s.height, 2);
+    EXPECT_EQ(s.texel(0, 0), glm::vec4(0, 0, 1, 1)); // GL row 0 = bottom row of the picture
+    EXPECT_EQ(s.texel(1, 0), glm::vec4(1, 1, 1, 0));
+    EXPECT_NEAR(s.texel(0, 1).r, 0.2158605, 1e-6);    // sRGB decoded
+    EXPECT_NEAR(s.texel(1, 1).g, 0.2158605, 1e-6);
+    EXPECT_NEAR(s.texel(1, 1).a, 128 / 255.0, 1e-6);  // alpha is never decoded
+    Texture l = core::loadTextureFile(dir / "t.png", core::ColorSpace::Linear);
+    EXPECT_NEAR(l.texel(0, 1).r, 128 / 255.0, 1e-6);
+    // uv (0.25, 0.75) is the top-left texel as a person sees the picture.
+    EXPECT_NEAR(core::sampleFilter(s, {0.25f, 0.75f}, Filter::Nearest).r, 0.2158605, 1e-6);
+    fs::remove_all(dir);
+}
+
+TEST(LoadTextureFile, GreyAndGreyAlphaChannels) {
+    fs::path dir = tempFolder("grey");
+    core::Image g;
+    g.width = 1;
+    g.height = 1;
+    g.channels = {"Y"};
+    g.pixels = {128 / 255.f};
+    core::writeImage(g, dir / "g.png");
+    Texture t = core::loadTextureFile(dir / "g.png", core::ColorSpace::Srgb);
+    EXPECT_NEAR(t.texel(0, 0).r, 0.2158605, 1e-6);
+    EXPECT_EQ(t.texel(0, 0).r, t.texel(0, 0).g);
+    EXPECT_EQ(t.texel(0, 0).r, t.texel(0, 0).b);
+    EXPECT_EQ(t.texel(0, 0).a, 1.0f);
+    g.channels = {"Y", "A"};
+    g.pixels = {1.0f, 64 / 255.f};
+    core::writeImage(g, dir / "ga.png");
+    t = core::loadTextureFile(dir / "ga.png", core::ColorSpace::Srgb);
+    EXPECT_NEAR(t.texel(0, 0).g, 1.0, 1e-6);
+    EXPECT_NEAR(t.texel(0, 0).a, 64 / 255.0, 1e-6);
+    // A float EXR with colorspace linear is taken as stored.
+    core::Image e;
+    e.width = 1;
+    e.height = 1;
+    e.channels = {"R", "G", "B"};
+    e.pixels = {2.5f, -0.25f, 0.125f};
+    core::writeImage(e, dir / "e.exr");
+    t = core::loadTextureFile(dir / "e.exr", core::ColorSpace::Linear);
+    EXPECT_EQ(t.texel(0, 0), glm::vec4(2.5f, -0.25f, 0.125f, 1.0f));
+    fs::remove_all(dir);
+}
+
+TEST(LoadTextureFile, ErrorsNameTheFile) {
+    fs::path dir = tempFolder("err");
+    fs::path missing = dir / "missing.png";
+    try {
+        core::loadTextureFile(missing, core::ColorSpace::Srgb);
+        FAIL() << "no error for a missing texture";
+    } catch (const core::Error& e) {
+        EXPECT_NE(std::string(e.what()).find(missing.string()), std::string::npos) << e.what();
+        EXPECT_EQ(e.exitCode(), core::kExitBadInput);
+    }
+    fs::path garbage = dir / "garbage.png";
+    { FILE* f = std::fopen(garbage.c_str(), "wb"); std::fputs("this is not a png", f); std::fclose(f); }
+    testing::internal::CaptureStderr();
+    try {
+        core::loadTextureFile(garbage, core::ColorSpace::Srgb);
+        ADD_FAILURE() << "no error for a garbage texture";
+    } catch (const core::Error& e) {
+        std::string what = e.what();
+        EXPECT_NE(what.find(garbage.string()), std::string::npos) << what;
+        EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+    EXPECT_EQ(testing::internal::GetCapturedStderr(), ""); // OIIO must not print on its own
+    // Over the size limit: refused from the header (a 16385 x 1 PNG is tiny on disk).
+    core::Image wide;
+    wide.width = core::kMaxTextureSize + 1;
+    wide.height = 1;
+    wide.channels = {"Y"};
+    wide.pixels.assign(size_t(wide.width), 0.5f);
+    core::writeImage(wide, dir / "wide.png");
+    try {
+        core::loadTextureFile(dir / "wide.png", core::ColorSpace::Srgb);
+        FAIL() << "no error for an oversized texture";
+    } catch (const core::Error& e) {
+        std::string what = e.what();
+        EXPECT_NE(what.find("wide.png"), std::string::npos) << what;
+        EXPECT_NE(what.find(std::to_string(core::kMaxTextureSize)), std::string::npos) << what;
+    }
+    fs::remove_all(dir);
+}
