@@ -1,1 +1,355 @@
-// Being written: see core/include/core/image.h
+#include "core/image.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cmath>
+#include <memory>
+
+#include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include "core/error.h"
+#include "core/texture.h"
+
+namespace core {
+
+namespace fs = std::filesystem;
+
+void Frame::resize(int w, int h, glm::vec3 background) {
+    SD_CHECK(w >= 0 && h >= 0);
+    width = w;
+    height = h;
+    const size_t n = pixelCount();
+    color.assign(n, glm::vec4(background, 0.0f));
+    ambient.assign(n, glm::vec3(0));
+    diffuse.assign(n, glm::vec3(0));
+    specular.assign(n, glm::vec3(0));
+    emission.assign(n, glm::vec3(0));
+    normal.assign(n, glm::vec3(0));
+    depth.assign(n, 0.0f);
+    object.assign(n, 0u);
+    uv.assign(n, glm::vec2(0));
+}
+
+const std::vector<std::string>& aovNames() {
+    static const std::vector<std::string> names = {"color",  "ambient", "diffuse", "specular", "emission",
+                                                   "normal", "depth",   "object",  "uv"};
+    return names;
+}
+
+int Image::channelIndex(const std::string& name) const {
+    auto it = std::find(channels.begin(), channels.end(), name);
+    return it == channels.end() ? -1 : int(it - channels.begin());
+}
+
+namespace {
+
+std::string allowedAovs() {
+    std::string s;
+    for (const std::string& n : aovNames()) {
+        if (!s.empty()) s += ", ";
+        s += n;
+    }
+    return s;
+}
+
+bool isAov(const std::string& name) {
+    const auto& names = aovNames();
+    return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+void checkFrame(const Frame& f) {
+    const size_t n = f.pixelCount();
+    SD_CHECK(f.color.size() == n && f.ambient.size() == n && f.diffuse.size() == n &&
+             f.specular.size() == n && f.emission.size() == n && f.normal.size() == n &&
+             f.depth.size() == n && f.object.size() == n && f.uv.size() == n);
+}
+
+// The channel names of one layer, exactly as docs/shading-model.md names them in an EXR file.
+std::vector<std::string> layerChannels(const std::string& aov) {
+    if (aov == "color") return {"R", "G", "B", "A"};
+    if (aov == "normal") return {"normal.X", "normal.Y", "normal.Z"};
+    if (aov == "depth") return {"depth.Z"};
+    if (aov == "object") return {"object.id"};
+    if (aov == "uv") return {"uv.U", "uv.V"};
+    return {aov + ".R", aov + ".G", aov + ".B"}; // ambient, diffuse, specular, emission
+}
+
+// Appends pixel i of one layer to out, in the order of layerChannels(aov).
+void appendPixel(const Frame& f, const std::string& aov, size_t i, std::vector<float>& out) {
+    auto push3 = [&out](const glm::vec3& v) { out.insert(out.end(), {v.x, v.y, v.z}); };
+    if (aov == "color") out.insert(out.end(), {f.color[i].r, f.color[i].g, f.color[i].b, f.color[i].a});
+    else if (aov == "ambient") push3(f.ambient[i]);
+    else if (aov == "diffuse") push3(f.diffuse[i]);
+    else if (aov == "specular") push3(f.specular[i]);
+    else if (aov == "emission") push3(f.emission[i]);
+    else if (aov == "normal") push3(f.normal[i]);
+    else if (aov == "depth") out.push_back(f.depth[i]);
+    else if (aov == "object") out.push_back(float(f.object[i])); // exact up to 2^24 objects
+    else if (aov == "uv") out.insert(out.end(), {f.uv[i].x, f.uv[i].y});
+    else SD_CHECK(false && "unknown AOV");
+}
+
+Image layersImage(const Frame& f, const std::vector<std::string>& aovs) {
+    checkFrame(f);
+    Image img;
+    img.width = f.width;
+    img.height = f.height;
+    for (const std::string& a : aovs)
+        for (std::string& c : layerChannels(a)) img.channels.push_back(std::move(c));
+    img.pixels.reserve(f.pixelCount() * img.channels.size());
+    for (size_t i = 0; i < f.pixelCount(); ++i)
+        for (const std::string& a : aovs) appendPixel(f, a, i, img.pixels);
+    img.format = "openexr";
+    return img;
+}
+
+enum class Storage { Float, Byte };
+struct FormatInfo {
+    const char* ext;
+    Storage storage;
+};
+// Extensions writeImage accepts. 8-bit formats store values in [0, 1] as 0..255; float formats
+// store float32 as is.
+constexpr FormatInfo kFormats[] = {
+    {".exr", Storage::Float}, {".tif", Storage::Float},  {".tiff", Storage::Float},
+    {".hdr", Storage::Float}, {".png", Storage::Byte},
+    {".jpg", Storage::Byte},  {".jpeg", Storage::Byte},  {".bmp", Storage::Byte},
+    {".tga", Storage::Byte},  {".ppm", Storage::Byte},
+};
+
+std::string lowerExtension(const fs::path& file) {
+    std::string e = file.extension().string();
+    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return e;
+}
+
+const FormatInfo* findFormat(const fs::path& file) {
+    const std::string e = lowerExtension(file);
+    for (const FormatInfo& f : kFormats)
+        if (e == f.ext) return &f;
+    return nullptr;
+}
+
+const FormatInfo& requireFormat(const fs::path& file) {
+    const FormatInfo* f = findFormat(file);
+    if (!f) {
+        std::string allowed;
+        for (const FormatInfo& k : kFormats) {
+            if (!allowed.empty()) allowed += ' ';
+            allowed += k.ext;
+        }
+        fail(file.string() + ": unknown image extension '" + file.extension().string() +
+             "' (allowed: " + allowed + ")");
+    }
+    return *f;
+}
+
+// OIIO keeps errors until someone reads them and otherwise prints them on stderr when the
+// ImageInput/ImageOutput dies or the program exits; reading them here keeps failures to one line.
+template <class T> std::string takeError(const T* io) {
+    std::string msg = io ? io->geterror() : std::string();
+    std::string global = OIIO::geterror();
+    if (msg.empty()) msg = global;
+    std::replace(msg.begin(), msg.end(), '\n', ' ');
+    while (!msg.empty() && msg.back() == ' ') msg.pop_back();
+    return msg.empty() ? std::string("unknown error") : msg;
+}
+
+void writeImageNow(const Image& image, const fs::path& target, const fs::path& tmp) {
+    const FormatInfo& fmt = requireFormat(target);
+    const int nc = int(image.channels.size());
+    SD_CHECK(nc > 0 && image.width > 0 && image.height > 0);
+    SD_CHECK(image.pixels.size() == size_t(image.width) * size_t(image.height) * size_t(nc));
+    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(tmp.string());
+    if (!out) failEnvironment(target.string() + ": cannot create an image writer: " + takeError<OIIO::ImageOutput>(nullptr));
+    const OIIO::TypeDesc type = fmt.storage == Storage::Float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
+    OIIO::ImageSpec spec(image.width, image.height, nc, type);
+    spec.channelnames = image.channels;
+    spec.alpha_channel = image.channelIndex("A");
+    spec.z_channel = -1; // depth.Z is a layer of its own, not the deep/Z channel of the file
+    if (lowerExtension(target) == ".exr") spec.attribute("compression", "zip"); // lossless
+    if (fmt.storage == Storage::Byte) spec.attribute("oiio:ColorSpace", "sRGB");
+    // Our colour is never premultiplied by alpha: keep OIIO from dividing it on the way out.
+    spec.attribute("oiio:UnassociatedAlpha", 1);
+    if (!out->open(tmp.string(), spec)) {
+        std::string msg = takeError(out.get());
+        failEnvironment(target.string() + ": cannot write image: " + msg);
+    }
+    bool ok;
+    if (fmt.storage == Storage::Float) {
+        ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
+    } else {
+        // Quantized here (clamp, round to nearest) so the stored bytes do not depend on OIIO.
+        std::vector<unsigned char> bytes(image.pixels.size());
+        for (size_t i = 0; i < bytes.size(); ++i) {
+            float v = image.pixels[i];
+            v = (v == v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
+            bytes[i] = static_cast<unsigned char>(std::lround(v * 255.0f));
+        }
+        ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
+    }
+    if (!ok) {
+        std::string msg = takeError(out.get());
+        out->close();
+        failEnvironment(target.string() + ": cannot write image: " + msg);
+    }
+    if (!out->close()) failEnvironment(target.string() + ": cannot write image: " + takeError(out.get()));
+}
+
+// The non-EXR encoding of one layer: three channels, ready for writeImage.
+Image encodedLayer(const Frame& f, const std::string& aov, Storage storage) {
+    checkFrame(f);
+    Image img;
+    img.width = f.width;
+    img.height = f.height;
+    img.channels = {"R", "G", "B"};
+    const size_t n = f.pixelCount();
+    img.pixels.resize(n * 3);
+    const bool bytes = storage == Storage::Byte;
+    float maxDepth = 0.0f;
+    uint32_t maxId = 0;
+    for (size_t i = 0; i < n; ++i) {
+        if (std::isfinite(f.depth[i])) maxDepth = std::max(maxDepth, f.depth[i]);
+        maxId = std::max(maxId, f.object[i]);
+    }
+    auto put = [&img](size_t i, glm::vec3 v) {
+        img.pixels[3 * i] = v.x;
+        img.pixels[3 * i + 1] = v.y;
+        img.pixels[3 * i + 2] = v.z;
+    };
+    auto colour = [bytes](glm::vec3 v) {
+        if (!bytes) return v; // float formats: linear, as computed
+        return glm::vec3(linearToSrgb(v.x), linearToSrgb(v.y), linearToSrgb(v.z));
+    };
+    for (size_t i = 0; i < n; ++i) {
+        if (aov == "color") put(i, colour(glm::vec3(f.color[i])));
+        else if (aov == "ambient") put(i, colour(f.ambient[i]));
+        else if (aov == "diffuse") put(i, colour(f.diffuse[i]));
+        else if (aov == "specular") put(i, colour(f.specular[i]));
+        else if (aov == "emission") put(i, colour(f.emission[i]));
+        else if (aov == "normal") put(i, bytes ? f.normal[i] * 0.5f + 0.5f : f.normal[i]);
+        else if (aov == "depth") {
+            float d = bytes ? (maxDepth > 0.0f ? f.depth[i] / maxDepth : 0.0f) : f.depth[i];
+            put(i, glm::vec3(d));
+        } else if (aov == "object") {
+            float o = bytes ? (maxId > 0 ? float(f.object[i]) / float(maxId) : 0.0f) : float(f.object[i]);
+            put(i, glm::vec3(o));
+        } else if (aov == "uv") put(i, glm::vec3(f.uv[i], 0.0f));
+        else SD_CHECK(false && "unknown AOV");
+    }
+    img.linear = !bytes;
+    return img;
+}
+
+std::atomic<unsigned> gTempCounter{0};
+
+} // namespace
+
+Image frameLayer(const Frame& frame, const std::string& aov) {
+    if (!isAov(aov)) fail("unknown AOV '" + aov + "' (allowed: " + allowedAovs() + ")");
+    return layersImage(frame, {aov});
+}
+
+Image frameAllLayers(const Frame& frame) { return layersImage(frame, aovNames()); }
+
+void writeImage(const Image& image, const fs::path& file) {
+    requireFormat(file); // before touching the file system
+    writeAtomically(file, [&](const fs::path& tmp) { writeImageNow(image, file, tmp); });
+}
+
+void writeFrame(const Frame& frame, const fs::path& file, const std::optional<std::string>& aov) {
+    const FormatInfo& fmt = requireFormat(file);
+    if (aov && !isAov(*aov))
+        fail(file.string() + ": unknown AOV '" + *aov + "' (allowed: " + allowedAovs() + ")");
+    if (lowerExtension(file) == ".exr") {
+        writeImage(aov ? frameLayer(frame, *aov) : frameAllLayers(frame), file);
+        return;
+    }
+    writeImage(encodedLayer(frame, aov.value_or("color"), fmt.storage), file);
+}
+
+Image readImage(const fs::path& file) {
+    const std::string name = file.string();
+    std::error_code ec;
+    if (!fs::exists(file, ec)) fail(name + ": cannot read image: no such file");
+    if (!fs::is_regular_file(file, ec)) fail(name + ": cannot read image: not a regular file");
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1); // values as stored, never premultiplied by OIIO
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(name, &config);
+    if (!in) fail(name + ": cannot read image: " + takeError<OIIO::ImageInput>(nullptr));
+    const OIIO::ImageSpec& spec = in->spec();
+    const int nc = spec.nchannels;
+    if (spec.width <= 0 || spec.height <= 0 || nc <= 0 || spec.width > 65536 || spec.height > 65536) {
+        in->close();
+        fail(name + ": cannot read image: unsupported size " + std::to_string(spec.width) + " x " +
+             std::to_string(spec.height) + " x " + std::to_string(nc) + " channels");
+    }
+    Image img;
+    img.width = spec.width;
+    img.height = spec.height;
+    img.channels = spec.channelnames;
+    img.channels.resize(size_t(nc));
+    for (int c = 0; c < nc; ++c)
+        if (img.channels[size_t(c)].empty()) img.channels[size_t(c)] = "channel" + std::to_string(c);
+    img.pixels.resize(size_t(img.width) * size_t(img.height) * size_t(nc));
+    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
+        std::string msg = takeError(in.get());
+        in->close();
+        fail(name + ": cannot read image pixels: " + msg);
+    }
+    img.format = in->format_name();
+    const OIIO::TypeDesc stored = spec.format;
+    const bool isFloat = stored.basetype == OIIO::TypeDesc::FLOAT || stored.basetype == OIIO::TypeDesc::HALF ||
+                         stored.basetype == OIIO::TypeDesc::DOUBLE;
+    img.bitsPerChannel = spec.get_int_attribute("oiio:BitsPerSample", int(stored.size() * 8));
+    img.linear = isFloat || spec.get_string_attribute("oiio:ColorSpace") == "Linear";
+    in->close();
+    takeError(in.get()); // nothing may stay pending for OIIO to print later
+    return img;
+}
+
+void writeAtomically(const fs::path& file, const std::function<void(const fs::path& tmp)>& write) {
+    fs::path folder = file.parent_path();
+    if (folder.empty()) folder = ".";
+    std::error_code ec;
+    if (!fs::exists(folder, ec)) failEnvironment(folder.string() + ": output folder does not exist");
+    if (!fs::is_directory(folder, ec)) failEnvironment(folder.string() + ": output folder is not a folder");
+    if (::access(folder.c_str(), W_OK | X_OK) != 0)
+        failEnvironment(folder.string() + ": output folder is not writable");
+    if (fs::is_directory(file, ec)) fail(file.string() + ": output is an existing folder");
+    // Same folder, so the rename is atomic; the real extension last, so writers pick the format.
+    std::string tmpName(1, '.');
+    tmpName += file.filename().string();
+    tmpName += ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(gTempCounter++);
+    tmpName += file.extension().string();
+    const fs::path tmp = folder / tmpName;
+    try {
+        write(tmp);
+        if (!fs::is_regular_file(tmp, ec))
+            failEnvironment(file.string() + ": writer produced no file");
+        fs::rename(tmp, file, ec);
+        if (ec) failEnvironment(file.string() + ": cannot rename the temporary file into place: " + ec.message());
+    } catch (...) {
+        std::error_code ignore;
+        fs::remove(tmp, ignore);
+        throw;
+    }
+}
+
+void checkNotOverwritingInput(const fs::path& output, const std::vector<fs::path>& inputs) {
+    std::error_code ec;
+    for (const fs::path& in : inputs) {
+        bool same;
+        if (fs::exists(output, ec) && fs::exists(in, ec)) {
+            same = fs::equivalent(output, in, ec) && !ec;
+        } else {
+            same = fs::absolute(output, ec).lexically_normal() == fs::absolute(in, ec).lexically_normal();
+        }
+        if (same) fail(output.string() + ": output would overwrite the input " + in.string());
+    }
+}
+
+} // namespace core

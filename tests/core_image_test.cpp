@@ -1,0 +1,356 @@
+// Image output and input: EXR channel names of the spec, 8-bit encodings, atomic writes, errors.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "core/image.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path tempFolder(const std::string& tag) {
+    fs::path dir = fs::temp_directory_path() / ("shadediff-image-" + tag + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+std::set<std::string> listFolder(const fs::path& dir) {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+    return names;
+}
+
+// A 3 x 2 frame whose every layer holds values that name their pixel and layer.
+core::Frame makeFrame() {
+    core::Frame f;
+    f.resize(3, 2, glm::vec3(0.05f, 0.1f, 0.2f));
+    for (size_t i = 0; i < f.pixelCount(); ++i) {
+        float k = float(i);
+        f.color[i] = glm::vec4(0.1f * k, 0.2f + k, 3.5f, i % 2 ? 1.0f : 0.0f);
+        f.ambient[i] = glm::vec3(1 + k, 2 + k, 3 + k) * 0.01f;
+        f.diffuse[i] = glm::vec3(4 + k, 5 + k, 6 + k) * 0.1f;
+        f.specular[i] = glm::vec3(7 + k, 8 + k, 9 + k) * 0.5f;
+        f.emission[i] = glm::vec3(10 + k, 11 + k, 12 + k);
+        f.normal[i] = glm::normalize(glm::vec3(k - 2.5f, 1.0f, -0.5f));
+        f.depth[i] = 1.25f + 3 * k;
+        f.object[i] = uint32_t(i);
+        f.uv[i] = glm::vec2(-0.5f + k, 1.5f - k / 7);
+    }
+    return f;
+}
+
+double srgbEncodeReference(double v) {
+    v = std::min(std::max(v, 0.0), 1.0);
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
+}
+
+float byteOf(double encoded) { return float(std::lround(encoded * 255.0)) / 255.0f; }
+
+} // namespace
+
+TEST(Frame, ResizeFillsBackground) {
+    core::Frame f;
+    f.resize(4, 3, glm::vec3(0.25f, 0.5f, 0.75f));
+    ASSERT_EQ(f.pixelCount(), 12u);
+    for (size_t i = 0; i < 12; ++i) {
+        EXPECT_EQ(f.color[i], glm::vec4(0.25f, 0.5f, 0.75f, 0.0f));
+        EXPECT_EQ(f.object[i], 0u);
+        EXPECT_EQ(f.depth[i], 0.0f);
+        EXPECT_EQ(f.specular[i], glm::vec3(0));
+    }
+    EXPECT_EQ(f.uv.size(), 12u);
+    EXPECT_EQ(f.normal.size(), 12u);
+}
+
+TEST(Frame, LayerNamesAsSpecified) {
+    const std::vector<std::string> expected = {"color", "ambient", "diffuse", "specular", "emission",
+                                               "normal", "depth", "object", "uv"};
+    EXPECT_EQ(core::aovNames(), expected);
+    core::Frame f = makeFrame();
+    core::Image all = core::frameAllLayers(f);
+    const std::vector<std::string> channels = {
+        "R", "G", "B", "A", "ambient.R", "ambient.G", "ambient.B", "diffuse.R", "diffuse.G", "diffuse.B",
+        "specular.R", "specular.G", "specular.B", "emission.R", "emission.G", "emission.B",
+        "normal.X", "normal.Y", "normal.Z", "depth.Z", "object.id", "uv.U", "uv.V"};
+    EXPECT_EQ(all.channels, channels);
+    EXPECT_EQ(core::frameLayer(f, "uv").channels, (std::vector<std::string>{"uv.U", "uv.V"}));
+    EXPECT_EQ(core::frameLayer(f, "depth").channels, (std::vector<std::string>{"depth.Z"}));
+    EXPECT_THROW(core::frameLayer(f, "albedo"), core::Error);
+}
+
+TEST(WriteFrame, ExrRoundTripEveryChannelAsFloat32) {
+    fs::path dir = tempFolder("exr");
+    core::Frame f = makeFrame();
+    core::writeFrame(f, dir / "all.exr");
+    EXPECT_EQ(listFolder(dir), std::set<std::string>{"all.exr"}); // no temporary left behind
+    core::Image img = core::readImage(dir / "all.exr");
+    EXPECT_EQ(img.format, "openexr");
+    EXPECT_EQ(img.bitsPerChannel, 32); // float32, not half
+    EXPECT_TRUE(img.linear);
+    ASSERT_EQ(img.width, 3);
+    ASSERT_EQ(img.height, 2);
+    ASSERT_EQ(img.channels.size(), 23u);
+    EXPECT_EQ(std::vector<std::string>(img.channels.begin(), img.channels.begin() + 4),
+              (std::vector<std::string>{"R", "G", "B", "A"}));
+    core::Image expected = core::frameAllLayers(f);
+    for (size_t c = 0; c < expected.channels.size(); ++c) {
+        int k = img.channelIndex(expected.channels[c]);
+        ASSERT_GE(k, 0) << "missing channel " << expected.channels[c];
+        for (int y = 0; y < 2; ++y)
+            for (int x = 0; x < 3; ++x)
+                EXPECT_EQ(img.at(x, y, k), expected.at(x, y, int(c))) << expected.channels[c] << " " << x << "," << y;
+    }
+    // Row 0 is the top row: pixel index 4 is (1, 1).
+    EXPECT_EQ(img.at(1, 1, img.channelIndex("depth.Z")), 1.25f + 12.0f);
+    EXPECT_EQ(img.at(2, 1, img.channelIndex("object.id")), 5.0f);
+    // One layer only, with aov.
+    core::writeFrame(f, dir / "spec.exr", std::string("specular"));
+    core::Image s = core::readImage(dir / "spec.exr");
+    EXPECT_EQ(s.channels, (std::vector<std::string>{"specular.R", "specular.G", "specular.B"}));
+    EXPECT_EQ(s.at(0, 1, 1), f.specular[3].g);
+    fs::remove_all(dir);
+}
+
+TEST(WriteFrame, PngIsClampedAndSrgbEncoded) {
+    fs::path dir = tempFolder("png");
+    core::Frame f;
+    f.resize(3, 2, glm::vec3(0));
+    const float values[6][3] = {{0.0f, 0.001f, 0.0031308f}, {0.01f, 0.2158605f, 0.5f}, {0.75f, 1.0f, 2.0f},
+                                {-1.0f, 0.18f, 0.9f},       {0.04f, 0.3f, 0.6f},       {1e-5f, 0.99f, 100.f}};
+    for (size_t i = 0; i < 6; ++i) f.color[i] = glm::vec4(values[i][0], values[i][1], values[i][2], 1.0f);
+    core::writeFrame(f, dir / "c.png");
+    core::Image img = core::readImage(dir / "c.png");
+    EXPECT_EQ(img.format, "png");
+    EXPECT_EQ(img.bitsPerChannel, 8);
+    EXPECT_FALSE(img.linear);
+    ASSERT_EQ(img.channels.size(), 3u);
+    for (int i = 0; i < 6; ++i)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_FLOAT_EQ(img.at(i % 3, i / 3, c), byteOf(srgbEncodeReference(values[i][c]))) << i << " " << c;
+    // Known bytes: linear 0.2158605 is mid-grey 128, 0.5 is 188, out of range clamps.
+    EXPECT_FLOAT_EQ(img.at(1, 0, 1), 128 / 255.0f);
+    EXPECT_FLOAT_EQ(img.at(1, 0, 2), 188 / 255.0f);
+    EXPECT_FLOAT_EQ(img.at(2, 0, 2), 1.0f);
+    EXPECT_FLOAT_EQ(img.at(0, 1, 0), 0.0f);
+    fs::remove_all(dir);
+}
+
+TEST(WriteFrame, PngDataLayers) {
+    fs::path dir = tempFolder("pnglayers");
+    core::Frame f;
+    f.resize(2, 1, glm::vec3(0));
+    f.normal[0] = glm::vec3(0, 0, 1);
+    f.normal[1] = glm::vec3(-1, 0, 0);
+    f.depth[0] = 2.0f;
+    f.depth[1] = 8.0f;
+    f.object[0] = 0;
+    f.object[1] = 4;
+    f.uv[0] = glm::vec2(0.25f, 1.0f);
+    f.uv[1] = glm::vec2(0.5f, 0.0f);
+    f.specular[0] = glm::vec3(0.5f);
+    core::writeFrame(f, dir / "n.png", std::string("normal"));
+    core::Image n = core::readImage(dir / "n.png");
+    EXPECT_FLOAT_EQ(n.at(0, 0, 0), 128 / 255.0f); // 0 -> 0.5, no sRGB curve on data
+    EXPECT_FLOAT_EQ(n.at(0, 0, 2), 1.0f);
+    EXPECT_FLOAT_EQ(n.at(1, 0, 0), 0.0f);
+    core::writeFrame(f, dir / "d.png", std::string("depth"));
+    core::Image d = core::readImage(dir / "d.png");
+    EXPECT_FLOAT_EQ(d.at(0, 0, 0), 64 / 255.0f); // 2 / 8 = 0.25
+    EXPECT_FLOAT_EQ(d.at(1, 0, 0), 1.0f);
+    core::writeFrame(f, dir / "o.png", std::string("object"));
+    core::Image o = core::readImage(dir / "o.png");
+    EXPECT_FLOAT_EQ(o.at(0, 0, 0), 0.0f);
+    EXPECT_FLOAT_EQ(o.at(1, 0, 0), 1.0f);
+    core::writeFrame(f, dir / "uv.png", std::string("uv"));
+    core::Image u = core::readImage(dir / "uv.png");
+    EXPECT_FLOAT_EQ(u.at(0, 0, 0), 64 / 255.0f);
+    EXPECT_FLOAT_EQ(u.at(0, 0, 1), 1.0f);
+    EXPECT_FLOAT_EQ(u.at(0, 0, 2), 0.0f);
+    core::writeFrame(f, dir / "s.png", std::string("specular"));
+    core::Image s = core::readImage(dir / "s.png");
+    EXPECT_FLOAT_EQ(s.at(0, 0, 0), 188 / 255.0f); // colour layers are sRGB-encoded
+    fs::remove_all(dir);
+}
+
+TEST(WriteFrame, FloatTiffHoldsLinearTotal) {
+    fs::path dir = tempFolder("tif");
+    core::Frame f = makeFrame();
+    core::writeFrame(f, dir / "t.tif");
+    core::Image t = core::readImage(dir / "t.tif");
+    EXPECT_TRUE(t.linear);
+    EXPECT_EQ(t.bitsPerChannel, 32);
+    ASSERT_EQ(t.channels.size(), 3u);
+    EXPECT_EQ(t.at(2, 0, 1), f.color[2].g); // not clamped, not encoded
+    fs::remove_all(dir);
+}
+
+TEST(WriteFrame, BadNamesAreExit2AndCreateNothing) {
+    fs::path dir = tempFolder("bad");
+    core::Frame f = makeFrame();
+    try {
+        core::writeFrame(f, dir / "out.xyz");
+        FAIL() << "unknown extension accepted";
+    } catch (const core::Error& e) {
+        EXPECT_EQ(e.exitCode(), core::kExitBadInput);
+        EXPECT_NE(std::string(e.what()).find((dir / "out.xyz").string()), std::string::npos) << e.what();
+    }
+    try {
+        core::writeFrame(f, dir / "out.png", std::string("albedo"));
+        FAIL() << "unknown AOV accepted";
+    } catch (const core::Error& e) {
+        EXPECT_EQ(e.exitCode(), core::kExitBadInput);
+        std::string what = e.what();
+        EXPECT_NE(what.find("out.png"), std::string::npos) << what;
+        EXPECT_NE(what.find("albedo"), std::string::npos) << what;
+    }
+    EXPECT_TRUE(listFolder(dir).empty());
+    fs::remove_all(dir);
+}
+
+TEST(WriteFrame, MissingFolderIsExit3NamingIt) {
+    fs::path dir = tempFolder("missing");
+    fs::path folder = dir / "no" / "such";
+    try {
+        core::writeFrame(makeFrame(), folder / "out.exr");
+        FAIL() << "write into a missing folder succeeded";
+    } catch (const core::Error& e) {
+        EXPECT_EQ(e.exitCode(), core::kExitEnvironment);
+        std::string what = e.what();
+        EXPECT_NE(what.find(folder.string()), std::string::npos) << what;
+        EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+    EXPECT_FALSE(fs::exists(dir / "no"));
+    EXPECT_TRUE(listFolder(dir).empty());
+    fs::remove_all(dir);
+}
+
+TEST(WriteAtomically, FailureLeavesTargetAndNoTemporary) {
+    fs::path dir = tempFolder("atomic");
+    fs::path target = dir / "out.png";
+    { std::ofstream(target) << "old"; }
+    fs::path seenTmp;
+    EXPECT_THROW(core::writeAtomically(target,
+                                       [&](const fs::path& tmp) {
+                                           seenTmp = tmp;
+                                           std::ofstream(tmp) << "partial";
+                                           throw core::Error("simulated failure half way");
+                                       }),
+                 core::Error);
+    EXPECT_EQ(seenTmp.parent_path(), dir);          // same folder, so the rename is atomic
+    EXPECT_EQ(seenTmp.extension(), ".png");          // the writer sees the real extension
+    EXPECT_EQ(listFolder(dir), std::set<std::string>{"out.png"});
+    std::ifstream in(target);
+    std::string content;
+    in >> content;
+    EXPECT_EQ(content, "old");
+    // A writer that succeeds replaces the target and leaves nothing else.
+    core::writeAtomically(target, [](const fs::path& tmp) { std::ofstream(tmp) << "new"; });
+    EXPECT_EQ(listFolder(dir), std::set<std::string>{"out.png"});
+    std::ifstream in2(target);
+    in2 >> content;
+    EXPECT_EQ(content, "new");
+    // A writer that produces nothing is an error, and the target stays.
+    EXPECT_THROW(core::writeAtomically(target, [](const fs::path&) {}), core::Error);
+    EXPECT_EQ(listFolder(dir), std::set<std::string>{"out.png"});
+    fs::remove_all(dir);
+}
+
+TEST(CheckNotOverwritingInput, SameFileBySeveralNames) {
+    fs::path dir = tempFolder("overwrite");
+    fs::path a = dir / "a.exr";
+    { std::ofstream(a) << "x"; }
+    EXPECT_THROW(core::checkNotOverwritingInput(dir / "." / "a.exr", {dir / "b.exr", a}), core::Error);
+    fs::create_symlink(a, dir / "link.exr");
+    EXPECT_THROW(core::checkNotOverwritingInput(dir / "link.exr", {a}), core::Error);
+    // Neither exists yet: compared as normalized absolute paths.
+    EXPECT_THROW(core::checkNotOverwritingInput(dir / "sub" / ".." / "c.png", {dir / "c.png"}), core::Error);
+    EXPECT_NO_THROW(core::checkNotOverwritingInput(dir / "d.png", {a, dir / "c.png"}));
+    try {
+        core::checkNotOverwritingInput(a, {a});
+    } catch (const core::Error& e) {
+        EXPECT_EQ(e.exitCode(), core::kExitBadInput);
+        EXPECT_NE(std::string(e.what()).find(a.string()), std::string::npos);
+    }
+    fs::remove_all(dir);
+}
+
+TEST(ReadImage, MissingAndGarbageFilesAreOneLineErrors) {
+    fs::path dir = tempFolder("read");
+    fs::path missing = dir / "missing.exr";
+    fs::path garbage = dir / "garbage.png";
+    fs::path truncated = dir / "truncated.exr";
+    { std::ofstream(garbage) << "definitely not a PNG file"; }
+    core::writeFrame(makeFrame(), dir / "full.exr");
+    {
+        std::ifstream full(dir / "full.exr", std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(full)), std::istreambuf_iterator<char>());
+        std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    }
+    for (const fs::path& p : {missing, garbage, truncated}) {
+        testing::internal::CaptureStderr();
+        try {
+            core::readImage(p);
+            ADD_FAILURE() << "read " << p << " without an error";
+        } catch (const core::Error& e) {
+            std::string what = e.what();
+            EXPECT_NE(what.find(p.string()), std::string::npos) << what;
+            EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+            EXPECT_EQ(e.exitCode(), core::kExitBadInput);
+        }
+        EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << p; // only our one line reaches the user
+    }
+    fs::remove_all(dir);
+}
+
+TEST(WriteImage, EightBitValuesAreWrittenAsGiven) {
+    fs::path dir = tempFolder("writeimage");
+    core::Image img;
+    img.width = 2;
+    img.height = 1;
+    img.channels = {"R", "G", "B", "A"};
+    img.pixels = {0.5f, 1.5f, -0.5f, 0.25f, 1.0f, 0.0f, 100 / 255.0f, 0.0f};
+    core::writeImage(img, dir / "w.png");
+    core::Image r = core::readImage(dir / "w.png");
+    ASSERT_EQ(r.channels.size(), 4u);
+    EXPECT_FLOAT_EQ(r.at(0, 0, 0), 128 / 255.0f); // round(127.5) = 128, no transfer function
+    EXPECT_FLOAT_EQ(r.at(0, 0, 1), 1.0f);
+    EXPECT_FLOAT_EQ(r.at(0, 0, 2), 0.0f);
+    EXPECT_FLOAT_EQ(r.at(0, 0, 3), 64 / 255.0f);
+    EXPECT_FLOAT_EQ(r.at(1, 0, 0), 1.0f); // colour kept where alpha is 0 (never premultiplied)
+    EXPECT_FLOAT_EQ(r.at(1, 0, 2), 100 / 255.0f);
+    EXPECT_THROW(core::writeImage(img, dir / "w.gif2"), core::Error);
+    fs::remove_all(dir);
+}
+
+TEST(WriteFrame, EveryListedExtensionWritesAReadableFile) {
+    fs::path dir = tempFolder("formats");
+    core::Frame f = makeFrame();
+    for (const char* ext : {".exr", ".tif", ".tiff", ".hdr", ".png", ".jpg", ".jpeg", ".bmp", ".tga", ".ppm",
+                            ".PNG"}) {
+        fs::path p = dir / (std::string("out") + ext);
+        core::writeFrame(f, p);
+        core::Image r = core::readImage(p);
+        EXPECT_EQ(r.width, 3) << ext;
+        EXPECT_EQ(r.height, 2) << ext;
+        EXPECT_GE(r.channels.size(), 3u) << ext;
+        const std::string e = ext;
+        const bool isFloat = e == ".exr" || e == ".tif" || e == ".tiff" || e == ".hdr";
+        EXPECT_EQ(r.linear, isFloat) << ext;
+        EXPECT_EQ(r.bitsPerChannel, isFloat ? 32 : 8) << ext;
+        // Total green of pixel (2, 0) is 2.2: kept in float formats (RGBE rounds it), clamped in 8-bit ones.
+        if (isFloat) {
+            EXPECT_NEAR(r.at(2, 0, 1), 2.2f, 0.02f) << ext;
+        } else if (r.format != "jpeg") {
+            EXPECT_EQ(r.at(2, 0, 1), 1.0f) << ext;
+        }
+    }
+    fs::remove_all(dir);
+}
