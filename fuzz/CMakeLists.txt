@@ -1,0 +1,18 @@
+# libFuzzer targets for everything shadediff reads from files people hand it: scene JSON (with the
+# files it names), OBJ/MTL, and images for `compare`. Built by the `fuzz` preset (clang-14), where
+# SHADEDIFF_SANITIZE adds fuzzer-no-link so the libraries carry coverage instrumentation; run them
+# with scripts/fuzz.sh (docs/hardening.md).
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "SHADEDIFF_FUZZ needs clang (libFuzzer); use the 'fuzz' preset (clang++-14)")
+endif()
+
+function(shadediff_add_fuzzer name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE shadediff_warnings core)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+
+shadediff_add_fuzzer(fuzz_scene)
+shadediff_add_fuzzer(fuzz_obj)
+shadediff_add_fuzzer(fuzz_image)

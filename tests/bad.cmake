@@ -1,0 +1,25 @@
+# The bad-input suite (tests/bad/cases.txt): one CTest test per case, label "bad". Inputs too big
+# to commit are generated here into the build folder (@GEN@).
+set(bad_dir ${CMAKE_CURRENT_SOURCE_DIR}/bad)
+set(bad_gen ${CMAKE_CURRENT_BINARY_DIR}/bad-gen)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${bad_dir}/cases.txt)
+
+# One light more than core::kMaxLights (4096).
+set(lights "")
+foreach(i RANGE 4095)
+  string(APPEND lights "{ \"type\": \"ambient\", \"color\": [0, 0, 0] },\n")
+endforeach()
+string(APPEND lights "{ \"type\": \"ambient\", \"color\": [0, 0, 0] }")
+file(WRITE ${bad_gen}/too_many_lights.json "{ \"lights\": [\n${lights} ] }\n")
+
+file(STRINGS ${bad_dir}/cases.txt bad_lines)
+foreach(line IN LISTS bad_lines)
+  if(line MATCHES "^([a-z0-9_]+) *\\|")
+    set(case ${CMAKE_MATCH_1})
+    add_test(NAME bad.${case}
+      COMMAND ${CMAKE_COMMAND} -DCASE=${case} -DMANIFEST=${bad_dir}/cases.txt -DBAD=${bad_dir}/files
+              -DGEN=${bad_gen} -DEXE=$<TARGET_FILE:shadediff> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/bad-work/${case}
+              -P ${bad_dir}/run_case.cmake)
+    set_tests_properties(bad.${case} PROPERTIES LABELS bad TIMEOUT 120)
+  endif()
+endforeach()
