@@ -1,14 +1,92 @@
-// Placeholder until the raster subcommand lands; replaced by its owner.
+// `shadediff raster SCENE -o OUT`: the OpenGL rasterizer (flat, Gouraud, Phong) on one scene.
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/image.h"
+#include "core/scene.h"
+#include "gl/render.h"
 
 namespace cli {
 
+namespace {
+
+struct RasterArgs {
+    std::string scene;
+    std::string output;
+    std::string shading = "phong";
+    std::string backend = "auto";
+    std::optional<int> width;
+    std::optional<int> height;
+    std::optional<std::string> aov;
+    int msaa = 1;
+    bool verbose = false;
+    bool stats = false;
+};
+
+int runRaster(const RasterArgs& a) {
+    // Options first (exit 2), then the scene, then GL (exit 3): the cheapest check fails first.
+    gl::RenderOptions options;
+    options.shading = core::parseShadingMode(a.shading);
+    if (options.shading == core::ShadingMode::Exact)
+        core::fail("--shading exact is ray-only; raster takes phong, gouraud or flat");
+    options.backend = gl::parseBackend(a.backend);
+    options.msaa = a.msaa;
+    options.verbose = a.verbose;
+    if (a.msaa < 1 || a.msaa > 64) core::fail("--msaa " + std::to_string(a.msaa) + ": must be 1 to 64");
+    if (a.aov) {
+        const auto& names = core::aovNames();
+        bool known = false;
+        std::string list;
+        for (const auto& n : names) {
+            known = known || n == *a.aov;
+            list += (list.empty() ? "" : ", ") + n;
+        }
+        if (!known) core::fail("--aov '" + *a.aov + "': unknown layer (allowed: " + list + ")");
+    }
+    std::filesystem::path out = a.output;
+    std::filesystem::path folder = out.has_parent_path() ? out.parent_path() : std::filesystem::path(".");
+    if (!std::filesystem::is_directory(folder))
+        core::failEnvironment(out.string() + ": the output folder " + folder.string() + " does not exist");
+    core::checkNotOverwritingInput(out, {a.scene});
+
+    core::Scene scene = core::loadScene(a.scene);
+    if (a.width || a.height) core::setImageSize(scene, a.width.value_or(scene.width), a.height.value_or(scene.height));
+
+    gl::RenderStats stats;
+    core::Frame frame = gl::render(scene, options, &stats);
+    core::writeFrame(frame, out, a.aov);
+    if (a.stats)
+        std::fprintf(stderr,
+                     "shadediff: raster: %s (%s, %s), %dx%d, %s: context %.3f s, upload %.3f s, "
+                     "draw %.3f s, readback %.3f s\n",
+                     stats.backend.c_str(), stats.renderer.c_str(), stats.version.c_str(), scene.width,
+                     scene.height, core::toString(options.shading), stats.contextSeconds, stats.uploadSeconds,
+                     stats.drawSeconds, stats.readbackSeconds);
+    return core::kExitOk;
+}
+
+} // namespace
+
 Command addRasterCommand(CLI::App& root) {
+    auto args = std::make_shared<RasterArgs>();
     Command cmd;
-    cmd.app = root.add_subcommand("raster", "(not built yet)");
-    cmd.app->allow_extras();
-    cmd.run = [] () -> int { core::fail("'raster' is not built yet"); };
+    cmd.app = root.add_subcommand("raster", "Render a scene with the OpenGL rasterizer (flat, Gouraud or Phong)");
+    CLI::App& app = *cmd.app;
+    app.add_option("scene", args->scene, "Scene file (JSON)")->required();
+    app.add_option("-o,--output", args->output, "Output image: .exr gets every AOV as layers")->required();
+    app.add_option("--shading", args->shading, "phong | gouraud | flat (default phong)");
+    app.add_option("--backend", args->backend, "auto | egl | glfw (default auto: EGL without DISPLAY)");
+    app.add_option("--width", args->width, "Image width in pixels (overrides the scene)");
+    app.add_option("--height", args->height, "Image height in pixels (overrides the scene)");
+    app.add_option("--aov", args->aov, "Write this layer instead of the total (non-EXR outputs)");
+    app.add_option("--msaa", args->msaa, "Samples per pixel (default 1: the pixel centre)");
+    app.add_flag("--verbose", args->verbose, "Print the GL backend, renderer and version on stderr");
+    app.add_flag("--stats", args->stats, "Print context, upload, draw and readback times on stderr");
+    cmd.run = [args]() { return runRaster(*args); };
     return cmd;
 }
 

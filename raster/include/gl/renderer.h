@@ -1,0 +1,50 @@
+#pragma once
+// A scene uploaded once to the current GL context and drawn many times (gl::render, the viewer,
+// the benchmark). Needs a current gl::Context (or the viewer's window) for its whole life.
+#include <memory>
+
+#include "core/image.h"
+#include "core/scene.h"
+
+namespace gl {
+
+// What changes between frames of one uploaded scene.
+struct FrameParams {
+    core::ShadingMode shading = core::ShadingMode::Phong; // Flat, Gouraud or Phong
+    core::SpecularModel specularModel = core::SpecularModel::Phong;
+    core::Camera camera;
+};
+
+// The float render targets, in attachment order (normal and depth share one RGBA32F target).
+enum class Layer { Color, Ambient, Diffuse, Specular, Emission, NormalDepth, Uv, Object };
+
+class SceneRenderer {
+  public:
+    // Uploads meshes, textures and lights, compiles the three programs and makes width x height
+    // targets with `msaa` samples per pixel (1: one at the pixel centre). Throws core::Error
+    // (exit 2) when the scene or size exceeds a limit of this GL implementation.
+    SceneRenderer(const core::Scene& scene, int width, int height, int msaa = 1);
+    ~SceneRenderer();
+    SceneRenderer(const SceneRenderer&) = delete;
+    SceneRenderer& operator=(const SceneRenderer&) = delete;
+
+    // Re-makes the targets for a new size (pixels, >= 1); the uploaded scene is kept.
+    void resize(int width, int height);
+    // Draws one frame into the targets (and resolves them when multisampled). Does not wait.
+    void draw(const FrameParams& params);
+    // Waits for the GPU (glFinish): for timing.
+    static void finish();
+    // Reads every layer back (float, row 0 = top) into a frame of the targets' size.
+    core::Frame readback() const;
+    // The GL texture name of a resolved layer, for display (the viewer samples it).
+    unsigned layerTexture(Layer layer) const;
+
+    int width() const;
+    int height() const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+} // namespace gl

@@ -1,1 +1,0 @@
-namespace gl { void placeholder() {} }

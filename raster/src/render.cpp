@@ -1,0 +1,85 @@
+// gl::render: one context, one upload, one frame, one readback, each timed.
+#include "gl/render.h"
+
+#include <chrono>
+#include <cstdio>
+
+#include "core/error.h"
+#include "gl/context.h"
+#include "gl/renderer.h"
+
+namespace gl {
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+} // namespace
+
+Backend parseBackend(const std::string& name) {
+    if (name == "auto") return Backend::Auto;
+    if (name == "egl") return Backend::Egl;
+    if (name == "glfw") return Backend::Glfw;
+    core::fail("unknown backend '" + name + "' (allowed: auto, egl, glfw)");
+}
+
+core::Frame render(const core::Scene& scene, const RenderOptions& options, RenderStats* stats) {
+    // Bad options are exit 2 before any context is tried (exit 3 would hide them).
+    if (options.shading == core::ShadingMode::Exact)
+        core::fail("shading mode 'exact' is ray-only; the rasterizer takes phong, gouraud or flat");
+    if (options.msaa < 1 || options.msaa > 64)
+        core::fail("--msaa " + std::to_string(options.msaa) + ": the sample count must be 1 to 64");
+    if (scene.width < 1 || scene.height < 1)
+        core::fail("image size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
+                   ": width and height must be at least 1");
+
+    auto t0 = std::chrono::steady_clock::now();
+    Context context(options.backend);
+    double contextSeconds = secondsSince(t0);
+    if (options.verbose)
+        std::fprintf(stderr, "shadediff: raster: %s via %s: GL_RENDERER %s, GL_VERSION %s\n",
+                     context.backend().c_str(), context.attempt().c_str(), context.renderer().c_str(),
+                     context.version().c_str());
+
+    t0 = std::chrono::steady_clock::now();
+    SceneRenderer renderer(scene, scene.width, scene.height, options.msaa);
+    SceneRenderer::finish();
+    double uploadSeconds = secondsSince(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    FrameParams params;
+    params.shading = options.shading;
+    params.specularModel = scene.specularModel;
+    params.camera = scene.camera;
+    renderer.draw(params);
+    SceneRenderer::finish();
+    double drawSeconds = secondsSince(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    core::Frame frame = renderer.readback();
+    double readbackSeconds = secondsSince(t0);
+
+    if (stats) {
+        stats->backend = context.backend();
+        stats->renderer = context.renderer();
+        stats->version = context.version();
+        stats->contextSeconds = contextSeconds;
+        stats->uploadSeconds = uploadSeconds;
+        stats->drawSeconds = drawSeconds;
+        stats->readbackSeconds = readbackSeconds;
+    }
+    return frame;
+}
+
+bool available(Backend backend, std::string* why) {
+    try {
+        Context context(backend);
+        return true;
+    } catch (const core::Error& e) {
+        if (why) *why = e.what();
+        return false;
+    }
+}
+
+} // namespace gl

@@ -1,0 +1,49 @@
+// Surface vertex stage for every mode. MODE_GOURAUD evaluates the model here, once with the
+// vertex normal (front) and once with it negated (back), for the fragment to pick by facing.
+layout(location = 0) in vec3 aPosition; // world space
+layout(location = 1) in vec3 aNormal;   // world space, unit
+layout(location = 2) in vec2 aUv;
+
+uniform mat4 uClipFromWorld;
+uniform mat4 uViewFromWorld;
+
+out vec3 vPosition; // world space
+out vec3 vNormal;   // world space, interpolated (not unit)
+out vec2 vUv;
+out float vDepth;   // view-space distance along the view axis
+#ifdef MODE_GOURAUD
+// Ambient and diffuse without the texture (the fragment multiplies by T(uv)), specular apart:
+// the separate-specular rule.
+out vec3 vFrontAmbient;
+out vec3 vFrontDiffuse;
+out vec3 vFrontSpecular;
+out vec3 vBackAmbient;
+out vec3 vBackDiffuse;
+out vec3 vBackSpecular;
+#endif
+
+void main() {
+    vec4 world = vec4(aPosition, 1.0);
+    gl_Position = uClipFromWorld * world;
+    vPosition = aPosition;
+    vNormal = aNormal;
+    vUv = aUv;
+    vDepth = -(uViewFromWorld * world).z;
+#ifdef MODE_GOURAUD
+    vec3 V = normalize(uEye - aPosition);
+    Components front = shade(aPosition, aNormal, V, uKa, uKd, uKs, uKe, uShininess);
+    vFrontAmbient = front.ambient;
+    vFrontDiffuse = front.diffuse;
+    vFrontSpecular = front.specular;
+    if (uTwoSided) {
+        Components back = shade(aPosition, -aNormal, V, uKa, uKd, uKs, uKe, uShininess);
+        vBackAmbient = back.ambient;
+        vBackDiffuse = back.diffuse;
+        vBackSpecular = back.specular;
+    } else {
+        vBackAmbient = front.ambient;
+        vBackDiffuse = front.diffuse;
+        vBackSpecular = front.specular;
+    }
+#endif
+}

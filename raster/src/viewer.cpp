@@ -1,0 +1,294 @@
+// The interactive viewer: the same SceneRenderer as `raster`, shown in a GLFW window through a
+// full-screen pass that encodes one layer for display.
+#include <epoxy/gl.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include "gl/viewer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "core/error.h"
+#include "core/image.h"
+#include "gl/renderer.h"
+#include "shader_sources.h"
+
+namespace gl {
+namespace {
+
+thread_local std::string viewerGlfwError;
+void onViewerGlfwError(int, const char* text) { viewerGlfwError = text ? text : "unknown"; }
+
+// What the display pass shows: a layer and how to encode it (display.frag's uKind).
+struct AovView {
+    const char* name;
+    Layer layer;
+    int kind; // 0 colour (sRGB-encoded), 1 normal, 2 depth, 3 object, 4 uv
+};
+constexpr AovView kAovs[] = {
+    {"color", Layer::Color, 0},      {"ambient", Layer::Ambient, 0},   {"diffuse", Layer::Diffuse, 0},
+    {"specular", Layer::Specular, 0}, {"emission", Layer::Emission, 0}, {"normal", Layer::NormalDepth, 1},
+    {"depth", Layer::NormalDepth, 2}, {"object", Layer::Object, 3},     {"uv", Layer::Uv, 4},
+};
+constexpr int kAovCount = int(sizeof kAovs / sizeof kAovs[0]);
+
+struct ViewState {
+    core::Camera camera;
+    core::ShadingMode shading = core::ShadingMode::Phong;
+    core::SpecularModel specularModel = core::SpecularModel::Phong;
+    int aov = 0;
+    bool dragging = false;
+    double lastX = 0, lastY = 0;
+    bool screenshotRequested = false;
+    bool quit = false;
+};
+
+// Rotates the eye around the target: yaw about the camera's up axis, pitch about its right axis,
+// stopping short of the poles so that up never becomes parallel to the view direction.
+void orbit(core::Camera& cam, float yaw, float pitch) {
+    glm::vec3 up = glm::normalize(cam.up);
+    glm::vec3 offset = cam.eye - cam.target;
+    offset = glm::vec3(glm::rotate(glm::mat4(1), yaw, up) * glm::vec4(offset, 0));
+    glm::vec3 right = glm::normalize(glm::cross(up, offset));
+    float r = glm::length(offset);
+    float elevation = std::asin(std::clamp(glm::dot(offset, up) / r, -1.0f, 1.0f));
+    float limit = glm::radians(89.0f);
+    pitch = std::clamp(elevation + pitch, -limit, limit) - elevation;
+    offset = glm::vec3(glm::rotate(glm::mat4(1), -pitch, right) * glm::vec4(offset, 0));
+    cam.eye = cam.target + offset;
+}
+
+ViewState& stateOf(GLFWwindow* w) { return *static_cast<ViewState*>(glfwGetWindowUserPointer(w)); }
+
+void onKey(GLFWwindow* w, int key, int, int action, int) {
+    if (action != GLFW_PRESS) return;
+    ViewState& s = stateOf(w);
+    switch (key) {
+    case GLFW_KEY_1: s.shading = core::ShadingMode::Flat; break;
+    case GLFW_KEY_2: s.shading = core::ShadingMode::Gouraud; break;
+    case GLFW_KEY_3: s.shading = core::ShadingMode::Phong; break;
+    case GLFW_KEY_B:
+        s.specularModel = s.specularModel == core::SpecularModel::Phong ? core::SpecularModel::BlinnPhong
+                                                                        : core::SpecularModel::Phong;
+        break;
+    case GLFW_KEY_A: s.aov = (s.aov + 1) % kAovCount; break;
+    case GLFW_KEY_S: s.screenshotRequested = true; break;
+    case GLFW_KEY_ESCAPE:
+    case GLFW_KEY_Q: s.quit = true; break;
+    default: break;
+    }
+}
+
+void onMouseButton(GLFWwindow* w, int button, int action, int) {
+    ViewState& s = stateOf(w);
+    if (button == GLFW_MOUSE_BUTTON_LEFT) {
+        s.dragging = action == GLFW_PRESS;
+        glfwGetCursorPos(w, &s.lastX, &s.lastY);
+    }
+}
+
+void onCursor(GLFWwindow* w, double x, double y) {
+    ViewState& s = stateOf(w);
+    if (!s.dragging) return;
+    int width = 1, height = 1;
+    glfwGetWindowSize(w, &width, &height);
+    // A drag across the whole window turns the view by a half turn.
+    float yaw = -float(x - s.lastX) / float(std::max(width, 1)) * glm::pi<float>();
+    float pitch = float(y - s.lastY) / float(std::max(height, 1)) * glm::pi<float>();
+    orbit(s.camera, yaw, pitch);
+    s.lastX = x;
+    s.lastY = y;
+}
+
+void onScroll(GLFWwindow* w, double, double dy) {
+    ViewState& s = stateOf(w);
+    glm::vec3 offset = s.camera.eye - s.camera.target;
+    float scale = std::pow(0.9f, float(dy)); // one wheel step: 10 % closer
+    float r = std::max(glm::length(offset) * scale, s.camera.near * 2.0f);
+    s.camera.eye = s.camera.target + glm::normalize(offset) * r;
+}
+
+GLuint displayProgram() {
+    auto compile = [](GLenum stage, const char* file) {
+        std::string text = "#version 330 core\n" + std::string(detail::shaderSource(file));
+        const char* src = text.c_str();
+        GLuint sh = glCreateShader(stage);
+        glShaderSource(sh, 1, &src, nullptr);
+        glCompileShader(sh);
+        GLint ok = 0;
+        glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
+        if (!ok) {
+            char log[2048] = {};
+            glGetShaderInfoLog(sh, sizeof log, nullptr, log);
+            core::failEnvironment(std::string("the GL driver rejected ") + file + ": " + log);
+        }
+        return sh;
+    };
+    GLuint vs = compile(GL_VERTEX_SHADER, "display.vert");
+    GLuint fs = compile(GL_FRAGMENT_SHADER, "display.frag");
+    GLuint p = glCreateProgram();
+    glAttachShader(p, vs);
+    glAttachShader(p, fs);
+    glLinkProgram(p);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    GLint ok = 0;
+    glGetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) core::failEnvironment("the GL driver could not link the viewer's display program");
+    return p;
+}
+
+// The window's back buffer as an 8-bit-ready image (values already display-encoded).
+core::Image grabBackBuffer(int width, int height) {
+    std::vector<float> rgb(size_t(width) * size_t(height) * 3);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glReadPixels(0, 0, width, height, GL_RGB, GL_FLOAT, rgb.data());
+    core::Image img;
+    img.width = width;
+    img.height = height;
+    img.channels = {"R", "G", "B"};
+    img.linear = false;
+    img.pixels.resize(rgb.size());
+    size_t row = size_t(width) * 3;
+    for (int y = 0; y < height; ++y) // GL rows bottom first; files top first
+        std::copy_n(&rgb[size_t(height - 1 - y) * row], row, &img.pixels[size_t(y) * row]);
+    return img;
+}
+
+// Rounds the scene's extent into a depth scale for the depth view.
+float depthScale(const core::Scene& scene) {
+    core::Bounds b;
+    for (const auto& o : scene.objects)
+        for (const auto& p : o.mesh.positions) b.extend(p);
+    if (b.empty()) return 1.0f;
+    float far = glm::length(scene.camera.eye - 0.5f * (b.lo + b.hi)) + 0.5f * glm::length(b.hi - b.lo);
+    return 1.0f / std::max(far, 1e-6f);
+}
+
+} // namespace
+
+void runViewer(const core::Scene& scene, const ViewerOptions& options) {
+    if (options.shading == core::ShadingMode::Exact)
+        core::fail("shading mode 'exact' is ray-only; the viewer takes phong, gouraud or flat");
+    glfwSetErrorCallback(onViewerGlfwError);
+    if (!glfwInit())
+        core::failEnvironment("view needs a display: glfwInit failed (" + viewerGlfwError +
+                              "); set DISPLAY or run under xvfb-run -a");
+    struct Terminate {
+        ~Terminate() { glfwTerminate(); }
+    } terminate;
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    GLFWwindow* window = glfwCreateWindow(scene.width, scene.height, "shadediff view", nullptr, nullptr);
+    if (!window)
+        core::failEnvironment("view could not open an OpenGL 3.3 core window (" + viewerGlfwError +
+                              "); install Mesa's GL drivers (libgl1-mesa-dri) or use another display");
+    struct Destroy {
+        GLFWwindow* w;
+        ~Destroy() { glfwDestroyWindow(w); }
+    } destroy{window};
+    glfwMakeContextCurrent(window);
+    glfwSwapInterval(options.frames > 0 ? 0 : 1); // scripted runs do not wait for vsync
+    if (options.verbose)
+        std::fprintf(stderr, "shadediff: view: glfw: GL_RENDERER %s, GL_VERSION %s\n",
+                     reinterpret_cast<const char*>(glGetString(GL_RENDERER)),
+                     reinterpret_cast<const char*>(glGetString(GL_VERSION)));
+
+    ViewState state;
+    state.camera = scene.camera;
+    state.shading = options.shading;
+    state.specularModel = scene.specularModel;
+    glfwSetWindowUserPointer(window, &state);
+    glfwSetKeyCallback(window, onKey);
+    glfwSetMouseButtonCallback(window, onMouseButton);
+    glfwSetCursorPosCallback(window, onCursor);
+    glfwSetScrollCallback(window, onScroll);
+
+    int fbWidth = 0, fbHeight = 0;
+    glfwGetFramebufferSize(window, &fbWidth, &fbHeight);
+    fbWidth = std::max(fbWidth, 1);
+    fbHeight = std::max(fbHeight, 1);
+    SceneRenderer renderer(scene, fbWidth, fbHeight);
+    GLuint display = displayProgram();
+    GLuint emptyVao = 0; // core profile: a draw needs a bound vertex array, even without attributes
+    glGenVertexArrays(1, &emptyVao);
+    glUseProgram(display);
+    glUniform1i(glGetUniformLocation(display, "uLayer"), 0);
+    glUniform1i(glGetUniformLocation(display, "uObjectLayer"), 1);
+    glUniform1f(glGetUniformLocation(display, "uDepthScale"), depthScale(scene));
+    GLint kindLoc = glGetUniformLocation(display, "uKind");
+
+    int frame = 0, screenshots = 0;
+    double titleTime = 0, frameMs = 0;
+    auto last = std::chrono::steady_clock::now();
+    while (!glfwWindowShouldClose(window) && !state.quit) {
+        int w = 0, h = 0;
+        glfwGetFramebufferSize(window, &w, &h);
+        if (w > 0 && h > 0 && (w != renderer.width() || h != renderer.height())) renderer.resize(w, h);
+
+        FrameParams params;
+        params.shading = state.shading;
+        params.specularModel = state.specularModel;
+        params.camera = state.camera;
+        renderer.draw(params);
+
+        const AovView& aov = kAovs[state.aov];
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glViewport(0, 0, renderer.width(), renderer.height());
+        glDisable(GL_DEPTH_TEST);
+        glUseProgram(display);
+        glUniform1i(kindLoc, aov.kind);
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, renderer.layerTexture(aov.kind == 3 ? Layer::Color : aov.layer));
+        glActiveTexture(GL_TEXTURE1);
+        glBindTexture(GL_TEXTURE_2D, renderer.layerTexture(Layer::Object));
+        glBindVertexArray(emptyVao);
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        glBindVertexArray(0);
+
+        ++frame;
+        bool lastFrame = options.frames > 0 && frame >= options.frames;
+        if (state.screenshotRequested || (lastFrame && !options.screenshot.empty())) {
+            std::filesystem::path file = options.screenshot.empty()
+                                             ? std::filesystem::path("shadediff-view-" + std::to_string(screenshots) + ".png")
+                                             : options.screenshot;
+            core::writeImage(grabBackBuffer(renderer.width(), renderer.height()), file);
+            std::fprintf(stderr, "shadediff: view: saved %s\n", file.string().c_str());
+            ++screenshots;
+            state.screenshotRequested = false;
+        }
+        glfwSwapBuffers(window);
+        glfwPollEvents();
+
+        auto now = std::chrono::steady_clock::now();
+        double ms = std::chrono::duration<double, std::milli>(now - last).count();
+        last = now;
+        frameMs = frame == 1 ? ms : 0.9 * frameMs + 0.1 * ms; // smoothed for a readable title
+        titleTime += ms;
+        if (titleTime > 250 || frame == 1) {
+            titleTime = 0;
+            char title[200];
+            std::snprintf(title, sizeof title, "shadediff view - %s, %s specular - %s - %.1f ms",
+                          core::toString(state.shading),
+                          state.specularModel == core::SpecularModel::Phong ? "Phong" : "Blinn-Phong", aov.name,
+                          frameMs);
+            glfwSetWindowTitle(window, title);
+        }
+        if (lastFrame) break;
+    }
+    glDeleteVertexArrays(1, &emptyVao);
+    glDeleteProgram(display);
+}
+
+} // namespace gl
