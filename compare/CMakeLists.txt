@@ -1,3 +1,12 @@
-add_library(compare STATIC src/placeholder.cpp)
+# compare: metrics (mae, rmse, psnr, max_abs, ssim, flip), masks, highlight analysis, maps, reports.
+# No Embree, no GL: it only needs core's images.
+add_library(compare STATIC
+  src/analysis.cpp
+  src/compare.cpp
+  src/flip.cpp
+  src/maps.cpp
+  src/metrics.cpp
+  src/ssim.cpp
+)
 target_include_directories(compare PUBLIC include)
-target_link_libraries(compare PUBLIC core PRIVATE shadediff_warnings)
+target_link_libraries(compare PUBLIC core PRIVATE shadediff_warnings TBB::tbb nlohmann_json::nlohmann_json)

@@ -1,0 +1,309 @@
+// The compare job: prepares two images (layer, colour encoding, mask), computes the metrics and the
+// highlight analyses, and formats the JSON report and the one-screen summary.
+#include "cmp/compare.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include "core/error.h"
+
+namespace cmp {
+
+const char* toString(Verdict verdict) {
+    switch (verdict) {
+    case Verdict::Pass: return "PASS";
+    case Verdict::Warn: return "WARN";
+    case Verdict::Fail: return "FAIL";
+    }
+    return "?";
+}
+
+namespace {
+
+bool contains(const std::vector<Metric>& ms, Metric m) {
+    return std::find(ms.begin(), ms.end(), m) != ms.end();
+}
+
+std::string sizeText(const core::Image& im) {
+    return std::to_string(im.width) + "x" + std::to_string(im.height);
+}
+
+double maskedMean(const std::vector<float>& map, const Mask& mask) {
+    struct Acc {
+        double sum = 0;
+        size_t n = 0;
+    };
+    Acc a = tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, map.size(), 1 << 15), Acc{},
+        [&](const tbb::blocked_range<size_t>& r, Acc acc) {
+            for (size_t i = r.begin(); i < r.end(); ++i)
+                if (mask.kept(i)) {
+                    acc.sum += map[i];
+                    ++acc.n;
+                }
+            return acc;
+        },
+        [](Acc x, const Acc& y) {
+            x.sum += y.sum;
+            x.n += y.n;
+            return x;
+        });
+    return a.n ? a.sum / double(a.n) : std::nan("");
+}
+
+} // namespace
+
+Report compareImages(const core::Image& ref, const core::Image& test, const std::string& refName,
+                     const std::string& testName, const CompareOptions& options) {
+    if (ref.width != test.width || ref.height != test.height)
+        core::fail(refName + " (" + sizeText(ref) + ") and " + testName + " (" + sizeText(test) +
+                   "): the images differ in size");
+    for (auto [im, name] : {std::pair{&ref, &refName}, std::pair{&test, &testName}})
+        if (!hasLayer(*im, options.layer))
+            core::fail(refName + " vs " + testName + ": " + *name + " has " +
+                       (options.layer.empty() ? std::string("no RGB channels") : "no layer '" + options.layer + "'"));
+    if (options.metrics.empty()) core::fail("compare: no metric asked for");
+
+    Report rep;
+    rep.reference = refName;
+    rep.test = testName;
+    rep.width = ref.width;
+    rep.height = ref.height;
+    rep.mask = options.mask;
+    rep.layer = options.layer;
+
+    RgbImage a = extractRgb(ref, options.layer, refName);
+    RgbImage b = extractRgb(test, options.layer, testName);
+    bool aSrgb = !ref.linear, bSrgb = !test.linear;
+    if (aSrgb != bSrgb) {
+        // An 8-bit sRGB file against a linear float one: compare in linear light.
+        if (aSrgb) srgbToLinear(a);
+        else srgbToLinear(b);
+        rep.notes.push_back((aSrgb ? refName : testName) + " is 8-bit sRGB and " + (aSrgb ? testName : refName) +
+                            " is linear: the sRGB values were decoded to linear before comparing");
+        aSrgb = bSrgb = false;
+    } else if (aSrgb) {
+        rep.notes.push_back("both files are sRGB-encoded: metrics use the stored values; flip decodes them to linear");
+    }
+
+    auto refIds = objectIds(ref), testIds = objectIds(test);
+    Mask mask = buildMask(refIds ? &*refIds : nullptr, testIds ? &*testIds : nullptr, a.width, a.height,
+                          options.mask);
+    if (options.mask != MaskMode::All && !mask.fromObjectIds)
+        rep.notes.push_back(std::string("mask '") + toString(options.mask) +
+                            "' needs an object.id layer in both files: every pixel was compared");
+    rep.coverageMismatch = mask.coverageMismatch;
+
+    MetricOptions mo;
+    mo.metrics = options.metrics;
+    mo.refIsSrgb = aSrgb;
+    mo.testIsSrgb = bSrgb;
+    Metric mapMetric = contains(options.metrics, options.heatmapMetric) ? options.heatmapMetric : options.metrics[0];
+    bool reuseFlip = options.keepMaps && mapMetric == Metric::Flip && contains(mo.metrics, Metric::Flip);
+    if (reuseFlip) mo.metrics.erase(std::find(mo.metrics.begin(), mo.metrics.end(), Metric::Flip));
+    rep.metrics = computeMetrics(a, b, mask, mo);
+    if (options.keepMaps) {
+        rep.errorMap = errorMap(a, b, mapMetric, mo);
+        rep.mapMetric = mapMetric;
+        if (reuseFlip && rep.metrics.pixels > 0) rep.metrics.flip = maskedMean(rep.errorMap, mask);
+    }
+    if (contains(options.metrics, Metric::Ssim) && !rep.metrics.ssim && rep.metrics.pixels > 0)
+        rep.notes.push_back("ssim needs at least 11x11 pixels (its window) with masked pixels inside its 5-pixel border");
+    if (rep.metrics.pixels == 0) rep.notes.push_back("the mask keeps no pixel: no metric is defined");
+
+    if (options.analyzeLayers) {
+        for (const char* layer : {"specular", "diffuse"}) {
+            if (!hasLayer(ref, layer) || !hasLayer(test, layer)) continue;
+            LayerAnalysis an = analyzeLayer(extractRgb(ref, layer, refName), extractRgb(test, layer, testName), mask,
+                                            layer, options.analysis);
+            (std::string(layer) == "specular" ? rep.specular : rep.diffuse) = std::move(an);
+        }
+    }
+    if (options.keepMaps) {
+        rep.refRgb = std::move(a);
+        rep.testRgb = std::move(b);
+        rep.refSrgb = aSrgb;
+        rep.testSrgb = bSrgb;
+        rep.maskUsed = std::move(mask);
+    }
+    return rep;
+}
+
+Report compareFiles(const std::filesystem::path& ref, const std::filesystem::path& test,
+                    const CompareOptions& options) {
+    core::Image a, b;
+    for (auto [file, image] : {std::pair{&ref, &a}, std::pair{&test, &b}}) {
+        try {
+            *image = core::readImage(*file);
+        } catch (const core::Error& e) {
+            throw core::Error("cannot compare " + ref.string() + " with " + test.string() + ": " + e.what(),
+                              e.exitCode());
+        }
+    }
+    return compareImages(a, b, ref.string(), test.string(), options);
+}
+
+Verdict judge(const Report& report, Metric metric, std::optional<double> fail, std::optional<double> warn) {
+    if (!fail && !warn) return Verdict::Pass;
+    std::optional<double> v = report.metrics.get(metric);
+    if (!v) core::fail(std::string("--fail/--warn: metric '") + toString(metric) + "' was not computed");
+    if (std::isnan(*v)) return Verdict::Fail;
+    bool higher = higherIsBetter(metric);
+    auto worse = [&](double limit) { return higher ? *v < limit : *v > limit; };
+    if (fail && worse(*fail)) return Verdict::Fail;
+    if (warn && worse(*warn)) return Verdict::Warn;
+    return Verdict::Pass;
+}
+
+namespace {
+
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json analysisJson(const LayerAnalysis& an) {
+    nlohmann::json j;
+    j["layer"] = an.layer;
+    j["threshold"] = an.threshold;
+    j["reference_max"] = number(an.refMax);
+    j["highlight_pixels"] = an.highlightPixels;
+    j["reference_energy"] = number(an.refEnergy);
+    j["test_energy"] = number(an.testEnergy);
+    j["loss"] = number(an.loss);
+    j["highlights_missed"] = an.highlightsMissed;
+    nlohmann::json hs = nlohmann::json::array();
+    for (const Highlight& h : an.highlights)
+        hs.push_back({{"centroid", {number(h.centroidX), number(h.centroidY)}},
+                      {"area", h.area},
+                      {"reference_peak", number(h.refPeak)},
+                      {"test_peak", number(h.testPeak)},
+                      {"energy_lost", number(h.energyLost)},
+                      {"missed", h.missed}});
+    j["highlights"] = hs;
+    return j;
+}
+
+std::string fmt(const char* f, double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+
+} // namespace
+
+std::string toJson(const Report& report, std::optional<Verdict> verdict, std::optional<Metric> judgedMetric,
+                   int indent) {
+    nlohmann::json j;
+    j["reference"] = report.reference;
+    j["test"] = report.test;
+    j["width"] = report.width;
+    j["height"] = report.height;
+    j["pixels"] = report.metrics.pixels;
+    j["mask"] = toString(report.mask);
+    j["layer"] = report.layer.empty() ? "total" : report.layer;
+    nlohmann::json m = nlohmann::json::object();
+    for (Metric metric : allMetrics())
+        if (auto v = report.metrics.get(metric)) m[toString(metric)] = number(*v);
+    j["metrics"] = m;
+    j["identical"] = report.metrics.identical;
+    j["coverage_mismatch"] = report.coverageMismatch;
+    j["notes"] = report.notes;
+    if (report.specular) {
+        j["specular_loss"] = number(report.specular->loss);
+        j["highlights_missed"] = report.specular->highlightsMissed;
+        j["specular"] = analysisJson(*report.specular);
+    }
+    if (report.diffuse) {
+        j["diffuse_loss"] = number(report.diffuse->loss);
+        j["diffuse"] = analysisJson(*report.diffuse);
+    }
+    if (verdict) {
+        j["verdict"] = toString(*verdict);
+        if (judgedMetric) j["judged_metric"] = toString(*judgedMetric);
+    }
+    return j.dump(indent) + "\n";
+}
+
+std::string summary(const Report& report, std::optional<Verdict> verdict, std::optional<Metric> judgedMetric) {
+    std::ostringstream out;
+    out << "reference  " << report.reference << "\n";
+    out << "test       " << report.test << "\n";
+    out << "size       " << report.width << " x " << report.height << ", layer "
+        << (report.layer.empty() ? "total" : report.layer) << "\n";
+    out << "mask       " << toString(report.mask) << ": " << report.metrics.pixels << " pixels, coverage mismatch "
+        << report.coverageMismatch << "\n";
+    for (const std::string& note : report.notes) out << "note       " << note << "\n";
+    for (Metric metric : allMetrics()) {
+        auto v = report.metrics.get(metric);
+        if (!v) continue;
+        std::string name = toString(metric);
+        name.resize(11, ' ');
+        std::string value;
+        if (metric == Metric::Psnr && std::isinf(*v)) value = "inf dB (identical)";
+        else if (metric == Metric::Psnr) value = fmt("%.4f dB", *v);
+        else value = fmt("%.6f", *v);
+        if (judgedMetric && *judgedMetric == metric) value += "   <- judged";
+        out << name << value << "\n";
+    }
+    for (const auto* an : {report.specular ? &*report.specular : nullptr, report.diffuse ? &*report.diffuse : nullptr}) {
+        if (!an) continue;
+        std::string name = an->layer;
+        name.resize(11, ' ');
+        out << name << "loss " << fmt("%.4f", an->loss) << ", " << an->highlights.size() << " highlights ("
+            << an->highlightPixels << " pixels >= " << fmt("%g", an->threshold) << " x max), missed "
+            << an->highlightsMissed << "\n";
+    }
+    if (verdict) out << toString(*verdict) << "\n";
+    return out.str();
+}
+
+namespace {
+
+std::string mapLabel(Metric m) {
+    switch (m) {
+    case Metric::Mae: return "abs error";
+    case Metric::Rmse:
+    case Metric::Psnr: return "sq error";
+    case Metric::MaxAbs: return "max abs";
+    case Metric::Ssim: return "1 - ssim";
+    case Metric::Flip: return "flip";
+    }
+    return "";
+}
+
+void requireMaps(const Report& report) {
+    if (report.errorMap.empty() || report.refRgb.r.empty())
+        core::fail("internal: the report was made without keepMaps");
+}
+
+} // namespace
+
+void writeHeatmap(const Report& report, const std::filesystem::path& file) {
+    requireMaps(report);
+    // FLIP and 1 - SSIM live in [0, 1]: a fixed scale keeps heat maps of different images comparable.
+    float maxValue = report.mapMetric == Metric::Flip || report.mapMetric == Metric::Ssim ? 1.0f : 0.0f;
+    core::writeImage(heatmap(report.errorMap, report.width, report.height, maxValue, mapLabel(report.mapMetric)), file);
+}
+
+void writeSignedMap(const Report& report, const std::filesystem::path& file) {
+    requireMaps(report);
+    core::writeImage(signedMap(report.refRgb, report.testRgb), file);
+}
+
+void writeMontage(const Report& report, const std::filesystem::path& file) {
+    requireMaps(report);
+    float maxValue = report.mapMetric == Metric::Flip || report.mapMetric == Metric::Ssim ? 1.0f : 0.0f;
+    core::Image error = heatmap(report.errorMap, report.width, report.height, maxValue, mapLabel(report.mapMetric));
+    core::writeImage(montage(displayImage(report.refRgb, report.refSrgb), displayImage(report.testRgb, report.testSrgb),
+                             error, "reference", "test", std::string("error: ") + mapLabel(report.mapMetric)),
+                     file);
+}
+
+void writeLostEnergyMap(const LayerAnalysis& analysis, const std::filesystem::path& file) {
+    core::writeImage(heatmap(analysis.lostEnergy, analysis.width, analysis.height, 0.0f, analysis.layer + " lost"), file);
+}
+
+} // namespace cmp

@@ -1,0 +1,367 @@
+// The pixel metrics of docs/cli.md: mae, rmse, psnr, max_abs (one parallel pass), the masks built
+// from object ids, and the per-pixel error maps behind the heat maps. SSIM and FLIP live in ssim.cpp
+// and flip.cpp.
+#include "cmp/metrics.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include "core/error.h"
+
+namespace cmp {
+
+const char* toString(Metric metric) {
+    switch (metric) {
+    case Metric::Mae: return "mae";
+    case Metric::Rmse: return "rmse";
+    case Metric::Psnr: return "psnr";
+    case Metric::MaxAbs: return "max_abs";
+    case Metric::Ssim: return "ssim";
+    case Metric::Flip: return "flip";
+    }
+    return "?";
+}
+
+Metric parseMetric(const std::string& name) {
+    for (Metric m : allMetrics())
+        if (name == toString(m)) return m;
+    core::fail("unknown metric '" + name + "' (allowed: mae, rmse, psnr, max_abs, ssim, flip)");
+}
+
+std::vector<Metric> parseMetricList(const std::string& list) {
+    std::vector<Metric> out;
+    size_t start = 0;
+    while (start <= list.size()) {
+        size_t comma = list.find(',', start);
+        if (comma == std::string::npos) comma = list.size();
+        std::string name = list.substr(start, comma - start);
+        if (name.empty()) core::fail("--metric: empty name in '" + list + "' (a comma-separated list)");
+        Metric m = parseMetric(name);
+        if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+        start = comma + 1;
+    }
+    return out;
+}
+
+const std::vector<Metric>& allMetrics() {
+    static const std::vector<Metric> all = {Metric::Mae, Metric::Rmse, Metric::Psnr,
+                                            Metric::MaxAbs, Metric::Ssim, Metric::Flip};
+    return all;
+}
+
+bool higherIsBetter(Metric metric) { return metric == Metric::Psnr || metric == Metric::Ssim; }
+
+const char* toString(MaskMode mode) {
+    switch (mode) {
+    case MaskMode::All: return "all";
+    case MaskMode::Covered: return "covered";
+    case MaskMode::Interior: return "interior";
+    }
+    return "?";
+}
+
+MaskMode parseMaskMode(const std::string& name) {
+    if (name == "all") return MaskMode::All;
+    if (name == "covered") return MaskMode::Covered;
+    if (name == "interior") return MaskMode::Interior;
+    core::fail("unknown mask '" + name + "' (allowed: all, covered, interior)");
+}
+
+namespace {
+
+int findChannel(const core::Image& image, const std::string& name) {
+    for (size_t i = 0; i < image.channels.size(); ++i)
+        if (image.channels[i] == name) return int(i);
+    return -1;
+}
+
+// The channel indices of `layer`'s RGB, or {-1, -1, -1}.
+std::array<int, 3> layerChannels(const core::Image& image, const std::string& layer) {
+    std::array<int, 3> idx{-1, -1, -1};
+    if (layer.empty() || layer == "color") {
+        idx = {findChannel(image, "R"), findChannel(image, "G"), findChannel(image, "B")};
+        if (idx[0] >= 0 && idx[1] >= 0 && idx[2] >= 0) return idx;
+        // Files without named RGB (a grey PNG reads as "Y", or unnamed channels): take the first
+        // channels that belong to no layer, replicating a single one.
+        std::vector<int> plain;
+        for (size_t i = 0; i < image.channels.size(); ++i)
+            if (image.channels[i].find('.') == std::string::npos && image.channels[i] != "A")
+                plain.push_back(int(i));
+        if (plain.size() >= 3) return {plain[0], plain[1], plain[2]};
+        if (plain.size() >= 1) return {plain[0], plain[0], plain[0]};
+        return {-1, -1, -1};
+    }
+    idx = {findChannel(image, layer + ".R"), findChannel(image, layer + ".G"), findChannel(image, layer + ".B")};
+    if (idx[0] >= 0 && idx[1] >= 0 && idx[2] >= 0) return idx;
+    // One-channel layers (depth.Z, object.id) are compared as grey.
+    for (const char* single : {".Z", ".id", ".Y", ".X", ".U"}) {
+        int c = findChannel(image, layer + single);
+        if (c >= 0) return {c, c, c};
+    }
+    return {-1, -1, -1};
+}
+
+} // namespace
+
+bool hasLayer(const core::Image& image, const std::string& layer) {
+    return layerChannels(image, layer)[0] >= 0;
+}
+
+RgbImage extractRgb(const core::Image& image, const std::string& layer, const std::string& displayName) {
+    auto idx = layerChannels(image, layer);
+    if (idx[0] < 0) {
+        std::string what = layer.empty() ? std::string("no RGB channels") : "no layer '" + layer + "'";
+        core::fail(displayName + ": " + what);
+    }
+    RgbImage out;
+    out.width = image.width;
+    out.height = image.height;
+    size_t n = out.pixelCount(), nc = image.channels.size();
+    SD_CHECK(image.pixels.size() == n * nc);
+    out.r.resize(n);
+    out.g.resize(n);
+    out.b.resize(n);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t i = range.begin(); i < range.end(); ++i) {
+            const float* p = &image.pixels[i * nc];
+            out.r[i] = p[idx[0]];
+            out.g[i] = p[idx[1]];
+            out.b[i] = p[idx[2]];
+        }
+    });
+    return out;
+}
+
+float srgbToLinear(float c) {
+    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+float linearToSrgb(float c) {
+    return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+}
+
+void srgbToLinear(RgbImage& image) {
+    // 8-bit inputs have 256 distinct values: a table keeps the decode exact and cheap; other values
+    // go through the formula.
+    static const std::array<float, 256> table = [] {
+        std::array<float, 256> t{};
+        for (int i = 0; i < 256; ++i) t[size_t(i)] = srgbToLinear(float(i) / 255.0f);
+        return t;
+    }();
+    for (int c = 0; c < 3; ++c) {
+        auto& p = image.plane(c);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, p.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
+            for (size_t i = range.begin(); i < range.end(); ++i) {
+                float v = p[i];
+                float code = v * 255.0f;
+                float rounded = std::nearbyint(code);
+                if (rounded >= 0 && rounded <= 255 && rounded / 255.0f == v) p[i] = table[size_t(rounded)];
+                else p[i] = srgbToLinear(v);
+            }
+        });
+    }
+}
+
+size_t Mask::count() const {
+    if (keep.empty()) return size_t(width) * size_t(height);
+    size_t n = 0;
+    for (uint8_t k : keep) n += k != 0;
+    return n;
+}
+
+std::optional<std::vector<uint32_t>> objectIds(const core::Image& image) {
+    int c = findChannel(image, "object.id");
+    if (c < 0) return std::nullopt;
+    size_t n = size_t(image.width) * size_t(image.height), nc = image.channels.size();
+    std::vector<uint32_t> ids(n);
+    for (size_t i = 0; i < n; ++i) {
+        float v = image.pixels[i * nc + size_t(c)];
+        ids[i] = v > 0 ? uint32_t(std::lround(v)) : 0u;
+    }
+    return ids;
+}
+
+Mask buildMask(const std::vector<uint32_t>* refIds, const std::vector<uint32_t>* testIds, int width,
+               int height, MaskMode mode) {
+    Mask mask;
+    mask.width = width;
+    mask.height = height;
+    if (!refIds || !testIds) return mask;
+    size_t n = size_t(width) * size_t(height);
+    SD_CHECK(refIds->size() == n && testIds->size() == n);
+    mask.fromObjectIds = true;
+    const auto& a = *refIds;
+    const auto& b = *testIds;
+    for (size_t i = 0; i < n; ++i) mask.coverageMismatch += a[i] != b[i];
+    if (mode == MaskMode::All) return mask;
+    mask.keep.assign(n, 0);
+    tbb::parallel_for(0, height, [&](int y) {
+        for (int x = 0; x < width; ++x) {
+            size_t i = size_t(y) * width + x;
+            bool keep = a[i] == b[i];
+            if (keep && mode == MaskMode::Interior) {
+                // Drop the 1-pixel band on both sides of every change of object, in either image,
+                // so silhouette aliasing never counts as shading error.
+                for (int dy = -1; dy <= 1 && keep; ++dy)
+                    for (int dx = -1; dx <= 1 && keep; ++dx) {
+                        int nx = x + dx, ny = y + dy;
+                        if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
+                        size_t j = size_t(ny) * width + nx;
+                        if (a[j] != a[i] || b[j] != b[i]) keep = false;
+                    }
+            }
+            mask.keep[i] = keep ? 1 : 0;
+        }
+    });
+    return mask;
+}
+
+std::optional<double> Metrics::get(Metric metric) const {
+    switch (metric) {
+    case Metric::Mae: return mae;
+    case Metric::Rmse: return rmse;
+    case Metric::Psnr: return psnr;
+    case Metric::MaxAbs: return maxAbs;
+    case Metric::Ssim: return ssim;
+    case Metric::Flip: return flip;
+    }
+    return std::nullopt;
+}
+
+namespace {
+
+struct Sums {
+    double abs = 0, sq = 0, max = 0;
+    size_t pixels = 0;
+};
+
+// One pass over the mask: sum |d|, sum d^2 and max |d| over the three channels.
+Sums differenceSums(const RgbImage& ref, const RgbImage& test, const Mask& mask) {
+    size_t n = ref.pixelCount();
+    return tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, n, 1 << 15), Sums{},
+        [&](const tbb::blocked_range<size_t>& range, Sums s) {
+            // Per-chunk float partial sums are exact enough (<= 32k terms) and let the loop vectorize;
+            // the chunks are added in double.
+            double absSum = 0, sqSum = 0;
+            float maxAbs = float(s.max);
+            size_t count = 0;
+            for (size_t i = range.begin(); i < range.end(); ++i) {
+                if (!mask.kept(i)) continue;
+                float dr = test.r[i] - ref.r[i], dg = test.g[i] - ref.g[i], db = test.b[i] - ref.b[i];
+                double ar = std::fabs(double(dr)), ag = std::fabs(double(dg)), ab = std::fabs(double(db));
+                absSum += ar + ag + ab;
+                sqSum += ar * ar + ag * ag + ab * ab;
+                maxAbs = std::max({maxAbs, std::fabs(dr), std::fabs(dg), std::fabs(db)});
+                ++count;
+            }
+            s.abs += absSum;
+            s.sq += sqSum;
+            s.max = maxAbs;
+            s.pixels += count;
+            return s;
+        },
+        [](Sums a, const Sums& b) {
+            a.abs += b.abs;
+            a.sq += b.sq;
+            a.max = std::max(a.max, b.max);
+            a.pixels += b.pixels;
+            return a;
+        });
+}
+
+bool wants(const MetricOptions& o, Metric m) {
+    return std::find(o.metrics.begin(), o.metrics.end(), m) != o.metrics.end();
+}
+
+// FLIP reads 8-bit files through the sRGB decode and float files as linear clamped to [0, 1].
+RgbImage flipInput(const RgbImage& image, bool isSrgb) {
+    RgbImage out = image;
+    if (isSrgb) srgbToLinear(out);
+    for (int c = 0; c < 3; ++c)
+        for (float& v : out.plane(c)) v = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
+    return out;
+}
+
+} // namespace
+
+double defaultPixelsPerDegree() { return 0.7 * 3840.0 / 0.7 * M_PI / 180.0; }
+
+Metrics computeMetrics(const RgbImage& ref, const RgbImage& test, const Mask& mask,
+                       const MetricOptions& options) {
+    SD_CHECK(ref.width == test.width && ref.height == test.height);
+    SD_CHECK(mask.keep.empty() || mask.keep.size() == ref.pixelCount());
+    Metrics m;
+    Sums s = differenceSums(ref, test, mask);
+    m.pixels = s.pixels;
+    if (s.pixels == 0) return m; // nothing in the mask: every metric stays undefined
+    double values = 3.0 * double(s.pixels);
+    double mse = s.sq / values;
+    m.identical = mse == 0;
+    if (wants(options, Metric::Mae)) m.mae = s.abs / values;
+    if (wants(options, Metric::Rmse)) m.rmse = std::sqrt(mse);
+    if (wants(options, Metric::Psnr))
+        m.psnr = mse == 0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(1.0 / mse);
+    if (wants(options, Metric::MaxAbs)) m.maxAbs = s.max;
+    if (wants(options, Metric::Ssim) && ref.width >= 11 && ref.height >= 11) {
+        double sum = 0;
+        bool ok = true;
+        for (int c = 0; c < 3 && ok; ++c) {
+            double v = ssimChannel(ref.plane(c), test.plane(c), ref.width, ref.height, mask);
+            if (std::isnan(v)) ok = false;
+            sum += v;
+        }
+        if (ok) m.ssim = sum / 3.0;
+    }
+    if (wants(options, Metric::Flip)) {
+        std::vector<float> map = flipMap(flipInput(ref, options.refIsSrgb), flipInput(test, options.testIsSrgb),
+                                         options.flipPixelsPerDegree);
+        double sum = tbb::parallel_reduce(
+            tbb::blocked_range<size_t>(0, map.size(), 1 << 15), 0.0,
+            [&](const tbb::blocked_range<size_t>& r, double acc) {
+                for (size_t i = r.begin(); i < r.end(); ++i)
+                    if (mask.kept(i)) acc += map[i];
+                return acc;
+            },
+            [](double a, double b) { return a + b; });
+        m.flip = sum / double(s.pixels);
+    }
+    return m;
+}
+
+std::vector<float> errorMap(const RgbImage& ref, const RgbImage& test, Metric metric,
+                            const MetricOptions& options) {
+    size_t n = ref.pixelCount();
+    std::vector<float> out(n, 0.0f);
+    switch (metric) {
+    case Metric::Ssim: {
+        out = ssimMap(ref, test);
+        for (float& v : out) v = std::max(0.0f, 1.0f - v);
+        return out;
+    }
+    case Metric::Flip:
+        return flipMap(flipInput(ref, options.refIsSrgb), flipInput(test, options.testIsSrgb),
+                       options.flipPixelsPerDegree);
+    default: break;
+    }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t i = range.begin(); i < range.end(); ++i) {
+            float dr = std::fabs(test.r[i] - ref.r[i]), dg = std::fabs(test.g[i] - ref.g[i]),
+                  db = std::fabs(test.b[i] - ref.b[i]);
+            switch (metric) {
+            case Metric::Mae: out[i] = (dr + dg + db) / 3.0f; break;
+            case Metric::MaxAbs: out[i] = std::max({dr, dg, db}); break;
+            default: out[i] = (dr * dr + dg * dg + db * db) / 3.0f; break; // rmse, psnr: squared error
+            }
+        }
+    });
+    return out;
+}
+
+} // namespace cmp
