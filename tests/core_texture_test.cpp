@@ -363,3 +363,32 @@ TEST(LoadTextureFile, ErrorsNameTheFile) {
     }
     fs::remove_all(dir);
 }
+
+TEST(LoadTextureFile, LargeImageReadInBandsKeepsEveryRow) {
+    // 1024 x 1100 RGBA floats is more than one read band (4M floats): rows must still land in
+    // their flipped place.
+    fs::path dir = tempFolder("bands");
+    core::Image img;
+    img.width = 1024;
+    img.height = 1100;
+    img.channels = {"R", "G", "B", "A"};
+    img.pixels.resize(size_t(img.width) * img.height * 4);
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            float* p = &img.pixels[(size_t(y) * img.width + x) * 4];
+            p[0] = float(y);
+            p[1] = float(x);
+            p[2] = 0.5f;
+            p[3] = 1.0f;
+        }
+    core::writeImage(img, dir / "big.exr");
+    Texture t = core::loadTextureFile(dir / "big.exr", core::ColorSpace::Linear);
+    ASSERT_EQ(t.width, 1024);
+    ASSERT_EQ(t.height, 1100);
+    for (int j : {0, 1, 75, 76, 77, 1023, 1024, 1025, 1099})
+        for (int i : {0, 511, 1023}) {
+            EXPECT_EQ(t.texel(i, j).r, float(1099 - j)) << i << "," << j;
+            EXPECT_EQ(t.texel(i, j).g, float(i)) << i << "," << j;
+        }
+    fs::remove_all(dir);
+}

@@ -62,14 +62,6 @@ Texture loadTextureFile(const std::filesystem::path& file, ColorSpace colorSpace
         in->close();
         fail(name + ": texture has no channels");
     }
-    std::vector<float> raw(size_t(w) * size_t(h) * size_t(nc));
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, raw.data())) {
-        std::string msg = takeOiioError(in.get());
-        in->close();
-        fail(name + ": cannot read texture pixels: " + msg);
-    }
-    in->close();
-
     Texture tex;
     tex.name = name;
     tex.width = w;
@@ -77,20 +69,33 @@ Texture loadTextureFile(const std::filesystem::path& file, ColorSpace colorSpace
     tex.texels.resize(size_t(w) * size_t(h));
     const bool decode = colorSpace == ColorSpace::Srgb;
     auto rgb = [decode](float v) { return decode ? srgbToLinear(v) : v; };
-    for (int y = 0; y < h; ++y) {
-        const int row = h - 1 - y; // file row 0 is the top; GL row 0 is the bottom
-        for (int x = 0; x < w; ++x) {
-            const float* p = &raw[(size_t(y) * size_t(w) + size_t(x)) * size_t(nc)];
-            glm::vec4 t;
-            switch (nc) {
-            case 1: t = glm::vec4(rgb(p[0]), rgb(p[0]), rgb(p[0]), 1.0f); break;
-            case 2: t = glm::vec4(rgb(p[0]), rgb(p[0]), rgb(p[0]), p[1]); break;
-            case 3: t = glm::vec4(rgb(p[0]), rgb(p[1]), rgb(p[2]), 1.0f); break;
-            default: t = glm::vec4(rgb(p[0]), rgb(p[1]), rgb(p[2]), p[3]); break; // extra channels ignored
+    // A band of rows at a time, so a large texture does not need a second full-size float copy.
+    const int band = std::max(1, int((size_t(1) << 22) / (size_t(w) * size_t(nc))));
+    std::vector<float> raw(size_t(std::min(band, h)) * size_t(w) * size_t(nc));
+    for (int y0 = 0; y0 < h; y0 += band) {
+        const int y1 = std::min(h, y0 + band);
+        if (!in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, 0, nc, OIIO::TypeDesc::FLOAT, raw.data())) {
+            std::string msg = takeOiioError(in.get());
+            in->close();
+            fail(name + ": cannot read texture pixels: " + msg);
+        }
+        for (int y = y0; y < y1; ++y) {
+            const int row = h - 1 - y; // file row 0 is the top; GL row 0 is the bottom
+            for (int x = 0; x < w; ++x) {
+                const float* p = &raw[(size_t(y - y0) * size_t(w) + size_t(x)) * size_t(nc)];
+                glm::vec4 t;
+                switch (nc) {
+                case 1: t = glm::vec4(rgb(p[0]), rgb(p[0]), rgb(p[0]), 1.0f); break;
+                case 2: t = glm::vec4(rgb(p[0]), rgb(p[0]), rgb(p[0]), p[1]); break;
+                case 3: t = glm::vec4(rgb(p[0]), rgb(p[1]), rgb(p[2]), 1.0f); break;
+                default: t = glm::vec4(rgb(p[0]), rgb(p[1]), rgb(p[2]), p[3]); break; // extra channels ignored
+                }
+                tex.texels[size_t(row) * size_t(w) + size_t(x)] = t;
             }
-            tex.texels[size_t(row) * size_t(w) + size_t(x)] = t;
         }
     }
+    in->close();
+    takeOiioError(in.get()); // nothing may stay pending for OIIO to print later
     return tex;
 }
 
