@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# Runs each libFuzzer target for a set time (docs/hardening.md).
+#   scripts/fuzz.sh [-t SECONDS] [-j JOBS] [--no-build] [TARGET...]
+# TARGET: fuzz_scene, fuzz_obj, fuzz_image (default: all three, one after the other).
+# Builds the `fuzz` preset (clang-14) into build-fuzz/ first unless --no-build. The working corpus
+# is build-fuzz/corpus/TARGET, seeded from fuzz/corpus/TARGET, the scenes in scenes/, the test data
+# in tests/data and Debian's assimp-testmodels (/usr/share/assimp/models/OBJ). Crashes, leaks,
+# timeouts and out-of-memory inputs land in build-fuzz/artifacts/TARGET/; the script exits 1 when a
+# target found one. Turn each into a test (tests/data/regress/ or tests/bad/) before fixing it.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+seconds=60
+build=1
+targets=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    -t) seconds=$2; shift 2 ;;
+    --no-build) build=0; shift ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    fuzz_scene|fuzz_obj|fuzz_image) targets+=("$1"); shift ;;
+    *) echo "fuzz.sh: unknown argument '$1'" >&2; exit 2 ;;
+  esac
+done
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_obj fuzz_image)
+bdir="$root/build-fuzz"
+
+if [ $build = 1 ]; then
+  (cd "$root" && cmake --preset fuzz >/dev/null && cmake --build --preset fuzz)
+fi
+
+# Packs a main file and its companions into the "%%file NAME" format of fuzz/fuzz_files.h.
+pack() { # out main [name file]...
+  local out=$1 main=$2; shift 2
+  { cat "$main"; while [ $# -gt 1 ]; do printf '\n%%%%file %s\n' "$1"; cat "$2"; shift 2; done; } > "$out"
+}
+
+seed_corpus() { # target dir
+  local t=$1 dir=$2 f
+  mkdir -p "$dir"
+  cp "$root/fuzz/corpus/${t#fuzz_}/"* "$dir/" 2>/dev/null || true
+  case "$t" in
+    fuzz_scene)
+      for f in "$root"/scenes/*.json "$root"/tests/data/*.json; do
+        [ -f "$f" ] && [ "$(stat -c %s "$f")" -lt 65536 ] && cp "$f" "$dir/seed_$(basename "$f")"
+      done ;;
+    fuzz_obj)
+      for f in /usr/share/assimp/models/OBJ/*.obj "$root"/scenes/*/*.obj "$root"/tests/data/*.obj; do
+        [ -f "$f" ] && [ "$(stat -c %s "$f")" -lt 65536 ] || continue
+        # Bring the MTL files it names along, so the material path is fuzzed too.
+        local args=() m
+        for m in $(sed -n 's/^[[:space:]]*mtllib[[:space:]]\+\([^[:space:]]*\).*/\1/p' "$f" | tr -d '\r'); do
+          [ -f "$(dirname "$f")/$m" ] && args+=("$m" "$(dirname "$f")/$m")
+        done
+        pack "$dir/seed_$(basename "$f").txt" "$f" "${args[@]}"
+      done ;;
+    fuzz_image)
+      # The first byte picks the extension (fuzz/fuzz_image.cpp): 0 png, 1 exr, 2 jpg, 3 tif.
+      for f in "$root"/tests/data/*.png "$root"/tests/data/*.exr "$root"/scenes/*/*.png /usr/share/assimp/models/OBJ/*.jpg; do
+        [ -f "$f" ] && [ "$(stat -c %s "$f")" -lt 65536 ] || continue
+        case "$f" in *.png) b='\x00' ;; *.exr) b='\x01' ;; *.jpg) b='\x02' ;; *) continue ;; esac
+        { printf "$b"; cat "$f"; } > "$dir/seed_$(basename "$f")"
+      done ;;
+  esac
+}
+
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0}"
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:suppressions=$root/tests/sanitizers/ubsan.supp}"
+found=0
+for t in "${targets[@]}"; do
+  corpus="$bdir/corpus/$t"
+  artifacts="$bdir/artifacts/$t"
+  seed_corpus "$t" "$corpus"
+  mkdir -p "$artifacts"
+  echo "== $t: ${seconds}s, corpus $(ls "$corpus" | wc -l) files"
+  # -timeout: one input taking over 10 s is a hang. -malloc_limit_mb: one allocation past 4400 MiB
+  # is a missing limit check (the largest legal image, 16384^2 RGBA float, is 4 GiB; a header may
+  # claim that much before its data turn out to be missing, which is allowed).
+  # OIIO and libpng print their own warnings; only the fuzzer's report matters, so keep a log.
+  if ! "$bdir/fuzz/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=6144 -malloc_limit_mb=4400 \
+        -print_final_stats=1 -artifact_prefix="$artifacts/" "$corpus" > "$bdir/$t.log" 2>&1; then
+    found=1
+    echo "$t: FOUND A PROBLEM (log $bdir/$t.log, inputs in $artifacts):"
+    grep -E "ERROR|SUMMARY|Test unit written" "$bdir/$t.log" | head -5
+  fi
+  grep -E "^stat::(number_of_executed_units|average_exec_per_sec|new_units_added)" "$bdir/$t.log" | tr '\n' ' '; echo
+done
+exit $found
