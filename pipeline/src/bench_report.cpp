@@ -1,0 +1,510 @@
+// Bench results: results.csv, results.json and report.html with inline SVG plots written here
+// (log axes, legends), and the headline table of the triangles each mode needs.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/image.h"
+#include "pipeline/bench.h"
+
+namespace pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+
+constexpr double kPi = 3.14159265358979323846;
+// Headline criteria (issue 6): the mesh is fine enough when both hold, vs the exact reference.
+constexpr double kFlipTarget = 0.05;
+constexpr double kSpecularLossTarget = 0.10;
+// Values at or below this are drawn on the floor of a log axis (an exact match has error 0).
+constexpr double kLogFloor = 1e-6;
+
+const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
+                          "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+
+std::string fmt(double v, const char* f = "%.4g") {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+
+std::string escapeHtml(const std::string& s) {
+    std::string out;
+    for (char c : s) {
+        switch (c) {
+        case '&': out += "&amp;"; break;
+        case '<': out += "&lt;"; break;
+        case '>': out += "&gt;"; break;
+        case '"': out += "&quot;"; break;
+        default: out += c;
+        }
+    }
+    return out;
+}
+
+std::string csvCell(const BenchValue& v) {
+    if (std::holds_alternative<std::monostate>(v)) return "";
+    if (std::holds_alternative<double>(v)) return fmt(std::get<double>(v), "%.10g");
+    const std::string& s = std::get<std::string>(v);
+    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+}
+
+std::vector<std::string> columnsOf(const std::vector<BenchRow>& rows) {
+    std::vector<std::string> cols;
+    std::set<std::string> seen;
+    for (const auto& r : rows)
+        for (const auto& [k, v] : r.cells)
+            if (seen.insert(k).second) cols.push_back(k);
+    return cols;
+}
+
+void writeText(const fs::path& file, const std::string& text) {
+    core::writeAtomically(file, [&](const fs::path& tmp) {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        out.close();
+        if (!out) core::failEnvironment(file.string() + ": cannot write the file");
+    });
+}
+
+// ---- SVG charts -------------------------------------------------------------------------------
+
+struct Series {
+    std::string label;
+    std::vector<std::pair<double, double>> points; // (x, y), drawn in x order
+    std::string color;
+    bool dashed = false;
+    bool markers = true;
+    bool line = true;
+};
+
+struct Axis {
+    bool log = true;
+    double lo = 0, hi = 1; // data range (log10 for log axes)
+    std::string label;
+};
+
+Axis makeAxis(const std::vector<double>& values, bool log, const std::string& label, std::optional<double> fixedLo,
+              std::optional<double> fixedHi) {
+    Axis a;
+    a.log = log;
+    a.label = label;
+    double lo = 1e300, hi = -1e300;
+    for (double v : values) {
+        if (!std::isfinite(v)) continue;
+        if (log) v = std::log10(std::max(v, kLogFloor));
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+    }
+    if (lo > hi) lo = 0, hi = 1;
+    if (log) {
+        lo = std::floor(lo + 1e-9);
+        hi = std::ceil(hi - 1e-9);
+        if (hi <= lo) hi = lo + 1;
+    } else {
+        if (hi <= lo) hi = lo + 1;
+        double pad = 0.05 * (hi - lo);
+        lo -= pad;
+        hi += pad;
+    }
+    if (fixedLo) a.lo = *fixedLo; else a.lo = lo;
+    if (fixedHi) a.hi = *fixedHi; else a.hi = hi;
+    return a;
+}
+
+double axisT(const Axis& a, double v) {
+    if (a.log) v = std::log10(std::max(v, kLogFloor));
+    return (v - a.lo) / (a.hi - a.lo);
+}
+
+std::string tickLabel(double e) { // 10^e
+    if (e >= 0 && e <= 4) return fmt(std::pow(10.0, e), "%.0f");
+    if (e < 0 && e >= -3) return fmt(std::pow(10.0, e), "%g");
+    return "1e" + fmt(e, "%.0f");
+}
+
+std::string svgChart(const std::string& title, const Axis& x, const Axis& y, const std::vector<Series>& series) {
+    const int w = 420, h = 270, ml = 58, mr = 112, mt = 26, mb = 42;
+    const int pw = w - ml - mr, ph = h - mt - mb;
+    auto px = [&](double v) { return ml + axisT(x, v) * pw; };
+    auto py = [&](double v) { return mt + (1 - axisT(y, v)) * ph; };
+    std::ostringstream s;
+    s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h << "' viewBox='0 0 " << w << " "
+      << h << "' font-family='sans-serif' font-size='10'>\n";
+    s << "<rect x='0' y='0' width='" << w << "' height='" << h << "' fill='white'/>\n";
+    s << "<text x='" << ml + pw / 2 << "' y='15' text-anchor='middle' font-size='12' font-weight='bold'>"
+      << escapeHtml(title) << "</text>\n";
+    // Grid and ticks.
+    auto ticks = [&](const Axis& a, bool isX) {
+        std::vector<std::pair<double, bool>> t; // value in data units, major?
+        if (a.log) {
+            for (int e = int(std::floor(a.lo)); e <= int(std::ceil(a.hi)); ++e)
+                for (int m = 1; m <= 9; ++m) {
+                    double v = m * std::pow(10.0, e);
+                    double lv = std::log10(v);
+                    if (lv < a.lo - 1e-9 || lv > a.hi + 1e-9) continue;
+                    t.emplace_back(v, m == 1);
+                }
+        } else {
+            double span = a.hi - a.lo;
+            double step = std::pow(10.0, std::floor(std::log10(span / 5)));
+            if (span / step > 10) step *= 2;
+            if (span / step > 10) step *= 2.5;
+            for (double v = std::ceil(a.lo / step) * step; v <= a.hi + 1e-12; v += step) t.emplace_back(v, true);
+        }
+        for (auto [v, major] : t) {
+            if (isX) {
+                double xx = px(v);
+                s << "<line x1='" << xx << "' y1='" << mt << "' x2='" << xx << "' y2='" << mt + ph << "' stroke='"
+                  << (major ? "#ccc" : "#eee") << "'/>\n";
+                if (major)
+                    s << "<text x='" << xx << "' y='" << mt + ph + 13 << "' text-anchor='middle'>"
+                      << (a.log ? tickLabel(std::round(std::log10(v))) : fmt(v, "%g")) << "</text>\n";
+            } else {
+                double yy = py(v);
+                s << "<line x1='" << ml << "' y1='" << yy << "' x2='" << ml + pw << "' y2='" << yy << "' stroke='"
+                  << (major ? "#ccc" : "#eee") << "'/>\n";
+                if (major)
+                    s << "<text x='" << ml - 4 << "' y='" << yy + 3 << "' text-anchor='end'>"
+                      << (a.log ? tickLabel(std::round(std::log10(v))) : fmt(v, "%g")) << "</text>\n";
+            }
+        }
+    };
+    ticks(x, true);
+    ticks(y, false);
+    s << "<rect x='" << ml << "' y='" << mt << "' width='" << pw << "' height='" << ph
+      << "' fill='none' stroke='#333'/>\n";
+    s << "<text x='" << ml + pw / 2 << "' y='" << h - 6 << "' text-anchor='middle'>" << escapeHtml(x.label)
+      << (x.log ? " (log)" : "") << "</text>\n";
+    s << "<text transform='translate(12," << mt + ph / 2 << ") rotate(-90)' text-anchor='middle'>"
+      << escapeHtml(y.label) << (y.log ? " (log)" : "") << "</text>\n";
+    // Data, clipped to the plot.
+    static int clipId = 0;
+    int id = ++clipId;
+    s << "<clipPath id='c" << id << "'><rect x='" << ml << "' y='" << mt << "' width='" << pw << "' height='" << ph
+      << "'/></clipPath>\n<g clip-path='url(#c" << id << ")'>\n";
+    for (const auto& se : series) {
+        std::vector<std::pair<double, double>> pts = se.points;
+        std::sort(pts.begin(), pts.end());
+        if (se.line && pts.size() > 1) {
+            s << "<polyline fill='none' stroke='" << se.color << "' stroke-width='1.6'"
+              << (se.dashed ? " stroke-dasharray='5,3'" : "") << " points='";
+            for (auto [a, b] : pts) s << fmt(px(a), "%.1f") << "," << fmt(py(b), "%.1f") << " ";
+            s << "'/>\n";
+        }
+        if (se.markers)
+            for (auto [a, b] : pts)
+                s << "<circle cx='" << fmt(px(a), "%.1f") << "' cy='" << fmt(py(b), "%.1f") << "' r='2.6' fill='"
+                  << se.color << "'><title>" << escapeHtml(se.label) << ": " << fmt(a) << ", " << fmt(b)
+                  << "</title></circle>\n";
+    }
+    s << "</g>\n";
+    // Legend on the right.
+    int ly = mt + 4;
+    for (const auto& se : series) {
+        int lx = ml + pw + 8;
+        s << "<line x1='" << lx << "' y1='" << ly << "' x2='" << lx + 16 << "' y2='" << ly << "' stroke='" << se.color
+          << "' stroke-width='2'" << (se.dashed ? " stroke-dasharray='4,2'" : "")
+          << (se.line ? "" : " stroke-opacity='0'") << "/>";
+        if (se.markers) s << "<circle cx='" << lx + 8 << "' cy='" << ly << "' r='2.6' fill='" << se.color << "'/>";
+        s << "<text x='" << lx + 20 << "' y='" << ly + 3 << "'>" << escapeHtml(se.label) << "</text>\n";
+        ly += 13;
+        if (ly > h - mb) break;
+    }
+    s << "</svg>\n";
+    return s.str();
+}
+
+// ---- grouping ----------------------------------------------------------------------------------
+
+// The parameter columns of a row and their roles, from its "parameters" cell ("name:role;...").
+std::vector<std::pair<std::string, std::string>> parameterRoles(const BenchRow& r) {
+    std::vector<std::pair<std::string, std::string>> out;
+    std::string spec = r.text("parameters");
+    size_t start = 0;
+    while (start < spec.size()) {
+        size_t end = spec.find(';', start);
+        if (end == std::string::npos) end = spec.size();
+        std::string item = spec.substr(start, end - start);
+        size_t colon = item.find(':');
+        if (colon != std::string::npos) out.emplace_back(item.substr(0, colon), item.substr(colon + 1));
+        start = end + 1;
+    }
+    return out;
+}
+
+std::string panelKey(const BenchRow& r) {
+    std::string key = r.text("sweep");
+    for (const auto& [c, role] : parameterRoles(r))
+        if (role == "group") key += ", " + c + "=" + r.text(c);
+    return key;
+}
+
+std::string seriesKey(const BenchRow& r) {
+    for (const auto& [c, role] : parameterRoles(r))
+        if (role == "shininess") return "f=" + r.text(c);
+    return "f=" + r.text("f");
+}
+
+double seriesOrder(const BenchRow& r) { return r.number("f").value_or(0); }
+
+// The smallest tested triangle count from which every larger tested count meets the targets.
+std::optional<double> trianglesNeeded(std::vector<const BenchRow*> rows) {
+    std::sort(rows.begin(), rows.end(), [](const BenchRow* a, const BenchRow* b) {
+        return a->number("triangles").value_or(0) < b->number("triangles").value_or(0);
+    });
+    std::optional<double> needed;
+    for (auto it = rows.rbegin(); it != rows.rend(); ++it) {
+        auto flip = (*it)->number("flip");
+        auto loss = (*it)->number("specular_loss");
+        bool ok = flip && *flip < kFlipTarget && (!loss || *loss < kSpecularLossTarget);
+        if (!ok) break;
+        needed = (*it)->number("triangles");
+    }
+    return needed;
+}
+
+} // namespace
+
+void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, const std::string& title) {
+    std::vector<std::string> cols = columnsOf(rows);
+    // results.csv
+    {
+        std::ostringstream s;
+        for (size_t i = 0; i < cols.size(); ++i) s << (i ? "," : "") << csvCell(cols[i]);
+        s << "\n";
+        for (const auto& r : rows) {
+            for (size_t i = 0; i < cols.size(); ++i) {
+                const BenchValue* v = r.find(cols[i]);
+                s << (i ? "," : "") << (v ? csvCell(*v) : "");
+            }
+            s << "\n";
+        }
+        writeText(dir / "results.csv", s.str());
+    }
+    // results.json
+    {
+        ordered_json doc;
+        doc["suite"] = title;
+        doc["columns"] = cols;
+        doc["rows"] = ordered_json::array();
+        for (const auto& r : rows) {
+            ordered_json o = ordered_json::object();
+            for (const auto& c : cols) {
+                const BenchValue* v = r.find(c);
+                if (!v || std::holds_alternative<std::monostate>(*v)) o[c] = nullptr;
+                else if (std::holds_alternative<double>(*v)) o[c] = std::get<double>(*v);
+                else o[c] = std::get<std::string>(*v);
+            }
+            doc["rows"].push_back(o);
+        }
+        writeText(dir / "results.json", doc.dump(1) + "\n");
+    }
+
+    // Panels: sweep x group parameters; within each, one series per shininess.
+    std::vector<std::string> panels;
+    std::map<std::string, std::vector<const BenchRow*>> byPanel;
+    std::set<std::string> rasters;
+    for (const auto& r : rows) {
+        std::string k = panelKey(r);
+        if (!byPanel.count(k)) panels.push_back(k);
+        byPanel[k].push_back(&r);
+        rasters.insert(r.text("raster"));
+    }
+
+    std::ostringstream h;
+    h << "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>shadediff bench: " << escapeHtml(title)
+      << "</title>\n<style>body{font-family:sans-serif;margin:20px;max-width:1400px}"
+         "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
+         "th{background:#eee}td.l{text-align:left}.row{display:flex;flex-wrap:wrap;gap:6px}"
+         "h3{margin-top:22px}.note{color:#555;font-size:90%}</style></head><body>\n";
+    h << "<h1>shadediff bench: " << escapeHtml(title) << "</h1>\n";
+    size_t jobs = 0;
+    {
+        std::set<std::string> ids;
+        for (const auto& r : rows) ids.insert(r.text("job"));
+        jobs = ids.size();
+    }
+    h << "<p>" << jobs << " jobs, " << rows.size() << " rows";
+    if (!rows.empty()) h << ", images " << rows[0].text("width") << "x" << rows[0].text("height");
+    h << ". Raster images: ";
+    bool firstR = true;
+    for (const auto& r : rasters) {
+        h << (firstR ? "" : ", ")
+          << (r == "gl" ? "OpenGL rasterizer" : r == "ray-twin" ? "the ray caster's twins (no GL context)" : r);
+        firstR = false;
+    }
+    h << ". Errors are against the ray caster's <code>exact</code> reference (mask <code>interior</code>) unless "
+         "marked <em>vs ray phong</em> (the same mesh, so only shading differs). Data: "
+         "<a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>.</p>\n";
+
+    // Headline table.
+    h << "<h2>Triangles needed for flip &lt; " << fmt(kFlipTarget) << " and specular_loss &lt; "
+      << fmt(kSpecularLossTarget * 100) << "%</h2>\n"
+      << "<p class='note'>The smallest tested triangle count from which every finer mesh of the sweep meets both "
+         "targets against the exact reference; &ldquo;&gt; N&rdquo;: not met up to the finest mesh tested (N "
+         "triangles).</p>\n<table><tr><th>sweep / group</th><th>shininess</th><th>Gouraud needs</th>"
+         "<th>Phong needs</th><th>flat needs</th><th>ratio Gouraud / Phong</th></tr>\n";
+    for (const auto& panel : panels) {
+        std::map<double, std::string> seriesByF;
+        std::map<std::string, std::map<std::string, std::vector<const BenchRow*>>> bySeries; // series -> mode -> rows
+        for (const BenchRow* r : byPanel[panel]) {
+            std::string sk = seriesKey(*r);
+            seriesByF[seriesOrder(*r)] = sk;
+            bySeries[sk][r->text("mode")].push_back(r);
+        }
+        std::vector<std::string> order;
+        for (const auto& [f, sk] : seriesByF)
+            if (std::find(order.begin(), order.end(), sk) == order.end()) order.push_back(sk);
+        for (const auto& sk : order) {
+            double maxTri = 0;
+            for (const auto& [m, rs] : bySeries[sk])
+                for (const BenchRow* r : rs) maxTri = std::max(maxTri, r->number("triangles").value_or(0));
+            auto cell = [&](const std::string& mode) -> std::pair<std::string, std::optional<double>> {
+                auto n = trianglesNeeded(bySeries[sk][mode]);
+                if (n) return {fmt(*n, "%.0f"), n};
+                return {"&gt; " + fmt(maxTri, "%.0f"), std::nullopt};
+            };
+            auto g = cell("gouraud"), p = cell("phong"), f = cell("flat");
+            std::string ratio = g.second && p.second && *p.second > 0 ? fmt(*g.second / *p.second, "%.1f") : "";
+            h << "<tr><td class='l'>" << escapeHtml(panel) << "</td><td>" << escapeHtml(sk.substr(2)) << "</td><td>"
+              << g.first << "</td><td>" << p.first << "</td><td>" << f.first << "</td><td>" << ratio << "</td></tr>\n";
+        }
+    }
+    h << "</table>\n";
+
+    // Error against triangle count, per panel and mode.
+    struct Plot {
+        std::string column, label;
+    };
+    const std::vector<Plot> plots = {{"flip", "flip"}, {"specular_loss", "specular_loss"},
+                                     {"mesh_flip", "flip vs ray phong"}};
+    h << "<h2>Error against triangle count</h2>\n<p class='note'>Log axes; one line per shininess. Values at or "
+         "below "
+      << fmt(kLogFloor) << " (an exact match, or a test brighter than the reference for specular_loss) sit on the "
+                           "floor of the axis.</p>\n";
+    for (const auto& panel : panels) {
+        h << "<h3>" << escapeHtml(panel) << "</h3>\n";
+        for (const auto& plot : plots) {
+            // One y range per metric across the three modes so they compare at a glance.
+            std::vector<double> xs, ys;
+            for (const BenchRow* r : byPanel[panel]) {
+                if (auto v = r->number(plot.column)) ys.push_back(*v);
+                if (auto t = r->number("triangles")) xs.push_back(*t);
+            }
+            if (ys.empty()) continue;
+            Axis ax = makeAxis(xs, true, "triangles", std::nullopt, std::nullopt);
+            Axis ay = makeAxis(ys, true, plot.label, std::nullopt, std::nullopt);
+            h << "<div class='row'>\n";
+            for (const char* mode : {"flat", "gouraud", "phong"}) {
+                std::map<double, Series> series;
+                for (const BenchRow* r : byPanel[panel]) {
+                    if (r->text("mode") != mode) continue;
+                    auto x = r->number("triangles");
+                    auto y = r->number(plot.column);
+                    if (!x || !y) continue;
+                    Series& s = series[seriesOrder(*r)];
+                    s.label = seriesKey(*r);
+                    s.points.emplace_back(*x, *y);
+                }
+                std::vector<Series> list;
+                int c = 0;
+                for (auto& [f, s] : series) {
+                    s.color = kPalette[c++ % 10];
+                    list.push_back(s);
+                }
+                h << svgChart(std::string(mode) + ": " + plot.label, ax, ay, list);
+            }
+            h << "</div>\n";
+        }
+    }
+
+    // Gouraud's peak loss against the model.
+    h << "<h2>Gouraud's peak highlight loss against the worst-case prediction</h2>\n"
+         "<p class='note'>Dots: measured peak loss 1 - test peak / reference peak of the brightest highlight. "
+         "Solid: the prediction 1 - cos<sup>f</sup>(m&delta;/2), &delta; the angle between neighbouring vertex "
+         "normals (UV sphere: max(360&deg;/segments, 180&deg;/rings)), m = 2 for Phong's R&middot;V, 1 for "
+         "Blinn-Phong's N&middot;H. Dashed: the interpolation bound (the highlight centred in a grid cell, with "
+         "the curvature factor; see docs/bench.md).</p>\n<div class='row'>\n";
+    bool anyPeak = false;
+    for (const auto& panel : panels) {
+        std::map<double, Series> measured, predicted, bound;
+        std::vector<double> xs, ys;
+        for (const BenchRow* r : byPanel[panel]) {
+            if (r->text("mode") != "gouraud") continue;
+            auto d = r->number("delta_deg");
+            auto loss = r->number("peak_loss");
+            auto pred = r->number("predicted_peak_loss");
+            auto b = r->number("bound_peak_loss");
+            if (!d || !loss || !pred) continue;
+            double f = seriesOrder(*r);
+            Series& m = measured[f];
+            m.label = seriesKey(*r);
+            m.line = false;
+            m.points.emplace_back(*d, *loss);
+            Series& p = predicted[f];
+            p.label = "prediction";
+            p.markers = false;
+            p.points.emplace_back(*d, *pred);
+            if (b) {
+                Series& bs = bound[f];
+                bs.label = "bound";
+                bs.markers = false;
+                bs.dashed = true;
+                bs.points.emplace_back(*d, *b);
+            }
+            xs.push_back(*d);
+            ys.push_back(*loss);
+        }
+        if (measured.empty()) continue;
+        anyPeak = true;
+        // Smooth prediction curves over the tested range.
+        for (auto& [f, p] : predicted) {
+            auto [lo, hi] = std::minmax_element(xs.begin(), xs.end());
+            const BenchRow* any = nullptr;
+            for (const BenchRow* r : byPanel[panel])
+                if (r->text("mode") == "gouraud" && seriesOrder(*r) == f) any = r;
+            int m = any && any->text("specular_model") == "blinn-phong" ? 1 : 2;
+            p.points.clear();
+            for (int i = 0; i <= 60; ++i) {
+                double d = std::pow(10.0, std::log10(*lo) + (std::log10(*hi) - std::log10(*lo)) * i / 60.0);
+                p.points.emplace_back(d, predictedPeakLoss(f, d * kPi / 180, m));
+            }
+        }
+        std::vector<Series> list;
+        int c = 0;
+        for (auto& [f, m] : measured) {
+            std::string color = kPalette[c++ % 10];
+            m.color = color;
+            list.push_back(m);
+            predicted[f].color = color;
+            predicted[f].label = m.label + " pred.";
+            list.push_back(predicted[f]);
+            if (bound.count(f)) {
+                bound[f].color = color;
+                bound[f].label = m.label + " bound";
+                list.push_back(bound[f]);
+            }
+        }
+        Axis ax = makeAxis(xs, true, "delta (degrees)", std::nullopt, std::nullopt);
+        Axis ay = makeAxis({0.0, 1.0}, false, "peak loss", -0.05, 1.05);
+        h << svgChart(panel, ax, ay, list);
+    }
+    h << "</div>\n";
+    if (!anyPeak) h << "<p>No sweep of a sphere with explicit segments and rings: nothing to predict.</p>\n";
+    h << "</body></html>\n";
+    writeText(dir / "report.html", h.str());
+}
+
+} // namespace pipeline

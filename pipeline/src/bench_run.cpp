@@ -1,0 +1,542 @@
+// Bench jobs: rendering and comparing one sweep point, storing each result as it finishes,
+// resuming, running jobs in parallel, merging shards.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "cmp/compare.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/progress.h"
+#include "core/scene.h"
+#include "gl/render.h"
+#include "pipeline/bench.h"
+#include "rt/render.h"
+
+namespace pipeline {
+namespace {
+
+using nlohmann::ordered_json;
+namespace fs = std::filesystem;
+
+constexpr const char* kJobFormat = "shadediff-bench-job-1";
+constexpr double kPi = 3.14159265358979323846;
+
+// One GL context at a time: the rasterizer makes a context per render, and the drivers' context
+// creation is not something to race from several threads.
+std::mutex gGlMutex;
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+BenchValue optionalNumber(const std::optional<double>& v) {
+    if (!v || !std::isfinite(*v)) return std::monostate{};
+    return *v;
+}
+
+// The peak pixel of the reference's specular luminance (Rec. 709), or -1 when there is none.
+long long specularPeakPixel(const core::Frame& f) {
+    long long best = -1;
+    double bestLum = 0;
+    for (size_t i = 0; i < f.pixelCount(); ++i) {
+        const glm::vec3& s = f.specular[i];
+        double lum = 0.2126 * s.r + 0.7152 * s.g + 0.0722 * s.b;
+        if (lum > bestLum) {
+            bestLum = lum;
+            best = (long long)i;
+        }
+    }
+    return best;
+}
+
+// What the peak-loss model needs about the object that carries the brightest highlight.
+struct Subject {
+    int object = -1;            // index into scene.objects
+    double shininess = 0;
+    std::optional<double> du, dv; // angular steps between neighbouring vertex normals (radians)
+    double curvature = 1;       // kappa: how much faster the ideal normal turns than N (docs/bench.md)
+};
+
+Subject findSubject(const core::Scene& scene, const core::Frame& ref, const std::string& sceneText) {
+    Subject s;
+    long long peak = specularPeakPixel(ref);
+    if (peak < 0 || ref.object[size_t(peak)] == 0) return s;
+    s.object = int(ref.object[size_t(peak)]) - 1;
+    const core::Object& obj = scene.objects[size_t(s.object)];
+    int mat = obj.material;
+    if (mat < 0 && !obj.mesh.materials.empty()) mat = int(obj.mesh.materials[0]);
+    if (mat >= 0) s.shininess = scene.materials[size_t(mat)].shininess;
+    if (obj.shape != "sphere" || !obj.sphere) return s;
+    // A UV sphere: `segments` steps of 2 pi / segments around (at the equator, the widest),
+    // `rings` steps of pi / rings from pole to pole. Read from the scene text (both are required
+    // for the model; a sphere leaving them at their defaults gets no prediction).
+    auto doc = nlohmann::json::parse(sceneText);
+    const auto& o = doc["objects"][size_t(s.object)];
+    if (!o.contains("segments") || !o.contains("rings")) return s;
+    double segments = o["segments"].get<double>(), rings = o["rings"].get<double>();
+    s.du = 2 * kPi / segments;
+    s.dv = kPi / rings;
+    // The ideal normal (H for Blinn, the mirror normal for Phong) turns the other way from N on a
+    // convex surface by r / (2 D) per light and per eye, D the distance from the surface.
+    glm::vec3 c = glm::vec3(obj.sphere->worldFromObject * glm::vec4(obj.sphere->center, 1));
+    glm::vec3 rx = glm::vec3(obj.sphere->worldFromObject * glm::vec4(obj.sphere->radius, 0, 0, 0));
+    double r = glm::length(rx);
+    double dEye = std::max(1e-6, double(glm::length(scene.camera.eye - c)) - r);
+    double k = 1 + r / (2 * dEye);
+    double worstLight = 0;
+    for (const core::Light& l : scene.lights) {
+        if (l.type != core::LightType::Point && l.type != core::LightType::Spot) continue;
+        double dl = std::max(1e-6, double(glm::length(l.position - c)) - r);
+        worstLight = std::max(worstLight, r / (2 * dl));
+    }
+    s.curvature = k + worstLight;
+    return s;
+}
+
+void addComparison(BenchRow& row, const std::string& prefix, const cmp::Report& rep) {
+    row.set(prefix + "rmse", optionalNumber(rep.metrics.rmse));
+    row.set(prefix + "flip", optionalNumber(rep.metrics.flip));
+    row.set(prefix + "ssim", optionalNumber(rep.metrics.ssim));
+    if (rep.specular && rep.specular->refEnergy > 0) {
+        row.set(prefix + "specular_loss", rep.specular->loss);
+        row.set(prefix + "highlights_missed", double(rep.specular->highlightsMissed));
+        row.set(prefix + "highlights", double(rep.specular->highlights.size()));
+        const cmp::Highlight* main = nullptr;
+        for (const auto& h : rep.specular->highlights)
+            if (!main || h.refPeak > main->refPeak) main = &h;
+        row.set(prefix + "peak_loss", main && main->refPeak > 0 ? BenchValue(1 - main->testPeak / main->refPeak)
+                                                                : BenchValue(std::monostate{}));
+    } else {
+        row.set(prefix + "specular_loss", std::monostate{});
+        row.set(prefix + "highlights_missed", std::monostate{});
+        row.set(prefix + "highlights", 0.0);
+        row.set(prefix + "peak_loss", std::monostate{});
+    }
+    row.set(prefix + "coverage_mismatch", double(rep.coverageMismatch));
+}
+
+ordered_json toJson(const BenchValue& v) {
+    if (std::holds_alternative<double>(v)) return std::get<double>(v);
+    if (std::holds_alternative<std::string>(v)) return std::get<std::string>(v);
+    return nullptr;
+}
+
+BenchValue fromJson(const ordered_json& v) {
+    if (v.is_number()) return v.get<double>();
+    if (v.is_string()) return v.get<std::string>();
+    if (v.is_boolean()) return v.get<bool>() ? 1.0 : 0.0;
+    return std::monostate{};
+}
+
+struct StoredJob {
+    std::string id;
+    size_t index = 0;
+    std::vector<BenchRow> rows;
+    fs::path file;
+};
+
+std::optional<StoredJob> readJobFile(const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) return std::nullopt;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    ordered_json doc;
+    try {
+        doc = ordered_json::parse(ss.str());
+    } catch (const std::exception&) {
+        core::fail(file.string() + ": not a bench job file (invalid JSON)");
+    }
+    if (!doc.is_object() || doc.value("format", "") != kJobFormat || !doc.contains("id") || !doc.contains("rows") ||
+        !doc["rows"].is_array())
+        core::fail(file.string() + ": not a bench job file of this version (format " + std::string(kJobFormat) + ")");
+    StoredJob job;
+    job.file = file;
+    job.id = doc["id"].get<std::string>();
+    job.index = doc.value("index", size_t(0));
+    for (const auto& r : doc["rows"]) {
+        BenchRow row;
+        for (auto it = r.begin(); it != r.end(); ++it) row.cells.emplace_back(it.key(), fromJson(it.value()));
+        job.rows.push_back(std::move(row));
+    }
+    return job;
+}
+
+std::string jobFileText(const BenchJob& job, const std::vector<BenchRow>& rows) {
+    ordered_json doc;
+    doc["format"] = kJobFormat;
+    doc["id"] = job.id;
+    doc["index"] = job.index;
+    doc["sweep"] = job.sweep;
+    ordered_json params = ordered_json::object();
+    for (const auto& [n, l] : job.parameters) params[n] = l;
+    doc["parameters"] = params;
+    doc["rows"] = ordered_json::array();
+    for (const auto& row : rows) {
+        ordered_json r = ordered_json::object();
+        for (const auto& [k, v] : row.cells) r[k] = toJson(v);
+        doc["rows"].push_back(r);
+    }
+    return doc.dump(1) + "\n";
+}
+
+void writeTextAtomically(const fs::path& file, const std::string& text) {
+    core::writeAtomically(file, [&](const fs::path& tmp) {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        out.close();
+        if (!out) core::failEnvironment(file.string() + ": cannot write the file");
+    });
+}
+
+// Every job file under dir/jobs (hidden temporary files of an interrupted write are skipped).
+std::vector<StoredJob> readStoredJobs(const fs::path& dir) {
+    std::vector<StoredJob> jobs;
+    std::error_code ec;
+    fs::path jobsDir = dir / "jobs";
+    if (!fs::is_directory(jobsDir, ec)) return jobs;
+    for (const auto& e : fs::directory_iterator(jobsDir, ec)) {
+        std::string name = e.path().filename().string();
+        if (!e.is_regular_file() || name.empty() || name[0] == '.' || e.path().extension() != ".json") continue;
+        if (auto j = readJobFile(e.path())) jobs.push_back(std::move(*j));
+    }
+    std::sort(jobs.begin(), jobs.end(), [](const StoredJob& a, const StoredJob& b) {
+        return a.index != b.index ? a.index < b.index : a.id < b.id;
+    });
+    return jobs;
+}
+
+void ensureFolder(const fs::path& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir)) core::failEnvironment(dir.string() + ": cannot create the output folder");
+}
+
+void writeManifest(const fs::path& out, const std::string& suite, const std::vector<BenchJob>& all, Shard shard) {
+    ordered_json doc;
+    doc["format"] = "shadediff-bench-manifest-1";
+    doc["suite"] = suite;
+    doc["shard"] = std::to_string(shard.k) + "/" + std::to_string(shard.n);
+    doc["width"] = all.empty() ? 0 : all[0].width;
+    doc["height"] = all.empty() ? 0 : all[0].height;
+    doc["jobs"] = ordered_json::array();
+    for (const auto& j : all) doc["jobs"].push_back(j.id);
+    writeTextAtomically(out / "manifest.json", doc.dump(1) + "\n");
+}
+
+std::vector<std::string> manifestJobs(const fs::path& dir, std::string* suite) {
+    std::vector<std::string> ids;
+    std::ifstream in(dir / "manifest.json", std::ios::binary);
+    if (!in) return ids;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    try {
+        auto doc = ordered_json::parse(ss.str());
+        if (suite && doc.contains("suite")) *suite = doc["suite"].get<std::string>();
+        for (const auto& j : doc["jobs"]) ids.push_back(j.get<std::string>());
+    } catch (const std::exception&) {
+        core::fail((dir / "manifest.json").string() + ": not a bench manifest (invalid JSON)");
+    }
+    return ids;
+}
+
+} // namespace
+
+const BenchValue* BenchRow::find(const std::string& column) const {
+    for (const auto& [k, v] : cells)
+        if (k == column) return &v;
+    return nullptr;
+}
+
+std::optional<double> BenchRow::number(const std::string& column) const {
+    const BenchValue* v = find(column);
+    if (v && std::holds_alternative<double>(*v)) return std::get<double>(*v);
+    if (v && std::holds_alternative<std::string>(*v)) {
+        const std::string& s = std::get<std::string>(*v);
+        char* end = nullptr;
+        double d = std::strtod(s.c_str(), &end);
+        if (!s.empty() && end && *end == '\0') return d;
+    }
+    return std::nullopt;
+}
+
+std::string BenchRow::text(const std::string& column) const {
+    const BenchValue* v = find(column);
+    if (!v || std::holds_alternative<std::monostate>(*v)) return "";
+    if (std::holds_alternative<std::string>(*v)) return std::get<std::string>(*v);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", std::get<double>(*v));
+    return buf;
+}
+
+void BenchRow::set(const std::string& column, BenchValue value) {
+    for (auto& [k, v] : cells)
+        if (k == column) {
+            v = std::move(value);
+            return;
+        }
+    cells.emplace_back(column, std::move(value));
+}
+
+bool isTimingColumn(const std::string& column) {
+    static const std::set<std::string> kTiming = {"ray_mrays_s", "ray_phong_mrays_s", "ray_ms", "raster_ms", "job_s"};
+    return kTiming.count(column) != 0;
+}
+
+double predictedPeakLoss(double shininess, double deltaRadians, int angleFactor) {
+    double c = std::cos(angleFactor * deltaRadians / 2);
+    return c <= 0 ? 1.0 : 1 - std::pow(c, shininess);
+}
+
+double boundPeakLoss(double shininess, double du, double dv, int angleFactor) {
+    double rho = std::sqrt(du * du + dv * dv) / 2;
+    double c = std::cos(angleFactor * rho);
+    return c <= 0 ? 1.0 : 1 - std::pow(c, shininess);
+}
+
+std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int threads) {
+    auto t0 = std::chrono::steady_clock::now();
+    std::string display = job.sceneFile.string() + " [job " + job.id + "]";
+    core::Scene scene = core::loadSceneFromText(job.sceneText, display, job.sceneFile.parent_path());
+    core::setImageSize(scene, job.width, job.height);
+
+    rt::RenderOptions ro;
+    ro.threads = threads;
+    ro.progress = false;
+    ro.shading = core::ShadingMode::Exact;
+    rt::RenderStats refStats, phongStats;
+    core::Frame ref = rt::render(scene, ro, &refStats);
+    ro.shading = core::ShadingMode::Phong;
+    core::Frame rayPhong = rt::render(scene, ro, &phongStats);
+    core::Image refImage = core::frameAllLayers(ref);
+    core::Image rayPhongImage = core::frameAllLayers(rayPhong);
+
+    Subject subject = findSubject(scene, ref, job.sceneText);
+    int angleFactor = scene.specularModel == core::SpecularModel::BlinnPhong ? 1 : 2;
+    cmp::CompareOptions co;
+    co.metrics = {cmp::Metric::Rmse, cmp::Metric::Ssim, cmp::Metric::Flip};
+    co.mask = cmp::MaskMode::Interior;
+    co.analyzeLayers = true;
+    co.keepMaps = false;
+
+    auto mrays = [](const rt::RenderStats& s) -> BenchValue {
+        if (s.renderSeconds <= 0) return std::monostate{};
+        return double(s.rays) / s.renderSeconds / 1e6;
+    };
+
+    std::vector<BenchRow> rows;
+    for (core::ShadingMode mode : {core::ShadingMode::Flat, core::ShadingMode::Gouraud, core::ShadingMode::Phong}) {
+        core::Frame test;
+        double ms = 0;
+        if (rasterAvailable) {
+            gl::RenderOptions go;
+            go.shading = mode;
+            gl::RenderStats gs;
+            std::lock_guard<std::mutex> lock(gGlMutex);
+            test = gl::render(scene, go, &gs);
+            ms = gs.drawSeconds * 1000;
+        } else {
+            rt::RenderOptions to = ro;
+            to.shading = mode;
+            rt::RenderStats ts;
+            test = rt::render(scene, to, &ts);
+            ms = ts.renderSeconds * 1000;
+        }
+        core::Image testImage = core::frameAllLayers(test);
+        std::string name = std::string(rasterAvailable ? "raster-" : "ray-") + core::toString(mode);
+        cmp::Report vsExact = cmp::compareImages(refImage, testImage, "ray-exact", name, co);
+        cmp::Report vsMesh = cmp::compareImages(rayPhongImage, testImage, "ray-phong", name, co);
+
+        BenchRow row;
+        row.set("sweep", job.sweep);
+        row.set("job", job.id);
+        row.set("job_index", double(job.index));
+        std::string roles;
+        for (size_t p = 0; p < job.parameters.size(); ++p)
+            roles += (p ? ";" : "") + job.parameters[p].first + ":" + job.roles[p];
+        row.set("parameters", roles);
+        for (size_t p = 0; p < job.parameters.size(); ++p) row.set(job.parameters[p].first, job.parameters[p].second);
+        row.set("mode", std::string(core::toString(mode)));
+        row.set("raster", std::string(rasterAvailable ? "gl" : "ray-twin"));
+        row.set("specular_model",
+                std::string(scene.specularModel == core::SpecularModel::BlinnPhong ? "blinn-phong" : "phong"));
+        row.set("width", double(scene.width));
+        row.set("height", double(scene.height));
+        row.set("triangles", double(scene.triangleCount()));
+        row.set("subject", subject.object >= 0 ? BenchValue(double(subject.object)) : BenchValue(std::monostate{}));
+        row.set("f", subject.object >= 0 ? BenchValue(subject.shininess) : BenchValue(std::monostate{}));
+        if (subject.du && subject.dv) {
+            double delta = std::max(*subject.du, *subject.dv);
+            row.set("delta_deg", delta * 180 / kPi);
+            row.set("curvature", subject.curvature);
+            row.set("predicted_peak_loss", predictedPeakLoss(subject.shininess, delta, angleFactor));
+            double b = boundPeakLoss(subject.shininess, *subject.du * subject.curvature,
+                                     *subject.dv * subject.curvature, angleFactor);
+            // When the nearest vertex may lie outside the highlight (its specular under the
+            // highlight threshold), the test's peak inside the highlight has no bound below 1.
+            row.set("bound_peak_loss", b >= 1 - co.analysis.threshold ? 1.0 : b);
+        } else {
+            for (const char* c : {"delta_deg", "curvature", "predicted_peak_loss", "bound_peak_loss"})
+                row.set(c, std::monostate{});
+        }
+        addComparison(row, "", vsExact);
+        addComparison(row, "mesh_", vsMesh);
+        row.set("ray_mrays_s", mrays(refStats));
+        row.set("ray_phong_mrays_s", mrays(phongStats));
+        row.set("ray_ms", refStats.renderSeconds * 1000);
+        row.set("raster_ms", ms);
+        rows.push_back(std::move(row));
+    }
+    double total = secondsSince(t0);
+    for (auto& r : rows) r.set("job_s", total);
+    return rows;
+}
+
+BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
+    if (options.jobs < 1) core::fail("--jobs " + std::to_string(options.jobs) + ": expected at least 1");
+    std::vector<BenchJob> all = expandJobs(suite);
+    std::vector<BenchJob> mine = shardJobs(all, options.shard);
+    ensureFolder(options.out);
+    ensureFolder(options.out / "jobs");
+    writeManifest(options.out, suite.name, all, options.shard);
+
+    BenchSummary summary;
+    summary.total = mine.size();
+    std::set<std::string> done;
+    for (const auto& s : readStoredJobs(options.out)) done.insert(s.id);
+    std::vector<const BenchJob*> todo;
+    for (const auto& j : mine) {
+        if (done.count(j.id)) ++summary.alreadyDone;
+        else todo.push_back(&j);
+    }
+
+    bool raster = false;
+    if (!options.forceRayTwins && !todo.empty()) {
+        std::string why;
+        raster = gl::available(gl::Backend::Auto, &why);
+        if (!raster) summary.fallbackReason = why;
+    } else if (options.forceRayTwins) {
+        summary.fallbackReason = "ray twins asked for";
+    }
+    summary.raster = raster ? "gl" : "ray-twin";
+    if (summary.alreadyDone > 0)
+        std::fprintf(stderr, "bench: resuming: %zu of %zu jobs already stored in %s\n", summary.alreadyDone,
+                     summary.total, (options.out / "jobs").string().c_str());
+    if (!todo.empty() && !raster)
+        std::fprintf(stderr, "bench: no GL context (%s); using the ray caster's flat/gouraud/phong twins\n",
+                     summary.fallbackReason.c_str());
+
+    int workers = std::max(1, std::min<int>(options.jobs, int(todo.size())));
+    unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+    int threads = std::max(1, int(hw) / workers);
+    std::atomic<size_t> next{0};
+    std::atomic<bool> stop{false};
+    std::exception_ptr firstError;
+    std::mutex errorMutex;
+    std::atomic<size_t> ran{0};
+    {
+        core::Progress progress("bench", todo.size());
+        auto work = [&]() {
+            while (!stop) {
+                size_t i = next.fetch_add(1);
+                if (i >= todo.size()) return;
+                try {
+                    const BenchJob& job = *todo[i];
+                    std::vector<BenchRow> rows = runBenchJob(job, raster, threads);
+                    writeTextAtomically(options.out / "jobs" / (job.id + ".json"), jobFileText(job, rows));
+                    ++ran;
+                    progress.advance();
+                } catch (...) {
+                    std::lock_guard<std::mutex> lock(errorMutex);
+                    if (!firstError) firstError = std::current_exception();
+                    stop = true;
+                }
+            }
+        };
+        std::vector<std::thread> pool;
+        for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+        work();
+        for (auto& t : pool) t.join();
+        if (!firstError) progress.finish();
+    }
+    summary.ran = ran;
+    if (firstError) std::rethrow_exception(firstError);
+
+    // The report covers every job of this suite stored in the folder (other shards' too).
+    std::set<std::string> ids;
+    for (const auto& j : all) ids.insert(j.id);
+    std::vector<BenchRow> rows;
+    for (auto& s : readStoredJobs(options.out))
+        if (ids.count(s.id))
+            for (auto& r : s.rows) rows.push_back(std::move(r));
+    writeBenchReport(rows, options.out, suite.name);
+    return summary;
+}
+
+std::vector<BenchRow> readBenchRows(const fs::path& dir) {
+    std::vector<BenchRow> rows;
+    for (auto& s : readStoredJobs(dir))
+        for (auto& r : s.rows) rows.push_back(std::move(r));
+    return rows;
+}
+
+size_t mergeBench(const std::vector<fs::path>& dirs, const fs::path& out) {
+    if (dirs.empty()) core::fail("bench merge: no result folders given");
+    std::map<std::string, StoredJob> byId;
+    std::set<std::string> expected;
+    std::string suite;
+    for (const auto& d : dirs) {
+        std::vector<StoredJob> jobs = readStoredJobs(d);
+        if (jobs.empty()) core::fail(d.string() + ": no bench results (no jobs/*.json)");
+        for (auto& j : jobs) byId[j.id] = std::move(j);
+        for (auto& id : manifestJobs(d, &suite)) expected.insert(id);
+    }
+    ensureFolder(out);
+    ensureFolder(out / "jobs");
+    std::vector<StoredJob> merged;
+    for (auto& [id, j] : byId) merged.push_back(std::move(j));
+    std::sort(merged.begin(), merged.end(), [](const StoredJob& a, const StoredJob& b) {
+        return a.index != b.index ? a.index < b.index : a.id < b.id;
+    });
+    std::vector<BenchRow> rows;
+    ordered_json manifest;
+    manifest["format"] = "shadediff-bench-manifest-1";
+    manifest["suite"] = suite;
+    manifest["merged_from"] = ordered_json::array();
+    for (const auto& d : dirs) manifest["merged_from"].push_back(d.string());
+    manifest["jobs"] = ordered_json::array();
+    for (const auto& id : expected) manifest["jobs"].push_back(id);
+    for (auto& j : merged) {
+        fs::path target = out / "jobs" / j.file.filename();
+        std::error_code ec;
+        if (!fs::exists(target, ec) || !fs::equivalent(target, j.file, ec)) {
+            std::ifstream in(j.file, std::ios::binary);
+            std::stringstream ss;
+            ss << in.rdbuf();
+            writeTextAtomically(target, ss.str());
+        }
+        for (auto& r : j.rows) rows.push_back(std::move(r));
+    }
+    writeTextAtomically(out / "manifest.json", manifest.dump(1) + "\n");
+    size_t missing = 0;
+    for (const auto& id : expected)
+        if (!byId.count(id)) ++missing;
+    if (missing)
+        std::fprintf(stderr, "bench merge: %zu of %zu jobs of the suite are in no folder (shards not run yet?)\n",
+                     missing, expected.size());
+    writeBenchReport(rows, out, suite.empty() ? "bench" : suite);
+    return merged.size();
+}
+
+} // namespace pipeline
