@@ -2,6 +2,7 @@
 // wrap modes in texture-coordinate form where GL 3.x states them that way, weights in double.
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <unistd.h>
 
@@ -391,4 +392,26 @@ TEST(LoadTextureFile, LargeImageReadInBandsKeepsEveryRow) {
             EXPECT_EQ(t.texel(i, j).g, float(i)) << i << "," << j;
         }
     fs::remove_all(dir);
+}
+
+TEST(SampleFilter, NonFiniteAndHugeCoordinatesStayInRange) {
+    Texture t = makeNumbered(4, 3);
+    const float inf = std::numeric_limits<float>::infinity();
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    t.wrapS = t.wrapT = Wrap::ClampToEdge;
+    EXPECT_EQ(core::sampleFilter(t, {1e30f, -1e30f}, Filter::Nearest), t.texel(3, 0));
+    EXPECT_EQ(core::sampleFilter(t, {inf, -inf}, Filter::Linear), t.texel(3, 0));
+    t.wrapS = t.wrapT = Wrap::ClampToBorder;
+    EXPECT_EQ(core::sampleFilter(t, {1e30f, 0.5f}, Filter::Linear), t.borderColor);
+    for (Wrap w : kWraps) {
+        t.wrapS = t.wrapT = w;
+        for (float c : {inf, -inf, nan, 1e30f, -1e30f, 3e9f}) {
+            for (Filter f : {Filter::Nearest, Filter::Linear}) {
+                glm::vec4 v = core::sampleFilter(t, {c, 0.3f}, f);
+                // Whatever it returns is a texel, the border colour or a blend of them: finite.
+                EXPECT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && std::isfinite(v.w))
+                    << wrapName(w) << " " << c;
+            }
+        }
+    }
 }

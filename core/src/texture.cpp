@@ -176,7 +176,10 @@ glm::vec4 sampleFilter(const Texture& tex, glm::vec2 uv, Filter filter) {
     const float us = u - 0.5f, vs = v - 0.5f;
     const float fu = std::floor(us), fv = std::floor(vs);
     const int i0 = floorToInt(us), j0 = floorToInt(vs);
-    const float alpha = us - fu, beta = vs - fv;
+    // frac() of an infinite or NaN coordinate is NaN; GL leaves those undefined, we take weight 0
+    // so that a bad uv gives a texel rather than a NaN colour.
+    const float alpha = std::isfinite(us) ? us - fu : 0.0f;
+    const float beta = std::isfinite(vs) ? vs - fv : 0.0f;
     const glm::vec4 bottom = lerp(fetch(tex, i0, j0), fetch(tex, i0 + 1, j0), alpha);
     const glm::vec4 top = lerp(fetch(tex, i0, j0 + 1), fetch(tex, i0 + 1, j0 + 1), alpha);
     return lerp(bottom, top, beta);
