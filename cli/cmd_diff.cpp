@@ -1,14 +1,72 @@
-// Placeholder until the diff subcommand lands; replaced by its owner.
+// `shadediff diff SCENE --out DIR`: the main job (docs/cli.md). Parsing only; the work is
+// pipeline::runDiff.
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/scene.h"
+#include "pipeline/diff.h"
 
 namespace cli {
+namespace {
+
+struct DiffArgs {
+    std::string scene;
+    std::string out;
+    std::optional<int> width, height;
+    int spp = 1;
+    std::string backend = "auto";
+    bool noRayPhong = false;
+    double highlightThreshold = 0.1;
+};
+
+int runDiffCommand(const DiffArgs& a) {
+    pipeline::DiffOptions o;
+    o.out = a.out;
+    for (const char* flag : {"--width", "--height"}) {
+        const std::optional<int>& v = flag[2] == 'w' ? a.width : a.height;
+        if (v && (*v < 1 || *v > core::kMaxImageSize))
+            core::fail(std::string(flag) + " " + std::to_string(*v) + ": must be from 1 to " +
+                       std::to_string(core::kMaxImageSize));
+    }
+    int root = int(std::lround(std::sqrt(double(std::max(a.spp, 0)))));
+    if (a.spp < 1 || a.spp > 1024 || root * root != a.spp)
+        core::fail("--spp " + std::to_string(a.spp) + ": must be a perfect square from 1 to 1024 (1, 4, 9, ...)");
+    if (!(a.highlightThreshold > 0 && a.highlightThreshold <= 1))
+        core::fail("--highlight-threshold " + std::to_string(a.highlightThreshold) + ": must be in (0, 1]");
+    o.spp = a.spp;
+    o.backend = gl::parseBackend(a.backend);
+    o.againstRayPhong = !a.noRayPhong;
+    o.highlightThreshold = a.highlightThreshold;
+    core::Scene scene = core::loadScene(a.scene);
+    if (a.width || a.height) core::setImageSize(scene, a.width.value_or(scene.width), a.height.value_or(scene.height));
+    pipeline::DiffResult result = pipeline::runDiff(scene, a.scene, o);
+    std::fputs(pipeline::diffSummary(result).c_str(), stdout);
+    std::printf("report: %s\n", result.html.string().c_str());
+    return core::kExitOk;
+}
+
+} // namespace
 
 Command addDiffCommand(CLI::App& root) {
+    auto args = std::make_shared<DiffArgs>();
     Command cmd;
-    cmd.app = root.add_subcommand("diff", "(not built yet)");
-    cmd.app->allow_extras();
-    cmd.run = [] () -> int { core::fail("'diff' is not built yet"); };
+    CLI::App* app = root.add_subcommand(
+        "diff", "The main job: ray-traced reference vs raster phong, gouraud and flat, compared, with a report");
+    app->add_option("SCENE", args->scene, "scene file (JSON)")->required();
+    app->add_option("--out", args->out, "output folder: report.html, report.json, images and maps")->required();
+    app->add_option("--width", args->width, "image width in pixels (default: the scene's)");
+    app->add_option("--height", args->height, "image height in pixels (default: the scene's)");
+    app->add_option("--spp", args->spp, "reference samples per pixel, a square (1, 4, 9, ...)");
+    app->add_option("--backend", args->backend, "GL context: auto | egl | glfw");
+    app->add_flag("--no-ray-phong", args->noRayPhong, "skip the comparisons against the ray caster's phong");
+    app->add_option("--highlight-threshold", args->highlightThreshold,
+                    "highlight pixels: reference luminance >= this fraction of its maximum (default 0.1)");
+    cmd.app = app;
+    cmd.run = [args]() { return runDiffCommand(*args); };
     return cmd;
 }
 

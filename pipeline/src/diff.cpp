@@ -1,0 +1,343 @@
+// The diff job: one scene, the ray-traced reference and the shading modes, compared and reported.
+#include "pipeline/diff.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/progress.h"
+#include "rt/render.h"
+
+namespace pipeline {
+namespace fs = std::filesystem;
+
+Render renderOne(const core::Scene& scene, const std::string& renderer, core::ShadingMode shading, int spp,
+                 gl::Backend backend, bool progress) {
+    Render r;
+    r.renderer = renderer;
+    r.shading = shading;
+    r.name = renderer + "-" + core::toString(shading);
+    auto start = std::chrono::steady_clock::now();
+    if (renderer == "ray") {
+        rt::RenderOptions o;
+        o.shading = shading;
+        o.spp = spp;
+        o.progress = progress;
+        r.frame = rt::render(scene, o);
+    } else if (renderer == "raster") {
+        gl::RenderOptions o;
+        o.shading = shading;
+        o.backend = backend;
+        r.frame = gl::render(scene, o);
+    } else {
+        core::fail("diff: unknown renderer '" + renderer + "' (allowed: ray, raster)");
+    }
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+}
+
+cmp::Report compareFrames(const core::Frame& ref, const core::Frame& test, const std::string& refName,
+                          const std::string& testName, double highlightThreshold) {
+    cmp::CompareOptions o;
+    o.mask = cmp::MaskMode::Interior; // silhouette aliasing is coverage, not shading error
+    o.keepMaps = true;
+    o.heatmapMetric = cmp::Metric::Flip;
+    o.analysis.threshold = highlightThreshold;
+    return cmp::compareImages(core::frameAllLayers(ref), core::frameAllLayers(test), refName, testName, o);
+}
+
+namespace {
+
+void checkWritableFolder(const fs::path& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir)) core::failEnvironment(dir.string() + ": cannot create the output folder (" + ec.message() + ")");
+    fs::path probe = dir / ".shadediff-write-test";
+    {
+        std::ofstream f(probe);
+        if (!f) core::failEnvironment(dir.string() + ": the output folder is not writable");
+    }
+    fs::remove(probe, ec);
+}
+
+// A note on stderr, only on a terminal (progress), so pipes and logs stay clean.
+void say(bool progress, const std::string& text) {
+    if (progress) std::fprintf(stderr, "diff: %s\n", text.c_str());
+}
+
+} // namespace
+
+DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, const DiffOptions& options) {
+    core::Scene scene = sceneIn;
+    if (options.width > 0 || options.height > 0)
+        core::setImageSize(scene, options.width > 0 ? options.width : scene.width,
+                           options.height > 0 ? options.height : scene.height);
+    if (options.writeFiles) checkWritableFolder(options.out);
+    bool progress = options.progress && core::Progress::enabled();
+
+    DiffResult result;
+    result.scene = sceneName;
+    result.width = scene.width;
+    result.height = scene.height;
+    std::string why;
+    try {
+        result.rasterAvailable = gl::available(options.backend, &why);
+    } catch (const core::Error& e) {
+        result.rasterAvailable = false;
+        why = e.what();
+    }
+    if (!result.rasterAvailable) {
+        result.fallbackReason = why.empty() ? "no OpenGL 3.3 context could be made" : why;
+        std::fprintf(stderr, "diff: no OpenGL context (%s): using the ray caster's phong/gouraud/flat twins\n",
+                     result.fallbackReason.c_str());
+    }
+
+    const std::string testRenderer = result.rasterAvailable ? "raster" : "ray";
+    const core::ShadingMode modes[] = {core::ShadingMode::Phong, core::ShadingMode::Gouraud, core::ShadingMode::Flat};
+    bool rayPhongExtra = options.againstRayPhong && result.rasterAvailable;
+    size_t steps = 1 + 3 + (rayPhongExtra ? 1 : 0);
+    std::unique_ptr<core::Progress> bar;
+    if (progress) bar = std::make_unique<core::Progress>("diff: rendering", steps);
+
+    say(progress, "reference: ray exact, " + std::to_string(options.spp) + " spp");
+    Render ref = renderOne(scene, "ray", core::ShadingMode::Exact, options.spp, options.backend, false);
+    ref.name = "reference";
+    result.renders.push_back(std::move(ref));
+    if (bar) bar->advance();
+    if (rayPhongExtra) {
+        result.renders.push_back(renderOne(scene, "ray", core::ShadingMode::Phong, 1, options.backend, false));
+        if (bar) bar->advance();
+    }
+    for (core::ShadingMode m : modes) {
+        result.renders.push_back(renderOne(scene, testRenderer, m, 1, options.backend, false));
+        if (bar) bar->advance();
+    }
+    if (bar) bar->finish();
+    bar.reset();
+
+    const Render& reference = result.renders.front();
+    const Render* rayPhong = nullptr;
+    for (const Render& r : result.renders)
+        if (r.name == "ray-phong") rayPhong = &r;
+    size_t compareSteps = 0;
+    for (size_t i = 1; i < result.renders.size(); ++i)
+        compareSteps += 1 + (rayPhong && &result.renders[i] != rayPhong ? 1 : 0);
+    if (progress) bar = std::make_unique<core::Progress>("diff: comparing", compareSteps);
+    for (size_t i = 1; i < result.renders.size(); ++i) {
+        const Render& t = result.renders[i];
+        for (const Render* against : {&reference, rayPhong}) {
+            if (!against || against == &t) continue;
+            DiffEntry e;
+            e.test = t.name;
+            e.against = against->name;
+            e.report = compareFrames(against->frame, t.frame, against->name, t.name, options.highlightThreshold);
+            result.entries.push_back(std::move(e));
+            if (bar) bar->advance();
+        }
+    }
+    if (bar) bar->finish();
+    bar.reset();
+
+    if (options.writeFiles) {
+        writeDiffReport(result, options);
+        result.html = options.out / "report.html";
+        result.json = options.out / "report.json";
+    }
+    return result;
+}
+
+namespace {
+
+std::string fmt(const char* f, double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+
+std::string metricText(const std::optional<double>& v, const char* f, bool psnr = false) {
+    if (!v) return "-";
+    if (psnr && std::isinf(*v)) return "inf";
+    return fmt(f, *v);
+}
+
+std::string pad(std::string s, size_t n) {
+    if (s.size() < n) s.resize(n, ' ');
+    return s + " ";
+}
+
+std::string htmlEscape(const std::string& s) {
+    std::string out;
+    for (char c : s) {
+        switch (c) {
+        case '<': out += "&lt;"; break;
+        case '>': out += "&gt;"; break;
+        case '&': out += "&amp;"; break;
+        case '"': out += "&quot;"; break;
+        default: out += c;
+        }
+    }
+    return out;
+}
+
+void writeText(const fs::path& file, const std::string& text) {
+    core::writeAtomically(file, [&](const fs::path& tmp) {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        out.close();
+        if (!out) core::failEnvironment(file.string() + ": cannot write");
+    });
+}
+
+std::string entryBase(const DiffEntry& e) { return e.test + "-vs-" + e.against; }
+
+} // namespace
+
+std::string diffSummary(const DiffResult& result) {
+    std::ostringstream out;
+    out << "scene " << result.scene << ", " << result.width << " x " << result.height << ", tests by "
+        << (result.rasterAvailable ? "the rasterizer" : "the ray caster (no GL context: " + result.fallbackReason + ")")
+        << "\n";
+    out << pad("test", 15) << pad("against", 10) << pad("mae", 9) << pad("rmse", 9) << pad("psnr", 7)
+        << pad("max_abs", 8) << pad("ssim", 7) << pad("flip", 7) << pad("spec_loss", 9) << pad("diff_loss", 9)
+        << pad("missed", 6) << "cov_mismatch\n";
+    for (const DiffEntry& e : result.entries) {
+        const cmp::Metrics& m = e.report.metrics;
+        out << pad(e.test, 15) << pad(e.against, 10) << pad(metricText(m.mae, "%.5f"), 9)
+            << pad(metricText(m.rmse, "%.5f"), 9) << pad(metricText(m.psnr, "%.2f", true), 7)
+            << pad(metricText(m.maxAbs, "%.4f"), 8) << pad(metricText(m.ssim, "%.4f"), 7)
+            << pad(metricText(m.flip, "%.4f"), 7)
+            << pad(e.report.specular ? fmt("%.4f", e.report.specular->loss) : "-", 9)
+            << pad(e.report.diffuse ? fmt("%.4f", e.report.diffuse->loss) : "-", 9)
+            << pad(e.report.specular ? std::to_string(e.report.specular->highlightsMissed) : "-", 6)
+            << e.report.coverageMismatch << "\n";
+    }
+    return out.str();
+}
+
+void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
+    const fs::path& dir = options.out;
+    checkWritableFolder(dir);
+    DiffResult result = resultIn; // entries get their file names
+    nlohmann::json renders = nlohmann::json::array();
+    for (const Render& r : result.renders) {
+        core::writeFrame(r.frame, dir / (r.name + ".png"));
+        core::writeFrame(r.frame, dir / (r.name + ".exr"));
+        renders.push_back({{"name", r.name},
+                           {"renderer", r.renderer},
+                           {"shading", core::toString(r.shading)},
+                           {"seconds", r.seconds},
+                           {"png", r.name + ".png"},
+                           {"exr", r.name + ".exr"}});
+    }
+    nlohmann::json comparisons = nlohmann::json::array();
+    for (DiffEntry& e : result.entries) {
+        std::string base = entryBase(e);
+        e.heatmapFile = base + "-flip.png";
+        e.signedFile = base + "-signed.png";
+        cmp::writeHeatmap(e.report, dir / e.heatmapFile);
+        cmp::writeSignedMap(e.report, dir / e.signedFile);
+        if (e.report.specular) {
+            e.specularLossFile = base + "-specular-lost.png";
+            cmp::writeLostEnergyMap(*e.report.specular, dir / e.specularLossFile);
+        }
+        if (e.report.diffuse) {
+            e.diffuseLossFile = base + "-diffuse-lost.png";
+            cmp::writeLostEnergyMap(*e.report.diffuse, dir / e.diffuseLossFile);
+        }
+        nlohmann::json j = nlohmann::json::parse(cmp::toJson(e.report));
+        j["files"] = {{"heatmap", e.heatmapFile}, {"signed", e.signedFile},
+                      {"specular_lost", e.specularLossFile}, {"diffuse_lost", e.diffuseLossFile}};
+        comparisons.push_back(j);
+    }
+    nlohmann::json doc = {{"scene", result.scene},
+                          {"width", result.width},
+                          {"height", result.height},
+                          {"raster_available", result.rasterAvailable},
+                          {"fallback_reason", result.fallbackReason},
+                          {"renders", renders},
+                          {"comparisons", comparisons}};
+    writeText(dir / "report.json", doc.dump(2) + "\n");
+
+    // The HTML report: plain HTML and CSS, images beside it, readable offline.
+    std::ostringstream h;
+    auto img = [&](const std::string& file, int w, int hgt, const std::string& caption) {
+        h << "<figure><img src=\"" << htmlEscape(file) << "\"";
+        if (w > 0) h << " width=\"" << w << "\" height=\"" << hgt << "\"";
+        h << " alt=\"" << htmlEscape(caption) << "\"><figcaption>" << htmlEscape(caption) << "</figcaption></figure>\n";
+    };
+    int w = result.width, hh = result.height;
+    int shown = std::min(w, 400);
+    int shownH = int(double(hh) * shown / std::max(w, 1));
+    h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>shadediff diff: "
+      << htmlEscape(result.scene) << "</title>\n<style>body{font-family:sans-serif;background:#181818;color:#ddd;"
+      << "margin:2em}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #555;padding:3px 8px;"
+      << "text-align:right}th{background:#303030}td:first-child,td:nth-child(2){text-align:left}figure{display:"
+      << "inline-block;margin:4px;vertical-align:top}figcaption{font-size:12px;text-align:center}"
+      << "img{image-rendering:pixelated;background:#000}.note{color:#fc6}</style></head><body>\n";
+    h << "<h1>shadediff diff</h1>\n<p>Scene <code>" << htmlEscape(result.scene) << "</code>, " << w << " x " << hh
+      << " pixels. Reference: the ray caster, <code>exact</code> shading. Tests: "
+      << (result.rasterAvailable ? "the OpenGL rasterizer." : "the ray caster's twins of the raster modes.") << "</p>\n";
+    if (!result.rasterAvailable)
+        h << "<p class=\"note\">No OpenGL context could be made (" << htmlEscape(result.fallbackReason)
+          << "): the phong, gouraud and flat images come from the ray caster.</p>\n";
+    h << "<p>Metrics over the interior mask (pixels where both images see the same object, minus a 1-pixel band "
+         "around every change of object); <code>coverage mismatch</code> counts the pixels whose object differs. "
+         "Specular/diffuse loss: 1 - (test energy / reference energy) over the reference's highlight pixels "
+         "(luminance &ge; "
+      << options.highlightThreshold << " of its maximum).</p>\n";
+    h << "<h2>Images</h2>\n";
+    for (const Render& r : result.renders)
+        img(r.name + ".png", shown, shownH, r.name + " (" + r.renderer + " " + core::toString(r.shading) + ", " +
+                                                fmt("%.2f s", r.seconds) + ")");
+    h << "<h2>Metrics</h2>\n<table><tr><th>test</th><th>against</th><th>mae</th><th>rmse</th><th>psnr (dB)</th>"
+         "<th>max_abs</th><th>ssim</th><th>flip</th><th>specular loss</th><th>diffuse loss</th>"
+         "<th>highlights missed</th><th>coverage mismatch</th><th>pixels</th></tr>\n";
+    for (const DiffEntry& e : result.entries) {
+        const cmp::Metrics& m = e.report.metrics;
+        h << "<tr><td>" << htmlEscape(e.test) << "</td><td>" << htmlEscape(e.against) << "</td><td>"
+          << metricText(m.mae, "%.5f") << "</td><td>" << metricText(m.rmse, "%.5f") << "</td><td>"
+          << metricText(m.psnr, "%.2f", true) << "</td><td>" << metricText(m.maxAbs, "%.4f") << "</td><td>"
+          << metricText(m.ssim, "%.4f") << "</td><td>" << metricText(m.flip, "%.4f") << "</td><td>"
+          << (e.report.specular ? fmt("%.4f", e.report.specular->loss) : "-") << "</td><td>"
+          << (e.report.diffuse ? fmt("%.4f", e.report.diffuse->loss) : "-") << "</td><td>"
+          << (e.report.specular ? std::to_string(e.report.specular->highlightsMissed) + " of " +
+                                      std::to_string(e.report.specular->highlights.size())
+                                : "-")
+          << "</td><td>" << e.report.coverageMismatch << "</td><td>" << m.pixels << "</td></tr>\n";
+    }
+    h << "</table>\n";
+    for (const DiffEntry& e : result.entries) {
+        h << "<h2>" << htmlEscape(e.test) << " against " << htmlEscape(e.against) << "</h2>\n";
+        img(e.heatmapFile, 0, 0, "FLIP error");
+        img(e.signedFile, 0, 0, "signed luminance difference (blue: test darker, orange: brighter)");
+        if (!e.specularLossFile.empty()) img(e.specularLossFile, 0, 0, "lost specular energy");
+        if (!e.diffuseLossFile.empty()) img(e.diffuseLossFile, 0, 0, "lost diffuse energy");
+        if (e.report.specular && !e.report.specular->highlights.empty()) {
+            h << "<table><tr><th>highlight</th><th>centroid x</th><th>centroid y</th><th>area (px)</th>"
+                 "<th>reference peak</th><th>test peak</th><th>energy lost</th><th>missed</th></tr>\n";
+            size_t k = 0;
+            for (const cmp::Highlight& hl : e.report.specular->highlights) {
+                if (++k > 20) break;
+                h << "<tr><td>" << k << "</td><td>" << fmt("%.1f", hl.centroidX) << "</td><td>"
+                  << fmt("%.1f", hl.centroidY) << "</td><td>" << hl.area << "</td><td>" << fmt("%.4f", hl.refPeak)
+                  << "</td><td>" << fmt("%.4f", hl.testPeak) << "</td><td>" << fmt("%.1f%%", 100 * hl.energyLost)
+                  << "</td><td>" << (hl.missed ? "yes" : "no") << "</td></tr>\n";
+            }
+            h << "</table>\n";
+        }
+        for (const std::string& note : e.report.notes) h << "<p class=\"note\">" << htmlEscape(note) << "</p>\n";
+    }
+    h << "<p>Machine-readable: <a href=\"report.json\">report.json</a>. Every image has an EXR with all AOV "
+         "layers beside it.</p>\n</body></html>\n";
+    writeText(dir / "report.html", h.str());
+}
+
+} // namespace pipeline

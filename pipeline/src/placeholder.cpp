@@ -1,1 +1,0 @@
-namespace pipeline { void placeholder() {} }
