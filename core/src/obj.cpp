@@ -1,1 +1,409 @@
-// Being written: see core/include/core/obj.h
+// OBJ + MTL through tinyobjloader. tinyobjloader skips what it cannot use (faces with bad indices,
+// unknown materials, missing MTL files) with a warning at best, and reads out of bounds on some
+// bad indices; so a pre-scan of the text checks everything the spec calls an error, with line
+// numbers, before tinyobjloader sees the file, and its output is checked again before use.
+#include "core/obj.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cfloat>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include <tiny_obj_loader.h>
+
+#include "core/error.h"
+#include "core/texture.h"
+
+namespace core {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string readWholeFile(const fs::path& file, const char* what) {
+    std::error_code ec;
+    if (!fs::exists(file, ec)) fail(file.string() + ": " + what + " not found");
+    if (!fs::is_regular_file(file, ec)) fail(file.string() + ": not a regular file");
+    std::ifstream in(file, std::ios::binary);
+    if (!in) fail(file.string() + ": cannot read the " + what);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) fail(file.string() + ": cannot read the " + what);
+    return ss.str();
+}
+
+// Splits text into lines at \n, \r\n or \r (tinyobjloader accepts all three), comments removed.
+std::vector<std::string> splitLines(const std::string& text) {
+    std::vector<std::string> lines;
+    std::string cur;
+    for (size_t i = 0; i < text.size(); ++i) {
+        char c = text[i];
+        if (c == '\n' || c == '\r') {
+            if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+            lines.push_back(std::move(cur));
+            cur.clear();
+        } else {
+            cur += c;
+        }
+    }
+    if (!cur.empty()) lines.push_back(std::move(cur));
+    return lines;
+}
+
+std::vector<std::string> tokens(const std::string& line) {
+    std::vector<std::string> out;
+    std::string cur;
+    for (char c : line) {
+        if (c == '#') break; // comment to the end of the line
+        if (c == ' ' || c == '\t') {
+            if (!cur.empty()) out.push_back(std::move(cur));
+            cur.clear();
+        } else {
+            cur += c;
+        }
+    }
+    if (!cur.empty()) out.push_back(std::move(cur));
+    return out;
+}
+
+std::string trimRight(std::string s) {
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.pop_back();
+    return s;
+}
+
+// The text after the keyword, as tinyobjloader takes a material name for newmtl (whole rest).
+std::string restOfLine(const std::string& line, const std::string& keyword) {
+    size_t p = line.find(keyword);
+    if (p == std::string::npos) return "";
+    p += keyword.size();
+    while (p < line.size() && (line[p] == ' ' || line[p] == '\t')) ++p;
+    return trimRight(line.substr(p));
+}
+
+struct Where {
+    std::string file;
+    [[noreturn]] void error(size_t line, const std::string& what) const {
+        fail(file + ":" + std::to_string(line) + ": " + what);
+    }
+};
+
+// A finite number that also fits a float (tinyobjloader stores floats).
+double parseNumber(const Where& w, size_t line, const std::string& tok, const char* keyword) {
+    const char* s = tok.c_str();
+    char* end = nullptr;
+    errno = 0;
+    double v = std::strtod(s, &end);
+    if (end == s || *end != '\0') w.error(line, std::string(keyword) + ": '" + tok + "' is not a number");
+    if (!std::isfinite(v) || std::fabs(v) > double(FLT_MAX))
+        w.error(line, std::string(keyword) + ": '" + tok + "' is not a finite number");
+    return v;
+}
+
+struct Usemtl {
+    size_t line;
+    std::string name;
+    bool used = false; // some face follows it
+};
+
+struct Prescan {
+    size_t vertices = 0, texcoords = 0, normals = 0, faces = 0;
+    size_t triangles = 0; // after triangulation: sum of (n - 2)
+    std::vector<Usemtl> usemtls;
+    std::vector<std::pair<size_t, std::vector<std::string>>> mtllibs; // line, file names
+};
+
+// One face corner "v", "v/t", "v//n" or "v/t/n"; checks each index against the counts so far.
+void checkCorner(const Where& w, size_t line, const std::string& tok, const Prescan& p) {
+    const char* names[3] = {"vertex", "texture coordinate", "normal"};
+    const size_t counts[3] = {p.vertices, p.texcoords, p.normals};
+    size_t part = 0, start = 0;
+    for (size_t i = 0; i <= tok.size(); ++i) {
+        if (i < tok.size() && tok[i] != '/') continue;
+        if (part > 2) w.error(line, "f: '" + tok + "' has more than three indices (v/vt/vn)");
+        std::string s = tok.substr(start, i - start);
+        if (s.empty()) {
+            if (part == 0) w.error(line, "f: '" + tok + "' has no vertex index");
+        } else {
+            char* end = nullptr;
+            errno = 0;
+            long long v = std::strtoll(s.c_str(), &end, 10);
+            if (*end != '\0' || end == s.c_str()) w.error(line, "f: '" + tok + "' is not an index");
+            if (v == 0) w.error(line, std::string("f: ") + names[part] + " index 0 (OBJ indices start at 1)");
+            long long n = (long long)counts[part];
+            if (errno == ERANGE || v > n || v < -n || v > INT_MAX || v < INT_MIN)
+                w.error(line, std::string("f: ") + names[part] + " index " + s + " out of range (" +
+                                  std::to_string(n) + " defined so far)");
+        }
+        ++part;
+        start = i + 1;
+    }
+}
+
+Prescan prescanObj(const std::string& text, const Where& w) {
+    Prescan p;
+    std::vector<std::string> lines = splitLines(text);
+    Usemtl* current = nullptr;
+    for (size_t li = 0; li < lines.size(); ++li) {
+        const size_t line = li + 1;
+        std::vector<std::string> t = tokens(lines[li]);
+        if (t.empty()) continue;
+        const std::string& k = t[0];
+        if (k == "v" || k == "vn" || k == "vt") {
+            size_t need = k == "vt" ? 1 : 3;
+            if (t.size() - 1 < need)
+                w.error(line, k + ": needs " + std::to_string(need) + " numbers, got " + std::to_string(t.size() - 1));
+            for (size_t i = 1; i < t.size(); ++i) parseNumber(w, line, t[i], k.c_str());
+            (k == "v" ? p.vertices : k == "vn" ? p.normals : p.texcoords)++;
+        } else if (k == "f") {
+            if (t.size() < 4) w.error(line, "f: a face needs at least 3 vertices, got " + std::to_string(t.size() - 1));
+            for (size_t i = 1; i < t.size(); ++i) checkCorner(w, line, t[i], p);
+            ++p.faces;
+            p.triangles += t.size() - 3;
+            if (current) current->used = true;
+        } else if (k == "usemtl") {
+            if (t.size() < 2) w.error(line, "usemtl: needs a material name");
+            p.usemtls.push_back({line, t[1]}); // tinyobjloader takes the first word
+            current = &p.usemtls.back();        // (re-taken after each push_back)
+        } else if (k == "mtllib") {
+            if (t.size() < 2) w.error(line, "mtllib: needs a file name");
+            p.mtllibs.push_back({line, std::vector<std::string>(t.begin() + 1, t.end())});
+        }
+        // o, g, s, l, p, vp and the rest do not change the triangles.
+    }
+    return p;
+}
+
+// Which MTL keys a material sets (tinyobjloader fills absent ones with its own defaults), and
+// the MTL's numbers checked for being finite and >= 0.
+struct MtlKeys {
+    std::set<std::string> keys;
+    size_t line = 0;
+};
+
+std::map<std::string, MtlKeys> scanMtl(const std::string& text, const Where& w) {
+    std::map<std::string, MtlKeys> out;
+    MtlKeys* cur = nullptr;
+    std::vector<std::string> lines = splitLines(text);
+    for (size_t li = 0; li < lines.size(); ++li) {
+        const size_t line = li + 1;
+        std::vector<std::string> t = tokens(lines[li]);
+        if (t.empty()) continue;
+        const std::string& k = t[0];
+        if (k == "newmtl") {
+            std::string name = restOfLine(lines[li], "newmtl");
+            cur = &out[name];
+            cur->line = line;
+            continue;
+        }
+        if (!cur) continue;
+        if (k == "Ka" || k == "Kd" || k == "Ks" || k == "Ke" || k == "Ns") {
+            if (t.size() < 2) w.error(line, k + ": needs a value");
+            // "Ka spectral file" and "Ka xyz x y z" are not supported colours.
+            for (size_t i = 1; i < t.size() && i <= (k == "Ns" ? 1u : 3u); ++i) {
+                double v = parseNumber(w, line, t[i], k.c_str());
+                if (v < 0) w.error(line, k + ": must be >= 0, got " + t[i]);
+            }
+            cur->keys.insert(k);
+        } else if (k == "map_Kd") {
+            cur->keys.insert(k);
+        }
+    }
+    return out;
+}
+
+struct CornerKey {
+    int v, t, n;
+    bool operator==(const CornerKey& o) const { return v == o.v && t == o.t && n == o.n; }
+};
+struct CornerHash {
+    size_t operator()(const CornerKey& k) const {
+        return (size_t(uint32_t(k.v)) * 73856093u) ^ (size_t(uint32_t(k.t)) * 19349663u) ^ (size_t(uint32_t(k.n)) * 83492791u);
+    }
+};
+
+} // namespace
+
+Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) {
+    const Where w{file.string()};
+    const std::string text = readWholeFile(file, "OBJ file");
+    const Prescan pre = prescanObj(text, w);
+    if (pre.faces == 0) fail(w.file + ": no faces (an OBJ needs at least one 'f' line)");
+    if (pre.triangles > options.maxTriangles)
+        fail(w.file + ": " + std::to_string(pre.triangles) + " triangles, more than the memory available allows (" +
+             std::to_string(options.maxTriangles) + ")");
+
+    const bool useMtl = !options.materialOverride.has_value();
+    const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+    // The MTL files tinyobjloader will read: per mtllib line, the first name that exists.
+    std::vector<fs::path> mtlFiles;
+    if (useMtl) {
+        for (const auto& [line, names] : pre.mtllibs) {
+            bool found = false;
+            for (const std::string& n : names) {
+                fs::path p = dir / n;
+                std::error_code ec;
+                if (fs::is_regular_file(p, ec)) {
+                    mtlFiles.push_back(p);
+                    found = true;
+                    break;
+                }
+            }
+            if (!found) {
+                std::string list;
+                for (const std::string& n : names) list += (list.empty() ? "'" : ", '") + n + "'";
+                w.error(line, "mtllib " + list + " not found in " + dir.string() +
+                                  " (give the object a 'material' to do without it)");
+            }
+        }
+    }
+
+    tinyobj::ObjReaderConfig config;
+    config.triangulate = true;
+    config.vertex_color = false;
+    config.mtl_search_path = dir.string() + "/";
+    tinyobj::ObjReader reader;
+    if (!reader.ParseFromFile(file.string(), config)) {
+        std::string err = reader.Error();
+        std::replace(err.begin(), err.end(), '\n', ' ');
+        fail(w.file + ": cannot parse OBJ: " + trimRight(err));
+    }
+    const tinyobj::attrib_t& attrib = reader.GetAttrib();
+    const std::vector<tinyobj::material_t>& mtls = reader.GetMaterials();
+
+    // Materials: check that every used usemtl exists, then append those faces use.
+    std::vector<int> sceneMaterial(mtls.size(), -1);
+    std::map<std::string, MtlKeys> mtlKeys;
+    std::map<std::string, fs::path> mtlFileOf;
+    if (useMtl) {
+        for (const fs::path& p : mtlFiles) {
+            auto keys = scanMtl(readWholeFile(p, "MTL file"), Where{p.string()});
+            for (auto& [name, k] : keys) {
+                mtlKeys.emplace(name, k);
+                mtlFileOf.emplace(name, p);
+            }
+        }
+        std::vector<std::string> known;
+        for (const auto& m : mtls) known.push_back(m.name);
+        for (const Usemtl& u : pre.usemtls) {
+            if (!u.used || std::find(known.begin(), known.end(), u.name) != known.end()) continue;
+            if (mtlFiles.empty())
+                w.error(u.line, "usemtl '" + u.name + "': the file names no mtllib (give the object a 'material')");
+            std::string msg = "usemtl '" + u.name + "': no such material in the MTL";
+            std::string near = nearestKey(u.name, known);
+            if (!near.empty()) msg += "; did you mean '" + near + "'?";
+            w.error(u.line, msg);
+        }
+    }
+    std::map<std::string, int> textureOf; // map_Kd path -> scene texture, shared within this OBJ
+    auto materialFor = [&](int id) -> uint32_t {
+        if (!useMtl) return uint32_t(*options.materialOverride);
+        if (id < 0) return uint32_t(defaultMaterialIndex(scene)); // faces before any usemtl
+        if (size_t(id) >= mtls.size()) fail(w.file + ": material index out of range after parsing");
+        if (sceneMaterial[size_t(id)] >= 0) return uint32_t(sceneMaterial[size_t(id)]);
+        const tinyobj::material_t& t = mtls[size_t(id)];
+        const MtlKeys& keys = mtlKeys[t.name];
+        auto has = [&](const char* k) { return keys.keys.count(k) > 0; };
+        auto rgb = [](const tinyobj::real_t* v) { return glm::vec3(float(v[0]), float(v[1]), float(v[2])); };
+        Material m;
+        m.name = file.filename().string() + ":" + t.name;
+        // Absent keys take the scene defaults (ambient = diffuse), not tinyobjloader's zeros.
+        m.diffuse = has("Kd") ? rgb(t.diffuse) : glm::vec3(0.8f);
+        m.ambient = has("Ka") ? rgb(t.ambient) : m.diffuse;
+        m.specular = has("Ks") ? rgb(t.specular) : glm::vec3(0);
+        m.emission = has("Ke") ? rgb(t.emission) : glm::vec3(0);
+        m.shininess = has("Ns") ? float(t.shininess) : 32.0f;
+        if (!t.diffuse_texname.empty()) {
+            std::string texName = t.diffuse_texname;
+            std::replace(texName.begin(), texName.end(), '\\', '/'); // MTL files written on Windows
+            fs::path mtlDir = mtlFileOf.count(t.name) ? mtlFileOf[t.name].parent_path() : dir;
+            fs::path tp = fs::path(texName).is_absolute() ? fs::path(texName) : mtlDir / texName;
+            std::string key = tp.string();
+            auto it = textureOf.find(key);
+            if (it == textureOf.end()) {
+                std::error_code ec;
+                std::string where = mtlFileOf.count(t.name) ? mtlFileOf[t.name].string() : w.file;
+                if (!fs::is_regular_file(tp, ec))
+                    fail(where + ":" + std::to_string(keys.line) + ": material '" + t.name + "': map_Kd '" +
+                         t.diffuse_texname + "' not found (looked for " + tp.string() + ")");
+                Texture tex = loadTextureFile(tp, ColorSpace::Srgb);
+                tex.name = t.diffuse_texname;
+                scene.textures.push_back(std::move(tex));
+                it = textureOf.emplace(key, int(scene.textures.size() - 1)).first;
+            }
+            m.texture = it->second;
+        }
+        scene.materials.push_back(m);
+        sceneMaterial[size_t(id)] = int(scene.materials.size() - 1);
+        return uint32_t(sceneMaterial[size_t(id)]);
+    };
+
+    const size_t nv = attrib.vertices.size() / 3, nt = attrib.texcoords.size() / 2, nn = attrib.normals.size() / 3;
+    Mesh mesh;
+    std::vector<bool> hasFileNormal;
+    std::unordered_map<CornerKey, uint32_t, CornerHash> vertexOf;
+    for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+        const tinyobj::mesh_t& m = shape.mesh;
+        size_t offset = 0;
+        for (size_t f = 0; f < m.num_face_vertices.size(); ++f) {
+            const size_t n = m.num_face_vertices[f];
+            if (n != 3 || offset + 3 > m.indices.size()) fail(w.file + ": a face was not triangulated");
+            glm::uvec3 tri;
+            for (size_t k = 0; k < 3; ++k) {
+                const tinyobj::index_t& ix = m.indices[offset + k];
+                if (ix.vertex_index < 0 || size_t(ix.vertex_index) >= nv || ix.texcoord_index >= int(nt) ||
+                    ix.normal_index >= int(nn) || ix.texcoord_index < -1 || ix.normal_index < -1)
+                    fail(w.file + ": an index is out of range after parsing");
+                CornerKey key{ix.vertex_index, ix.texcoord_index, ix.normal_index};
+                auto [it, inserted] = vertexOf.try_emplace(key, uint32_t(mesh.positions.size()));
+                if (inserted) {
+                    const float* v = &attrib.vertices[3 * size_t(ix.vertex_index)];
+                    mesh.positions.push_back({v[0], v[1], v[2]});
+                    if (ix.texcoord_index >= 0) {
+                        const float* t = &attrib.texcoords[2 * size_t(ix.texcoord_index)];
+                        mesh.uvs.push_back({t[0], t[1]}); // OBJ's v = 0 is the bottom, as GL's t
+                    } else {
+                        mesh.uvs.push_back({0, 0});
+                    }
+                    glm::vec3 nrm(0);
+                    if (ix.normal_index >= 0) {
+                        const float* q = &attrib.normals[3 * size_t(ix.normal_index)];
+                        nrm = {q[0], q[1], q[2]};
+                    }
+                    // A zero-length vn cannot be normalized: such a corner gets a computed normal.
+                    float len = glm::length(nrm);
+                    hasFileNormal.push_back(len > 0 && std::isfinite(len));
+                    mesh.normals.push_back(hasFileNormal.back() ? nrm / len : glm::vec3(0));
+                }
+                tri[int(k)] = it->second;
+            }
+            offset += 3;
+            mesh.triangles.push_back(tri);
+            int id = f < m.material_ids.size() ? m.material_ids[f] : -1;
+            mesh.materials.push_back(materialFor(id));
+        }
+    }
+    if (mesh.triangles.empty()) fail(w.file + ": no faces left after triangulation");
+
+    switch (options.normals) {
+    case NormalMode::File: {
+        std::vector<glm::vec3> given = mesh.normals;
+        computeSmoothNormals(mesh); // for the corners without vn
+        for (size_t v = 0; v < given.size(); ++v)
+            if (hasFileNormal[v]) mesh.normals[v] = given[v];
+        break;
+    }
+    case NormalMode::Smooth: computeSmoothNormals(mesh); break;
+    case NormalMode::Flat: makeFlat(mesh); break;
+    }
+    computeFaceNormals(mesh);
+    return mesh;
+}
+
+} // namespace core

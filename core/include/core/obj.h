@@ -1,5 +1,6 @@
 #pragma once
 // OBJ + MTL loading through tinyobjloader.
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <vector>
@@ -12,6 +13,7 @@ namespace core {
 struct ObjLoadOptions {
     NormalMode normals = NormalMode::File;  // File uses `vn` where present, Smooth where missing
     std::optional<int> materialOverride;    // index into scene.materials; then the MTL is not needed
+    size_t maxTriangles = SIZE_MAX;          // refused after the pre-scan, before tinyobjloader allocates
 };
 
 // Loads an OBJ file into one object-space mesh. Polygons are triangulated, negative indices
