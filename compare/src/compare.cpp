@@ -162,10 +162,10 @@ Verdict judge(const Report& report, Metric metric, std::optional<double> fail, s
 
 namespace {
 
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::ordered_json number(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
 
-nlohmann::json analysisJson(const LayerAnalysis& an) {
-    nlohmann::json j;
+nlohmann::ordered_json analysisJson(const LayerAnalysis& an) {
+    nlohmann::ordered_json j;
     j["layer"] = an.layer;
     j["threshold"] = an.threshold;
     j["reference_max"] = number(an.refMax);
@@ -174,7 +174,7 @@ nlohmann::json analysisJson(const LayerAnalysis& an) {
     j["test_energy"] = number(an.testEnergy);
     j["loss"] = number(an.loss);
     j["highlights_missed"] = an.highlightsMissed;
-    nlohmann::json hs = nlohmann::json::array();
+    nlohmann::ordered_json hs = nlohmann::ordered_json::array();
     for (const Highlight& h : an.highlights)
         hs.push_back({{"centroid", {number(h.centroidX), number(h.centroidY)}},
                       {"area", h.area},
@@ -196,7 +196,7 @@ std::string fmt(const char* f, double v) {
 
 std::string toJson(const Report& report, std::optional<Verdict> verdict, std::optional<Metric> judgedMetric,
                    int indent) {
-    nlohmann::json j;
+    nlohmann::ordered_json j;
     j["reference"] = report.reference;
     j["test"] = report.test;
     j["width"] = report.width;
@@ -204,7 +204,7 @@ std::string toJson(const Report& report, std::optional<Verdict> verdict, std::op
     j["pixels"] = report.metrics.pixels;
     j["mask"] = toString(report.mask);
     j["layer"] = report.layer.empty() ? "total" : report.layer;
-    nlohmann::json m = nlohmann::json::object();
+    nlohmann::ordered_json m = nlohmann::ordered_json::object();
     for (Metric metric : allMetrics())
         if (auto v = report.metrics.get(metric)) m[toString(metric)] = number(*v);
     j["metrics"] = m;

@@ -226,7 +226,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     const fs::path& dir = options.out;
     checkWritableFolder(dir);
     DiffResult result = resultIn; // entries get their file names
-    nlohmann::json renders = nlohmann::json::array();
+    nlohmann::ordered_json renders = nlohmann::ordered_json::array();
     for (const Render& r : result.renders) {
         core::writeFrame(r.frame, dir / (r.name + ".png"));
         core::writeFrame(r.frame, dir / (r.name + ".exr"));
@@ -237,7 +237,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
                            {"png", r.name + ".png"},
                            {"exr", r.name + ".exr"}});
     }
-    nlohmann::json comparisons = nlohmann::json::array();
+    nlohmann::ordered_json comparisons = nlohmann::ordered_json::array();
     for (DiffEntry& e : result.entries) {
         std::string base = entryBase(e);
         e.heatmapFile = base + "-flip.png";
@@ -252,12 +252,12 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
             e.diffuseLossFile = base + "-diffuse-lost.png";
             cmp::writeLostEnergyMap(*e.report.diffuse, dir / e.diffuseLossFile);
         }
-        nlohmann::json j = nlohmann::json::parse(cmp::toJson(e.report));
+        nlohmann::ordered_json j = nlohmann::ordered_json::parse(cmp::toJson(e.report));
         j["files"] = {{"heatmap", e.heatmapFile}, {"signed", e.signedFile},
                       {"specular_lost", e.specularLossFile}, {"diffuse_lost", e.diffuseLossFile}};
         comparisons.push_back(j);
     }
-    nlohmann::json doc = {{"scene", result.scene},
+    nlohmann::ordered_json doc = {{"scene", result.scene},
                           {"width", result.width},
                           {"height", result.height},
                           {"raster_available", result.rasterAvailable},
