@@ -24,7 +24,8 @@ fs::path tempFolder(const std::string& tag) {
 
 std::set<std::string> listFolder(const fs::path& dir) {
     std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(dir))
+        names.insert(e.path().filename().string());
     return names;
 }
 
@@ -52,7 +53,9 @@ double srgbEncodeReference(double v) {
     return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
 }
 
-float byteOf(double encoded) { return float(std::lround(encoded * 255.0)) / 255.0f; }
+float byteOf(double encoded) {
+    return float(std::lround(encoded * 255.0)) / 255.0f;
+}
 
 } // namespace
 
@@ -71,15 +74,16 @@ TEST(Frame, ResizeFillsBackground) {
 }
 
 TEST(Frame, LayerNamesAsSpecified) {
-    const std::vector<std::string> expected = {"color", "ambient", "diffuse", "specular", "emission",
-                                               "normal", "depth", "object", "uv"};
+    const std::vector<std::string> expected = {"color",  "ambient", "diffuse", "specular", "emission",
+                                               "normal", "depth",   "object",  "uv"};
     EXPECT_EQ(core::aovNames(), expected);
     core::Frame f = makeFrame();
     core::Image all = core::frameAllLayers(f);
     const std::vector<std::string> channels = {
-        "R", "G", "B", "A", "ambient.R", "ambient.G", "ambient.B", "diffuse.R", "diffuse.G", "diffuse.B",
-        "specular.R", "specular.G", "specular.B", "emission.R", "emission.G", "emission.B",
-        "normal.X", "normal.Y", "normal.Z", "depth.Z", "object.id", "uv.U", "uv.V"};
+        "R",          "G",          "B",          "A",          "ambient.R",  "ambient.G",
+        "ambient.B",  "diffuse.R",  "diffuse.G",  "diffuse.B",  "specular.R", "specular.G",
+        "specular.B", "emission.R", "emission.G", "emission.B", "normal.X",   "normal.Y",
+        "normal.Z",   "depth.Z",    "object.id",  "uv.U",       "uv.V"};
     EXPECT_EQ(all.channels, channels);
     EXPECT_EQ(core::frameLayer(f, "uv").channels, (std::vector<std::string>{"uv.U", "uv.V"}));
     EXPECT_EQ(core::frameLayer(f, "depth").channels, (std::vector<std::string>{"depth.Z"}));
@@ -106,7 +110,8 @@ TEST(WriteFrame, ExrRoundTripEveryChannelAsFloat32) {
         ASSERT_GE(k, 0) << "missing channel " << expected.channels[c];
         for (int y = 0; y < 2; ++y)
             for (int x = 0; x < 3; ++x)
-                EXPECT_EQ(img.at(x, y, k), expected.at(x, y, int(c))) << expected.channels[c] << " " << x << "," << y;
+                EXPECT_EQ(img.at(x, y, k), expected.at(x, y, int(c)))
+                    << expected.channels[c] << " " << x << "," << y;
     }
     // Row 0 is the top row: pixel index 4 is (1, 1).
     EXPECT_EQ(img.at(1, 1, img.channelIndex("depth.Z")), 1.25f + 12.0f);
@@ -125,7 +130,8 @@ TEST(WriteFrame, PngIsClampedAndSrgbEncoded) {
     f.resize(3, 2, glm::vec3(0));
     const float values[6][3] = {{0.0f, 0.001f, 0.0031308f}, {0.01f, 0.2158605f, 0.5f}, {0.75f, 1.0f, 2.0f},
                                 {-1.0f, 0.18f, 0.9f},       {0.04f, 0.3f, 0.6f},       {1e-5f, 0.99f, 100.f}};
-    for (size_t i = 0; i < 6; ++i) f.color[i] = glm::vec4(values[i][0], values[i][1], values[i][2], 1.0f);
+    for (size_t i = 0; i < 6; ++i)
+        f.color[i] = glm::vec4(values[i][0], values[i][1], values[i][2], 1.0f);
     core::writeFrame(f, dir / "c.png");
     core::Image img = core::readImage(dir / "c.png");
     EXPECT_EQ(img.format, "png");
@@ -134,7 +140,8 @@ TEST(WriteFrame, PngIsClampedAndSrgbEncoded) {
     ASSERT_EQ(img.channels.size(), 3u);
     for (int i = 0; i < 6; ++i)
         for (int c = 0; c < 3; ++c)
-            EXPECT_FLOAT_EQ(img.at(i % 3, i / 3, c), byteOf(srgbEncodeReference(values[i][c]))) << i << " " << c;
+            EXPECT_FLOAT_EQ(img.at(i % 3, i / 3, c), byteOf(srgbEncodeReference(values[i][c])))
+                << i << " " << c;
     // Known bytes: linear 0.2158605 is mid-grey 128, 0.5 is 188, out of range clamps.
     EXPECT_FLOAT_EQ(img.at(1, 0, 1), 128 / 255.0f);
     EXPECT_FLOAT_EQ(img.at(1, 0, 2), 188 / 255.0f);
@@ -244,8 +251,8 @@ TEST(WriteAtomically, FailureLeavesTargetAndNoTemporary) {
                                            throw core::Error("simulated failure half way");
                                        }),
                  core::Error);
-    EXPECT_EQ(seenTmp.parent_path(), dir);          // same folder, so the rename is atomic
-    EXPECT_EQ(seenTmp.extension(), ".png");          // the writer sees the real extension
+    EXPECT_EQ(seenTmp.parent_path(), dir);  // same folder, so the rename is atomic
+    EXPECT_EQ(seenTmp.extension(), ".png"); // the writer sees the real extension
     EXPECT_EQ(listFolder(dir), std::set<std::string>{"out.png"});
     std::ifstream in(target);
     std::string content;
@@ -333,8 +340,8 @@ TEST(WriteImage, EightBitValuesAreWrittenAsGiven) {
 TEST(WriteFrame, EveryListedExtensionWritesAReadableFile) {
     fs::path dir = tempFolder("formats");
     core::Frame f = makeFrame();
-    for (const char* ext : {".exr", ".tif", ".tiff", ".hdr", ".png", ".jpg", ".jpeg", ".bmp", ".tga", ".ppm",
-                            ".PNG"}) {
+    for (const char* ext :
+         {".exr", ".tif", ".tiff", ".hdr", ".png", ".jpg", ".jpeg", ".bmp", ".tga", ".ppm", ".PNG"}) {
         fs::path p = dir / (std::string("out") + ext);
         core::writeFrame(f, p);
         core::Image r = core::readImage(p);

@@ -64,9 +64,11 @@ TEST(Progress, SilentWhenStderrIsNotATerminal) {
         std::vector<std::thread> threads;
         for (int t = 0; t < 4; ++t)
             threads.emplace_back([&p] {
-                for (int i = 0; i < 250; ++i) p.advance();
+                for (int i = 0; i < 250; ++i)
+                    p.advance();
             });
-        for (auto& t : threads) t.join();
+        for (auto& t : threads)
+            t.join();
         p.finish();
     }
     EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
@@ -82,9 +84,11 @@ TEST(Progress, DrawsAndFinishesOnATerminal) {
         std::vector<std::thread> threads;
         for (int t = 0; t < 4; ++t)
             threads.emplace_back([&p] {
-                for (int i = 0; i < 50; ++i) p.advance();
+                for (int i = 0; i < 50; ++i)
+                    p.advance();
             });
-        for (auto& t : threads) t.join();
+        for (auto& t : threads)
+            t.join();
         p.finish();
         p.finish(); // idempotent: one "done" line
     }

@@ -19,7 +19,8 @@ namespace {
 constexpr float kTol = 1e-6f;
 
 void expectVec(const glm::vec3& got, const glm::vec3& want, const char* what, float tol = kTol) {
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], tol) << what << " channel " << c;
+    for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(got[c], want[c], tol) << what << " channel " << c;
 }
 
 // A point at the origin on the plane z = 0 facing +z, viewed from straight above.
@@ -142,7 +143,8 @@ TEST(Shading, AttenuationCoefficientsSeparately) {
     // Light 4 overhead: N.L = 1, so diffuse = att.
     EXPECT_NEAR(shadeOne(pointLight({0, 0, 4}, {2, 0, 0}), SpecularModel::Phong, p).diffuse.x, 0.5f, kTol);
     EXPECT_NEAR(shadeOne(pointLight({0, 0, 4}, {0, 1, 0}), SpecularModel::Phong, p).diffuse.x, 0.25f, kTol);
-    EXPECT_NEAR(shadeOne(pointLight({0, 0, 4}, {0, 0, 1}), SpecularModel::Phong, p).diffuse.x, 1.0f / 16, kTol);
+    EXPECT_NEAR(shadeOne(pointLight({0, 0, 4}, {0, 0, 1}), SpecularModel::Phong, p).diffuse.x, 1.0f / 16,
+                kTol);
     EXPECT_NEAR(shadeOne(pointLight({0, 0, 4}, {1, 0.09f, 0.032f}), SpecularModel::Phong, p).diffuse.x,
                 1.0f / (1 + 0.36f + 0.512f), kTol);
     glm::vec3 L;

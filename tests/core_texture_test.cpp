@@ -28,25 +28,31 @@ Texture makeNumbered(int w, int h) {
     t.height = h;
     for (int j = 0; j < h; ++j)
         for (int i = 0; i < w; ++i)
-            t.texels.push_back(glm::vec4(float(i) / 8, float(j) / 8, float(i + w * j) / 32, 0.25f + 0.01f * float(i)));
+            t.texels.push_back(
+                glm::vec4(float(i) / 8, float(j) / 8, float(i + w * j) / 32, 0.25f + 0.01f * float(i)));
     t.borderColor = glm::vec4(0.9f, 0.1f, 0.7f, 0.3f);
     return t;
 }
 
-double srgbReference(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
+double srgbReference(double v) {
+    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
 
 // Texel index of a GL integer coordinate, as table 8.20 defines it, in a second formulation.
 // Returns -1 for a border texel.
 int wrapReference(long i, int size, Wrap wrap) {
     switch (wrap) {
-    case Wrap::Repeat: return int(((i % size) + size) % size);
+    case Wrap::Repeat:
+        return int(((i % size) + size) % size);
     case Wrap::MirroredRepeat: {
         long period = 2L * size;
         long m = ((i % period) + period) % period; // position in one forward+backward period
         return int(m < size ? m : period - 1 - m);
     }
-    case Wrap::ClampToEdge: return int(std::min<long>(std::max<long>(i, 0), size - 1));
-    case Wrap::ClampToBorder: return (i < 0 || i >= size) ? -1 : int(i);
+    case Wrap::ClampToEdge:
+        return int(std::min<long>(std::max<long>(i, 0), size - 1));
+    case Wrap::ClampToBorder:
+        return (i < 0 || i >= size) ? -1 : int(i);
     }
     return -1;
 }
@@ -61,7 +67,8 @@ glm::dvec4 texelReference(const Texture& t, long i, long j) {
 // reflects s on odd periods, clamp modes clamp the index.
 int nearestIndexReference(double s, int size, Wrap wrap) {
     switch (wrap) {
-    case Wrap::Repeat: return std::min(int(std::floor((s - std::floor(s)) * size)), size - 1);
+    case Wrap::Repeat:
+        return std::min(int(std::floor((s - std::floor(s)) * size)), size - 1);
     case Wrap::MirroredRepeat: {
         double fl = std::floor(s);
         double f = s - fl;
@@ -69,7 +76,8 @@ int nearestIndexReference(double s, int size, Wrap wrap) {
         double m = odd ? 1.0 - f : f;
         return std::min(int(std::floor(m * size)), size - 1);
     }
-    case Wrap::ClampToEdge: return std::clamp(int(std::floor(s * size)), 0, size - 1);
+    case Wrap::ClampToEdge:
+        return std::clamp(int(std::floor(s * size)), 0, size - 1);
     case Wrap::ClampToBorder: {
         double u = std::floor(s * size);
         return (u < 0 || u >= size) ? -1 : int(u);
@@ -96,10 +104,14 @@ glm::dvec4 linearReference(const Texture& t, double s, double tc) {
 const Wrap kWraps[] = {Wrap::Repeat, Wrap::MirroredRepeat, Wrap::ClampToEdge, Wrap::ClampToBorder};
 const char* wrapName(Wrap w) {
     switch (w) {
-    case Wrap::Repeat: return "repeat";
-    case Wrap::MirroredRepeat: return "mirrored_repeat";
-    case Wrap::ClampToEdge: return "clamp_to_edge";
-    case Wrap::ClampToBorder: return "clamp_to_border";
+    case Wrap::Repeat:
+        return "repeat";
+    case Wrap::MirroredRepeat:
+        return "mirrored_repeat";
+    case Wrap::ClampToEdge:
+        return "clamp_to_edge";
+    case Wrap::ClampToBorder:
+        return "clamp_to_border";
     }
     return "?";
 }
@@ -113,7 +125,8 @@ void expectNear(const glm::vec4& got, const glm::dvec4& want, double tol, const 
 }
 
 fs::path tempFolder(const std::string& tag) {
-    fs::path dir = fs::temp_directory_path() / ("shadediff-texture-" + tag + "-" + std::to_string(::getpid()));
+    fs::path dir =
+        fs::temp_directory_path() / ("shadediff-texture-" + tag + "-" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
     return dir;
@@ -163,8 +176,8 @@ TEST(SampleFilter, NearestEveryWrapCombination) {
                 for (double tc : kCoords) {
                     glm::vec4 got = core::sampleFilter(t, glm::vec2(float(s), float(tc)), Filter::Nearest);
                     expectNear(got, nearestReference(t, s, tc), 0.0,
-                               std::string(wrapName(ws)) + "/" + wrapName(wt) + " at " + std::to_string(s) + "," +
-                                   std::to_string(tc));
+                               std::string(wrapName(ws)) + "/" + wrapName(wt) + " at " + std::to_string(s) +
+                                   "," + std::to_string(tc));
                 }
         }
 }
@@ -180,8 +193,8 @@ TEST(SampleFilter, LinearEveryWrapCombination) {
                     glm::vec4 got = core::sampleFilter(t, glm::vec2(float(s), float(tc)), Filter::Linear);
                     // float32 coordinates and lerps against a double bilinear sum.
                     expectNear(got, linearReference(t, double(float(s)), double(float(tc))), 2e-6,
-                               std::string(wrapName(ws)) + "/" + wrapName(wt) + " at " + std::to_string(s) + "," +
-                                   std::to_string(tc));
+                               std::string(wrapName(ws)) + "/" + wrapName(wt) + " at " + std::to_string(s) +
+                                   "," + std::to_string(tc));
                 }
         }
 }
@@ -194,7 +207,8 @@ TEST(SampleFilter, HandCheckedValues) {
             glm::vec2 c((i + 0.5f) / 4, (j + 0.5f) / 3);
             EXPECT_EQ(core::sampleFilter(t, c, Filter::Nearest), t.texel(i, j));
             glm::vec4 l = core::sampleFilter(t, c, Filter::Linear);
-            for (int k = 0; k < 4; ++k) EXPECT_NEAR(l[k], t.texel(i, j)[k], 1e-6);
+            for (int k = 0; k < 4; ++k)
+                EXPECT_NEAR(l[k], t.texel(i, j)[k], 1e-6);
         }
     // Halfway between texels (0,0) and (1,0) on the bottom row: their mean.
     glm::vec4 mid = core::sampleFilter(t, glm::vec2(0.25f, 0.5f / 3), Filter::Linear);
@@ -226,12 +240,12 @@ TEST(TextureLambda, GlEquation87) {
     Texture t = makeNumbered(64, 32);
     t.texels.assign(64 * 32, glm::vec4(0));
     // rho = max(|(du/dx W, dv/dx H)|, |(du/dy W, dv/dy H)|).
-    EXPECT_NEAR(core::textureLambda(t, {1.0f / 32, 0}, {0, 0}), 1.0, 1e-6);    // rho = 2
+    EXPECT_NEAR(core::textureLambda(t, {1.0f / 32, 0}, {0, 0}), 1.0, 1e-6);           // rho = 2
     EXPECT_NEAR(core::textureLambda(t, {1.0f / 128, 0}, {0, 1.0f / 64}), -1.0, 1e-6); // rho = 0.5
-    EXPECT_NEAR(core::textureLambda(t, {0, 0}, {0, 1.0f / 8}), 2.0, 1e-6);      // dv/dy * H = 4
+    EXPECT_NEAR(core::textureLambda(t, {0, 0}, {0, 1.0f / 8}), 2.0, 1e-6);            // dv/dy * H = 4
     EXPECT_NEAR(core::textureLambda(t, {3.0f / 64, 4.0f / 32}, {0, 0}), std::log2(5.0), 1e-6); // |(3,4)| = 5
     EXPECT_NEAR(core::textureLambda(t, {1.0f / 64, 0}, {0, 1.0f / 32}), 0.0, 1e-6); // one texel per pixel
-    EXPECT_LE(core::textureLambda(t, {0, 0}, {0, 0}), 0.0f);                    // no footprint: magnified
+    EXPECT_LE(core::textureLambda(t, {0, 0}, {0, 0}), 0.0f);                        // no footprint: magnified
 }
 
 TEST(SampleTexture, LambdaPicksMinOrMag) {
@@ -242,8 +256,8 @@ TEST(SampleTexture, LambdaPicksMinOrMag) {
     glm::vec4 nearest = core::sampleFilter(t, uv, Filter::Nearest);
     glm::vec4 linear = core::sampleFilter(t, uv, Filter::Linear);
     ASSERT_NE(nearest, linear);
-    EXPECT_EQ(core::sampleTexture(t, uv, 0.5f), nearest);  // minified
-    EXPECT_EQ(core::sampleTexture(t, uv, 0.0f), linear);   // lambda = 0 is magnification
+    EXPECT_EQ(core::sampleTexture(t, uv, 0.5f), nearest); // minified
+    EXPECT_EQ(core::sampleTexture(t, uv, 0.0f), linear);  // lambda = 0 is magnification
     EXPECT_EQ(core::sampleTexture(t, uv, -3.0f), linear);
     t.minFilter = Filter::Linear;
     t.magFilter = Filter::Nearest;
@@ -276,17 +290,17 @@ TEST(LoadTextureFile, RowsFlippedAndSrgbDecoded) {
     img.width = 2;
     img.height = 2;
     img.channels = {"R", "G", "B", "A"};
-    img.pixels = {128 / 255.f, 0, 0, 1,   0, 128 / 255.f, 0, 128 / 255.f,   // top: red-ish, green-ish
-                  0, 0, 1, 1,             1, 1, 1, 0};                       // bottom: blue, white
+    img.pixels = {128 / 255.f, 0, 0, 1, 0, 128 / 255.f, 0, 128 / 255.f, // top: red-ish, green-ish
+                  0,           0, 1, 1, 1, 1,           1, 0};          // bottom: blue, white
     core::writeImage(img, dir / "t.png");
     Texture s = core::loadTextureFile(dir / "t.png", core::ColorSpace::Srgb);
     ASSERT_EQ(s.width, 2);
     ASSERT_EQ(s.height, 2);
     EXPECT_EQ(s.texel(0, 0), glm::vec4(0, 0, 1, 1)); // GL row 0 = bottom row of the picture
     EXPECT_EQ(s.texel(1, 0), glm::vec4(1, 1, 1, 0));
-    EXPECT_NEAR(s.texel(0, 1).r, 0.2158605, 1e-6);    // sRGB decoded
+    EXPECT_NEAR(s.texel(0, 1).r, 0.2158605, 1e-6); // sRGB decoded
     EXPECT_NEAR(s.texel(1, 1).g, 0.2158605, 1e-6);
-    EXPECT_NEAR(s.texel(1, 1).a, 128 / 255.0, 1e-6);  // alpha is never decoded
+    EXPECT_NEAR(s.texel(1, 1).a, 128 / 255.0, 1e-6); // alpha is never decoded
     Texture l = core::loadTextureFile(dir / "t.png", core::ColorSpace::Linear);
     EXPECT_NEAR(l.texel(0, 1).r, 128 / 255.0, 1e-6);
     // uv (0.25, 0.75) is the top-left texel as a person sees the picture.
@@ -336,7 +350,11 @@ TEST(LoadTextureFile, ErrorsNameTheFile) {
         EXPECT_EQ(e.exitCode(), core::kExitBadInput);
     }
     fs::path garbage = dir / "garbage.png";
-    { FILE* f = std::fopen(garbage.c_str(), "wb"); std::fputs("this is not a png", f); std::fclose(f); }
+    {
+        FILE* f = std::fopen(garbage.c_str(), "wb");
+        std::fputs("this is not a png", f);
+        std::fclose(f);
+    }
     testing::internal::CaptureStderr();
     try {
         core::loadTextureFile(garbage, core::ColorSpace::Srgb);
@@ -409,7 +427,8 @@ TEST(SampleFilter, NonFiniteAndHugeCoordinatesStayInRange) {
             for (Filter f : {Filter::Nearest, Filter::Linear}) {
                 glm::vec4 v = core::sampleFilter(t, {c, 0.3f}, f);
                 // Whatever it returns is a texel, the border colour or a blend of them: finite.
-                EXPECT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && std::isfinite(v.w))
+                EXPECT_TRUE(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) &&
+                            std::isfinite(v.w))
                     << wrapName(w) << " " << c;
             }
         }

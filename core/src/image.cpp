@@ -80,16 +80,26 @@ std::vector<std::string> layerChannels(const std::string& aov) {
 // Appends pixel i of one layer to out, in the order of layerChannels(aov).
 void appendPixel(const Frame& f, const std::string& aov, size_t i, std::vector<float>& out) {
     auto push3 = [&out](const glm::vec3& v) { out.insert(out.end(), {v.x, v.y, v.z}); };
-    if (aov == "color") out.insert(out.end(), {f.color[i].r, f.color[i].g, f.color[i].b, f.color[i].a});
-    else if (aov == "ambient") push3(f.ambient[i]);
-    else if (aov == "diffuse") push3(f.diffuse[i]);
-    else if (aov == "specular") push3(f.specular[i]);
-    else if (aov == "emission") push3(f.emission[i]);
-    else if (aov == "normal") push3(f.normal[i]);
-    else if (aov == "depth") out.push_back(f.depth[i]);
-    else if (aov == "object") out.push_back(float(f.object[i])); // exact up to 2^24 objects
-    else if (aov == "uv") out.insert(out.end(), {f.uv[i].x, f.uv[i].y});
-    else SD_CHECK(false && "unknown AOV");
+    if (aov == "color")
+        out.insert(out.end(), {f.color[i].r, f.color[i].g, f.color[i].b, f.color[i].a});
+    else if (aov == "ambient")
+        push3(f.ambient[i]);
+    else if (aov == "diffuse")
+        push3(f.diffuse[i]);
+    else if (aov == "specular")
+        push3(f.specular[i]);
+    else if (aov == "emission")
+        push3(f.emission[i]);
+    else if (aov == "normal")
+        push3(f.normal[i]);
+    else if (aov == "depth")
+        out.push_back(f.depth[i]);
+    else if (aov == "object")
+        out.push_back(float(f.object[i])); // exact up to 2^24 objects
+    else if (aov == "uv")
+        out.insert(out.end(), {f.uv[i].x, f.uv[i].y});
+    else
+        SD_CHECK(false && "unknown AOV");
 }
 
 Image layersImage(const Frame& f, const std::vector<std::string>& aovs) {
@@ -98,10 +108,12 @@ Image layersImage(const Frame& f, const std::vector<std::string>& aovs) {
     img.width = f.width;
     img.height = f.height;
     for (const std::string& a : aovs)
-        for (std::string& c : layerChannels(a)) img.channels.push_back(std::move(c));
+        for (std::string& c : layerChannels(a))
+            img.channels.push_back(std::move(c));
     img.pixels.reserve(f.pixelCount() * img.channels.size());
     for (size_t i = 0; i < f.pixelCount(); ++i)
-        for (const std::string& a : aovs) appendPixel(f, a, i, img.pixels);
+        for (const std::string& a : aovs)
+            appendPixel(f, a, i, img.pixels);
     img.format = "openexr";
     return img;
 }
@@ -114,15 +126,15 @@ struct FormatInfo {
 // Extensions writeImage accepts. 8-bit formats store values in [0, 1] as 0..255; float formats
 // store float32 as is.
 constexpr FormatInfo kFormats[] = {
-    {".exr", Storage::Float}, {".tif", Storage::Float},  {".tiff", Storage::Float},
-    {".hdr", Storage::Float}, {".png", Storage::Byte},
-    {".jpg", Storage::Byte},  {".jpeg", Storage::Byte},  {".bmp", Storage::Byte},
+    {".exr", Storage::Float}, {".tif", Storage::Float}, {".tiff", Storage::Float}, {".hdr", Storage::Float},
+    {".png", Storage::Byte},  {".jpg", Storage::Byte},  {".jpeg", Storage::Byte},  {".bmp", Storage::Byte},
     {".tga", Storage::Byte},  {".ppm", Storage::Byte},
 };
 
 std::string lowerExtension(const fs::path& file) {
     std::string e = file.extension().string();
-    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+    for (char& c : e)
+        c = char(std::tolower(static_cast<unsigned char>(c)));
     return e;
 }
 
@@ -154,7 +166,8 @@ template <class T> std::string takeError(const T* io) {
     std::string global = OIIO::geterror();
     if (msg.empty()) msg = global;
     std::replace(msg.begin(), msg.end(), '\n', ' ');
-    while (!msg.empty() && msg.back() == ' ') msg.pop_back();
+    while (!msg.empty() && msg.back() == ' ')
+        msg.pop_back();
     return msg.empty() ? std::string("unknown error") : msg;
 }
 
@@ -164,7 +177,9 @@ void writeImageNow(const Image& image, const fs::path& target, const fs::path& t
     SD_CHECK(nc > 0 && image.width > 0 && image.height > 0);
     SD_CHECK(image.pixels.size() == size_t(image.width) * size_t(image.height) * size_t(nc));
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(tmp.string());
-    if (!out) failEnvironment(target.string() + ": cannot create an image writer: " + takeError<OIIO::ImageOutput>(nullptr));
+    if (!out)
+        failEnvironment(target.string() +
+                        ": cannot create an image writer: " + takeError<OIIO::ImageOutput>(nullptr));
     const OIIO::TypeDesc type = fmt.storage == Storage::Float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
     OIIO::ImageSpec spec(image.width, image.height, nc, type);
     spec.channelnames = image.channels;
@@ -225,20 +240,28 @@ Image encodedLayer(const Frame& f, const std::string& aov, Storage storage) {
         return glm::vec3(linearToSrgb(v.x), linearToSrgb(v.y), linearToSrgb(v.z));
     };
     for (size_t i = 0; i < n; ++i) {
-        if (aov == "color") put(i, colour(glm::vec3(f.color[i])));
-        else if (aov == "ambient") put(i, colour(f.ambient[i]));
-        else if (aov == "diffuse") put(i, colour(f.diffuse[i]));
-        else if (aov == "specular") put(i, colour(f.specular[i]));
-        else if (aov == "emission") put(i, colour(f.emission[i]));
-        else if (aov == "normal") put(i, bytes ? f.normal[i] * 0.5f + 0.5f : f.normal[i]);
+        if (aov == "color")
+            put(i, colour(glm::vec3(f.color[i])));
+        else if (aov == "ambient")
+            put(i, colour(f.ambient[i]));
+        else if (aov == "diffuse")
+            put(i, colour(f.diffuse[i]));
+        else if (aov == "specular")
+            put(i, colour(f.specular[i]));
+        else if (aov == "emission")
+            put(i, colour(f.emission[i]));
+        else if (aov == "normal")
+            put(i, bytes ? f.normal[i] * 0.5f + 0.5f : f.normal[i]);
         else if (aov == "depth") {
             float d = bytes ? (maxDepth > 0.0f ? f.depth[i] / maxDepth : 0.0f) : f.depth[i];
             put(i, glm::vec3(d));
         } else if (aov == "object") {
             float o = bytes ? (maxId > 0 ? float(f.object[i]) / float(maxId) : 0.0f) : float(f.object[i]);
             put(i, glm::vec3(o));
-        } else if (aov == "uv") put(i, glm::vec3(f.uv[i], 0.0f));
-        else SD_CHECK(false && "unknown AOV");
+        } else if (aov == "uv")
+            put(i, glm::vec3(f.uv[i], 0.0f));
+        else
+            SD_CHECK(false && "unknown AOV");
     }
     img.linear = !bytes;
     return img;
@@ -253,7 +276,9 @@ Image frameLayer(const Frame& frame, const std::string& aov) {
     return layersImage(frame, {aov});
 }
 
-Image frameAllLayers(const Frame& frame) { return layersImage(frame, aovNames()); }
+Image frameAllLayers(const Frame& frame) {
+    return layersImage(frame, aovNames());
+}
 
 void writeImage(const Image& image, const fs::path& file) {
     requireFormat(file); // before touching the file system
@@ -302,8 +327,8 @@ Image readImage(const fs::path& file) {
     }
     img.format = in->format_name();
     const OIIO::TypeDesc stored = spec.format;
-    const bool isFloat = stored.basetype == OIIO::TypeDesc::FLOAT || stored.basetype == OIIO::TypeDesc::HALF ||
-                         stored.basetype == OIIO::TypeDesc::DOUBLE;
+    const bool isFloat = stored.basetype == OIIO::TypeDesc::FLOAT ||
+                         stored.basetype == OIIO::TypeDesc::HALF || stored.basetype == OIIO::TypeDesc::DOUBLE;
     img.bitsPerChannel = spec.get_int_attribute("oiio:BitsPerSample", int(stored.size() * 8));
     img.linear = isFloat || spec.get_string_attribute("oiio:ColorSpace") == "Linear";
     in->close();
@@ -328,10 +353,10 @@ void writeAtomically(const fs::path& file, const std::function<void(const fs::pa
     const fs::path tmp = folder / tmpName;
     try {
         write(tmp);
-        if (!fs::is_regular_file(tmp, ec))
-            failEnvironment(file.string() + ": writer produced no file");
+        if (!fs::is_regular_file(tmp, ec)) failEnvironment(file.string() + ": writer produced no file");
         fs::rename(tmp, file, ec);
-        if (ec) failEnvironment(file.string() + ": cannot rename the temporary file into place: " + ec.message());
+        if (ec)
+            failEnvironment(file.string() + ": cannot rename the temporary file into place: " + ec.message());
     } catch (...) {
         std::error_code ignore;
         fs::remove(tmp, ignore);

@@ -33,7 +33,8 @@ std::string takeOiioError(const OIIO::ImageInput* in) {
     if (msg.empty()) msg = global;
     // OIIO messages may span lines; the user gets one.
     std::replace(msg.begin(), msg.end(), '\n', ' ');
-    while (!msg.empty() && msg.back() == ' ') msg.pop_back();
+    while (!msg.empty() && msg.back() == ' ')
+        msg.pop_back();
     return msg.empty() ? std::string("unknown error") : msg;
 }
 
@@ -55,8 +56,8 @@ Texture loadTextureFile(const std::filesystem::path& file, ColorSpace colorSpace
     // Checked from the header, before any pixel memory is allocated.
     if (w <= 0 || h <= 0 || w > kMaxTextureSize || h > kMaxTextureSize) {
         in->close();
-        fail(name + ": texture size " + std::to_string(w) + " x " + std::to_string(h) +
-             " outside 1 .. " + std::to_string(kMaxTextureSize) + " texels per side");
+        fail(name + ": texture size " + std::to_string(w) + " x " + std::to_string(h) + " outside 1 .. " +
+             std::to_string(kMaxTextureSize) + " texels per side");
     }
     if (nc < 1) {
         in->close();
@@ -74,7 +75,8 @@ Texture loadTextureFile(const std::filesystem::path& file, ColorSpace colorSpace
     std::vector<float> raw(size_t(std::min(band, h)) * size_t(w) * size_t(nc));
     for (int y0 = 0; y0 < h; y0 += band) {
         const int y1 = std::min(h, y0 + band);
-        if (!in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, 0, nc, OIIO::TypeDesc::FLOAT, raw.data())) {
+        if (!in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, 0, nc, OIIO::TypeDesc::FLOAT,
+                                raw.data())) {
             std::string msg = takeOiioError(in.get());
             in->close();
             fail(name + ": cannot read texture pixels: " + msg);
@@ -85,10 +87,18 @@ Texture loadTextureFile(const std::filesystem::path& file, ColorSpace colorSpace
                 const float* p = &raw[(size_t(y - y0) * size_t(w) + size_t(x)) * size_t(nc)];
                 glm::vec4 t;
                 switch (nc) {
-                case 1: t = glm::vec4(rgb(p[0]), rgb(p[0]), rgb(p[0]), 1.0f); break;
-                case 2: t = glm::vec4(rgb(p[0]), rgb(p[0]), rgb(p[0]), p[1]); break;
-                case 3: t = glm::vec4(rgb(p[0]), rgb(p[1]), rgb(p[2]), 1.0f); break;
-                default: t = glm::vec4(rgb(p[0]), rgb(p[1]), rgb(p[2]), p[3]); break; // extra channels ignored
+                case 1:
+                    t = glm::vec4(rgb(p[0]), rgb(p[0]), rgb(p[0]), 1.0f);
+                    break;
+                case 2:
+                    t = glm::vec4(rgb(p[0]), rgb(p[0]), rgb(p[0]), p[1]);
+                    break;
+                case 3:
+                    t = glm::vec4(rgb(p[0]), rgb(p[1]), rgb(p[2]), 1.0f);
+                    break;
+                default:
+                    t = glm::vec4(rgb(p[0]), rgb(p[1]), rgb(p[2]), p[3]);
+                    break; // extra channels ignored
                 }
                 tex.texels[size_t(row) * size_t(w) + size_t(x)] = t;
             }
@@ -100,8 +110,7 @@ Texture loadTextureFile(const std::filesystem::path& file, ColorSpace colorSpace
 }
 
 Texture makeChecker(glm::ivec2 squares, glm::vec3 a, glm::vec3 b, glm::ivec2 resolution) {
-    if (squares.x < 1 || squares.y < 1)
-        fail("checker: squares must be at least 1 x 1");
+    if (squares.x < 1 || squares.y < 1) fail("checker: squares must be at least 1 x 1");
     if (resolution.x < 1 || resolution.y < 1 || resolution.x > kMaxTextureSize ||
         resolution.y > kMaxTextureSize)
         fail("checker: resolution outside 1 .. " + std::to_string(kMaxTextureSize) + " texels per side");
@@ -110,7 +119,7 @@ Texture makeChecker(glm::ivec2 squares, glm::vec3 a, glm::vec3 b, glm::ivec2 res
     tex.width = resolution.x;
     tex.height = resolution.y;
     tex.texels.resize(size_t(resolution.x) * size_t(resolution.y));
-    for (int j = 0; j < resolution.y; ++j) {     // j = 0 is the bottom row (t = 0)
+    for (int j = 0; j < resolution.y; ++j) {                // j = 0 is the bottom row (t = 0)
         const long sy = long(j) * squares.y / resolution.y; // square index, integer to avoid rounding
         for (int i = 0; i < resolution.x; ++i) {
             const long sx = long(i) * squares.x / resolution.x;
@@ -128,7 +137,9 @@ int imod(int a, int b) { // GL's mod: result in [0, b) also for negative a
     return m < 0 ? m + b : m;
 }
 
-int mirror(int a) { return a >= 0 ? a : -(1 + a); } // GL 4.5 eq. in table 8.20
+int mirror(int a) {
+    return a >= 0 ? a : -(1 + a);
+} // GL 4.5 eq. in table 8.20
 
 // floor() of a float texel coordinate as an int, saturated so that huge or non-finite
 // coordinates cannot overflow (they wrap or clamp like any far-away index).
@@ -150,8 +161,7 @@ glm::vec4 fetch(const Texture& tex, int i, int j) {
 glm::vec4 lerp(const glm::vec4& t0, const glm::vec4& t1, float w) {
     // The form llvmpipe uses for float textures: fma(w, t1 - t0, t0), per channel.
     const glm::vec4 d = t1 - t0;
-    return {std::fma(w, d.x, t0.x), std::fma(w, d.y, t0.y), std::fma(w, d.z, t0.z),
-            std::fma(w, d.w, t0.w)};
+    return {std::fma(w, d.x, t0.x), std::fma(w, d.y, t0.y), std::fma(w, d.z, t0.z), std::fma(w, d.w, t0.w)};
 }
 
 } // namespace
@@ -159,17 +169,21 @@ glm::vec4 lerp(const glm::vec4& t0, const glm::vec4& t1, float w) {
 int wrapTexelIndex(int i, int size, Wrap wrap) {
     SD_CHECK(size > 0);
     switch (wrap) {
-    case Wrap::Repeat: return imod(i, size);
-    case Wrap::MirroredRepeat: return (size - 1) - mirror(imod(i, 2 * size) - size);
-    case Wrap::ClampToEdge: return std::clamp(i, 0, size - 1);
-    case Wrap::ClampToBorder: return (i < 0 || i >= size) ? -1 : i;
+    case Wrap::Repeat:
+        return imod(i, size);
+    case Wrap::MirroredRepeat:
+        return (size - 1) - mirror(imod(i, 2 * size) - size);
+    case Wrap::ClampToEdge:
+        return std::clamp(i, 0, size - 1);
+    case Wrap::ClampToBorder:
+        return (i < 0 || i >= size) ? -1 : i;
     }
     return -1;
 }
 
 glm::vec4 sampleFilter(const Texture& tex, glm::vec2 uv, Filter filter) {
     SD_CHECK(tex.width > 0 && tex.height > 0 && tex.texels.size() == size_t(tex.width) * size_t(tex.height));
-    const float u = uv.x * float(tex.width);  // texel space
+    const float u = uv.x * float(tex.width); // texel space
     const float v = uv.y * float(tex.height);
     if (filter == Filter::Nearest) return fetch(tex, floorToInt(u), floorToInt(v));
     // GL 4.5 eq. 8.10-8.12: i0 = floor(u - 1/2), i1 = i0 + 1, alpha = frac(u - 1/2).
