@@ -1,14 +1,118 @@
-// Placeholder until the info subcommand lands; replaced by its owner.
+// `shadediff info SCENE`: what the loader made of a scene file (docs/cli.md). Loading is the
+// whole check: a scene that `info` accepts is one both renderers accept.
+#include <cstdio>
+#include <memory>
+#include <string>
+
 #include "cli/commands.h"
-#include "core/error.h"
+#include "core/scene.h"
 
 namespace cli {
 
+namespace {
+
+std::string vec(const glm::vec3& v) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "[%g, %g, %g]", double(v.x), double(v.y), double(v.z));
+    return buf;
+}
+
+const char* wrapName(core::Wrap w) {
+    switch (w) {
+    case core::Wrap::Repeat: return "repeat";
+    case core::Wrap::MirroredRepeat: return "mirrored_repeat";
+    case core::Wrap::ClampToEdge: return "clamp_to_edge";
+    case core::Wrap::ClampToBorder: return "clamp_to_border";
+    }
+    return "?";
+}
+
+const char* filterName(core::Filter f) { return f == core::Filter::Nearest ? "nearest" : "linear"; }
+
+std::string materialName(const core::Scene& s, int index) {
+    if (index < 0 || size_t(index) >= s.materials.size()) return "(several)";
+    return s.materials[size_t(index)].name;
+}
+
+void printScene(const core::Scene& s) {
+    std::printf("scene: %s\n", s.file.string().c_str());
+    std::printf("image: %d x %d, background %s\n", s.width, s.height, vec(s.background).c_str());
+    const core::Camera& c = s.camera;
+    std::printf("camera: eye %s, target %s, up %s, fovy %g, near %g, far %g\n", vec(c.eye).c_str(),
+                vec(c.target).c_str(), vec(c.up).c_str(), double(c.fovy), double(c.near), double(c.far));
+    std::printf("shading: specular %s, two-sided %s\n",
+                s.specularModel == core::SpecularModel::Phong ? "phong" : "blinn-phong", s.twoSided ? "yes" : "no");
+
+    std::printf("objects: %zu\n", s.objects.size());
+    for (size_t i = 0; i < s.objects.size(); ++i) {
+        const core::Object& o = s.objects[i];
+        std::string shape = o.shape + (o.source.empty() ? "" : " (" + o.source + ")");
+        std::printf("  %zu %s: %zu triangles, %zu vertices, material %s\n", i + 1, shape.c_str(),
+                    o.mesh.triangleCount(), o.mesh.vertexCount(), materialName(s, o.material).c_str());
+    }
+
+    size_t counts[4] = {0, 0, 0, 0};
+    for (const core::Light& l : s.lights) counts[int(l.type)]++;
+    std::printf("lights: %zu (ambient %zu, point %zu, spot %zu, distant %zu)\n", s.lights.size(),
+                counts[int(core::LightType::Ambient)], counts[int(core::LightType::Point)],
+                counts[int(core::LightType::Spot)], counts[int(core::LightType::Distant)]);
+    for (size_t i = 0; i < s.lights.size(); ++i) {
+        const core::Light& l = s.lights[i];
+        switch (l.type) {
+        case core::LightType::Ambient: std::printf("  %zu ambient: color %s\n", i + 1, vec(l.color).c_str()); break;
+        case core::LightType::Point:
+            std::printf("  %zu point: position %s, diffuse %s, specular %s, attenuation %s\n", i + 1,
+                        vec(l.position).c_str(), vec(l.diffuse).c_str(), vec(l.specular).c_str(),
+                        vec(l.attenuation).c_str());
+            break;
+        case core::LightType::Spot:
+            std::printf("  %zu spot: position %s, direction %s, cone %g..%g deg, exponent %g, diffuse %s, "
+                        "specular %s, attenuation %s\n",
+                        i + 1, vec(l.position).c_str(), vec(l.direction).c_str(), double(l.innerAngle),
+                        double(l.outerAngle), double(l.exponent), vec(l.diffuse).c_str(), vec(l.specular).c_str(),
+                        vec(l.attenuation).c_str());
+            break;
+        case core::LightType::Distant:
+            std::printf("  %zu distant: direction %s, diffuse %s, specular %s\n", i + 1, vec(l.direction).c_str(),
+                        vec(l.diffuse).c_str(), vec(l.specular).c_str());
+            break;
+        }
+    }
+
+    std::printf("materials: %zu\n", s.materials.size());
+    for (const core::Material& m : s.materials) {
+        std::printf("  %s: ambient %s, diffuse %s, specular %s, shininess %g, emission %s", m.name.c_str(),
+                    vec(m.ambient).c_str(), vec(m.diffuse).c_str(), vec(m.specular).c_str(), double(m.shininess),
+                    vec(m.emission).c_str());
+        if (m.texture >= 0) std::printf(", texture %d", m.texture + 1);
+        std::printf("\n");
+    }
+    std::printf("textures: %zu\n", s.textures.size());
+    for (size_t i = 0; i < s.textures.size(); ++i) {
+        const core::Texture& t = s.textures[i];
+        std::printf("  %zu %s: %d x %d texels, wrap %s/%s, filter min %s mag %s\n", i + 1, t.name.c_str(), t.width,
+                    t.height, wrapName(t.wrapS), wrapName(t.wrapT), filterName(t.minFilter), filterName(t.magFilter));
+    }
+    core::Bounds b = s.worldBounds();
+    if (b.empty()) std::printf("bounds: (empty)\n");
+    else std::printf("bounds: %s .. %s\n", vec(b.lo).c_str(), vec(b.hi).c_str());
+    std::printf("triangles: %zu\n", s.triangleCount());
+    std::printf("vertices: %zu\n", s.vertexCount());
+}
+
+} // namespace
+
 Command addInfoCommand(CLI::App& root) {
     Command cmd;
-    cmd.app = root.add_subcommand("info", "(not built yet)");
-    cmd.app->allow_extras();
-    cmd.run = []() -> int { core::fail("'info' is not built yet"); };
+    auto scene = std::make_shared<std::string>();
+    cmd.app = root.add_subcommand("info", "Load a scene and print what it holds (objects, lights, materials, "
+                                          "textures, bounds, triangles)");
+    cmd.app->add_option("scene", *scene, "scene file (JSON)")->required();
+    cmd.run = [scene]() -> int {
+        core::Scene s = core::loadScene(*scene);
+        printScene(s);
+        return 0;
+    };
     return cmd;
 }
 

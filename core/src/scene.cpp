@@ -1,1 +1,930 @@
-// Being written: see core/include/core/scene.h
+// The scene loader: strict JSON (docs/scene-format.md). Everything is validated and counted before
+// anything large is allocated, and the scene is built in a local that is returned only when
+// complete, so no partial scene ever escapes.
+#include "core/scene.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/obj.h"
+#include "core/shapes.h"
+
+namespace core {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json; // keeps the file's order for materials (and for `info`)
+
+// ---------------------------------------------------------------------------------------------
+// Scene queries
+
+size_t Scene::triangleCount() const {
+    size_t n = 0;
+    for (const Object& o : objects) n += o.mesh.triangleCount();
+    return n;
+}
+
+size_t Scene::vertexCount() const {
+    size_t n = 0;
+    for (const Object& o : objects) n += o.mesh.vertexCount();
+    return n;
+}
+
+Bounds Scene::worldBounds() const {
+    Bounds b;
+    for (const Object& o : objects) b.extend(meshBounds(o.mesh));
+    return b;
+}
+
+void setImageSize(Scene& scene, int width, int height) {
+    if (width < 1 || width > kMaxImageSize || height < 1 || height > kMaxImageSize)
+        fail("image size " + std::to_string(width) + " x " + std::to_string(height) + " outside 1 .. " +
+             std::to_string(kMaxImageSize) + " pixels per side");
+    scene.width = width;
+    scene.height = height;
+}
+
+int defaultMaterialIndex(Scene& scene) {
+    for (size_t i = 0; i < scene.materials.size(); ++i)
+        if (scene.materials[i].name == "(default)") return int(i);
+    Material m; // the spec's defaults: diffuse 0.8, ambient = diffuse, no specular
+    m.name = "(default)";
+    scene.materials.push_back(m);
+    return int(scene.materials.size() - 1);
+}
+
+size_t availableMemoryBytes() {
+    size_t avail = SIZE_MAX;
+    std::ifstream meminfo("/proc/meminfo");
+    std::string key;
+    size_t value = 0;
+    std::string unit;
+    while (meminfo >> key >> value >> unit) {
+        if (key == "MemAvailable:") {
+            avail = value * 1024;
+            break;
+        }
+    }
+    // A cgroup (container) limit can be far below the machine's free memory.
+    std::ifstream maxFile("/sys/fs/cgroup/memory.max"), curFile("/sys/fs/cgroup/memory.current");
+    std::string maxText;
+    size_t current = 0;
+    if (maxFile >> maxText && maxText != "max" && curFile >> current) {
+        size_t limit = std::strtoull(maxText.c_str(), nullptr, 10);
+        avail = std::min(avail, limit > current ? limit - current : 0);
+    }
+    return avail;
+}
+
+// ---------------------------------------------------------------------------------------------
+// nearestKey: Levenshtein distance, case-insensitive
+
+namespace {
+
+size_t editDistance(std::string_view a, std::string_view b) {
+    std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+        cur[0] = i;
+        for (size_t j = 1; j <= b.size(); ++j) {
+            bool same = std::tolower((unsigned char)a[i - 1]) == std::tolower((unsigned char)b[j - 1]);
+            cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (same ? 0 : 1)});
+        }
+        std::swap(prev, cur);
+    }
+    return prev[b.size()];
+}
+
+} // namespace
+
+std::string nearestKey(std::string_view word, const std::vector<std::string>& candidates) {
+    std::string best;
+    size_t bestDist = SIZE_MAX;
+    for (const std::string& c : candidates) {
+        size_t d = editDistance(word, c);
+        if (d < bestDist) {
+            bestDist = d;
+            best = c;
+        }
+    }
+    // Close enough to be a typo: up to 2 edits, or a third of the word for long keys, and never
+    // a replacement of the whole word.
+    size_t allowed = std::max<size_t>(2, word.size() / 3);
+    if (best.empty() || bestDist > allowed || bestDist >= std::max(word.size(), best.size())) return "";
+    return best;
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// JSON access with paths
+
+std::string fmtNum(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return buf;
+}
+
+std::string jsonPointerChild(const std::string& path, std::string_view key) {
+    std::string out = path + "/";
+    for (char c : key) {
+        if (c == '~') out += "~0";
+        else if (c == '/') out += "~1";
+        else out += c;
+    }
+    return out;
+}
+std::string jsonPointerChild(const std::string& path, size_t index) { return path + "/" + std::to_string(index); }
+
+const char* typeName(const Json& j) {
+    switch (j.type()) {
+    case Json::value_t::null: return "null";
+    case Json::value_t::boolean: return "a boolean";
+    case Json::value_t::string: return "a string";
+    case Json::value_t::array: return "an array";
+    case Json::value_t::object: return "an object";
+    case Json::value_t::number_integer:
+    case Json::value_t::number_unsigned:
+    case Json::value_t::number_float: return "a number";
+    default: return "an unsupported value";
+    }
+}
+
+std::string squote(std::string_view s) {
+    std::string out(1, '\'');
+    out.append(s);
+    out.push_back('\'');
+    return out;
+}
+
+std::string joinNames(const std::vector<std::string>& names) {
+    std::string out;
+    for (size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
+    return out;
+}
+
+struct Ctx {
+    std::string file; // as shown in messages
+    fs::path baseDir; // relative paths resolve here
+
+    [[noreturn]] void error(const std::string& path, const std::string& what) const {
+        fail(file + ": " + (path.empty() ? std::string("/") : path) + ": " + what);
+    }
+
+    // ---- scalars
+    double number(const Json& j, const std::string& path) const {
+        if (!j.is_number()) error(path, std::string("expected a number, got ") + typeName(j));
+        double v = j.get<double>();
+        if (!std::isfinite(v)) error(path, "the number must be finite");
+        return v;
+    }
+    float toFloat(double v, const std::string& path) const {
+        if (std::fabs(v) > double(FLT_MAX)) error(path, fmtNum(v) + " does not fit a 32-bit float");
+        return float(v);
+    }
+    float real(const Json& j, const std::string& path) const { return toFloat(number(j, path), path); }
+    int integer(const Json& j, const std::string& path, long lo, long hi) const {
+        if (!j.is_number()) error(path, std::string("expected an integer, got ") + typeName(j));
+        double v = j.get<double>();
+        if (!std::isfinite(v) || v != std::floor(v)) error(path, "expected an integer, got " + fmtNum(v));
+        if (v < double(lo) || v > double(hi))
+            error(path, fmtNum(v) + " is out of range: allowed " + std::to_string(lo) + " .. " + std::to_string(hi));
+        return int(v);
+    }
+    bool boolean(const Json& j, const std::string& path) const {
+        if (!j.is_boolean()) error(path, std::string("expected true or false, got ") + typeName(j));
+        return j.get<bool>();
+    }
+    std::string string(const Json& j, const std::string& path) const {
+        if (!j.is_string()) error(path, std::string("expected a string, got ") + typeName(j));
+        return j.get<std::string>();
+    }
+    std::string choice(const Json& j, const std::string& path, const std::vector<std::string>& allowed) const {
+        std::string s = string(j, path);
+        if (std::find(allowed.begin(), allowed.end(), s) != allowed.end()) return s;
+        std::string msg = "unknown value " + squote(s) + " (allowed: " + joinNames(allowed) + ")";
+        std::string near = nearestKey(s, allowed);
+        if (!near.empty()) msg += "; did you mean " + squote(near) + "?";
+        error(path, msg);
+    }
+
+    // ---- vectors
+    const Json& array(const Json& j, const std::string& path, size_t n, const char* what) const {
+        if (!j.is_array() || j.size() != n)
+            error(path, std::string("expected ") + what + ", got " +
+                            (j.is_array() ? "an array of " + std::to_string(j.size()) : std::string(typeName(j))));
+        return j;
+    }
+    glm::vec3 vec3(const Json& j, const std::string& path) const {
+        array(j, path, 3, "[x, y, z]");
+        return {real(j[0], jsonPointerChild(path, 0)), real(j[1], jsonPointerChild(path, 1)),
+                real(j[2], jsonPointerChild(path, 2))};
+    }
+    glm::vec2 vec2(const Json& j, const std::string& path) const {
+        array(j, path, 2, "two numbers");
+        return {real(j[0], jsonPointerChild(path, 0)), real(j[1], jsonPointerChild(path, 1))};
+    }
+    glm::vec3 color(const Json& j, const std::string& path) const {
+        array(j, path, 3, "a colour [r, g, b]");
+        glm::vec3 c;
+        for (int k = 0; k < 3; ++k) {
+            std::string p = jsonPointerChild(path, size_t(k));
+            c[k] = real(j[size_t(k)], p);
+            if (c[k] < 0) error(p, "colour components must be >= 0, got " + fmtNum(c[k]));
+        }
+        return c;
+    }
+    glm::vec3 direction(const Json& j, const std::string& path) const {
+        glm::vec3 d = vec3(j, path);
+        if (!(glm::length(glm::dvec3(d)) > 0)) error(path, "a direction must not be zero");
+        return d;
+    }
+    float positive(const Json& j, const std::string& path) const {
+        float v = real(j, path);
+        if (!(v > 0)) error(path, "must be > 0, got " + fmtNum(v));
+        return v;
+    }
+    float nonNegative(const Json& j, const std::string& path) const {
+        float v = real(j, path);
+        if (!(v >= 0)) error(path, "must be >= 0, got " + fmtNum(v));
+        return v;
+    }
+};
+
+// One JSON object with its allowed keys checked on construction.
+struct Obj {
+    const Ctx& ctx;
+    const Json& j;
+    std::string path;
+
+    Obj(const Ctx& c, const Json& json, std::string p, const std::vector<std::string>& allowed)
+        : ctx(c), j(json), path(std::move(p)) {
+        if (!j.is_object()) ctx.error(path, std::string("expected an object, got ") + typeName(j));
+        for (auto it = j.begin(); it != j.end(); ++it) {
+            if (std::find(allowed.begin(), allowed.end(), it.key()) != allowed.end()) continue;
+            std::string msg = "unknown key " + squote(it.key());
+            std::string near = nearestKey(it.key(), allowed);
+            if (!near.empty()) msg += "; did you mean " + squote(near) + "?";
+            else msg += " (allowed: " + joinNames(allowed) + ")";
+            ctx.error(at(it.key()), msg);
+        }
+    }
+    bool has(const char* key) const { return j.contains(key); }
+    const Json& operator[](const char* key) const { return j.at(key); }
+    std::string at(std::string_view key) const { return jsonPointerChild(path, key); }
+    const Json& require(const char* key) const {
+        if (!j.contains(key)) ctx.error(path, std::string("missing key ") + squote(key));
+        return j.at(key);
+    }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Parsing the text: comments allowed, duplicate keys refused, syntax errors with line:column.
+
+void lineColumn(std::string_view text, size_t byte, size_t& line, size_t& col) {
+    line = 1;
+    col = 1;
+    for (size_t i = 0; i < byte && i < text.size(); ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            col = 1;
+        } else {
+            ++col;
+        }
+    }
+}
+
+Json parseText(std::string_view text, const Ctx& ctx) {
+    // Duplicate keys: nlohmann keeps one silently; the callback sees every key with its object.
+    struct Frame {
+        bool isArray = false;
+        std::string path;
+        size_t index = 0;
+        std::string key;
+        std::set<std::string> keys;
+    };
+    std::vector<Frame> stack;
+    auto childPath = [&]() -> std::string {
+        if (stack.empty()) return "";
+        Frame& f = stack.back();
+        if (f.isArray) return jsonPointerChild(f.path, f.index++);
+        return jsonPointerChild(f.path, f.key);
+    };
+    Json::parser_callback_t cb = [&](int, Json::parse_event_t event, Json& parsed) -> bool {
+        switch (event) {
+        case Json::parse_event_t::object_start:
+        case Json::parse_event_t::array_start: {
+            Frame f;
+            f.isArray = event == Json::parse_event_t::array_start;
+            f.path = childPath();
+            stack.push_back(std::move(f));
+            break;
+        }
+        case Json::parse_event_t::object_end:
+        case Json::parse_event_t::array_end:
+            if (!stack.empty()) stack.pop_back();
+            break;
+        case Json::parse_event_t::key: {
+            Frame& f = stack.back();
+            f.key = parsed.get<std::string>();
+            if (!f.keys.insert(f.key).second)
+                ctx.error(jsonPointerChild(f.path, f.key), "duplicate key " + squote(f.key));
+            break;
+        }
+        case Json::parse_event_t::value:
+            if (!stack.empty() && stack.back().isArray) stack.back().index++;
+            break;
+        }
+        return true;
+    };
+    try {
+        return Json::parse(text.begin(), text.end(), cb, /*allow_exceptions=*/true, /*ignore_comments=*/true);
+    } catch (const Json::parse_error& e) {
+        size_t line, col;
+        lineColumn(text, e.byte > 0 ? e.byte - 1 : 0, line, col);
+        std::string what = e.what();
+        // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..."
+        size_t p = what.find(": ", what.find("parse error"));
+        std::string detail = p == std::string::npos ? what : what.substr(p + 2);
+        fail(ctx.file + ":" + std::to_string(line) + ":" + std::to_string(col) + ": invalid JSON: " + detail);
+    } catch (const Json::exception& e) {
+        // e.g. "[json.exception.out_of_range.406] number overflow parsing '1e999'": no position.
+        std::string what = e.what();
+        size_t p = what.find("] ");
+        fail(ctx.file + ": invalid JSON: " + (p == std::string::npos ? what : what.substr(p + 2)) +
+             " (numbers must be finite)");
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The parts of a scene
+
+struct TextureSpec {
+    std::string path;       // JSON path, for messages
+    std::string fileAsWritten;
+    fs::path file;          // resolved
+    bool checker = false;
+    glm::ivec2 squares{8, 8};
+    glm::vec3 colorA{1}, colorB{0};
+    glm::ivec2 resolution{256, 256};
+    ColorSpace colorSpace = ColorSpace::Srgb;
+    Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
+    Filter minFilter = Filter::Linear, magFilter = Filter::Linear;
+    glm::vec4 border{0, 0, 0, 1};
+};
+
+Wrap parseWrap(const Ctx& ctx, const Json& j, const std::string& path) {
+    std::string s = ctx.choice(j, path, {"repeat", "mirrored_repeat", "clamp_to_edge", "clamp_to_border"});
+    if (s == "repeat") return Wrap::Repeat;
+    if (s == "mirrored_repeat") return Wrap::MirroredRepeat;
+    if (s == "clamp_to_edge") return Wrap::ClampToEdge;
+    return Wrap::ClampToBorder;
+}
+
+Filter parseFilter(const Ctx& ctx, const Json& j, const std::string& path) {
+    return ctx.choice(j, path, {"nearest", "linear"}) == "nearest" ? Filter::Nearest : Filter::Linear;
+}
+
+fs::path resolve(const Ctx& ctx, const std::string& written) {
+    fs::path p(written);
+    return p.is_absolute() ? p : ctx.baseDir / p;
+}
+
+void requireFile(const Ctx& ctx, const std::string& path, const std::string& written, const fs::path& file) {
+    std::error_code ec;
+    if (!fs::exists(file, ec)) ctx.error(path, "file not found: " + squote(written) + " (looked for " + file.string() + ")");
+    if (!fs::is_regular_file(file, ec)) ctx.error(path, "not a regular file: " + squote(written));
+}
+
+TextureSpec parseTexture(const Ctx& ctx, const Json& j, const std::string& path) {
+    Obj o(ctx, j, path,
+          {"file", "checker", "wrap_s", "wrap_t", "min_filter", "mag_filter", "border_color", "colorspace"});
+    TextureSpec t;
+    t.path = path;
+    if (o.has("file") == o.has("checker")) ctx.error(path, "a texture needs exactly one of 'file' or 'checker'");
+    if (o.has("file")) {
+        t.fileAsWritten = ctx.string(o["file"], o.at("file"));
+        if (t.fileAsWritten.empty()) ctx.error(o.at("file"), "the file name is empty");
+        t.file = resolve(ctx, t.fileAsWritten);
+        requireFile(ctx, o.at("file"), t.fileAsWritten, t.file);
+        // Float formats hold linear values; 8-bit formats are sRGB-encoded by convention.
+        std::string ext = t.file.extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+        t.colorSpace = (ext == ".exr" || ext == ".hdr") ? ColorSpace::Linear : ColorSpace::Srgb;
+        if (o.has("colorspace"))
+            t.colorSpace = ctx.choice(o["colorspace"], o.at("colorspace"), {"srgb", "linear"}) == "srgb"
+                               ? ColorSpace::Srgb
+                               : ColorSpace::Linear;
+    } else {
+        t.checker = true;
+        if (o.has("colorspace"))
+            ctx.error(o.at("colorspace"), "'colorspace' applies to texture files; checker colours are linear");
+        std::string cp = o.at("checker");
+        Obj c(ctx, o["checker"], cp, {"squares", "colors", "resolution"});
+        auto ivec2 = [&](const char* key, long hi) {
+            const Json& v = c[key];
+            std::string p = c.at(key);
+            ctx.array(v, p, 2, "two integers");
+            return glm::ivec2(ctx.integer(v[0], jsonPointerChild(p, 0), 1, hi),
+                              ctx.integer(v[1], jsonPointerChild(p, 1), 1, hi));
+        };
+        if (c.has("squares")) t.squares = ivec2("squares", kMaxTextureSize);
+        if (c.has("resolution")) t.resolution = ivec2("resolution", kMaxTextureSize);
+        if (c.has("colors")) {
+            const Json& v = c["colors"];
+            std::string p = c.at("colors");
+            ctx.array(v, p, 2, "two colours [[r, g, b], [r, g, b]]");
+            t.colorA = ctx.color(v[0], jsonPointerChild(p, 0));
+            t.colorB = ctx.color(v[1], jsonPointerChild(p, 1));
+        }
+    }
+    if (o.has("wrap_s")) t.wrapS = parseWrap(ctx, o["wrap_s"], o.at("wrap_s"));
+    if (o.has("wrap_t")) t.wrapT = parseWrap(ctx, o["wrap_t"], o.at("wrap_t"));
+    if (o.has("min_filter")) t.minFilter = parseFilter(ctx, o["min_filter"], o.at("min_filter"));
+    if (o.has("mag_filter")) t.magFilter = parseFilter(ctx, o["mag_filter"], o.at("mag_filter"));
+    if (o.has("border_color")) {
+        const Json& v = o["border_color"];
+        std::string p = o.at("border_color");
+        ctx.array(v, p, 4, "[r, g, b, a]");
+        for (size_t k = 0; k < 4; ++k) {
+            t.border[int(k)] = ctx.real(v[k], jsonPointerChild(p, k));
+            if (t.border[int(k)] < 0) ctx.error(jsonPointerChild(p, k), "colour components must be >= 0");
+        }
+    }
+    return t;
+}
+
+Material parseMaterial(const Ctx& ctx, const std::string& name, const Json& j, const std::string& path,
+                       std::optional<TextureSpec>& texture) {
+    Obj o(ctx, j, path, {"ambient", "diffuse", "specular", "shininess", "emission", "texture"});
+    Material m;
+    m.name = name;
+    m.diffuse = o.has("diffuse") ? ctx.color(o["diffuse"], o.at("diffuse")) : glm::vec3(0.8f);
+    m.ambient = o.has("ambient") ? ctx.color(o["ambient"], o.at("ambient")) : m.diffuse;
+    if (o.has("specular")) m.specular = ctx.color(o["specular"], o.at("specular"));
+    if (o.has("emission")) m.emission = ctx.color(o["emission"], o.at("emission"));
+    if (o.has("shininess")) m.shininess = ctx.nonNegative(o["shininess"], o.at("shininess"));
+    if (o.has("texture")) texture = parseTexture(ctx, o["texture"], o.at("texture"));
+    return m;
+}
+
+Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
+    if (!j.is_object()) ctx.error(path, std::string("expected an object, got ") + typeName(j));
+    if (!j.contains("type")) ctx.error(path, "missing key 'type' (ambient, point, spot or distant)");
+    std::string type = ctx.choice(j.at("type"), jsonPointerChild(path, "type"), {"ambient", "point", "spot", "distant"});
+    std::vector<std::string> keys = {"type", "color", "intensity"};
+    if (type != "ambient") keys.insert(keys.end(), {"diffuse", "specular"});
+    if (type == "point" || type == "spot") keys.insert(keys.end(), {"position", "attenuation"});
+    if (type == "spot" || type == "distant") keys.push_back("direction");
+    if (type == "spot") keys.insert(keys.end(), {"inner_angle", "outer_angle", "exponent"});
+    Obj o(ctx, j, path, keys);
+
+    Light l;
+    float intensity = o.has("intensity") ? ctx.nonNegative(o["intensity"], o.at("intensity")) : 1.0f;
+    glm::vec3 color(1);
+    if (o.has("color")) color = ctx.color(o["color"], o.at("color"));
+    if (type == "ambient") {
+        l.type = LightType::Ambient;
+        l.color = color * intensity;
+        l.diffuse = l.specular = glm::vec3(0);
+        finalizeLight(l);
+        return l;
+    }
+    // `color` stands for diffuse and specular together; giving both ways is ambiguous.
+    for (const char* k : {"diffuse", "specular"})
+        if (o.has("color") && o.has(k))
+            ctx.error(o.at(k), std::string("give either 'color' or '") + k + "', not both ('color' sets diffuse and specular)");
+    l.diffuse = (o.has("diffuse") ? ctx.color(o["diffuse"], o.at("diffuse")) : color) * intensity;
+    l.specular = (o.has("specular") ? ctx.color(o["specular"], o.at("specular")) : color) * intensity;
+    l.color = glm::vec3(0);
+    if (type == "point" || type == "spot") {
+        l.position = ctx.vec3(o.require("position"), o.at("position"));
+        if (o.has("attenuation")) {
+            l.attenuation = ctx.vec3(o["attenuation"], o.at("attenuation"));
+            for (int k = 0; k < 3; ++k)
+                if (l.attenuation[k] < 0)
+                    ctx.error(jsonPointerChild(o.at("attenuation"), size_t(k)), "attenuation factors must be >= 0");
+            if (l.attenuation == glm::vec3(0)) ctx.error(o.at("attenuation"), "attenuation factors must not all be 0");
+        }
+    }
+    if (type == "spot" || type == "distant") l.direction = ctx.direction(o.require("direction"), o.at("direction"));
+    if (type == "point") l.type = LightType::Point;
+    if (type == "distant") l.type = LightType::Distant;
+    if (type == "spot") {
+        l.type = LightType::Spot;
+        l.innerAngle = ctx.real(o.require("inner_angle"), o.at("inner_angle"));
+        l.outerAngle = ctx.real(o.require("outer_angle"), o.at("outer_angle"));
+        if (l.innerAngle < 0 || l.innerAngle > 90)
+            ctx.error(o.at("inner_angle"), fmtNum(l.innerAngle) + " is out of range: 0 <= inner_angle <= outer_angle <= 90");
+        if (l.outerAngle < l.innerAngle || l.outerAngle > 90)
+            ctx.error(o.at("outer_angle"), fmtNum(l.outerAngle) + " is out of range: 0 <= inner_angle <= outer_angle <= 90");
+        if (o.has("exponent")) l.exponent = ctx.nonNegative(o["exponent"], o.at("exponent"));
+    }
+    finalizeLight(l);
+    return l;
+}
+
+Camera parseCamera(const Ctx& ctx, const Json& j, const std::string& path) {
+    Obj o(ctx, j, path, {"eye", "target", "up", "fovy", "near", "far"});
+    Camera c;
+    if (o.has("eye")) c.eye = ctx.vec3(o["eye"], o.at("eye"));
+    if (o.has("target")) c.target = ctx.vec3(o["target"], o.at("target"));
+    if (o.has("up")) c.up = ctx.vec3(o["up"], o.at("up"));
+    if (o.has("fovy")) {
+        c.fovy = ctx.real(o["fovy"], o.at("fovy"));
+        if (!(c.fovy > 0 && c.fovy < 180)) ctx.error(o.at("fovy"), fmtNum(c.fovy) + " is out of range: fovy in (0, 180) degrees");
+    }
+    if (o.has("near")) c.near = ctx.positive(o["near"], o.at("near"));
+    if (o.has("far")) c.far = ctx.real(o["far"], o.at("far"));
+    if (!(c.far > c.near)) ctx.error(o.has("far") ? o.at("far") : o.at("near"), "must have 0 < near < far (near " + fmtNum(c.near) + ", far " + fmtNum(c.far) + ")");
+    glm::dvec3 f = glm::dvec3(c.target) - glm::dvec3(c.eye);
+    if (!(glm::length(f) > 0)) ctx.error(o.at("target"), "eye and target must differ");
+    glm::dvec3 up(c.up);
+    if (!(glm::length(up) > 0)) ctx.error(o.at("up"), "'up' must not be zero");
+    if (glm::length(glm::cross(glm::normalize(f), glm::normalize(up))) < 1e-6)
+        ctx.error(o.at("up"), "'up' must not be parallel to the view direction (target - eye)");
+    return c;
+}
+
+// The model matrix of a "transform" object: T * R * S, or the row-major "matrix".
+glm::mat4 parseTransform(const Ctx& ctx, const Json& j, const std::string& path) {
+    Obj o(ctx, j, path, {"scale", "rotate", "translate", "matrix"});
+    glm::dmat4 m(1.0);
+    if (o.has("matrix")) {
+        for (const char* k : {"scale", "rotate", "translate"})
+            if (o.has(k)) ctx.error(o.at(k), "'matrix' cannot be combined with 'scale', 'rotate' or 'translate'");
+        const Json& a = o["matrix"];
+        std::string p = o.at("matrix");
+        ctx.array(a, p, 16, "16 numbers (row-major)");
+        for (size_t r = 0; r < 4; ++r)
+            for (size_t c = 0; c < 4; ++c) m[int(c)][int(r)] = ctx.real(a[r * 4 + c], jsonPointerChild(p, r * 4 + c));
+        if (m[0][3] != 0 || m[1][3] != 0 || m[2][3] != 0 || m[3][3] != 1)
+            ctx.error(p, "the last row must be [0, 0, 0, 1] (an affine transform)");
+        glm::dmat3 l(m);
+        double scale = glm::length(l[0]) * glm::length(l[1]) * glm::length(l[2]);
+        if (!(scale > 0) || !(std::fabs(glm::determinant(l)) > 1e-12 * scale))
+            ctx.error(p, "the matrix is singular (normals need its inverse)");
+        return glm::mat4(m);
+    }
+    glm::dvec3 s(1.0);
+    if (o.has("scale")) {
+        std::string p = o.at("scale");
+        if (o["scale"].is_number()) s = glm::dvec3(ctx.real(o["scale"], p));
+        else if (o["scale"].is_array()) s = glm::dvec3(ctx.vec3(o["scale"], p));
+        else ctx.error(p, std::string("expected a number or [sx, sy, sz], got ") + typeName(o["scale"]));
+        if (s.x == 0 || s.y == 0 || s.z == 0) ctx.error(p, "a scale must not be zero (normals need the inverse)");
+    }
+    glm::dmat4 r(1.0);
+    if (o.has("rotate")) {
+        const Json& a = o["rotate"];
+        std::string p = o.at("rotate");
+        if (!a.is_array()) ctx.error(p, std::string("expected a list of [angle, ax, ay, az], got ") + typeName(a));
+        if (!a.empty() && a[0].is_number())
+            ctx.error(p, "expected a list of rotations: write [[angle, ax, ay, az]] for one");
+        for (size_t i = 0; i < a.size(); ++i) {
+            std::string pi = jsonPointerChild(p, i);
+            ctx.array(a[i], pi, 4, "[angle, ax, ay, az]");
+            double angle = ctx.real(a[i][0], jsonPointerChild(pi, 0));
+            glm::dvec3 axis(ctx.real(a[i][1], jsonPointerChild(pi, 1)), ctx.real(a[i][2], jsonPointerChild(pi, 2)),
+                            ctx.real(a[i][3], jsonPointerChild(pi, 3)));
+            if (!(glm::length(axis) > 0)) ctx.error(pi, "the rotation axis must not be zero");
+            // Applied in order: the first rotation acts on the object first.
+            r = glm::rotate(glm::dmat4(1.0), glm::radians(angle), glm::normalize(axis)) * r;
+        }
+    }
+    glm::dvec3 t(0.0);
+    if (o.has("translate")) t = glm::dvec3(ctx.vec3(o["translate"], o.at("translate")));
+    m = glm::translate(glm::dmat4(1.0), t) * r * glm::scale(glm::dmat4(1.0), s);
+    return glm::mat4(m);
+}
+
+// What an "objects" entry asks for, validated; meshes are built once everything is counted.
+struct ObjectSpec {
+    std::string path;
+    std::string shape;
+    int material = -1;          // -1: none named (default material, or the OBJ's own)
+    glm::mat4 worldFromObject{1};
+    size_t triangles = 0;       // from the documented formulas (0 for meshes until parsed)
+    // shape parameters
+    glm::vec3 center{0};
+    float radius = 1;
+    int segments = 64, rings = 32;
+    glm::vec2 size2{1, 1};
+    glm::ivec2 sub2{1, 1};
+    float size = 1;
+    int sub = 1;
+    float majorRadius = 1, minorRadius = 0.25f;
+    float height = 2;
+    bool caps = true;
+    glm::vec3 corners[4] = {{-0.5f, 0.5f, 0}, {0.5f, 0.5f, 0}, {-0.5f, -0.5f, 0}, {0.5f, -0.5f, 0}};
+    glm::vec2 uvs[4] = {{0, 1}, {1, 1}, {0, 0}, {1, 0}};
+    std::string fileAsWritten;
+    fs::path file;
+    NormalMode normals = NormalMode::File;
+};
+
+const std::vector<std::string> kShapes = {"sphere", "plane", "cube", "torus", "cylinder", "quad", "mesh"};
+
+ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
+                       const std::map<std::string, int>& materialIndex,
+                       const std::vector<std::string>& materialNames) {
+    if (!j.is_object()) ctx.error(path, std::string("expected an object, got ") + typeName(j));
+    if (!j.contains("shape")) ctx.error(path, "missing key 'shape' (" + joinNames(kShapes) + ")");
+    ObjectSpec s;
+    s.path = path;
+    s.shape = ctx.choice(j.at("shape"), jsonPointerChild(path, "shape"), kShapes);
+    std::vector<std::string> keys = {"shape", "material", "transform"};
+    if (s.shape == "sphere") keys.insert(keys.end(), {"center", "radius", "segments", "rings"});
+    if (s.shape == "plane") keys.insert(keys.end(), {"size", "subdivisions"});
+    if (s.shape == "cube") keys.insert(keys.end(), {"size", "subdivisions"});
+    if (s.shape == "torus") keys.insert(keys.end(), {"major_radius", "minor_radius", "segments", "rings"});
+    if (s.shape == "cylinder") keys.insert(keys.end(), {"radius", "height", "segments", "rings", "caps"});
+    if (s.shape == "quad") keys.insert(keys.end(), {"positions", "uvs"});
+    if (s.shape == "mesh") keys.insert(keys.end(), {"file", "normals"});
+    Obj o(ctx, j, path, keys);
+
+    if (o.has("material")) {
+        std::string name = ctx.string(o["material"], o.at("material"));
+        auto it = materialIndex.find(name);
+        if (it == materialIndex.end()) {
+            std::string msg = "no material named " + squote(name);
+            std::string near = nearestKey(name, materialNames);
+            if (!near.empty()) msg += "; did you mean " + squote(near) + "?";
+            else if (materialNames.empty()) msg += " (the scene defines no materials)";
+            else msg += " (defined: " + joinNames(materialNames) + ")";
+            ctx.error(o.at("material"), msg);
+        }
+        s.material = it->second;
+    }
+    if (o.has("transform")) s.worldFromObject = parseTransform(ctx, o["transform"], o.at("transform"));
+
+    const long kMaxT = long(kMaxTessellation);
+    auto tess = [&](const char* key, int& value, long lo) {
+        if (o.has(key)) value = ctx.integer(o[key], o.at(key), lo, kMaxT);
+    };
+    if (s.shape == "sphere") {
+        if (o.has("center")) s.center = ctx.vec3(o["center"], o.at("center"));
+        if (o.has("radius")) s.radius = ctx.positive(o["radius"], o.at("radius"));
+        tess("segments", s.segments, 3);
+        tess("rings", s.rings, 2);
+        s.triangles = sphereTriangles(s.segments, s.rings);
+    } else if (s.shape == "plane") {
+        if (o.has("size")) {
+            const Json& v = o["size"];
+            std::string p = o.at("size");
+            if (v.is_number()) s.size2 = glm::vec2(ctx.positive(v, p));
+            else {
+                ctx.array(v, p, 2, "a number or [width, depth]");
+                s.size2 = {ctx.positive(v[0], jsonPointerChild(p, 0)), ctx.positive(v[1], jsonPointerChild(p, 1))};
+            }
+        }
+        if (o.has("subdivisions")) {
+            const Json& v = o["subdivisions"];
+            std::string p = o.at("subdivisions");
+            if (v.is_number()) s.sub2 = glm::ivec2(ctx.integer(v, p, 1, kMaxT));
+            else {
+                ctx.array(v, p, 2, "an integer or [nx, nz]");
+                s.sub2 = {ctx.integer(v[0], jsonPointerChild(p, 0), 1, kMaxT),
+                          ctx.integer(v[1], jsonPointerChild(p, 1), 1, kMaxT)};
+            }
+        }
+        s.triangles = planeTriangles(s.sub2);
+    } else if (s.shape == "cube") {
+        if (o.has("size")) s.size = ctx.positive(o["size"], o.at("size"));
+        tess("subdivisions", s.sub, 1);
+        s.triangles = cubeTriangles(s.sub);
+    } else if (s.shape == "torus") {
+        if (o.has("major_radius")) s.majorRadius = ctx.positive(o["major_radius"], o.at("major_radius"));
+        if (o.has("minor_radius")) s.minorRadius = ctx.positive(o["minor_radius"], o.at("minor_radius"));
+        if (!(s.minorRadius < s.majorRadius))
+            ctx.error(o.has("minor_radius") ? o.at("minor_radius") : o.at("major_radius"),
+                      "a torus needs 0 < minor_radius < major_radius (minor " + fmtNum(s.minorRadius) +
+                          ", major " + fmtNum(s.majorRadius) + ")");
+        tess("segments", s.segments, 3);
+        tess("rings", s.rings, 3);
+        s.triangles = torusTriangles(s.segments, s.rings);
+    } else if (s.shape == "cylinder") {
+        s.rings = 1;
+        if (o.has("radius")) s.radius = ctx.positive(o["radius"], o.at("radius"));
+        if (o.has("height")) s.height = ctx.positive(o["height"], o.at("height"));
+        tess("segments", s.segments, 3);
+        tess("rings", s.rings, 1);
+        if (o.has("caps")) s.caps = ctx.boolean(o["caps"], o.at("caps"));
+        s.triangles = cylinderTriangles(s.segments, s.rings, s.caps);
+    } else if (s.shape == "quad") {
+        if (o.has("positions")) {
+            const Json& v = o["positions"];
+            std::string p = o.at("positions");
+            ctx.array(v, p, 4, "four corners (top-left, top-right, bottom-left, bottom-right)");
+            for (size_t k = 0; k < 4; ++k) s.corners[k] = ctx.vec3(v[k], jsonPointerChild(p, k));
+        }
+        if (o.has("uvs")) {
+            const Json& v = o["uvs"];
+            std::string p = o.at("uvs");
+            ctx.array(v, p, 4, "four [s, t] pairs");
+            for (size_t k = 0; k < 4; ++k) s.uvs[k] = ctx.vec2(v[k], jsonPointerChild(p, k));
+        }
+        glm::dvec3 c[4];
+        for (int k = 0; k < 4; ++k) c[k] = glm::dvec3(s.corners[k]);
+        glm::dvec3 n1 = glm::cross(c[2] - c[0], c[1] - c[0]), n2 = glm::cross(c[2] - c[1], c[3] - c[1]);
+        if (!(glm::length(n1) > 0) || !(glm::length(n2) > 0))
+            ctx.error(o.has("positions") ? o.at("positions") : path, "the quad's corners make a degenerate triangle");
+        s.triangles = 2;
+    } else { // mesh
+        s.fileAsWritten = ctx.string(o.require("file"), o.at("file"));
+        if (s.fileAsWritten.empty()) ctx.error(o.at("file"), "the file name is empty");
+        s.file = resolve(ctx, s.fileAsWritten);
+        requireFile(ctx, o.at("file"), s.fileAsWritten, s.file);
+        if (o.has("normals")) {
+            std::string n = ctx.choice(o["normals"], o.at("normals"), {"file", "smooth", "flat"});
+            s.normals = n == "file" ? NormalMode::File : n == "smooth" ? NormalMode::Smooth : NormalMode::Flat;
+        }
+    }
+    return s;
+}
+
+Mesh buildShape(const ObjectSpec& s) {
+    if (s.shape == "sphere") return makeSphere(s.center, s.radius, s.segments, s.rings);
+    if (s.shape == "plane") return makePlane(s.size2, s.sub2);
+    if (s.shape == "cube") return makeCube(s.size, s.sub);
+    if (s.shape == "torus") return makeTorus(s.majorRadius, s.minorRadius, s.segments, s.rings);
+    if (s.shape == "cylinder") return makeCylinder(s.radius, s.height, s.segments, s.rings, s.caps);
+    if (s.shape == "quad") return makeQuad(s.corners, s.uvs);
+    SD_CHECK(false);
+}
+
+std::string mib(double bytes) { return fmtNum(std::round(bytes / (1024.0 * 1024.0))) + " MiB"; }
+
+// Refuses a scene whose data would not fit: checked before the allocation it guards.
+void checkMemory(const Ctx& ctx, const std::string& path, size_t triangles, size_t texels, size_t budget) {
+    const size_t kMaxTotalTriangles = size_t(1) << 31; // 32-bit indices in both renderers
+    double need = double(triangles) * double(kBytesPerTriangle) + double(texels) * 2.0 * sizeof(glm::vec4);
+    if (triangles > kMaxTotalTriangles)
+        ctx.error(path, "the scene would hold " + std::to_string(triangles) + " triangles, more than the limit of " +
+                            std::to_string(kMaxTotalTriangles));
+    if (need > double(budget))
+        ctx.error(path, "the scene would hold " + std::to_string(triangles) + " triangles and " + std::to_string(texels) +
+                            " texels (about " + mib(need) + " with the renderers' copies), more than the " +
+                            mib(double(budget)) + " of memory available");
+}
+
+Scene buildScene(const Json& root, const Ctx& ctx) {
+    Scene scene;
+    Obj top(ctx, root, "", {"image", "camera", "specular_model", "two_sided", "materials", "lights", "objects"});
+
+    if (top.has("image")) {
+        Obj im(ctx, top["image"], top.at("image"), {"width", "height", "background"});
+        if (im.has("width")) scene.width = ctx.integer(im["width"], im.at("width"), 1, kMaxImageSize);
+        if (im.has("height")) scene.height = ctx.integer(im["height"], im.at("height"), 1, kMaxImageSize);
+        if (im.has("background")) scene.background = ctx.color(im["background"], im.at("background"));
+    }
+    if (top.has("camera")) scene.camera = parseCamera(ctx, top["camera"], top.at("camera"));
+    if (top.has("specular_model"))
+        scene.specularModel = ctx.choice(top["specular_model"], top.at("specular_model"), {"phong", "blinn-phong"}) == "phong"
+                                  ? SpecularModel::Phong
+                                  : SpecularModel::BlinnPhong;
+    if (top.has("two_sided")) scene.twoSided = ctx.boolean(top["two_sided"], top.at("two_sided"));
+
+    // Materials, with their textures validated now and read later.
+    std::map<std::string, int> materialIndex;
+    std::vector<std::string> materialNames;
+    std::vector<std::optional<TextureSpec>> textureSpecs;
+    if (top.has("materials")) {
+        const Json& mats = top["materials"];
+        std::string p = top.at("materials");
+        if (!mats.is_object()) ctx.error(p, std::string("expected an object of named materials, got ") + typeName(mats));
+        for (auto it = mats.begin(); it != mats.end(); ++it) {
+            std::optional<TextureSpec> tex;
+            if (it.key().empty()) ctx.error(jsonPointerChild(p, it.key()), "a material name must not be empty");
+            scene.materials.push_back(parseMaterial(ctx, it.key(), it.value(), jsonPointerChild(p, it.key()), tex));
+            materialIndex[it.key()] = int(scene.materials.size() - 1);
+            materialNames.push_back(it.key());
+            textureSpecs.push_back(std::move(tex));
+        }
+    }
+
+    if (top.has("lights")) {
+        const Json& lights = top["lights"];
+        std::string p = top.at("lights");
+        if (!lights.is_array()) ctx.error(p, std::string("expected an array of lights, got ") + typeName(lights));
+        if (lights.size() > kMaxLights)
+            ctx.error(p, std::to_string(lights.size()) + " lights, more than the limit of " + std::to_string(kMaxLights));
+        for (size_t i = 0; i < lights.size(); ++i) scene.lights.push_back(parseLight(ctx, lights[i], jsonPointerChild(p, i)));
+    }
+
+    std::vector<ObjectSpec> specs;
+    if (top.has("objects")) {
+        const Json& objs = top["objects"];
+        std::string p = top.at("objects");
+        if (!objs.is_array()) ctx.error(p, std::string("expected an array of objects, got ") + typeName(objs));
+        for (size_t i = 0; i < objs.size(); ++i)
+            specs.push_back(parseObject(ctx, objs[i], jsonPointerChild(p, i), materialIndex, materialNames));
+    }
+
+    // Count before allocating: generated shapes from their formulas, texels from the checker
+    // sizes (files are checked against their header by the texture reader).
+    const size_t budget = availableMemoryBytes();
+    size_t triangles = 0, texels = 0;
+    for (const auto& t : textureSpecs)
+        if (t && t->checker) texels += size_t(t->resolution.x) * size_t(t->resolution.y);
+    for (const ObjectSpec& s : specs) {
+        triangles += s.triangles;
+        checkMemory(ctx, s.path, triangles, texels, budget);
+    }
+
+    // Textures.
+    for (size_t m = 0; m < textureSpecs.size(); ++m) {
+        if (!textureSpecs[m]) continue;
+        const TextureSpec& t = *textureSpecs[m];
+        Texture tex;
+        if (t.checker) {
+            tex = makeChecker(t.squares, t.colorA, t.colorB, t.resolution);
+        } else {
+            try {
+                tex = loadTextureFile(t.file, t.colorSpace);
+            } catch (const Error& e) {
+                ctx.error(jsonPointerChild(t.path, "file"), e.what());
+            }
+            tex.name = t.fileAsWritten;
+            texels += size_t(tex.width) * size_t(tex.height);
+            checkMemory(ctx, jsonPointerChild(t.path, "file"), triangles, texels, budget);
+        }
+        tex.wrapS = t.wrapS;
+        tex.wrapT = t.wrapT;
+        tex.minFilter = t.minFilter;
+        tex.magFilter = t.magFilter;
+        tex.borderColor = t.border;
+        scene.textures.push_back(std::move(tex));
+        scene.materials[m].texture = int(scene.textures.size() - 1);
+    }
+
+    // Meshes, baked into world space.
+    for (const ObjectSpec& s : specs) {
+        Object obj;
+        obj.shape = s.shape;
+        if (s.shape == "mesh") {
+            obj.source = s.fileAsWritten;
+            ObjLoadOptions opt;
+            opt.normals = s.normals;
+            if (s.material >= 0) opt.materialOverride = s.material;
+            size_t perTriangle = kBytesPerTriangle;
+            double free = double(budget) - double(triangles) * double(perTriangle) - double(texels) * 32.0;
+            opt.maxTriangles = free > 0 ? size_t(free / double(perTriangle)) : 0;
+            try {
+                obj.mesh = loadObj(s.file, scene, opt);
+            } catch (const Error& e) {
+                ctx.error(jsonPointerChild(s.path, "file"), e.what());
+            }
+            triangles += obj.mesh.triangleCount();
+            checkMemory(ctx, s.path, triangles, texels, budget);
+        } else {
+            obj.mesh = buildShape(s);
+            int material = s.material >= 0 ? s.material : defaultMaterialIndex(scene);
+            obj.mesh.materials.assign(obj.mesh.triangleCount(), uint32_t(material));
+            if (s.shape == "sphere") obj.sphere = AnalyticSphere{s.center, s.radius, s.worldFromObject};
+        }
+        transformMesh(obj.mesh, s.worldFromObject);
+        // The object's material when one serves all its triangles.
+        const auto& mats = obj.mesh.materials;
+        if (!mats.empty() && std::all_of(mats.begin(), mats.end(), [&](uint32_t m) { return m == mats[0]; }))
+            obj.material = int(mats[0]);
+        scene.objects.push_back(std::move(obj));
+    }
+    return scene;
+}
+
+} // namespace
+
+Scene loadSceneFromText(std::string_view text, const fs::path& displayName, const fs::path& baseDir) {
+    Ctx ctx{displayName.string(), baseDir};
+    Json root = parseText(text, ctx);
+    Scene scene = buildScene(root, ctx);
+    scene.file = displayName;
+    return scene;
+}
+
+Scene loadScene(const fs::path& file) {
+    std::error_code ec;
+    if (!fs::exists(file, ec)) fail(file.string() + ": scene file not found");
+    if (!fs::is_regular_file(file, ec)) fail(file.string() + ": not a regular file");
+    std::ifstream in(file, std::ios::binary);
+    if (!in) fail(file.string() + ": cannot read the scene file");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) fail(file.string() + ": cannot read the scene file");
+    fs::path base = file.parent_path();
+    if (base.empty()) base = ".";
+    return loadSceneFromText(ss.str(), file, base);
+}
+
+} // namespace core

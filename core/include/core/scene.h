@@ -81,4 +81,14 @@ void setImageSize(Scene& scene, int width, int height);
 // The nearest of `candidates` to `word` by edit distance, or "" when none is close enough.
 std::string nearestKey(std::string_view word, const std::vector<std::string>& candidates);
 
+// The material objects get when they name none: the spec's defaults, named "(default)";
+// appended to scene.materials on first use. Returns its index.
+int defaultMaterialIndex(Scene& scene);
+
+// Bytes a scene may count on per triangle: the scene's mesh data plus the renderers' copies
+// (Embree BVH, GL buffers), an upper estimate used to refuse scenes before allocating.
+inline constexpr size_t kBytesPerTriangle = 256;
+// Bytes of memory available to this process now (MemAvailable, capped by a cgroup limit).
+size_t availableMemoryBytes();
+
 } // namespace core
