@@ -1,0 +1,208 @@
+// End-to-end: the real `shadediff compare` on files written here; exit codes, summary, JSON, maps.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/image.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+    int code = -1;
+    std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+std::string q(const fs::path& p) { // shell-quoted (appends only: GCC 12 warns on "x" + string)
+    std::string s(1, '\'');
+    s += p.string();
+    s += '\'';
+    return s;
+}
+
+class CmpCli : public ::testing::Test {
+  protected:
+    fs::path dir;
+    void SetUp() override {
+        std::string name = "cmp_cli_";
+        name += std::to_string(::getpid());
+        name += '_';
+        name += ::testing::UnitTest::GetInstance()->current_test_info()->name();
+        dir = fs::temp_directory_path() / name;
+        fs::remove_all(dir);
+        fs::create_directories(dir);
+    }
+    void TearDown() override { fs::remove_all(dir); }
+
+    Result run(const std::string& args) {
+        Result r;
+        std::string cmd = q(SHADEDIFF_EXE);
+        cmd += " compare ";
+        cmd += args;
+        cmd += " >" + q(dir / "stdout") + " 2>" + q(dir / "stderr");
+        int status = std::system(cmd.c_str());
+        r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        r.out = slurp(dir / "stdout");
+        r.err = slurp(dir / "stderr");
+        return r;
+    }
+
+    // A w x h image with R G B (a gradient plus `offset`) and optional layers.
+    fs::path write(const std::string& name, int w, int h, float offset, bool withLayers = false,
+                   int idShift = 0) {
+        core::Image im;
+        im.width = w;
+        im.height = h;
+        im.channels = {"R", "G", "B"};
+        if (withLayers) im.channels.insert(im.channels.end(), {"specular.R", "specular.G", "specular.B", "object.id"});
+        size_t nc = im.channels.size();
+        im.pixels.resize(size_t(w) * h * nc);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                float* p = &im.pixels[(size_t(y) * w + x) * nc];
+                p[0] = std::min(1.0f, float(x) / float(w) + offset);
+                p[1] = std::min(1.0f, float(y) / float(h) + offset);
+                p[2] = 0.5f;
+                if (withLayers) {
+                    float d = std::hypot(float(x - w / 2), float(y - h / 2));
+                    float s = std::max(0.0f, 1.0f - d / 6.0f) * (1.0f - offset * 4);
+                    p[3] = p[4] = p[5] = s;
+                    p[6] = x < w / 2 + idShift ? 1.0f : 2.0f;
+                }
+            }
+        fs::path file = dir / name;
+        core::writeImage(im, file);
+        return file;
+    }
+};
+
+std::string lastLine(const std::string& s) {
+    std::string t = s;
+    while (!t.empty() && t.back() == '\n') t.pop_back();
+    size_t nl = t.rfind('\n');
+    return nl == std::string::npos ? t : t.substr(nl + 1);
+}
+
+} // namespace
+
+TEST_F(CmpCli, IdenticalFilesPassWithNullPsnr) {
+    fs::path a = write("a.exr", 32, 24, 0.0f);
+    Result r = run(q(a) + " " + q(a) + " --json " + q(dir / "r.json"));
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(lastLine(r.out), "PASS");
+    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    EXPECT_TRUE(j["metrics"]["psnr"].is_null());
+    EXPECT_EQ(j["identical"], true);
+    EXPECT_EQ(j["metrics"]["mae"], 0.0);
+    EXPECT_EQ(j["pixels"], 32 * 24);
+    EXPECT_EQ(j["width"], 32);
+    EXPECT_EQ(j["mask"], "all");
+    EXPECT_DOUBLE_EQ(j["metrics"]["ssim"].get<double>(), 1.0);
+}
+
+TEST_F(CmpCli, FailThresholdExitsOne) {
+    fs::path a = write("a.exr", 32, 24, 0.0f), b = write("b.exr", 32, 24, 0.1f);
+    Result fail = run(q(a) + " " + q(b) + " --metric mae --fail 0.01");
+    EXPECT_EQ(fail.code, 1) << fail.out << fail.err;
+    EXPECT_EQ(lastLine(fail.out), "FAIL");
+    Result warn = run(q(a) + " " + q(b) + " --metric mae --fail 0.5 --warn 0.01");
+    EXPECT_EQ(warn.code, 0) << warn.err;
+    EXPECT_EQ(lastLine(warn.out), "WARN");
+    // psnr: lower is worse, so a 60 dB floor fails and a 10 dB floor passes.
+    EXPECT_EQ(run(q(a) + " " + q(b) + " --metric psnr --fail 60").code, 1);
+    Result pass = run(q(a) + " " + q(b) + " --metric psnr --fail 10");
+    EXPECT_EQ(pass.code, 0);
+    EXPECT_EQ(lastLine(pass.out), "PASS");
+}
+
+TEST_F(CmpCli, SizeMismatchExitsTwoNamingBothFiles) {
+    fs::path a = write("a.exr", 32, 24, 0.0f), b = write("b.exr", 30, 24, 0.0f);
+    Result r = run(q(a) + " " + q(b));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("a.exr"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("b.exr"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty());
+}
+
+TEST_F(CmpCli, MissingLayerAndUnreadableFileExitTwo) {
+    fs::path a = write("a.exr", 16, 16, 0.0f);
+    Result layer = run(q(a) + " " + q(a) + " --layer specular");
+    EXPECT_EQ(layer.code, 2);
+    EXPECT_NE(layer.err.find("specular"), std::string::npos) << layer.err;
+    std::ofstream(dir / "junk.exr") << "not an image";
+    Result junk = run(q(a) + " " + q(dir / "junk.exr"));
+    EXPECT_EQ(junk.code, 2);
+    EXPECT_NE(junk.err.find("a.exr"), std::string::npos) << junk.err;
+    EXPECT_NE(junk.err.find("junk.exr"), std::string::npos) << junk.err;
+    EXPECT_EQ(run(q(a) + " " + q(a) + " --metric psnr,bogus").code, 2);
+    EXPECT_EQ(run(q(a) + " " + q(a) + " --mask inside").code, 2);
+}
+
+TEST_F(CmpCli, EightBitAgainstFloatIsDecodedAndSaysSo) {
+    // The same linear gradient as EXR and as an 8-bit sRGB PNG (written by core's encoder).
+    fs::path a = write("a.exr", 32, 24, 0.0f);
+    core::Image im = core::readImage(a);
+    core::Image png = im;
+    for (float& v : png.pixels) v = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+    png.linear = false;
+    core::writeImage(png, dir / "a.png");
+    Result r = run(q(a) + " " + q(dir / "a.png") + " --json " + q(dir / "r.json"));
+    EXPECT_EQ(r.code, 0) << r.err;
+    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    ASSERT_FALSE(j["notes"].empty());
+    EXPECT_NE(j["notes"][0].get<std::string>().find("decoded to linear"), std::string::npos);
+    // 8-bit quantization in sRGB: at most half a code step in the encoded value, so the linear
+    // difference stays small.
+    EXPECT_LT(j["metrics"]["max_abs"].get<double>(), 0.01);
+}
+
+TEST_F(CmpCli, MasksAndSpecularAnalysisFromLayers) {
+    // The test's object boundary is 2 columns to the right; its specular is 60% of the reference's.
+    fs::path a = write("a.exr", 40, 30, 0.0f, true, 0), b = write("b.exr", 40, 30, 0.1f, true, 2);
+    Result r = run(q(a) + " " + q(b) + " --mask interior --json " + q(dir / "r.json"));
+    EXPECT_EQ(r.code, 0) << r.err;
+    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    EXPECT_EQ(j["mask"], "interior");
+    EXPECT_EQ(j["coverage_mismatch"], 2 * 30);
+    // interior drops the mismatching columns 20, 21 and one column either side of both boundaries
+    EXPECT_EQ(j["pixels"], (40 - 4) * 30);
+    ASSERT_TRUE(j.contains("specular_loss"));
+    EXPECT_NEAR(j["specular_loss"].get<double>(), 0.4, 1e-4);
+    EXPECT_EQ(j["highlights_missed"], 0);
+}
+
+TEST_F(CmpCli, MapsAreWrittenAndReadable) {
+    fs::path a = write("a.exr", 64, 48, 0.0f), b = write("b.exr", 64, 48, 0.05f);
+    Result r = run(q(a) + " " + q(b) + " --heatmap " + q(dir / "h.png") + " --signed " + q(dir / "s.png") +
+                   " --montage " + q(dir / "m.png"));
+    EXPECT_EQ(r.code, 0) << r.err;
+    core::Image h = core::readImage(dir / "h.png"), s = core::readImage(dir / "s.png"), m = core::readImage(dir / "m.png");
+    EXPECT_GT(h.width, 64); // the colour bar sits to the right
+    EXPECT_EQ(h.height, 80); // at least the bar's minimum height
+    EXPECT_GT(s.width, 64);
+    EXPECT_GT(m.width, 3 * 64);
+    // The montage's first panel holds the reference: its top-left pixel is the sRGB of (0, 0, 0.5).
+    int c = m.channelIndex("B");
+    ASSERT_GE(c, 0);
+    EXPECT_NEAR(m.at(0, 16, c), 0.7354, 0.005); // sRGB(0.5), below the 16-pixel label strip
+    EXPECT_EQ(run(q(a) + " " + q(b) + " --heatmap " + q(a)).code, 2); // never overwrite an input
+}
