@@ -14,12 +14,15 @@ struct RenderOptions {
     bool shadows = false; // shadow rays for point, spot and distant lights (beyond the local model)
     int threads = 0;      // 0: all hardware threads
     bool progress = true; // a bar on stderr when it is a terminal
+    bool allLayers = true; // false: only Frame::color is allocated and filled (PNG output, less memory)
 };
 
 struct RenderStats {
     double buildSeconds = 0;   // Embree scene construction (BVH build)
     double renderSeconds = 0;  // tracing and shading
     uint64_t rays = 0;         // primary + shadow rays cast
+    uint64_t shadowRays = 0;   // of which shadow rays
+    size_t copiedVertexBuffers = 0; // meshes whose positions had to be copied for Embree's padding
 };
 
 // Renders every AOV of `scene` at scene.width x scene.height. Throws core::Error on bad options

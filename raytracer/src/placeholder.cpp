@@ -1,1 +1,0 @@
-namespace rt { void placeholder() {} }

@@ -1,0 +1,539 @@
+// The ray caster's integrator: coherent 16-wide primary packets over 4x4 pixel blocks in TBB
+// tiles, then the shading mode asked for at every hit (docs/shading-model.md).
+#include "rt/render.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include "core/camera.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/shapes.h"
+#include "core/texture.h"
+#include "rt/embree_scene.h"
+
+namespace rt {
+
+namespace {
+
+constexpr int kBlock = 4;      // a 4x4 pixel block is one 16-wide packet
+constexpr int kTileBlocks = 4; // a tile is 4x4 blocks (16x16 pixels), the unit of TBB work
+
+// core::cameraRay with the view basis computed once per render: the same double operations in the
+// same order, so the same rays bit for bit, without a tan() and two normalizations per ray.
+struct PixelCamera {
+    glm::vec3 eyeF{0};
+    glm::dvec3 f{0}, s{0}, u{0};
+    double tanHalf = 0, aspect = 1, near = 0, far = 0;
+    int width = 1, height = 1;
+
+    PixelCamera(const core::Camera& camera, int w, int h) : width(w), height(h) {
+        glm::dvec3 eye(camera.eye);
+        eyeF = camera.eye;
+        f = glm::normalize(glm::dvec3(camera.target) - eye);
+        s = glm::normalize(glm::cross(f, glm::dvec3(camera.up)));
+        u = glm::cross(s, f);
+        tanHalf = std::tan(glm::radians(double(camera.fovy)) * 0.5);
+        aspect = double(w) / double(h);
+        near = double(camera.near);
+        far = double(camera.far);
+    }
+
+    core::Ray ray(float px, float py) const { // continuous pixel position, y downwards
+        double ndcX = 2.0 * double(px) / double(width) - 1.0;
+        double ndcY = 1.0 - 2.0 * double(py) / double(height);
+        glm::dvec3 d = f + s * (ndcX * tanHalf * aspect) + u * (ndcY * tanHalf);
+        double len = glm::length(d);
+        core::Ray r;
+        r.origin = eyeF;
+        r.dir = glm::vec3(d / len);
+        r.tNear = float(near * len);
+        r.tFar = float(far * len);
+        return r;
+    }
+};
+
+// One shaded sample (a ray's worth of every AOV).
+struct Sample {
+    core::Components c;
+    glm::vec3 normal{0}; // world space, after the two-sided flip
+    float depth = 0;     // view-space depth
+    uint32_t object = 0; // object index + 1
+    glm::vec2 uv{0};
+    bool hit = false;
+};
+
+struct Context {
+    const core::Scene& scene;
+    const RenderOptions& options;
+    const EmbreeScene& embree;
+    PixelCamera camera;
+    glm::dvec3 eye{0};
+    glm::dvec3 forward{0}; // unit view axis, world space
+    core::Material defaultMaterial;
+    float shadowEpsilon = 1e-4f; // world units: offset of shadow-ray origins off the surface
+};
+
+// Moller-Trumbore in double: where the line o + t d meets the plane of triangle (p0, p1, p2), with
+// barycentrics (b1, b2) of p1 and p2. No range checks, so it also extends the triangle's plane for
+// the differential rays. False when the line is parallel to the plane.
+bool planeHit(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& p0, const glm::dvec3& p1,
+              const glm::dvec3& p2, double& t, double& b1, double& b2) {
+    glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
+    glm::dvec3 pv = glm::cross(d, e2);
+    double det = glm::dot(e1, pv);
+    if (det == 0.0 || !std::isfinite(det)) return false;
+    double inv = 1.0 / det;
+    glm::dvec3 tv = o - p0;
+    b1 = glm::dot(tv, pv) * inv;
+    glm::dvec3 qv = glm::cross(tv, e1);
+    b2 = glm::dot(d, qv) * inv;
+    t = glm::dot(e2, qv) * inv;
+    return true;
+}
+
+// The shading model, optionally with per-light visibility (shadow rays). With visible == nullptr
+// this is core::shade itself; otherwise the same sums with the hidden lights left out.
+core::Components shadeLights(const Context& ctx, const core::SurfacePoint& p, const uint8_t* visible) {
+    const std::vector<core::Light>& lights = ctx.scene.lights;
+    if (!visible) return core::shade(lights, ctx.scene.specularModel, p);
+    core::Components out;
+    out.emission = p.ke;
+    core::SurfacePoint q = p;
+    q.ka = glm::vec3(0);
+    q.ke = glm::vec3(0);
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const core::Light& light = lights[i];
+        if (light.type == core::LightType::Ambient) {
+            out.ambient += p.ka * light.color;
+            continue;
+        }
+        if (!visible[i]) continue;
+        core::Components one = core::shade(std::span<const core::Light>(&light, 1), ctx.scene.specularModel, q);
+        out.diffuse += one.diffuse;
+        out.specular += one.specular;
+    }
+    return out;
+}
+
+// Shadow rays from P (world space) to every non-ambient light: visible[i] = 1 when nothing lies
+// between. ng: the geometric normal (any length); n: the shading normal, used to skip lights that
+// cannot contribute (n.L <= 0) unless allLights.
+void traceShadows(const Context& ctx, const glm::dvec3& P, const glm::vec3& ng, const glm::vec3& n, bool allLights,
+                  uint8_t* visible, uint64_t& shadowRays) {
+    const std::vector<core::Light>& lights = ctx.scene.lights;
+    glm::vec3 pf(P);
+    glm::vec3 ngUnit = glm::length(ng) > 0 ? glm::normalize(ng) : glm::vec3(0);
+    RTCIntersectContext ictx;
+    rtcInitIntersectContext(&ictx);
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const core::Light& light = lights[i];
+        visible[i] = 0;
+        if (light.type == core::LightType::Ambient) continue;
+        glm::vec3 L;
+        float factor = core::lightFactor(light, pf, L);
+        if (!allLights && (factor == 0.0f || glm::dot(n, L) <= 0.0f)) continue; // contributes 0 anyway
+        float tFar = std::numeric_limits<float>::infinity();
+        if (light.type != core::LightType::Distant)
+            tFar = float(glm::length(glm::dvec3(light.position) - P)) - ctx.shadowEpsilon;
+        // Start off the surface on the light's side, so the ray does not find its own triangle.
+        float side = glm::dot(ngUnit, L) >= 0.0f ? 1.0f : -1.0f;
+        glm::vec3 o = pf + ngUnit * (side * ctx.shadowEpsilon);
+        RTCRay ray;
+        ray.org_x = o.x, ray.org_y = o.y, ray.org_z = o.z;
+        ray.dir_x = L.x, ray.dir_y = L.y, ray.dir_z = L.z;
+        ray.tnear = 0.0f;
+        ray.tfar = tFar;
+        ray.time = 0.0f;
+        ray.mask = ~0u;
+        ray.id = 0;
+        ray.flags = 0;
+        ++shadowRays;
+        if (tFar > 0.0f) rtcOccluded1(ctx.embree.handle(), &ictx, &ray);
+        visible[i] = ray.tfar >= 0.0f ? 1 : 0; // rtcOccluded1 sets tfar = -inf on a hit
+    }
+}
+
+const core::Material& materialOf(const Context& ctx, const core::Object& obj, unsigned prim) {
+    int m = obj.mesh.materials.size() > prim ? int(obj.mesh.materials[prim]) : obj.material;
+    if (m < 0 || size_t(m) >= ctx.scene.materials.size()) return ctx.defaultMaterial;
+    return ctx.scene.materials[size_t(m)];
+}
+
+// uv per pixel along x and y from two neighbouring pixel rays, for GL's level of detail.
+float lambdaFrom(const core::Texture& tex, glm::vec2 uv, glm::vec2 uvx, glm::vec2 uvy) {
+    return core::textureLambda(tex, uvx - uv, uvy - uv);
+}
+
+// Shades one hit. tEmbree: Embree's hit distance; (px, py): the continuous pixel position of the ray.
+Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, unsigned geomID, unsigned primID,
+                float u, float v, float tEmbree, uint64_t& shadowRays) {
+    thread_local std::vector<uint8_t> visibleBuffer; // sized once per thread, not per pixel
+    Sample out;
+    out.hit = true;
+    const GeometryInfo& g = ctx.embree.geometry(geomID);
+    const core::Object& obj = ctx.scene.objects[size_t(g.object)];
+    out.object = uint32_t(g.object) + 1;
+    const core::ShadingMode mode = ctx.options.shading;
+    const bool twoSided = ctx.scene.twoSided;
+    glm::dvec3 o(ray.origin), d(ray.dir);
+    uint8_t* visible = nullptr;
+    if (ctx.options.shadows) {
+        visibleBuffer.resize(ctx.scene.lights.size());
+        visible = visibleBuffer.data();
+    }
+
+    if (g.analyticSphere) {
+        // Exact mode on an analytic sphere: the double-precision root nearest Embree's float t.
+        double t = double(tEmbree);
+        double tRefined;
+        if (intersectSphere(g, o, d, double(ray.tNear), double(ray.tFar) * (1 + 1e-6), tRefined)) t = tRefined;
+        glm::dvec3 P = o + t * d;
+        glm::dvec3 pObj = glm::dvec3(g.objectFromWorld * glm::dvec4(P, 1.0)) - g.center;
+        glm::vec3 nTrue(glm::normalize(g.normalFromObject * pObj)); // world space, outward
+        glm::vec3 V(glm::normalize(ctx.eye - P));
+        glm::vec3 N = core::orientNormal(nTrue, nTrue, V, twoSided);
+        glm::vec3 dirObj(pObj / g.radius);
+        glm::vec2 uv = core::sphereUv(glm::normalize(dirObj));
+        const core::Material& mat = materialOf(ctx, obj, primID);
+        glm::vec3 T(1);
+        if (mat.texture >= 0) {
+            const core::Texture& tex = ctx.scene.textures[size_t(mat.texture)];
+            float lambda = 0;
+            if (tex.minFilter != tex.magFilter) {
+                // Neighbouring pixel rays meet the tangent plane at P; their points, seen from the
+                // centre, give the uv footprint (the u seam is unwrapped to the nearer side).
+                glm::dvec3 nd(nTrue);
+                auto uvAt = [&](const core::Ray& r) {
+                    glm::dvec3 ro(r.origin), rd(r.dir);
+                    double den = glm::dot(rd, nd);
+                    if (den == 0.0) return uv;
+                    glm::dvec3 Q = ro + rd * (glm::dot(P - ro, nd) / den);
+                    glm::dvec3 q = glm::dvec3(g.objectFromWorld * glm::dvec4(Q, 1.0)) - g.center;
+                    glm::vec2 w = core::sphereUv(glm::normalize(glm::vec3(q)));
+                    if (w.x - uv.x > 0.5f) w.x -= 1.0f;
+                    if (w.x - uv.x < -0.5f) w.x += 1.0f;
+                    return w;
+                };
+                lambda = lambdaFrom(tex, uv, uvAt(ctx.camera.ray(px + 1.0f, py)), uvAt(ctx.camera.ray(px, py + 1.0f)));
+            }
+            T = glm::vec3(core::sampleTexture(tex, uv, lambda));
+        }
+        core::SurfacePoint sp;
+        sp.position = glm::vec3(P);
+        sp.normal = N;
+        sp.toEye = V;
+        sp.ka = mat.ambient * T;
+        sp.kd = mat.diffuse * T;
+        sp.ks = mat.specular;
+        sp.ke = mat.emission;
+        sp.shininess = mat.shininess;
+        if (visible) traceShadows(ctx, P, nTrue, N, false, visible, shadowRays);
+        out.c = shadeLights(ctx, sp, visible);
+        out.normal = N;
+        out.depth = float(glm::dot(P - ctx.eye, ctx.forward));
+        out.uv = uv;
+        return out;
+    }
+
+    // A triangle of the object's world-space mesh.
+    const core::Mesh& m = obj.mesh;
+    const glm::uvec3 tri = m.triangles[primID];
+    glm::dvec3 p0(m.positions[tri.x]), p1(m.positions[tri.y]), p2(m.positions[tri.z]);
+    // Barycentrics in double from the same ray (Embree's are float): GL interpolates varyings with
+    // more care than float u, v allow, and uv/normal agreement with GL depends on it.
+    double t, b1, b2;
+    if (!planeHit(o, d, p0, p1, p2, t, b1, b2)) {
+        t = double(tEmbree);
+        b1 = double(u);
+        b2 = double(v);
+    }
+    double b0 = 1.0 - b1 - b2;
+    glm::dvec3 P = b0 * p0 + b1 * p1 + b2 * p2;
+    glm::vec3 ng = m.faceNormals.size() > primID ? m.faceNormals[primID]
+                                                  : glm::vec3(glm::cross(p1 - p0, p2 - p0)); // the spec's Ng
+    glm::vec3 V(glm::normalize(ctx.eye - P));
+    const bool back = twoSided && glm::dot(ng, V) < 0.0f;
+    const core::Material& mat = materialOf(ctx, obj, primID);
+    auto interpolateNormal = [&]() {
+        if (m.normals.empty()) return glm::vec3(glm::normalize(glm::dvec3(ng)));
+        glm::dvec3 n = b0 * glm::dvec3(m.normals[tri.x]) + b1 * glm::dvec3(m.normals[tri.y]) +
+                       b2 * glm::dvec3(m.normals[tri.z]);
+        return glm::vec3(glm::normalize(n));
+    };
+    auto uvAtBary = [&](double c1, double c2) {
+        glm::dvec2 w = (1.0 - c1 - c2) * glm::dvec2(m.uvs[tri.x]) + c1 * glm::dvec2(m.uvs[tri.y]) +
+                       c2 * glm::dvec2(m.uvs[tri.z]);
+        return glm::vec2(w);
+    };
+    glm::vec2 uv(0);
+    if (!m.uvs.empty()) uv = uvAtBary(b1, b2);
+    glm::vec3 T(1);
+    if (mat.texture >= 0 && !m.uvs.empty()) {
+        const core::Texture& tex = ctx.scene.textures[size_t(mat.texture)];
+        float lambda = 0;
+        if (tex.minFilter != tex.magFilter) {
+            // The rays through the neighbouring pixel centres meet the triangle's plane; the uv
+            // there (extrapolated barycentrics) minus the uv here are duv/dx and duv/dy.
+            auto uvAt = [&](const core::Ray& r) {
+                double tt, c1, c2;
+                if (!planeHit(glm::dvec3(r.origin), glm::dvec3(r.dir), p0, p1, p2, tt, c1, c2)) return uv;
+                return uvAtBary(c1, c2);
+            };
+            lambda = lambdaFrom(tex, uv, uvAt(ctx.camera.ray(px + 1.0f, py)), uvAt(ctx.camera.ray(px, py + 1.0f)));
+        }
+        T = glm::vec3(core::sampleTexture(tex, uv, lambda));
+    }
+
+    glm::vec3 N;
+    if (mode == core::ShadingMode::Flat) {
+        N = glm::normalize(ng);
+    } else {
+        N = interpolateNormal();
+    }
+    N = back ? -N : N; // the two-sided rule with the triangle's winding (core::orientNormal)
+
+    if (mode == core::ShadingMode::Gouraud) {
+        // The CPU twin of a GL Gouraud shader: the model at the three vertices (with the normal
+        // flipped for a back-facing hit: the "back" result of two-sided lighting), interpolated.
+        if (visible) traceShadows(ctx, P, ng, N, true, visible, shadowRays);
+        core::Components vc[3];
+        const unsigned idx[3] = {tri.x, tri.y, tri.z};
+        for (int k = 0; k < 3; ++k) {
+            glm::vec3 pk = m.positions[idx[k]];
+            glm::vec3 nk = m.normals.empty() ? glm::normalize(ng) : m.normals[idx[k]];
+            core::SurfacePoint sp;
+            sp.position = pk;
+            sp.normal = back ? -nk : nk;
+            sp.toEye = glm::vec3(glm::normalize(ctx.eye - glm::dvec3(pk)));
+            sp.ka = mat.ambient;
+            sp.kd = mat.diffuse;
+            sp.ks = mat.specular;
+            sp.ke = mat.emission;
+            sp.shininess = mat.shininess;
+            vc[k] = shadeLights(ctx, sp, visible);
+        }
+        auto lerp3 = [&](const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+            return glm::vec3(b0 * glm::dvec3(a) + b1 * glm::dvec3(b) + b2 * glm::dvec3(c));
+        };
+        out.c.ambient = lerp3(vc[0].ambient, vc[1].ambient, vc[2].ambient) * T;
+        out.c.diffuse = lerp3(vc[0].diffuse, vc[1].diffuse, vc[2].diffuse) * T;
+        out.c.specular = lerp3(vc[0].specular, vc[1].specular, vc[2].specular);
+        out.c.emission = lerp3(vc[0].emission, vc[1].emission, vc[2].emission);
+    } else {
+        core::SurfacePoint sp;
+        sp.position = glm::vec3(P);
+        sp.normal = N;
+        sp.toEye = V;
+        sp.ka = mat.ambient * T;
+        sp.kd = mat.diffuse * T;
+        sp.ks = mat.specular;
+        sp.ke = mat.emission;
+        sp.shininess = mat.shininess;
+        if (visible) traceShadows(ctx, P, ng, N, false, visible, shadowRays);
+        out.c = shadeLights(ctx, sp, visible);
+    }
+    out.normal = N;
+    out.depth = float(glm::dot(P - ctx.eye, ctx.forward));
+    out.uv = uv;
+    return out;
+}
+
+// Traces the 16 rays of block (bx, by) at sub-pixel offset (ox, oy) as one coherent packet and
+// shades every lane. Lanes outside the image are masked off.
+void tracePacket(const Context& ctx, int bx, int by, float ox, float oy, Sample (&samples)[16], uint64_t& rays,
+                 uint64_t& shadowRays) {
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[16];
+    core::Ray primary[16];
+    float pxs[16], pys[16];
+    const int w = ctx.scene.width, h = ctx.scene.height;
+    for (int k = 0; k < 16; ++k) {
+        int x = bx + k % kBlock, y = by + k / kBlock;
+        valid[k] = (x < w && y < h) ? -1 : 0;
+        pxs[k] = float(x) + ox;
+        pys[k] = float(y) + oy;
+        core::Ray r = valid[k] ? ctx.camera.ray(pxs[k], pys[k]) : core::Ray{};
+        primary[k] = r;
+        rh.ray.org_x[k] = r.origin.x;
+        rh.ray.org_y[k] = r.origin.y;
+        rh.ray.org_z[k] = r.origin.z;
+        rh.ray.dir_x[k] = r.dir.x;
+        rh.ray.dir_y[k] = r.dir.y;
+        rh.ray.dir_z[k] = r.dir.z;
+        rh.ray.tnear[k] = r.tNear;
+        rh.ray.tfar[k] = r.tFar;
+        rh.ray.time[k] = 0.0f;
+        rh.ray.mask[k] = ~0u;
+        rh.ray.id[k] = unsigned(k);
+        rh.ray.flags[k] = 0;
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+        if (valid[k]) ++rays;
+    }
+    RTCIntersectContext ictx;
+    rtcInitIntersectContext(&ictx);
+    ictx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT; // primary rays of a 4x4 block are coherent
+    rtcIntersect16(valid, ctx.embree.handle(), &ictx, &rh);
+    for (int k = 0; k < 16; ++k) {
+        samples[k] = Sample{};
+        if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+        samples[k] = shadeHit(ctx, primary[k], pxs[k], pys[k], rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k],
+                              rh.hit.v[k], rh.ray.tfar[k], shadowRays);
+    }
+}
+
+void renderBlock(const Context& ctx, core::Frame& frame, int bx, int by, uint64_t& rays, uint64_t& shadowRays) {
+    const int strata = int(std::lround(std::sqrt(double(ctx.options.spp))));
+    const bool all = ctx.options.allLayers;
+    const glm::vec3 bg = ctx.scene.background;
+    Sample samples[16];
+    Sample centre[16];
+    glm::vec3 color[16], ambient[16], diffuse[16], specular[16], emission[16];
+    float coverage[16];
+    for (int k = 0; k < 16; ++k) {
+        color[k] = ambient[k] = diffuse[k] = specular[k] = emission[k] = glm::vec3(0);
+        coverage[k] = 0;
+    }
+    bool haveCentre = false;
+    for (int sj = 0; sj < strata; ++sj) {
+        for (int si = 0; si < strata; ++si) {
+            float ox = (float(si) + 0.5f) / float(strata), oy = (float(sj) + 0.5f) / float(strata);
+            tracePacket(ctx, bx, by, ox, oy, samples, rays, shadowRays);
+            for (int k = 0; k < 16; ++k) {
+                const Sample& s = samples[k];
+                if (s.hit) {
+                    color[k] += s.c.total();
+                    ambient[k] += s.c.ambient;
+                    diffuse[k] += s.c.diffuse;
+                    specular[k] += s.c.specular;
+                    emission[k] += s.c.emission;
+                    coverage[k] += 1.0f;
+                } else {
+                    color[k] += bg;
+                }
+            }
+            if (strata % 2 == 1 && si == strata / 2 && sj == strata / 2) {
+                std::copy(std::begin(samples), std::end(samples), std::begin(centre));
+                haveCentre = true;
+            }
+        }
+    }
+    // The object, depth, normal and uv layers keep the pixel-centre sample (an even grid has none
+    // among its strata: one more packet through the centres).
+    if (all && !haveCentre) tracePacket(ctx, bx, by, 0.5f, 0.5f, centre, rays, shadowRays);
+    const float inv = 1.0f / float(strata * strata);
+    const int w = ctx.scene.width, h = ctx.scene.height;
+    for (int k = 0; k < 16; ++k) {
+        int x = bx + k % kBlock, y = by + k / kBlock;
+        if (x >= w || y >= h) continue;
+        size_t i = size_t(y) * size_t(w) + size_t(x);
+        if (strata == 1) {
+            // One sample: the total is the components' sum exactly as core::Components::total().
+            frame.color[i] = samples[k].hit ? glm::vec4(samples[k].c.total(), 1.0f) : glm::vec4(bg, 0.0f);
+        } else {
+            frame.color[i] = glm::vec4(color[k] * inv, coverage[k] * inv);
+        }
+        if (!all) continue;
+        frame.ambient[i] = ambient[k] * inv;
+        frame.diffuse[i] = diffuse[k] * inv;
+        frame.specular[i] = specular[k] * inv;
+        frame.emission[i] = emission[k] * inv;
+        const Sample& c = centre[k];
+        frame.normal[i] = c.normal;
+        frame.depth[i] = c.depth;
+        frame.object[i] = c.object;
+        frame.uv[i] = c.uv;
+    }
+}
+
+bool isPerfectSquare(int n) {
+    int r = int(std::lround(std::sqrt(double(n))));
+    return r * r == n;
+}
+
+} // namespace
+
+core::Frame render(const core::Scene& scene, const RenderOptions& options, RenderStats* stats) {
+    if (options.spp < 1 || options.spp > 1024 || !isPerfectSquare(options.spp))
+        core::fail("--spp " + std::to_string(options.spp) + ": must be a perfect square from 1 to 1024 (1, 4, 9, ...)");
+    if (scene.width < 1 || scene.height < 1 || scene.width > core::kMaxImageSize || scene.height > core::kMaxImageSize)
+        core::fail("image size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
+                   ": width and height must be from 1 to " + std::to_string(core::kMaxImageSize));
+    if (options.threads < 0) core::fail("--threads " + std::to_string(options.threads) + ": must be >= 0");
+
+    // Limits TBB (our tiles and Embree's BVH build) to the requested number of threads.
+    std::optional<tbb::global_control> limit;
+    if (options.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, size_t(options.threads));
+
+    using Clock = std::chrono::steady_clock;
+    auto t0 = Clock::now();
+    const bool analytic = options.shading == core::ShadingMode::Exact;
+    EmbreeScene embree(scene, analytic, options.threads);
+    auto t1 = Clock::now();
+
+    Context ctx{scene, options, embree, PixelCamera(scene.camera, scene.width, scene.height), glm::dvec3(scene.camera.eye),
+                glm::dvec3(scene.camera.forward()), core::Material{}, 1e-4f};
+    RTCBounds b;
+    rtcGetSceneBounds(embree.handle(), &b);
+    if (b.upper_x >= b.lower_x) {
+        glm::vec3 ext(b.upper_x - b.lower_x, b.upper_y - b.lower_y, b.upper_z - b.lower_z);
+        glm::vec3 far(std::max(std::abs(b.lower_x), std::abs(b.upper_x)), std::max(std::abs(b.lower_y), std::abs(b.upper_y)),
+                      std::max(std::abs(b.lower_z), std::abs(b.upper_z)));
+        // Large enough to step over float rounding of the hit point, small against the scene.
+        ctx.shadowEpsilon = std::max(1e-5f * glm::length(ext), 1e-6f * glm::length(far)) + 1e-7f;
+    }
+
+    core::Frame frame;
+    if (options.allLayers) {
+        frame.resize(scene.width, scene.height, scene.background);
+    } else {
+        frame.width = scene.width;
+        frame.height = scene.height;
+        frame.color.assign(frame.pixelCount(), glm::vec4(scene.background, 0.0f));
+    }
+
+    const int tilePixels = kBlock * kTileBlocks;
+    const int tilesX = (scene.width + tilePixels - 1) / tilePixels;
+    const int tilesY = (scene.height + tilePixels - 1) / tilePixels;
+    std::unique_ptr<core::Progress> progress;
+    if (options.progress) progress = std::make_unique<core::Progress>("ray", size_t(tilesX) * size_t(tilesY));
+    std::atomic<uint64_t> rays{0}, shadowRays{0};
+    tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY), [&](const tbb::blocked_range<int>& range) {
+        uint64_t localRays = 0, localShadow = 0;
+        for (int tile = range.begin(); tile != range.end(); ++tile) {
+            int tx = (tile % tilesX) * tilePixels, ty = (tile / tilesX) * tilePixels;
+            for (int by = ty; by < std::min(ty + tilePixels, scene.height); by += kBlock)
+                for (int bx = tx; bx < std::min(tx + tilePixels, scene.width); bx += kBlock)
+                    renderBlock(ctx, frame, bx, by, localRays, localShadow);
+            if (progress) progress->advance();
+        }
+        rays += localRays + localShadow;
+        shadowRays += localShadow;
+    });
+    if (progress) progress->finish();
+    embree.checkErrors();
+    auto t2 = Clock::now();
+    if (stats) {
+        stats->buildSeconds = std::chrono::duration<double>(t1 - t0).count();
+        stats->renderSeconds = std::chrono::duration<double>(t2 - t1).count();
+        stats->rays = rays.load();
+        stats->shadowRays = shadowRays.load();
+        stats->copiedVertexBuffers = embree.copiedVertexBuffers();
+    }
+    return frame;
+}
+
+} // namespace rt
