@@ -14,5 +14,6 @@ function(shadediff_add_fuzzer name)
 endfunction()
 
 shadediff_add_fuzzer(fuzz_scene)
+target_link_libraries(fuzz_scene PRIVATE nlohmann_json::nlohmann_json)
 shadediff_add_fuzzer(fuzz_obj)
 shadediff_add_fuzzer(fuzz_image)
