@@ -332,7 +332,7 @@ TEST(SceneFiles, EveryShippedSceneLoadsWithTrianglesLightsAndACamera) {
             ASSERT_EQ(o.mesh.materials.size(), o.mesh.triangleCount());
         }
     }
-    EXPECT_GE(n, 11u);
+    EXPECT_GE(n, 10u); // the ten scenes of the issue
 }
 
 TEST(NearestKey, EditDistanceSuggestions) {
