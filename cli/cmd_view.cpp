@@ -4,6 +4,7 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/image.h"
 #include "core/scene.h"
 #include "gl/viewer.h"
 

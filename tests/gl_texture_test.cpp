@@ -1,0 +1,135 @@
+// GL's sampler (GL_RGBA32F with the scene's wrap and filter state) against core's CPU sampler in
+// the ray caster, on a quad seen at a grazing angle so that both magnification (near) and
+// minification (far) occur, with uvs spanning [-1.5, 2.5] so every wrap mode acts.
+// Bounds (issue): linear max abs <= 2e-3 (the float lerp is exact on llvmpipe, the rest is the
+// interpolated uv); nearest identical except <= 0.1 % of pixels (texel-boundary ties).
+#include <algorithm>
+#include <cmath>
+
+#include "core/texture.h"
+#include "gl/render.h"
+#include "gl_test_support.h"
+#include "rt/render.h"
+
+namespace {
+
+// A 32x32 texture of unrelated colours per texel (a hash), so any texel mix-up shows.
+core::Texture noiseTexture(core::Wrap wrap, core::Filter filter) {
+    core::Texture t;
+    t.name = "noise";
+    t.width = 32;
+    t.height = 32;
+    t.texels.resize(32 * 32);
+    for (int j = 0; j < 32; ++j)
+        for (int i = 0; i < 32; ++i) {
+            uint32_t h = (uint32_t(i) * 73856093u) ^ (uint32_t(j) * 19349663u);
+            h = (h ^ (h >> 13)) * 0x5bd1e995u;
+            t.texels[size_t(j) * 32 + i] = {float(h & 255) / 255.0f, float((h >> 8) & 255) / 255.0f,
+                                            float((h >> 16) & 255) / 255.0f, 1.0f};
+        }
+    t.wrapS = t.wrapT = wrap;
+    t.minFilter = t.magFilter = filter;
+    t.borderColor = {1.0f, 0.0f, 1.0f, 1.0f};
+    return t;
+}
+
+// The quad lies on y = 0 and runs away from a low camera; its colour is the texture itself
+// (ka = 1 under a unit ambient light, kd = ks = 0), so the total is T(uv).
+core::Scene texturedQuad(core::Wrap wrap, core::Filter filter) {
+    core::Scene s;
+    s.width = gltest::kWidth;
+    s.height = gltest::kHeight;
+    s.camera.eye = {0, 0.6f, 2.2f};
+    s.camera.target = {0, 0, -1};
+    s.camera.fovy = 50;
+    s.textures = {noiseTexture(wrap, filter)};
+    core::Material m;
+    m.ambient = glm::vec3(1);
+    m.diffuse = glm::vec3(0);
+    m.specular = glm::vec3(0);
+    m.texture = 0;
+    s.materials = {m};
+    const glm::vec3 corners[4] = {{-2, 0, -6}, {2, 0, -6}, {-2, 0, 2}, {2, 0, 2}}; // tl, tr, bl, br from above
+    const glm::vec2 uvs[4] = {{-1.5f, 2.5f}, {2.5f, 2.5f}, {-1.5f, -1.5f}, {2.5f, -1.5f}};
+    core::Object quad;
+    quad.shape = "quad";
+    quad.mesh = core::makeQuad(corners, uvs);
+    quad.mesh.materials.assign(quad.mesh.triangleCount(), 0);
+    quad.material = 0;
+    s.objects = {quad};
+    s.lights = {gltest::ambientLight(glm::vec3(1))};
+    return s;
+}
+
+const char* wrapName(core::Wrap w) {
+    switch (w) {
+    case core::Wrap::Repeat: return "repeat";
+    case core::Wrap::MirroredRepeat: return "mirrored_repeat";
+    case core::Wrap::ClampToEdge: return "clamp_to_edge";
+    case core::Wrap::ClampToBorder: return "clamp_to_border";
+    }
+    return "?";
+}
+
+class GlTexture : public ::testing::TestWithParam<std::tuple<core::Wrap, core::Filter>> {};
+
+TEST_P(GlTexture, MatchesRayCasterSampler) {
+    auto [wrap, filter] = GetParam();
+    core::Scene s = texturedQuad(wrap, filter);
+    rt::RenderOptions ro;
+    ro.shading = core::ShadingMode::Phong;
+    ro.progress = false;
+    gl::RenderOptions go;
+    go.shading = core::ShadingMode::Phong;
+    go.backend = gl::Backend::Egl;
+    core::Frame ray = rt::render(s, ro);
+    core::Frame raster = gl::render(s, go);
+    std::vector<char> mask = gltest::interiorMask(ray, raster);
+
+    // The view must hold both regimes: texel footprints below and above one pixel, from the uv
+    // layer's differences between neighbours (GL's rho), and uvs beyond both ends of [0, 1].
+    const int w = s.width;
+    float rhoMin = 1e9f, rhoMax = 0, uMin = 1e9f, uMax = -1e9f;
+    for (int y = 1; y + 1 < s.height; ++y)
+        for (int x = 1; x + 1 < w; ++x) {
+            size_t i = size_t(y) * w + x;
+            if (!mask[i] || !mask[i + 1] || !mask[i + w]) continue;
+            glm::vec2 dx = (ray.uv[i + 1] - ray.uv[i]) * 32.0f, dy = (ray.uv[i + w] - ray.uv[i]) * 32.0f;
+            float rho = std::max(glm::length(dx), glm::length(dy));
+            rhoMin = std::min(rhoMin, rho);
+            rhoMax = std::max(rhoMax, rho);
+            uMin = std::min({uMin, ray.uv[i].x, ray.uv[i].y});
+            uMax = std::max({uMax, ray.uv[i].x, ray.uv[i].y});
+        }
+    ASSERT_LT(rhoMin, 0.7f) << "no magnification in view";
+    ASSERT_GT(rhoMax, 1.5f) << "no minification in view";
+    ASSERT_LT(uMin, -0.5f);
+    ASSERT_GT(uMax, 1.5f);
+
+    auto stats = gltest::compareRgb(ray.color, raster.color, mask);
+    SCOPED_TRACE(std::string(wrapName(wrap)) + (filter == core::Filter::Linear ? " linear: " : " nearest: ") +
+                 gltest::describe(stats, w));
+    ASSERT_GT(stats.pixels, size_t(s.width * s.height / 3));
+    EXPECT_EQ(stats.nonFinite, 0u);
+    if (filter == core::Filter::Linear) {
+        EXPECT_LE(stats.maxAbs, 2e-3);
+    } else {
+        size_t differ = 0;
+        for (size_t i = 0; i < mask.size(); ++i)
+            if (mask[i] && glm::vec3(ray.color[i]) != glm::vec3(raster.color[i])) ++differ;
+        EXPECT_LE(double(differ), 1e-3 * double(stats.pixels)) << differ << " pixels pick another texel";
+    }
+    if (wrap == core::Wrap::ClampToBorder) { // the border colour is seen where uv leaves [0, 1]
+        size_t border = 0;
+        for (size_t i = 0; i < mask.size(); ++i)
+            border += mask[i] && glm::vec3(raster.color[i]) == glm::vec3(1, 0, 1);
+        EXPECT_GT(border, stats.pixels / 10);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllWrapsAndFilters, GlTexture,
+                         ::testing::Combine(::testing::Values(core::Wrap::Repeat, core::Wrap::MirroredRepeat,
+                                                              core::Wrap::ClampToEdge, core::Wrap::ClampToBorder),
+                                            ::testing::Values(core::Filter::Nearest, core::Filter::Linear)));
+
+} // namespace
