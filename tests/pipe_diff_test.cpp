@@ -1,0 +1,149 @@
+// The diff job on the project's scenes: where Gouraud loses the highlight, Phong keeps it, and the
+// rasterizer's Phong matches the ray caster's. Needs an OpenGL 3.3 context (Mesa llvmpipe via EGL).
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/scene.h"
+#include "pipeline/diff.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const pipeline::DiffEntry& entry(const pipeline::DiffResult& r, const std::string& test, const std::string& against) {
+    for (const auto& e : r.entries)
+        if (e.test == test && e.against == against) return e;
+    ADD_FAILURE() << "no comparison " << test << " vs " << against;
+    static pipeline::DiffEntry none;
+    return none;
+}
+
+pipeline::DiffResult diffScene(const std::string& name, int w, int h) {
+    core::Scene scene = core::loadScene(fs::path(SHADEDIFF_SCENES) / name);
+    pipeline::DiffOptions o;
+    o.width = w;
+    o.height = h;
+    o.writeFiles = false;
+    o.progress = false;
+    pipeline::DiffResult r = pipeline::runDiff(scene, name, o);
+    EXPECT_TRUE(r.rasterAvailable) << "no OpenGL 3.3 context (Mesa llvmpipe via EGL is enough): " << r.fallbackReason;
+    return r;
+}
+
+} // namespace
+
+TEST(PipeDiff, SpotOnPlaneGouraudLosesThePhongKeeps) {
+    // No vertex of the two-triangle plane is inside the cone: Gouraud interpolates no spot at all.
+    auto r = diffScene("spot-on-plane.json", 240, 180);
+    const auto& gouraud = entry(r, "raster-gouraud", "reference");
+    const auto& phong = entry(r, "raster-phong", "reference");
+    ASSERT_TRUE(gouraud.report.specular && gouraud.report.diffuse);
+    ASSERT_TRUE(phong.report.specular && phong.report.diffuse);
+    EXPECT_GT(gouraud.report.specular->loss, 0.9);
+    EXPECT_GT(gouraud.report.diffuse->loss, 0.9);
+    EXPECT_GE(gouraud.report.specular->highlightsMissed, 1);
+    EXPECT_LT(std::fabs(phong.report.specular->loss), 0.01);
+    EXPECT_LT(std::fabs(phong.report.diffuse->loss), 0.01);
+    EXPECT_EQ(phong.report.specular->highlightsMissed, 0);
+    EXPECT_GT(*gouraud.report.metrics.flip, 10 * *phong.report.metrics.flip);
+}
+
+TEST(PipeDiff, ShininessGouraudLossGrowsWithTheExponent) {
+    // Five spheres left to right with shininess 1, 4, 16, 64, 256: each one's highlight is one
+    // connected component; order them by centroid x.
+    auto r = diffScene("shininess.json", 400, 120);
+    const auto& gouraud = entry(r, "raster-gouraud", "reference");
+    ASSERT_TRUE(gouraud.report.specular);
+    auto hs = gouraud.report.specular->highlights;
+    ASSERT_EQ(hs.size(), 5u);
+    std::sort(hs.begin(), hs.end(), [](const cmp::Highlight& a, const cmp::Highlight& b) { return a.centroidX < b.centroidX; });
+    for (size_t i = 1; i < hs.size(); ++i) {
+        EXPECT_GT(hs[i].energyLost, hs[i - 1].energyLost) << "sphere " << i;
+        EXPECT_LT(hs[i].area, hs[i - 1].area) << "the highlight shrinks as the exponent grows";
+    }
+    EXPECT_GT(hs.back().energyLost, 0.3);
+    EXPECT_LT(hs.front().energyLost, 0.05);
+}
+
+TEST(PipeDiff, RasterPhongMatchesRayPhong) {
+    // Same mesh, same barycentrics, same model: equal up to float rounding, coverage aside.
+    for (const char* name : {"default.json", "shininess.json"}) {
+        auto r = diffScene(name, 200, 150);
+        const auto& e = entry(r, "raster-phong", "ray-phong");
+        EXPECT_LT(*e.report.metrics.maxAbs, 1e-3) << name;
+        EXPECT_GT(*e.report.metrics.psnr, 80.0) << name;
+        EXPECT_GT(*e.report.metrics.ssim, 0.9999) << name;
+        EXPECT_LT(e.report.coverageMismatch, size_t(200 * 150 / 500)) << name; // silhouette pixels only
+        const auto& g = entry(r, "raster-gouraud", "ray-phong");
+        EXPECT_GT(*g.report.metrics.rmse, 10 * *e.report.metrics.rmse) << name; // the agreement is not trivial
+    }
+}
+
+TEST(PipeDiff, WritesTheReportFiles) {
+    core::Scene scene = core::loadScene(fs::path(SHADEDIFF_SCENES) / "spot-on-plane.json");
+    pipeline::DiffOptions o;
+    std::string dirName = "pipe_diff_";
+    dirName += std::to_string(::getpid());
+    o.out = fs::temp_directory_path() / dirName;
+    o.width = 64;
+    o.height = 48;
+    o.progress = false;
+    fs::remove_all(o.out);
+    pipeline::DiffResult r = pipeline::runDiff(scene, "spot-on-plane.json", o);
+    for (const char* f : {"report.html", "report.json", "reference.png", "reference.exr", "raster-gouraud.png",
+                          "raster-gouraud-vs-reference-flip.png", "raster-gouraud-vs-reference-signed.png",
+                          "raster-gouraud-vs-reference-specular-lost.png"})
+        EXPECT_TRUE(fs::is_regular_file(o.out / f)) << f;
+    std::ifstream in(o.out / "report.json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["comparisons"].size(), r.entries.size());
+    EXPECT_EQ(j["comparisons"][0]["mask"], "interior");
+    std::string table = pipeline::diffSummary(r);
+    EXPECT_NE(table.find("raster-gouraud"), std::string::npos);
+    fs::remove_all(o.out);
+}
+
+TEST(PipeDiff, UnwritableOutputIsAnEnvironmentError) {
+    core::Scene scene = core::loadScene(fs::path(SHADEDIFF_SCENES) / "spot-on-plane.json");
+    pipeline::DiffOptions o;
+    o.out = "/proc/shadediff-cannot-write-here";
+    o.width = 16;
+    o.height = 16;
+    try {
+        pipeline::runDiff(scene, "spot-on-plane.json", o);
+        FAIL() << "no error";
+    } catch (const core::Error& e) {
+        EXPECT_EQ(e.exitCode(), core::kExitEnvironment) << e.what();
+    }
+}
+
+TEST(PipeDiff, FallsBackToTheRayTwinsWithoutGl) {
+    // GLFW needs an X display; without DISPLAY no context can be made and diff says so.
+    const char* display = std::getenv("DISPLAY");
+    std::string saved = display ? display : "";
+    ::unsetenv("DISPLAY");
+    core::Scene scene = core::loadScene(fs::path(SHADEDIFF_SCENES) / "spot-on-plane.json");
+    pipeline::DiffOptions o;
+    o.width = 48;
+    o.height = 36;
+    o.writeFiles = false;
+    o.progress = false;
+    o.backend = gl::Backend::Glfw;
+    pipeline::DiffResult r = pipeline::runDiff(scene, "spot-on-plane.json", o);
+    if (display) ::setenv("DISPLAY", saved.c_str(), 1);
+    EXPECT_FALSE(r.rasterAvailable);
+    EXPECT_FALSE(r.fallbackReason.empty());
+    const auto& g = entry(r, "ray-gouraud", "reference");
+    ASSERT_TRUE(g.report.specular);
+    EXPECT_GT(g.report.specular->loss, 0.9); // the ray caster's Gouraud twin loses the spot too
+    EXPECT_NE(pipeline::diffSummary(r).find("no GL context"), std::string::npos);
+}
