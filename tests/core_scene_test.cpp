@@ -288,7 +288,7 @@ const BadCase kBad[] = {
      "/materials/m/texture/wrap_s|unknown value 'clamp'|allowed: repeat, mirrored_repeat", false},
     {"FloatOverflow", objects(R"({ "shape": "sphere", "radius": 1e39 })"), "/objects/0/radius|32-bit float", false},
     {"InfiniteNumber", objects(R"({ "shape": "sphere", "radius": 1e999 })"),
-     "test.json: invalid JSON: number overflow parsing '1e999' (numbers must be finite)", true},
+     "test.json: /objects/0/radius: invalid JSON: number overflow parsing '1e999' (numbers must be finite)", true},
     {"DuplicateKey", R"({ "objects": [ { "shape": "cube", "size": 1, "size": 2 } ] })", "/objects/0/size|duplicate key 'size'", false},
     {"JsonSyntaxError", "{\n  \"objects\": [\n    { \"shape\": \"cube\", }\n  ]\n}", "test.json:3:|invalid JSON", false},
     {"NotAnObject", R"([1, 2])", "test.json: /: expected an object, got an array", true},

@@ -358,10 +358,16 @@ Json parseText(std::string_view text, const Ctx& ctx) {
         std::string detail = p == std::string::npos ? what : what.substr(p + 2);
         fail(ctx.file + ":" + std::to_string(line) + ":" + std::to_string(col) + ": invalid JSON: " + detail);
     } catch (const Json::exception& e) {
-        // e.g. "[json.exception.out_of_range.406] number overflow parsing '1e999'": no position.
+        // e.g. "[json.exception.out_of_range.406] number overflow parsing '1e999'": no position
+        // from nlohmann, but the callback's stack knows where the number was going.
+        std::string where;
+        if (!stack.empty()) {
+            const Frame& f = stack.back();
+            where = (f.isArray ? jsonPointerChild(f.path, f.index) : jsonPointerChild(f.path, f.key)) + ": ";
+        }
         std::string what = e.what();
         size_t p = what.find("] ");
-        fail(ctx.file + ": invalid JSON: " + (p == std::string::npos ? what : what.substr(p + 2)) +
+        fail(ctx.file + ": " + where + "invalid JSON: " + (p == std::string::npos ? what : what.substr(p + 2)) +
              " (numbers must be finite)");
     }
 }
