@@ -33,8 +33,8 @@ Command addBenchCommand(CLI::App& root) {
         "bench", "The shading-accuracy benchmark: sweeps of tessellation, shininess, light type and specular "
                  "model; results.csv, results.json and report.html in --out (docs/bench.md)");
     app->add_option("files", args->files,
-                    "suite files (with \"sweeps\") or scene files (default sweep); default bench/accuracy.json, "
-                    "or bench/quick.json with --quick");
+                    "suite files (with \"sweeps\") or scene files (default sweep); default bench/accuracy.json "
+                    "(reduced by --quick)");
     app->add_option("--out", args->out, "results folder; jobs already stored there are not run again");
     app->add_flag("--quick", args->quick, "the reduced suite (128x96 images, each parameter's \"quick\" values)");
     app->add_option("--jobs", args->jobs, "jobs run at once on this machine")->check(CLI::Range(1, 1024));

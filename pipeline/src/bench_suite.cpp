@@ -240,7 +240,7 @@ BenchSweep defaultSweep(const fs::path& file, const json& scene, bool quick) {
     if (scene.contains("materials") && scene["materials"].is_object()) {
         for (auto it = scene["materials"].begin(); it != scene["materials"].end(); ++it)
             if (it->is_object() && it->contains("specular"))
-                f.paths.push_back("/materials/" + escapeToken(it.key()));
+                f.paths.push_back("/materials/" + escapeToken(it.key()) + "/shininess");
     }
     if (!f.paths.empty()) {
         std::vector<int> steps = quick ? std::vector<int>{8, 64, 512} : std::vector<int>{1, 4, 16, 64, 256, 1024};
