@@ -4,6 +4,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -445,6 +447,8 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
     std::exception_ptr firstError;
     std::mutex errorMutex;
     std::atomic<size_t> ran{0};
+    const char* killEnv = std::getenv("SHADEDIFF_BENCH_KILL_AFTER");
+    long killAfter = killEnv ? std::strtol(killEnv, nullptr, 10) : 0;
     {
         core::Progress progress("bench", todo.size());
         auto work = [&]() {
@@ -457,6 +461,9 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
                     writeTextAtomically(options.out / "jobs" / (job.id + ".json"), jobFileText(job, rows));
                     ++ran;
                     progress.advance();
+                    // Test hook (tests/pipe_bench_resume_test.cpp): die by SIGKILL right after storing
+                    // this many jobs, as a killed cluster job would, with other jobs mid-render.
+                    if (killAfter > 0 && ran >= size_t(killAfter)) std::raise(SIGKILL);
                 } catch (...) {
                     std::lock_guard<std::mutex> lock(errorMutex);
                     if (!firstError) firstError = std::current_exception();
