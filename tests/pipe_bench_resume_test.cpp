@@ -1,0 +1,350 @@
+// Long bench runs (issue 6, docs/bench.md "Resuming"): a run killed by SIGKILL (the test hook after N
+// stored jobs, or from outside at a random moment) and started again with the same command runs
+// only the jobs not stored, never shows a truncated job file, and ends with the results of an
+// uninterrupted run; --shard K/N + `bench merge` and --jobs 2 give the same results too.
+// A small suite (10 jobs at 64 x 48) written into a fresh folder per test.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "pipeline/bench.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr size_t kJobs = 10;
+
+std::string readFile(const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+std::string suiteText() {
+    const std::string scenes = std::string(SHADEDIFF_SOURCE_DIR) + "/bench/scenes/";
+    return R"({ "name": "resume", "image": { "width": 64, "height": 48 },
+  "sweeps": [
+    { "name": "ball", "scene": ")" +
+           scenes + R"(sphere.json",
+      "parameters": [
+        { "name": "shininess", "path": "/materials/shiny/shininess", "values": [8, 64] },
+        { "name": "segments", "paths": ["/objects/0/segments", "/objects/0/rings"],
+          "values": [[8, 4], [16, 8], [32, 16], [64, 32]], "labels": ["8", "16", "32", "64"] } ] },
+    { "name": "floor", "scene": ")" +
+           scenes + R"(plane.json",
+      "parameters": [ { "name": "subdivisions", "path": "/objects/0/subdivisions", "values": [[2, 2], [8, 8]] } ] }
+  ] })";
+}
+
+struct Folder {
+    fs::path root;
+    Folder() {
+        std::string tmpl = (fs::temp_directory_path() / "shadediff-bench-resume-XXXXXX").string();
+        if (!mkdtemp(tmpl.data())) std::abort();
+        root = tmpl;
+        std::ofstream(root / "suite.json") << suiteText();
+    }
+    ~Folder() {
+        std::error_code ec;
+        fs::remove_all(root, ec);
+    }
+    fs::path suite() const { return root / "suite.json"; }
+};
+
+// Starts the executable with `args`, stdout and stderr to `log`, `env` added to the environment.
+pid_t start(const std::vector<std::string>& args, const fs::path& log,
+            const std::vector<std::pair<std::string, std::string>>& env = {}) {
+    pid_t pid = fork();
+    if (pid == 0) {
+        int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd >= 0) {
+            dup2(fd, 1);
+            dup2(fd, 2);
+        }
+        setenv("SHADEDIFF_NO_PROGRESS", "1", 1);
+        for (const auto& [k, v] : env) setenv(k.c_str(), v.c_str(), 1);
+        std::vector<std::string> all = {SHADEDIFF_EXE};
+        all.insert(all.end(), args.begin(), args.end());
+        std::vector<char*> argv;
+        for (auto& a : all) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        execv(argv[0], argv.data());
+        _exit(127);
+    }
+    return pid;
+}
+
+int waitStatus(pid_t pid) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return status;
+}
+
+// Runs to the end; returns the exit code (128 + signal when killed).
+int run(const std::vector<std::string>& args, const fs::path& log) {
+    int s = waitStatus(start(args, log));
+    return WIFEXITED(s) ? WEXITSTATUS(s) : 128 + WTERMSIG(s);
+}
+
+std::vector<std::string> benchArgs(const Folder& f, const fs::path& out, std::vector<std::string> more = {}) {
+    std::vector<std::string> a = {"bench", f.suite().string(), "--out", out.string()};
+    a.insert(a.end(), more.begin(), more.end());
+    return a;
+}
+
+// The visible job files (hidden names are writes in progress) with their inode and mtime.
+struct Stamp {
+    ino_t inode = 0;
+    long long mtimeNs = 0;
+    bool operator==(const Stamp& o) const { return inode == o.inode && mtimeNs == o.mtimeNs; }
+};
+std::map<std::string, Stamp> jobFiles(const fs::path& out) {
+    std::map<std::string, Stamp> files;
+    std::error_code ec;
+    if (!fs::is_directory(out / "jobs", ec)) return files;
+    for (const auto& e : fs::directory_iterator(out / "jobs", ec)) {
+        std::string name = e.path().filename().string();
+        if (name.empty() || name[0] == '.') continue;
+        struct stat st {};
+        if (::stat(e.path().c_str(), &st) != 0) continue;
+        files[name] = {st.st_ino, (long long)st.st_mtim.tv_sec * 1000000000LL + st.st_mtim.tv_nsec};
+    }
+    return files;
+}
+
+// A complete job file: valid JSON, this format, its rows (flat, gouraud, phong) all there.
+std::string checkJobFile(const fs::path& file) {
+    std::string text = readFile(file);
+    try {
+        auto doc = nlohmann::json::parse(text);
+        if (doc.value("format", "") != "shadediff-bench-job-1") return "wrong format";
+        if (!doc.contains("rows") || doc["rows"].size() != 3) return "not 3 rows";
+        if (file.stem().string() != doc.value("id", "")) return "id differs from the file name";
+        return "";
+    } catch (const std::exception& e) {
+        return std::string("not complete JSON (") + std::to_string(text.size()) + " bytes): " + e.what();
+    }
+}
+
+// Reads every visible job file, over and over, while a run goes on; records any incomplete one.
+struct Watcher {
+    fs::path out;
+    std::atomic<bool> stop{false};
+    std::atomic<size_t> reads{0};
+    std::vector<std::string> problems;
+    std::thread thread;
+    explicit Watcher(fs::path o) : out(std::move(o)) {
+        thread = std::thread([this] {
+            while (!stop) {
+                for (const auto& [name, stamp] : jobFiles(out)) {
+                    fs::path file = out / "jobs" / name;
+                    std::error_code ec;
+                    if (!fs::exists(file, ec)) continue;
+                    std::string why = checkJobFile(file);
+                    ++reads;
+                    if (!why.empty() && problems.size() < 10) problems.push_back(name + ": " + why);
+                }
+                std::this_thread::sleep_for(std::chrono::milliseconds(2));
+            }
+        });
+    }
+    std::vector<std::string> finish() {
+        stop = true;
+        thread.join();
+        return problems;
+    }
+};
+
+// The rows of a results folder without the measured times, as text, one row per line.
+std::vector<std::string> results(const fs::path& out) {
+    std::vector<std::string> lines;
+    for (const pipeline::BenchRow& r : pipeline::readBenchRows(out)) {
+        std::string line;
+        for (const auto& [k, v] : r.cells)
+            if (!pipeline::isTimingColumn(k)) line += k + "=" + r.text(k) + ";";
+        lines.push_back(line);
+    }
+    return lines;
+}
+
+// results.json as written, without the timing columns.
+nlohmann::json resultsJson(const fs::path& out) {
+    auto doc = nlohmann::json::parse(readFile(out / "results.json"));
+    for (auto& row : doc["rows"])
+        for (const char* c : {"ray_mrays_s", "ray_phong_mrays_s", "ray_ms", "raster_ms", "job_s"}) row.erase(c);
+    return doc;
+}
+
+class BenchResume : public testing::Test {
+  protected:
+    void SetUp() override {
+        baseline_ = f_.root / "baseline";
+        ASSERT_EQ(run(benchArgs(f_, baseline_), f_.root / "baseline.log"), 0) << readFile(f_.root / "baseline.log");
+        ASSERT_EQ(jobFiles(baseline_).size(), kJobs);
+        expected_ = results(baseline_);
+        ASSERT_EQ(expected_.size(), 3 * kJobs);
+    }
+    Folder f_;
+    fs::path baseline_;
+    std::vector<std::string> expected_;
+};
+
+TEST_F(BenchResume, KilledAfterThreeJobsResumesWithoutRepeatingThem) {
+    fs::path out = f_.root / "run";
+    Watcher watch(out);
+    int s = waitStatus(start(benchArgs(f_, out), f_.root / "killed.log", {{"SHADEDIFF_BENCH_KILL_AFTER", "3"}}));
+    ASSERT_TRUE(WIFSIGNALED(s) && WTERMSIG(s) == SIGKILL) << readFile(f_.root / "killed.log");
+    auto before = jobFiles(out);
+    ASSERT_EQ(before.size(), 3u);
+    EXPECT_FALSE(fs::exists(out / "results.csv")) << "a killed run has no report yet";
+
+    ASSERT_EQ(run(benchArgs(f_, out), f_.root / "resume.log"), 0) << readFile(f_.root / "resume.log");
+    std::string log = readFile(f_.root / "resume.log");
+    EXPECT_NE(log.find("7 run now, 3 already stored"), std::string::npos) << log;
+    EXPECT_NE(log.find("resuming: 3 of 10 jobs already stored"), std::string::npos) << log;
+    auto after = jobFiles(out);
+    EXPECT_EQ(after.size(), kJobs);
+    for (const auto& [name, stamp] : before) {
+        ASSERT_TRUE(after.count(name)) << name;
+        EXPECT_TRUE(after[name] == stamp) << name << " was written again";
+    }
+    auto problems = watch.finish();
+    EXPECT_TRUE(problems.empty()) << problems.front();
+    EXPECT_GT(watch.reads.load(), 0u);
+    EXPECT_EQ(results(out), expected_);
+    EXPECT_EQ(resultsJson(out), resultsJson(baseline_));
+
+    // A third run finds everything stored and renders nothing.
+    ASSERT_EQ(run(benchArgs(f_, out), f_.root / "again.log"), 0);
+    EXPECT_NE(readFile(f_.root / "again.log").find("0 run now, 10 already stored"), std::string::npos);
+    EXPECT_TRUE(jobFiles(out) == after);
+}
+
+TEST_F(BenchResume, KilledFromOutsideAtARandomMomentResumes) {
+    std::random_device rd;
+    std::mt19937 rng(rd());
+    for (int round = 0; round < 2; ++round) {
+        fs::path out = f_.root / ("outside" + std::to_string(round));
+        // Kill once some job files are stored (1 to 6 of them), then after a random part of a job's
+        // time, so that the kill lands anywhere in a render or a write, with 2 jobs at once.
+        size_t waitFor = std::uniform_int_distribution<size_t>(1, 6)(rng);
+        int delayUs = std::uniform_int_distribution<int>(0, 250000)(rng);
+        SCOPED_TRACE("kill after " + std::to_string(waitFor) + " files + " + std::to_string(delayUs) + " us");
+        Watcher watch(out);
+        pid_t pid = start(benchArgs(f_, out, {"--jobs", "2"}), f_.root / "outside.log");
+        auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(2);
+        int status = 0;
+        bool exited = false;
+        while (jobFiles(out).size() < waitFor && std::chrono::steady_clock::now() < deadline) {
+            if (waitpid(pid, &status, WNOHANG) == pid) {
+                exited = true;
+                break;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+        ASSERT_FALSE(exited) << "the run ended before the kill: " << readFile(f_.root / "outside.log");
+        std::this_thread::sleep_for(std::chrono::microseconds(delayUs));
+        ::kill(pid, SIGKILL);
+        status = waitStatus(pid);
+        auto before = jobFiles(out);
+        if (WIFSIGNALED(status)) {
+            EXPECT_LT(before.size(), kJobs);
+        } else {
+            ADD_FAILURE() << "the run ended before the kill";
+        }
+        for (const auto& [name, stamp] : before) EXPECT_EQ(checkJobFile(out / "jobs" / name), "") << name;
+
+        ASSERT_EQ(run(benchArgs(f_, out), f_.root / "resume.log"), 0) << readFile(f_.root / "resume.log");
+        std::string log = readFile(f_.root / "resume.log");
+        std::string ranNow = std::to_string(kJobs - before.size()) + " run now, " + std::to_string(before.size()) +
+                             " already stored";
+        EXPECT_NE(log.find(ranNow), std::string::npos) << log;
+        auto after = jobFiles(out);
+        for (const auto& [name, stamp] : before) EXPECT_TRUE(after[name] == stamp) << name << " was written again";
+        auto problems = watch.finish();
+        EXPECT_TRUE(problems.empty()) << problems.front();
+        EXPECT_EQ(results(out), expected_);
+        EXPECT_EQ(resultsJson(out), resultsJson(baseline_));
+    }
+}
+
+TEST_F(BenchResume, ShardsMergedEqualTheWholeRun) {
+    std::vector<std::string> dirs;
+    std::set<std::string> seen;
+    for (int k = 1; k <= 3; ++k) {
+        fs::path out = f_.root / ("shard" + std::to_string(k));
+        std::string shard = std::to_string(k) + "/3";
+        ASSERT_EQ(run(benchArgs(f_, out, {"--shard", shard}), f_.root / "shard.log"), 0)
+            << readFile(f_.root / "shard.log");
+        auto files = jobFiles(out);
+        EXPECT_EQ(files.size(), k == 1 ? 4u : 3u) << shard; // job indices k-1, k+2, ... of 0..9
+        for (const auto& [name, stamp] : files) EXPECT_TRUE(seen.insert(name).second) << name << " in two shards";
+        dirs.push_back(out.string());
+    }
+    EXPECT_EQ(seen.size(), kJobs);
+    fs::path merged = f_.root / "merged";
+    std::vector<std::string> args = {"bench", "merge"};
+    args.insert(args.end(), dirs.begin(), dirs.end());
+    args.insert(args.end(), {"--out", merged.string()});
+    ASSERT_EQ(run(args, f_.root / "merge.log"), 0) << readFile(f_.root / "merge.log");
+    EXPECT_NE(readFile(f_.root / "merge.log").find("10 jobs from 3 folders"), std::string::npos);
+    EXPECT_EQ(results(merged), expected_);
+    EXPECT_EQ(resultsJson(merged), resultsJson(baseline_));
+    EXPECT_TRUE(fs::is_regular_file(merged / "report.html"));
+
+    // Two shards only: the merge says what is missing and reports what it has.
+    fs::path partial = f_.root / "partial";
+    ASSERT_EQ(run({"bench", "merge", dirs[0], dirs[1], "--out", partial.string()}, f_.root / "partial.log"), 0);
+    EXPECT_NE(readFile(f_.root / "partial.log").find("3 of 10 jobs of the suite are in no folder"),
+              std::string::npos)
+        << readFile(f_.root / "partial.log");
+    EXPECT_EQ(results(partial).size(), 3 * 7u);
+}
+
+TEST_F(BenchResume, TwoJobsAtOnceGiveTheSameResults) {
+    fs::path out = f_.root / "parallel";
+    Watcher watch(out);
+    ASSERT_EQ(run(benchArgs(f_, out, {"--jobs", "2"}), f_.root / "parallel.log"), 0)
+        << readFile(f_.root / "parallel.log");
+    auto problems = watch.finish();
+    EXPECT_TRUE(problems.empty()) << problems.front();
+    EXPECT_EQ(results(out), expected_);
+    EXPECT_EQ(resultsJson(out), resultsJson(baseline_));
+}
+
+TEST(BenchUsage, BadShardAndJobsAreUsageErrors) {
+    Folder f_;
+    for (std::string shard : {"0/3", "4/3", "1/0", "x", "1/3/5", "-1/3"}) {
+        EXPECT_EQ(run(benchArgs(f_, f_.root / "bad", {"--shard", shard}), f_.root / "bad.log"), 2) << shard;
+        std::string log = readFile(f_.root / "bad.log");
+        EXPECT_EQ(log.rfind("shadediff: error: ", 0), 0u) << log;
+        EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+    }
+    EXPECT_EQ(run(benchArgs(f_, f_.root / "bad", {"--jobs", "0"}), f_.root / "bad.log"), 2);
+    EXPECT_EQ(run({"bench", "merge", (f_.root / "nothing").string(), "--out", (f_.root / "m").string()},
+                  f_.root / "bad.log"),
+              2)
+        << readFile(f_.root / "bad.log");
+}
+
+} // namespace
