@@ -6,12 +6,19 @@
 #include <cmath>
 #include <memory>
 
+#include <cerrno>
+#include <cstring>
+
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include "core/error.h"
+#include "core/scene.h"
 #include "core/texture.h"
+#include "quiet_stderr.h"
 
 namespace core {
 
@@ -171,15 +178,50 @@ template <class T> std::string takeError(const T* io) {
     return msg.empty() ? std::string("unknown error") : msg;
 }
 
+// Writes all of `bytes` to fd, then flushes it to the disk; any failure (a full disk, a file-size
+// limit: EFBIG, ENOSPC, EIO) is an exit-3 error naming the target.
+void writeAllBytes(int fd, const std::vector<unsigned char>& bytes, const fs::path& target) {
+    size_t done = 0;
+    while (done < bytes.size()) {
+        ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0)
+            failEnvironment(target.string() + ": cannot write image: " +
+                            (n < 0 ? std::strerror(errno) : "no progress writing"));
+        done += size_t(n);
+    }
+    if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS)
+        failEnvironment(target.string() + ": cannot write image: " + std::strerror(errno));
+}
+
+// The file descriptor of the temporary file, closed on every path out.
+struct FileHandle {
+    int fd = -1;
+    ~FileHandle() {
+        if (fd >= 0) ::close(fd);
+    }
+};
+
 void writeImageNow(const Image& image, const fs::path& target, const fs::path& tmp) {
     const FormatInfo& fmt = requireFormat(target);
     const int nc = int(image.channels.size());
     SD_CHECK(nc > 0 && image.width > 0 && image.height > 0);
     SD_CHECK(image.pixels.size() == size_t(image.width) * size_t(image.height) * size_t(nc));
+    // The temporary file is made first (so an unwritable folder fails before the encoding), the
+    // image is encoded into memory, and the bytes are written here with every write(2) checked:
+    // OIIO's writers (libpng's fwrite among them) do not report a write that fails part-way, and
+    // would leave a truncated file to be renamed over the target.
+    FileHandle file;
+    file.fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (file.fd < 0) failEnvironment(target.string() + ": cannot write image: " + std::strerror(errno));
+    std::vector<unsigned char> encoded;
+    OIIO::Filesystem::IOVecOutput memory(encoded);
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(tmp.string());
     if (!out)
         failEnvironment(target.string() +
                         ": cannot create an image writer: " + takeError<OIIO::ImageOutput>(nullptr));
+    if (!out->supports("ioproxy") || !out->set_ioproxy(&memory))
+        failEnvironment(target.string() + ": the " + out->format_name() + " writer cannot encode into memory");
     const OIIO::TypeDesc type = fmt.storage == Storage::Float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
     OIIO::ImageSpec spec(image.width, image.height, nc, type);
     spec.channelnames = image.channels;
@@ -212,6 +254,11 @@ void writeImageNow(const Image& image, const fs::path& target, const fs::path& t
         failEnvironment(target.string() + ": cannot write image: " + msg);
     }
     if (!out->close()) failEnvironment(target.string() + ": cannot write image: " + takeError(out.get()));
+    out.reset();
+    writeAllBytes(file.fd, encoded, target);
+    const int fd = file.fd;
+    file.fd = -1;
+    if (::close(fd) != 0) failEnvironment(target.string() + ": cannot write image: " + std::strerror(errno));
 }
 
 // The non-EXR encoding of one layer: three channels, ready for writeImage.
@@ -303,11 +350,19 @@ Image readImage(const fs::path& file) {
     if (!fs::is_regular_file(file, ec)) fail(name + ": cannot read image: not a regular file");
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); // values as stored, never premultiplied by OIIO
+    detail::QuietStderr quiet; // libpng's own "libpng error: ..." line (the text reaches us anyway)
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(name, &config);
     if (!in) fail(name + ": cannot read image: " + takeError<OIIO::ImageInput>(nullptr));
     const OIIO::ImageSpec& spec = in->spec();
     const int nc = spec.nchannels;
-    if (spec.width <= 0 || spec.height <= 0 || nc <= 0 || spec.width > 65536 || spec.height > 65536) {
+    // Checked from the header, before pixel memory is allocated: no render is larger than this.
+    if (spec.width > kMaxImageSize || spec.height > kMaxImageSize) {
+        in->close();
+        fail(name + ": cannot read image: it is " + std::to_string(spec.width) + " x " +
+             std::to_string(spec.height) + ", over the limit of " + std::to_string(kMaxImageSize) + " x " +
+             std::to_string(kMaxImageSize) + " pixels");
+    }
+    if (spec.width <= 0 || spec.height <= 0 || nc <= 0) {
         in->close();
         fail(name + ": cannot read image: unsupported size " + std::to_string(spec.width) + " x " +
              std::to_string(spec.height) + " x " + std::to_string(nc) + " channels");

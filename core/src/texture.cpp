@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/scene.h"
+#include "quiet_stderr.h"
 
 namespace core {
 
@@ -49,6 +50,7 @@ Texture loadTextureFile(const std::filesystem::path& file, ColorSpace colorSpace
     // which glTexImage2D does not do.
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
+    detail::QuietStderr quiet; // libpng's own "libpng error: ..." line (the text reaches us anyway)
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(name, &config);
     if (!in) fail(name + ": cannot read texture: " + takeOiioError(nullptr));
     const OIIO::ImageSpec& spec = in->spec();
