@@ -54,6 +54,7 @@ int runRaster(const RasterArgs& a) {
     core::checkNotOverwritingInput(out, {a.scene});
 
     core::Scene scene = core::loadScene(a.scene);
+    core::checkNotOverwritingInput(out, scene.inputs); // textures, OBJ and MTL files too
     if (a.width || a.height) core::setImageSize(scene, a.width.value_or(scene.width), a.height.value_or(scene.height));
 
     gl::RenderStats stats;

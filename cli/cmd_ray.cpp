@@ -81,6 +81,7 @@ int runRay(const RayArgs& a) {
     options.allLayers = !eightBitTotal;
 
     core::Scene scene = core::loadScene(a.scene);
+    core::checkNotOverwritingInput(out, scene.inputs); // textures, OBJ and MTL files too
     if (a.width || a.height) core::setImageSize(scene, a.width.value_or(scene.width), a.height.value_or(scene.height));
     auto loaded = Clock::now();
 

@@ -264,6 +264,9 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
         }
     }
 
+    scene.inputs.push_back(file);
+    scene.inputs.insert(scene.inputs.end(), mtlFiles.begin(), mtlFiles.end());
+
     tinyobj::ObjReaderConfig config;
     config.triangulate = true;
     config.vertex_color = false;

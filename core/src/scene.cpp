@@ -862,6 +862,7 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
                 ctx.error(jsonPointerChild(t.path, "file"), e.what());
             }
             tex.name = t.fileAsWritten;
+            scene.inputs.push_back(t.file);
             texels += size_t(tex.width) * size_t(tex.height);
             checkMemory(ctx, jsonPointerChild(t.path, "file"), triangles, texels, budget);
         }
@@ -916,6 +917,7 @@ Scene loadSceneFromText(std::string_view text, const fs::path& displayName, cons
     Json root = parseText(text, ctx);
     Scene scene = buildScene(root, ctx);
     scene.file = displayName;
+    scene.inputs.insert(scene.inputs.begin(), displayName);
     return scene;
 }
 

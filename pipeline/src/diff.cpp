@@ -58,6 +58,9 @@ namespace {
 
 void checkWritableFolder(const fs::path& dir) {
     std::error_code ec;
+    // An existing file is a mistake on the command line (exit 2), not a folder we cannot make.
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+        core::fail(dir.string() + ": --out names an existing file, not a folder");
     fs::create_directories(dir, ec);
     if (ec || !fs::is_directory(dir)) core::failEnvironment(dir.string() + ": cannot create the output folder (" + ec.message() + ")");
     fs::path probe = dir / ".shadediff-write-test";
@@ -85,6 +88,7 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
 
     DiffResult result;
     result.scene = sceneName;
+    result.inputs = sceneIn.inputs;
     result.width = scene.width;
     result.height = scene.height;
     std::string why;
@@ -225,6 +229,17 @@ std::string diffSummary(const DiffResult& result) {
 void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     const fs::path& dir = options.out;
     checkWritableFolder(dir);
+    // Before anything is written: no report file may replace a file the scene was read from (a
+    // texture called reference.png in the output folder).
+    std::vector<fs::path> planned = {dir / "report.json", dir / "report.html"};
+    for (const Render& r : resultIn.renders) {
+        planned.push_back(dir / (r.name + ".png"));
+        planned.push_back(dir / (r.name + ".exr"));
+    }
+    for (const DiffEntry& e : resultIn.entries)
+        for (const char* suffix : {"-flip.png", "-signed.png", "-specular-lost.png", "-diffuse-lost.png"})
+            planned.push_back(dir / (entryBase(e) + suffix));
+    for (const fs::path& p : planned) core::checkNotOverwritingInput(p, resultIn.inputs);
     DiffResult result = resultIn; // entries get their file names
     nlohmann::ordered_json renders = nlohmann::ordered_json::array();
     for (const Render& r : result.renders) {

@@ -44,6 +44,9 @@ struct Object {
 
 struct Scene {
     std::filesystem::path file;  // the scene file it was loaded from (empty when built in code)
+    // Every file the loader read: the scene file, texture files, OBJ, MTL and map_Kd files. Outputs
+    // are checked against these (core::checkNotOverwritingInput) so no render overwrites its input.
+    std::vector<std::filesystem::path> inputs;
     int width = 800;             // pixels
     int height = 600;            // pixels
     glm::vec3 background{0};     // linear RGB

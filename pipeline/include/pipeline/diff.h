@@ -51,6 +51,7 @@ struct DiffResult {
     std::vector<Render> renders;     // reference first
     std::vector<DiffEntry> entries;
     std::filesystem::path html, json; // written files (empty when writeFiles is false)
+    std::vector<std::filesystem::path> inputs; // the scene's files (core::Scene::inputs): never overwritten
 };
 
 // Renders a frame with the ray caster or rasterizer (renderer "ray" or "raster").
