@@ -1,5 +1,6 @@
 // `shadediff compare REF TEST`: metrics, masks, maps and a verdict (docs/cli.md). Parsing only; the
 // work is cmp::compareFiles.
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <optional>
@@ -45,6 +46,11 @@ int runCompare(const CompareArgs& a) {
     cmp::Metric chosen = a.metrics.empty() ? cmp::Metric::Flip : options.metrics.front();
     options.heatmapMetric = chosen;
     options.keepMaps = !a.heatmap.empty() || !a.signedMap.empty() || !a.montage.empty();
+    // A NaN threshold would make every comparison pass (NaN compares false); inf is no threshold.
+    if (a.fail && !std::isfinite(*a.fail))
+        core::fail("--fail " + std::to_string(*a.fail) + ": the threshold must be a finite number");
+    if (a.warn && !std::isfinite(*a.warn))
+        core::fail("--warn " + std::to_string(*a.warn) + ": the threshold must be a finite number");
     if (a.fail && a.warn) {
         bool higher = cmp::higherIsBetter(chosen);
         if (higher ? *a.warn < *a.fail : *a.warn > *a.fail)

@@ -2,6 +2,7 @@
 // "shadediff: error: ...", and returns the documented exit code (docs/cli.md).
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <vector>
 
 #include "cli/commands.h"
@@ -27,6 +28,21 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
+        // CLI11 reports a mistyped command as "A subcommand is required", which hides the word.
+        if (argc > 1 && argv[1][0] != '-') {
+            std::string names;
+            bool known = false;
+            for (const auto& c : commands) {
+                if (!c.app) continue;
+                known = known || c.app->get_name() == argv[1];
+                names += (names.empty() ? "" : ", ") + c.app->get_name();
+            }
+            if (!known) {
+                std::fprintf(stderr, "shadediff: error: unknown command '%s' (commands: %s)\n", argv[1],
+                             names.c_str());
+                return core::kExitBadInput;
+            }
+        }
         std::fprintf(stderr, "shadediff: error: %s (see 'shadediff --help')\n", e.what());
         return core::kExitBadInput;
     }

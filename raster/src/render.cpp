@@ -21,7 +21,7 @@ Backend parseBackend(const std::string& name) {
     if (name == "auto") return Backend::Auto;
     if (name == "egl") return Backend::Egl;
     if (name == "glfw") return Backend::Glfw;
-    core::fail("unknown backend '" + name + "' (allowed: auto, egl, glfw)");
+    core::fail("--backend: unknown backend '" + name + "' (allowed: auto, egl, glfw)");
 }
 
 core::Frame render(const core::Scene& scene, const RenderOptions& options, RenderStats* stats) {
