@@ -5,6 +5,8 @@
 // The pair is made here, not read: a smooth shaded-looking gradient with sharp highlights as the
 // reference, and the test with the highlights spread and dimmed (what Gouraud does) plus a little
 // deterministic noise, so SSIM and FLIP see real structure and every branch of FLIP is taken.
+// "Time" is wall-clock; "CPU" is the whole process's CPU time (every TBB worker), the figure that
+// stays meaningful when other jobs share the cores.
 #include <cmath>
 #include <cstdint>
 
@@ -112,11 +114,11 @@ void BM_SrgbDecode(benchmark::State& state) {
 
 } // namespace
 
-BENCHMARK(BM_Pointwise)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Ssim)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Flip)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_AllSix)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_ExtractRgb)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SrgbDecode)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Pointwise)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_Ssim)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_Flip)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_AllSix)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_ExtractRgb)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_SrgbDecode)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 BENCHMARK_MAIN();

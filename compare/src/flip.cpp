@@ -6,20 +6,22 @@
 // the reference implementation does.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <memory>
 #include <vector>
 
 #include <tbb/blocked_range.h>
+#include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
 
 #include "cmp/metrics.h"
 #include "core/error.h"
 
 namespace cmp {
 namespace {
-
-using Plane = std::vector<float>;
 
 // --- Colour spaces (sRGB primaries, D65) ---
 // Linear RGB -> XYZ with the exact rational sRGB matrix; its inverse is computed in double.
@@ -52,28 +54,44 @@ const ColorMatrices& colorMatrices() {
     return m;
 }
 
-inline void rgbToXyz(float r, float g, float b, float xyz[3]) {
-    const auto& m = colorMatrices().xyzFromRgb;
+inline void rgbToXyz(const ColorMatrices& c, float r, float g, float b, float xyz[3]) {
+    const auto& m = c.xyzFromRgb;
     for (int i = 0; i < 3; ++i) xyz[i] = float(m[i][0] * r + m[i][1] * g + m[i][2] * b);
 }
 
-inline void xyzToRgb(const float xyz[3], float rgb[3]) {
-    const auto& m = colorMatrices().rgbFromXyz;
+inline void xyzToRgb(const ColorMatrices& c, const float xyz[3], float rgb[3]) {
+    const auto& m = c.rgbFromXyz;
     for (int i = 0; i < 3; ++i) rgb[i] = float(m[i][0] * xyz[0] + m[i][1] * xyz[1] + m[i][2] * xyz[2]);
 }
 
+// The cube root of t > 0 rounded to float: a bit-level first guess (within 4%) refined by two
+// Halley steps in double (error ~e^3 each: 4e-2 -> 6e-5 -> 2e-13), so the float result is the
+// correctly rounded root, as std::cbrt's is to within an ulp. Unlike the libm call it has no
+// branch, so the colour loops vectorize.
+inline float cubeRoot(float t) {
+    uint32_t bits = std::bit_cast<uint32_t>(t);
+    double x = double(std::bit_cast<float>(bits / 3u + 709921077u)); // exponent / 3, mantissa blended
+    double td = t;
+    for (int i = 0; i < 2; ++i) {
+        double x3 = x * x * x;
+        x *= (x3 + 2.0 * td) / (2.0 * x3 + td);
+    }
+    return float(x);
+}
+
 // CIE L*a*b* of a linear RGB colour, relative to the D65 white of the sRGB primaries.
-inline void rgbToLab(float r, float g, float b, float lab[3]) {
-    const auto& c = colorMatrices();
+inline void rgbToLab(const ColorMatrices& c, float r, float g, float b, float lab[3]) {
     float xyz[3];
-    rgbToXyz(r, g, b, xyz);
+    rgbToXyz(c, r, g, b, xyz);
     constexpr float kDelta = 6.0f / 29.0f;
     constexpr float kDeltaCube = kDelta * kDelta * kDelta;
     constexpr float kFactor = 1.0f / (3.0f * kDelta * kDelta);
     float f[3];
     for (int i = 0; i < 3; ++i) {
         float t = xyz[i] / float(c.white[i]);
-        f[i] = t > kDeltaCube ? std::cbrt(t) : kFactor * t + 4.0f / 29.0f;
+        // Both branches computed and one selected; the root of max(t, delta^3) stays finite.
+        float root = cubeRoot(std::max(t, kDeltaCube));
+        f[i] = t > kDeltaCube ? root : kFactor * t + 4.0f / 29.0f;
     }
     lab[0] = 116.0f * f[1] - 16.0f;
     lab[1] = 500.0f * (f[0] - f[1]);
@@ -93,42 +111,76 @@ inline float hyab(const float a[3], const float b[3]) {
 }
 
 // --- Separable filtering with replicated borders ---
+// Every 2-D filter is applied as a horizontal pass over whole rows (one plane per 1-D kernel) and
+// a vertical pass that reads 2r+1 of those rows per output row. Both inner loops keep a block of
+// 32 outputs in vector registers and add the taps in kernel order starting from 0: the same sums,
+// in the same order, as a plain tap-by-tap accumulation, so the result does not depend on the
+// vector width. The loops are built twice, for AVX2 and for the baseline (SSE2), and the loader
+// picks one for the CPU; AVX2 alone, not AVX-512 or FMA, whose fused multiply-adds would round
+// differently.
 using Kernel = std::vector<float>; // odd length, centre at size / 2
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define SD_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SD_VECTOR_CLONES
+#endif
+using F8 = float __attribute__((vector_size(32))); // GCC generic vector: two SSE or one AVX register
+constexpr int kBlock = 32;                          // outputs per register block: four F8
 
-void filterRows(const Plane& in, Plane& out, int width, int height, const Kernel& k) {
-    int r = int(k.size()) / 2;
-    out.resize(in.size());
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& rows) {
-        std::vector<float> padded(size_t(width + 2 * r));
-        for (int y = rows.begin(); y < rows.end(); ++y) {
-            const float* src = &in[size_t(y) * width];
-            for (int i = 0; i < width + 2 * r; ++i) padded[size_t(i)] = src[std::clamp(i - r, 0, width - 1)];
-            float* dst = &out[size_t(y) * width];
-            std::fill(dst, dst + width, 0.0f);
-            for (size_t j = 0; j < k.size(); ++j) {
-                float w = k[j];
-                const float* s = &padded[j];
-                for (int x = 0; x < width; ++x) dst[x] += w * s[x];
+// dst[x] = sum_j k[j] src[x + j] for x in [0, width); src holds width + taps - 1 values.
+SD_VECTOR_CLONES void convolveRow(const float* src, const float* k, int taps, float* dst, int width) {
+    int x = 0;
+    for (; x + kBlock <= width; x += kBlock) {
+        F8 acc[4] = {};
+        for (int j = 0; j < taps; ++j) {
+            const float w = k[j];
+            for (int v = 0; v < 4; ++v) {
+                F8 s;
+                std::memcpy(&s, src + x + j + 8 * v, sizeof s);
+                acc[v] += w * s;
             }
         }
-    });
+        std::memcpy(dst + x, acc, sizeof acc);
+    }
+    for (; x < width; ++x) {
+        float acc = 0;
+        for (int j = 0; j < taps; ++j) acc += k[j] * src[x + j];
+        dst[x] = acc;
+    }
 }
 
-void filterColumns(const Plane& in, Plane& out, int width, int height, const Kernel& k) {
-    int r = int(k.size()) / 2;
-    out.resize(in.size());
-    tbb::parallel_for(tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& rows) {
-        for (int y = rows.begin(); y < rows.end(); ++y) {
-            float* dst = &out[size_t(y) * width];
-            std::fill(dst, dst + width, 0.0f);
-            for (size_t j = 0; j < k.size(); ++j) {
-                int sy = std::clamp(y + int(j) - r, 0, height - 1);
-                const float* s = &in[size_t(sy) * width];
-                float w = k[j];
-                for (int x = 0; x < width; ++x) dst[x] += w * s[x];
+// dst[x] = sum_j k[j] rows[j][x] for x in [0, width).
+SD_VECTOR_CLONES void combineRows(const float* const* rows, const float* k, int taps, float* dst, int width) {
+    int x = 0;
+    for (; x + kBlock <= width; x += kBlock) {
+        F8 acc[4] = {};
+        for (int j = 0; j < taps; ++j) {
+            const float w = k[j];
+            for (int v = 0; v < 4; ++v) {
+                F8 s;
+                std::memcpy(&s, rows[j] + x + 8 * v, sizeof s);
+                acc[v] += w * s;
             }
         }
-    });
+        std::memcpy(dst + x, acc, sizeof acc);
+    }
+    for (; x < width; ++x) {
+        float acc = 0;
+        for (int j = 0; j < taps; ++j) acc += k[j] * rows[j][x];
+        dst[x] = acc;
+    }
+}
+
+// A plane that is written before it is read: no zero fill, so its pages are first touched by the
+// parallel passes instead of one serial memset.
+using Buffer = std::unique_ptr<float[]>;
+Buffer makeBuffer(size_t n) { return std::make_unique_for_overwrite<float[]>(n); }
+
+// Copies row `src` into `padded` with r replicated values on each side.
+void padRow(const float* src, int width, int r, float* padded) {
+    for (int i = 0; i < r; ++i) padded[i] = src[0];
+    std::copy(src, src + width, padded + r);
+    for (int i = 0; i < r; ++i) padded[r + width + i] = src[width - 1];
 }
 
 // --- Step 2 filters: the contrast sensitivity functions (CSF) ---
@@ -181,17 +233,6 @@ SeparableSum csfFilter(const CsfParams& p, double ppd) {
     return out;
 }
 
-Plane applySeparableSum(const Plane& in, int width, int height, const SeparableSum& f) {
-    Plane out(in.size(), 0.0f), tmp, term;
-    for (size_t t = 0; t < f.kernels.size(); ++t) {
-        filterRows(in, tmp, width, height, f.kernels[t]);
-        filterColumns(tmp, term, width, height, f.kernels[t]);
-        float w = f.weights[t];
-        for (size_t i = 0; i < out.size(); ++i) out[i] += w * term[i];
-    }
-    return out;
-}
-
 // --- Step 6 filters: edge and point detectors ---
 // The first (edges) and second (points) derivative of a Gaussian whose standard deviation is half the
 // peak-to-trough width w = 0.082 degrees of human edge detection: sd = 0.5 w ppd pixels, radius
@@ -232,83 +273,197 @@ FeatureKernels featureKernels(double ppd) {
     return f;
 }
 
-// Per-image intermediate results.
-struct Prepared {
-    Plane l, a, b;            // Hunt-adjusted L*a*b* of the CSF-filtered image
-    Plane edge, point;        // |edge response|, |point response| of the normalized achromatic channel
+
+// Step 3: the CSF-filtered YCxCz back to linear RGB, clamped to the unit cube (the filtered colour
+// may leave the gamut); step 4: to CIE L*a*b*, then the Hunt adjustment (a*, b* scaled by 0.01 L*).
+// Blocks of eight pixels in generic vectors (the matrices in double, as the scalar path does, so
+// both give the same bits), the rest through the scalar functions.
+using D8 = double __attribute__((vector_size(64)));
+using U8 = uint32_t __attribute__((vector_size(32)));
+
+SD_VECTOR_CLONES void colourRow(const float* fy, const float* fcx, const float* fcz, int w, float* l, float* a,
+                                float* b) {
+    const ColorMatrices& cm = colorMatrices();
+    const float wx = float(cm.white[0]), wy = float(cm.white[1]), wz = float(cm.white[2]);
+    const auto& m = cm.rgbFromXyz;
+    const auto& n = cm.xyzFromRgb;
+    constexpr float kDelta = 6.0f / 29.0f;
+    constexpr float kDeltaCube = kDelta * kDelta * kDelta;
+    constexpr float kFactor = 1.0f / (3.0f * kDelta * kDelta);
+    const F8 zero = {}, one = zero + 1.0f, deltaCube = zero + kDeltaCube;
+    auto load = [](const float* p) {
+        F8 v;
+        std::memcpy(&v, p, sizeof v);
+        return v;
+    };
+    auto toD = [](F8 v) { return __builtin_convertvector(v, D8); };
+    auto toF = [](D8 v) { return __builtin_convertvector(v, F8); };
+    auto unit = [&](F8 v) { return v < zero ? zero : (v > one ? one : v); };
+    auto f = [&](F8 t) { // the L*a*b* f(t), cube root as cubeRoot() above
+        F8 c = t > deltaCube ? t : deltaCube;
+        U8 bits;
+        std::memcpy(&bits, &c, sizeof bits);
+        bits = bits / 3u + 709921077u;
+        F8 guess;
+        std::memcpy(&guess, &bits, sizeof guess);
+        D8 x = toD(guess), td = toD(c);
+        for (int i = 0; i < 2; ++i) {
+            D8 x3 = x * x * x;
+            x *= (x3 + 2.0 * td) / (2.0 * x3 + td);
+        }
+        return t > deltaCube ? toF(x) : kFactor * t + 4.0f / 29.0f;
+    };
+    int x = 0;
+    for (; x + 8 <= w; x += 8) {
+        F8 yy = (load(fy + x) + 16.0f) / 116.0f;
+        D8 X = toD((yy + load(fcx + x) / 500.0f) * wx), Y = toD(yy * wy), Z = toD((yy - load(fcz + x) / 200.0f) * wz);
+        D8 r = toD(unit(toF(m[0][0] * X + m[0][1] * Y + m[0][2] * Z)));
+        D8 g = toD(unit(toF(m[1][0] * X + m[1][1] * Y + m[1][2] * Z)));
+        D8 bb = toD(unit(toF(m[2][0] * X + m[2][1] * Y + m[2][2] * Z)));
+        F8 f0 = f(toF(n[0][0] * r + n[0][1] * g + n[0][2] * bb) / wx);
+        F8 f1 = f(toF(n[1][0] * r + n[1][1] * g + n[1][2] * bb) / wy);
+        F8 f2 = f(toF(n[2][0] * r + n[2][1] * g + n[2][2] * bb) / wz);
+        F8 lv = 116.0f * f1 - 16.0f;
+        F8 av = (0.01f * lv) * (500.0f * (f0 - f1)), bv = (0.01f * lv) * (200.0f * (f1 - f2));
+        std::memcpy(l + x, &lv, sizeof lv);
+        std::memcpy(a + x, &av, sizeof av);
+        std::memcpy(b + x, &bv, sizeof bv);
+    }
+    for (; x < w; ++x) {
+        float yy = (fy[x] + 16.0f) / 116.0f;
+        float xyz[3] = {(yy + fcx[x] / 500.0f) * wx, yy * wy, (yy - fcz[x] / 200.0f) * wz};
+        float rgb[3];
+        xyzToRgb(cm, xyz, rgb);
+        for (float& c : rgb) c = std::clamp(c, 0.0f, 1.0f);
+        float lab[3];
+        rgbToLab(cm, rgb[0], rgb[1], rgb[2], lab);
+        huntAdjust(lab);
+        l[x] = lab[0];
+        a[x] = lab[1];
+        b[x] = lab[2];
+    }
+}
+
+// Every kernel of the method for one viewing distance.
+struct Filters {
+    struct Term {
+        int channel;   // 0 = Y, 1 = Cx, 2 = Cz
+        Kernel kernel; // the 1-D factor, used along x and then along y
+        float weight;  // the term's share of the channel's CSF
+    };
+    std::vector<Term> csf; // A, then RG, then BY terms
+    int csfRadius = 0;
+    FeatureKernels features;
+    int featureRadius = 0;
 };
 
-Prepared prepare(const RgbImage& img, double ppd) {
-    int w = img.width, h = img.height;
-    size_t n = img.pixelCount();
-    const auto& cm = colorMatrices();
-
-    // Step 1: linear RGB -> XYZ -> YCxCz, the opponent space whose axes are linear in XYZ (so the
-    // CSF filtering of step 2 is meaningful): Y = 116 Y/Yw - 16, Cx = 500 (X/Xw - Y/Yw),
-    // Cz = 200 (Y/Yw - Z/Zw).
-    Plane y(n), cx(n), cz(n);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
-        for (size_t i = range.begin(); i < range.end(); ++i) {
-            float xyz[3];
-            rgbToXyz(img.r[i], img.g[i], img.b[i], xyz);
-            float xn = xyz[0] / float(cm.white[0]), yn = xyz[1] / float(cm.white[1]), zn = xyz[2] / float(cm.white[2]);
-            y[i] = 116.0f * yn - 16.0f;
-            cx[i] = 500.0f * (xn - yn);
-            cz[i] = 200.0f * (yn - zn);
-        }
-    });
-
-    Prepared out;
-    // Step 2 (colour pipeline): spatial filtering of each opponent channel by its CSF, which removes
-    // what a viewer at `ppd` pixels per degree cannot see.
-    Plane fy, fcx, fcz;
-    tbb::parallel_invoke([&] { fy = applySeparableSum(y, w, h, csfFilter(kCsfA, ppd)); },
-                         [&] { fcx = applySeparableSum(cx, w, h, csfFilter(kCsfRG, ppd)); },
-                         [&] { fcz = applySeparableSum(cz, w, h, csfFilter(kCsfBY, ppd)); });
-
-    // Step 3: back to linear RGB and clamp to the unit cube (the filtered colour may leave the gamut),
-    // Step 4: to CIE L*a*b*, then the Hunt adjustment (a*, b* scaled by 0.01 L*).
-    out.l.resize(n);
-    out.a.resize(n);
-    out.b.resize(n);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
-        for (size_t i = range.begin(); i < range.end(); ++i) {
-            float yy = (fy[i] + 16.0f) / 116.0f;
-            float xyz[3] = {(yy + fcx[i] / 500.0f) * float(cm.white[0]), yy * float(cm.white[1]),
-                            (yy - fcz[i] / 200.0f) * float(cm.white[2])};
-            float rgb[3];
-            xyzToRgb(xyz, rgb);
-            for (float& c : rgb) c = std::clamp(c, 0.0f, 1.0f);
-            float lab[3];
-            rgbToLab(rgb[0], rgb[1], rgb[2], lab);
-            huntAdjust(lab);
-            out.l[i] = lab[0];
-            out.a[i] = lab[1];
-            out.b[i] = lab[2];
-        }
-    });
-
-    // Step 6 (feature pipeline): edges and points of the achromatic channel of the unfiltered image,
-    // normalized to [0, 1] as (Y + 16) / 116.
-    Plane yn(n);
-    for (size_t i = 0; i < n; ++i) yn[i] = (y[i] + 16.0f) / 116.0f;
-    FeatureKernels fk = featureKernels(ppd);
-    Plane hg, he, hp;
-    filterRows(yn, hg, w, h, fk.gauss); // Gaussian along x (for the y-derivative filters)
-    filterRows(yn, he, w, h, fk.edge);  // first derivative along x
-    filterRows(yn, hp, w, h, fk.point); // second derivative along x
-    Plane ex, ey, px, py;
-    filterColumns(he, ex, w, h, fk.gauss); // d/dx: derivative along x, Gaussian along y
-    filterColumns(hg, ey, w, h, fk.edge);  // d/dy: the transposed filter
-    filterColumns(hp, px, w, h, fk.gauss);
-    filterColumns(hg, py, w, h, fk.point);
-    out.edge.resize(n);
-    out.point.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-        out.edge[i] = std::sqrt(ex[i] * ex[i] + ey[i] * ey[i]);
-        out.point[i] = std::sqrt(px[i] * px[i] + py[i] * py[i]);
+Filters makeFilters(double ppd) {
+    Filters f;
+    const CsfParams* params[3] = {&kCsfA, &kCsfRG, &kCsfBY};
+    for (int c = 0; c < 3; ++c) {
+        SeparableSum s = csfFilter(*params[c], ppd);
+        for (size_t t = 0; t < s.kernels.size(); ++t) f.csf.push_back({c, s.kernels[t], s.weights[t]});
     }
-    return out;
+    f.csfRadius = csfRadius(ppd);
+    f.features = featureKernels(ppd);
+    f.featureRadius = int(f.features.gauss.size()) / 2;
+    return f;
+}
+
+// One image after the horizontal passes: a plane per CSF term, and the normalized achromatic
+// channel filtered along x by the Gaussian, its first and its second derivative.
+struct RowFiltered {
+    std::vector<Buffer> csf;
+    Buffer gauss, edge, point;
+};
+
+// Steps 1 and 2 (horizontal half) and step 6 (horizontal half) for rows [y0, y1) of one image.
+void filterImageRows(const RgbImage& img, const Filters& f, RowFiltered& out, int y0, int y1) {
+    const int w = img.width, rc = f.csfRadius, rf = f.featureRadius;
+    const ColorMatrices cm = colorMatrices();
+    const float wx = float(cm.white[0]), wy = float(cm.white[1]), wz = float(cm.white[2]);
+    std::vector<float> opp[3], padded[3];
+    std::vector<float> yn(static_cast<size_t>(w)), ynPadded(static_cast<size_t>(w + 2 * rf));
+    for (int c = 0; c < 3; ++c) {
+        opp[c].resize(size_t(w));
+        padded[c].resize(size_t(w + 2 * rc));
+    }
+    for (int y = y0; y < y1; ++y) {
+        size_t row = size_t(y) * size_t(w);
+        const float *r = &img.r[row], *g = &img.g[row], *b = &img.b[row];
+        // Step 1: linear RGB -> XYZ -> YCxCz, the opponent space whose axes are linear in XYZ (so
+        // the CSF filtering of step 2 is meaningful): Y = 116 Y/Yw - 16, Cx = 500 (X/Xw - Y/Yw),
+        // Cz = 200 (Y/Yw - Z/Zw).
+        for (int x = 0; x < w; ++x) {
+            float xyz[3];
+            rgbToXyz(cm, r[x], g[x], b[x], xyz);
+            float xn = xyz[0] / wx, ynorm = xyz[1] / wy, zn = xyz[2] / wz;
+            opp[0][size_t(x)] = 116.0f * ynorm - 16.0f;
+            opp[1][size_t(x)] = 500.0f * (xn - ynorm);
+            opp[2][size_t(x)] = 200.0f * (ynorm - zn);
+        }
+        // Step 2, along x: each CSF term's 1-D factor on its opponent channel.
+        for (int c = 0; c < 3; ++c) padRow(opp[c].data(), w, rc, padded[c].data());
+        for (size_t t = 0; t < f.csf.size(); ++t) {
+            const Kernel& k = f.csf[t].kernel;
+            int kr = int(k.size()) / 2;
+            convolveRow(padded[size_t(f.csf[t].channel)].data() + (rc - kr), k.data(), int(k.size()),
+                        &out.csf[t][row], w);
+        }
+        // Step 6, along x: the achromatic channel of the unfiltered image normalized to [0, 1] as
+        // (Y + 16) / 116, through the Gaussian (for the y-derivative filters) and the first and
+        // second derivatives along x.
+        for (int x = 0; x < w; ++x) yn[size_t(x)] = (opp[0][size_t(x)] + 16.0f) / 116.0f;
+        padRow(yn.data(), w, rf, ynPadded.data());
+        int taps = 2 * rf + 1;
+        convolveRow(ynPadded.data(), f.features.gauss.data(), taps, &out.gauss[row], w);
+        convolveRow(ynPadded.data(), f.features.edge.data(), taps, &out.edge[row], w);
+        convolveRow(ynPadded.data(), f.features.point.data(), taps, &out.point[row], w);
+    }
+}
+
+// Row y of one image after the vertical passes: Hunt-adjusted L*a*b* of the CSF-filtered image,
+// and the edge and point magnitudes.
+struct RowResult {
+    std::vector<float> l, a, b, edge, point;
+    std::vector<float> fy, fcx, fcz, tmp, t0, t1; // scratch
+    std::vector<const float*> rows;
+    explicit RowResult(int w) {
+        for (auto* v : {&l, &a, &b, &edge, &point, &fy, &fcx, &fcz, &tmp, &t0, &t1}) v->resize(size_t(w));
+    }
+};
+
+void filterImageColumns(const RowFiltered& in, const Filters& f, int w, int h, int y, RowResult& out) {
+    auto gather = [&](const float* plane, int r) -> const float* const* {
+        out.rows.resize(size_t(2 * r + 1));
+        for (int j = 0; j <= 2 * r; ++j) out.rows[size_t(j)] = plane + size_t(std::clamp(y + j - r, 0, h - 1)) * size_t(w);
+        return out.rows.data();
+    };
+    // Step 2, along y: each term's factor, weighted and summed per channel.
+    std::vector<float>* channel[3] = {&out.fy, &out.fcx, &out.fcz};
+    for (auto* c : channel) std::fill(c->begin(), c->end(), 0.0f);
+    for (size_t t = 0; t < f.csf.size(); ++t) {
+        const Kernel& k = f.csf[t].kernel;
+        int kr = int(k.size()) / 2;
+        combineRows(gather(in.csf[t].get(), kr), k.data(), int(k.size()), out.tmp.data(), w);
+        float wt = f.csf[t].weight;
+        float* dst = channel[f.csf[t].channel]->data();
+        for (int x = 0; x < w; ++x) dst[x] += wt * out.tmp[size_t(x)];
+    }
+    // Steps 3 and 4 (colourRow).
+    colourRow(out.fy.data(), out.fcx.data(), out.fcz.data(), w, out.l.data(), out.a.data(), out.b.data());
+    // Step 6, along y: d/dx = derivative along x then Gaussian along y; d/dy = Gaussian along x then
+    // the (transposed) derivative along y; the same for the second derivative.
+    const FeatureKernels& fk = f.features;
+    int rf = f.featureRadius, taps = 2 * rf + 1;
+    combineRows(gather(in.edge.get(), rf), fk.gauss.data(), taps, out.t0.data(), w);   // ex
+    combineRows(gather(in.gauss.get(), rf), fk.edge.data(), taps, out.t1.data(), w);   // ey
+    for (int x = 0; x < w; ++x)
+        out.edge[size_t(x)] = std::sqrt(out.t0[size_t(x)] * out.t0[size_t(x)] + out.t1[size_t(x)] * out.t1[size_t(x)]);
+    combineRows(gather(in.point.get(), rf), fk.gauss.data(), taps, out.t0.data(), w);  // px
+    combineRows(gather(in.gauss.get(), rf), fk.point.data(), taps, out.t1.data(), w);  // py
+    for (int x = 0; x < w; ++x)
+        out.point[size_t(x)] = std::sqrt(out.t0[size_t(x)] * out.t0[size_t(x)] + out.t1[size_t(x)] * out.t1[size_t(x)]);
 }
 
 } // namespace
@@ -317,38 +472,62 @@ std::vector<float> flipMap(const RgbImage& refLinear, const RgbImage& testLinear
     SD_CHECK(refLinear.width == testLinear.width && refLinear.height == testLinear.height);
     double ppd = pixelsPerDegree > 0 ? pixelsPerDegree : defaultPixelsPerDegree();
     constexpr float kQc = 0.7f;  // colour exponent
-    constexpr float kQf = 0.5f;  // feature exponent
+    constexpr float kQf = 0.5f;  // feature exponent: pow(x, 0.5) is computed as sqrt(x)
     constexpr float kPc = 0.4f;  // colour redistribution: errors below pc * cmax ...
     constexpr float kPt = 0.95f; // ... map to [0, pt], the rest to (pt, 1]
+    static_assert(kQf == 0.5f);
 
-    Prepared ref, test;
-    tbb::parallel_invoke([&] { ref = prepare(refLinear, ppd); }, [&] { test = prepare(testLinear, ppd); });
+    const int w = refLinear.width, h = refLinear.height;
+    const size_t n = refLinear.pixelCount();
+    const Filters filters = makeFilters(ppd);
+
+    // The horizontal passes of both images, rows in parallel.
+    RowFiltered rowFiltered[2];
+    for (RowFiltered& rf : rowFiltered) {
+        for (size_t t = 0; t < filters.csf.size(); ++t) rf.csf.push_back(makeBuffer(n));
+        rf.gauss = makeBuffer(n);
+        rf.edge = makeBuffer(n);
+        rf.point = makeBuffer(n);
+    }
+    const RgbImage* images[2] = {&refLinear, &testLinear};
+    tbb::parallel_for(tbb::blocked_range2d<int>(0, 2, 1, 0, h, 8), [&](const tbb::blocked_range2d<int>& r) {
+        for (int i = r.rows().begin(); i < r.rows().end(); ++i)
+            filterImageRows(*images[i], filters, rowFiltered[i], r.cols().begin(), r.cols().end());
+    });
 
     // Step 5: the largest colour difference, between Hunt-adjusted green and blue, raised to qc.
+    const ColorMatrices cm = colorMatrices();
     float green[3], blue[3];
-    rgbToLab(0, 1, 0, green);
-    rgbToLab(0, 0, 1, blue);
+    rgbToLab(cm, 0, 1, 0, green);
+    rgbToLab(cm, 0, 0, 1, blue);
     huntAdjust(green);
     huntAdjust(blue);
-    float cmax = std::pow(hyab(green, blue), kQc);
-    float pccmax = kPc * cmax;
-
-    size_t n = refLinear.pixelCount();
-    std::vector<float> error(n);
+    const float cmax = std::pow(hyab(green, blue), kQc);
+    const float pccmax = kPc * cmax;
     const float invSqrt2 = float(1.0 / std::sqrt(2.0));
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
-        for (size_t i = range.begin(); i < range.end(); ++i) {
-            // Step 5: HyAB colour difference, raised to qc and redistributed to [0, 1].
-            float a[3] = {ref.l[i], ref.a[i], ref.b[i]};
-            float b[3] = {test.l[i], test.a[i], test.b[i]};
-            float dc = std::pow(hyab(a, b), kQc);
-            float deltaC = dc < pccmax ? (kPt / pccmax) * dc : kPt + ((dc - pccmax) / (cmax - pccmax)) * (1.0f - kPt);
-            // Step 7: feature difference, the larger of the edge and point differences, scaled by
-            // 1/sqrt(2) to [0, 1] and raised to qf.
-            float df = std::max(std::fabs(ref.edge[i] - test.edge[i]), std::fabs(test.point[i] - ref.point[i]));
-            float deltaF = std::pow(invSqrt2 * df, kQf);
-            // Step 8: features amplify colour errors: error = deltaC ^ (1 - deltaF).
-            error[i] = std::pow(deltaC, 1.0f - deltaF);
+
+    // The vertical passes of both images and the per-pixel error, rows in parallel.
+    std::vector<float> error(n);
+    tbb::parallel_for(tbb::blocked_range<int>(0, h, 4), [&](const tbb::blocked_range<int>& range) {
+        RowResult ref(w), test(w);
+        for (int y = range.begin(); y < range.end(); ++y) {
+            filterImageColumns(rowFiltered[0], filters, w, h, y, ref);
+            filterImageColumns(rowFiltered[1], filters, w, h, y, test);
+            float* out = &error[size_t(y) * size_t(w)];
+            for (int x = 0; x < w; ++x) {
+                size_t i = size_t(x);
+                // Step 5: HyAB colour difference, raised to qc and redistributed to [0, 1].
+                float a[3] = {ref.l[i], ref.a[i], ref.b[i]};
+                float b[3] = {test.l[i], test.a[i], test.b[i]};
+                float dc = std::pow(hyab(a, b), kQc);
+                float deltaC = dc < pccmax ? (kPt / pccmax) * dc : kPt + ((dc - pccmax) / (cmax - pccmax)) * (1.0f - kPt);
+                // Step 7: feature difference, the larger of the edge and point differences, scaled by
+                // 1/sqrt(2) to [0, 1] and raised to qf.
+                float df = std::max(std::fabs(ref.edge[i] - test.edge[i]), std::fabs(test.point[i] - ref.point[i]));
+                float deltaF = std::sqrt(invSqrt2 * df);
+                // Step 8: features amplify colour errors: error = deltaC ^ (1 - deltaF).
+                out[x] = std::pow(deltaC, 1.0f - deltaF);
+            }
         }
     });
     return error;
