@@ -1,6 +1,7 @@
 // The CPU sampler against the GL 4.5 formulas (section 8.14), written out again here independently:
 // wrap modes in texture-coordinate form where GL 3.x states them that way, weights in double.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -336,6 +337,84 @@ TEST(LoadTextureFile, GreyAndGreyAlphaChannels) {
     core::writeImage(e, dir / "e.exr");
     t = core::loadTextureFile(dir / "e.exr", core::ColorSpace::Linear);
     EXPECT_EQ(t.texel(0, 0), glm::vec4(2.5f, -0.25f, 0.125f, 1.0f));
+    fs::remove_all(dir);
+}
+
+// A one-pixel binary PGM (P5), written byte by byte: maxval 255 stores 8 bits, 65535 stores 16 bits
+// big-endian (Netpbm), so the test controls the bit depth without an image library.
+void writePgm(const fs::path& file, unsigned maxval, unsigned value) {
+    std::FILE* f = std::fopen(file.c_str(), "wb");
+    ASSERT_NE(f, nullptr) << file;
+    std::fprintf(f, "P5\n1 1\n%u\n", maxval);
+    if (maxval > 255) {
+        std::fputc(int(value >> 8), f);
+        std::fputc(int(value & 0xff), f);
+    } else {
+        std::fputc(int(value), f);
+    }
+    std::fclose(f);
+}
+
+// Without "colorspace", the stored pixel format decides (spec: srgb is the default for 8-bit
+// images): 8-bit files are sRGB-decoded, 16-bit and float files taken as stored, whatever their
+// extension (a float TIFF was decoded as sRGB when the extension decided).
+TEST(LoadTextureFile, DefaultColorSpaceFollowsThePixelFormat) {
+    fs::path dir = tempFolder("colorspace");
+    const double kMidSrgb = 0.2158605; // srgbToLinear(128 / 255)
+    core::Image grey;
+    grey.width = 1;
+    grey.height = 1;
+    grey.channels = {"Y"};
+    grey.pixels = {128 / 255.f};
+    core::writeImage(grey, dir / "g8.png"); // 8 bits per channel
+    grey.pixels = {0.5f};
+    core::writeImage(grey, dir / "f32.tif"); // float32 (writeImage's TIFFs are float)
+    writePgm(dir / "g8.pgm", 255, 128);
+    writePgm(dir / "g16.pgm", 65535, 32768);
+
+    Texture t = core::loadTextureFile(dir / "g8.png");
+    EXPECT_EQ(t.colorSpace, core::ColorSpace::Srgb);
+    EXPECT_NEAR(t.texel(0, 0).r, kMidSrgb, 1e-6);
+    t = core::loadTextureFile(dir / "g8.pgm");
+    EXPECT_EQ(t.colorSpace, core::ColorSpace::Srgb);
+    EXPECT_NEAR(t.texel(0, 0).r, kMidSrgb, 1e-6);
+    t = core::loadTextureFile(dir / "g16.pgm");
+    EXPECT_EQ(t.colorSpace, core::ColorSpace::Linear);
+    EXPECT_NEAR(t.texel(0, 0).r, 32768 / 65535.0, 1e-6);
+    t = core::loadTextureFile(dir / "f32.tif");
+    EXPECT_EQ(t.colorSpace, core::ColorSpace::Linear);
+    EXPECT_EQ(t.texel(0, 0).r, 0.5f);
+
+    // The scene loader: no key = by format, an explicit "colorspace" overrides it either way.
+    const std::string sceneText = R"({ "materials": {
+        "a": { "texture": { "file": "f32.tif" } },
+        "b": { "texture": { "file": "f32.tif", "colorspace": "srgb" } },
+        "c": { "texture": { "file": "g8.png" } },
+        "d": { "texture": { "file": "g8.png", "colorspace": "linear" } },
+        "e": { "texture": { "file": "g16.pgm" } } } })";
+    {
+        std::FILE* f = std::fopen((dir / "s.json").c_str(), "wb");
+        ASSERT_NE(f, nullptr);
+        std::fputs(sceneText.c_str(), f);
+        std::fclose(f);
+    }
+    core::Scene scene = core::loadScene(dir / "s.json");
+    ASSERT_EQ(scene.textures.size(), 5u);
+    EXPECT_EQ(scene.textures[0].texel(0, 0).r, 0.5f);
+    EXPECT_NEAR(scene.textures[1].texel(0, 0).r, core::srgbToLinear(0.5f), 1e-7); // 0.2140411
+    EXPECT_NEAR(scene.textures[2].texel(0, 0).r, kMidSrgb, 1e-6);
+    EXPECT_NEAR(scene.textures[3].texel(0, 0).r, 128 / 255.0, 1e-6);
+    EXPECT_NEAR(scene.textures[4].texel(0, 0).r, 32768 / 65535.0, 1e-6);
+    // Every file read is listed, so outputs can be refused when they would overwrite one.
+    auto listed = [&](const fs::path& p) {
+        for (const fs::path& in : scene.inputs)
+            if (fs::equivalent(in, p)) return true;
+        return false;
+    };
+    EXPECT_TRUE(listed(dir / "s.json"));
+    EXPECT_TRUE(listed(dir / "f32.tif"));
+    EXPECT_TRUE(listed(dir / "g8.png"));
+    EXPECT_TRUE(listed(dir / "g16.pgm"));
     fs::remove_all(dir);
 }
 

@@ -335,8 +335,9 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
                 if (!fs::is_regular_file(tp, ec))
                     fail(where + ":" + std::to_string(keys.line) + ": material '" + t.name + "': map_Kd '" +
                          t.diffuse_texname + "' not found (looked for " + tp.string() + ")");
-                Texture tex = loadTextureFile(tp, ColorSpace::Srgb);
+                Texture tex = loadTextureFile(tp); // sRGB for 8-bit files, linear for deeper ones
                 tex.name = t.diffuse_texname;
+                scene.inputs.push_back(tp);
                 scene.textures.push_back(std::move(tex));
                 it = textureOf.emplace(key, int(scene.textures.size() - 1)).first;
             }

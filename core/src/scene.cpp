@@ -383,7 +383,7 @@ struct TextureSpec {
     glm::ivec2 squares{8, 8};
     glm::vec3 colorA{1}, colorB{0};
     glm::ivec2 resolution{256, 256};
-    ColorSpace colorSpace = ColorSpace::Srgb;
+    std::optional<ColorSpace> colorSpace; // unset: by the file's pixel format (loadTextureFile)
     Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
     Filter minFilter = Filter::Linear, magFilter = Filter::Linear;
     glm::vec4 border{0, 0, 0, 1};
@@ -423,10 +423,8 @@ TextureSpec parseTexture(const Ctx& ctx, const Json& j, const std::string& path)
         if (t.fileAsWritten.empty()) ctx.error(o.at("file"), "the file name is empty");
         t.file = resolve(ctx, t.fileAsWritten);
         requireFile(ctx, o.at("file"), t.fileAsWritten, t.file);
-        // Float formats hold linear values; 8-bit formats are sRGB-encoded by convention.
-        std::string ext = t.file.extension().string();
-        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-        t.colorSpace = (ext == ".exr" || ext == ".hdr") ? ColorSpace::Linear : ColorSpace::Srgb;
+        // Without "colorspace" the file's pixel format decides when it is read (8-bit: sRGB,
+        // deeper: linear), as the spec's "srgb (default for 8-bit images)" says.
         if (o.has("colorspace"))
             t.colorSpace = ctx.choice(o["colorspace"], o.at("colorspace"), {"srgb", "linear"}) == "srgb"
                                ? ColorSpace::Srgb

@@ -41,7 +41,7 @@ std::string takeOiioError(const OIIO::ImageInput* in) {
 
 } // namespace
 
-Texture loadTextureFile(const std::filesystem::path& file, ColorSpace colorSpace) {
+Texture loadTextureFile(const std::filesystem::path& file, std::optional<ColorSpace> colorSpace) {
     const std::string name = file.string();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(file, ec))
@@ -70,7 +70,13 @@ Texture loadTextureFile(const std::filesystem::path& file, ColorSpace colorSpace
     tex.width = w;
     tex.height = h;
     tex.texels.resize(size_t(w) * size_t(h));
-    const bool decode = colorSpace == ColorSpace::Srgb;
+    // The spec's default: sRGB for 8-bit images (and fewer bits: palettes, 1-bit), linear for
+    // everything deeper (16-bit integers, half, float), decided by the stored pixel format.
+    const int bits = spec.get_int_attribute("oiio:BitsPerSample", int(spec.format.size() * 8));
+    const bool eightBit = bits <= 8 && (spec.format.basetype == OIIO::TypeDesc::UINT8 ||
+                                        spec.format.basetype == OIIO::TypeDesc::INT8);
+    tex.colorSpace = colorSpace.value_or(eightBit ? ColorSpace::Srgb : ColorSpace::Linear);
+    const bool decode = tex.colorSpace == ColorSpace::Srgb;
     auto rgb = [decode](float v) { return decode ? srgbToLinear(v) : v; };
     // A band of rows at a time, so a large texture does not need a second full-size float copy.
     const int band = std::max(1, int((size_t(1) << 22) / (size_t(w) * size_t(nc))));

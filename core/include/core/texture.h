@@ -2,6 +2,7 @@
 // Textures decoded once into linear float32 RGBA, and a CPU sampler with OpenGL's semantics.
 // The ray caster samples Texture::texels; the rasterizer uploads the same array as GL_RGBA32F.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,7 @@ struct Texture {
     Filter minFilter = Filter::Linear;
     Filter magFilter = Filter::Linear;
     glm::vec4 borderColor{0, 0, 0, 1};
+    ColorSpace colorSpace = ColorSpace::Linear; // how the file's values were decoded (checkers: linear)
 
     const glm::vec4& texel(int i, int j) const { return texels[size_t(j) * size_t(width) + size_t(i)]; }
 };
@@ -33,8 +35,10 @@ float srgbToLinear(float v);
 float linearToSrgb(float v);
 
 // Reads an image file with OpenImageIO into a Texture (rows flipped to GL order, decoded to linear
-// when colorSpace is Srgb). Throws core::Error naming the file when it cannot be read.
-Texture loadTextureFile(const std::filesystem::path& file, ColorSpace colorSpace);
+// when colorSpace is Srgb). Without colorSpace, the stored pixel format decides: 8-bit images are
+// sRGB, deeper ones (16-bit, half, float) linear. Throws core::Error naming the file when it
+// cannot be read.
+Texture loadTextureFile(const std::filesystem::path& file, std::optional<ColorSpace> colorSpace = std::nullopt);
 
 // A checkerboard of squares.x by squares.y squares over a resolution.x by resolution.y image; the
 // bottom-left square has colour a (texture coordinate (0,0)), neighbours alternate a/b.
