@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <string>
 #include <thread>
 #include <vector>
@@ -96,6 +97,8 @@ TEST(Progress, DrawsAndFinishesOnATerminal) {
     std::string out = pty.drain();
     EXPECT_NE(out.find("tiles ["), std::string::npos) << out;
     EXPECT_NE(out.find("100.0%"), std::string::npos) << out;
+    EXPECT_NE(out.find("s elapsed, ~"), std::string::npos) << out; // with the estimate of the time left
+    EXPECT_NE(out.find("s left"), std::string::npos) << out;
     EXPECT_NE(out.find("tiles done in"), std::string::npos) << out;
     EXPECT_EQ(out.find("done in"), out.rfind("done in")) << out;
     // The environment variable turns it off even on a terminal.
@@ -110,4 +113,18 @@ TEST(Progress, DrawsAndFinishesOnATerminal) {
     quiet.restore();
     EXPECT_EQ(quiet.drain(), "");
     unsetenv("SHADEDIFF_NO_PROGRESS");
+}
+
+TEST(Progress, DurationsReadAtAGlance) {
+    EXPECT_EQ(core::formatDuration(0), "0.0s");
+    EXPECT_EQ(core::formatDuration(42.04), "42.0s");
+    EXPECT_EQ(core::formatDuration(59.94), "59.9s");
+    EXPECT_EQ(core::formatDuration(59.96), "1m00s");
+    EXPECT_EQ(core::formatDuration(60), "1m00s");
+    EXPECT_EQ(core::formatDuration(3599.7), "1h00m");
+    EXPECT_EQ(core::formatDuration(725.4), "12m05s");
+    EXPECT_EQ(core::formatDuration(3600), "1h00m");
+    EXPECT_EQ(core::formatDuration(11220), "3h07m");
+    EXPECT_EQ(core::formatDuration(-5), "0.0s");
+    EXPECT_EQ(core::formatDuration(std::nan("")), "0.0s");
 }

@@ -1,10 +1,26 @@
 #include "core/progress.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <unistd.h>
 
 namespace core {
+
+std::string formatDuration(double seconds) {
+    if (!(seconds >= 0)) seconds = 0;
+    char buf[32];
+    if (seconds < 59.95) { // what "%.1f" would round up to 60.0 is a minute
+        std::snprintf(buf, sizeof buf, "%.1fs", seconds);
+    } else if (seconds < 3599.5) {
+        long s = std::lround(seconds);
+        std::snprintf(buf, sizeof buf, "%ldm%02lds", s / 60, s % 60);
+    } else {
+        long m = std::lround(seconds / 60);
+        std::snprintf(buf, sizeof buf, "%ldh%02ldm", m / 60, m % 60);
+    }
+    return buf;
+}
 
 bool Progress::enabled() {
     return isatty(STDERR_FILENO) && std::getenv("SHADEDIFF_NO_PROGRESS") == nullptr;
@@ -37,8 +53,8 @@ void Progress::draw(size_t done) {
     int filled = int(frac * kWidth);
     std::string bar(size_t(filled), '#');
     bar.append(size_t(kWidth - filled), '-');
-    std::fprintf(stderr, "\r%s [%s] %5.1f%%  %.1fs elapsed, ~%.1fs left ", label_.c_str(), bar.c_str(),
-                 frac * 100, elapsed, left);
+    std::fprintf(stderr, "\r%s [%s] %5.1f%%  %s elapsed, ~%s left ", label_.c_str(), bar.c_str(), frac * 100,
+                 formatDuration(elapsed).c_str(), formatDuration(left).c_str());
     std::fflush(stderr);
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// A progress bar on stderr, drawn only when stderr is a terminal. Thread-safe advance().
+// A progress bar on stderr, drawn only when stderr is a terminal, with the time elapsed and an
+// estimate of the time left (elapsed * (1 - done) / done). Thread-safe advance().
 #include <atomic>
 #include <chrono>
 #include <cstddef>
@@ -7,6 +8,9 @@
 #include <string>
 
 namespace core {
+
+// "42.0s", "12m05s", "3h07m": the elapsed and remaining times the bar shows.
+std::string formatDuration(double seconds);
 
 class Progress {
   public:
