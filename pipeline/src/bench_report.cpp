@@ -103,7 +103,7 @@ Axis makeAxis(const std::vector<double>& values, bool log, const std::string& la
     double lo = 1e300, hi = -1e300;
     for (double v : values) {
         if (!std::isfinite(v)) continue;
-        if (log) v = std::log10(std::max(v, kLogFloor));
+        if (log) v = std::log10(std::max(std::abs(v), kLogFloor)); // negatives are drawn at their magnitude
         lo = std::min(lo, v);
         hi = std::max(hi, v);
     }
@@ -161,7 +161,8 @@ std::string svgChart(const std::string& title, const Axis& x, const Axis& y, con
             double step = std::pow(10.0, std::floor(std::log10(span / 5)));
             if (span / step > 10) step *= 2;
             if (span / step > 10) step *= 2.5;
-            for (double v = std::ceil(a.lo / step) * step; v <= a.hi + 1e-12; v += step) t.emplace_back(v, true);
+            for (double v = std::ceil(a.lo / step) * step; v <= a.hi + 1e-12; v += step)
+                t.emplace_back(std::abs(v) < 1e-9 * span ? 0.0 : v, true); // no "-0" from rounding
         }
         for (auto [v, major] : t) {
             if (isX) {
@@ -197,17 +198,22 @@ std::string svgChart(const std::string& title, const Axis& x, const Axis& y, con
     for (const auto& se : series) {
         std::vector<std::pair<double, double>> pts = se.points;
         std::sort(pts.begin(), pts.end());
+        // A log axis has no negative values: a negative one (a test brighter than the reference
+        // for specular_loss) is drawn at its magnitude with a hollow marker.
+        auto at = [&](double b) { return y.log ? std::abs(b) : b; };
         if (se.line && pts.size() > 1) {
             s << "<polyline fill='none' stroke='" << se.color << "' stroke-width='1.6'"
               << (se.dashed ? " stroke-dasharray='5,3'" : "") << " points='";
-            for (auto [a, b] : pts) s << fmt(px(a), "%.1f") << "," << fmt(py(b), "%.1f") << " ";
+            for (auto [a, b] : pts) s << fmt(px(a), "%.1f") << "," << fmt(py(at(b)), "%.1f") << " ";
             s << "'/>\n";
         }
         if (se.markers)
-            for (auto [a, b] : pts)
-                s << "<circle cx='" << fmt(px(a), "%.1f") << "' cy='" << fmt(py(b), "%.1f") << "' r='2.6' fill='"
-                  << se.color << "'><title>" << escapeHtml(se.label) << ": " << fmt(a) << ", " << fmt(b)
-                  << "</title></circle>\n";
+            for (auto [a, b] : pts) {
+                bool hollow = y.log && b < 0;
+                s << "<circle cx='" << fmt(px(a), "%.1f") << "' cy='" << fmt(py(at(b)), "%.1f") << "' r='"
+                  << (hollow ? "3" : "2.6") << "' fill='" << (hollow ? "white" : se.color) << "' stroke='" << se.color
+                  << "'><title>" << escapeHtml(se.label) << ": " << fmt(a) << ", " << fmt(b) << "</title></circle>\n";
+            }
     }
     s << "</g>\n";
     // Legend on the right.
@@ -377,7 +383,9 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
                 return {"&gt; " + fmt(maxTri, "%.0f"), std::nullopt};
             };
             auto g = cell("gouraud"), p = cell("phong"), f = cell("flat");
-            std::string ratio = g.second && p.second && *p.second > 0 ? fmt(*g.second / *p.second, "%.1f") : "";
+            std::string ratio;
+            if (g.second && p.second && *p.second > 0) ratio = fmt(*g.second / *p.second, "%.1f");
+            else if (!g.second && p.second && *p.second > 0) ratio = "&gt; " + fmt(maxTri / *p.second, "%.1f");
             h << "<tr><td class='l'>" << escapeHtml(panel) << "</td><td>" << escapeHtml(sk.substr(2)) << "</td><td>"
               << g.first << "</td><td>" << p.first << "</td><td>" << f.first << "</td><td>" << ratio << "</td></tr>\n";
         }
@@ -392,8 +400,10 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
                                      {"mesh_flip", "flip vs ray phong"}};
     h << "<h2>Error against triangle count</h2>\n<p class='note'>Log axes; one line per shininess. Values at or "
          "below "
-      << fmt(kLogFloor) << " (an exact match, or a test brighter than the reference for specular_loss) sit on the "
-                           "floor of the axis.</p>\n";
+      << fmt(kLogFloor) << " (an exact match) sit on the floor of the axis; a hollow marker is a negative "
+                           "specular_loss (the test brighter than the reference over the highlight, as Gouraud is "
+                           "when a vertex inside a narrow highlight spreads it over its whole fan), drawn at its "
+                           "magnitude.</p>\n";
     for (const auto& panel : panels) {
         h << "<h3>" << escapeHtml(panel) << "</h3>\n";
         for (const auto& plot : plots) {
