@@ -4,10 +4,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
 
 #include "core/error.h"
@@ -136,10 +138,22 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
 
 Report compareFiles(const std::filesystem::path& ref, const std::filesystem::path& test,
                     const CompareOptions& options) {
+    // The two files are decoded at the same time: a PNG decodes on one core, so this halves the
+    // read time on two cores. Each read keeps its own error; the reference's is reported first.
     core::Image a, b;
-    for (auto [file, image] : {std::pair{&ref, &a}, std::pair{&test, &b}}) {
+    std::exception_ptr errors[2];
+    auto read = [](const std::filesystem::path& file, core::Image& image, std::exception_ptr& error) {
         try {
-            *image = core::readImage(*file);
+            image = core::readImage(file);
+        } catch (...) {
+            error = std::current_exception();
+        }
+    };
+    tbb::parallel_invoke([&] { read(ref, a, errors[0]); }, [&] { read(test, b, errors[1]); });
+    for (const std::exception_ptr& error : errors) {
+        if (!error) continue;
+        try {
+            std::rethrow_exception(error);
         } catch (const core::Error& e) {
             throw core::Error("cannot compare " + ref.string() + " with " + test.string() + ": " + e.what(),
                               e.exitCode());

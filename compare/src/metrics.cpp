@@ -284,8 +284,12 @@ bool wants(const MetricOptions& o, Metric m) {
 RgbImage flipInput(const RgbImage& image, bool isSrgb) {
     RgbImage out = image;
     if (isSrgb) srgbToLinear(out);
-    for (int c = 0; c < 3; ++c)
-        for (float& v : out.plane(c)) v = std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f);
+    for (int c = 0; c < 3; ++c) {
+        float* p = out.plane(c).data();
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, out.pixelCount(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t i = r.begin(); i < r.end(); ++i) p[i] = std::isnan(p[i]) ? 0.0f : std::clamp(p[i], 0.0f, 1.0f);
+        });
+    }
     return out;
 }
 

@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <vector>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_reduce.h>
@@ -27,7 +29,7 @@ constexpr int kRadius = int(kTruncate * kSigma + 0.5); // 5
 constexpr int kWin = 2 * kRadius + 1;                   // 11
 constexpr double kC1 = 0.01 * 0.01;
 constexpr double kC2 = 0.03 * 0.03;
-constexpr int kStrip = 48; // output rows per task
+constexpr int kStrip = 64; // output rows per task: 10 extra horizontal rows each
 
 std::array<double, kWin> gaussianWeights() {
     std::array<double, kWin> w{};
@@ -54,81 +56,128 @@ struct StripSums {
     size_t count = 0;
 };
 
-// S over rows [y0, y1) of one channel; calls visit(y, row of S) per output row.
+// The inner loops work on blocks of four columns in a generic vector (two SSE or one AVX register)
+// and are built for AVX2 and the SSE2 baseline, the loader picking one; not AVX-512 or FMA, whose
+// fused multiply-adds would round differently. Every sum adds its taps in kernel order from 0,
+// as a scalar loop does, so the bits do not depend on the vector width.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define SD_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SD_VECTOR_CLONES
+#endif
+using D4 = double __attribute__((vector_size(32)));
+constexpr int kLanes = 4;
+
+// Horizontal pass of the five moments x, y, x^2, y^2, xy for one source row: pa, pb hold the row
+// with kRadius reflected values on each side; out points at five rows of `width` doubles.
+SD_VECTOR_CLONES void horizontalMoments(const double* pa, const double* pb, const double* w, int width,
+                                        double* const out[5]) {
+    int x = 0;
+    for (; x + kLanes <= width; x += kLanes) {
+        D4 hx = {}, hy = {}, hxx = {}, hyy = {}, hxy = {};
+        for (int k = 0; k < kWin; ++k) {
+            D4 va, vb;
+            std::memcpy(&va, pa + x + k, sizeof va);
+            std::memcpy(&vb, pb + x + k, sizeof vb);
+            D4 ta = w[k] * va, tb = w[k] * vb; // (w a) a and (w a) b: the order of w * a * a
+            hx += ta;
+            hy += tb;
+            hxx += ta * va;
+            hyy += tb * vb;
+            hxy += ta * vb;
+        }
+        std::memcpy(out[0] + x, &hx, sizeof hx);
+        std::memcpy(out[1] + x, &hy, sizeof hy);
+        std::memcpy(out[2] + x, &hxx, sizeof hxx);
+        std::memcpy(out[3] + x, &hyy, sizeof hyy);
+        std::memcpy(out[4] + x, &hxy, sizeof hxy);
+    }
+    for (; x < width; ++x) {
+        double hx = 0, hy = 0, hxx = 0, hyy = 0, hxy = 0;
+        for (int k = 0; k < kWin; ++k) {
+            double va = pa[x + k], vb = pb[x + k];
+            hx += w[k] * va;
+            hy += w[k] * vb;
+            hxx += w[k] * va * va;
+            hyy += w[k] * vb * vb;
+            hxy += w[k] * va * vb;
+        }
+        out[0][x] = hx;
+        out[1][x] = hy;
+        out[2][x] = hxx;
+        out[3][x] = hyy;
+        out[4][x] = hxy;
+    }
+}
+
+// Vertical pass and the SSIM formula for one output row: rows[k][m] is moment m of the k-th of the
+// kWin horizontally filtered rows around it.
+SD_VECTOR_CLONES void verticalSsim(const double* const (*rows)[5], const double* w, int width, double* s) {
+    int x = 0;
+    for (; x + kLanes <= width; x += kLanes) {
+        D4 u[5] = {};
+        for (int k = 0; k < kWin; ++k)
+            for (int m = 0; m < 5; ++m) {
+                D4 v;
+                std::memcpy(&v, rows[k][m] + x, sizeof v);
+                u[m] += w[k] * v;
+            }
+        D4 vx = u[2] - u[0] * u[0];
+        D4 vy = u[3] - u[1] * u[1];
+        D4 vxy = u[4] - u[0] * u[1];
+        D4 a1 = 2 * u[0] * u[1] + kC1, a2 = 2 * vxy + kC2;
+        D4 b1 = u[0] * u[0] + u[1] * u[1] + kC1, b2 = vx + vy + kC2;
+        D4 r = (a1 * a2) / (b1 * b2);
+        std::memcpy(s + x, &r, sizeof r);
+    }
+    for (; x < width; ++x) {
+        double u[5] = {};
+        for (int k = 0; k < kWin; ++k)
+            for (int m = 0; m < 5; ++m) u[m] += w[k] * rows[k][m][x];
+        double vx = u[2] - u[0] * u[0];
+        double vy = u[3] - u[1] * u[1];
+        double vxy = u[4] - u[0] * u[1];
+        double a1 = 2 * u[0] * u[1] + kC1, a2 = 2 * vxy + kC2;
+        double b1 = u[0] * u[0] + u[1] * u[1] + kC1, b2 = vx + vy + kC2;
+        s[x] = (a1 * a2) / (b1 * b2);
+    }
+}
+
+// S over rows [y0, y1) of one channel; calls visit(y, row of S) per output row. The horizontal
+// moments live in a ring of kWin rows (five moments each, under 1 MB at 1920 wide), so the
+// vertical pass reads from cache; each task reuses its thread's buffers.
 template <class Visit>
 void ssimRows(const float* a, const float* b, int width, int height, int y0, int y1, Visit&& visit) {
     static const std::array<double, kWin> w = gaussianWeights();
-    int rows = (y1 - y0) + 2 * kRadius;
-    size_t W = size_t(width);
-    // Horizontal pass of the five moments x, y, x^2, y^2, xy for the rows the strip needs.
-    std::vector<double> h(5 * size_t(rows) * W);
-    std::vector<double> pa(W + 2 * kRadius), pb(W + 2 * kRadius);
-    std::vector<int> colIndex(W + 2 * kRadius);
+    const size_t W = size_t(width);
+    thread_local std::vector<double> ring, pa, pb, s;
+    thread_local std::vector<int> colIndex;
+    ring.resize(5 * size_t(kWin) * W);
+    pa.resize(W + 2 * kRadius);
+    pb.resize(W + 2 * kRadius);
+    s.resize(W);
+    colIndex.resize(W + 2 * kRadius);
     for (int i = 0; i < width + 2 * kRadius; ++i) colIndex[size_t(i)] = reflect(i - kRadius, width);
-    for (int r = 0; r < rows; ++r) {
-        int sy = reflect(y0 - kRadius + r, height);
+    auto slot = [&](int v, int m) { return &ring[(size_t(((v % kWin) + kWin) % kWin) * 5 + size_t(m)) * W]; };
+    // The horizontal moments of virtual row v (source row reflect(v)) into its ring slot.
+    auto horizontal = [&](int v) {
+        int sy = reflect(v, height);
         const float* ra = a + size_t(sy) * W;
         const float* rb = b + size_t(sy) * W;
         for (size_t i = 0; i < pa.size(); ++i) {
             pa[i] = ra[colIndex[i]];
             pb[i] = rb[colIndex[i]];
         }
-        double* hx = &h[(0 * size_t(rows) + size_t(r)) * W];
-        double* hy = &h[(1 * size_t(rows) + size_t(r)) * W];
-        double* hxx = &h[(2 * size_t(rows) + size_t(r)) * W];
-        double* hyy = &h[(3 * size_t(rows) + size_t(r)) * W];
-        double* hxy = &h[(4 * size_t(rows) + size_t(r)) * W];
-        std::fill(hx, hx + W, 0.0);
-        std::fill(hy, hy + W, 0.0);
-        std::fill(hxx, hxx + W, 0.0);
-        std::fill(hyy, hyy + W, 0.0);
-        std::fill(hxy, hxy + W, 0.0);
-        for (int k = 0; k < kWin; ++k) {
-            double wk = w[size_t(k)];
-            const double* sa = &pa[size_t(k)];
-            const double* sb = &pb[size_t(k)];
-            for (size_t x = 0; x < W; ++x) {
-                double va = sa[x], vb = sb[x];
-                hx[x] += wk * va;
-                hy[x] += wk * vb;
-                hxx[x] += wk * va * va;
-                hyy[x] += wk * vb * vb;
-                hxy[x] += wk * va * vb;
-            }
-        }
-    }
-    // Vertical pass and the SSIM formula.
-    std::vector<double> ux(W), uy(W), uxx(W), uyy(W), uxy(W), s(W);
+        double* const out[5] = {slot(v, 0), slot(v, 1), slot(v, 2), slot(v, 3), slot(v, 4)};
+        horizontalMoments(pa.data(), pb.data(), w.data(), width, out);
+    };
+    for (int v = y0 - kRadius; v < y0 + kRadius; ++v) horizontal(v);
+    const double* rows[kWin][5];
     for (int y = y0; y < y1; ++y) {
-        std::fill(ux.begin(), ux.end(), 0.0);
-        std::fill(uy.begin(), uy.end(), 0.0);
-        std::fill(uxx.begin(), uxx.end(), 0.0);
-        std::fill(uyy.begin(), uyy.end(), 0.0);
-        std::fill(uxy.begin(), uxy.end(), 0.0);
-        for (int k = 0; k < kWin; ++k) {
-            double wk = w[size_t(k)];
-            size_t r = size_t(y - y0 + k);
-            const double* hx = &h[(0 * size_t(rows) + r) * W];
-            const double* hy = &h[(1 * size_t(rows) + r) * W];
-            const double* hxx = &h[(2 * size_t(rows) + r) * W];
-            const double* hyy = &h[(3 * size_t(rows) + r) * W];
-            const double* hxy = &h[(4 * size_t(rows) + r) * W];
-            for (size_t x = 0; x < W; ++x) {
-                ux[x] += wk * hx[x];
-                uy[x] += wk * hy[x];
-                uxx[x] += wk * hxx[x];
-                uyy[x] += wk * hyy[x];
-                uxy[x] += wk * hxy[x];
-            }
-        }
-        for (size_t x = 0; x < W; ++x) {
-            double vx = uxx[x] - ux[x] * ux[x];
-            double vy = uyy[x] - uy[x] * uy[x];
-            double vxy = uxy[x] - ux[x] * uy[x];
-            double a1 = 2 * ux[x] * uy[x] + kC1, a2 = 2 * vxy + kC2;
-            double b1 = ux[x] * ux[x] + uy[x] * uy[x] + kC1, b2 = vx + vy + kC2;
-            s[x] = (a1 * a2) / (b1 * b2);
-        }
+        horizontal(y + kRadius);
+        for (int k = 0; k < kWin; ++k)
+            for (int m = 0; m < 5; ++m) rows[k][m] = slot(y - kRadius + k, m);
+        verticalSsim(rows, w.data(), width, s.data());
         visit(y, s.data());
     }
 }
