@@ -68,7 +68,7 @@ struct Subject {
     int object = -1;            // index into scene.objects
     double shininess = 0;
     std::optional<double> du, dv; // angular steps between neighbouring vertex normals (radians)
-    double curvature = 1;       // kappa: how much faster the ideal normal turns than N (docs/bench.md)
+    double curvature = 1;       // kappa: how much faster N turns away from H than N turns (docs/bench.md)
 };
 
 Subject findSubject(const core::Scene& scene, const core::Frame& ref, const std::string& sceneText) {
@@ -90,20 +90,30 @@ Subject findSubject(const core::Scene& scene, const core::Frame& ref, const std:
     double segments = o["segments"].get<double>(), rings = o["rings"].get<double>();
     s.du = 2 * kPi / segments;
     s.dv = kPi / rings;
-    // The ideal normal (H for Blinn, the mirror normal for Phong) turns the other way from N on a
-    // convex surface by r / (2 D) per light and per eye, D the distance from the surface.
+    // Moving an arc alpha over the sphere turns N by alpha; the directions to the eye and to a
+    // point light turn the other way by at most r alpha / D (D the nearest the surface gets to
+    // them), and H, their bisector, by at most the mean of the two over cos(gamma), gamma the
+    // half-angle between them (at the peak: the angle between N and the eye). So the angle
+    // between N and H grows by at most kappa = 1 + (r / 2 D_eye + r / 2 D_light) / cos(gamma)
+    // per radian (to first order; docs/bench.md, "peak-loss model").
     glm::vec3 c = glm::vec3(obj.sphere->worldFromObject * glm::vec4(obj.sphere->center, 1));
     glm::vec3 rx = glm::vec3(obj.sphere->worldFromObject * glm::vec4(obj.sphere->radius, 0, 0, 0));
     double r = glm::length(rx);
     double dEye = std::max(1e-6, double(glm::length(scene.camera.eye - c)) - r);
-    double k = 1 + r / (2 * dEye);
     double worstLight = 0;
     for (const core::Light& l : scene.lights) {
         if (l.type != core::LightType::Point && l.type != core::LightType::Spot) continue;
         double dl = std::max(1e-6, double(glm::length(l.position - c)) - r);
         worstLight = std::max(worstLight, r / (2 * dl));
     }
-    s.curvature = k + worstLight;
+    glm::vec3 n = ref.normal[size_t(peak)];
+    double cosGamma = 1;
+    if (glm::length(n) > 0) {
+        n = glm::normalize(n);
+        glm::vec3 p = c + float(r) * n;
+        cosGamma = glm::dot(n, glm::normalize(scene.camera.eye - p));
+    }
+    s.curvature = 1 + (r / (2 * dEye) + worstLight) / std::max(0.05, cosGamma);
     return s;
 }
 

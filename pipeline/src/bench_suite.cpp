@@ -21,7 +21,7 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 // Bumped whenever a job's rows change meaning, so stored results of an older build are not reused.
-constexpr const char* kBenchFormat = "shadediff-bench-1";
+constexpr const char* kBenchFormat = "shadediff-bench-2"; // 2: kappa with 1 / cos(gamma)
 
 std::string readText(const fs::path& file) {
     std::ifstream in(file, std::ios::binary);
