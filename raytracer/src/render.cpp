@@ -51,10 +51,20 @@ struct PixelCamera {
         far = double(camera.far);
     }
 
-    core::Ray ray(float px, float py) const { // continuous pixel position, y downwards
+    // The direction f + s * (ndcX ...) + u * (ndcY ...) splits into a term per pixel column and one
+    // per row, added in the same order: tabulated once per render (RayTables), they leave two
+    // divisions and the length per ray, with the same result bit for bit.
+    glm::dvec3 columnTerm(float px) const { // continuous pixel position x
         double ndcX = 2.0 * double(px) / double(width) - 1.0;
+        return f + s * (ndcX * tanHalf * aspect);
+    }
+    glm::dvec3 rowTerm(float py) const { // continuous pixel position y, downwards
         double ndcY = 1.0 - 2.0 * double(py) / double(height);
-        glm::dvec3 d = f + s * (ndcX * tanHalf * aspect) + u * (ndcY * tanHalf);
+        return u * (ndcY * tanHalf);
+    }
+    core::Ray ray(float px, float py) const { return fromTerms(columnTerm(px), rowTerm(py)); }
+    core::Ray fromTerms(const glm::dvec3& column, const glm::dvec3& row) const {
+        glm::dvec3 d = column + row;
         double len = glm::length(d);
         core::Ray r;
         r.origin = eyeF;
@@ -63,6 +73,28 @@ struct PixelCamera {
         r.tFar = float(far * len);
         return r;
     }
+};
+
+// columnTerm/rowTerm of every pixel column and row at each sub-pixel offset of the strata, and at
+// the pixel centre (offset index `strata`, used for the centre packet of an even grid).
+struct RayTables {
+    int width = 0, height = 0;
+    std::vector<glm::dvec3> columns; // [offset * width + x]
+    std::vector<glm::dvec3> rows;    // [offset * height + y]
+
+    RayTables(const PixelCamera& camera, int strata) : width(camera.width), height(camera.height) {
+        columns.resize(size_t(strata + 1) * size_t(width));
+        rows.resize(size_t(strata + 1) * size_t(height));
+        for (int i = 0; i <= strata; ++i) {
+            float o = offset(i, strata);
+            for (int x = 0; x < width; ++x) columns[size_t(i) * size_t(width) + size_t(x)] = camera.columnTerm(float(x) + o);
+            for (int y = 0; y < height; ++y) rows[size_t(i) * size_t(height) + size_t(y)] = camera.rowTerm(float(y) + o);
+        }
+    }
+    // The sub-pixel offset of stratum i of `strata` (i == strata: the centre).
+    static float offset(int i, int strata) { return i == strata ? 0.5f : (float(i) + 0.5f) / float(strata); }
+    const glm::dvec3* column(int i) const { return columns.data() + size_t(i) * size_t(width); }
+    const glm::dvec3* row(int i) const { return rows.data() + size_t(i) * size_t(height); }
 };
 
 // One shaded sample (a ray's worth of every AOV).
@@ -80,6 +112,7 @@ struct Context {
     const RenderOptions& options;
     const EmbreeScene& embree;
     PixelCamera camera;
+    RayTables rays;
     glm::dvec3 eye{0};
     glm::dvec3 forward{0}; // unit view axis, world space
     core::Material defaultMaterial;
@@ -180,7 +213,6 @@ float lambdaFrom(const core::Texture& tex, glm::vec2 uv, glm::vec2 uvx, glm::vec
 // Shades one hit. tEmbree: Embree's hit distance; (px, py): the continuous pixel position of the ray.
 Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, unsigned geomID, unsigned primID,
                 float u, float v, float tEmbree, uint64_t& shadowRays) {
-    thread_local std::vector<uint8_t> visibleBuffer; // sized once per thread, not per pixel
     Sample out;
     out.hit = true;
     const GeometryInfo& g = ctx.embree.geometry(geomID);
@@ -191,6 +223,7 @@ Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, un
     glm::dvec3 o(ray.origin), d(ray.dir);
     uint8_t* visible = nullptr;
     if (ctx.options.shadows) {
+        thread_local std::vector<uint8_t> visibleBuffer; // sized once per thread, not per pixel
         visibleBuffer.resize(ctx.scene.lights.size());
         visible = visibleBuffer.data();
     }
@@ -206,8 +239,10 @@ Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, un
         glm::vec3 V(glm::normalize(ctx.eye - P));
         glm::vec3 N = core::orientNormal(nTrue, nTrue, V, twoSided);
         glm::vec3 dirObj(pObj / g.radius);
-        glm::vec2 uv = core::sphereUv(glm::normalize(dirObj));
         const core::Material& mat = materialOf(ctx, obj, primID);
+        // uv (an atan2 and an acos) feeds the texture and the uv layer only.
+        glm::vec2 uv(0);
+        if (mat.texture >= 0 || ctx.options.allLayers) uv = core::sphereUv(glm::normalize(dirObj));
         glm::vec3 T(1);
         if (mat.texture >= 0) {
             const core::Texture& tex = ctx.scene.textures[size_t(mat.texture)];
@@ -243,7 +278,7 @@ Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, un
         if (visible) traceShadows(ctx, P, nTrue, N, false, visible, shadowRays);
         out.c = shadeLights(ctx, sp, visible);
         out.normal = N;
-        out.depth = float(glm::dot(P - ctx.eye, ctx.forward));
+        if (ctx.options.allLayers) out.depth = float(glm::dot(P - ctx.eye, ctx.forward));
         out.uv = uv;
         return out;
     }
@@ -279,7 +314,8 @@ Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, un
         return glm::vec2(w);
     };
     glm::vec2 uv(0);
-    if (!m.uvs.empty()) uv = uvAtBary(b1, b2);
+    // uv feeds the texture and the uv layer; a colour-only render of an untextured material needs neither.
+    if (!m.uvs.empty() && (mat.texture >= 0 || ctx.options.allLayers)) uv = uvAtBary(b1, b2);
     glm::vec3 T(1);
     if (mat.texture >= 0 && !m.uvs.empty()) {
         const core::Texture& tex = ctx.scene.textures[size_t(mat.texture)];
@@ -346,15 +382,19 @@ Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, un
         out.c = shadeLights(ctx, sp, visible);
     }
     out.normal = N;
-    out.depth = float(glm::dot(P - ctx.eye, ctx.forward));
+    if (ctx.options.allLayers) out.depth = float(glm::dot(P - ctx.eye, ctx.forward));
     out.uv = uv;
     return out;
 }
 
-// Traces the 16 rays of block (bx, by) at sub-pixel offset (ox, oy) as one coherent packet and
-// shades every lane. Lanes outside the image are masked off.
-void tracePacket(const Context& ctx, int bx, int by, float ox, float oy, Sample (&samples)[16], uint64_t& rays,
+// Traces the 16 rays of block (bx, by) at sub-pixel offsets (RayTables::offset) si, sj as one
+// coherent packet and shades every lane. Lanes outside the image are masked off.
+void tracePacket(const Context& ctx, int bx, int by, int si, int sj, Sample (&samples)[16], uint64_t& rays,
                  uint64_t& shadowRays) {
+    const int strata = int(std::lround(std::sqrt(double(ctx.options.spp))));
+    const float ox = RayTables::offset(si, strata), oy = RayTables::offset(sj, strata);
+    const glm::dvec3* columns = ctx.rays.column(si);
+    const glm::dvec3* rowTerms = ctx.rays.row(sj);
     alignas(64) RTCRayHit16 rh;
     alignas(64) int valid[16];
     core::Ray primary[16];
@@ -365,7 +405,7 @@ void tracePacket(const Context& ctx, int bx, int by, float ox, float oy, Sample 
         valid[k] = (x < w && y < h) ? -1 : 0;
         pxs[k] = float(x) + ox;
         pys[k] = float(y) + oy;
-        core::Ray r = valid[k] ? ctx.camera.ray(pxs[k], pys[k]) : core::Ray{};
+        core::Ray r = valid[k] ? ctx.camera.fromTerms(columns[x], rowTerms[y]) : core::Ray{};
         primary[k] = r;
         rh.ray.org_x[k] = r.origin.x;
         rh.ray.org_y[k] = r.origin.y;
@@ -388,8 +428,10 @@ void tracePacket(const Context& ctx, int bx, int by, float ox, float oy, Sample 
     ictx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT; // primary rays of a 4x4 block are coherent
     rtcIntersect16(valid, ctx.embree.handle(), &ictx, &rh);
     for (int k = 0; k < 16; ++k) {
-        samples[k] = Sample{};
-        if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+        if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+            samples[k] = Sample{};
+            continue;
+        }
         samples[k] = shadeHit(ctx, primary[k], pxs[k], pys[k], rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k],
                               rh.hit.v[k], rh.ray.tfar[k], shadowRays);
     }
@@ -399,7 +441,30 @@ void renderBlock(const Context& ctx, core::Frame& frame, int bx, int by, uint64_
     const int strata = int(std::lround(std::sqrt(double(ctx.options.spp))));
     const bool all = ctx.options.allLayers;
     const glm::vec3 bg = ctx.scene.background;
+    const int w = ctx.scene.width, h = ctx.scene.height;
     Sample samples[16];
+    if (strata == 1) {
+        // One sample per pixel: written straight from the packet (the sums below with one term and
+        // inv = 1 give exactly these values); only the colour unless every layer is wanted.
+        tracePacket(ctx, bx, by, 0, 0, samples, rays, shadowRays);
+        for (int k = 0; k < 16; ++k) {
+            int x = bx + k % kBlock, y = by + k / kBlock;
+            if (x >= w || y >= h) continue;
+            size_t i = size_t(y) * size_t(w) + size_t(x);
+            const Sample& s = samples[k];
+            frame.color[i] = s.hit ? glm::vec4(s.c.total(), 1.0f) : glm::vec4(bg, 0.0f);
+            if (!all) continue;
+            frame.ambient[i] = s.c.ambient;
+            frame.diffuse[i] = s.c.diffuse;
+            frame.specular[i] = s.c.specular;
+            frame.emission[i] = s.c.emission;
+            frame.normal[i] = s.normal;
+            frame.depth[i] = s.depth;
+            frame.object[i] = s.object;
+            frame.uv[i] = s.uv;
+        }
+        return;
+    }
     Sample centre[16];
     glm::vec3 color[16], ambient[16], diffuse[16], specular[16], emission[16];
     float coverage[16];
@@ -410,8 +475,7 @@ void renderBlock(const Context& ctx, core::Frame& frame, int bx, int by, uint64_
     bool haveCentre = false;
     for (int sj = 0; sj < strata; ++sj) {
         for (int si = 0; si < strata; ++si) {
-            float ox = (float(si) + 0.5f) / float(strata), oy = (float(sj) + 0.5f) / float(strata);
-            tracePacket(ctx, bx, by, ox, oy, samples, rays, shadowRays);
+            tracePacket(ctx, bx, by, si, sj, samples, rays, shadowRays);
             for (int k = 0; k < 16; ++k) {
                 const Sample& s = samples[k];
                 if (s.hit) {
@@ -433,19 +497,13 @@ void renderBlock(const Context& ctx, core::Frame& frame, int bx, int by, uint64_
     }
     // The object, depth, normal and uv layers keep the pixel-centre sample (an even grid has none
     // among its strata: one more packet through the centres).
-    if (all && !haveCentre) tracePacket(ctx, bx, by, 0.5f, 0.5f, centre, rays, shadowRays);
+    if (all && !haveCentre) tracePacket(ctx, bx, by, strata, strata, centre, rays, shadowRays);
     const float inv = 1.0f / float(strata * strata);
-    const int w = ctx.scene.width, h = ctx.scene.height;
     for (int k = 0; k < 16; ++k) {
         int x = bx + k % kBlock, y = by + k / kBlock;
         if (x >= w || y >= h) continue;
         size_t i = size_t(y) * size_t(w) + size_t(x);
-        if (strata == 1) {
-            // One sample: the total is the components' sum exactly as core::Components::total().
-            frame.color[i] = samples[k].hit ? glm::vec4(samples[k].c.total(), 1.0f) : glm::vec4(bg, 0.0f);
-        } else {
-            frame.color[i] = glm::vec4(color[k] * inv, coverage[k] * inv);
-        }
+        frame.color[i] = glm::vec4(color[k] * inv, coverage[k] * inv);
         if (!all) continue;
         frame.ambient[i] = ambient[k] * inv;
         frame.diffuse[i] = diffuse[k] * inv;
@@ -484,7 +542,9 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
     EmbreeScene embree(scene, analytic, options.threads);
     auto t1 = Clock::now();
 
-    Context ctx{scene, options, embree, PixelCamera(scene.camera, scene.width, scene.height), glm::dvec3(scene.camera.eye),
+    const PixelCamera camera(scene.camera, scene.width, scene.height);
+    Context ctx{scene, options, embree, camera, RayTables(camera, int(std::lround(std::sqrt(double(options.spp))))),
+                glm::dvec3(scene.camera.eye),
                 glm::dvec3(scene.camera.forward()), core::Material{}, 1e-4f};
     RTCBounds b;
     rtcGetSceneBounds(embree.handle(), &b);

@@ -1,0 +1,298 @@
+// The ray caster's primary-ray throughput against bare Embree loops, in one run, on one scene and
+// camera (issue 3 item 7; docs/performance.md, "Ray caster"):
+//   (a) BM_Intersect1     rtcIntersect1 per pixel centre, no shading
+//   (b) BM_Intersect16    the same rays as coherent 16-wide packets (4x4 pixel blocks,
+//                         RTC_INTERSECT_CONTEXT_FLAG_COHERENT), no shading
+//   (c) BM_RenderPhong    rt::render at --shading phong, render phase only (BVH build excluded),
+//                         /0 colour only (as for a PNG), /1 every AOV (as for an EXR)
+// (a) and (b) run over the renderer's TBB tiles (16x16 pixels) and build their BVH once, on their
+// own device, with the renderer's settings (default scene flags and build quality, buffers shared
+// with core's mesh); a memory monitor on that device gives the BVH's bytes. Every figure is
+// `Mrays` (primary rays per second / 1e6, wall clock: TBB's workers do the work).
+//
+// The scene: $SHADEDIFF_BENCH_SCENE when set (bench/tools/make_bench_scene.py's bench_scene.json,
+// loaded through core::loadScene: the OBJ that Embree's viewer reads too), otherwise the same
+// scene text with the OBJ replaced by core's `sphere` shape of the same 1000 segments x 501 rings
+// (1,000,000 triangles, the same camera, material and lights), so the benchmark runs without files.
+//
+//   SHADEDIFF_BENCH_SCENE=/tmp/b/bench_scene.json build-*/bench/rt_primary_bench
+//     [--benchmark_repetitions=5 --benchmark_enable_random_interleaving=true]
+// (bench/rt_whole_process.sh runs exactly that, then the whole process and Embree's viewer.)
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "core/scene.h"
+#include "rt/render.h"
+
+namespace {
+
+// bench/tools/make_bench_scene.py's scene, with core's sphere for the OBJ (same tessellation counts).
+constexpr const char* kProceduralScene = R"({
+  "image": { "width": 1920, "height": 1080, "background": [0.05, 0.05, 0.08] },
+  "camera": { "eye": [0, 0, 2.8], "target": [0, 0, 0], "up": [0, 1, 0], "fovy": 45, "near": 0.1, "far": 100 },
+  "materials": { "plastic": { "ambient": [0.2, 0.1, 0.1], "diffuse": [0.7, 0.3, 0.2],
+                              "specular": [0.8, 0.8, 0.8], "shininess": 48 } },
+  "lights": [
+    { "type": "ambient", "color": [0.1, 0.1, 0.1] },
+    { "type": "point", "position": [2, 3, 3], "diffuse": [0.8, 0.8, 0.8], "specular": [1, 1, 1],
+      "attenuation": [1, 0.05, 0.01] },
+    { "type": "spot", "position": [-1, 2, 3], "direction": [1, -2, -3], "inner_angle": 10, "outer_angle": 20,
+      "exponent": 2, "diffuse": [0.6, 0.6, 1], "specular": [0.5, 0.5, 1] },
+    { "type": "distant", "direction": [-1, -1, -1], "diffuse": [0.4, 0.4, 0.3], "specular": [0.3, 0.3, 0.3] }
+  ],
+  "objects": [ { "shape": "sphere", "center": [0, 0, 0], "radius": 1, "segments": 1000, "rings": 501,
+                 "material": "plastic" } ]
+})";
+
+const core::Scene& benchScene() {
+    static const core::Scene scene = [] {
+        const char* path = std::getenv("SHADEDIFF_BENCH_SCENE");
+        if (path && *path) {
+            std::fprintf(stderr, "scene: %s\n", path);
+            return core::loadScene(path);
+        }
+        std::fprintf(stderr, "scene: procedural (set SHADEDIFF_BENCH_SCENE for the generated OBJ)\n");
+        return core::loadSceneFromText(kProceduralScene, "rt_primary_bench (procedural)", ".");
+    }();
+    return scene;
+}
+
+// Bytes Embree's device holds: its memory monitor sums allocations minus frees.
+std::atomic<int64_t> gEmbreeBytes{0};
+bool monitorBytes(void*, ssize_t bytes, bool) {
+    gEmbreeBytes += int64_t(bytes);
+    return true;
+}
+
+// A bare Embree scene over the bench mesh(es): what rt::EmbreeScene does for the phong mode.
+struct BareEmbree {
+    RTCDevice device = nullptr;
+    RTCScene scene = nullptr;
+    int64_t bvhBytes = 0;
+    std::vector<std::vector<glm::vec3>> padded;
+
+    BareEmbree() {
+        const core::Scene& s = benchScene();
+        padded.reserve(s.objects.size());
+        device = rtcNewDevice(nullptr);
+        rtcSetDeviceMemoryMonitorFunction(device, monitorBytes, nullptr);
+        int64_t before = gEmbreeBytes.load();
+        scene = rtcNewScene(device);
+        for (const core::Object& obj : s.objects) {
+            const core::Mesh& m = obj.mesh;
+            if (m.triangleCount() == 0) continue;
+            // The renderer's padding rule: Embree reads the last vertex with a 16-byte load, so a
+            // vector without spare capacity is copied into one with an extra vertex.
+            const void* vertices = m.positions.data();
+            if (m.positions.capacity() <= m.positions.size()) {
+                padded.emplace_back(m.positions);
+                padded.back().emplace_back(0.0f);
+                vertices = padded.back().data();
+            }
+            RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+            rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices, 0,
+                                       sizeof(glm::vec3), m.positions.size());
+            rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, m.triangles.data(), 0,
+                                       sizeof(glm::uvec3), m.triangles.size());
+            rtcCommitGeometry(g);
+            rtcAttachGeometry(scene, g);
+            rtcReleaseGeometry(g);
+        }
+        rtcCommitScene(scene);
+        bvhBytes = gEmbreeBytes.load() - before;
+        if (rtcGetDeviceError(device) != RTC_ERROR_NONE) {
+            std::fprintf(stderr, "rt_primary_bench: Embree failed to build the scene\n");
+            std::exit(1);
+        }
+    }
+    ~BareEmbree() {
+        rtcReleaseScene(scene);
+        rtcReleaseDevice(device);
+    }
+};
+
+BareEmbree& bare() {
+    static BareEmbree b;
+    return b;
+}
+
+// The pinhole of core::cameraRay with the basis computed once, in float: the cheapest honest
+// ray generation, so that (a) and (b) are a floor for what the renderer spends outside Embree.
+struct Pinhole {
+    glm::vec3 eye, f, s, u;
+    float tanHalf, aspect, near, far;
+    int width, height;
+    explicit Pinhole(const core::Scene& sc)
+        : eye(sc.camera.eye), f(glm::normalize(sc.camera.target - sc.camera.eye)),
+          s(glm::normalize(glm::cross(f, sc.camera.up))), u(glm::cross(s, f)),
+          tanHalf(std::tan(glm::radians(sc.camera.fovy) * 0.5f)), aspect(float(sc.width) / float(sc.height)),
+          near(sc.camera.near), far(sc.camera.far), width(sc.width), height(sc.height) {}
+    // Unit direction through the centre of pixel (x, y); tScale = 1 / cos(angle to the axis).
+    glm::vec3 dir(int x, int y, float& tScale) const {
+        float ndcX = 2.0f * (float(x) + 0.5f) / float(width) - 1.0f;
+        float ndcY = 1.0f - 2.0f * (float(y) + 0.5f) / float(height);
+        glm::vec3 d = f + s * (ndcX * tanHalf * aspect) + u * (ndcY * tanHalf);
+        tScale = glm::length(d);
+        return d / tScale;
+    }
+};
+
+constexpr int kTile = 16; // the renderer's tile: 4x4 blocks of 4x4 pixels
+
+// Runs body(x0, y0, x1, y1, hits) over the image's tiles in parallel; returns the hit count.
+template <class Body>
+uint64_t forEachTile(const Pinhole& cam, Body body) {
+    const int tilesX = (cam.width + kTile - 1) / kTile, tilesY = (cam.height + kTile - 1) / kTile;
+    std::atomic<uint64_t> hits{0};
+    tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY), [&](const tbb::blocked_range<int>& r) {
+        uint64_t local = 0;
+        for (int t = r.begin(); t != r.end(); ++t) {
+            int x0 = (t % tilesX) * kTile, y0 = (t / tilesX) * kTile;
+            body(x0, y0, std::min(x0 + kTile, cam.width), std::min(y0 + kTile, cam.height), local);
+        }
+        hits += local;
+    });
+    return hits.load();
+}
+
+void setCounters(benchmark::State& state, double rays, uint64_t hits) {
+    state.counters["Mrays"] = benchmark::Counter(rays * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["hit%"] = 100.0 * double(hits) / rays;
+}
+
+// (a) One rtcIntersect1 per pixel centre.
+void BM_Intersect1(benchmark::State& state) {
+    const core::Scene& sc = benchScene();
+    RTCScene scene = bare().scene;
+    const Pinhole cam(sc);
+    uint64_t hits = 0;
+    for (auto _ : state) {
+        hits = forEachTile(cam, [&](int x0, int y0, int x1, int y1, uint64_t& local) {
+            RTCIntersectContext ctx;
+            rtcInitIntersectContext(&ctx);
+            for (int y = y0; y < y1; ++y)
+                for (int x = x0; x < x1; ++x) {
+                    float scale;
+                    glm::vec3 d = cam.dir(x, y, scale);
+                    RTCRayHit rh;
+                    rh.ray.org_x = cam.eye.x, rh.ray.org_y = cam.eye.y, rh.ray.org_z = cam.eye.z;
+                    rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+                    rh.ray.tnear = cam.near * scale;
+                    rh.ray.tfar = cam.far * scale;
+                    rh.ray.time = 0.0f;
+                    rh.ray.mask = ~0u;
+                    rh.ray.id = 0;
+                    rh.ray.flags = 0;
+                    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                    rtcIntersect1(scene, &ctx, &rh);
+                    local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+                }
+        });
+        benchmark::DoNotOptimize(hits);
+    }
+    setCounters(state, double(sc.width) * double(sc.height), hits);
+}
+
+// (b) The same rays, a 4x4 pixel block per coherent rtcIntersect16.
+void BM_Intersect16(benchmark::State& state) {
+    const core::Scene& sc = benchScene();
+    RTCScene scene = bare().scene;
+    const Pinhole cam(sc);
+    uint64_t hits = 0;
+    for (auto _ : state) {
+        hits = forEachTile(cam, [&](int x0, int y0, int x1, int y1, uint64_t& local) {
+            RTCIntersectContext ctx;
+            rtcInitIntersectContext(&ctx);
+            ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+            for (int by = y0; by < y1; by += 4)
+                for (int bx = x0; bx < x1; bx += 4) {
+                    alignas(64) RTCRayHit16 rh;
+                    alignas(64) int valid[16];
+                    for (int k = 0; k < 16; ++k) {
+                        int x = bx + k % 4, y = by + k / 4;
+                        valid[k] = (x < x1 && y < y1) ? -1 : 0;
+                        float scale = 1;
+                        glm::vec3 d = valid[k] ? cam.dir(x, y, scale) : glm::vec3(0, 0, -1);
+                        rh.ray.org_x[k] = cam.eye.x, rh.ray.org_y[k] = cam.eye.y, rh.ray.org_z[k] = cam.eye.z;
+                        rh.ray.dir_x[k] = d.x, rh.ray.dir_y[k] = d.y, rh.ray.dir_z[k] = d.z;
+                        rh.ray.tnear[k] = cam.near * scale;
+                        rh.ray.tfar[k] = cam.far * scale;
+                        rh.ray.time[k] = 0.0f;
+                        rh.ray.mask[k] = ~0u;
+                        rh.ray.id[k] = unsigned(k);
+                        rh.ray.flags[k] = 0;
+                        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+                        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+                    }
+                    rtcIntersect16(valid, scene, &ctx, &rh);
+                    for (int k = 0; k < 16; ++k) local += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+                }
+        });
+        benchmark::DoNotOptimize(hits);
+    }
+    setCounters(state, double(sc.width) * double(sc.height), hits);
+}
+
+// (c) The renderer at phong; the iteration time is its render phase (stats.renderSeconds), so the
+// BVH build that rt::render does on every call is not counted.
+void BM_RenderPhong(benchmark::State& state) {
+    const core::Scene& sc = benchScene();
+    rt::RenderOptions options;
+    options.shading = core::ShadingMode::Phong;
+    options.progress = false;
+    options.allLayers = state.range(0) != 0;
+    uint64_t rays = 0, hits = 0;
+    double build = 0;
+    for (auto _ : state) {
+        rt::RenderStats stats;
+        core::Frame frame = rt::render(sc, options, &stats);
+        state.SetIterationTime(stats.renderSeconds);
+        rays = stats.rays;
+        build = stats.buildSeconds;
+        hits = uint64_t(std::count_if(frame.color.begin(), frame.color.end(), [](const glm::vec4& c) { return c.a > 0; }));
+        benchmark::DoNotOptimize(frame.color.data());
+    }
+    setCounters(state, double(rays), hits);
+    state.counters["build_s"] = build;
+}
+
+// Sizes for docs/performance.md's memory bound: mesh vertex and index bytes, and the BVH.
+void BM_SceneBytes(benchmark::State& state) {
+    const core::Scene& sc = benchScene();
+    double vertexBytes = 0, indexBytes = 0, otherBytes = 0;
+    for (const core::Object& obj : sc.objects) {
+        const core::Mesh& m = obj.mesh;
+        vertexBytes += double(m.positions.size() * sizeof(glm::vec3) + m.normals.size() * sizeof(glm::vec3) +
+                              m.uvs.size() * sizeof(glm::vec2));
+        indexBytes += double(m.triangles.size() * sizeof(glm::uvec3));
+        otherBytes += double(m.materials.size() * sizeof(uint32_t) + m.faceNormals.size() * sizeof(glm::vec3));
+    }
+    for (auto _ : state) benchmark::DoNotOptimize(vertexBytes);
+    state.counters["triangles"] = double(sc.triangleCount());
+    state.counters["vertices"] = double(sc.vertexCount());
+    state.counters["vertex_MB"] = vertexBytes * 1e-6;
+    state.counters["index_MB"] = indexBytes * 1e-6;
+    state.counters["per_tri_MB"] = otherBytes * 1e-6; // materials + face normals (not in the bound)
+    state.counters["bvh_MB"] = double(bare().bvhBytes) * 1e-6;
+}
+
+BENCHMARK(BM_SceneBytes)->Iterations(1);
+BENCHMARK(BM_Intersect1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_Intersect16)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+BENCHMARK(BM_RenderPhong)->ArgName("aovs")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseManualTime()->MinTime(2.0);
+
+} // namespace
+
+BENCHMARK_MAIN();
