@@ -445,8 +445,10 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
          "<p class='note'>Dots: measured peak loss 1 - test peak / reference peak of the brightest highlight. "
          "Solid: the prediction 1 - cos<sup>f</sup>(m&delta;/2), &delta; the angle between neighbouring vertex "
          "normals (UV sphere: max(360&deg;/segments, 180&deg;/rings)), m = 2 for Phong's R&middot;V, 1 for "
-         "Blinn-Phong's N&middot;H. Dashed: the interpolation bound (the highlight centred in a grid cell, with "
-         "the curvature factor; see docs/bench.md).</p>\n<div class='row'>\n";
+         "Blinn-Phong's N&middot;H. Dashed: the interpolation bound 1 - cos<sup>f</sup>(m&kappa;&rho;), &rho; half "
+         "the diagonal of a grid cell (the highlight centred in a cell), &kappa; the curvature factor of a near eye "
+         "and light (docs/bench.md); 1 where the nearest vertex may fall outside the highlight. Every dot should "
+         "lie on or under its dashed line.</p>\n<div class='row'>\n";
     bool anyPeak = false;
     for (const auto& panel : panels) {
         std::map<double, Series> measured, predicted, bound;
