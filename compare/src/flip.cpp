@@ -10,11 +10,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <memory>
 #include <vector>
 
 #include <tbb/blocked_range.h>
-#include <tbb/blocked_range2d.h>
 #include <tbb/parallel_for.h>
 
 #include "cmp/metrics.h"
@@ -170,11 +168,6 @@ SD_VECTOR_CLONES void combineRows(const float* const* rows, const float* k, int 
         dst[x] = acc;
     }
 }
-
-// A plane that is written before it is read: no zero fill, so its pages are first touched by the
-// parallel passes instead of one serial memset.
-using Buffer = std::unique_ptr<float[]>;
-Buffer makeBuffer(size_t n) { return std::make_unique_for_overwrite<float[]>(n); }
 
 // Copies row `src` into `padded` with r replicated values on each side.
 void padRow(const float* src, int width, int r, float* padded) {
@@ -370,11 +363,18 @@ Filters makeFilters(double ppd) {
     return f;
 }
 
-// One image after the horizontal passes: a plane per CSF term, and the normalized achromatic
-// channel filtered along x by the Gaussian, its first and its second derivative.
+// Rows [first, first + rows) of one image after the horizontal passes: a band per CSF term, and
+// the normalized achromatic channel filtered along x by the Gaussian, its first and its second
+// derivative.
 struct RowFiltered {
-    std::vector<Buffer> csf;
-    Buffer gauss, edge, point;
+    std::vector<std::vector<float>> csf;
+    std::vector<float> gauss, edge, point;
+    int first = 0;
+    void resize(size_t terms, size_t values) {
+        csf.resize(terms);
+        for (auto* v : {&gauss, &edge, &point}) v->resize(values);
+        for (auto& v : csf) v.resize(values);
+    }
 };
 
 // Steps 1 and 2 (horizontal half) and step 6 (horizontal half) for rows [y0, y1) of one image.
@@ -389,8 +389,8 @@ void filterImageRows(const RgbImage& img, const Filters& f, RowFiltered& out, in
         padded[c].resize(size_t(w + 2 * rc));
     }
     for (int y = y0; y < y1; ++y) {
-        size_t row = size_t(y) * size_t(w);
-        const float *r = &img.r[row], *g = &img.g[row], *b = &img.b[row];
+        size_t src = size_t(y) * size_t(w), row = size_t(y - out.first) * size_t(w);
+        const float *r = &img.r[src], *g = &img.g[src], *b = &img.b[src];
         // Step 1: linear RGB -> XYZ -> YCxCz, the opponent space whose axes are linear in XYZ (so
         // the CSF filtering of step 2 is meaningful): Y = 116 Y/Yw - 16, Cx = 500 (X/Xw - Y/Yw),
         // Cz = 200 (Y/Yw - Z/Zw).
@@ -436,7 +436,8 @@ struct RowResult {
 void filterImageColumns(const RowFiltered& in, const Filters& f, int w, int h, int y, RowResult& out) {
     auto gather = [&](const float* plane, int r) -> const float* const* {
         out.rows.resize(size_t(2 * r + 1));
-        for (int j = 0; j <= 2 * r; ++j) out.rows[size_t(j)] = plane + size_t(std::clamp(y + j - r, 0, h - 1)) * size_t(w);
+        for (int j = 0; j <= 2 * r; ++j)
+            out.rows[size_t(j)] = plane + size_t(std::clamp(y + j - r, 0, h - 1) - in.first) * size_t(w);
         return out.rows.data();
     };
     // Step 2, along y: each term's factor, weighted and summed per channel.
@@ -445,7 +446,7 @@ void filterImageColumns(const RowFiltered& in, const Filters& f, int w, int h, i
     for (size_t t = 0; t < f.csf.size(); ++t) {
         const Kernel& k = f.csf[t].kernel;
         int kr = int(k.size()) / 2;
-        combineRows(gather(in.csf[t].get(), kr), k.data(), int(k.size()), out.tmp.data(), w);
+        combineRows(gather(in.csf[t].data(), kr), k.data(), int(k.size()), out.tmp.data(), w);
         float wt = f.csf[t].weight;
         float* dst = channel[f.csf[t].channel]->data();
         for (int x = 0; x < w; ++x) dst[x] += wt * out.tmp[size_t(x)];
@@ -456,12 +457,12 @@ void filterImageColumns(const RowFiltered& in, const Filters& f, int w, int h, i
     // the (transposed) derivative along y; the same for the second derivative.
     const FeatureKernels& fk = f.features;
     int rf = f.featureRadius, taps = 2 * rf + 1;
-    combineRows(gather(in.edge.get(), rf), fk.gauss.data(), taps, out.t0.data(), w);   // ex
-    combineRows(gather(in.gauss.get(), rf), fk.edge.data(), taps, out.t1.data(), w);   // ey
+    combineRows(gather(in.edge.data(), rf), fk.gauss.data(), taps, out.t0.data(), w);   // ex
+    combineRows(gather(in.gauss.data(), rf), fk.edge.data(), taps, out.t1.data(), w);   // ey
     for (int x = 0; x < w; ++x)
         out.edge[size_t(x)] = std::sqrt(out.t0[size_t(x)] * out.t0[size_t(x)] + out.t1[size_t(x)] * out.t1[size_t(x)]);
-    combineRows(gather(in.point.get(), rf), fk.gauss.data(), taps, out.t0.data(), w);  // px
-    combineRows(gather(in.gauss.get(), rf), fk.point.data(), taps, out.t1.data(), w);  // py
+    combineRows(gather(in.point.data(), rf), fk.gauss.data(), taps, out.t0.data(), w);  // px
+    combineRows(gather(in.gauss.data(), rf), fk.point.data(), taps, out.t1.data(), w);  // py
     for (int x = 0; x < w; ++x)
         out.point[size_t(x)] = std::sqrt(out.t0[size_t(x)] * out.t0[size_t(x)] + out.t1[size_t(x)] * out.t1[size_t(x)]);
 }
@@ -481,20 +482,6 @@ std::vector<float> flipMap(const RgbImage& refLinear, const RgbImage& testLinear
     const size_t n = refLinear.pixelCount();
     const Filters filters = makeFilters(ppd);
 
-    // The horizontal passes of both images, rows in parallel.
-    RowFiltered rowFiltered[2];
-    for (RowFiltered& rf : rowFiltered) {
-        for (size_t t = 0; t < filters.csf.size(); ++t) rf.csf.push_back(makeBuffer(n));
-        rf.gauss = makeBuffer(n);
-        rf.edge = makeBuffer(n);
-        rf.point = makeBuffer(n);
-    }
-    const RgbImage* images[2] = {&refLinear, &testLinear};
-    tbb::parallel_for(tbb::blocked_range2d<int>(0, 2, 1, 0, h, 8), [&](const tbb::blocked_range2d<int>& r) {
-        for (int i = r.rows().begin(); i < r.rows().end(); ++i)
-            filterImageRows(*images[i], filters, rowFiltered[i], r.cols().begin(), r.cols().end());
-    });
-
     // Step 5: the largest colour difference, between Hunt-adjusted green and blue, raised to qc.
     const ColorMatrices cm = colorMatrices();
     float green[3], blue[3];
@@ -506,30 +493,48 @@ std::vector<float> flipMap(const RgbImage& refLinear, const RgbImage& testLinear
     const float pccmax = kPc * cmax;
     const float invSqrt2 = float(1.0 / std::sqrt(2.0));
 
-    // The vertical passes of both images and the per-pixel error, rows in parallel.
+    // Bands of rows in parallel. Each band runs the horizontal passes of both images over its rows
+    // and a halo of the filters' radius (into buffers its thread reuses, so the intermediate planes
+    // never exist whole), then the vertical passes and the per-pixel error.
+    const RgbImage* images[2] = {&refLinear, &testLinear};
+    const int halo = std::max(filters.csfRadius, filters.featureRadius);
+    constexpr int kBand = 40;
     std::vector<float> error(n);
-    tbb::parallel_for(tbb::blocked_range<int>(0, h, 4), [&](const tbb::blocked_range<int>& range) {
-        RowResult ref(w), test(w);
-        for (int y = range.begin(); y < range.end(); ++y) {
-            filterImageColumns(rowFiltered[0], filters, w, h, y, ref);
-            filterImageColumns(rowFiltered[1], filters, w, h, y, test);
-            float* out = &error[size_t(y) * size_t(w)];
-            for (int x = 0; x < w; ++x) {
-                size_t i = size_t(x);
-                // Step 5: HyAB colour difference, raised to qc and redistributed to [0, 1].
-                float a[3] = {ref.l[i], ref.a[i], ref.b[i]};
-                float b[3] = {test.l[i], test.a[i], test.b[i]};
-                float dc = std::pow(hyab(a, b), kQc);
-                float deltaC = dc < pccmax ? (kPt / pccmax) * dc : kPt + ((dc - pccmax) / (cmax - pccmax)) * (1.0f - kPt);
-                // Step 7: feature difference, the larger of the edge and point differences, scaled by
-                // 1/sqrt(2) to [0, 1] and raised to qf.
-                float df = std::max(std::fabs(ref.edge[i] - test.edge[i]), std::fabs(test.point[i] - ref.point[i]));
-                float deltaF = std::sqrt(invSqrt2 * df);
-                // Step 8: features amplify colour errors: error = deltaC ^ (1 - deltaF).
-                out[x] = std::pow(deltaC, 1.0f - deltaF);
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, (h + kBand - 1) / kBand, 1), [&](const tbb::blocked_range<int>& bands) {
+            thread_local RowFiltered rowFiltered[2];
+            RowResult ref(w), test(w);
+            for (int band = bands.begin(); band < bands.end(); ++band) {
+                const int y0 = band * kBand, y1 = std::min(h, y0 + kBand);
+                const int first = std::max(0, y0 - halo), last = std::min(h, y1 + halo);
+                for (int i = 0; i < 2; ++i) {
+                    rowFiltered[i].resize(filters.csf.size(), size_t(last - first) * size_t(w));
+                    rowFiltered[i].first = first;
+                    filterImageRows(*images[i], filters, rowFiltered[i], first, last);
+                }
+                for (int y = y0; y < y1; ++y) {
+                    filterImageColumns(rowFiltered[0], filters, w, h, y, ref);
+                    filterImageColumns(rowFiltered[1], filters, w, h, y, test);
+                    float* out = &error[size_t(y) * size_t(w)];
+                    for (int x = 0; x < w; ++x) {
+                        size_t i = size_t(x);
+                        // Step 5: HyAB colour difference, raised to qc and redistributed to [0, 1].
+                        float a[3] = {ref.l[i], ref.a[i], ref.b[i]};
+                        float b[3] = {test.l[i], test.a[i], test.b[i]};
+                        float dc = std::pow(hyab(a, b), kQc);
+                        float deltaC = dc < pccmax ? (kPt / pccmax) * dc
+                                                   : kPt + ((dc - pccmax) / (cmax - pccmax)) * (1.0f - kPt);
+                        // Step 7: feature difference, the larger of the edge and point differences, scaled by
+                        // 1/sqrt(2) to [0, 1] and raised to qf.
+                        float df = std::max(std::fabs(ref.edge[i] - test.edge[i]),
+                                            std::fabs(test.point[i] - ref.point[i]));
+                        float deltaF = std::sqrt(invSqrt2 * df);
+                        // Step 8: features amplify colour errors: error = deltaC ^ (1 - deltaF).
+                        out[x] = std::pow(deltaC, 1.0f - deltaF);
+                    }
+                }
             }
-        }
-    });
+        });
     return error;
 }
 
