@@ -199,13 +199,16 @@ class BenchResume : public testing::Test {
   protected:
     void SetUp() override {
         baseline_ = f_.root / "baseline";
+        auto t0 = std::chrono::steady_clock::now();
         ASSERT_EQ(run(benchArgs(f_, baseline_), f_.root / "baseline.log"), 0) << readFile(f_.root / "baseline.log");
+        jobSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / kJobs;
         ASSERT_EQ(jobFiles(baseline_).size(), kJobs);
         expected_ = results(baseline_);
         ASSERT_EQ(expected_.size(), 3 * kJobs);
     }
     Folder f_;
     fs::path baseline_;
+    double jobSeconds_ = 0; // the baseline's wall time per job (start-up included: an overestimate)
     std::vector<std::string> expected_;
 };
 
@@ -245,10 +248,11 @@ TEST_F(BenchResume, KilledFromOutsideAtARandomMomentResumes) {
     std::mt19937 rng(rd());
     for (int round = 0; round < 2; ++round) {
         fs::path out = f_.root / ("outside" + std::to_string(round));
-        // Kill once some job files are stored (1 to 6 of them), then after a random part of a job's
-        // time, so that the kill lands anywhere in a render or a write, with 2 jobs at once.
-        size_t waitFor = std::uniform_int_distribution<size_t>(1, 6)(rng);
-        int delayUs = std::uniform_int_distribution<int>(0, 250000)(rng);
+        // Kill once some job files are stored (1 to 5 of them), then after a random part of half a
+        // job's time, so that the kill lands anywhere in a render or a write, with 2 jobs at once,
+        // and at most one more job per worker is stored before it: never all 10.
+        size_t waitFor = std::uniform_int_distribution<size_t>(1, 5)(rng);
+        int delayUs = std::uniform_int_distribution<int>(0, int(jobSeconds_ * 0.5e6))(rng);
         SCOPED_TRACE("kill after " + std::to_string(waitFor) + " files + " + std::to_string(delayUs) + " us");
         Watcher watch(out);
         pid_t pid = start(benchArgs(f_, out, {"--jobs", "2"}), f_.root / "outside.log");
