@@ -19,7 +19,8 @@
 #                                                               EXR pair also the specular and
 #                                                               diffuse highlight analyses)
 # Targets (issue 5): compare-4 no slower than idiff; compare-6 within 1.5x idiff's time.
-# Prints a table with the mean times, the ratios to idiff and whether each target is met, and
+# Prints a table with the mean wall times, the ratios to idiff and whether each target is met (and
+# the CPU times, user + system over every thread, with their ratios), and
 # writes it to WORK/results.md with hyperfine's JSON beside it (WORK/hyperfine-<format>.json).
 set -euo pipefail
 
@@ -70,10 +71,16 @@ lines = [f"machine: {os.cpu_count()} logical cores, {platform.processor() or pla
 for ext in formats:
     res = {r["command"]: r for r in json.load(open(os.path.join(work, f"hyperfine-{ext}.json")))["results"]}
     t = {k: (res[k]["mean"], res[k]["stddev"] or 0.0) for k in ("idiff", "compare-4", "compare-6")}
+    cpu = {k: res[k]["user"] + res[k]["system"] for k in t}
     r4, r6 = t["compare-4"][0] / t["idiff"][0], t["compare-6"][0] / t["idiff"][0]
     cell = lambda k: f"{t[k][0]:.3f} ± {t[k][1]:.3f}"
-    lines.append(f"| 1920x1080 {ext} | {cell('idiff')} | {cell('compare-4')} | {cell('compare-6')} "
+    lines.append(f"| 1920x1080 {ext}, wall | {cell('idiff')} | {cell('compare-4')} | {cell('compare-6')} "
                  f"| {r4:.2f} ({'met' if r4 <= 1 else 'missed'}) | {r6:.2f} ({'met' if r6 <= 1.5 else 'missed'}) |")
+    # CPU time (user + system over all threads) says how much work each does, which stays
+    # comparable when other jobs share the cores; the targets are on wall time.
+    c4, c6 = cpu["compare-4"] / cpu["idiff"], cpu["compare-6"] / cpu["idiff"]
+    lines.append(f"| 1920x1080 {ext}, CPU | {cpu['idiff']:.3f} | {cpu['compare-4']:.3f} | {cpu['compare-6']:.3f} "
+                 f"| {c4:.2f} | {c6:.2f} |")
 text = "\n".join(lines) + "\n"
 open(os.path.join(work, "results.md"), "w").write(text)
 print(text, end="")
