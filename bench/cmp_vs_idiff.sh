@@ -5,7 +5,10 @@
 #   bench/cmp_vs_idiff.sh [BUILD_DIR]        (default BUILD_DIR: build)
 #
 # Environment: WORK (folder for the images and results, default /tmp/shadediff-cmp-bench),
-# RUNS (timed runs per command, default 10), WARMUP (default 2), FORMATS (default "png exr").
+# ROUNDS (default 3), RUNS (timed runs per command per round, default 4), WARMUP (default 1),
+# FORMATS (default "png exr"). hyperfine times one command's runs back to back; on a shared
+# machine the load drifts, so the three commands are timed in several rounds and the figures are
+# the medians over every run of every round.
 #
 # The pair: scenes/default.json ray cast at 1920x1080 with --shading phong (reference) and
 # --shading gouraud (test), once as 8-bit sRGB PNG (RGB) and once as EXR (float, every AOV as a
@@ -21,7 +24,7 @@
 # Targets (issue 5): compare-4 no slower than idiff; compare-6 within 1.5x idiff's time.
 # Prints a table with the mean wall times, the ratios to idiff and whether each target is met (and
 # the CPU times, user + system over every thread, with their ratios), and
-# writes it to WORK/results.md with hyperfine's JSON beside it (WORK/hyperfine-<format>.json).
+# writes it to WORK/results.md with hyperfine's JSON beside it (WORK/hyperfine-<format>-<round>.json).
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -29,8 +32,9 @@ build=${1:-build}
 case $build in /*) ;; *) build=$here/$build ;; esac
 shadediff=$build/cli/shadediff
 work=${WORK:-/tmp/shadediff-cmp-bench}
-runs=${RUNS:-10}
-warmup=${WARMUP:-2}
+rounds=${ROUNDS:-3}
+runs=${RUNS:-4}
+warmup=${WARMUP:-1}
 formats=${FORMATS:-png exr}
 
 die() { echo "cmp_vs_idiff.sh: error: $*" >&2; exit 2; }
@@ -53,25 +57,37 @@ done
 for ext in $formats; do
   a=$work/phong.$ext
   b=$work/gouraud.$ext
-  hyperfine --warmup "$warmup" --runs "$runs" --shell=none --style basic \
-    --export-json "$work/hyperfine-$ext.json" \
-    -n "idiff" "idiff -fail 1 -warn 1 $a $b" \
-    -n "compare-4" "$shadediff compare $a $b --metric mae,rmse,psnr,max_abs" \
-    -n "compare-6" "$shadediff compare $a $b"
+  for round in $(seq "$rounds"); do
+    hyperfine --warmup "$warmup" --runs "$runs" --shell=none --style basic \
+      --export-json "$work/hyperfine-$ext-$round.json" \
+      -n "idiff" "idiff -fail 1 -warn 1 $a $b" \
+      -n "compare-4" "$shadediff compare $a $b --metric mae,rmse,psnr,max_abs" \
+      -n "compare-6" "$shadediff compare $a $b"
+  done
 done
 
-python3 - "$work" $formats <<'EOF'
-import json, os, platform, sys
-work, formats = sys.argv[1], sys.argv[2:]
+python3 - "$work" "$rounds" $formats <<'EOF'
+import json, os, platform, statistics, sys
+work, rounds, formats = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
 lines = [f"machine: {os.cpu_count()} logical cores, {platform.processor() or platform.machine()}, "
          f"load average {os.getloadavg()[0]:.1f} at the end", "",
+         f"medians over {rounds} rounds; ± half the interquartile range", "",
          "| pair | idiff (s) | compare-4 (s) | compare-6 (s) | compare-4 / idiff (target <= 1) "
          "| compare-6 / idiff (target <= 1.5) |",
          "|---|---|---|---|---|---|"]
 for ext in formats:
-    res = {r["command"]: r for r in json.load(open(os.path.join(work, f"hyperfine-{ext}.json")))["results"]}
-    t = {k: (res[k]["mean"], res[k]["stddev"] or 0.0) for k in ("idiff", "compare-4", "compare-6")}
-    cpu = {k: res[k]["user"] + res[k]["system"] for k in t}
+    names = ("idiff", "compare-4", "compare-6")
+    times = {k: [] for k in names}
+    cpu = {k: [] for k in names}
+    for round in range(1, rounds + 1):
+        for r in json.load(open(os.path.join(work, f"hyperfine-{ext}-{round}.json")))["results"]:
+            times[r["command"]] += r["times"]
+            cpu[r["command"]].append(r["user"] + r["system"])  # hyperfine gives the round's mean
+    # wall: median and half the interquartile range over every run of every round; CPU: the
+    # median of the rounds' means
+    t = {k: (statistics.median(v), (statistics.quantiles(v, n=4)[2] - statistics.quantiles(v, n=4)[0]) / 2 if len(v) > 1 else 0.0)
+         for k, v in times.items()}
+    cpu = {k: statistics.median(v) for k, v in cpu.items()}
     r4, r6 = t["compare-4"][0] / t["idiff"][0], t["compare-6"][0] / t["idiff"][0]
     cell = lambda k: f"{t[k][0]:.3f} ± {t[k][1]:.3f}"
     lines.append(f"| 1920x1080 {ext}, wall | {cell('idiff')} | {cell('compare-4')} | {cell('compare-6')} "
