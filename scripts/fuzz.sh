@@ -3,10 +3,11 @@
 #   scripts/fuzz.sh [-t SECONDS] [-j JOBS] [--no-build] [TARGET...]
 # TARGET: fuzz_scene, fuzz_obj, fuzz_image (default: all three, one after the other).
 # Builds the `fuzz` preset (clang-14) into build-fuzz/ first unless --no-build. The working corpus
-# is build-fuzz/corpus/TARGET, seeded from fuzz/corpus/TARGET, the scenes in scenes/, the test data
-# in tests/data and Debian's assimp-testmodels (/usr/share/assimp/models/OBJ). Crashes, leaks,
-# timeouts and out-of-memory inputs land in build-fuzz/artifacts/TARGET/; the script exits 1 when a
-# target found one. Turn each into a test (tests/data/regress/ or tests/bad/) before fixing it.
+# is build-fuzz/corpus/TARGET, seeded from fuzz/corpus/TARGET, the scenes in scenes/, the test inputs
+# in tests/data and tests/bad/files, and Debian's assimp-testmodels (/usr/share/assimp/models/OBJ).
+# Crashes, leaks, timeouts and out-of-memory inputs land in build-fuzz/artifacts/TARGET/; the script
+# exits 1 when a target found one. Turn each into a test before fixing it: a tests/bad/ case (input
+# in tests/bad/files, a line in cases.txt) and the raw input in fuzz/corpus/TARGET/regress_*.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=60
@@ -40,11 +41,13 @@ seed_corpus() { # target dir
   cp "$root/fuzz/corpus/${t#fuzz_}/"* "$dir/" 2>/dev/null || true
   case "$t" in
     fuzz_scene)
-      for f in "$root"/scenes/*.json "$root"/tests/data/*.json; do
-        [ -f "$f" ] && [ "$(stat -c %s "$f")" -lt 65536 ] && cp "$f" "$dir/seed_$(basename "$f")"
+      for f in "$root"/scenes/*.json "$root"/tests/bad/files/*.json; do
+        [ -f "$f" ] && [ "$(stat -c %s "$f")" -lt 65536 ] || continue
+        cp "$f" "$dir/seed_$(basename "$f")"
       done ;;
     fuzz_obj)
-      for f in /usr/share/assimp/models/OBJ/*.obj "$root"/scenes/*/*.obj "$root"/tests/data/*.obj; do
+      for f in /usr/share/assimp/models/OBJ/*.obj "$root"/scenes/*/*.obj "$root"/tests/data/obj/*.obj \
+               "$root"/tests/bad/files/*.obj; do
         [ -f "$f" ] && [ "$(stat -c %s "$f")" -lt 65536 ] || continue
         # Bring the MTL files it names along, so the material path is fuzzed too.
         local args=() m
@@ -55,12 +58,15 @@ seed_corpus() { # target dir
       done ;;
     fuzz_image)
       # The first byte picks the extension (fuzz/fuzz_image.cpp): 0 png, 1 exr, 2 jpg, 3 tif.
-      for f in "$root"/tests/data/*.png "$root"/tests/data/*.exr "$root"/scenes/*/*.png /usr/share/assimp/models/OBJ/*.jpg; do
+      for f in "$root"/tests/bad/files/*.png "$root"/tests/bad/files/*.exr "$root"/scenes/*/*.png \
+               /usr/share/assimp/models/OBJ/*.jpg; do
         [ -f "$f" ] && [ "$(stat -c %s "$f")" -lt 65536 ] || continue
         case "$f" in *.png) b='\x00' ;; *.exr) b='\x01' ;; *.jpg) b='\x02' ;; *) continue ;; esac
         { printf "$b"; cat "$f"; } > "$dir/seed_$(basename "$f")"
       done ;;
   esac
+  # A glob matching nothing leaves the last test false; under set -e that must not end the script.
+  return 0
 }
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0}"
