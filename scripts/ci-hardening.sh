@@ -20,8 +20,17 @@ while [ $# -gt 0 ]; do
   esac
 done
 jobs=$(nproc)
+# CPU seconds (user + sys) of the commands this script has run and waited for (/proc/PID/stat
+# fields 16 and 17, cutime and cstime, in clock ticks).
+ticks=$(getconf CLK_TCK)
+cpu() { awk -v t="$ticks" '{ printf "%d", ($16 + $17) / t }' /proc/$$/stat; }
 start=$(date +%s)
-phase() { echo "ci-hardening: $1 took $(( $(date +%s) - $2 )) s"; }
+start_cpu=$(cpu)
+# Each phase prints its wall time and the CPU time it used: on a machine shared with other work the
+# wall time is inflated, and CPU / cores is the estimate of the wall time on an idle machine.
+phase() { # name start-seconds start-cpu
+  echo "ci-hardening: $1 took $(( $(date +%s) - $2 )) s wall, $(( $(cpu) - $3 )) s CPU ($jobs cores, load $(cut -d' ' -f1 /proc/loadavg))"
+}
 
 # The sanitizer options, for the build too: gtest_discover_tests runs each test binary once after
 # linking it, and an ASan binary that reports a leak there would fail the build.
@@ -31,25 +40,25 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/test
 status=0
 
 if [ $do_asan = 1 ]; then
-  t=$(date +%s)
+  t=$(date +%s); c=$(cpu)
   cmake --preset asan >/dev/null
   cmake --build --preset asan -j "$jobs"
-  phase "asan build" "$t"
-  t=$(date +%s)
+  phase "asan build" "$t" "$c"
+  t=$(date +%s); c=$(cpu)
   # The same environment as the normal test run (no DISPLAY: the tests that need one start Xvfb).
   if ! ctest --preset asan -j "$jobs"; then status=1; fi
-  phase "asan tests" "$t"
+  phase "asan tests" "$t" "$c"
 fi
 
 if [ $do_fuzz = 1 ]; then
-  t=$(date +%s)
+  t=$(date +%s); c=$(cpu)
   cmake --preset fuzz >/dev/null
   cmake --build --preset fuzz -j "$jobs"
-  phase "fuzz build" "$t"
-  t=$(date +%s)
+  phase "fuzz build" "$t" "$c"
+  t=$(date +%s); c=$(cpu)
   if ! bash scripts/fuzz.sh --no-build -t "$fuzz_seconds"; then status=1; fi
-  phase "fuzzing" "$t"
+  phase "fuzzing" "$t" "$c"
 fi
 
-phase "hardening (total)" "$start"
+phase "hardening (total)" "$start" "$start_cpu"
 exit $status
