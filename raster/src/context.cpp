@@ -138,7 +138,11 @@ struct Context::Impl {
         eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         if (surface != EGL_NO_SURFACE) eglDestroySurface(display, surface);
         if (context != EGL_NO_CONTEXT) eglDestroyContext(display, context);
-        eglTerminate(display);
+        // No eglTerminate: the display is the process's one EGLDisplay for that platform (every
+        // eglGetPlatformDisplay call returns the same handle), so terminating it here would pull it
+        // from under any other live Context. It stays initialized until exit; a later Context's
+        // eglInitialize is then a no-op. (Terminating also made Mesa dlclose swrast_dri.so with
+        // two of its allocations still held, which LeakSanitizer reported as an unnamed leak.)
         display = EGL_NO_DISPLAY;
         context = EGL_NO_CONTEXT;
         surface = EGL_NO_SURFACE;
