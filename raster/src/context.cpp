@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "driver_pin.h"
 
 namespace gl {
 namespace {
@@ -278,6 +279,7 @@ Context::Context(Backend backend) : impl_(std::make_unique<Impl>()) {
                               "(apt-get install libegl-mesa0 libgl1-mesa-dri), or run under a display "
                               "(xvfb-run -a shadediff ... --backend glfw)");
     }
+    detail::pinDriverModulesForSanitizers();
     impl_->renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     impl_->version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
 }

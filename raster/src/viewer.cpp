@@ -19,6 +19,7 @@
 #include "core/image.h"
 #include "gl/renderer.h"
 #include "shader_sources.h"
+#include "driver_pin.h"
 
 namespace gl {
 namespace {
@@ -198,6 +199,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         GLFWwindow* w;
         ~Destroy() { glfwDestroyWindow(w); }
     } destroy{window};
+    detail::pinDriverModulesForSanitizers();
     glfwMakeContextCurrent(window);
     glfwSwapInterval(options.frames > 0 ? 0 : 1); // scripted runs do not wait for vsync
     if (options.verbose)
