@@ -2,7 +2,6 @@
 // output is replaced only by a complete new one, and a write that fails leaves no file behind.
 // The renders are made big enough (2048 x 2048, 16 samples per pixel) that the kill lands while
 // the process is still working; each test checks that it did, rather than assuming it.
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -22,6 +21,7 @@
 #include <gtest/gtest.h>
 
 #include "core/image.h"
+#include "process_support.h"
 
 namespace fs = std::filesystem;
 
@@ -84,27 +84,18 @@ struct Limits {
 
 // Starts `shadediff ray scene -o output ...` with stderr to in/stderr.txt.
 pid_t startRay(const Folders& f, const fs::path& output, const Limits& limits = {}) {
-    std::vector<std::string> args = {SHADEDIFF_EXE, "ray", (f.in / "scene.json").string(), "-o", output.string(),
-                                     "--width", std::to_string(kSize), "--height", std::to_string(kSize),
-                                     "--spp", "16"};
-    const std::string errFile = (f.in / "stderr.txt").string();
-    pid_t pid = fork();
-    if (pid == 0) {
-        int fd = ::open(errFile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        if (fd >= 0) dup2(fd, 2);
-        if (limits.fileSize != RLIM_INFINITY) {
-            // A full disk in miniature: writes past the limit fail with EFBIG instead of killing.
-            signal(SIGXFSZ, SIG_IGN);
-            rlimit r{limits.fileSize, limits.fileSize};
-            setrlimit(RLIMIT_FSIZE, &r);
-        }
-        std::vector<char*> argv;
-        for (auto& a : args) argv.push_back(a.data());
-        argv.push_back(nullptr);
-        execv(argv[0], argv.data());
-        _exit(127);
+    testproc::Options o;
+    o.args = {SHADEDIFF_EXE, "ray", (f.in / "scene.json").string(), "-o", output.string(),
+              "--width", std::to_string(kSize), "--height", std::to_string(kSize),
+              "--spp", "16"};
+    o.log = (f.in / "stderr.txt").string();
+    o.redirect = testproc::Redirect::StderrOnly;
+    if (limits.fileSize != RLIM_INFINITY) {
+        // A full disk in miniature: writes past the limit fail with EFBIG instead of killing.
+        o.ignoredSignals = {SIGXFSZ};
+        o.limits = {{RLIMIT_FSIZE, limits.fileSize}};
     }
-    return pid;
+    return testproc::start(o);
 }
 
 // CPU seconds (user + system) the process has used so far, from /proc/PID/stat.
@@ -123,21 +114,15 @@ double cpuSeconds(pid_t pid) {
     return double(utime + stime) / double(sysconf(_SC_CLK_TCK));
 }
 
-// True while the child has not exited (reaps it when it has, storing its status).
-bool running(pid_t pid, int& status) { return waitpid(pid, &status, WNOHANG) == 0; }
-
-int waitExit(pid_t pid) {
-    int status = 0;
-    waitpid(pid, &status, 0);
-    return status;
-}
-
 // Polls (every millisecond, with a generous deadline that only guards against a stuck child)
 // until `ready` holds or the child exits. Returns true when `ready` held with the child alive.
 template <class Pred> bool waitUntil(pid_t pid, int& status, Pred ready) {
     auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
     while (std::chrono::steady_clock::now() < deadline) {
-        if (!running(pid, status)) return false;
+        if (auto ended = testproc::poll(pid)) {
+            status = *ended;
+            return false;
+        }
         if (ready()) return true;
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
@@ -157,7 +142,7 @@ TEST(NothingLost, KillDuringRenderKeepsTheOldOutput) {
     bool killedInRender = waitUntil(pid, status, [&] { return cpuSeconds(pid) >= 1.0 && f.others("image.png").empty(); });
     if (killedInRender) {
         kill(pid, SIGKILL);
-        status = waitExit(pid);
+        status = testproc::wait(pid);
     }
     ASSERT_TRUE(killedInRender) << "the render ended before it was killed (exit status " << status
                                 << "; stderr: " << readFile(f.in / "stderr.txt") << ")";
@@ -180,7 +165,7 @@ TEST(NothingLost, KillDuringWriteNeverTruncatesTheTarget) {
     });
     if (sawTemp) {
         kill(pid, SIGKILL);
-        status = waitExit(pid);
+        status = testproc::wait(pid);
     }
     ASSERT_TRUE(sawTemp) << "no temporary file appeared in the output folder before the process ended "
                             "(exit status " << status << "; stderr: " << readFile(f.in / "stderr.txt") << ")";
@@ -204,7 +189,7 @@ TEST(NothingLost, FailingWriteLeavesNoFile) {
     Limits limits;
     limits.fileSize = 64 * 1024; // the PNG of a 2048^2 render is far bigger
     pid_t pid = startRay(f, target, limits);
-    int status = waitExit(pid);
+    int status = testproc::wait(pid);
     std::string err = readFile(f.in / "stderr.txt");
     ASSERT_TRUE(WIFEXITED(status)) << "not a clean exit; stderr: " << err;
     EXPECT_EQ(WEXITSTATUS(status), 3) << err;
@@ -222,7 +207,7 @@ TEST(NothingLost, FailingWriteKeepsTheOldOutput) {
     Limits limits;
     limits.fileSize = 64 * 1024;
     pid_t pid = startRay(f, target, limits);
-    int status = waitExit(pid);
+    int status = testproc::wait(pid);
     std::string err = readFile(f.in / "stderr.txt");
     ASSERT_TRUE(WIFEXITED(status)) << "not a clean exit; stderr: " << err;
     EXPECT_EQ(WEXITSTATUS(status), 3) << err;

@@ -3,7 +3,6 @@
 // only the jobs not stored, never shows a truncated job file, and ends with the results of an
 // uninterrupted run; --shard K/N + `bench merge` and --jobs 2 give the same results too.
 // A small suite (10 jobs at 64 x 48) written into a fresh folder per test.
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -26,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/bench.h"
+#include "process_support.h"
 
 namespace fs = std::filesystem;
 
@@ -74,36 +74,19 @@ struct Folder {
 // Starts the executable with `args`, stdout and stderr to `log`, `env` added to the environment.
 pid_t start(const std::vector<std::string>& args, const fs::path& log,
             const std::vector<std::pair<std::string, std::string>>& env = {}) {
-    pid_t pid = fork();
-    if (pid == 0) {
-        int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        if (fd >= 0) {
-            dup2(fd, 1);
-            dup2(fd, 2);
-        }
-        setenv("SHADEDIFF_NO_PROGRESS", "1", 1);
-        for (const auto& [k, v] : env) setenv(k.c_str(), v.c_str(), 1);
-        std::vector<std::string> all = {SHADEDIFF_EXE};
-        all.insert(all.end(), args.begin(), args.end());
-        std::vector<char*> argv;
-        for (auto& a : all) argv.push_back(a.data());
-        argv.push_back(nullptr);
-        execv(argv[0], argv.data());
-        _exit(127);
-    }
-    return pid;
-}
-
-int waitStatus(pid_t pid) {
-    int status = 0;
-    waitpid(pid, &status, 0);
-    return status;
+    testproc::Options o;
+    o.args = {SHADEDIFF_EXE};
+    o.args.insert(o.args.end(), args.begin(), args.end());
+    o.log = log.string();
+    o.redirect = testproc::Redirect::StdoutAndStderr;
+    o.env = {{"SHADEDIFF_NO_PROGRESS", "1"}};
+    o.env.insert(o.env.end(), env.begin(), env.end());
+    return testproc::start(o);
 }
 
 // Runs to the end; returns the exit code (128 + signal when killed).
 int run(const std::vector<std::string>& args, const fs::path& log) {
-    int s = waitStatus(start(args, log));
-    return WIFEXITED(s) ? WEXITSTATUS(s) : 128 + WTERMSIG(s);
+    return testproc::exitCode(testproc::wait(start(args, log)));
 }
 
 std::vector<std::string> benchArgs(const Folder& f, const fs::path& out, std::vector<std::string> more = {}) {
@@ -215,7 +198,8 @@ class BenchResume : public testing::Test {
 TEST_F(BenchResume, KilledAfterThreeJobsResumesWithoutRepeatingThem) {
     fs::path out = f_.root / "run";
     Watcher watch(out);
-    int s = waitStatus(start(benchArgs(f_, out), f_.root / "killed.log", {{"SHADEDIFF_BENCH_KILL_AFTER", "3"}}));
+    int s = testproc::wait(
+        start(benchArgs(f_, out), f_.root / "killed.log", {{"SHADEDIFF_BENCH_KILL_AFTER", "3"}}));
     ASSERT_TRUE(WIFSIGNALED(s) && WTERMSIG(s) == SIGKILL) << readFile(f_.root / "killed.log");
     auto before = jobFiles(out);
     ASSERT_EQ(before.size(), 3u);
@@ -260,7 +244,8 @@ TEST_F(BenchResume, KilledFromOutsideAtARandomMomentResumes) {
         int status = 0;
         bool exited = false;
         while (jobFiles(out).size() < waitFor && std::chrono::steady_clock::now() < deadline) {
-            if (waitpid(pid, &status, WNOHANG) == pid) {
+            if (auto ended = testproc::poll(pid)) {
+                status = *ended;
                 exited = true;
                 break;
             }
@@ -269,7 +254,7 @@ TEST_F(BenchResume, KilledFromOutsideAtARandomMomentResumes) {
         ASSERT_FALSE(exited) << "the run ended before the kill: " << readFile(f_.root / "outside.log");
         std::this_thread::sleep_for(std::chrono::microseconds(delayUs));
         ::kill(pid, SIGKILL);
-        status = waitStatus(pid);
+        status = testproc::wait(pid);
         auto before = jobFiles(out);
         if (WIFSIGNALED(status)) {
             EXPECT_LT(before.size(), kJobs);
