@@ -15,7 +15,7 @@ function(shadediff_add_test file)
   elseif(prefix STREQUAL "gl")
     set(libs raster raytracer core)
   elseif(prefix STREQUAL "cmp")
-    set(libs compare raytracer core)
+    set(libs compare raytracer core TBB::tbb) # TBB: tests pin the thread count
   elseif(prefix STREQUAL "pipe")
     set(libs pipeline compare raster raytracer core)
   endif()

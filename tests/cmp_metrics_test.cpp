@@ -1,9 +1,12 @@
 // The comparator's metrics, masks and highlight analysis on images built in code, against closed
 // forms a reader can check by hand.
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <optional>
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include "cmp/analysis.h"
 #include "cmp/compare.h"
@@ -144,6 +147,103 @@ TEST(CmpMetrics, FlipGrowsWithTheError) {
     EXPECT_GT(fs, 0.0);
     EXPECT_GT(fl, fs);
     EXPECT_LE(fl, 1.0);
+}
+
+TEST(CmpMetrics, FlipMapDoesNotDependOnTheThreadCountOrTheTiling) {
+    // The FLIP pipeline cuts the image into tiles by the thread count (bands of rows) and into
+    // columns of at most 1024 (so 1500 wide makes two); each tile filters its own halo. Any
+    // seam or halo error would show as a difference between arenas of 1, 2 and 7 threads.
+    auto a = pattern(1500, 97), b = a;
+    for (size_t i = 0; i < b.r.size(); ++i) b.b[i] = std::fmod(b.b[i] + 0.013f * float(i % 29), 1.0f);
+    std::vector<float> maps[3];
+    int threads[3] = {1, 2, 7};
+    for (int t = 0; t < 3; ++t) {
+        tbb::task_arena arena(threads[t]);
+        arena.execute([&] { maps[t] = cmp::flipMap(a, b); });
+    }
+    for (int t = 1; t < 3; ++t) {
+        ASSERT_EQ(maps[t].size(), maps[0].size());
+        EXPECT_EQ(std::memcmp(maps[t].data(), maps[0].data(), maps[0].size() * sizeof(float)), 0)
+            << threads[t] << " threads";
+    }
+    // Column tiles: the transposed pair (97 wide, one column tile) gives the transposed map, up to
+    // the rounding of filtering in the other order (a seam error would be ~1e-2).
+    auto transpose = [](const cmp::RgbImage& im) {
+        cmp::RgbImage t = constant(im.height, im.width, 0, 0, 0);
+        for (int c = 0; c < 3; ++c)
+            for (int y = 0; y < im.height; ++y)
+                for (int x = 0; x < im.width; ++x)
+                    t.plane(c)[size_t(x) * size_t(im.height) + size_t(y)] = im.plane(c)[size_t(y) * size_t(im.width) + size_t(x)];
+        return t;
+    };
+    std::vector<float> transposed = cmp::flipMap(transpose(a), transpose(b));
+    float worst = 0;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x)
+            worst = std::max(worst, std::fabs(maps[0][size_t(y) * size_t(a.width) + size_t(x)] -
+                                              transposed[size_t(x) * size_t(a.height) + size_t(y)]));
+    EXPECT_LT(worst, 1e-3f);
+}
+
+TEST(CmpMetrics, EveryMetricIsTheSameBitsWhateverTheThreadCount) {
+    // The sums are deterministic reductions: the same splits and joins whichever thread runs what,
+    // so the report is the same to the last bit on every run and machine. An ordinary parallel
+    // reduction splits by the thread count, which the arenas of 1, 2 and 7 threads change.
+    auto a = pattern(700, 500), b = a;
+    for (size_t i = 0; i < b.g.size(); ++i) b.g[i] = std::fmod(b.g[i] + 0.37f * float(i % 5), 1.0f);
+    cmp::Metrics runs[3];
+    int threads[3] = {1, 2, 7};
+    for (int t = 0; t < 3; ++t) {
+        tbb::task_arena arena(threads[t]);
+        arena.execute([&] { runs[t] = all(a, b); });
+    }
+    for (int t = 1; t < 3; ++t)
+        for (cmp::Metric metric : cmp::allMetrics()) {
+            std::optional<double> now = runs[t].get(metric), then = runs[0].get(metric);
+            ASSERT_TRUE(now && then);
+            EXPECT_EQ(std::memcmp(&*now, &*then, sizeof(double)), 0)
+                << cmp::toString(metric) << " with " << threads[t] << " threads: " << *now << " vs " << *then;
+        }
+}
+
+TEST(CmpMetrics, BothStoredFormsOfAnEightBitCodeDecodeAlike) {
+    // An 8-bit code k reaches us as k / 255 or, from OpenImageIO, as k * (1 / 255): one ulp apart
+    // for a third of the codes. Both are the code: the same decode, so FLIP sees identical images.
+    const cmp::SrgbCodes& codes = cmp::srgbCodes();
+    int differing = 0;
+    for (int k = 0; k < 256; ++k) differing += codes.divided[size_t(k)] != codes.multiplied[size_t(k)];
+    EXPECT_GT(differing, 0); // else this test would prove nothing
+    cmp::RgbImage divided = constant(64, 1, 0, 0, 0), multiplied = divided;
+    for (int x = 0; x < 64; ++x) {
+        int k = (x * 97) % 256;
+        for (int c = 0; c < 3; ++c) {
+            divided.plane(c)[size_t(x)] = codes.divided[size_t((k + 40 * c) % 256)];
+            multiplied.plane(c)[size_t(x)] = codes.multiplied[size_t((k + 40 * c) % 256)];
+        }
+    }
+    cmp::RgbImage a = divided, b = multiplied;
+    cmp::srgbToLinear(a);
+    cmp::srgbToLinear(b);
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(a.plane(c), b.plane(c));
+    for (int x = 0; x < 64; ++x) EXPECT_EQ(a.r[size_t(x)], cmp::srgbToLinear(divided.r[size_t(x)]));
+    std::vector<float> map = cmp::flipMap(divided, multiplied, 0, true, true);
+    for (float v : map) EXPECT_EQ(v, 0.0f);
+}
+
+TEST(CmpMetrics, FlipAtAHighViewingResolutionHasWideFilters) {
+    // 300 pixels per degree: the blue-yellow CSF reaches 41 pixels and the feature filters 37;
+    // identical images still give 0, and a small edge difference stays in (0, 1].
+    auto a = pattern(200, 150), b = a;
+    for (size_t i = 0; i < b.r.size(); ++i) b.r[i] = std::min(1.0f, b.r[i] + 0.05f);
+    for (float v : cmp::flipMap(a, a, 300.0)) ASSERT_EQ(v, 0.0f);
+    std::vector<float> map = cmp::flipMap(a, b, 300.0);
+    double mean = 0;
+    for (float v : map) {
+        ASSERT_GE(v, 0.0f);
+        ASSERT_LE(v, 1.0f);
+        mean += v;
+    }
+    EXPECT_GT(mean / double(map.size()), 0.0);
 }
 
 TEST(CmpMetrics, MaskRestrictsThePixels) {

@@ -40,7 +40,7 @@ double maskedMean(const std::vector<float>& map, const Mask& mask) {
         double sum = 0;
         size_t n = 0;
     };
-    Acc a = tbb::parallel_reduce(
+    Acc a = tbb::parallel_deterministic_reduce(
         tbb::blocked_range<size_t>(0, map.size(), 1 << 15), Acc{},
         [&](const tbb::blocked_range<size_t>& r, Acc acc) {
             for (size_t i = r.begin(); i < r.end(); ++i)

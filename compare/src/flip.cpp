@@ -1,9 +1,16 @@
 // LDR-FLIP (Andersson, Nilsson, Akenine-Moller, Oskarsson, Astrom, Fairchild, "FLIP: A Difference
 // Evaluator for Alternating Images", HPG 2020), as the v1.x reference tool computes it, step by step.
-// Inputs here are linear RGB in [0, 1] (the caller decodes 8-bit sRGB and clamps float images).
-// Every 2-D filter of the method is a sum of separable Gaussian products, so each is applied as a
-// horizontal then a vertical 1-D pass, rows in parallel (TBB). Borders replicate the edge pixel, as
+// Each input is read as linear RGB in [0, 1]: an 8-bit sRGB file through the sRGB decode, a float
+// file clamped (NaN as 0). Every 2-D filter of the method is a sum of separable Gaussian products,
+// so each is applied as a horizontal then a vertical 1-D pass. Borders replicate the edge pixel, as
 // the reference implementation does.
+//
+// How it runs: the image is cut into tiles (bands of rows by bands of columns), one TBB task each.
+// A task streams its rows: each source row is decoded and filtered along x into a ring of the last
+// 2R+1 rows (R the largest filter radius), and each output row is filtered along y from the ring,
+// converted to L*a*b* and compared at once; so no intermediate plane ever exists whole and the
+// ring stays in the core's cache. The result of a pixel does not depend on the tiling, the thread
+// count or the vector width (see "Determinism" below).
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -14,6 +21,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "cmp/metrics.h"
 #include "core/error.h"
@@ -57,15 +65,10 @@ inline void rgbToXyz(const ColorMatrices& c, float r, float g, float b, float xy
     for (int i = 0; i < 3; ++i) xyz[i] = float(m[i][0] * r + m[i][1] * g + m[i][2] * b);
 }
 
-inline void xyzToRgb(const ColorMatrices& c, const float xyz[3], float rgb[3]) {
-    const auto& m = c.rgbFromXyz;
-    for (int i = 0; i < 3; ++i) rgb[i] = float(m[i][0] * xyz[0] + m[i][1] * xyz[1] + m[i][2] * xyz[2]);
-}
-
 // The cube root of t > 0 rounded to float: a bit-level first guess (within 4%) refined by two
 // Halley steps in double (error ~e^3 each: 4e-2 -> 6e-5 -> 2e-13), so the float result is the
-// correctly rounded root, as std::cbrt's is to within an ulp. Unlike the libm call it has no
-// branch, so the colour loops vectorize.
+// correctly rounded root, as std::cbrt's is to within an ulp. (colourRow, the per-pixel path,
+// takes the same steps in float.)
 inline float cubeRoot(float t) {
     uint32_t bits = std::bit_cast<uint32_t>(t);
     double x = double(std::bit_cast<float>(bits / 3u + 709921077u)); // exponent / 3, mantissa blended
@@ -77,7 +80,8 @@ inline float cubeRoot(float t) {
     return float(x);
 }
 
-// CIE L*a*b* of a linear RGB colour, relative to the D65 white of the sRGB primaries.
+// CIE L*a*b* of a linear RGB colour, relative to the D65 white of the sRGB primaries (used for the
+// largest colour difference of step 5; colourRow is the per-pixel path).
 inline void rgbToLab(const ColorMatrices& c, float r, float g, float b, float lab[3]) {
     float xyz[3];
     rgbToXyz(c, r, g, b, xyz);
@@ -108,72 +112,121 @@ inline float hyab(const float a[3], const float b[3]) {
     return std::fabs(dl) + std::sqrt(da * da + db * db);
 }
 
-// --- Separable filtering with replicated borders ---
-// Every 2-D filter is applied as a horizontal pass over whole rows (one plane per 1-D kernel) and
-// a vertical pass that reads 2r+1 of those rows per output row. Both inner loops keep a block of
-// 32 outputs in vector registers and add the taps in kernel order starting from 0: the same sums,
-// in the same order, as a plain tap-by-tap accumulation, so the result does not depend on the
-// vector width. The loops are built twice, for AVX2 and for the baseline (SSE2), and the loader
-// picks one for the CPU; AVX2 alone, not AVX-512 or FMA, whose fused multiply-adds would round
-// differently.
-using Kernel = std::vector<float>; // odd length, centre at size / 2
+// --- Determinism ---
+// The inner loops work on blocks of 8 to 32 columns in GCC generic vectors (F8: one AVX or two SSE
+// registers; D8: one AVX-512, two AVX or four SSE registers) and are built for AVX-512, AVX2 and
+// the SSE2 baseline, the loader picking one for the CPU. Every column goes through the same
+// operations in the same order (rows are padded to whole blocks, so there is no scalar tail), and
+// the file is compiled without floating-point contraction (compare/CMakeLists.txt), so the bits
+// are the same on every x86-64 CPU (checked by building it for each of the three alone: the same
+// maps to the bit on the benchmark pair).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define SD_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#define SD_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define SD_VECTOR_CLONES
 #endif
-using F8 = float __attribute__((vector_size(32))); // GCC generic vector: two SSE or one AVX register
-constexpr int kBlock = 32;                          // outputs per register block: four F8
+using F8 = float __attribute__((vector_size(32)));
+using D8 = double __attribute__((vector_size(64)));
+using U8 = uint32_t __attribute__((vector_size(32)));
+using I8 = int32_t __attribute__((vector_size(32)));
+using L8 = int64_t __attribute__((vector_size(64)));
+constexpr int kBlock = 32; // rows are padded to whole blocks of 32 columns: four F8
 
-// dst[x] = sum_j k[j] src[x + j] for x in [0, width); src holds width + taps - 1 values.
-SD_VECTOR_CLONES void convolveRow(const float* src, const float* k, int taps, float* dst, int width) {
-    int x = 0;
-    for (; x + kBlock <= width; x += kBlock) {
-        F8 acc[4] = {};
-        for (int j = 0; j < taps; ++j) {
-            const float w = k[j];
-            for (int v = 0; v < 4; ++v) {
-                F8 s;
-                std::memcpy(&s, src + x + j + 8 * v, sizeof s);
-                acc[v] += w * s;
+[[gnu::always_inline]] inline F8 load8(const float* p) {
+    F8 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+[[gnu::always_inline]] inline void store8(float* p, F8 v) { std::memcpy(p, &v, sizeof v); }
+template <class To, class From> [[gnu::always_inline]] inline To bits(From v) {
+    static_assert(sizeof(To) == sizeof(From));
+    To t;
+    std::memcpy(&t, &v, sizeof t);
+    return t;
+}
+[[gnu::always_inline]] inline D8 toD(F8 v) { return __builtin_convertvector(v, D8); }
+[[gnu::always_inline]] inline F8 toF(D8 v) { return __builtin_convertvector(v, F8); }
+[[gnu::always_inline]] inline F8 abs8(F8 v) { return bits<F8>(bits<U8>(v) & 0x7fffffffu); }
+[[gnu::always_inline]] inline F8 sqrt8(F8 v) { // lane by lane: the vectorizer makes it one sqrtps
+    F8 r;
+    for (int i = 0; i < 8; ++i) r[i] = std::sqrt(v[i]);
+    return r;
+}
+
+// --- One-dimensional filters given by their halves ---
+// The kernels of the method are even (Gaussians, the second derivative) or odd (the first
+// derivative), so each is stored as its half h[d], d = 0 .. r, the tap at offset +d, and applied as
+//   even: out[x] = sum_{d = r .. 1} h[d] (in[x - d] + in[x + d]) + h[0] in[x]
+//   odd:  out[x] = sum_{d = r .. 1} h[d] (in[x + d] - in[x - d])
+// (a correlation, as the reference tool's), the far taps first. `rows[r + d]` is the input at
+// offset d: rows of the ring for the vertical pass, the same row shifted by d for the horizontal
+// one. N kernels on the same input share its loads; bit i of OddMask says kernel i is odd.
+struct Half {
+    std::vector<float> h; // h[0] = centre
+    int radius() const { return int(h.size()) - 1; }
+};
+
+template <int N, unsigned OddMask>
+[[gnu::always_inline]] inline void correlate(const float* const* rows, int r, const float* const* halves,
+                                             float* const* out, int n) {
+    constexpr int V = N <= 2 ? 4 : 2; // F8 per block and kernel: as many accumulators as registers allow
+    for (int x = 0; x < n; x += 8 * V) {
+        F8 acc[N][V] = {};
+        for (int d = r; d >= 1; --d) {
+            const float* lo = rows[r - d] + x;
+            const float* hi = rows[r + d] + x;
+            for (int v = 0; v < V; ++v) {
+                F8 a = load8(lo + 8 * v), b = load8(hi + 8 * v);
+                F8 sum = a + b, diff = b - a;
+                for (int i = 0; i < N; ++i) acc[i][v] += halves[i][d] * (((OddMask >> i) & 1u) ? diff : sum);
             }
         }
-        std::memcpy(dst + x, acc, sizeof acc);
-    }
-    for (; x < width; ++x) {
-        float acc = 0;
-        for (int j = 0; j < taps; ++j) acc += k[j] * src[x + j];
-        dst[x] = acc;
+        for (int v = 0; v < V; ++v) {
+            F8 centre = load8(rows[r] + x + 8 * v);
+            for (int i = 0; i < N; ++i) {
+                if (!((OddMask >> i) & 1u)) acc[i][v] += halves[i][0] * centre;
+                store8(out[i] + x + 8 * v, acc[i][v]);
+            }
+        }
     }
 }
 
-// dst[x] = sum_j k[j] rows[j][x] for x in [0, width).
-SD_VECTOR_CLONES void combineRows(const float* const* rows, const float* k, int taps, float* dst, int width) {
-    int x = 0;
-    for (; x + kBlock <= width; x += kBlock) {
-        F8 acc[4] = {};
-        for (int j = 0; j < taps; ++j) {
-            const float w = k[j];
-            for (int v = 0; v < 4; ++v) {
-                F8 s;
-                std::memcpy(&s, rows[j] + x + 8 * v, sizeof s);
-                acc[v] += w * s;
-            }
-        }
-        std::memcpy(dst + x, acc, sizeof acc);
-    }
-    for (; x < width; ++x) {
-        float acc = 0;
-        for (int j = 0; j < taps; ++j) acc += k[j] * rows[j][x];
-        dst[x] = acc;
-    }
+SD_VECTOR_CLONES void correlateEven(const float* const* rows, int r, const float* h, float* out, int n) {
+    correlate<1, 0u>(rows, r, &h, &out, n);
+}
+SD_VECTOR_CLONES void correlateEvenEven(const float* const* rows, int r, const float* const* h, float* const* out,
+                                        int n) {
+    correlate<2, 0u>(rows, r, h, out, n);
+}
+SD_VECTOR_CLONES void correlateOddEven(const float* const* rows, int r, const float* const* h, float* const* out,
+                                       int n) {
+    correlate<2, 1u>(rows, r, h, out, n);
+}
+SD_VECTOR_CLONES void correlateEvenOddEven(const float* const* rows, int r, const float* const* h,
+                                           float* const* out, int n) {
+    correlate<3, 2u>(rows, r, h, out, n);
 }
 
-// Copies row `src` into `padded` with r replicated values on each side.
-void padRow(const float* src, int width, int r, float* padded) {
-    for (int i = 0; i < r; ++i) padded[i] = src[0];
-    std::copy(src, src + width, padded + r);
-    for (int i = 0; i < r; ++i) padded[r + width + i] = src[width - 1];
+// Element-wise row operations of the pipeline, eight values at a time. n: a multiple of 8.
+SD_VECTOR_CLONES void weightedSumRow(float w0, const float* a, float w1, const float* b, float* out, int n) {
+    for (int x = 0; x < n; x += 8) store8(out + x, w0 * load8(a + x) + w1 * load8(b + x));
+}
+SD_VECTOR_CLONES void scaleRow(float w, const float* a, float* out, int n) {
+    for (int x = 0; x < n; x += 8) store8(out + x, w * load8(a + x));
+}
+SD_VECTOR_CLONES void magnitudeRow(const float* a, const float* b, float* out, int n) {
+    for (int x = 0; x < n; x += 8) {
+        F8 u = load8(a + x), v = load8(b + x);
+        store8(out + x, sqrt8(u * u + v * v));
+    }
+}
+SD_VECTOR_CLONES void clampUnitRow(float* v, int n) { // NaN -> 0, then [0, 1]
+    const F8 zero = {}, one = zero + 1.0f;
+    for (int x = 0; x < n; x += 8) {
+        F8 u = load8(v + x);
+        u = u == u ? u : zero;
+        store8(v + x, u < zero ? zero : (u > one ? one : u));
+    }
 }
 
 // --- Step 2 filters: the contrast sensitivity functions (CSF) ---
@@ -193,37 +246,37 @@ int csfRadius(double ppd) {
     return int(std::ceil(3.0 * std::sqrt(maxB / (2.0 * M_PI * M_PI)) * ppd));
 }
 
-// The separable terms of one CSF: weight_t * (k_t (x) k_t), k_t normalized to sum 1, sum weight_t = 1.
-struct SeparableSum {
-    std::vector<Kernel> kernels;
-    std::vector<float> weights;
+// One separable term of a CSF: weight * (k (x) k), k normalized to sum 1; the weights sum to 1.
+struct CsfTerm {
+    int channel; // 0 = Y, 1 = Cx, 2 = Cz
+    Half kernel;
+    float weight;
 };
 
-SeparableSum csfFilter(const CsfParams& p, double ppd) {
+void addCsfTerms(const CsfParams& p, int channel, double ppd, std::vector<CsfTerm>& terms) {
     int r = csfRadius(ppd);
     double dx = 1.0 / ppd;
-    SeparableSum out;
     std::vector<double> termSums;
+    size_t first = terms.size();
     for (int t = 0; t < 2; ++t) {
         double a = t == 0 ? p.a1 : p.a2, b = t == 0 ? p.b1 : p.b2;
         if (a == 0) continue;
-        std::vector<double> g(size_t(2 * r + 1));
-        double sum = 0;
-        for (int i = -r; i <= r; ++i) {
-            double x = i * dx;
-            g[size_t(i + r)] = std::exp(-M_PI * M_PI * x * x / b);
-            sum += g[size_t(i + r)];
+        std::vector<double> g(size_t(r + 1));
+        for (int d = 0; d <= r; ++d) {
+            double x = d * dx;
+            g[size_t(d)] = std::exp(-M_PI * M_PI * x * x / b);
         }
-        Kernel k(g.size());
-        for (size_t i = 0; i < g.size(); ++i) k[i] = float(g[i] / sum);
-        out.kernels.push_back(k);
+        double sum = 0; // over the whole kernel, -r .. r
+        for (int i = -r; i <= r; ++i) sum += g[size_t(std::abs(i))];
+        Half k;
+        for (double v : g) k.h.push_back(float(v / sum));
+        terms.push_back({channel, k, 0.0f});
         // The 2-D term sums to a sqrt(pi / b) (sum g)^2 before the joint normalization.
         termSums.push_back(a * std::sqrt(M_PI / b) * sum * sum);
     }
     double total = 0;
     for (double s : termSums) total += s;
-    for (double s : termSums) out.weights.push_back(float(s / total));
-    return out;
+    for (size_t t = 0; t < termSums.size(); ++t) terms[first + t].weight = float(termSums[t] / total);
 }
 
 // --- Step 6 filters: edge and point detectors ---
@@ -231,310 +284,448 @@ SeparableSum csfFilter(const CsfParams& p, double ppd) {
 // peak-to-trough width w = 0.082 degrees of human edge detection: sd = 0.5 w ppd pixels, radius
 // ceil(3 sd). The 2-D x-filter is h(x) g(y); its negative weights are scaled to sum -1 and its
 // positive ones to +1. The sign depends on x alone, so the scaling stays separable:
-// h'(x) = h(x) / sum_{h<0}|h| or h(x) / sum_{h>0} h, times g(y) / sum g.
+// h'(x) = h(x) / sum_{h<0}|h| or h(x) / sum_{h>0} h, times g(y) / sum g. (The first derivative is
+// odd: both of its sign sums are the same sum, taken once over x > 0.)
 struct FeatureKernels {
-    Kernel gauss, edge, point;
+    Half gauss, edge, point;
 };
 
 FeatureKernels featureKernels(double ppd) {
     constexpr double kW = 0.082;
     double sd = 0.5 * kW * ppd;
     int r = int(std::ceil(3.0 * sd));
-    std::vector<double> g, e, p;
-    for (int i = -r; i <= r; ++i) {
-        double x = i;
-        double gi = std::exp(-(x * x) / (2.0 * sd * sd));
-        g.push_back(gi);
-        e.push_back(-x * gi);
-        p.push_back((x * x / (sd * sd) - 1.0) * gi);
+    std::vector<double> g, e, p; // offsets 0 .. r
+    for (int d = 0; d <= r; ++d) {
+        double x = d;
+        double gd = std::exp(-(x * x) / (2.0 * sd * sd));
+        g.push_back(gd);
+        e.push_back(-x * gd);
+        p.push_back((x * x / (sd * sd) - 1.0) * gd);
     }
-    double gSum = 0;
-    for (double v : g) gSum += v;
-    auto normalizeSigned = [&](const std::vector<double>& h) {
-        double pos = 0, neg = 0;
-        for (double v : h) (v > 0 ? pos : neg) += std::fabs(v);
-        Kernel k(h.size());
-        // With g normalized to sum 1 along y, each sign's 2-D sum is that sign's sum in h.
-        for (size_t i = 0; i < h.size(); ++i) k[i] = float(h[i] < 0 ? h[i] / neg : (h[i] > 0 ? h[i] / pos : 0.0));
-        return k;
-    };
-    FeatureKernels f;
-    f.gauss.resize(g.size());
-    for (size_t i = 0; i < g.size(); ++i) f.gauss[i] = float(g[i] / gSum);
-    f.edge = normalizeSigned(e);
-    f.point = normalizeSigned(p);
-    return f;
-}
-
-
-// Step 3: the CSF-filtered YCxCz back to linear RGB, clamped to the unit cube (the filtered colour
-// may leave the gamut); step 4: to CIE L*a*b*, then the Hunt adjustment (a*, b* scaled by 0.01 L*).
-// Blocks of eight pixels in generic vectors (the matrices in double, as the scalar path does, so
-// both give the same bits), the rest through the scalar functions.
-using D8 = double __attribute__((vector_size(64)));
-using U8 = uint32_t __attribute__((vector_size(32)));
-
-SD_VECTOR_CLONES void colourRow(const float* fy, const float* fcx, const float* fcz, int w, float* l, float* a,
-                                float* b) {
-    const ColorMatrices& cm = colorMatrices();
-    const float wx = float(cm.white[0]), wy = float(cm.white[1]), wz = float(cm.white[2]);
-    const auto& m = cm.rgbFromXyz;
-    const auto& n = cm.xyzFromRgb;
-    constexpr float kDelta = 6.0f / 29.0f;
-    constexpr float kDeltaCube = kDelta * kDelta * kDelta;
-    constexpr float kFactor = 1.0f / (3.0f * kDelta * kDelta);
-    const F8 zero = {}, one = zero + 1.0f, deltaCube = zero + kDeltaCube;
-    auto load = [](const float* p) {
-        F8 v;
-        std::memcpy(&v, p, sizeof v);
-        return v;
-    };
-    auto toD = [](F8 v) { return __builtin_convertvector(v, D8); };
-    auto toF = [](D8 v) { return __builtin_convertvector(v, F8); };
-    auto unit = [&](F8 v) { return v < zero ? zero : (v > one ? one : v); };
-    auto f = [&](F8 t) { // the L*a*b* f(t), cube root as cubeRoot() above
-        F8 c = t > deltaCube ? t : deltaCube;
-        U8 bits;
-        std::memcpy(&bits, &c, sizeof bits);
-        bits = bits / 3u + 709921077u;
-        F8 guess;
-        std::memcpy(&guess, &bits, sizeof guess);
-        D8 x = toD(guess), td = toD(c);
-        for (int i = 0; i < 2; ++i) {
-            D8 x3 = x * x * x;
-            x *= (x3 + 2.0 * td) / (2.0 * x3 + td);
+    // Sums over the whole kernel, -r .. r.
+    auto fullSums = [&](const std::vector<double>& h, double& pos, double& neg) {
+        pos = neg = 0;
+        for (int i = -r; i <= r; ++i) {
+            double v = h[size_t(std::abs(i))];
+            (v > 0 ? pos : neg) += std::fabs(v);
         }
-        return t > deltaCube ? toF(x) : kFactor * t + 4.0f / 29.0f;
     };
-    int x = 0;
-    for (; x + 8 <= w; x += 8) {
-        F8 yy = (load(fy + x) + 16.0f) / 116.0f;
-        D8 X = toD((yy + load(fcx + x) / 500.0f) * wx), Y = toD(yy * wy), Z = toD((yy - load(fcz + x) / 200.0f) * wz);
-        D8 r = toD(unit(toF(m[0][0] * X + m[0][1] * Y + m[0][2] * Z)));
-        D8 g = toD(unit(toF(m[1][0] * X + m[1][1] * Y + m[1][2] * Z)));
-        D8 bb = toD(unit(toF(m[2][0] * X + m[2][1] * Y + m[2][2] * Z)));
-        F8 f0 = f(toF(n[0][0] * r + n[0][1] * g + n[0][2] * bb) / wx);
-        F8 f1 = f(toF(n[1][0] * r + n[1][1] * g + n[1][2] * bb) / wy);
-        F8 f2 = f(toF(n[2][0] * r + n[2][1] * g + n[2][2] * bb) / wz);
-        F8 lv = 116.0f * f1 - 16.0f;
-        F8 av = (0.01f * lv) * (500.0f * (f0 - f1)), bv = (0.01f * lv) * (200.0f * (f1 - f2));
-        std::memcpy(l + x, &lv, sizeof lv);
-        std::memcpy(a + x, &av, sizeof av);
-        std::memcpy(b + x, &bv, sizeof bv);
-    }
-    for (; x < w; ++x) {
-        float yy = (fy[x] + 16.0f) / 116.0f;
-        float xyz[3] = {(yy + fcx[x] / 500.0f) * wx, yy * wy, (yy - fcz[x] / 200.0f) * wz};
-        float rgb[3];
-        xyzToRgb(cm, xyz, rgb);
-        for (float& c : rgb) c = std::clamp(c, 0.0f, 1.0f);
-        float lab[3];
-        rgbToLab(cm, rgb[0], rgb[1], rgb[2], lab);
-        huntAdjust(lab);
-        l[x] = lab[0];
-        a[x] = lab[1];
-        b[x] = lab[2];
-    }
+    double gSum, unused;
+    fullSums(g, gSum, unused);
+    FeatureKernels f;
+    for (double v : g) f.gauss.h.push_back(float(v / gSum));
+    double edgeSum = 0; // sum over x > 0 of |e|, the same for either sign
+    for (int d = 1; d <= r; ++d) edgeSum += std::fabs(e[size_t(d)]);
+    for (double v : e) f.edge.h.push_back(float(v / edgeSum));
+    double pos, neg;
+    fullSums(p, pos, neg);
+    for (double v : p) f.point.h.push_back(float(v < 0 ? v / neg : (v > 0 ? v / pos : 0.0)));
+    return f;
 }
 
 // Every kernel of the method for one viewing distance.
 struct Filters {
-    struct Term {
-        int channel;   // 0 = Y, 1 = Cx, 2 = Cz
-        Kernel kernel; // the 1-D factor, used along x and then along y
-        float weight;  // the term's share of the channel's CSF
-    };
-    std::vector<Term> csf; // A, then RG, then BY terms
+    std::vector<CsfTerm> csf; // A, then RG, then BY terms
     int csfRadius = 0;
     FeatureKernels features;
     int featureRadius = 0;
+    int radius = 0; // the largest
 };
 
 Filters makeFilters(double ppd) {
     Filters f;
-    const CsfParams* params[3] = {&kCsfA, &kCsfRG, &kCsfBY};
-    for (int c = 0; c < 3; ++c) {
-        SeparableSum s = csfFilter(*params[c], ppd);
-        for (size_t t = 0; t < s.kernels.size(); ++t) f.csf.push_back({c, s.kernels[t], s.weights[t]});
-    }
+    addCsfTerms(kCsfA, 0, ppd, f.csf);
+    addCsfTerms(kCsfRG, 1, ppd, f.csf);
+    addCsfTerms(kCsfBY, 2, ppd, f.csf);
     f.csfRadius = csfRadius(ppd);
     f.features = featureKernels(ppd);
-    f.featureRadius = int(f.features.gauss.size()) / 2;
+    f.featureRadius = f.features.gauss.radius();
+    f.radius = std::max(f.csfRadius, f.featureRadius);
+    for (const CsfTerm& t : f.csf) SD_CHECK(t.kernel.radius() == f.csfRadius);
+    SD_CHECK(f.features.edge.radius() == f.featureRadius && f.features.point.radius() == f.featureRadius);
     return f;
 }
 
-// Rows [first, first + rows) of one image after the horizontal passes: a band per CSF term, and
-// the normalized achromatic channel filtered along x by the Gaussian, its first and its second
-// derivative.
-struct RowFiltered {
-    std::vector<std::vector<float>> csf;
-    std::vector<float> gauss, edge, point;
-    int first = 0;
-    void resize(size_t terms, size_t values) {
-        csf.resize(terms);
-        for (auto* v : {&gauss, &edge, &point}) v->resize(values);
-        for (auto& v : csf) v.resize(values);
-    }
-};
+// --- Steps 1, 3 and 4 on rows of pixels ---
 
-// Steps 1 and 2 (horizontal half) and step 6 (horizontal half) for rows [y0, y1) of one image.
-void filterImageRows(const RgbImage& img, const Filters& f, RowFiltered& out, int y0, int y1) {
-    const int w = img.width, rc = f.csfRadius, rf = f.featureRadius;
-    const ColorMatrices cm = colorMatrices();
+// The 8-bit code whose stored value is exactly v (either form of srgbCodes()), or -1.
+[[gnu::always_inline]] inline int codeOf(float v, const SrgbCodes& t) {
+    float c = v * 255.0f;
+    bool inRange = c >= 0.0f && c <= 255.0f; // false for NaN
+    int code = inRange ? int(c + 0.5f) : 0;
+    return inRange && (t.divided[size_t(code)] == v || t.multiplied[size_t(code)] == v) ? code : -1;
+}
+
+// The table part of the decode, eight values at a time; returns whether some value is no code and
+// still needs the formula. n: a multiple of 8.
+SD_VECTOR_CLONES bool decodeCodes(float* v, int n, const SrgbCodes& t) {
+    const F8 zero = {};
+    I8 missed = {};
+    for (int x = 0; x < n; x += 8) {
+        F8 value = load8(v + x), c = value * 255.0f;
+        I8 inRange = (c >= zero) & (c <= zero + 255.0f); // false for NaN
+        I8 code = __builtin_convertvector(inRange ? c + 0.5f : zero, I8);
+        F8 k = __builtin_convertvector(code, F8); // the two stored forms, as srgbCodes() computes them
+        F8 linear;
+        for (int i = 0; i < 8; ++i) linear[i] = t.linear[size_t(code[i])];
+        I8 hit = inRange & ((k / 255.0f == value) | (k * (1.0f / 255.0f) == value));
+        missed |= ~hit;
+        store8(v + x, hit ? linear : value);
+    }
+    int any = 0;
+    for (int i = 0; i < 8; ++i) any |= missed[i];
+    return any != 0;
+}
+
+// The FLIP input of one row span: an 8-bit sRGB value through the decode (srgbCodes()'s table for
+// the 256 codes, as srgbToLinear(RgbImage&) does; any other value through the formula), then
+// every value clamped to [0, 1], NaN as 0. Source column x0 + i for i in [0, n), replicated past the borders;
+// n: a multiple of 8.
+void flipInputSpan(const float* row, int width, int x0, int n, bool srgb, float* out) {
+    int left = std::clamp(-x0, 0, n), right = std::clamp(x0 + n - width, 0, n - left);
+    std::fill(out, out + left, row[0]);
+    std::copy(row + x0 + left, row + x0 + n - right, out + left);
+    std::fill(out + n - right, out + n, row[width - 1]);
+    if (srgb) {
+        const SrgbCodes& t = srgbCodes();
+        if (decodeCodes(out, n, t))
+            for (int i = 0; i < n; ++i) {
+                float stored = row[std::clamp(x0 + i, 0, width - 1)];
+                if (codeOf(stored, t) < 0) out[i] = srgbToLinear(stored);
+            }
+    }
+    clampUnitRow(out, n);
+}
+
+// Step 1: linear RGB -> XYZ -> YCxCz, the opponent space whose axes are linear in XYZ (so the CSF
+// filtering of step 2 is meaningful): Y = 116 Y/Yw - 16, Cx = 500 (X/Xw - Y/Yw), Cz = 200 (Y/Yw -
+// Z/Zw); and the achromatic channel normalized to [0, 1], yn = (Y + 16) / 116, that step 6's edge
+// and point detectors see. In float, as the reference tool; n: a multiple of 8.
+SD_VECTOR_CLONES void opponentRow(const float* r, const float* g, const float* b, int n, float* y, float* cx,
+                                  float* cz, float* yn) {
+    const ColorMatrices& cm = colorMatrices();
+    float m[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) m[i][j] = float(cm.xyzFromRgb[i][j]);
     const float wx = float(cm.white[0]), wy = float(cm.white[1]), wz = float(cm.white[2]);
-    std::vector<float> opp[3], padded[3];
-    std::vector<float> yn(static_cast<size_t>(w)), ynPadded(static_cast<size_t>(w + 2 * rf));
-    for (int c = 0; c < 3; ++c) {
-        opp[c].resize(size_t(w));
-        padded[c].resize(size_t(w + 2 * rc));
-    }
-    for (int y = y0; y < y1; ++y) {
-        size_t src = size_t(y) * size_t(w), row = size_t(y - out.first) * size_t(w);
-        const float *r = &img.r[src], *g = &img.g[src], *b = &img.b[src];
-        // Step 1: linear RGB -> XYZ -> YCxCz, the opponent space whose axes are linear in XYZ (so
-        // the CSF filtering of step 2 is meaningful): Y = 116 Y/Yw - 16, Cx = 500 (X/Xw - Y/Yw),
-        // Cz = 200 (Y/Yw - Z/Zw).
-        for (int x = 0; x < w; ++x) {
-            float xyz[3];
-            rgbToXyz(cm, r[x], g[x], b[x], xyz);
-            float xn = xyz[0] / wx, ynorm = xyz[1] / wy, zn = xyz[2] / wz;
-            opp[0][size_t(x)] = 116.0f * ynorm - 16.0f;
-            opp[1][size_t(x)] = 500.0f * (xn - ynorm);
-            opp[2][size_t(x)] = 200.0f * (ynorm - zn);
-        }
-        // Step 2, along x: each CSF term's 1-D factor on its opponent channel.
-        for (int c = 0; c < 3; ++c) padRow(opp[c].data(), w, rc, padded[c].data());
-        for (size_t t = 0; t < f.csf.size(); ++t) {
-            const Kernel& k = f.csf[t].kernel;
-            int kr = int(k.size()) / 2;
-            convolveRow(padded[size_t(f.csf[t].channel)].data() + (rc - kr), k.data(), int(k.size()),
-                        &out.csf[t][row], w);
-        }
-        // Step 6, along x: the achromatic channel of the unfiltered image normalized to [0, 1] as
-        // (Y + 16) / 116, through the Gaussian (for the y-derivative filters) and the first and
-        // second derivatives along x.
-        for (int x = 0; x < w; ++x) yn[size_t(x)] = (opp[0][size_t(x)] + 16.0f) / 116.0f;
-        padRow(yn.data(), w, rf, ynPadded.data());
-        int taps = 2 * rf + 1;
-        convolveRow(ynPadded.data(), f.features.gauss.data(), taps, &out.gauss[row], w);
-        convolveRow(ynPadded.data(), f.features.edge.data(), taps, &out.edge[row], w);
-        convolveRow(ynPadded.data(), f.features.point.data(), taps, &out.point[row], w);
+    for (int x = 0; x < n; x += 8) {
+        F8 R = load8(r + x), G = load8(g + x), B = load8(b + x);
+        F8 xn = (m[0][0] * R + m[0][1] * G + m[0][2] * B) / wx;
+        F8 ynorm = (m[1][0] * R + m[1][1] * G + m[1][2] * B) / wy;
+        F8 zn = (m[2][0] * R + m[2][1] * G + m[2][2] * B) / wz;
+        F8 yv = 116.0f * ynorm - 16.0f;
+        store8(y + x, yv);
+        store8(cx + x, 500.0f * (xn - ynorm));
+        store8(cz + x, 200.0f * (ynorm - zn));
+        store8(yn + x, (yv + 16.0f) / 116.0f);
     }
 }
 
-// Row y of one image after the vertical passes: Hunt-adjusted L*a*b* of the CSF-filtered image,
-// and the edge and point magnitudes.
-struct RowResult {
-    std::vector<float> l, a, b, edge, point;
-    std::vector<float> fy, fcx, fcz, tmp, t0, t1; // scratch
-    std::vector<const float*> rows;
-    explicit RowResult(int w) {
-        for (auto* v : {&l, &a, &b, &edge, &point, &fy, &fcx, &fcz, &tmp, &t0, &t1}) v->resize(size_t(w));
+// Step 3: the CSF-filtered YCxCz back to linear RGB, clamped to the unit cube (the filtered colour
+// may leave the gamut); step 4: to CIE L*a*b*, then the Hunt adjustment (a*, b* scaled by 0.01 L*).
+// The operations of xyzToRgb, rgbToLab and huntAdjust in float, eight pixels at a time; the cube
+// root is cubeRoot's bit-level guess refined by two Halley steps in float, within 3 ulp of
+// std::cbrt (checked over every float of [(6/29)^3, 1.2]). n: a multiple of 8.
+SD_VECTOR_CLONES void colourRow(const float* fy, const float* fcx, const float* fcz, int n, float* l, float* a,
+                                float* b) {
+    const ColorMatrices& cm = colorMatrices();
+    const float wx = float(cm.white[0]), wy = float(cm.white[1]), wz = float(cm.white[2]);
+    float m[3][3], k[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            m[i][j] = float(cm.rgbFromXyz[i][j]);
+            k[i][j] = float(cm.xyzFromRgb[i][j]);
+        }
+    constexpr float kDelta = 6.0f / 29.0f;
+    constexpr float kDeltaCube = kDelta * kDelta * kDelta;
+    constexpr float kFactor = 1.0f / (3.0f * kDelta * kDelta);
+    const F8 zero = {}, one = zero + 1.0f, deltaCube = zero + kDeltaCube;
+    auto unit = [&](F8 v) { return v < zero ? zero : (v > one ? one : v); };
+    auto f = [&](F8 t) { // the L*a*b* f(t)
+        F8 c = t > deltaCube ? t : deltaCube;
+        F8 x = bits<F8>(bits<U8>(c) / 3u + 709921077u);
+        for (int i = 0; i < 2; ++i) {
+            F8 x3 = x * x * x;
+            x *= (x3 + 2.0f * c) / (2.0f * x3 + c);
+        }
+        return t > deltaCube ? x : kFactor * t + 4.0f / 29.0f;
+    };
+    for (int x = 0; x < n; x += 8) {
+        F8 yy = (load8(fy + x) + 16.0f) / 116.0f;
+        F8 X = (yy + load8(fcx + x) / 500.0f) * wx, Y = yy * wy, Z = (yy - load8(fcz + x) / 200.0f) * wz;
+        F8 r = unit(m[0][0] * X + m[0][1] * Y + m[0][2] * Z);
+        F8 g = unit(m[1][0] * X + m[1][1] * Y + m[1][2] * Z);
+        F8 bb = unit(m[2][0] * X + m[2][1] * Y + m[2][2] * Z);
+        F8 f0 = f((k[0][0] * r + k[0][1] * g + k[0][2] * bb) / wx);
+        F8 f1 = f((k[1][0] * r + k[1][1] * g + k[1][2] * bb) / wy);
+        F8 f2 = f((k[2][0] * r + k[2][1] * g + k[2][2] * bb) / wz);
+        F8 lv = 116.0f * f1 - 16.0f;
+        store8(l + x, lv);
+        store8(a + x, (0.01f * lv) * (500.0f * (f0 - f1)));
+        store8(b + x, (0.01f * lv) * (200.0f * (f1 - f2)));
     }
+}
+
+// --- Steps 5, 7 and 8: the per-pixel error ---
+
+// x^y for x >= 0 and y in [0, 1], eight at a time, rounded to float: log2 x from the exponent and
+// 2 atanh((m - 1) / (m + 1)) of the mantissa m in [sqrt(1/2), sqrt(2)) (series to s^13: error
+// < 1e-12), then 2^t from round(t) in the exponent bits and e^(f ln 2) for the rest (Taylor to
+// degree 10: error < 3e-13), in double: the float result is the correctly rounded power but for
+// ties closer than 1e-12, i.e. what std::pow(float, float) gives to within one ulp. 0^y = 0 for
+// y > 0 and 0^0 = 1, as std::pow.
+[[gnu::always_inline]] inline F8 powUnit(F8 x, F8 y) {
+    const F8 zero = {};
+    const I8 small = x < zero + 0x1p-126f; // subnormal: scale into the normal range first
+    F8 xs = small ? x * 0x1p24f : x;
+    U8 u = bits<U8>(xs);
+    I8 e = bits<I8>(u >> 23u) - 127 + (small & -24);
+    F8 m = bits<F8>((u & 0x7fffffu) | 0x3f800000u); // [1, 2)
+    const I8 big = m > zero + 1.41421356f;
+    m = big ? m * 0.5f : m;
+    e -= big; // big is -1 where true
+    D8 md = toD(m), ed = toD(__builtin_convertvector(e, F8));
+    D8 s = (md - 1.0) / (md + 1.0), s2 = s * s;
+    D8 series = D8{} + 1.0 / 13;
+    for (double c : {1.0 / 11, 1.0 / 9, 1.0 / 7, 1.0 / 5, 1.0 / 3, 1.0}) series = c + s2 * series;
+    constexpr double kLog2e = 1.4426950408889634074, kLn2 = 0.69314718055994530942;
+    D8 t = toD(y) * (ed + (2.0 * s * series) * kLog2e);
+    const D8 dzero = {};
+    t = t < dzero - 1000.0 ? dzero - 1000.0 : t; // 2^-1000 is still a normal double; as float it is 0
+    constexpr double kRound = 0x1.8p52;          // t + 1.5 2^52 rounds t to an integer n, kept in its low bits
+    D8 kd = t + kRound;
+    D8 g = (t - (kd - kRound)) * kLn2; // |g| <= ln(2) / 2
+    D8 p = dzero + 1.0 / 3628800;
+    for (double c : {1.0 / 362880, 1.0 / 40320, 1.0 / 5040, 1.0 / 720, 1.0 / 120, 1.0 / 24, 1.0 / 6, 0.5, 1.0, 1.0})
+        p = c + g * p;
+    D8 scale = bits<D8>((bits<L8>(kd) + 1023) << 52); // 2^n
+    F8 out = toF(p * scale);
+    return x == zero ? (y == zero ? zero + 1.0f : zero) : out;
+}
+
+struct ErrorConstants {
+    float qc, cmax, pccmax, pt, invSqrt2;
 };
 
-void filterImageColumns(const RowFiltered& in, const Filters& f, int w, int h, int y, RowResult& out) {
-    auto gather = [&](const float* plane, int r) -> const float* const* {
-        out.rows.resize(size_t(2 * r + 1));
-        for (int j = 0; j <= 2 * r; ++j)
-            out.rows[size_t(j)] = plane + size_t(std::clamp(y + j - r, 0, h - 1) - in.first) * size_t(w);
-        return out.rows.data();
-    };
-    // Step 2, along y: each term's factor, weighted and summed per channel.
-    std::vector<float>* channel[3] = {&out.fy, &out.fcx, &out.fcz};
-    for (auto* c : channel) std::fill(c->begin(), c->end(), 0.0f);
-    for (size_t t = 0; t < f.csf.size(); ++t) {
-        const Kernel& k = f.csf[t].kernel;
-        int kr = int(k.size()) / 2;
-        combineRows(gather(in.csf[t].data(), kr), k.data(), int(k.size()), out.tmp.data(), w);
-        float wt = f.csf[t].weight;
-        float* dst = channel[f.csf[t].channel]->data();
-        for (int x = 0; x < w; ++x) dst[x] += wt * out.tmp[size_t(x)];
+// One image's row after every filter: Hunt-adjusted L*a*b* of the CSF-filtered image, and the
+// edge and point magnitudes.
+struct FilteredRow {
+    const float *l, *a, *b, *edge, *point;
+};
+
+SD_VECTOR_CLONES void errorRow(FilteredRow ref, FilteredRow test, ErrorConstants k, float* out, int n) {
+    const F8 zero = {}, pccmax = zero + k.pccmax;
+    const float below = k.pt / k.pccmax, above = 1.0f - k.pt, range = k.cmax - k.pccmax;
+    for (int x = 0; x < n; x += 8) {
+        // Step 5: HyAB colour difference, raised to qc and redistributed to [0, 1].
+        F8 dl = load8(ref.l + x) - load8(test.l + x);
+        F8 da = load8(ref.a + x) - load8(test.a + x), db = load8(ref.b + x) - load8(test.b + x);
+        F8 dc = powUnit(abs8(dl) + sqrt8(da * da + db * db), zero + k.qc);
+        F8 deltaC = dc < pccmax ? below * dc : k.pt + ((dc - k.pccmax) / range) * above;
+        // Step 7: feature difference, the larger of the edge and point differences, scaled by
+        // 1/sqrt(2) to [0, 1] and raised to qf = 0.5 (a square root).
+        F8 de = abs8(load8(ref.edge + x) - load8(test.edge + x));
+        F8 dp = abs8(load8(test.point + x) - load8(ref.point + x));
+        F8 deltaF = sqrt8(k.invSqrt2 * (de < dp ? dp : de));
+        // Step 8: features amplify colour errors: error = deltaC ^ (1 - deltaF).
+        store8(out + x, powUnit(deltaC, 1.0f - deltaF));
     }
-    // Steps 3 and 4 (colourRow).
-    colourRow(out.fy.data(), out.fcx.data(), out.fcz.data(), w, out.l.data(), out.a.data(), out.b.data());
-    // Step 6, along y: d/dx = derivative along x then Gaussian along y; d/dy = Gaussian along x then
-    // the (transposed) derivative along y; the same for the second derivative.
-    const FeatureKernels& fk = f.features;
-    int rf = f.featureRadius, taps = 2 * rf + 1;
-    combineRows(gather(in.edge.data(), rf), fk.gauss.data(), taps, out.t0.data(), w);   // ex
-    combineRows(gather(in.gauss.data(), rf), fk.edge.data(), taps, out.t1.data(), w);   // ey
-    for (int x = 0; x < w; ++x)
-        out.edge[size_t(x)] = std::sqrt(out.t0[size_t(x)] * out.t0[size_t(x)] + out.t1[size_t(x)] * out.t1[size_t(x)]);
-    combineRows(gather(in.point.data(), rf), fk.gauss.data(), taps, out.t0.data(), w);  // px
-    combineRows(gather(in.gauss.data(), rf), fk.point.data(), taps, out.t1.data(), w);  // py
-    for (int x = 0; x < w; ++x)
-        out.point[size_t(x)] = std::sqrt(out.t0[size_t(x)] * out.t0[size_t(x)] + out.t1[size_t(x)] * out.t1[size_t(x)]);
 }
+
+// --- The streaming pipeline ---
+
+// What one task keeps per image: a ring of the horizontally filtered rows (a plane per CSF term and
+// the achromatic channel through the Gaussian, its first and its second derivative), the decoded
+// input span of one row, and the vertical results of one output row.
+struct ImageWork {
+    std::vector<float> ring;
+    std::vector<float> in[3], opp[3], yn;
+    std::vector<float> fy, fcx, fcz, t0, t1, ex, ey, px, py, l, a, b, edge, point;
+    std::vector<const float*> rows; // the 2r+1 inputs of one correlation
+};
+
+class Pipeline {
+public:
+    Pipeline(const Filters& f, int width, int height) : f_(f), w_(width), h_(height) {
+        planes_ = int(f.csf.size()) + 3;
+        slots_ = 2 * f.radius + 1;
+    }
+
+    // Rows [y0, y1), columns [x0, x1) of the error map.
+    void run(const RgbImage* const images[2], const bool srgb[2], const ErrorConstants& k, int x0, int x1, int y0,
+             int y1, float* error, ImageWork work[2]) const {
+        const int stride = (x1 - x0 + kBlock - 1) / kBlock * kBlock;
+        const int span = (stride + 2 * f_.radius + 7) / 8 * 8;
+        for (int i = 0; i < 2; ++i) prepare(work[i], stride, span);
+        std::vector<float>& out = work[0].t0; // reused after the vertical passes
+        int last = std::max(0, y0 - f_.radius) - 1;
+        for (int y = y0; y < y1; ++y) {
+            for (int need = std::min(h_ - 1, y + f_.radius); last < need;) {
+                ++last;
+                for (int i = 0; i < 2; ++i) horizontal(*images[i], srgb[i], work[i], x0, last, stride, span);
+            }
+            for (int i = 0; i < 2; ++i) vertical(work[i], y, stride);
+            auto row = [](const ImageWork& wk) {
+                return FilteredRow{wk.l.data(), wk.a.data(), wk.b.data(), wk.edge.data(), wk.point.data()};
+            };
+            errorRow(row(work[0]), row(work[1]), k, out.data(), stride);
+            std::copy(out.begin(), out.begin() + (x1 - x0), error + size_t(y) * size_t(w_) + size_t(x0));
+        }
+    }
+
+private:
+    float* ringRow(ImageWork& wk, int sourceRow, int plane, int stride) const {
+        return wk.ring.data() + (size_t(sourceRow % slots_) * size_t(planes_) + size_t(plane)) * size_t(stride);
+    }
+
+    void prepare(ImageWork& wk, int stride, int span) const {
+        wk.ring.resize(size_t(slots_) * size_t(planes_) * size_t(stride));
+        for (auto* v : {&wk.in[0], &wk.in[1], &wk.in[2], &wk.opp[0], &wk.opp[1], &wk.opp[2], &wk.yn})
+            v->assign(size_t(span), 0.0f);
+        for (auto* v : {&wk.fy, &wk.fcx, &wk.fcz, &wk.t0, &wk.t1, &wk.ex, &wk.ey, &wk.px, &wk.py, &wk.l, &wk.a,
+                        &wk.b, &wk.edge, &wk.point})
+            v->resize(size_t(stride));
+    }
+
+    // Source row sy: steps 1, 2 (along x) and 6 (along x) into the ring. Output column x of the tile
+    // is input element R + x of the span, which starts R columns left of the tile (replicated at the
+    // image's borders).
+    void horizontal(const RgbImage& img, bool srgb, ImageWork& wk, int x0, int sy, int stride, int span) const {
+        const int R = f_.radius;
+        const size_t rowStart = size_t(sy) * size_t(w_);
+        for (int c = 0; c < 3; ++c)
+            flipInputSpan(img.plane(c).data() + rowStart, w_, x0 - R, span, srgb, wk.in[c].data());
+        opponentRow(wk.in[0].data(), wk.in[1].data(), wk.in[2].data(), span, wk.opp[0].data(), wk.opp[1].data(),
+                    wk.opp[2].data(), wk.yn.data());
+        // Step 2, along x: each CSF term's 1-D factor on its opponent channel (terms of one channel
+        // share the loads).
+        std::vector<const float*>& rows = wk.rows;
+        auto shifted = [&](const float* centre, int r) {
+            rows.resize(size_t(2 * r + 1));
+            for (int j = 0; j <= 2 * r; ++j) rows[size_t(j)] = centre + (j - r);
+            return rows.data();
+        };
+        const int rc = f_.csfRadius, rf = f_.featureRadius;
+        for (size_t t = 0; t < f_.csf.size();) {
+            const int c = f_.csf[t].channel;
+            const float* const* in = shifted(wk.opp[c].data() + R, rc);
+            if (t + 1 < f_.csf.size() && f_.csf[t + 1].channel == c) {
+                const float* h[2] = {f_.csf[t].kernel.h.data(), f_.csf[t + 1].kernel.h.data()};
+                float* out[2] = {ringRow(wk, sy, int(t), stride), ringRow(wk, sy, int(t) + 1, stride)};
+                correlateEvenEven(in, rc, h, out, stride);
+                t += 2;
+            } else {
+                correlateEven(in, rc, f_.csf[t].kernel.h.data(), ringRow(wk, sy, int(t), stride), stride);
+                t += 1;
+            }
+        }
+        // Step 6, along x: the normalized achromatic channel through the Gaussian (for the
+        // y-derivative filters) and the first and second derivatives along x.
+        const FeatureKernels& fk = f_.features;
+        const int p = int(f_.csf.size());
+        const float* h[3] = {fk.gauss.h.data(), fk.edge.h.data(), fk.point.h.data()};
+        float* out[3] = {ringRow(wk, sy, p, stride), ringRow(wk, sy, p + 1, stride), ringRow(wk, sy, p + 2, stride)};
+        correlateEvenOddEven(shifted(wk.yn.data() + R, rf), rf, h, out, stride);
+    }
+
+    // Output row y: steps 2 (along y), 3, 4 and 6 (along y) from the ring.
+    void vertical(ImageWork& wk, int y, int stride) const {
+        std::vector<const float*>& rows = wk.rows;
+        auto around = [&](int plane, int r) {
+            rows.resize(size_t(2 * r + 1));
+            for (int j = 0; j <= 2 * r; ++j)
+                rows[size_t(j)] = ringRow(wk, std::clamp(y + j - r, 0, h_ - 1), plane, stride);
+            return rows.data();
+        };
+        // Step 2, along y: each term's factor, weighted and summed per channel.
+        std::vector<float>* channel[3] = {&wk.fy, &wk.fcx, &wk.fcz};
+        const int rc = f_.csfRadius, rf = f_.featureRadius;
+        for (size_t t = 0; t < f_.csf.size();) {
+            const CsfTerm& term = f_.csf[t];
+            float* dst = channel[term.channel]->data();
+            if (term.weight == 1.0f && (t + 1 == f_.csf.size() || f_.csf[t + 1].channel != term.channel)) {
+                correlateEven(around(int(t), rc), rc, term.kernel.h.data(), dst, stride); // the only term
+                t += 1;
+                continue;
+            }
+            correlateEven(around(int(t), rc), rc, term.kernel.h.data(), wk.t0.data(), stride);
+            if (t + 1 < f_.csf.size() && f_.csf[t + 1].channel == term.channel) {
+                const CsfTerm& second = f_.csf[t + 1];
+                correlateEven(around(int(t) + 1, rc), rc, second.kernel.h.data(), wk.t1.data(), stride);
+                weightedSumRow(term.weight, wk.t0.data(), second.weight, wk.t1.data(), dst, stride);
+                t += 2;
+            } else {
+                scaleRow(term.weight, wk.t0.data(), dst, stride);
+                t += 1;
+            }
+        }
+        // Steps 3 and 4.
+        colourRow(wk.fy.data(), wk.fcx.data(), wk.fcz.data(), stride, wk.l.data(), wk.a.data(), wk.b.data());
+        // Step 6, along y: d/dx = derivative along x then Gaussian along y; d/dy = Gaussian along x
+        // then the derivative along y; the same for the second derivative.
+        const FeatureKernels& fk = f_.features;
+        const int p = int(f_.csf.size());
+        correlateEven(around(p + 1, rf), rf, fk.gauss.h.data(), wk.ex.data(), stride);
+        const float* h[2] = {fk.edge.h.data(), fk.point.h.data()};
+        float* out[2] = {wk.ey.data(), wk.py.data()};
+        correlateOddEven(around(p, rf), rf, h, out, stride);
+        correlateEven(around(p + 2, rf), rf, fk.gauss.h.data(), wk.px.data(), stride);
+        magnitudeRow(wk.ex.data(), wk.ey.data(), wk.edge.data(), stride);
+        magnitudeRow(wk.px.data(), wk.py.data(), wk.point.data(), stride);
+    }
+
+    const Filters& f_;
+    int w_, h_, planes_, slots_;
+};
 
 } // namespace
 
-std::vector<float> flipMap(const RgbImage& refLinear, const RgbImage& testLinear, double pixelsPerDegree) {
-    SD_CHECK(refLinear.width == testLinear.width && refLinear.height == testLinear.height);
+std::vector<float> flipMap(const RgbImage& ref, const RgbImage& test, double pixelsPerDegree, bool refSrgb,
+                           bool testSrgb) {
+    SD_CHECK(ref.width == test.width && ref.height == test.height);
     double ppd = pixelsPerDegree > 0 ? pixelsPerDegree : defaultPixelsPerDegree();
     constexpr float kQc = 0.7f;  // colour exponent
-    constexpr float kQf = 0.5f;  // feature exponent: pow(x, 0.5) is computed as sqrt(x)
     constexpr float kPc = 0.4f;  // colour redistribution: errors below pc * cmax ...
     constexpr float kPt = 0.95f; // ... map to [0, pt], the rest to (pt, 1]
-    static_assert(kQf == 0.5f);
 
-    const int w = refLinear.width, h = refLinear.height;
-    const size_t n = refLinear.pixelCount();
+    const int w = ref.width, h = ref.height;
     const Filters filters = makeFilters(ppd);
 
     // Step 5: the largest colour difference, between Hunt-adjusted green and blue, raised to qc.
-    const ColorMatrices cm = colorMatrices();
+    const ColorMatrices& cm = colorMatrices();
     float green[3], blue[3];
     rgbToLab(cm, 0, 1, 0, green);
     rgbToLab(cm, 0, 0, 1, blue);
     huntAdjust(green);
     huntAdjust(blue);
-    const float cmax = std::pow(hyab(green, blue), kQc);
-    const float pccmax = kPc * cmax;
-    const float invSqrt2 = float(1.0 / std::sqrt(2.0));
+    ErrorConstants k;
+    k.qc = kQc;
+    k.cmax = std::pow(hyab(green, blue), kQc);
+    k.pccmax = kPc * k.cmax;
+    k.pt = kPt;
+    k.invSqrt2 = float(1.0 / std::sqrt(2.0));
 
-    // Bands of rows in parallel. Each band runs the horizontal passes of both images over its rows
-    // and a halo of the filters' radius (into buffers its thread reuses, so the intermediate planes
-    // never exist whole), then the vertical passes and the per-pixel error.
-    const RgbImage* images[2] = {&refLinear, &testLinear};
-    const int halo = std::max(filters.csfRadius, filters.featureRadius);
-    constexpr int kBand = 40;
-    std::vector<float> error(n);
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, (h + kBand - 1) / kBand, 1), [&](const tbb::blocked_range<int>& bands) {
-            thread_local RowFiltered rowFiltered[2];
-            RowResult ref(w), test(w);
-            for (int band = bands.begin(); band < bands.end(); ++band) {
-                const int y0 = band * kBand, y1 = std::min(h, y0 + kBand);
-                const int first = std::max(0, y0 - halo), last = std::min(h, y1 + halo);
-                for (int i = 0; i < 2; ++i) {
-                    rowFiltered[i].resize(filters.csf.size(), size_t(last - first) * size_t(w));
-                    rowFiltered[i].first = first;
-                    filterImageRows(*images[i], filters, rowFiltered[i], first, last);
-                }
-                for (int y = y0; y < y1; ++y) {
-                    filterImageColumns(rowFiltered[0], filters, w, h, y, ref);
-                    filterImageColumns(rowFiltered[1], filters, w, h, y, test);
-                    float* out = &error[size_t(y) * size_t(w)];
-                    for (int x = 0; x < w; ++x) {
-                        size_t i = size_t(x);
-                        // Step 5: HyAB colour difference, raised to qc and redistributed to [0, 1].
-                        float a[3] = {ref.l[i], ref.a[i], ref.b[i]};
-                        float b[3] = {test.l[i], test.a[i], test.b[i]};
-                        float dc = std::pow(hyab(a, b), kQc);
-                        float deltaC = dc < pccmax ? (kPt / pccmax) * dc
-                                                   : kPt + ((dc - pccmax) / (cmax - pccmax)) * (1.0f - kPt);
-                        // Step 7: feature difference, the larger of the edge and point differences, scaled by
-                        // 1/sqrt(2) to [0, 1] and raised to qf.
-                        float df = std::max(std::fabs(ref.edge[i] - test.edge[i]),
-                                            std::fabs(test.point[i] - ref.point[i]));
-                        float deltaF = std::sqrt(invSqrt2 * df);
-                        // Step 8: features amplify colour errors: error = deltaC ^ (1 - deltaF).
-                        out[x] = std::pow(deltaC, 1.0f - deltaF);
-                    }
-                }
-            }
-        });
+    // Tiles: columns in pieces of at most 1024 (so a task's ring, 21 rows x 7 planes x 2 images at
+    // the default viewing distance, stays within a core's cache) and rows in about four pieces per
+    // thread, none shorter than 4R rows (each piece filters R extra rows along x at each end).
+    std::vector<float> error(ref.pixelCount());
+    if (error.empty()) return error;
+    const int R = filters.radius;
+    const int tilesX = (w + 1023) / 1024, tileW = (w + tilesX - 1) / tilesX;
+    const int threads = tbb::this_task_arena::max_concurrency();
+    const int tilesY = std::max(1, std::min((h + 4 * R - 1) / (4 * R), (4 * threads + tilesX - 1) / tilesX));
+    const int tileH = (h + tilesY - 1) / tilesY;
+    const RgbImage* images[2] = {&ref, &test};
+    const bool srgb[2] = {refSrgb, testSrgb};
+    const Pipeline pipeline(filters, w, h);
+    tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1), [&](const tbb::blocked_range<int>& tiles) {
+        thread_local ImageWork work[2];
+        for (int t = tiles.begin(); t < tiles.end(); ++t) {
+            int tx = t % tilesX, ty = t / tilesX;
+            int x0 = tx * tileW, x1 = std::min(w, x0 + tileW), y0 = ty * tileH, y1 = std::min(h, y0 + tileH);
+            if (x0 < x1 && y0 < y1) pipeline.run(images, srgb, k, x0, x1, y0, y1, error.data(), work);
+        }
+    });
     return error;
 }
 

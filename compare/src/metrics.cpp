@@ -146,23 +146,31 @@ float linearToSrgb(float c) {
     return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
 }
 
+const SrgbCodes& srgbCodes() {
+    static const SrgbCodes codes = [] {
+        SrgbCodes c{};
+        for (int k = 0; k < 256; ++k) {
+            c.divided[size_t(k)] = float(k) / 255.0f;
+            c.multiplied[size_t(k)] = float(k) * (1.0f / 255.0f);
+            c.linear[size_t(k)] = srgbToLinear(c.divided[size_t(k)]);
+        }
+        return c;
+    }();
+    return codes;
+}
+
 void srgbToLinear(RgbImage& image) {
     // 8-bit inputs have 256 distinct values: a table keeps the decode exact and cheap; other values
     // go through the formula.
-    static const std::array<float, 256> table = [] {
-        std::array<float, 256> t{};
-        for (int i = 0; i < 256; ++i) t[size_t(i)] = srgbToLinear(float(i) / 255.0f);
-        return t;
-    }();
+    const SrgbCodes& codes = srgbCodes();
     for (int c = 0; c < 3; ++c) {
         auto& p = image.plane(c);
         tbb::parallel_for(tbb::blocked_range<size_t>(0, p.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
             for (size_t i = range.begin(); i < range.end(); ++i) {
-                float v = p[i];
-                float code = v * 255.0f;
-                float rounded = std::nearbyint(code);
-                if (rounded >= 0 && rounded <= 255 && rounded / 255.0f == v) p[i] = table[size_t(rounded)];
-                else p[i] = srgbToLinear(v);
+                float v = p[i], code = v * 255.0f;
+                int k = code >= 0.0f && code <= 255.0f ? int(code + 0.5f) : -1;
+                bool isCode = k >= 0 && (codes.divided[size_t(k)] == v || codes.multiplied[size_t(k)] == v);
+                p[i] = isCode ? codes.linear[size_t(k)] : srgbToLinear(v);
             }
         });
     }
@@ -241,10 +249,12 @@ struct Sums {
     size_t pixels = 0;
 };
 
-// One pass over the mask: sum |d|, sum d^2 and max |d| over the three channels.
+// One pass over the mask: sum |d|, sum d^2 and max |d| over the three channels. Every reduction of
+// the comparator is tbb::parallel_deterministic_reduce: the same splits and joins on every run, so
+// the sums, and the report, are the same to the last bit from run to run.
 Sums differenceSums(const RgbImage& ref, const RgbImage& test, const Mask& mask) {
     size_t n = ref.pixelCount();
-    return tbb::parallel_reduce(
+    return tbb::parallel_deterministic_reduce(
         tbb::blocked_range<size_t>(0, n, 1 << 15), Sums{},
         [&](const tbb::blocked_range<size_t>& range, Sums s) {
             // Per-chunk float partial sums are exact enough (<= 32k terms) and let the loop vectorize;
@@ -280,19 +290,6 @@ bool wants(const MetricOptions& o, Metric m) {
     return std::find(o.metrics.begin(), o.metrics.end(), m) != o.metrics.end();
 }
 
-// FLIP reads 8-bit files through the sRGB decode and float files as linear clamped to [0, 1].
-RgbImage flipInput(const RgbImage& image, bool isSrgb) {
-    RgbImage out = image;
-    if (isSrgb) srgbToLinear(out);
-    for (int c = 0; c < 3; ++c) {
-        float* p = out.plane(c).data();
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, out.pixelCount(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
-            for (size_t i = r.begin(); i < r.end(); ++i) p[i] = std::isnan(p[i]) ? 0.0f : std::clamp(p[i], 0.0f, 1.0f);
-        });
-    }
-    return out;
-}
-
 } // namespace
 
 double defaultPixelsPerDegree() { return 0.7 * 3840.0 / 0.7 * M_PI / 180.0; }
@@ -324,9 +321,8 @@ Metrics computeMetrics(const RgbImage& ref, const RgbImage& test, const Mask& ma
         if (ok) m.ssim = sum / 3.0;
     }
     if (wants(options, Metric::Flip)) {
-        std::vector<float> map = flipMap(flipInput(ref, options.refIsSrgb), flipInput(test, options.testIsSrgb),
-                                         options.flipPixelsPerDegree);
-        double sum = tbb::parallel_reduce(
+        std::vector<float> map = flipMap(ref, test, options.flipPixelsPerDegree, options.refIsSrgb, options.testIsSrgb);
+        double sum = tbb::parallel_deterministic_reduce(
             tbb::blocked_range<size_t>(0, map.size(), 1 << 15), 0.0,
             [&](const tbb::blocked_range<size_t>& r, double acc) {
                 for (size_t i = r.begin(); i < r.end(); ++i)
@@ -350,8 +346,7 @@ std::vector<float> errorMap(const RgbImage& ref, const RgbImage& test, Metric me
         return out;
     }
     case Metric::Flip:
-        return flipMap(flipInput(ref, options.refIsSrgb), flipInput(test, options.testIsSrgb),
-                       options.flipPixelsPerDegree);
+        return flipMap(ref, test, options.flipPixelsPerDegree, options.refIsSrgb, options.testIsSrgb);
     default: break;
     }
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<size_t>& range) {

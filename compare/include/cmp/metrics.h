@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <array>
 #include <vector>
 
 #include "core/image.h"
@@ -45,6 +46,13 @@ bool hasLayer(const core::Image& image, const std::string& layer);
 float srgbToLinear(float encoded);
 float linearToSrgb(float linear);
 void srgbToLinear(RgbImage& image); // in place, every plane
+// The 256 8-bit codes as float readers store them, k / 255 by division or k * (1 / 255) by
+// multiplication (OpenImageIO's conversion: one ulp off the quotient for about a third of the codes),
+// and the decode of each: srgbToLinear(k / 255). A value equal to either form is read as code k.
+struct SrgbCodes {
+    std::array<float, 256> divided, multiplied, linear;
+};
+const SrgbCodes& srgbCodes();
 
 // A pixel mask: 1 = the pixel counts. Empty vector = every pixel counts.
 struct Mask {
@@ -95,8 +103,10 @@ std::vector<float> ssimMap(const RgbImage& ref, const RgbImage& test);
 // the mask's pixels (all when empty).
 double ssimChannel(const std::vector<float>& ref, const std::vector<float>& test, int width, int height,
                    const Mask& mask, std::vector<float>* map = nullptr);
-// The LDR-FLIP error map in [0, 1]; inputs linear RGB in [0, 1] (decode sRGB before calling).
-std::vector<float> flipMap(const RgbImage& refLinear, const RgbImage& testLinear, double pixelsPerDegree = 0);
+// The LDR-FLIP error map in [0, 1]. FLIP sees linear RGB in [0, 1]: an image flagged sRGB is
+// decoded first; every value is then clamped to [0, 1], NaN read as 0.
+std::vector<float> flipMap(const RgbImage& ref, const RgbImage& test, double pixelsPerDegree = 0,
+                           bool refSrgb = false, bool testSrgb = false);
 // The reference tool's default: a 0.7 m wide 4K monitor seen from 0.7 m.
 double defaultPixelsPerDegree();
 
