@@ -56,90 +56,65 @@ struct StripSums {
     size_t count = 0;
 };
 
-// The inner loops work on blocks of four columns in a generic vector (two SSE or one AVX register)
-// and are built for AVX2 and the SSE2 baseline, the loader picking one; not AVX-512 or FMA, whose
-// fused multiply-adds would round differently. Every sum adds its taps in kernel order from 0,
-// as a scalar loop does, so the bits do not depend on the vector width.
+// The inner loops work on blocks of eight columns in a generic vector (one AVX-512, two AVX or four
+// SSE registers) and are built for AVX-512, AVX2 and the SSE2 baseline, the loader picking one.
+// The rows are padded to whole blocks, so every column goes through the same operations in the
+// same order, and the file is compiled without floating-point contraction (compare/CMakeLists.txt):
+// the bits do not depend on the CPU. The Gaussian window is even, w[kRadius - d] = w[kRadius + d],
+// so each pass adds the pairs at distance d = kRadius .. 1, weighted once, then the centre.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define SD_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#define SD_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define SD_VECTOR_CLONES
 #endif
-using D4 = double __attribute__((vector_size(32)));
-constexpr int kLanes = 4;
+using D8 = double __attribute__((vector_size(64)));
+constexpr int kLanes = 8;
 
-// Horizontal pass of the five moments x, y, x^2, y^2, xy for one source row: pa, pb hold the row
-// with kRadius reflected values on each side; out points at five rows of `width` doubles.
-SD_VECTOR_CLONES void horizontalMoments(const double* pa, const double* pb, const double* w, int width,
-                                        double* const out[5]) {
-    int x = 0;
-    for (; x + kLanes <= width; x += kLanes) {
-        D4 hx = {}, hy = {}, hxx = {}, hyy = {}, hxy = {};
-        for (int k = 0; k < kWin; ++k) {
-            D4 va, vb;
-            std::memcpy(&va, pa + x + k, sizeof va);
-            std::memcpy(&vb, pb + x + k, sizeof vb);
-            D4 ta = w[k] * va, tb = w[k] * vb; // (w a) a and (w a) b: the order of w * a * a
-            hx += ta;
-            hy += tb;
-            hxx += ta * va;
-            hyy += tb * vb;
-            hxy += ta * vb;
-        }
-        std::memcpy(out[0] + x, &hx, sizeof hx);
-        std::memcpy(out[1] + x, &hy, sizeof hy);
-        std::memcpy(out[2] + x, &hxx, sizeof hxx);
-        std::memcpy(out[3] + x, &hyy, sizeof hyy);
-        std::memcpy(out[4] + x, &hxy, sizeof hxy);
+[[gnu::always_inline]] inline D8 load(const double* p) {
+    D8 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+
+// Horizontal pass of the five moments x, y, x^2, y^2, xy for one source row: in[0], in[1] hold the
+// row of each image with kRadius reflected values on each side (n + 2 kRadius values), in[2..4]
+// receive the products; out points at five rows of n doubles. n: a multiple of kLanes.
+SD_VECTOR_CLONES void horizontalMoments(double* const in[5], const double* w, int n, double* const out[5]) {
+    for (int i = 0; i < n + 2 * kRadius; ++i) {
+        double a = in[0][i], b = in[1][i];
+        in[2][i] = a * a;
+        in[3][i] = b * b;
+        in[4][i] = a * b;
     }
-    for (; x < width; ++x) {
-        double hx = 0, hy = 0, hxx = 0, hyy = 0, hxy = 0;
-        for (int k = 0; k < kWin; ++k) {
-            double va = pa[x + k], vb = pb[x + k];
-            hx += w[k] * va;
-            hy += w[k] * vb;
-            hxx += w[k] * va * va;
-            hyy += w[k] * vb * vb;
-            hxy += w[k] * va * vb;
+    for (int x = 0; x < n; x += kLanes) {
+        for (int m = 0; m < 5; ++m) {
+            const double* c = in[m] + x + kRadius;
+            D8 acc = {};
+            for (int d = kRadius; d >= 1; --d) acc += w[kRadius + d] * (load(c - d) + load(c + d));
+            acc += w[kRadius] * load(c);
+            std::memcpy(out[m] + x, &acc, sizeof acc);
         }
-        out[0][x] = hx;
-        out[1][x] = hy;
-        out[2][x] = hxx;
-        out[3][x] = hyy;
-        out[4][x] = hxy;
     }
 }
 
 // Vertical pass and the SSIM formula for one output row: rows[k][m] is moment m of the k-th of the
-// kWin horizontally filtered rows around it.
-SD_VECTOR_CLONES void verticalSsim(const double* const (*rows)[5], const double* w, int width, double* s) {
-    int x = 0;
-    for (; x + kLanes <= width; x += kLanes) {
-        D4 u[5] = {};
-        for (int k = 0; k < kWin; ++k)
-            for (int m = 0; m < 5; ++m) {
-                D4 v;
-                std::memcpy(&v, rows[k][m] + x, sizeof v);
-                u[m] += w[k] * v;
-            }
-        D4 vx = u[2] - u[0] * u[0];
-        D4 vy = u[3] - u[1] * u[1];
-        D4 vxy = u[4] - u[0] * u[1];
-        D4 a1 = 2 * u[0] * u[1] + kC1, a2 = 2 * vxy + kC2;
-        D4 b1 = u[0] * u[0] + u[1] * u[1] + kC1, b2 = vx + vy + kC2;
-        D4 r = (a1 * a2) / (b1 * b2);
+// kWin horizontally filtered rows around it. n: a multiple of kLanes.
+SD_VECTOR_CLONES void verticalSsim(const double* const (*rows)[5], const double* w, int n, double* s) {
+    for (int x = 0; x < n; x += kLanes) {
+        D8 u[5];
+        for (int m = 0; m < 5; ++m) {
+            D8 acc = {};
+            for (int d = kRadius; d >= 1; --d)
+                acc += w[kRadius + d] * (load(rows[kRadius - d][m] + x) + load(rows[kRadius + d][m] + x));
+            u[m] = acc + w[kRadius] * load(rows[kRadius][m] + x);
+        }
+        D8 vx = u[2] - u[0] * u[0];
+        D8 vy = u[3] - u[1] * u[1];
+        D8 vxy = u[4] - u[0] * u[1];
+        D8 a1 = 2 * u[0] * u[1] + kC1, a2 = 2 * vxy + kC2;
+        D8 b1 = u[0] * u[0] + u[1] * u[1] + kC1, b2 = vx + vy + kC2;
+        D8 r = (a1 * a2) / (b1 * b2);
         std::memcpy(s + x, &r, sizeof r);
-    }
-    for (; x < width; ++x) {
-        double u[5] = {};
-        for (int k = 0; k < kWin; ++k)
-            for (int m = 0; m < 5; ++m) u[m] += w[k] * rows[k][m][x];
-        double vx = u[2] - u[0] * u[0];
-        double vy = u[3] - u[1] * u[1];
-        double vxy = u[4] - u[0] * u[1];
-        double a1 = 2 * u[0] * u[1] + kC1, a2 = 2 * vxy + kC2;
-        double b1 = u[0] * u[0] + u[1] * u[1] + kC1, b2 = vx + vy + kC2;
-        s[x] = (a1 * a2) / (b1 * b2);
     }
 }
 
@@ -149,27 +124,36 @@ SD_VECTOR_CLONES void verticalSsim(const double* const (*rows)[5], const double*
 template <class Visit>
 void ssimRows(const float* a, const float* b, int width, int height, int y0, int y1, Visit&& visit) {
     static const std::array<double, kWin> w = gaussianWeights();
-    const size_t W = size_t(width);
-    thread_local std::vector<double> ring, pa, pb, s;
+    const int n = (width + kLanes - 1) / kLanes * kLanes; // columns past the image: reflected values
+    const size_t N = size_t(n), W = size_t(width), P = N + 2 * kRadius;
+    thread_local std::vector<double> ring, padded, s;
     thread_local std::vector<int> colIndex;
-    ring.resize(5 * size_t(kWin) * W);
-    pa.resize(W + 2 * kRadius);
-    pb.resize(W + 2 * kRadius);
-    s.resize(W);
-    colIndex.resize(W + 2 * kRadius);
-    for (int i = 0; i < width + 2 * kRadius; ++i) colIndex[size_t(i)] = reflect(i - kRadius, width);
-    auto slot = [&](int v, int m) { return &ring[(size_t(((v % kWin) + kWin) % kWin) * 5 + size_t(m)) * W]; };
+    ring.resize(5 * size_t(kWin) * N);
+    padded.resize(5 * P);
+    s.resize(N);
+    colIndex.resize(P);
+    for (size_t i = 0; i < P; ++i) colIndex[i] = reflect(int(i) - kRadius, width);
+    double* const in[5] = {&padded[0], &padded[P], &padded[2 * P], &padded[3 * P], &padded[4 * P]};
+    auto slot = [&](int v, int m) { return &ring[(size_t(((v % kWin) + kWin) % kWin) * 5 + size_t(m)) * N]; };
     // The horizontal moments of virtual row v (source row reflect(v)) into its ring slot.
     auto horizontal = [&](int v) {
         int sy = reflect(v, height);
         const float* ra = a + size_t(sy) * W;
         const float* rb = b + size_t(sy) * W;
-        for (size_t i = 0; i < pa.size(); ++i) {
-            pa[i] = ra[colIndex[i]];
-            pb[i] = rb[colIndex[i]];
+        for (size_t i = 0; i < kRadius; ++i) {
+            in[0][i] = ra[colIndex[i]];
+            in[1][i] = rb[colIndex[i]];
+        }
+        for (size_t i = kRadius; i < kRadius + W; ++i) { // colIndex[i] = i - kRadius
+            in[0][i] = ra[i - kRadius];
+            in[1][i] = rb[i - kRadius];
+        }
+        for (size_t i = kRadius + W; i < P; ++i) {
+            in[0][i] = ra[colIndex[i]];
+            in[1][i] = rb[colIndex[i]];
         }
         double* const out[5] = {slot(v, 0), slot(v, 1), slot(v, 2), slot(v, 3), slot(v, 4)};
-        horizontalMoments(pa.data(), pb.data(), w.data(), width, out);
+        horizontalMoments(in, w.data(), n, out);
     };
     for (int v = y0 - kRadius; v < y0 + kRadius; ++v) horizontal(v);
     const double* rows[kWin][5];
@@ -177,7 +161,7 @@ void ssimRows(const float* a, const float* b, int width, int height, int y0, int
         horizontal(y + kRadius);
         for (int k = 0; k < kWin; ++k)
             for (int m = 0; m < 5; ++m) rows[k][m] = slot(y - kRadius + k, m);
-        verticalSsim(rows, w.data(), width, s.data());
+        verticalSsim(rows, w.data(), n, s.data());
         visit(y, s.data());
     }
 }
@@ -189,7 +173,7 @@ double ssimChannel(const std::vector<float>& ref, const std::vector<float>& test
     SD_CHECK(ref.size() == size_t(width) * size_t(height) && test.size() == ref.size());
     if (map) map->assign(ref.size(), 1.0f);
     int strips = (height + kStrip - 1) / kStrip;
-    StripSums total = tbb::parallel_reduce(
+    StripSums total = tbb::parallel_deterministic_reduce(
         tbb::blocked_range<int>(0, strips, 1), StripSums{},
         [&](const tbb::blocked_range<int>& range, StripSums acc) {
             for (int s = range.begin(); s < range.end(); ++s) {
