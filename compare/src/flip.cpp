@@ -220,15 +220,6 @@ SD_VECTOR_CLONES void magnitudeRow(const float* a, const float* b, float* out, i
         store8(out + x, sqrt8(u * u + v * v));
     }
 }
-SD_VECTOR_CLONES void clampUnitRow(float* v, int n) { // NaN -> 0, then [0, 1]
-    const F8 zero = {}, one = zero + 1.0f;
-    for (int x = 0; x < n; x += 8) {
-        F8 u = load8(v + x);
-        u = u == u ? u : zero;
-        store8(v + x, u < zero ? zero : (u > one ? one : u));
-    }
-}
-
 // --- Step 2 filters: the contrast sensitivity functions (CSF) ---
 // Each channel's CSF is a sum of two Gaussians in the spatial domain (paper eq. 2),
 // s(x) = a1 sqrt(pi / b1) exp(-pi^2 x^2 / b1) + a2 sqrt(pi / b2) exp(-pi^2 x^2 / b2), with x in
@@ -356,21 +347,35 @@ Filters makeFilters(double ppd) {
     return inRange && (t.divided[size_t(code)] == v || t.multiplied[size_t(code)] == v) ? code : -1;
 }
 
-// The table part of the decode, eight values at a time; returns whether some value is no code and
-// still needs the formula. n: a multiple of 8.
-SD_VECTOR_CLONES bool decodeCodes(float* v, int n, const SrgbCodes& t) {
-    const F8 zero = {};
+inline float clampUnit(float v) { return std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f); }
+
+// dst[i] = the FLIP input of src[i] for i < n, eight at a time: an 8-bit code through the table,
+// NaN as 0, clamped to [0, 1]. Returns whether some value is no code and still needs the formula.
+SD_VECTOR_CLONES bool inputRow(const float* src, float* dst, int n, bool srgb, const SrgbCodes& t) {
+    const F8 zero = {}, one = zero + 1.0f;
     I8 missed = {};
-    for (int x = 0; x < n; x += 8) {
-        F8 value = load8(v + x), c = value * 255.0f;
-        I8 inRange = (c >= zero) & (c <= zero + 255.0f); // false for NaN
-        I8 code = __builtin_convertvector(inRange ? c + 0.5f : zero, I8);
-        F8 k = __builtin_convertvector(code, F8); // the two stored forms, as srgbCodes() computes them
-        F8 linear;
-        for (int i = 0; i < 8; ++i) linear[i] = t.linear[size_t(code[i])];
-        I8 hit = inRange & ((k / 255.0f == value) | (k * (1.0f / 255.0f) == value));
-        missed |= ~hit;
-        store8(v + x, hit ? linear : value);
+    auto block = [&](F8 value) {
+        if (srgb) {
+            F8 c = value * 255.0f;
+            I8 inRange = (c >= zero) & (c <= zero + 255.0f); // false for NaN
+            I8 code = __builtin_convertvector(inRange ? c + 0.5f : zero, I8);
+            F8 k = __builtin_convertvector(code, F8); // the two stored forms, as srgbCodes() computes them
+            F8 linear;
+            for (int i = 0; i < 8; ++i) linear[i] = t.linear[size_t(code[i])];
+            I8 hit = inRange & ((k / 255.0f == value) | (k * (1.0f / 255.0f) == value));
+            missed |= ~hit;
+            value = hit ? linear : value;
+        }
+        value = value == value ? value : zero;
+        return value < zero ? zero : (value > one ? one : value);
+    };
+    int x = 0;
+    for (; x + 8 <= n; x += 8) store8(dst + x, block(load8(src + x)));
+    if (x < n) { // the last few through the same block, padded with zeros (code 0)
+        float tail[8] = {};
+        std::copy(src + x, src + n, tail);
+        store8(tail, block(load8(tail)));
+        std::copy(tail, tail + (n - x), dst + x);
     }
     int any = 0;
     for (int i = 0; i < 8; ++i) any |= missed[i];
@@ -378,23 +383,20 @@ SD_VECTOR_CLONES bool decodeCodes(float* v, int n, const SrgbCodes& t) {
 }
 
 // The FLIP input of one row span: an 8-bit sRGB value through the decode (srgbCodes()'s table for
-// the 256 codes, as srgbToLinear(RgbImage&) does; any other value through the formula), then
-// every value clamped to [0, 1], NaN as 0. Source column x0 + i for i in [0, n), replicated past the borders;
-// n: a multiple of 8.
+// the 256 codes, as srgbToLinear(RgbImage&) does; any other value through the formula), then every
+// value clamped to [0, 1], NaN as 0. Source column x0 + i for i in [0, n), replicated past the
+// image's borders.
 void flipInputSpan(const float* row, int width, int x0, int n, bool srgb, float* out) {
-    int left = std::clamp(-x0, 0, n), right = std::clamp(x0 + n - width, 0, n - left);
-    std::fill(out, out + left, row[0]);
-    std::copy(row + x0 + left, row + x0 + n - right, out + left);
-    std::fill(out + n - right, out + n, row[width - 1]);
-    if (srgb) {
-        const SrgbCodes& t = srgbCodes();
-        if (decodeCodes(out, n, t))
-            for (int i = 0; i < n; ++i) {
-                float stored = row[std::clamp(x0 + i, 0, width - 1)];
-                if (codeOf(stored, t) < 0) out[i] = srgbToLinear(stored);
-            }
-    }
-    clampUnitRow(out, n);
+    const int left = std::clamp(-x0, 0, n), right = std::clamp(x0 + n - width, 0, n - left);
+    const int count = n - left - right; // >= 1: every span overlaps the image
+    const float* src = row + x0 + left;
+    float* dst = out + left;
+    const SrgbCodes& t = srgbCodes();
+    if (inputRow(src, dst, count, srgb, t))
+        for (int i = 0; i < count; ++i)
+            if (codeOf(src[i], t) < 0) dst[i] = clampUnit(srgbToLinear(src[i]));
+    std::fill(out, dst, dst[0]);
+    std::fill(dst + count, out + n, dst[count - 1]);
 }
 
 // Step 1: linear RGB -> XYZ -> YCxCz, the opponent space whose axes are linear in XYZ (so the CSF
@@ -468,13 +470,14 @@ SD_VECTOR_CLONES void colourRow(const float* fy, const float* fcx, const float* 
 
 // --- Steps 5, 7 and 8: the per-pixel error ---
 
-// x^y for x >= 0 and y in [0, 1], eight at a time, rounded to float: log2 x from the exponent and
-// 2 atanh((m - 1) / (m + 1)) of the mantissa m in [sqrt(1/2), sqrt(2)) (series to s^13: error
-// < 1e-12), then 2^t from round(t) in the exponent bits and e^(f ln 2) for the rest (Taylor to
-// degree 10: error < 3e-13), in double: the float result is the correctly rounded power but for
-// ties closer than 1e-12, i.e. what std::pow(float, float) gives to within one ulp. 0^y = 0 for
-// y > 0 and 0^0 = 1, as std::pow.
-[[gnu::always_inline]] inline F8 powUnit(F8 x, F8 y) {
+// Powers, eight at a time, in double: log2 x from the exponent and 2 atanh((m - 1) / (m + 1)) of
+// the mantissa m in [sqrt(1/2), sqrt(2)) (series to s^13: error < 1e-12), and 2^t from round(t)
+// in the exponent bits and e^(f ln 2) for the rest (Taylor to degree 10: error < 3e-13); so a
+// power rounded to float is the correctly rounded one but for ties closer than 1e-12, i.e. what
+// std::pow(float, float) gives to within one ulp.
+
+// log2 x for float x > 0 (subnormals included).
+[[gnu::always_inline]] inline D8 log2Positive(F8 x) {
     const F8 zero = {};
     const I8 small = x < zero + 0x1p-126f; // subnormal: scale into the normal range first
     F8 xs = small ? x * 0x1p24f : x;
@@ -488,8 +491,13 @@ SD_VECTOR_CLONES void colourRow(const float* fy, const float* fcx, const float* 
     D8 s = (md - 1.0) / (md + 1.0), s2 = s * s;
     D8 series = D8{} + 1.0 / 13;
     for (double c : {1.0 / 11, 1.0 / 9, 1.0 / 7, 1.0 / 5, 1.0 / 3, 1.0}) series = c + s2 * series;
-    constexpr double kLog2e = 1.4426950408889634074, kLn2 = 0.69314718055994530942;
-    D8 t = toD(y) * (ed + (2.0 * s * series) * kLog2e);
+    constexpr double kLog2e = 1.4426950408889634074;
+    return ed + (2.0 * s * series) * kLog2e;
+}
+
+// 2^t rounded to float, for t <= 128 (below -1000 it is 0).
+[[gnu::always_inline]] inline F8 exp2ToFloat(D8 t) {
+    constexpr double kLn2 = 0.69314718055994530942;
     const D8 dzero = {};
     t = t < dzero - 1000.0 ? dzero - 1000.0 : t; // 2^-1000 is still a normal double; as float it is 0
     constexpr double kRound = 0x1.8p52;          // t + 1.5 2^52 rounds t to an integer n, kept in its low bits
@@ -499,8 +507,7 @@ SD_VECTOR_CLONES void colourRow(const float* fy, const float* fcx, const float* 
     for (double c : {1.0 / 362880, 1.0 / 40320, 1.0 / 5040, 1.0 / 720, 1.0 / 120, 1.0 / 24, 1.0 / 6, 0.5, 1.0, 1.0})
         p = c + g * p;
     D8 scale = bits<D8>((bits<L8>(kd) + 1023) << 52); // 2^n
-    F8 out = toF(p * scale);
-    return x == zero ? (y == zero ? zero + 1.0f : zero) : out;
+    return toF(p * scale);
 }
 
 struct ErrorConstants {
@@ -511,24 +518,44 @@ struct ErrorConstants {
 // edge and point magnitudes.
 struct FilteredRow {
     const float *l, *a, *b, *edge, *point;
+    FilteredRow offset(int x) const { return {l + x, a + x, b + x, edge + x, point + x}; }
 };
 
+// Steps 5, 7 and 8 for n pixels (a multiple of 8). With h the HyAB distance, dc = h^qc and
+// e = 1 - deltaF, the error deltaC^e is, below the redistribution's knee (dc < pc cmax, nearly
+// every pixel), (pt / (pc cmax))^e dc^e = 2^(e (log2(pt / (pc cmax)) + qc log2 h)): one log and
+// one exponential, and the knee test qc log2 h < log2(pc cmax) needs no power at all. Blocks with
+// a pixel above the knee also take the literal path for those pixels.
 SD_VECTOR_CLONES void errorRow(FilteredRow ref, FilteredRow test, ErrorConstants k, float* out, int n) {
-    const F8 zero = {}, pccmax = zero + k.pccmax;
-    const float below = k.pt / k.pccmax, above = 1.0f - k.pt, range = k.cmax - k.pccmax;
+    const F8 zero = {}, one = zero + 1.0f;
+    const D8 qc = D8{} + double(k.qc), logKnee = D8{} + std::log2(double(k.pccmax)),
+             logBelow = D8{} + std::log2(double(k.pt) / double(k.pccmax));
+    const float above = 1.0f - k.pt, range = k.cmax - k.pccmax;
     for (int x = 0; x < n; x += 8) {
-        // Step 5: HyAB colour difference, raised to qc and redistributed to [0, 1].
+        // Step 5: HyAB colour difference h, raised to qc and redistributed to [0, 1].
         F8 dl = load8(ref.l + x) - load8(test.l + x);
         F8 da = load8(ref.a + x) - load8(test.a + x), db = load8(ref.b + x) - load8(test.b + x);
-        F8 dc = powUnit(abs8(dl) + sqrt8(da * da + db * db), zero + k.qc);
-        F8 deltaC = dc < pccmax ? below * dc : k.pt + ((dc - k.pccmax) / range) * above;
+        F8 h = abs8(dl) + sqrt8(da * da + db * db);
         // Step 7: feature difference, the larger of the edge and point differences, scaled by
         // 1/sqrt(2) to [0, 1] and raised to qf = 0.5 (a square root).
         F8 de = abs8(load8(ref.edge + x) - load8(test.edge + x));
         F8 dp = abs8(load8(test.point + x) - load8(ref.point + x));
-        F8 deltaF = sqrt8(k.invSqrt2 * (de < dp ? dp : de));
-        // Step 8: features amplify colour errors: error = deltaC ^ (1 - deltaF).
-        store8(out + x, powUnit(deltaC, 1.0f - deltaF));
+        F8 e = one - sqrt8(k.invSqrt2 * (de < dp ? dp : de));
+        // Step 8: features amplify colour errors: error = deltaC ^ e (0^0 = 1, as std::pow).
+        const I8 none = h == zero;
+        D8 logH = log2Positive(none ? one : h), qcLogH = qc * logH;
+        D8 ed = toD(e);
+        F8 error = exp2ToFloat(ed * (logBelow + qcLogH));
+        I8 aboveKnee = __builtin_convertvector(qcLogH >= logKnee, I8) & ~none;
+        int anyAbove = 0;
+        for (int i = 0; i < 8; ++i) anyAbove |= aboveKnee[i];
+        if (anyAbove) {
+            F8 dc = exp2ToFloat(qcLogH);
+            F8 deltaC = k.pt + ((dc - k.pccmax) / range) * above; // in (pt, 1]
+            F8 high = exp2ToFloat(ed * log2Positive(aboveKnee ? deltaC : one));
+            error = aboveKnee ? high : error;
+        }
+        store8(out + x, none ? (e == zero ? one : zero) : error);
     }
 }
 
@@ -568,8 +595,15 @@ public:
             auto row = [](const ImageWork& wk) {
                 return FilteredRow{wk.l.data(), wk.a.data(), wk.b.data(), wk.edge.data(), wk.point.data()};
             };
-            errorRow(row(work[0]), row(work[1]), k, out.data(), stride);
-            std::copy(out.begin(), out.begin() + (x1 - x0), error + size_t(y) * size_t(w_) + size_t(x0));
+            // Whole blocks of eight straight into the map, the last partial one through `out`.
+            float* dst = error + size_t(y) * size_t(w_) + size_t(x0);
+            const int valid = x1 - x0, whole = valid / 8 * 8;
+            FilteredRow ref = row(work[0]), test = row(work[1]);
+            errorRow(ref, test, k, dst, whole);
+            if (whole < valid) {
+                errorRow(ref.offset(whole), test.offset(whole), k, out.data(), 8);
+                std::copy(out.begin(), out.begin() + (valid - whole), dst + whole);
+            }
         }
     }
 

@@ -76,18 +76,22 @@ constexpr int kLanes = 8;
     return v;
 }
 
-// Horizontal pass of the five moments x, y, x^2, y^2, xy for one source row: in[0], in[1] hold the
-// row of each image with kRadius reflected values on each side (n + 2 kRadius values), in[2..4]
-// receive the products; out points at five rows of n doubles. n: a multiple of kLanes.
-SD_VECTOR_CLONES void horizontalMoments(double* const in[5], const double* w, int n, double* const out[5]) {
+// The formula needs the two variances only as their sum, vx + vy = E[x^2 + y^2] - ux^2 - uy^2, so
+// four moments are filtered: x, y, x^2 + y^2 and xy.
+constexpr int kMoments = 4;
+
+// Horizontal pass of the four moments for one source row: in[0], in[1] hold the row of each image
+// with kRadius reflected values on each side (n + 2 kRadius values), in[2], in[3] receive x^2 + y^2
+// and xy; out points at four rows of n doubles. n: a multiple of kLanes.
+SD_VECTOR_CLONES void horizontalMoments(double* const in[kMoments], const double* w, int n,
+                                        double* const out[kMoments]) {
     for (int i = 0; i < n + 2 * kRadius; ++i) {
         double a = in[0][i], b = in[1][i];
-        in[2][i] = a * a;
-        in[3][i] = b * b;
-        in[4][i] = a * b;
+        in[2][i] = a * a + b * b;
+        in[3][i] = a * b;
     }
     for (int x = 0; x < n; x += kLanes) {
-        for (int m = 0; m < 5; ++m) {
+        for (int m = 0; m < kMoments; ++m) {
             const double* c = in[m] + x + kRadius;
             D8 acc = {};
             for (int d = kRadius; d >= 1; --d) acc += w[kRadius + d] * (load(c - d) + load(c + d));
@@ -99,27 +103,27 @@ SD_VECTOR_CLONES void horizontalMoments(double* const in[5], const double* w, in
 
 // Vertical pass and the SSIM formula for one output row: rows[k][m] is moment m of the k-th of the
 // kWin horizontally filtered rows around it. n: a multiple of kLanes.
-SD_VECTOR_CLONES void verticalSsim(const double* const (*rows)[5], const double* w, int n, double* s) {
+SD_VECTOR_CLONES void verticalSsim(const double* const (*rows)[kMoments], const double* w, int n, double* s) {
     for (int x = 0; x < n; x += kLanes) {
-        D8 u[5];
-        for (int m = 0; m < 5; ++m) {
+        D8 u[kMoments];
+        for (int m = 0; m < kMoments; ++m) {
             D8 acc = {};
             for (int d = kRadius; d >= 1; --d)
                 acc += w[kRadius + d] * (load(rows[kRadius - d][m] + x) + load(rows[kRadius + d][m] + x));
             u[m] = acc + w[kRadius] * load(rows[kRadius][m] + x);
         }
-        D8 vx = u[2] - u[0] * u[0];
-        D8 vy = u[3] - u[1] * u[1];
-        D8 vxy = u[4] - u[0] * u[1];
+        D8 ux2 = u[0] * u[0] + u[1] * u[1];
+        D8 vxPlusVy = u[2] - ux2;
+        D8 vxy = u[3] - u[0] * u[1];
         D8 a1 = 2 * u[0] * u[1] + kC1, a2 = 2 * vxy + kC2;
-        D8 b1 = u[0] * u[0] + u[1] * u[1] + kC1, b2 = vx + vy + kC2;
+        D8 b1 = ux2 + kC1, b2 = vxPlusVy + kC2;
         D8 r = (a1 * a2) / (b1 * b2);
         std::memcpy(s + x, &r, sizeof r);
     }
 }
 
 // S over rows [y0, y1) of one channel; calls visit(y, row of S) per output row. The horizontal
-// moments live in a ring of kWin rows (five moments each, under 1 MB at 1920 wide), so the
+// moments live in a ring of kWin rows (four moments each, under 1 MB at 1920 wide), so the
 // vertical pass reads from cache; each task reuses its thread's buffers.
 template <class Visit>
 void ssimRows(const float* a, const float* b, int width, int height, int y0, int y1, Visit&& visit) {
@@ -128,13 +132,15 @@ void ssimRows(const float* a, const float* b, int width, int height, int y0, int
     const size_t N = size_t(n), W = size_t(width), P = N + 2 * kRadius;
     thread_local std::vector<double> ring, padded, s;
     thread_local std::vector<int> colIndex;
-    ring.resize(5 * size_t(kWin) * N);
-    padded.resize(5 * P);
+    ring.resize(kMoments * size_t(kWin) * N);
+    padded.resize(kMoments * P);
     s.resize(N);
     colIndex.resize(P);
     for (size_t i = 0; i < P; ++i) colIndex[i] = reflect(int(i) - kRadius, width);
-    double* const in[5] = {&padded[0], &padded[P], &padded[2 * P], &padded[3 * P], &padded[4 * P]};
-    auto slot = [&](int v, int m) { return &ring[(size_t(((v % kWin) + kWin) % kWin) * 5 + size_t(m)) * N]; };
+    double* const in[kMoments] = {&padded[0], &padded[P], &padded[2 * P], &padded[3 * P]};
+    auto slot = [&](int v, int m) {
+        return &ring[(size_t(((v % kWin) + kWin) % kWin) * kMoments + size_t(m)) * N];
+    };
     // The horizontal moments of virtual row v (source row reflect(v)) into its ring slot.
     auto horizontal = [&](int v) {
         int sy = reflect(v, height);
@@ -152,15 +158,15 @@ void ssimRows(const float* a, const float* b, int width, int height, int y0, int
             in[0][i] = ra[colIndex[i]];
             in[1][i] = rb[colIndex[i]];
         }
-        double* const out[5] = {slot(v, 0), slot(v, 1), slot(v, 2), slot(v, 3), slot(v, 4)};
+        double* const out[kMoments] = {slot(v, 0), slot(v, 1), slot(v, 2), slot(v, 3)};
         horizontalMoments(in, w.data(), n, out);
     };
     for (int v = y0 - kRadius; v < y0 + kRadius; ++v) horizontal(v);
-    const double* rows[kWin][5];
+    const double* rows[kWin][kMoments];
     for (int y = y0; y < y1; ++y) {
         horizontal(y + kRadius);
         for (int k = 0; k < kWin; ++k)
-            for (int m = 0; m < 5; ++m) rows[k][m] = slot(y - kRadius + k, m);
+            for (int m = 0; m < kMoments; ++m) rows[k][m] = slot(y - kRadius + k, m);
         verticalSsim(rows, w.data(), n, s.data());
         visit(y, s.data());
     }
