@@ -10,13 +10,11 @@ add_library(compare STATIC
 )
 target_include_directories(compare PUBLIC include)
 target_link_libraries(compare PUBLIC core PRIVATE shadediff_warnings TBB::tbb nlohmann_json::nlohmann_json)
-# flip.cpp and ssim.cpp promise the same bits on every x86-64 CPU, whichever of their AVX2 and SSE2
-# clones runs: no floating-point contraction (a fused multiply-add rounds once where the other
+# flip.cpp and ssim.cpp promise the same bits on every x86-64 CPU, whichever of their AVX-512, AVX2
+# and SSE2 clones runs: no floating-point contraction (a fused multiply-add rounds once where the other
 # path rounds twice), and no errno from sqrt, so a lane-by-lane square root vectorizes. Their
 # generic vectors pass between functions inlined into one another; GCC's -Wpsabi note (AVX-sized
-# vectors without AVX change the calling convention) concerns calls that never happen there.
-set(shadediff_exact_vector_options -ffp-contract=off -fno-math-errno)
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  list(APPEND shadediff_exact_vector_options -Wno-psabi)
-endif()
+# vectors without AVX change the calling convention; Clang says the same) concerns calls that never
+# happen there.
+set(shadediff_exact_vector_options -ffp-contract=off -fno-math-errno -Wno-psabi)
 set_source_files_properties(src/flip.cpp src/ssim.cpp PROPERTIES COMPILE_OPTIONS "${shadediff_exact_vector_options}")
