@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "core/error.h"
@@ -193,6 +195,28 @@ TEST(Obj, ErrorsNameTheFileTheLineAndTheProblem) {
     core::ObjLoadOptions tight;
     tight.maxTriangles = 1;
     expectHas(errorOf("quad.obj", tight), {"quad.obj", "2 triangles", "memory"});
+}
+
+TEST(Obj, LinesAreCountedAcrossEveryLineEndingAndAMissingLastOne) {
+    // \r\n, a lone \r and \n each end a line; a comment is no line's content; the last line
+    // needs no terminator. The error on line 6 must say 6, and the same file without it loads.
+    const fs::path dir = fs::temp_directory_path() / ("sd_obj_lines_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string head = "v 0 0 0\r\nv 1 0 0\rv 0 1 0\n# f 1 2 9 is a comment\nf 1 2 3\n";
+    {
+        std::ofstream(dir / "bad.obj", std::ios::binary) << head << "f 1 2 9";
+        std::ofstream(dir / "good.obj", std::ios::binary) << head;
+    }
+    core::Scene scene;
+    try {
+        core::loadObj(dir / "bad.obj", scene, {});
+        ADD_FAILURE() << "bad.obj loaded";
+    } catch (const core::Error& e) {
+        std::string msg = e.what();
+        EXPECT_NE(msg.find("bad.obj:6: f: vertex index 9 out of range (3 defined so far)"), std::string::npos) << msg;
+    }
+    EXPECT_EQ(core::loadObj(dir / "good.obj", scene, {}).triangleCount(), 1u);
+    fs::remove_all(dir);
 }
 
 TEST(Obj, AssimpTestModelsLoadOrAreRefusedNeverCrash) {

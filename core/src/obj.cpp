@@ -13,7 +13,7 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
+#include <string_view>
 #include <unordered_map>
 
 #include <tiny_obj_loader.h>
@@ -27,50 +27,47 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The whole file in one allocation of its size (the OBJ's text is the loader's largest buffer).
 std::string readWholeFile(const fs::path& file, const char* what) {
     std::error_code ec;
     if (!fs::exists(file, ec)) fail(file.string() + ": " + what + " not found");
     if (!fs::is_regular_file(file, ec)) fail(file.string() + ": not a regular file");
+    const uintmax_t size = fs::file_size(file, ec);
     std::ifstream in(file, std::ios::binary);
-    if (!in) fail(file.string() + ": cannot read the " + what);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) fail(file.string() + ": cannot read the " + what);
-    return ss.str();
+    if (ec || !in) fail(file.string() + ": cannot read the " + what);
+    std::string text(size_t(size), '\0');
+    in.read(text.data(), std::streamsize(size));
+    if (size_t(in.gcount()) != text.size() || in.bad()) fail(file.string() + ": cannot read the " + what);
+    return text;
 }
 
-// Splits text into lines at \n, \r\n or \r (tinyobjloader accepts all three), comments removed.
-std::vector<std::string> splitLines(const std::string& text) {
-    std::vector<std::string> lines;
-    std::string cur;
-    for (size_t i = 0; i < text.size(); ++i) {
-        char c = text[i];
-        if (c == '\n' || c == '\r') {
-            if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
-            lines.push_back(std::move(cur));
-            cur.clear();
-        } else {
-            cur += c;
-        }
+// Calls visit(line number, line) for every line of text, split at \n, \r\n or \r (tinyobjloader
+// accepts all three); a last line without a terminator counts, an empty one after the last
+// terminator does not. The lines are views into text: nothing is copied.
+template <class Visit>
+void forEachLine(std::string_view text, Visit&& visit) {
+    size_t line = 0, start = 0;
+    for (size_t i = 0; i <= text.size(); ++i) {
+        if (i < text.size() && text[i] != '\n' && text[i] != '\r') continue;
+        if (i == text.size() && start == i) break;
+        visit(++line, text.substr(start, i - start));
+        if (i + 1 < text.size() && text[i] == '\r' && text[i + 1] == '\n') ++i;
+        start = i + 1;
     }
-    if (!cur.empty()) lines.push_back(std::move(cur));
-    return lines;
 }
 
-std::vector<std::string> tokens(const std::string& line) {
-    std::vector<std::string> out;
-    std::string cur;
-    for (char c : line) {
-        if (c == '#') break; // comment to the end of the line
-        if (c == ' ' || c == '\t') {
-            if (!cur.empty()) out.push_back(std::move(cur));
-            cur.clear();
-        } else {
-            cur += c;
+// The words of a line up to a '#' comment, split at spaces and tabs, as views into the line.
+void tokens(std::string_view line, std::vector<std::string_view>& out) {
+    out.clear();
+    size_t start = 0;
+    for (size_t i = 0; i <= line.size(); ++i) {
+        bool end = i == line.size() || line[i] == '#';
+        if (end || line[i] == ' ' || line[i] == '\t') {
+            if (i > start) out.push_back(line.substr(start, i - start));
+            start = i + 1;
         }
+        if (end) break;
     }
-    if (!cur.empty()) out.push_back(std::move(cur));
-    return out;
 }
 
 std::string trimRight(std::string s) {
@@ -79,12 +76,12 @@ std::string trimRight(std::string s) {
 }
 
 // The text after the keyword, as tinyobjloader takes a material name for newmtl (whole rest).
-std::string restOfLine(const std::string& line, const std::string& keyword) {
+std::string restOfLine(std::string_view line, std::string_view keyword) {
     size_t p = line.find(keyword);
-    if (p == std::string::npos) return "";
+    if (p == std::string_view::npos) return "";
     p += keyword.size();
     while (p < line.size() && (line[p] == ' ' || line[p] == '\t')) ++p;
-    return trimRight(line.substr(p));
+    return trimRight(std::string(line.substr(p)));
 }
 
 struct Where {
@@ -95,7 +92,8 @@ struct Where {
 };
 
 // A finite number that also fits a float (tinyobjloader stores floats).
-double parseNumber(const Where& w, size_t line, const std::string& tok, const char* keyword) {
+double parseNumber(const Where& w, size_t line, std::string_view word, const char* keyword) {
+    const std::string tok(word); // strtod needs the terminating NUL
     const char* s = tok.c_str();
     char* end = nullptr;
     errno = 0;
@@ -120,7 +118,8 @@ struct Prescan {
 };
 
 // One face corner "v", "v/t", "v//n" or "v/t/n"; checks each index against the counts so far.
-void checkCorner(const Where& w, size_t line, const std::string& tok, const Prescan& p) {
+void checkCorner(const Where& w, size_t line, std::string_view word, const Prescan& p) {
+    const std::string tok(word);
     const char* names[3] = {"vertex", "texture coordinate", "normal"};
     const size_t counts[3] = {p.vertices, p.texcoords, p.normals};
     size_t part = 0, start = 0;
@@ -146,15 +145,14 @@ void checkCorner(const Where& w, size_t line, const std::string& tok, const Pres
     }
 }
 
-Prescan prescanObj(const std::string& text, const Where& w) {
+Prescan prescanObj(std::string_view text, const Where& w) {
     Prescan p;
-    std::vector<std::string> lines = splitLines(text);
     Usemtl* current = nullptr;
-    for (size_t li = 0; li < lines.size(); ++li) {
-        const size_t line = li + 1;
-        std::vector<std::string> t = tokens(lines[li]);
-        if (t.empty()) continue;
-        const std::string& k = t[0];
+    std::vector<std::string_view> t;
+    forEachLine(text, [&](size_t line, std::string_view l) {
+        tokens(l, t);
+        if (t.empty()) return;
+        const std::string k(t[0]);
         if (k == "v" || k == "vn" || k == "vt") {
             size_t need = k == "vt" ? 1 : 3;
             if (t.size() - 1 < need)
@@ -169,14 +167,14 @@ Prescan prescanObj(const std::string& text, const Where& w) {
             if (current) current->used = true;
         } else if (k == "usemtl") {
             if (t.size() < 2) w.error(line, "usemtl: needs a material name");
-            p.usemtls.push_back({line, t[1]}); // tinyobjloader takes the first word
-            current = &p.usemtls.back();        // (re-taken after each push_back)
+            p.usemtls.push_back({line, std::string(t[1])}); // tinyobjloader takes the first word
+            current = &p.usemtls.back();                     // (re-taken after each push_back)
         } else if (k == "mtllib") {
             if (t.size() < 2) w.error(line, "mtllib: needs a file name");
             p.mtllibs.push_back({line, std::vector<std::string>(t.begin() + 1, t.end())});
         }
         // o, g, s, l, p, vp and the rest do not change the triangles.
-    }
+    });
     return p;
 }
 
@@ -187,34 +185,33 @@ struct MtlKeys {
     size_t line = 0;
 };
 
-std::map<std::string, MtlKeys> scanMtl(const std::string& text, const Where& w) {
+std::map<std::string, MtlKeys> scanMtl(std::string_view text, const Where& w) {
     std::map<std::string, MtlKeys> out;
     MtlKeys* cur = nullptr;
-    std::vector<std::string> lines = splitLines(text);
-    for (size_t li = 0; li < lines.size(); ++li) {
-        const size_t line = li + 1;
-        std::vector<std::string> t = tokens(lines[li]);
-        if (t.empty()) continue;
-        const std::string& k = t[0];
+    std::vector<std::string_view> t;
+    forEachLine(text, [&](size_t line, std::string_view l) {
+        tokens(l, t);
+        if (t.empty()) return;
+        const std::string k(t[0]);
         if (k == "newmtl") {
-            std::string name = restOfLine(lines[li], "newmtl");
+            std::string name = restOfLine(l, "newmtl");
             cur = &out[name];
             cur->line = line;
-            continue;
+            return;
         }
-        if (!cur) continue;
+        if (!cur) return;
         if (k == "Ka" || k == "Kd" || k == "Ks" || k == "Ke" || k == "Ns") {
             if (t.size() < 2) w.error(line, k + ": needs a value");
             // "Ka spectral file" and "Ka xyz x y z" are not supported colours.
             for (size_t i = 1; i < t.size() && i <= (k == "Ns" ? 1u : 3u); ++i) {
                 double v = parseNumber(w, line, t[i], k.c_str());
-                if (v < 0) w.error(line, k + ": must be >= 0, got " + t[i]);
+                if (v < 0) w.error(line, k + ": must be >= 0, got " + std::string(t[i]));
             }
             cur->keys.insert(k);
         } else if (k == "map_Kd") {
             cur->keys.insert(k);
         }
-    }
+    });
     return out;
 }
 
@@ -232,8 +229,9 @@ struct CornerHash {
 
 Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) {
     const Where w{file.string()};
-    const std::string text = readWholeFile(file, "OBJ file");
-    const Prescan pre = prescanObj(text, w);
+    // The text lives only for the checks: tinyobjloader reads the file itself, and the two
+    // together would double the loader's peak memory.
+    const Prescan pre = prescanObj(readWholeFile(file, "OBJ file"), w);
     if (pre.faces == 0) fail(w.file + ": no faces (an OBJ needs at least one 'f' line)");
     if (pre.triangles > options.maxTriangles)
         fail(w.file + ": " + std::to_string(pre.triangles) + " triangles, more than the memory available allows (" +
