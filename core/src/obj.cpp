@@ -350,6 +350,13 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
     Mesh mesh;
     std::vector<bool> hasFileNormal;
     std::unordered_map<CornerKey, uint32_t, CornerHash> vertexOf;
+    // Sizes known from the pre-scan: no reallocation, no rehash (a corner is at least one vertex).
+    vertexOf.reserve(nv);
+    for (auto* v : {&mesh.positions, &mesh.normals}) v->reserve(nv);
+    mesh.uvs.reserve(nv);
+    hasFileNormal.reserve(nv);
+    mesh.triangles.reserve(pre.triangles);
+    mesh.materials.reserve(pre.triangles);
     for (const tinyobj::shape_t& shape : reader.GetShapes()) {
         const tinyobj::mesh_t& m = shape.mesh;
         size_t offset = 0;
@@ -395,6 +402,7 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
 
     switch (options.normals) {
     case NormalMode::File: {
+        if (std::find(hasFileNormal.begin(), hasFileNormal.end(), false) == hasFileNormal.end()) break;
         std::vector<glm::vec3> given = mesh.normals;
         computeSmoothNormals(mesh); // for the corners without vn
         for (size_t v = 0; v < given.size(); ++v)
