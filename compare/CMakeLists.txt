@@ -18,3 +18,11 @@ target_link_libraries(compare PUBLIC core PRIVATE shadediff_warnings TBB::tbb nl
 # happen there.
 set(shadediff_exact_vector_options -ffp-contract=off -fno-math-errno -Wno-psabi)
 set_source_files_properties(src/flip.cpp src/ssim.cpp PROPERTIES COMPILE_OPTIONS "${shadediff_exact_vector_options}")
+
+# The same three files built for the x86-64 baseline alone, in their own namespace (cmp_baseline),
+# so that tests/cmp_vector_paths_test.cpp can hold the SSE2 results against the clone the CPU
+# picks (AVX-512 or AVX2) in one process.
+add_library(compare_baseline STATIC EXCLUDE_FROM_ALL src/flip.cpp src/metrics.cpp src/ssim.cpp)
+target_include_directories(compare_baseline PUBLIC include)
+target_compile_definitions(compare_baseline PRIVATE SHADEDIFF_NO_VECTOR_CLONES cmp=cmp_baseline)
+target_link_libraries(compare_baseline PUBLIC core PRIVATE shadediff_warnings TBB::tbb)

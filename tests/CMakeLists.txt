@@ -35,6 +35,13 @@ foreach(f IN LISTS test_sources)
   shadediff_add_test(${f})
 endforeach()
 
+# The vector-paths test also links the comparator built for the x86-64 baseline alone, reached
+# through a bridge compiled with cmp=cmp_baseline (see compare/CMakeLists.txt).
+target_sources(cmp_vector_paths_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cmp_vector_paths_bridge.cpp)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cmp_vector_paths_bridge.cpp PROPERTIES
+  COMPILE_DEFINITIONS cmp=cmp_baseline)
+target_link_libraries(cmp_vector_paths_test PRIVATE compare_baseline)
+
 # Extra CTest scripts (end-to-end, bad-input suite, ...) registered by each module.
 file(GLOB test_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(f IN LISTS test_scripts)

@@ -118,9 +118,10 @@ inline float hyab(const float a[3], const float b[3]) {
 // the SSE2 baseline, the loader picking one for the CPU. Every column goes through the same
 // operations in the same order (rows are padded to whole blocks, so there is no scalar tail), and
 // the file is compiled without floating-point contraction (compare/CMakeLists.txt), so the bits
-// are the same on every x86-64 CPU (checked by building it for each of the three alone: the same
-// maps to the bit on the benchmark pair).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+// are the same on every x86-64 CPU (tests/cmp_vector_paths_test.cpp holds the clone the CPU
+// picks against this file built for the baseline alone).
+// SHADEDIFF_NO_VECTOR_CLONES builds the baseline alone (the test that the paths agree).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(SHADEDIFF_NO_VECTOR_CLONES)
 #define SD_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define SD_VECTOR_CLONES

@@ -60,9 +60,10 @@ struct StripSums {
 // SSE registers) and are built for AVX-512, AVX2 and the SSE2 baseline, the loader picking one.
 // The rows are padded to whole blocks, so every column goes through the same operations in the
 // same order, and the file is compiled without floating-point contraction (compare/CMakeLists.txt):
-// the bits do not depend on the CPU. The Gaussian window is even, w[kRadius - d] = w[kRadius + d],
+// the bits do not depend on the CPU (tests/cmp_vector_paths_test.cpp). The Gaussian window is even, w[kRadius - d] = w[kRadius + d],
 // so each pass adds the pairs at distance d = kRadius .. 1, weighted once, then the centre.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+// SHADEDIFF_NO_VECTOR_CLONES builds the baseline alone (the test that the paths agree).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(SHADEDIFF_NO_VECTOR_CLONES)
 #define SD_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define SD_VECTOR_CLONES
