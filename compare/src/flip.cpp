@@ -212,9 +212,6 @@ SD_VECTOR_CLONES void correlateEvenOddEven(const float* const* rows, int r, cons
 SD_VECTOR_CLONES void weightedSumRow(float w0, const float* a, float w1, const float* b, float* out, int n) {
     for (int x = 0; x < n; x += 8) store8(out + x, w0 * load8(a + x) + w1 * load8(b + x));
 }
-SD_VECTOR_CLONES void scaleRow(float w, const float* a, float* out, int n) {
-    for (int x = 0; x < n; x += 8) store8(out + x, w * load8(a + x));
-}
 SD_VECTOR_CLONES void magnitudeRow(const float* a, const float* b, float* out, int n) {
     for (int x = 0; x < n; x += 8) {
         F8 u = load8(a + x), v = load8(b + x);
@@ -333,20 +330,17 @@ Filters makeFilters(double ppd) {
     f.features = featureKernels(ppd);
     f.featureRadius = f.features.gauss.radius();
     f.radius = std::max(f.csfRadius, f.featureRadius);
-    for (const CsfTerm& t : f.csf) SD_CHECK(t.kernel.radius() == f.csfRadius);
+    for (size_t t = 0; t < f.csf.size(); ++t) {
+        SD_CHECK(f.csf[t].kernel.radius() == f.csfRadius);
+        const bool alone = (t == 0 || f.csf[t - 1].channel != f.csf[t].channel) &&
+                           (t + 1 == f.csf.size() || f.csf[t + 1].channel != f.csf[t].channel);
+        SD_CHECK(!alone || f.csf[t].weight == 1.0f); // s / s for a channel of one term
+    }
     SD_CHECK(f.features.edge.radius() == f.featureRadius && f.features.point.radius() == f.featureRadius);
     return f;
 }
 
 // --- Steps 1, 3 and 4 on rows of pixels ---
-
-// The 8-bit code whose stored value is exactly v (either form of srgbCodes()), or -1.
-[[gnu::always_inline]] inline int codeOf(float v, const SrgbCodes& t) {
-    float c = v * 255.0f;
-    bool inRange = c >= 0.0f && c <= 255.0f; // false for NaN
-    int code = inRange ? int(c + 0.5f) : 0;
-    return inRange && (t.divided[size_t(code)] == v || t.multiplied[size_t(code)] == v) ? code : -1;
-}
 
 inline float clampUnit(float v) { return std::isnan(v) ? 0.0f : std::clamp(v, 0.0f, 1.0f); }
 
@@ -395,7 +389,7 @@ void flipInputSpan(const float* row, int width, int x0, int n, bool srgb, float*
     const SrgbCodes& t = srgbCodes();
     if (inputRow(src, dst, count, srgb, t))
         for (int i = 0; i < count; ++i)
-            if (codeOf(src[i], t) < 0) dst[i] = clampUnit(srgbToLinear(src[i]));
+            if (t.codeOf(src[i]) < 0) dst[i] = clampUnit(srgbToLinear(src[i]));
     std::fill(out, dst, dst[0]);
     std::fill(dst + count, out + n, dst[count - 1]);
 }
@@ -678,21 +672,17 @@ private:
         for (size_t t = 0; t < f_.csf.size();) {
             const CsfTerm& term = f_.csf[t];
             float* dst = channel[term.channel]->data();
-            if (term.weight == 1.0f && (t + 1 == f_.csf.size() || f_.csf[t + 1].channel != term.channel)) {
-                correlateEven(around(int(t), rc), rc, term.kernel.h.data(), dst, stride); // the only term
+            if (t + 1 == f_.csf.size() || f_.csf[t + 1].channel != term.channel) {
+                // A channel's only term has weight 1 (makeFilters checks it): straight into the channel.
+                correlateEven(around(int(t), rc), rc, term.kernel.h.data(), dst, stride);
                 t += 1;
                 continue;
             }
+            const CsfTerm& second = f_.csf[t + 1];
             correlateEven(around(int(t), rc), rc, term.kernel.h.data(), wk.t0.data(), stride);
-            if (t + 1 < f_.csf.size() && f_.csf[t + 1].channel == term.channel) {
-                const CsfTerm& second = f_.csf[t + 1];
-                correlateEven(around(int(t) + 1, rc), rc, second.kernel.h.data(), wk.t1.data(), stride);
-                weightedSumRow(term.weight, wk.t0.data(), second.weight, wk.t1.data(), dst, stride);
-                t += 2;
-            } else {
-                scaleRow(term.weight, wk.t0.data(), dst, stride);
-                t += 1;
-            }
+            correlateEven(around(int(t) + 1, rc), rc, second.kernel.h.data(), wk.t1.data(), stride);
+            weightedSumRow(term.weight, wk.t0.data(), second.weight, wk.t1.data(), dst, stride);
+            t += 2;
         }
         // Steps 3 and 4.
         colourRow(wk.fy.data(), wk.fcx.data(), wk.fcz.data(), stride, wk.l.data(), wk.a.data(), wk.b.data());

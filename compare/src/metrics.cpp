@@ -167,10 +167,8 @@ void srgbToLinear(RgbImage& image) {
         auto& p = image.plane(c);
         tbb::parallel_for(tbb::blocked_range<size_t>(0, p.size(), 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
             for (size_t i = range.begin(); i < range.end(); ++i) {
-                float v = p[i], code = v * 255.0f;
-                int k = code >= 0.0f && code <= 255.0f ? int(code + 0.5f) : -1;
-                bool isCode = k >= 0 && (codes.divided[size_t(k)] == v || codes.multiplied[size_t(k)] == v);
-                p[i] = isCode ? codes.linear[size_t(k)] : srgbToLinear(v);
+                int k = codes.codeOf(p[i]);
+                p[i] = k >= 0 ? codes.linear[size_t(k)] : srgbToLinear(p[i]);
             }
         });
     }

@@ -51,6 +51,13 @@ void srgbToLinear(RgbImage& image); // in place, every plane
 // and the decode of each: srgbToLinear(k / 255). A value equal to either form is read as code k.
 struct SrgbCodes {
     std::array<float, 256> divided, multiplied, linear;
+    // The code whose stored value is exactly v (either form), or -1 (NaN included).
+    int codeOf(float v) const {
+        float c = v * 255.0f;
+        bool inRange = c >= 0.0f && c <= 255.0f;
+        int k = inRange ? int(c + 0.5f) : 0;
+        return inRange && (divided[size_t(k)] == v || multiplied[size_t(k)] == v) ? k : -1;
+    }
 };
 const SrgbCodes& srgbCodes();
 
