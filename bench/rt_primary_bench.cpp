@@ -11,9 +11,10 @@
 // `Mrays` (primary rays per second / 1e6, wall clock: TBB's workers do the work).
 //
 // The scene: $SHADEDIFF_BENCH_SCENE when set (bench/tools/make_bench_scene.py's bench_scene.json,
-// loaded through core::loadScene: the OBJ that Embree's viewer reads too), otherwise the same
-// scene text with the OBJ replaced by core's `sphere` shape of the same 1000 segments x 501 rings
-// (1,000,000 triangles, the same camera, material and lights), so the benchmark runs without files.
+// loaded through core::loadScene: the OBJ that Embree's viewer reads too), otherwise the file the
+// generator starts from, bench/tools/primary_scene.json: the same camera, material and lights with
+// core's `sphere` shape of the same 1000 segments x 501 rings (1,000,000 triangles) in place of the
+// OBJ, so the benchmark needs no generated files.
 //
 //   SHADEDIFF_BENCH_SCENE=/tmp/b/bench_scene.json build-*/bench/rt_primary_bench
 //     [--benchmark_repetitions=5 --benchmark_enable_random_interleaving=true]
@@ -37,24 +38,6 @@
 
 namespace {
 
-// bench/tools/make_bench_scene.py's scene, with core's sphere for the OBJ (same tessellation counts).
-constexpr const char* kProceduralScene = R"({
-  "image": { "width": 1920, "height": 1080, "background": [0.05, 0.05, 0.08] },
-  "camera": { "eye": [0, 0, 2.8], "target": [0, 0, 0], "up": [0, 1, 0], "fovy": 45, "near": 0.1, "far": 100 },
-  "materials": { "plastic": { "ambient": [0.2, 0.1, 0.1], "diffuse": [0.7, 0.3, 0.2],
-                              "specular": [0.8, 0.8, 0.8], "shininess": 48 } },
-  "lights": [
-    { "type": "ambient", "color": [0.1, 0.1, 0.1] },
-    { "type": "point", "position": [2, 3, 3], "diffuse": [0.8, 0.8, 0.8], "specular": [1, 1, 1],
-      "attenuation": [1, 0.05, 0.01] },
-    { "type": "spot", "position": [-1, 2, 3], "direction": [1, -2, -3], "inner_angle": 10, "outer_angle": 20,
-      "exponent": 2, "diffuse": [0.6, 0.6, 1], "specular": [0.5, 0.5, 1] },
-    { "type": "distant", "direction": [-1, -1, -1], "diffuse": [0.4, 0.4, 0.3], "specular": [0.3, 0.3, 0.3] }
-  ],
-  "objects": [ { "shape": "sphere", "center": [0, 0, 0], "radius": 1, "segments": 1000, "rings": 501,
-                 "material": "plastic" } ]
-})";
-
 const core::Scene& benchScene() {
     static const core::Scene scene = [] {
         const char* path = std::getenv("SHADEDIFF_BENCH_SCENE");
@@ -62,8 +45,9 @@ const core::Scene& benchScene() {
             std::fprintf(stderr, "scene: %s\n", path);
             return core::loadScene(path);
         }
+        // The generator's scene with core's sphere in place of the OBJ (same tessellation counts).
         std::fprintf(stderr, "scene: procedural (set SHADEDIFF_BENCH_SCENE for the generated OBJ)\n");
-        return core::loadSceneFromText(kProceduralScene, "rt_primary_bench (procedural)", ".");
+        return core::loadScene(std::string(SHADEDIFF_SOURCE_DIR) + "/bench/tools/primary_scene.json");
     }();
     return scene;
 }

@@ -14,6 +14,7 @@
 Used by bench/rt_whole_process.sh and, through SHADEDIFF_BENCH_SCENE, by rt_primary_bench.
 Usage: make_bench_scene.py OUT_DIR [SEGMENTS RINGS]
 """
+import json
 import math
 import os
 import sys
@@ -61,27 +62,16 @@ def main():
     with open(obj, "w") as f:
         f.writelines(lines)
 
-    # The disc's radius on screen is tan(asin(1 / 2.8)) / tan(22.5 deg) = 0.92 of half the height:
-    # pi * (0.92 * 540)^2 / (1920 * 1080) = 37% of the pixels hit the sphere.
-    eye, fovy = (0.0, 0.0, 2.8), 45.0
-    scene = """{
-  "image": { "width": 1920, "height": 1080, "background": [0.05, 0.05, 0.08] },
-  "camera": { "eye": [%g, %g, %g], "target": [0, 0, 0], "up": [0, 1, 0], "fovy": %g, "near": 0.1, "far": 100 },
-  "materials": { "plastic": { "ambient": [0.2, 0.1, 0.1], "diffuse": [0.7, 0.3, 0.2],
-                              "specular": [0.8, 0.8, 0.8], "shininess": 48 } },
-  "lights": [
-    { "type": "ambient", "color": [0.1, 0.1, 0.1] },
-    { "type": "point", "position": [2, 3, 3], "diffuse": [0.8, 0.8, 0.8], "specular": [1, 1, 1],
-      "attenuation": [1, 0.05, 0.01] },
-    { "type": "spot", "position": [-1, 2, 3], "direction": [1, -2, -3], "inner_angle": 10, "outer_angle": 20,
-      "exponent": 2, "diffuse": [0.6, 0.6, 1], "specular": [0.5, 0.5, 1] },
-    { "type": "distant", "direction": [-1, -1, -1], "diffuse": [0.4, 0.4, 0.3], "specular": [0.3, 0.3, 0.3] }
-  ],
-  "objects": [ { "shape": "mesh", "file": "sphere_1m.obj", "normals": "file", "material": "plastic" } ]
-}
-""" % (eye[0], eye[1], eye[2], fovy)
+    # The scene is bench/tools/primary_scene.json (rt_primary_bench reads it too) with its procedural
+    # sphere swapped for this OBJ. The disc's radius on screen is tan(asin(1 / 2.8)) / tan(22.5 deg)
+    # = 0.92 of half the height: pi * (0.92 * 540)^2 / (1920 * 1080) = 37% of the pixels hit it.
+    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "primary_scene.json")) as f:
+        scene = json.load(f)
+    scene["objects"] = [{"shape": "mesh", "file": "sphere_1m.obj", "normals": "file", "material": "plastic"}]
+    eye, fovy = scene["camera"]["eye"], scene["camera"]["fovy"]
     with open(os.path.join(out, "bench_scene.json"), "w") as f:
-        f.write(scene)
+        json.dump(scene, f, indent=2)
+        f.write("\n")
     with open(os.path.join(out, "camera.txt"), "w") as f:
         f.write("--vp %g %g %g --vi 0 0 0 --vu 0 1 0 --fov %g --size 1920 1080\n" % (eye[0], eye[1], eye[2], fovy))
     print("%s: %d triangles, %d vertices; %s; %s" % (obj, 2 * segments * (rings - 1), len(verts),
