@@ -21,6 +21,8 @@ packages=(
   xvfb xauth assimp-testmodels python3 python3-numpy python3-skimage chromium
   # hardening (fuzzers, sanitizers) and benchmarks against other tools
   clang-14 libclang-rt-14-dev openimageio-tools embree-tools hyperfine
+  # tests/cluster: a single-node Slurm (with munge) and GNU parallel run the bench recipes
+  slurm-wlm slurmctld slurmd slurm-client munge parallel python3-yaml
 )
 missing=()
 for p in "${packages[@]}"; do
