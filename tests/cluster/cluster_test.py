@@ -16,7 +16,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
@@ -141,9 +140,10 @@ def shard_folder(run_dir, k):
 
 
 def wait_mid_run(folder, size, what):
-    """Waits until a shard has stored at least one of its jobs; fails if it stored them all first."""
-    n = wait_for(f"{what} to store its first job in {folder}/jobs", lambda: len(store.job_files(folder)),
-                 timeout=120, poll=0.02)
+    """Waits until a shard has stored a quarter of its jobs; fails if it stored them all first."""
+    want = max(1, size // 4)
+    n = wait_for(f"{what} to store {want} jobs in {folder}/jobs", lambda: len(store.job_files(folder)) >= want
+                 and len(store.job_files(folder)), timeout=120, poll=0.02)
     if n >= size:
         fail(f"{what} stored all {size} of its jobs before it could be interrupted")
     return n
@@ -221,7 +221,6 @@ def run_slurm(args, sb):
     folder = shard_folder(run_dir, k)
     wait_mid_run(folder, sizes[k], f"Slurm task {job}_{k}")
     sb.run([slurm.which("scancel"), f"{job}_{k}"], what=f"scancel {job}_{k}")
-    cancelled_at = time.monotonic()
     expect = {s: "COMPLETED" for s in sizes}
     expect[k] = "CANCELLED"
     cluster.wait_done(job, expect, timeout=180)
@@ -229,9 +228,8 @@ def run_slurm(args, sb):
     before = store.snapshot(folder)
     if not 1 <= len(before) < sizes[k]:
         fail(f"Slurm task {job}_{k}: {len(before)} of {sizes[k]} jobs stored when scancel ended it")
-    print(f"slurm: scancel {job}_{k} ended task {k} with {len(before)} of its {sizes[k]} jobs stored "
-          f"(state CANCELLED {time.monotonic() - cancelled_at:.1f} s later); tasks "
-          f"{[s for s in sizes if s != k]} COMPLETED")
+    print(f"slurm: scancel {job}_{k} ended task {k} (CANCELLED) with {len(before)} of its {sizes[k]} jobs "
+          f"stored; tasks {[s for s in sizes if s != k]} COMPLETED")
 
     first = ""
     for s in sizes:
@@ -321,7 +319,8 @@ def main():
     except (TestFailure, recipes.RecipeError) as e:
         print(f"FAILED ({args.what}): {e}", file=sys.stderr)
         return 1
-    sb = Sandbox(args.workdir)
+    # slurmstepd gives a job's steps a fresh environment that keeps SLURM_CONF: that marks them too.
+    sb = Sandbox(args.workdir, also=[f"SLURM_CONF={os.path.join(args.workdir, 'slurm', 'slurm.conf')}"])
     status = 0
     try:
         (run_slurm if args.what == "slurm" else run_parallel)(args, sb)

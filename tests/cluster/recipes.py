@@ -48,10 +48,8 @@ def one(blocks, what, pred):
 
 def adapt(text):
     """The docs' text as the tests run it: SHARDS for 16, `--quick` after every `shadediff bench` that
-    runs shards (not after `bench merge`). Fails when the text has no 16 to replace."""
-    adapted, n = re.subn(rf"\b{DOCS_SHARDS}\b", str(SHARDS), text)
-    if n == 0:
-        raise RecipeError(f"recipe has no shard count {DOCS_SHARDS} to replace: {text!r}")
+    runs shards (not after `bench merge`)."""
+    adapted = re.sub(rf"\b{DOCS_SHARDS}\b", str(SHARDS), text)
     return re.sub(r"\bshadediff bench (?!merge\b)", "shadediff bench --quick ", adapted)
 
 
@@ -78,6 +76,9 @@ class Recipes:
         if self.parallel_merge != self.slurm_merge:
             raise RecipeError(f"{DOCS_SECTION[0]}: the Slurm and GNU parallel merge lines differ:\n"
                               f"  {self.slurm_merge}\n  {self.parallel_merge}")
+        for name, text in (("Slurm script", self.slurm_script), ("GNU parallel line", self.parallel)):
+            if not re.search(rf"\b{DOCS_SHARDS}\b", text):
+                raise RecipeError(f"{DOCS_SECTION[0]}: the {name} does not use {DOCS_SHARDS} shards")
         self.readme_blocks = [body for _, body in fenced_blocks(section(source_dir, README_SECTION))]
 
     @staticmethod

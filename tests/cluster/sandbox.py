@@ -32,9 +32,11 @@ def tail(path, lines=25):
     return "\n".join(f"    {l}" for l in text[-lines:]) or f"    ({path} is empty)"
 
 
-def marked_processes(marker_value, exclude=()):
-    """{pid: command line} of the live processes whose environment holds the marker."""
-    needle = f"{MARKER}={marker_value}".encode() + b"\0"
+def marked_processes(marker_value, exclude=(), also=()):
+    """{pid: command line} of the live processes whose environment holds the marker (or one of the
+    NAME=VALUE strings in also: slurmstepd starts its job steps with a new environment)."""
+    needles = [b"\0" + f"{MARKER}={marker_value}".encode() + b"\0"]
+    needles += [b"\0" + a.encode() + b"\0" for a in also]
     found = {}
     for name in os.listdir("/proc"):
         if not name.isdigit() or int(name) in exclude:
@@ -42,7 +44,7 @@ def marked_processes(marker_value, exclude=()):
         try:
             with open(f"/proc/{name}/environ", "rb") as f:
                 env = f.read() + b"\0"
-            if b"\0" + needle not in b"\0" + env:
+            if not any(n in b"\0" + env for n in needles):
                 continue
             with open(f"/proc/{name}/stat") as f:
                 if f.read().rsplit(")", 1)[1].split()[0] == "Z":
@@ -54,11 +56,11 @@ def marked_processes(marker_value, exclude=()):
     return found
 
 
-def kill_marked(marker_value, exclude=(), timeout=10):
+def kill_marked(marker_value, exclude=(), also=(), timeout=10):
     """SIGKILL every marked process until none is left; returns those still alive after timeout."""
     deadline = time.monotonic() + timeout
     while True:
-        left = marked_processes(marker_value, exclude)
+        left = marked_processes(marker_value, exclude, also)
         if not left or time.monotonic() > deadline:
             return left
         for pid in left:
@@ -69,7 +71,7 @@ def kill_marked(marker_value, exclude=(), timeout=10):
         time.sleep(0.1)
 
 
-def _reap_after(parent, marker_value, log):
+def _reap_after(parent, marker_value, also, log):
     """The reaper's body: wait for the test process to end, then kill what it left."""
     os.setsid()
     devnull = os.open(os.devnull, os.O_RDWR)
@@ -78,7 +80,7 @@ def _reap_after(parent, marker_value, log):
     try:
         while os.getppid() == parent:
             time.sleep(0.2)
-        left = kill_marked(marker_value, exclude=(os.getpid(),))
+        left = kill_marked(marker_value, exclude=(os.getpid(),), also=also)
         with open(log, "a") as f:
             f.write(f"reaper: test process {parent} ended; left running: {sorted(left) or 'none'}\n")
     finally:
@@ -86,10 +88,13 @@ def _reap_after(parent, marker_value, log):
 
 
 class Sandbox:
-    def __init__(self, workdir):
+    def __init__(self, workdir, also=()):
+        """also: NAME=VALUE strings that mark a process as this test's too (see marked_processes)."""
         self.workdir = workdir
+        self.also = tuple(also)
         self.marker_value = workdir
         self.children = []  # (name, Popen), in start order
+        self.first = []     # callables run at the start of stop(), before the children are stopped
         self.finally_ = []  # callables run at the end of stop()
         self.env = dict(os.environ)
         self.env[MARKER] = self.marker_value
@@ -97,7 +102,7 @@ class Sandbox:
         sys.stderr.flush()
         pid = os.fork()
         if pid == 0:
-            _reap_after(os.getppid(), self.marker_value, os.path.join(workdir, "reaper.log"))
+            _reap_after(os.getppid(), self.marker_value, self.also, os.path.join(workdir, "reaper.log"))
         self.reaper = pid
 
     def start(self, name, argv, cwd=None, log=None):
@@ -109,8 +114,8 @@ class Sandbox:
         self.children.append((name, p))
         return p
 
-    def on_stop(self, fn):
-        self.finally_.append(fn)
+    def on_stop(self, fn, first=False):
+        (self.first if first else self.finally_).append(fn)
 
     def run(self, argv, cwd=None, timeout=30, check=True, what=None):
         """A short command; its output, or a failure naming it and what it printed."""
@@ -127,6 +132,11 @@ class Sandbox:
     def stop(self):
         """Stop every child (SIGTERM to its group, SIGKILL after 5 s), then every marked process.
         Returns a description of what could not be stopped (empty when nothing is left)."""
+        for fn in self.first:
+            try:
+                fn()
+            except Exception as e:  # the rest of the cleanup runs regardless
+                print(f"cleanup: {e}", file=sys.stderr)
         for name, p in reversed(self.children):
             for sig, grace in ((signal.SIGTERM, 5), (signal.SIGKILL, 5)):
                 try:
@@ -138,7 +148,7 @@ class Sandbox:
                     break
                 except subprocess.TimeoutExpired:
                     continue
-        left = kill_marked(self.marker_value, exclude=(os.getpid(), self.reaper))
+        left = kill_marked(self.marker_value, exclude=(os.getpid(), self.reaper), also=self.also)
         try:
             os.kill(self.reaper, signal.SIGKILL)
             os.waitpid(self.reaper, 0)

@@ -54,6 +54,8 @@ class Cluster:
             os.makedirs(d, exist_ok=True)
         os.chmod(self.munge_dir, 0o711)  # munged wants its socket's folder searchable, not writable, by all
         self.sb.env["SLURM_CONF"] = self.conf  # the client commands and the daemons read it
+        self.jobs = []
+        sandbox.on_stop(self.cancel_all, first=True)
 
     def logs(self):
         return "".join(f"\n  {name} (last lines):\n{tail(os.path.join(self.log_dir, name + '.log'))}"
@@ -149,7 +151,20 @@ PartitionName=debug Nodes={NODE} Default=YES MaxTime=INFINITE State=UP
         m = re.search(r"Submitted batch job (\d+)", p.stdout)
         if not m:
             fail(f"{command}: no job id in its output: {p.stdout}{p.stderr}")
+        self.jobs.append(int(m.group(1)))
         return int(m.group(1))
+
+    def cancel_all(self):
+        """At the end: cancel what is still queued or running, so that slurmd ends the job steps
+        (the sandbox kills whatever survives that)."""
+        if not self.jobs or not all(p.poll() is None for _, p in self.sb.children):
+            return
+        self.sb.run([which("scancel")] + [str(j) for j in self.jobs], check=False, timeout=10)
+        try:
+            wait_for("the queue to empty", lambda: not self.sb.run([which("squeue"), "-h"], timeout=10).stdout.strip(),
+                     timeout=15, poll=0.2)
+        except Exception as e:
+            print(f"cleanup: {e}")
 
     def tasks(self, job):
         """{array task id: {field: value}} of an array job, from scontrol."""
