@@ -139,11 +139,13 @@ def shard_folder(run_dir, k):
     return os.path.join(run_dir, "results", f"shard-{k}")
 
 
-def wait_mid_run(folder, size, what):
-    """Waits until a shard has stored a quarter of its jobs; fails if it stored them all first."""
+def wait_mid_run(folder, size, what, alive, explain):
+    """Waits until a shard has stored a quarter of its jobs; fails if it stored them all first.
+    alive() fails when what runs the shards has died; explain() says where things stand."""
     want = max(1, size // 4)
-    n = wait_for(f"{what} to store {want} jobs in {folder}/jobs", lambda: len(store.job_files(folder)) >= want
-                 and len(store.job_files(folder)), timeout=120, poll=0.02)
+    n = wait_for(f"{what} to store {want} jobs in {folder}/jobs",
+                 lambda: alive() and len(store.job_files(folder)) >= want and len(store.job_files(folder)),
+                 timeout=120, poll=0.02, explain=explain)
     if n >= size:
         fail(f"{what} stored all {size} of its jobs before it could be interrupted")
     return n
@@ -219,7 +221,9 @@ def run_slurm(args, sb):
     print(f"slurm: `{submit}` -> job {job}, script:\n" + recipes.adapt(r.slurm_script))
 
     folder = shard_folder(run_dir, k)
-    wait_mid_run(folder, sizes[k], f"Slurm task {job}_{k}")
+    wait_mid_run(folder, sizes[k], f"Slurm task {job}_{k}", cluster.alive_or_fail,
+                 lambda: f"; tasks {[(t, v['JobState']) for t, v in sorted(cluster.tasks(job).items())]}"
+                         f"{cluster.logs()}")
     sb.run([slurm.which("scancel"), f"{job}_{k}"], what=f"scancel {job}_{k}")
     expect = {s: "COMPLETED" for s in sizes}
     expect[k] = "CANCELLED"
@@ -271,7 +275,11 @@ def run_parallel(args, sb):
     print(f"parallel: `{command}` (hosts.txt: ':')")
 
     folder = shard_folder(run_dir, k)
-    wait_mid_run(folder, sizes[k], f"GNU parallel's shard {k}")
+    def parallel_alive():
+        if p.poll() is not None:
+            fail(f"GNU parallel ended (exit status {p.returncode}) before shard {k} was interrupted:\n{tail(log)}")
+        return True
+    wait_mid_run(folder, sizes[k], f"GNU parallel's shard {k}", parallel_alive, lambda: f":\n{tail(log)}")
     pids = wait_for(f"shard {k}'s shadediff process", lambda: shard_processes(sb, k), timeout=10)
     for pid in pids:
         os.kill(pid, signal.SIGTERM)

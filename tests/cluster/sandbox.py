@@ -80,9 +80,11 @@ def _reap_after(parent, marker_value, also, log):
     try:
         while os.getppid() == parent:
             time.sleep(0.2)
+        found = marked_processes(marker_value, (os.getpid(),), also)
         left = kill_marked(marker_value, exclude=(os.getpid(),), also=also)
         with open(log, "a") as f:
-            f.write(f"reaper: test process {parent} ended; left running: {sorted(left) or 'none'}\n")
+            f.write(f"reaper: test process {parent} ended; killed {sorted(found) or 'none'}, "
+                    f"left running {sorted(left) or 'none'}\n")
     finally:
         os._exit(0)
 

@@ -69,9 +69,9 @@ class Cluster:
                       log=os.path.join(self.log_dir, "slurmctld.log"))
         self.sb.start("slurmd", [which("slurmd"), "-D", "-N", NODE, "-f", self.conf],
                       log=os.path.join(self.log_dir, "slurmd.log"))
-        self._alive_or_fail()
+        self.alive_or_fail()
         wait_for(f"node {NODE} to be idle (slurmctld on 127.0.0.1:{ctld_port}, slurmd on :{d_port})",
-                 lambda: self._alive_or_fail() and self.node_state() == "idle", timeout=40, poll=0.2,
+                 lambda: self.alive_or_fail() and self.node_state() == "idle", timeout=40, poll=0.2,
                  explain=lambda: f"; sinfo says '{self.node_state()}'{self.logs()}")
 
     def _start_munge(self):
@@ -90,7 +90,7 @@ class Cluster:
                  explain=self.logs)
 
     def _munge_ok(self):
-        self._alive_or_fail()
+        self.alive_or_fail()
         if not os.path.exists(self.socket):
             return False
         p = self.sb.run(["sh", "-c", f'"{which("munge")}" -S "$1" -n | "{which("unmunge")}" -S "$1"', "sh", self.socket],
@@ -135,10 +135,11 @@ PartitionName=debug Nodes={NODE} Default=YES MaxTime=INFINITE State=UP
         with open(self.conf, "w") as f:
             f.write(text)
 
-    def _alive_or_fail(self):
+    def alive_or_fail(self):
         for name, p in self.sb.children:
             if name in ("munged", "slurmctld", "slurmd") and p.poll() is not None:
-                fail(f"{name} exited with status {p.returncode}{self.logs()}")
+                how = f"was killed by signal {-p.returncode}" if p.returncode < 0 else f"exited with status {p.returncode}"
+                fail(f"{name} {how}{self.logs()}")
         return True
 
     def node_state(self):
@@ -168,7 +169,7 @@ PartitionName=debug Nodes={NODE} Default=YES MaxTime=INFINITE State=UP
 
     def tasks(self, job):
         """{array task id: {field: value}} of an array job, from scontrol."""
-        self._alive_or_fail()
+        self.alive_or_fail()
         p = self.sb.run([which("scontrol"), "-o", "show", "job", str(job)], timeout=15)
         found = {}
         for line in p.stdout.splitlines():
