@@ -53,6 +53,8 @@ class Cluster:
         for d in (root, self.munge_dir, self.log_dir, os.path.join(root, "state"), os.path.join(root, "spool")):
             os.makedirs(d, exist_ok=True)
         os.chmod(self.munge_dir, 0o711)  # munged wants its socket's folder searchable, not writable, by all
+        for name in [n for n in self.sb.env if n.startswith(("SLURM_", "SBATCH_", "SQUEUE_", "SCONTROL_"))]:
+            del self.sb.env[name]  # a Slurm the test itself runs under must not steer this one
         self.sb.env["SLURM_CONF"] = self.conf  # the client commands and the daemons read it
         self.jobs = []
         sandbox.on_stop(self.cancel_all, first=True)
