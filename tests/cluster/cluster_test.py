@@ -21,7 +21,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import recipes  # noqa: E402
 import store  # noqa: E402
-from sandbox import Sandbox, TestFailure, fail, install_signal_handlers, tail, wait_for  # noqa: E402
+from sandbox import Sandbox, TestFailure, fail, install_signal_handlers, marked_processes, tail, wait_for  # noqa: E402
 
 
 def fresh(folder):
@@ -181,7 +181,6 @@ def shard_processes(sb, k):
     """pids of the marked shadediff processes running shard k."""
     shard = f"{k}/{recipes.SHARDS}"
     found = []
-    from sandbox import marked_processes
     for pid, cmd in marked_processes(sb.marker_value).items():
         argv = cmd.split()
         if argv and os.path.basename(argv[0]) == "shadediff" and "--shard" in argv \
