@@ -12,6 +12,7 @@ log tails where they matter) and exit status 1. Nothing started is left running,
 """
 import argparse
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -75,6 +76,10 @@ def check_docs(args):
     for key, (got, expected) in want.items():
         if got != expected:
             fail(f"docs/bench.md Kubernetes manifest: {key} is {got!r}, expected {expected!r}")
+    if spec.get("parallelism", 1) < 1 or spec.get("suspend") or spec.get("backoffLimit", 6) < 1:
+        fail(f"docs/bench.md Kubernetes manifest: parallelism {spec.get('parallelism')!r}, suspend "
+             f"{spec.get('suspend')!r}, backoffLimit {spec.get('backoffLimit')!r}: no pod would run, or a failed one "
+             f"would not start again to resume its shard")
     pod = spec["template"]["spec"]
     if pod.get("restartPolicy") not in ("OnFailure", "Never"):
         fail(f"docs/bench.md Kubernetes manifest: restartPolicy {pod.get('restartPolicy')!r} (a Job needs "
@@ -85,6 +90,10 @@ def check_docs(args):
         fail(f"docs/bench.md Kubernetes manifest: command {command!r} is not [sh, -c, TEXT]")
     if "JOB_COMPLETION_INDEX" not in command[2]:
         fail("docs/bench.md Kubernetes manifest: the command does not take the shard from JOB_COMPLETION_INDEX")
+    pod_env = {e["name"]: str(e.get("value", "")) for e in container.get("env", [])}
+    if "JOB_COMPLETION_INDEX" in pod_env:
+        fail("docs/bench.md Kubernetes manifest: the container's env sets JOB_COMPLETION_INDEX, which the Job "
+             "controller gives each pod")
     # The results folder the command writes is on a volume every pod shares.
     workdir = container.get("workingDir", "/")
     mounts = {m["mountPath"]: m["name"] for m in container.get("volumeMounts", [])}
@@ -112,8 +121,13 @@ def check_docs(args):
             fail(f"sh -c {script!r}: exit status {p.returncode}: {p.stderr}")
         return p.stdout.strip()
     n = recipes.DOCS_SHARDS
+    # The array's task ids are the shard numbers 1..n (a `%M` limit on running tasks aside).
+    arrays = re.findall(r"^#SBATCH --array=(\S+)$", r.slurm_script, re.M)
+    if [re.sub(r"%\d+$", "", a) for a in arrays] != [f"1-{n}"]:
+        fail(f"docs/bench.md: the Slurm script's array is {arrays}, expected one `#SBATCH --array=1-{n}` "
+             f"(task K runs shard K/{n})")
     slurm = [argv_of(r.slurm_script, {"SLURM_ARRAY_TASK_ID": str(k)}) for k in range(1, n + 1)]
-    kube = [argv_of(command[2], {"JOB_COMPLETION_INDEX": str(i)}) for i in range(n)]
+    kube = [argv_of(command[2], {**pod_env, "JOB_COMPLETION_INDEX": str(i)}) for i in range(n)]
     if slurm != kube:
         diff = next(i for i in range(n) if slurm[i] != kube[i])
         fail(f"docs/bench.md: Kubernetes index {diff} runs `shadediff {kube[diff]}`, Slurm task {diff + 1} "
@@ -223,11 +237,14 @@ def run_slurm(args, sb):
     wait_mid_run(folder, sizes[k], f"Slurm task {job}_{k}", cluster.alive_or_fail,
                  lambda: f"; tasks {[(t, v['JobState']) for t, v in sorted(cluster.tasks(job).items())]}"
                          f"{cluster.logs()}")
+    # Its process, found before scancel: the snapshot below waits for it to end, so no job it was
+    # writing can land after the snapshot.
+    pids = wait_for(f"shard {k}'s shadediff process", lambda: shard_processes(sb, k), timeout=10)
     sb.run([slurm.which("scancel"), f"{job}_{k}"], what=f"scancel {job}_{k}")
     expect = {s: "COMPLETED" for s in sizes}
     expect[k] = "CANCELLED"
     cluster.wait_done(job, expect, timeout=180)
-    wait_for(f"shard {k}'s shadediff to end after scancel", lambda: gone(shard_processes(sb, k)), timeout=30)
+    wait_for(f"shard {k}'s shadediff (pid {pids}) to end after scancel", lambda: gone(pids), timeout=30)
     before = store.snapshot(folder)
     if not 1 <= len(before) < sizes[k]:
         fail(f"Slurm task {job}_{k}: {len(before)} of {sizes[k]} jobs stored when scancel ended it")

@@ -104,7 +104,7 @@ def _first_difference(a, b):
 
 def compare_results(merged, reference):
     """Fails unless merged holds the same jobs, rows and values (timings aside) as reference:
-    results.json, results.csv, every job file and the manifest's job list."""
+    results.json, results.csv, every job file, the manifest's job list and report.html."""
     ref_names, got_names = job_files(reference), job_files(merged)
     if ref_names != got_names:
         missing = sorted(set(ref_names) - set(got_names))
@@ -130,4 +130,12 @@ def compare_results(merged, reference):
              f"{'header' if ha != hb else _first_difference(ca, cb)}")
     if sorted(manifest_jobs(merged)) != sorted(manifest_jobs(reference)):
         fail(f"{merged}/manifest.json: the suite's job list differs from the uninterrupted run's")
+    # The report shows no timings: it is the uninterrupted run's, byte for byte.
+    try:
+        with open(os.path.join(merged, "report.html"), "rb") as f, open(os.path.join(reference, "report.html"), "rb") as g:
+            same = f.read() == g.read()
+    except OSError as e:
+        fail(f"{merged}/report.html: cannot read ({e})")
+    if not same:
+        fail(f"{merged}/report.html differs from the uninterrupted run's")
     return len(ra)
