@@ -101,6 +101,13 @@ def check_docs(args):
     if results not in mounts:
         fail(f"docs/bench.md Kubernetes manifest: results/ (in workingDir {workdir}) is {results}, "
              f"which is no volumeMount ({sorted(mounts)})")
+    # The command lines the text names (`sbatch bench.sbatch`, the merge line, in a pod from the Job's
+    # workingDir) are the recipes'.
+    allowed = (r.sbatch_submit, r.sbatch_resubmit, r.slurm_merge, f"cd {workdir} && {r.slurm_merge}")
+    for (path, heading), cmd in r.prose_commands:
+        if cmd not in allowed:
+            fail(f"{path}, '{heading[3:]}': the text names `{cmd}`, which is none of the recipes' "
+                 f"({', '.join(f'`{a}`' for a in allowed)})")
     volumes = {v["name"]: v for v in pod.get("volumes", [])}
     claim = volumes.get(mounts[results], {}).get("persistentVolumeClaim", {}).get("claimName")
     if claim not in claims or "ReadWriteMany" not in claims[claim]["spec"].get("accessModes", []):
@@ -143,6 +150,7 @@ def check_docs(args):
     if p.returncode != 0 or sorted(p.stdout.split("\n")[:-1]) != sorted(expected):
         fail(f"docs/bench.md: the GNU parallel line `{r.parallel}` runs {p.stdout.splitlines()[:2]}... "
              f"(exit status {p.returncode}{': ' + p.stderr if p.stderr else ''}), expected {expected[:2]}...")
+    print(f"docs: the {len(r.prose_commands)} command lines the text names are the recipes'")
     print(f"docs: Kubernetes manifest is a batch/v1 Indexed Job of {n} completions on a ReadWriteMany volume; "
           f"its {n} pods run the Slurm tasks' commands (and GNU parallel's): shadediff {kube[0]} ... {kube[-1]}")
 

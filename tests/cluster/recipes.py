@@ -33,6 +33,14 @@ def fenced_blocks(text):
     return [(m.group(1), m.group(2)) for m in re.finditer(r"^```(\w*)\n(.*?)^```$", text, re.S | re.M)]
 
 
+def inline_commands(text):
+    """The `code spans` of text outside its fenced blocks that name a command line: `sbatch ...` or
+    `... shadediff bench merge DIRS...` (white space, line breaks too, as one space)."""
+    prose = re.sub(r"^```.*?^```$", "", text, flags=re.S | re.M)
+    spans = [re.sub(r"\s+", " ", s).strip() for s in re.findall(r"`([^`]+)`", prose)]
+    return [s for s in spans if s.startswith("sbatch ") or re.search(r"shadediff bench merge \S", s)]
+
+
 def commands(block):
     """The shell commands of a block: backslash-continued lines joined, blank lines dropped."""
     joined = re.sub(r"\\\n\s*", "", block)
@@ -79,7 +87,10 @@ class Recipes:
         for name, text in (("Slurm script", self.slurm_script), ("GNU parallel line", self.parallel)):
             if not re.search(rf"\b{DOCS_SHARDS}\b", text):
                 raise RecipeError(f"{DOCS_SECTION[0]}: the {name} does not use {DOCS_SHARDS} shards")
-        self.readme_blocks = [body for _, body in fenced_blocks(section(source_dir, README_SECTION))]
+        readme = section(source_dir, README_SECTION)
+        self.readme_blocks = [body for _, body in fenced_blocks(readme)]
+        self.prose_commands = [(DOCS_SECTION, c) for c in inline_commands(docs)]
+        self.prose_commands += [(README_SECTION, c) for c in inline_commands(readme)]
 
     @staticmethod
     def _line(cmds, pattern, what):
