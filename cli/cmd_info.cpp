@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "core/scene.h"
+#include "rt/embree_scene.h"
 
 namespace cli {
 
@@ -47,8 +48,9 @@ void printScene(const core::Scene& s) {
     for (size_t i = 0; i < s.objects.size(); ++i) {
         const core::Object& o = s.objects[i];
         std::string shape = o.shape + (o.source.empty() ? "" : " (" + o.source + ")");
-        std::printf("  %zu %s: %zu triangles, %zu vertices, material %s\n", i + 1, shape.c_str(),
-                    o.mesh.triangleCount(), o.mesh.vertexCount(), materialName(s, o.material).c_str());
+        std::printf("  %zu %s: %zu triangles, %zu vertices, material %s, exact: %s\n", i + 1, shape.c_str(),
+                    o.mesh.triangleCount(), o.mesh.vertexCount(), materialName(s, o.material).c_str(),
+                    rt::toString(rt::referenceGeometry(o)));
     }
 
     size_t counts[4] = {0, 0, 0, 0};

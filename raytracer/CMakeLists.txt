@@ -1,6 +1,7 @@
 # raytracer: the Embree reference renderer (Embree scene, tiling, shading modes, AOVs).
 # The only library that links Embree and TBB.
 add_library(raytracer STATIC
+  src/analytic.cpp
   src/embree_scene.cpp
   src/render.cpp
 )

@@ -47,3 +47,6 @@ file(GLOB test_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(f IN LISTS test_scripts)
   include(${f})
 endforeach()
+
+# The watertightness test splits coverage with the comparator's cmp::splitCoverage.
+target_link_libraries(gl_watertight_test PRIVATE compare)

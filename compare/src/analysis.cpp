@@ -1,9 +1,11 @@
-// Highlight analysis: the reference's highlights (luminance >= threshold * max) as 8-connected
-// components, and how much of each one's energy the test keeps.
+// Image analyses beyond the metrics: the reference's highlights (luminance >= threshold * max) as
+// 8-connected components with how much of each one's energy the test keeps, and the split of
+// coverage mismatch into the silhouette band and interior pixels.
 #include "cmp/analysis.h"
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "core/error.h"
 
@@ -103,6 +105,85 @@ LayerAnalysis analyzeLayer(const RgbImage& ref, const RgbImage& test, const Mask
     }
     std::stable_sort(out.highlights.begin(), out.highlights.end(),
                      [](const Highlight& a, const Highlight& b) { return a.refEnergy > b.refEnergy; });
+    return out;
+}
+
+namespace {
+
+std::optional<std::vector<float>> depths(const core::Image& image) {
+    int c = image.channelIndex("depth.Z");
+    if (c < 0) return std::nullopt;
+    size_t n = size_t(image.width) * size_t(image.height), nc = image.channels.size();
+    std::vector<float> d(n);
+    for (size_t i = 0; i < n; ++i) d[i] = image.pixels[i * nc + size_t(c)];
+    return d;
+}
+
+// Two view depths of one object are different surfaces when they differ by more than kSurfaceGap.
+bool apart(float a, float b) {
+    return double(std::abs(a - b)) > kSurfaceGap * std::max(std::abs(double(a)), std::abs(double(b)));
+}
+
+// 1 where the image has an edge (another id, or the same object at a distant depth, among the
+// eight neighbours inside the image).
+std::vector<uint8_t> edges(const std::vector<uint32_t>& ids, const std::vector<float>* depth, int width, int height) {
+    std::vector<uint8_t> e(ids.size(), 0);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            size_t i = size_t(y) * size_t(width) + size_t(x);
+            bool edge = false;
+            for (int dy = -1; dy <= 1 && !edge; ++dy)
+                for (int dx = -1; dx <= 1 && !edge; ++dx) {
+                    int nx = x + dx, ny = y + dy;
+                    if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
+                    size_t j = size_t(ny) * size_t(width) + size_t(nx);
+                    edge = ids[j] != ids[i] || (depth && ids[i] != 0 && apart((*depth)[i], (*depth)[j]));
+                }
+            e[i] = edge ? 1 : 0;
+        }
+    return e;
+}
+
+bool edgeNear(const std::vector<uint8_t>& e, int x, int y, int width, int height) {
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+            int nx = x + dx, ny = y + dy;
+            if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
+            if (e[size_t(ny) * size_t(width) + size_t(nx)]) return true;
+        }
+    return false;
+}
+
+} // namespace
+
+CoverageSplit splitCoverage(const core::Image& ref, const core::Image& test) {
+    SD_CHECK(ref.width == test.width && ref.height == test.height);
+    CoverageSplit out;
+    auto ia = objectIds(ref), ib = objectIds(test);
+    if (!ia || !ib) return out;
+    out.fromObjectIds = true;
+    auto da = depths(ref), db = depths(test);
+    out.fromDepth = da && db;
+    const int w = ref.width, h = ref.height;
+    const std::vector<float>* pa = out.fromDepth ? &*da : nullptr;
+    const std::vector<float>* pb = out.fromDepth ? &*db : nullptr;
+    std::vector<uint8_t> ea = edges(*ia, pa, w, h), eb = edges(*ib, pb, w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            size_t i = size_t(y) * size_t(w) + size_t(x);
+            uint32_t a = (*ia)[i], b = (*ib)[i];
+            bool otherObject = a != b;
+            bool fartherSurface = !otherObject && a != 0 && out.fromDepth && apart((*pa)[i], (*pb)[i]);
+            if (!otherObject && !fartherSurface) continue;
+            if (edgeNear(ea, x, y, w, h) && edgeNear(eb, x, y, w, h)) {
+                out.silhouette += otherObject ? 1 : 0; // a depth step at an outline is no mismatch
+                continue;
+            }
+            ++out.interior;
+            out.interiorDepth += fartherSurface ? 1 : 0;
+            if (out.examples.size() < 8)
+                out.examples.push_back({x, y, a, b, pa ? (*pa)[i] : 0.0f, pb ? (*pb)[i] : 0.0f});
+        }
     return out;
 }
 

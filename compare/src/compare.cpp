@@ -100,6 +100,16 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
         rep.notes.push_back(std::string("mask '") + toString(options.mask) +
                             "' needs an object.id layer in both files: every pixel was compared");
     rep.coverageMismatch = mask.coverageMismatch;
+    rep.coverage = splitCoverage(ref, test);
+    if (rep.coverage.interior > 0) {
+        const CoveragePixel& p = rep.coverage.examples.front();
+        rep.notes.push_back(std::to_string(rep.coverage.interior) +
+                            " interior coverage pixels: one side sees another object or a farther surface of the "
+                            "same one where the other shows no outline nearby (a hole, not silhouette sampling); "
+                            "first at (" + std::to_string(p.x) + ", " + std::to_string(p.y) + "): object " +
+                            std::to_string(p.refObject) + " in the reference, " + std::to_string(p.testObject) +
+                            " in the test");
+    }
 
     MetricOptions mo;
     mo.metrics = options.metrics;
@@ -224,6 +234,18 @@ std::string toJson(const Report& report, std::optional<Verdict> verdict, std::op
     j["metrics"] = m;
     j["identical"] = report.metrics.identical;
     j["coverage_mismatch"] = report.coverageMismatch;
+    j["coverage_silhouette"] = report.coverage.silhouette;
+    j["coverage_interior"] = report.coverage.interior;
+    j["coverage_interior_depth"] = report.coverage.interiorDepth;
+    nlohmann::ordered_json ex = nlohmann::ordered_json::array();
+    for (const CoveragePixel& p : report.coverage.examples)
+        ex.push_back({{"x", p.x},
+                      {"y", p.y},
+                      {"reference_object", p.refObject},
+                      {"test_object", p.testObject},
+                      {"reference_depth", number(p.refDepth)},
+                      {"test_depth", number(p.testDepth)}});
+    j["coverage_interior_examples"] = ex;
     j["notes"] = report.notes;
     if (report.specular) {
         j["specular_loss"] = number(report.specular->loss);
@@ -248,7 +270,8 @@ std::string summary(const Report& report, std::optional<Verdict> verdict, std::o
     out << "size       " << report.width << " x " << report.height << ", layer "
         << (report.layer.empty() ? "total" : report.layer) << "\n";
     out << "mask       " << toString(report.mask) << ": " << report.metrics.pixels << " pixels, coverage mismatch "
-        << report.coverageMismatch << "\n";
+        << report.coverageMismatch << " (silhouette " << report.coverage.silhouette << ", interior "
+        << report.coverage.interior << ")\n";
     for (const std::string& note : report.notes) out << "note       " << note << "\n";
     for (Metric metric : allMetrics()) {
         auto v = report.metrics.get(metric);

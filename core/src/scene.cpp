@@ -897,6 +897,8 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
             int material = s.material >= 0 ? s.material : defaultMaterialIndex(scene);
             obj.mesh.materials.assign(obj.mesh.triangleCount(), uint32_t(material));
             if (s.shape == "sphere") obj.sphere = AnalyticSphere{s.center, s.radius, s.worldFromObject};
+            if (s.shape == "torus") obj.torus = AnalyticTorus{s.majorRadius, s.minorRadius, s.worldFromObject};
+            if (s.shape == "cylinder") obj.cylinder = AnalyticCylinder{s.radius, s.height, s.caps, s.worldFromObject};
         }
         transformMesh(obj.mesh, s.worldFromObject);
         // The object's material when one serves all its triangles.

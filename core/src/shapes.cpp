@@ -54,6 +54,33 @@ glm::vec2 sphereUv(const glm::vec3& d) {
     return {sf, float(1.0 - std::acos(y) / kPi)};
 }
 
+namespace {
+
+// angle / (2 pi) wrapped to [0, 1), as sphereUv wraps s (a value just below 0 that rounds to 1 in
+// float becomes 0).
+float turns(double y, double x) {
+    double a = std::atan2(y, x) / (2 * kPi);
+    if (a < 0) a += 1;
+    float f = float(a);
+    return f >= 1.0f ? 0.0f : f;
+}
+
+} // namespace
+
+glm::vec2 torusUv(const glm::dvec3& p, double majorRadius) {
+    double rho = std::sqrt(p.x * p.x + p.z * p.z);
+    return {turns(-p.z, p.x), turns(p.y, rho - majorRadius)};
+}
+
+glm::vec2 cylinderSideUv(const glm::dvec3& p, double halfHeight) {
+    double t = std::clamp((p.y + halfHeight) / (2 * halfHeight), 0.0, 1.0);
+    return {turns(-p.z, p.x), float(t)};
+}
+
+glm::vec2 cylinderCapUv(const glm::dvec3& p, double radius, int side) {
+    return {float(0.5 + 0.5 * p.x / radius), float(0.5 - 0.5 * side * p.z / radius)};
+}
+
 size_t sphereTriangles(int segments, int rings) { return 2 * size_t(segments) * size_t(rings - 1); }
 size_t planeTriangles(glm::ivec2 sub) { return 2 * size_t(sub.x) * size_t(sub.y); }
 size_t cubeTriangles(int n) { return 12 * size_t(n) * size_t(n); }

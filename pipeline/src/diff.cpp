@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "core/progress.h"
+#include "rt/embree_scene.h"
 #include "rt/render.h"
 
 namespace pipeline {
@@ -91,6 +92,7 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
     result.inputs = sceneIn.inputs;
     result.width = scene.width;
     result.height = scene.height;
+    for (const core::Object& obj : scene.objects) result.referenceGeometry.push_back(rt::toString(rt::referenceGeometry(obj)));
     std::string why;
     try {
         result.rasterAvailable = gl::available(options.backend, &why);
@@ -211,7 +213,7 @@ std::string diffSummary(const DiffResult& result) {
         << "\n";
     out << pad("test", 15) << pad("against", 10) << pad("mae", 9) << pad("rmse", 9) << pad("psnr", 7)
         << pad("max_abs", 8) << pad("ssim", 7) << pad("flip", 7) << pad("spec_loss", 9) << pad("diff_loss", 9)
-        << pad("missed", 6) << "cov_mismatch\n";
+        << pad("missed", 6) << pad("cov_mismatch", 12) << "interior\n";
     for (const DiffEntry& e : result.entries) {
         const cmp::Metrics& m = e.report.metrics;
         out << pad(e.test, 15) << pad(e.against, 10) << pad(metricText(m.mae, "%.5f"), 9)
@@ -221,8 +223,16 @@ std::string diffSummary(const DiffResult& result) {
             << pad(e.report.specular ? fmt("%.4f", e.report.specular->loss) : "-", 9)
             << pad(e.report.diffuse ? fmt("%.4f", e.report.diffuse->loss) : "-", 9)
             << pad(e.report.specular ? std::to_string(e.report.specular->highlightsMissed) : "-", 6)
-            << e.report.coverageMismatch << "\n";
+            << pad(std::to_string(e.report.coverageMismatch), 12) << e.report.coverage.interior << "\n";
     }
+    for (const DiffEntry& e : result.entries)
+        if (e.report.coverage.interior > 0)
+            out << "WARNING: " << e.test << " against " << e.against << ": " << e.report.coverage.interior
+                << " interior coverage pixels (another object or a farther surface away from any outline: a hole)\n";
+    out << "reference geometry:";
+    for (size_t i = 0; i < result.referenceGeometry.size(); ++i)
+        out << (i ? ", " : " ") << "object " << i + 1 << " " << result.referenceGeometry[i];
+    out << "\n";
     return out.str();
 }
 
@@ -277,6 +287,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
                           {"height", result.height},
                           {"raster_available", result.rasterAvailable},
                           {"fallback_reason", result.fallbackReason},
+                          {"reference_geometry", result.referenceGeometry},
                           {"renders", renders},
                           {"comparisons", comparisons}};
     writeText(dir / "report.json", doc.dump(2) + "\n");
@@ -296,15 +307,34 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
       << "margin:2em}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #555;padding:3px 8px;"
       << "text-align:right}th{background:#303030}td:first-child,td:nth-child(2){text-align:left}figure{display:"
       << "inline-block;margin:4px;vertical-align:top}figcaption{font-size:12px;text-align:center}"
-      << "img{image-rendering:pixelated;background:#000}.note{color:#fc6}</style></head><body>\n";
+      << "img{image-rendering:pixelated;background:#000}.note{color:#fc6}.alarm{background:#700;color:#fff;"
+      << "padding:8px;font-weight:bold}</style></head><body>\n";
     h << "<h1>shadediff diff</h1>\n<p>Scene <code>" << htmlEscape(result.scene) << "</code>, " << w << " x " << hh
       << " pixels. Reference: the ray caster, <code>exact</code> shading. Tests: "
       << (result.rasterAvailable ? "the OpenGL rasterizer." : "the ray caster's twins of the raster modes.") << "</p>\n";
+    h << "<p>Reference geometry:";
+    for (size_t i = 0; i < result.referenceGeometry.size(); ++i)
+        h << (i ? ", " : " ") << "object " << i + 1 << " " << htmlEscape(result.referenceGeometry[i]);
+    h << " (a mesh's <code>exact</code> is per-pixel Phong on its interpolated normals).</p>\n";
+    for (const DiffEntry& e : result.entries) {
+        const cmp::CoverageSplit& c = e.report.coverage;
+        if (c.interior == 0) continue;
+        h << "<p class=\"alarm\">" << htmlEscape(e.test) << " against " << htmlEscape(e.against) << ": "
+          << c.interior << " interior coverage pixels";
+        if (c.interiorDepth) h << " (" << c.interiorDepth << " of them a farther surface of the same object)";
+        h << ": one image sees another object or a farther surface where the other shows no outline nearby, as "
+             "through a hole in a mesh; silhouette sampling cannot explain them. First at";
+        for (size_t k = 0; k < c.examples.size() && k < 3; ++k)
+            h << (k ? "; " : " ") << "(" << c.examples[k].x << ", " << c.examples[k].y << ")";
+        h << ".</p>\n";
+    }
     if (!result.rasterAvailable)
         h << "<p class=\"note\">No OpenGL context could be made (" << htmlEscape(result.fallbackReason)
           << "): the phong, gouraud and flat images come from the ray caster.</p>\n";
     h << "<p>Metrics over the interior mask (pixels where both images see the same object, minus a 1-pixel band "
-         "around every change of object); <code>coverage mismatch</code> counts the pixels whose object differs. "
+         "around every change of object); <code>coverage mismatch</code> counts the pixels whose object differs, "
+         "<code>interior</code> the mismatched pixels (another object, or the same one more than 2% farther) away "
+         "from the silhouette band, which should be 0. "
          "Specular/diffuse loss: 1 - (test energy / reference energy) over the reference's highlight pixels "
          "(luminance &ge; "
       << options.highlightThreshold << " of its maximum).</p>\n";
@@ -314,7 +344,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
                                                 fmt("%.2f s", r.seconds) + ")");
     h << "<h2>Metrics</h2>\n<table><tr><th>test</th><th>against</th><th>mae</th><th>rmse</th><th>psnr (dB)</th>"
          "<th>max_abs</th><th>ssim</th><th>flip</th><th>specular loss</th><th>diffuse loss</th>"
-         "<th>highlights missed</th><th>coverage mismatch</th><th>pixels</th></tr>\n";
+         "<th>highlights missed</th><th>coverage mismatch</th><th>interior</th><th>pixels</th></tr>\n";
     for (const DiffEntry& e : result.entries) {
         const cmp::Metrics& m = e.report.metrics;
         h << "<tr><td>" << htmlEscape(e.test) << "</td><td>" << htmlEscape(e.against) << "</td><td>"
@@ -326,7 +356,9 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
           << (e.report.specular ? std::to_string(e.report.specular->highlightsMissed) + " of " +
                                       std::to_string(e.report.specular->highlights.size())
                                 : "-")
-          << "</td><td>" << e.report.coverageMismatch << "</td><td>" << m.pixels << "</td></tr>\n";
+          << "</td><td>" << e.report.coverageMismatch << "</td><td"
+          << (e.report.coverage.interior ? " class=\"alarm\">" : ">") << e.report.coverage.interior << "</td><td>"
+          << m.pixels << "</td></tr>\n";
     }
     h << "</table>\n";
     for (const DiffEntry& e : result.entries) {

@@ -8,6 +8,8 @@
 #include <glm/gtc/matrix_inverse.hpp>
 
 #include "core/error.h"
+#include "core/shapes.h"
+#include "rt/analytic.h"
 
 namespace rt {
 
@@ -26,31 +28,58 @@ const char* errorName(RTCError code) {
     return "error";
 }
 
-void sphereBounds(const RTCBoundsFunctionArguments* args) {
-    const auto& g = *static_cast<const GeometryInfo*>(args->geometryUserPtr);
-    glm::dmat4 worldFromObject = glm::inverse(g.objectFromWorld);
-    glm::dvec3 c = glm::dvec3(worldFromObject * glm::dvec4(g.center, 1.0));
-    RTCBounds* b = args->bounds_o;
-    float lo[3], hi[3];
-    for (int i = 0; i < 3; ++i) {
-        // Half extent of the ellipsoid along world axis i: r * |row i of the linear part|.
-        double e = g.radius * std::sqrt(worldFromObject[0][i] * worldFromObject[0][i] +
-                                        worldFromObject[1][i] * worldFromObject[1][i] +
-                                        worldFromObject[2][i] * worldFromObject[2][i]);
-        e = e * (1.0 + 1e-6) + 1e-7; // cover the float rounding of the box
-        lo[i] = float(c[i] - e);
-        hi[i] = float(c[i] + e);
-    }
-    b->lower_x = lo[0];
-    b->lower_y = lo[1];
-    b->lower_z = lo[2];
-    b->upper_x = hi[0];
-    b->upper_y = hi[1];
-    b->upper_z = hi[2];
+void writeBounds(RTCBounds* b, const double lo[3], const double hi[3]) {
+    b->lower_x = float(lo[0]);
+    b->lower_y = float(lo[1]);
+    b->lower_z = float(lo[2]);
+    b->upper_x = float(hi[0]);
+    b->upper_y = float(hi[1]);
+    b->upper_z = float(hi[2]);
 }
 
-// Packet-capable (any N) intersection callback, so spheres work with rtcIntersect16.
-void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
+void analyticBounds(const RTCBoundsFunctionArguments* args) {
+    const auto& g = *static_cast<const GeometryInfo*>(args->geometryUserPtr);
+    const glm::dmat4& worldFromObject = g.worldFromObject;
+    double lo[3], hi[3];
+    if (g.kind == GeometryKind::Sphere) {
+        glm::dvec3 c = glm::dvec3(worldFromObject * glm::dvec4(g.center, 1.0));
+        for (int i = 0; i < 3; ++i) {
+            // Half extent of the ellipsoid along world axis i: r * |row i of the linear part|.
+            double e = g.radius * std::sqrt(worldFromObject[0][i] * worldFromObject[0][i] +
+                                            worldFromObject[1][i] * worldFromObject[1][i] +
+                                            worldFromObject[2][i] * worldFromObject[2][i]);
+            e = e * (1.0 + 1e-6) + 1e-7; // cover the float rounding of the box
+            lo[i] = c[i] - e;
+            hi[i] = c[i] + e;
+        }
+    } else {
+        // The object-space box through the transform: the box of its eight corners.
+        glm::dvec3 half = g.kind == GeometryKind::Torus
+                              ? glm::dvec3(g.majorRadius + g.minorRadius, g.minorRadius, g.majorRadius + g.minorRadius)
+                              : glm::dvec3(g.radius, g.halfHeight, g.radius);
+        for (int i = 0; i < 3; ++i) {
+            lo[i] = std::numeric_limits<double>::infinity();
+            hi[i] = -lo[i];
+        }
+        for (int k = 0; k < 8; ++k) {
+            glm::dvec3 corner((k & 1) ? half.x : -half.x, (k & 2) ? half.y : -half.y, (k & 4) ? half.z : -half.z);
+            glm::dvec3 w = glm::dvec3(worldFromObject * glm::dvec4(corner, 1.0));
+            for (int i = 0; i < 3; ++i) {
+                lo[i] = std::min(lo[i], w[i]);
+                hi[i] = std::max(hi[i], w[i]);
+            }
+        }
+        for (int i = 0; i < 3; ++i) {
+            double e = (hi[i] - lo[i]) * 1e-6 + 1e-7 * (1 + std::abs(lo[i]) + std::abs(hi[i]));
+            lo[i] -= e;
+            hi[i] += e;
+        }
+    }
+    writeBounds(args->bounds_o, lo, hi);
+}
+
+// Packet-capable (any N) intersection callback, so analytic shapes work with rtcIntersect16.
+void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
     const auto& g = *static_cast<const GeometryInfo*>(args->geometryUserPtr);
     RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
     RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
@@ -59,11 +88,10 @@ void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
         if (args->valid[i] != -1) continue;
         glm::dvec3 o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
         glm::dvec3 d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
-        double t;
-        if (!intersectSphere(g, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), t)) continue;
-        glm::dvec3 pObj = glm::dvec3(g.objectFromWorld * glm::dvec4(o + t * d, 1.0)) - g.center;
-        glm::dvec3 ng = g.normalFromObject * pObj; // world space, outward, unnormalized
-        RTCRayN_tfar(ray, n, i) = float(t);
+        AnalyticHit h;
+        if (!intersectAnalytic(g, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), h)) continue;
+        glm::dvec3 ng = g.normalFromObject * h.nObject; // world space, outward, unnormalized
+        RTCRayN_tfar(ray, n, i) = float(h.t);
         RTCHitN_Ng_x(hit, n, i) = float(ng.x);
         RTCHitN_Ng_y(hit, n, i) = float(ng.y);
         RTCHitN_Ng_z(hit, n, i) = float(ng.z);
@@ -75,7 +103,7 @@ void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
     }
 }
 
-void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
+void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
     const auto& g = *static_cast<const GeometryInfo*>(args->geometryUserPtr);
     RTCRayN* ray = args->ray;
     const unsigned n = args->N;
@@ -83,8 +111,8 @@ void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
         if (args->valid[i] != -1) continue;
         glm::dvec3 o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
         glm::dvec3 d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
-        double t;
-        if (intersectSphere(g, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), t))
+        AnalyticHit h;
+        if (intersectAnalytic(g, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), h))
             RTCRayN_tfar(ray, n, i) = -std::numeric_limits<float>::infinity(); // Embree's "occluded"
     }
 }
@@ -116,6 +144,68 @@ bool intersectSphere(const GeometryInfo& g, const glm::dvec3& orgWorld, const gl
     return false;
 }
 
+const char* toString(GeometryKind kind) {
+    switch (kind) {
+    case GeometryKind::Mesh: return "mesh";
+    case GeometryKind::Sphere: return "analytic sphere";
+    case GeometryKind::Torus: return "analytic torus";
+    case GeometryKind::Cylinder: return "analytic cylinder";
+    }
+    return "?";
+}
+
+GeometryKind referenceGeometry(const core::Object& object) {
+    if (object.sphere) return GeometryKind::Sphere;
+    if (object.torus) return GeometryKind::Torus;
+    if (object.cylinder) return GeometryKind::Cylinder;
+    return GeometryKind::Mesh;
+}
+
+bool intersectAnalytic(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, double tNear,
+                       double tFar, AnalyticHit& hit) {
+    if (g.kind == GeometryKind::Sphere) {
+        if (!intersectSphere(g, orgWorld, dirWorld, tNear, tFar, hit.t)) return false;
+        hit.pObject = glm::dvec3(g.objectFromWorld * glm::dvec4(orgWorld + hit.t * dirWorld, 1.0)) - g.center;
+        hit.nObject = hit.pObject; // radius times the unit normal: worldNormal normalizes
+        hit.part = 0;
+        return true;
+    }
+    glm::dvec3 o = glm::dvec3(g.objectFromWorld * glm::dvec4(orgWorld, 1.0));
+    glm::dvec3 d = glm::dvec3(g.objectFromWorld * glm::dvec4(dirWorld, 0.0));
+    if (g.kind == GeometryKind::Torus) {
+        if (!intersectTorus(g.majorRadius, g.minorRadius, o, d, tNear, tFar, hit.t)) return false;
+        hit.pObject = o + hit.t * d;
+        hit.nObject = torusNormal(g.majorRadius, hit.pObject);
+        hit.part = 0;
+        return true;
+    }
+    if (g.kind == GeometryKind::Cylinder) {
+        CylinderPart part;
+        if (!intersectCylinder(g.radius, g.halfHeight, g.caps, o, d, tNear, tFar, hit.t, part)) return false;
+        hit.pObject = o + hit.t * d;
+        hit.nObject = cylinderNormal(part, hit.pObject);
+        hit.part = int(part);
+        return true;
+    }
+    return false;
+}
+
+glm::vec2 analyticUv(const GeometryInfo& g, const glm::dvec3& p, int part) {
+    switch (g.kind) {
+    case GeometryKind::Sphere: return core::sphereUv(glm::normalize(glm::vec3(p / g.radius)));
+    case GeometryKind::Torus: return core::torusUv(p, g.majorRadius);
+    case GeometryKind::Cylinder:
+        if (part == int(CylinderPart::Side)) return core::cylinderSideUv(p, g.halfHeight);
+        return core::cylinderCapUv(p, g.radius, part == int(CylinderPart::Top) ? 1 : -1);
+    case GeometryKind::Mesh: break;
+    }
+    return glm::vec2(0);
+}
+
+glm::dvec3 worldNormal(const GeometryInfo& g, const glm::dvec3& nObject) {
+    return glm::normalize(g.normalFromObject * nObject);
+}
+
 void embreeErrorCallback(void* user, RTCError code, const char* message) {
     // Never throw through Embree's C interface: record, and checkErrors() throws afterwards.
     auto* self = static_cast<EmbreeScene*>(user);
@@ -123,7 +213,7 @@ void embreeErrorCallback(void* user, RTCError code, const char* message) {
         self->firstError_ = std::string("Embree: ") + errorName(code) + (message ? std::string(": ") + message : "");
 }
 
-EmbreeScene::EmbreeScene(const core::Scene& scene, bool analyticSpheres, int threads) {
+EmbreeScene::EmbreeScene(const core::Scene& scene, bool analytic, int threads) {
     std::string config = threads > 0 ? "threads=" + std::to_string(threads) : std::string();
     device_ = rtcNewDevice(config.empty() ? nullptr : config.c_str());
     if (!device_)
@@ -131,12 +221,15 @@ EmbreeScene::EmbreeScene(const core::Scene& scene, bool analyticSpheres, int thr
                               errorName(rtcGetDeviceError(nullptr)));
     rtcSetDeviceErrorFunction(device_, embreeErrorCallback, this);
     scene_ = rtcNewScene(device_);
+    // Watertight traversal: without it a ray through an edge or vertex that triangles share can
+    // miss all of them (holes along a quad's diagonal, or a glimpse of a mesh's far side).
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
     checkErrors();
 
     // geometries_ is reserved first so that the user-data pointers handed to Embree stay valid.
     size_t count = 0;
     for (const core::Object& obj : scene.objects)
-        if ((analyticSpheres && obj.sphere) || obj.mesh.triangleCount() > 0) ++count;
+        if ((analytic && referenceGeometry(obj) != GeometryKind::Mesh) || obj.mesh.triangleCount() > 0) ++count;
     geometries_.reserve(count);
     size_t padCount = 0;
     for (const core::Object& obj : scene.objects)
@@ -148,21 +241,37 @@ EmbreeScene::EmbreeScene(const core::Scene& scene, bool analyticSpheres, int thr
         GeometryInfo info;
         info.object = int(i);
         RTCGeometry geom = nullptr;
-        if (analyticSpheres && obj.sphere) {
-            const core::AnalyticSphere& s = *obj.sphere;
-            info.analyticSphere = true;
-            glm::dmat4 worldFromObject(s.worldFromObject);
-            info.objectFromWorld = glm::inverse(worldFromObject);
-            info.normalFromObject = glm::inverseTranspose(glm::dmat3(worldFromObject));
-            info.center = glm::dvec3(s.center);
-            info.radius = double(s.radius);
+        const GeometryKind kind = analytic ? referenceGeometry(obj) : GeometryKind::Mesh;
+        if (kind != GeometryKind::Mesh) {
+            info.kind = kind;
+            glm::mat4 transform(1);
+            if (kind == GeometryKind::Sphere) {
+                const core::AnalyticSphere& s = *obj.sphere;
+                transform = s.worldFromObject;
+                info.center = glm::dvec3(s.center);
+                info.radius = double(s.radius);
+            } else if (kind == GeometryKind::Torus) {
+                const core::AnalyticTorus& t = *obj.torus;
+                transform = t.worldFromObject;
+                info.majorRadius = double(t.majorRadius);
+                info.minorRadius = double(t.minorRadius);
+            } else {
+                const core::AnalyticCylinder& c = *obj.cylinder;
+                transform = c.worldFromObject;
+                info.radius = double(c.radius);
+                info.halfHeight = double(c.height) / 2.0;
+                info.caps = c.caps;
+            }
+            info.worldFromObject = glm::dmat4(transform);
+            info.objectFromWorld = glm::inverse(info.worldFromObject);
+            info.normalFromObject = glm::inverseTranspose(glm::dmat3(info.worldFromObject));
             geometries_.push_back(info);
             geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_USER);
             rtcSetGeometryUserPrimitiveCount(geom, 1);
             rtcSetGeometryUserData(geom, &geometries_.back());
-            rtcSetGeometryBoundsFunction(geom, sphereBounds, nullptr);
-            rtcSetGeometryIntersectFunction(geom, sphereIntersect);
-            rtcSetGeometryOccludedFunction(geom, sphereOccluded);
+            rtcSetGeometryBoundsFunction(geom, analyticBounds, nullptr);
+            rtcSetGeometryIntersectFunction(geom, analyticIntersect);
+            rtcSetGeometryOccludedFunction(geom, analyticOccluded);
         } else if (obj.mesh.triangleCount() > 0) {
             const core::Mesh& m = obj.mesh;
             geometries_.push_back(info);

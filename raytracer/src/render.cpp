@@ -22,6 +22,7 @@
 #include "core/progress.h"
 #include "core/shapes.h"
 #include "core/texture.h"
+#include "rt/analytic.h"
 #include "rt/embree_scene.h"
 
 namespace rt {
@@ -228,38 +229,56 @@ Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, un
         visible = visibleBuffer.data();
     }
 
-    if (g.analyticSphere) {
-        // Exact mode on an analytic sphere: the double-precision root nearest Embree's float t.
-        double t = double(tEmbree);
-        double tRefined;
-        if (intersectSphere(g, o, d, double(ray.tNear), double(ray.tFar) * (1 + 1e-6), tRefined)) t = tRefined;
-        glm::dvec3 P = o + t * d;
-        glm::dvec3 pObj = glm::dvec3(g.objectFromWorld * glm::dvec4(P, 1.0)) - g.center;
-        glm::vec3 nTrue(glm::normalize(g.normalFromObject * pObj)); // world space, outward
+    if (g.analytic()) {
+        // Exact mode on an analytic shape: the double-precision root nearest Embree's float t.
+        AnalyticHit h;
+        if (!intersectAnalytic(g, o, d, double(ray.tNear), double(ray.tFar) * (1 + 1e-6), h)) {
+            h.t = double(tEmbree); // not expected: Embree's callback found this root
+            h.pObject = glm::dvec3(g.objectFromWorld * glm::dvec4(o + h.t * d, 1.0)) - g.center;
+            const glm::dvec3& q = h.pObject;
+            h.nObject = q;
+            if (g.kind == GeometryKind::Torus) h.nObject = torusNormal(g.majorRadius, q);
+            if (g.kind == GeometryKind::Cylinder) {
+                bool onCap = g.caps && std::abs(q.y) >= g.halfHeight * (1 - 1e-6) &&
+                             q.x * q.x + q.z * q.z < g.radius * g.radius * (1 - 1e-6);
+                h.part = int(!onCap ? CylinderPart::Side : q.y > 0 ? CylinderPart::Top : CylinderPart::Bottom);
+                h.nObject = cylinderNormal(CylinderPart(h.part), q);
+            }
+        }
+        glm::dvec3 P = o + h.t * d;
+        glm::vec3 nTrue(worldNormal(g, h.nObject)); // world space, outward
         glm::vec3 V(glm::normalize(ctx.eye - P));
         glm::vec3 N = core::orientNormal(nTrue, nTrue, V, twoSided);
-        glm::vec3 dirObj(pObj / g.radius);
         const core::Material& mat = materialOf(ctx, obj, primID);
-        // uv (an atan2 and an acos) feeds the texture and the uv layer only.
+        // uv (atan2 and the like) feeds the texture and the uv layer only.
         glm::vec2 uv(0);
-        if (mat.texture >= 0 || ctx.options.allLayers) uv = core::sphereUv(glm::normalize(dirObj));
+        if (mat.texture >= 0 || ctx.options.allLayers) uv = analyticUv(g, h.pObject, h.part);
         glm::vec3 T(1);
         if (mat.texture >= 0) {
             const core::Texture& tex = ctx.scene.textures[size_t(mat.texture)];
             float lambda = 0;
             if (tex.minFilter != tex.magFilter) {
-                // Neighbouring pixel rays meet the tangent plane at P; their points, seen from the
-                // centre, give the uv footprint (the u seam is unwrapped to the nearer side).
+                // Neighbouring pixel rays meet the tangent plane at P; their points, mapped back to
+                // the surface's parameterization, give the uv footprint (a periodic coordinate is
+                // unwrapped to the nearer side of its seam).
                 glm::dvec3 nd(nTrue);
+                const bool periodicT = g.kind == GeometryKind::Torus;
+                const bool periodicS = periodicT || g.kind == GeometryKind::Sphere ||
+                                       (g.kind == GeometryKind::Cylinder && h.part == int(CylinderPart::Side));
+                auto unwrap = [](float w, float ref) {
+                    if (w - ref > 0.5f) return w - 1.0f;
+                    if (w - ref < -0.5f) return w + 1.0f;
+                    return w;
+                };
                 auto uvAt = [&](const core::Ray& r) {
                     glm::dvec3 ro(r.origin), rd(r.dir);
                     double den = glm::dot(rd, nd);
                     if (den == 0.0) return uv;
                     glm::dvec3 Q = ro + rd * (glm::dot(P - ro, nd) / den);
                     glm::dvec3 q = glm::dvec3(g.objectFromWorld * glm::dvec4(Q, 1.0)) - g.center;
-                    glm::vec2 w = core::sphereUv(glm::normalize(glm::vec3(q)));
-                    if (w.x - uv.x > 0.5f) w.x -= 1.0f;
-                    if (w.x - uv.x < -0.5f) w.x += 1.0f;
+                    glm::vec2 w = analyticUv(g, q, h.part);
+                    if (periodicS) w.x = unwrap(w.x, uv.x);
+                    if (periodicT) w.y = unwrap(w.y, uv.y);
                     return w;
                 };
                 lambda = lambdaFrom(tex, uv, uvAt(ctx.camera.ray(px + 1.0f, py)), uvAt(ctx.camera.ray(px, py + 1.0f)));

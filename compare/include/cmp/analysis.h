@@ -43,6 +43,34 @@ struct LayerAnalysis {
     int height = 0;
 };
 
+// Coverage mismatch split by where it lies. A pixel is mismatched when the two images see
+// different objects there (object.id), or, when both carry depth.Z, the same object at view depths
+// more than kSurfaceGap apart (relative): a farther surface of it. An image has an edge at a pixel
+// whose 8-neighbourhood holds another id or, with depth, the same object more than kSurfaceGap
+// nearer or farther. A mismatched pixel within 1 pixel (8-neighbourhood) of an edge in both images
+// lies in the silhouette band: the two renderers put an outline a pixel apart, as sampling does.
+// Anywhere else it is interior: one side sees another object or a farther surface where the other
+// shows no outline nearby, as through a hole in a mesh.
+inline constexpr double kSurfaceGap = 0.02;
+
+struct CoveragePixel {
+    int x = 0, y = 0;                    // pixel, row 0 at the top
+    uint32_t refObject = 0, testObject = 0; // object ids (0 = background)
+    float refDepth = 0, testDepth = 0;   // view depth (0 without depth layers)
+};
+
+struct CoverageSplit {
+    bool fromObjectIds = false; // both images carry object.id (otherwise every count is 0)
+    bool fromDepth = false;     // both carry depth.Z too: farther surfaces of one object are found
+    size_t silhouette = 0;      // pixels whose object id differs, in the silhouette band
+    size_t interior = 0;        // interior mismatched pixels: another object or a farther surface
+    size_t interiorDepth = 0;   // of those, the same object at a different depth
+    std::vector<CoveragePixel> examples; // the first interior pixels in row order (at most 8)
+};
+
+// The split of two images of equal size (each as core::readImage or core::frameAllLayers gives it).
+CoverageSplit splitCoverage(const core::Image& ref, const core::Image& test);
+
 // Connected components of `on` (8-connectivity), labels 1..n (0 = off); returns n.
 int labelComponents(const std::vector<uint8_t>& on, int width, int height, std::vector<int>& labels);
 

@@ -34,6 +34,7 @@ struct Report {
     std::string layer;               // "" = total
     Metrics metrics;
     size_t coverageMismatch = 0;     // pixels whose object id differs (0 without ids)
+    CoverageSplit coverage;          // that mismatch split into silhouette band and interior (holes)
     std::vector<std::string> notes;  // conversions, mask fallbacks, ... (one sentence each)
     std::optional<LayerAnalysis> specular; // present when both carry `specular`
     std::optional<LayerAnalysis> diffuse;  // present when both carry `diffuse`
@@ -60,8 +61,8 @@ Report compareFiles(const std::filesystem::path& ref, const std::filesystem::pat
 Verdict judge(const Report& report, Metric metric, std::optional<double> fail, std::optional<double> warn);
 
 // The --json document: reference, test, width, height, pixels, mask, metrics (psnr null with
-// "identical": true when mse == 0), coverage_mismatch, notes, layer, specular/diffuse analyses,
-// and verdict when given.
+// "identical": true when mse == 0), coverage_mismatch and its split (coverage_silhouette,
+// coverage_interior, ...), notes, layer, specular/diffuse analyses, and verdict when given.
 std::string toJson(const Report& report, std::optional<Verdict> verdict = std::nullopt,
                    std::optional<Metric> judgedMetric = std::nullopt, int indent = 2);
 

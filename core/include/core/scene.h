@@ -34,11 +34,30 @@ struct AnalyticSphere {
     glm::mat4 worldFromObject{1};
 };
 
+// An analytic torus for the `exact` mode: the object-space torus around +Y (core::makeTorus's
+// surface, major radius R to the tube's centre line, minor radius r) seen through worldFromObject.
+struct AnalyticTorus {
+    float majorRadius = 1;       // object space
+    float minorRadius = 0.25f;   // object space
+    glm::mat4 worldFromObject{1};
+};
+
+// An analytic cylinder for the `exact` mode: core::makeCylinder's surface (axis +Y, centred,
+// |y| <= height / 2), with its two discs when caps is true, seen through worldFromObject.
+struct AnalyticCylinder {
+    float radius = 1;            // object space
+    float height = 2;            // object space
+    bool caps = true;
+    glm::mat4 worldFromObject{1};
+};
+
 struct Object {
     std::string shape;           // "sphere", "plane", "cube", "torus", "cylinder", "quad", "mesh"
     std::string source;          // for meshes: the OBJ path as written in the scene; else empty
     Mesh mesh;                   // world space
     std::optional<AnalyticSphere> sphere; // set for shape "sphere"
+    std::optional<AnalyticTorus> torus;   // set for shape "torus"
+    std::optional<AnalyticCylinder> cylinder; // set for shape "cylinder"
     int material = -1;           // the object's material when it has one for all triangles, else -1
 };
 

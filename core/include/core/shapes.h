@@ -18,6 +18,16 @@ namespace core {
 // Unit sphere direction -> texture coordinates, the same formula the tessellated sphere uses at
 // its vertices: s = atan2(-z, x) / (2 pi) wrapped to [0, 1), t = 1 - acos(y) / pi (t = 1 at +Y).
 glm::vec2 sphereUv(const glm::vec3& unitDir);
+// The torus's and cylinder's (s, t) at an object-space point, the parameterization their
+// tessellations sample at the vertices (uv = (j / segments, i / rings)); for a point off the
+// surface, that of the nearest surface point of the same part. Both wrapped to [0, 1) where
+// periodic. torus (around +Y, major radius R): s = atan2(-z, x) / (2 pi), t = atan2(y, sqrt(x^2 +
+// z^2) - R) / (2 pi) (t = 0 on the outer equator, growing upwards). Cylinder side (|y| <= h, the
+// half height): s as the torus, t = (y + h) / (2 h). Cylinder cap on side +1 (top, y = h) or -1
+// (bottom): (0.5 + 0.5 x / radius, 0.5 - 0.5 side z / radius), upright seen from outside.
+glm::vec2 torusUv(const glm::dvec3& p, double majorRadius);
+glm::vec2 cylinderSideUv(const glm::dvec3& p, double halfHeight);
+glm::vec2 cylinderCapUv(const glm::dvec3& p, double radius, int side);
 
 Mesh makeSphere(glm::vec3 center, float radius, int segments, int rings);
 Mesh makePlane(glm::vec2 size, glm::ivec2 subdivisions);               // XZ plane, normal +Y, centred

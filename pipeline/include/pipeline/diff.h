@@ -48,6 +48,9 @@ struct DiffResult {
     int height = 0;
     bool rasterAvailable = true;     // false: the ray caster's twins were used
     std::string fallbackReason;      // why no GL context (when rasterAvailable is false)
+    // What the reference traces for each object (object id - 1): "analytic sphere", "analytic
+    // torus", "analytic cylinder" or "mesh" (per-pixel Phong on the mesh's interpolated normals).
+    std::vector<std::string> referenceGeometry;
     std::vector<Render> renders;     // reference first
     std::vector<DiffEntry> entries;
     std::filesystem::path html, json; // written files (empty when writeFiles is false)

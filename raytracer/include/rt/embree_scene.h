@@ -1,7 +1,8 @@
 #pragma once
 // The Embree side of the ray caster: one device, one scene, one geometry per core::Object (so a
 // hit's geomID names the object), triangle buffers shared with core's world-space meshes, and
-// analytic spheres as user geometry for the `exact` mode.
+// analytic spheres, tori and cylinders as user geometry for the `exact` mode. Traversal is
+// watertight (RTC_SCENE_FLAG_ROBUST): a ray through a shared edge or vertex hits a triangle.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,23 +14,52 @@
 
 namespace rt {
 
+// What a geometry is: a triangle mesh, or one of the analytic shapes of the `exact` mode.
+enum class GeometryKind { Mesh, Sphere, Torus, Cylinder };
+const char* toString(GeometryKind kind); // "mesh", "analytic sphere", "analytic torus", "analytic cylinder"
+
 // What the renderer needs to know about one Embree geometry.
 struct GeometryInfo {
     int object = -1;                 // index into Scene::objects
-    bool analyticSphere = false;     // user geometry: the object's AnalyticSphere, else its mesh
-    glm::dmat4 objectFromWorld{1};   // analytic spheres: inverse of worldFromObject
-    glm::dmat3 normalFromObject{1};  // analytic spheres: inverse transpose of worldFromObject
-    glm::dvec3 center{0};            // analytic spheres: object space
-    double radius = 1;               // analytic spheres: object space
+    GeometryKind kind = GeometryKind::Mesh; // an analytic kind: user geometry, else the object's mesh
+    glm::dmat4 worldFromObject{1};   // analytic shapes: the object's transform
+    glm::dmat4 objectFromWorld{1};   // analytic shapes: its inverse
+    glm::dmat3 normalFromObject{1};  // analytic shapes: inverse transpose of worldFromObject
+    glm::dvec3 center{0};            // sphere: object space
+    double radius = 1;               // sphere, cylinder: object space
+    double majorRadius = 1, minorRadius = 0.25; // torus: object space
+    double halfHeight = 1;           // cylinder: object space
+    bool caps = true;                // cylinder
+    bool analytic() const { return kind != GeometryKind::Mesh; }
 };
+
+// The geometry `exact` traces for `object`: its analytic shape when it has one, else its mesh.
+GeometryKind referenceGeometry(const core::Object& object);
+
+// A hit on an analytic shape: t along the world ray, and the surface point in object space.
+struct AnalyticHit {
+    double t = 0;
+    glm::dvec3 pObject{0};           // object space (sphere: relative to its centre)
+    glm::dvec3 nObject{0};           // outward normal, object space (unit; sphere: radius long)
+    int part = 0;                    // cylinder: rt::CylinderPart (side, top, bottom); else 0
+};
+// Exact intersection of the world ray org + t dir with the analytic shape of `g`: the nearest t in
+// [tNear, tFar] (spheres fall back to the far root when the near one is cut off, as GL clips).
+bool intersectAnalytic(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, double tNear,
+                       double tFar, AnalyticHit& hit);
+// The texture coordinates of the shape's (s, t) parameterization at (or nearest to) an object-space
+// point of the given part (core::sphereUv, torusUv, cylinderSideUv/CapUv).
+glm::vec2 analyticUv(const GeometryInfo& g, const glm::dvec3& pObject, int part);
+// The world-space outward unit normal of an object-space normal.
+glm::dvec3 worldNormal(const GeometryInfo& g, const glm::dvec3& nObject);
 
 class EmbreeScene {
   public:
     // Builds the BVH over `scene` (which must outlive this object: its vertex and index arrays are
-    // shared, not copied). analyticSpheres: spheres become exact user geometry (the `exact`
-    // mode); otherwise every object traces its tessellation. threads: 0 = all hardware threads.
-    // Throws core::Error (exit 3) with Embree's message when Embree fails.
-    EmbreeScene(const core::Scene& scene, bool analyticSpheres, int threads = 0);
+    // shared, not copied). analytic: spheres, tori and cylinders become exact user geometry (the
+    // `exact` mode); otherwise every object traces its tessellation. threads: 0 = all hardware
+    // threads. Throws core::Error (exit 3) with Embree's message when Embree fails.
+    EmbreeScene(const core::Scene& scene, bool analytic, int threads = 0);
     ~EmbreeScene();
     EmbreeScene(const EmbreeScene&) = delete;
     EmbreeScene& operator=(const EmbreeScene&) = delete;

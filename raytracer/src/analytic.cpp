@@ -1,0 +1,188 @@
+// Ray-torus and ray-cylinder intersection in double precision (object space).
+#include "rt/analytic.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace rt {
+
+namespace {
+
+// p(x) = sum c[k] x^k, k = 0..deg, and its derivative, by Horner.
+void evalPoly(const double* c, int deg, double x, double& value, double& slope) {
+    value = c[deg];
+    slope = 0;
+    for (int k = deg - 1; k >= 0; --k) {
+        slope = slope * x + value;
+        value = value * x + c[k];
+    }
+}
+
+double evalPoly(const double* c, int deg, double x) {
+    double v, s;
+    evalPoly(c, deg, x, v, s);
+    return v;
+}
+
+// The root of p in [a, b], where p is monotone and p(a), p(b) have opposite signs: Newton steps,
+// replaced by bisection whenever one would leave the shrinking bracket. Converges to the last bits.
+double monotoneRoot(const double* c, int deg, double a, double b, double pa) {
+    const bool negAtA = pa < 0;
+    double x = 0.5 * (a + b);
+    for (int i = 0; i < 200; ++i) {
+        double v, s;
+        evalPoly(c, deg, x, v, s);
+        if (v == 0) return x;
+        if ((v < 0) == negAtA) a = x; // a keeps the sign of p(a), b the other
+        else b = x;
+        double lo = std::min(a, b), hi = std::max(a, b);
+        double next = s != 0 ? x - v / s : lo - 1;
+        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        if (std::abs(next - x) <= 1e-16 * (1 + std::abs(x)) || hi - lo <= 1e-16 * (1 + std::abs(x))) return next;
+        x = next;
+    }
+    return x;
+}
+
+// The real roots of p (degree deg) in [lo, hi] in ascending order, given the roots of p' inside
+// (lo, hi) in ascending order (between two of them p is monotone, so it has at most one root
+// there). Stops after maxRoots. A touching (double) root counts only where p reaches exactly 0.
+int rootsBetween(const double* c, int deg, const double* crit, int nCrit, double lo, double hi, double* out,
+                 int maxRoots) {
+    int n = 0;
+    double a = lo, pa = evalPoly(c, deg, lo);
+    for (int k = 0; k <= nCrit && n < maxRoots; ++k) {
+        double b = k < nCrit ? crit[k] : hi;
+        if (!(b > a)) continue;
+        double pb = evalPoly(c, deg, b);
+        if (pa == 0) {
+            if (n == 0 || out[n - 1] != a) out[n++] = a;
+        } else if (pb != 0 && (pa < 0) != (pb < 0)) {
+            out[n++] = monotoneRoot(c, deg, a, b, pa);
+        }
+        a = b;
+        pa = pb;
+    }
+    if (n < maxRoots && pa == 0 && (n == 0 || out[n - 1] != a)) out[n++] = a;
+    return n;
+}
+
+// The roots of the quadratic c0 + c1 x + c2 x^2 inside (lo, hi), ascending, without the
+// cancellation of the textbook formula.
+int quadraticRootsInside(double c0, double c1, double c2, double lo, double hi, double* out) {
+    double r[2];
+    int n = 0;
+    if (c2 == 0) {
+        if (c1 != 0) r[n++] = -c0 / c1;
+    } else {
+        double disc = c1 * c1 - 4 * c2 * c0;
+        if (disc >= 0) {
+            double q = -0.5 * (c1 + std::copysign(std::sqrt(disc), c1));
+            r[n++] = q / c2;
+            if (q != 0) r[n++] = c0 / q;
+        }
+    }
+    if (n == 2 && r[0] > r[1]) std::swap(r[0], r[1]);
+    int m = 0;
+    for (int k = 0; k < n; ++k)
+        if (r[k] > lo && r[k] < hi) out[m++] = r[k];
+    return m;
+}
+
+} // namespace
+
+bool intersectTorus(double R, double r, const glm::dvec3& oIn, const glm::dvec3& dIn, double tNear, double tFar,
+                    double& tHit) {
+    const double len = glm::length(dIn);
+    if (!(len > 0) || !std::isfinite(len)) return false;
+    const glm::dvec3 d = dIn / len;
+    // The bounding sphere of radius B = R + r: the quartic is solved only between its entry and
+    // exit, with the origin moved to the entry and lengths in units of B, so every coefficient is
+    // of order 1 however far the eye is (no cancellation from a distant origin).
+    const double B = R + r;
+    double b = glm::dot(oIn, d), c = glm::dot(oIn, oIn) - B * B;
+    double disc = b * b - c;
+    if (!(disc > 0)) return false;
+    double q = -(b + std::copysign(std::sqrt(disc), b));
+    double s0 = q, s1 = q != 0 ? c / q : q;
+    if (s0 > s1) std::swap(s0, s1);
+    double lo = std::max(s0, tNear * len), hi = std::min(s1, tFar * len);
+    if (!(lo <= hi)) return false;
+
+    const glm::dvec3 o = (oIn + lo * d) / B;
+    const double Rs = R / B, rs = r / B, span = (hi - lo) / B;
+    const double k = glm::dot(o, o) + Rs * Rs - rs * rs, a = glm::dot(o, d);
+    const double R2 = Rs * Rs;
+    // (|p|^2 + R^2 - r^2)^2 - 4 R^2 (px^2 + pz^2) with p = o + u d, |d| = 1, as a polynomial in u.
+    double f[5];
+    f[4] = 1;
+    f[3] = 4 * a;
+    f[2] = 4 * a * a + 2 * k - 4 * R2 * (d.x * d.x + d.z * d.z);
+    f[1] = 4 * a * k - 8 * R2 * (o.x * d.x + o.z * d.z);
+    f[0] = k * k - 4 * R2 * (o.x * o.x + o.z * o.z);
+    double f1[4] = {f[1], 2 * f[2], 3 * f[3], 4 * f[4]}; // f'
+    // f'' is a quadratic: its roots split [0, span] where f' is monotone; f' roots split it where
+    // f is monotone.
+    double crit2[2], crit1[4], roots[4]; // room for every root (the compiler cannot see maxRoots)
+    int n2 = quadraticRootsInside(2 * f[2], 6 * f[3], 12 * f[4], 0, span, crit2);
+    int n1 = rootsBetween(f1, 3, crit2, n2, 0, span, crit1, 3);
+    // Roots of f' exactly at an end are not inside; rootsBetween wants the inner ones.
+    int m = 0;
+    for (int i = 0; i < n1; ++i)
+        if (crit1[i] > 0 && crit1[i] < span) crit1[m++] = crit1[i];
+    if (rootsBetween(f, 4, crit1, m, 0, span, roots, 1) == 0) return false;
+    tHit = (lo + roots[0] * B) / len;
+    return tHit >= tNear && tHit <= tFar;
+}
+
+glm::dvec3 torusNormal(double R, const glm::dvec3& p) {
+    double rho = std::sqrt(p.x * p.x + p.z * p.z);
+    glm::dvec3 centre = rho > 0 ? glm::dvec3(p.x, 0, p.z) * (R / rho) : glm::dvec3(R, 0, 0);
+    return glm::normalize(p - centre);
+}
+
+bool intersectCylinder(double radius, double h, bool caps, const glm::dvec3& o, const glm::dvec3& d, double tNear,
+                       double tFar, double& tHit, CylinderPart& part) {
+    // A relative slack of 1e-12 on the rim (side: |y| <= h, caps: x^2 + z^2 <= r^2) makes the two
+    // tests overlap by a sliver, so rounding cannot let a ray through the edge between them.
+    constexpr double kSlack = 1e-12;
+    double best = std::numeric_limits<double>::infinity();
+    auto consider = [&](double t, CylinderPart p) {
+        if (t >= tNear && t <= tFar && t < best) {
+            best = t;
+            part = p;
+        }
+    };
+    double a = d.x * d.x + d.z * d.z;
+    if (a > 0) {
+        double b = o.x * d.x + o.z * d.z, c = o.x * o.x + o.z * o.z - radius * radius;
+        double disc = b * b - a * c;
+        if (disc >= 0) {
+            double q = -(b + std::copysign(std::sqrt(disc), b));
+            double roots[2] = {q / a, q != 0 ? c / q : q / a};
+            for (double t : roots)
+                if (std::abs(o.y + t * d.y) <= h * (1 + kSlack)) consider(t, CylinderPart::Side);
+        }
+    }
+    if (caps && d.y != 0) {
+        for (int side : {1, -1}) {
+            double t = (side * h - o.y) / d.y;
+            double x = o.x + t * d.x, z = o.z + t * d.z;
+            if (x * x + z * z <= radius * radius * (1 + kSlack))
+                consider(t, side > 0 ? CylinderPart::Top : CylinderPart::Bottom);
+        }
+    }
+    if (!std::isfinite(best)) return false;
+    tHit = best;
+    return true;
+}
+
+glm::dvec3 cylinderNormal(CylinderPart part, const glm::dvec3& p) {
+    if (part == CylinderPart::Top) return {0, 1, 0};
+    if (part == CylinderPart::Bottom) return {0, -1, 0};
+    double rho = std::sqrt(p.x * p.x + p.z * p.z);
+    return rho > 0 ? glm::dvec3(p.x / rho, 0, p.z / rho) : glm::dvec3(1, 0, 0);
+}
+
+} // namespace rt
