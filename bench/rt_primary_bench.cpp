@@ -6,7 +6,7 @@
 //   (c) BM_RenderPhong    rt::render at --shading phong, render phase only (BVH build excluded),
 //                         /0 colour only (as for a PNG), /1 every AOV (as for an EXR)
 // (a) and (b) run over the renderer's TBB tiles (16x16 pixels) and build their BVH once, on their
-// own device, with the renderer's settings (default scene flags and build quality, buffers shared
+// own device, with the renderer's settings (robust scene flag, default build quality, buffers shared
 // with core's mesh); a memory monitor on that device gives the BVH's bytes. Every figure is
 // `Mrays` (primary rays per second / 1e6, wall clock: TBB's workers do the work).
 //
@@ -73,6 +73,7 @@ struct BareEmbree {
         rtcSetDeviceMemoryMonitorFunction(device, monitorBytes, nullptr);
         int64_t before = gEmbreeBytes.load();
         scene = rtcNewScene(device);
+        rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST); // watertight traversal, as the renderer
         for (const core::Object& obj : s.objects) {
             const core::Mesh& m = obj.mesh;
             if (m.triangleCount() == 0) continue;

@@ -351,6 +351,16 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
           << (r == "gl" ? "OpenGL rasterizer" : r == "ray-twin" ? "the ray caster's twins (no GL context)" : r);
         firstR = false;
     }
+    std::set<std::string> references;
+    for (const BenchRow& r : rows)
+        if (!r.text("reference").empty()) references.insert(r.text("reference"));
+    h << ". Reference geometry of the <code>exact</code> renders:";
+    bool firstRef = true;
+    for (const std::string& ref : references) {
+        h << (firstRef ? " " : ", ") << escapeHtml(ref);
+        firstRef = false;
+    }
+    h << " (a mesh's <code>exact</code> is per-pixel Phong on its interpolated normals)";
     h << ". Errors are against the ray caster's <code>exact</code> reference (mask <code>interior</code>) unless "
          "marked <em>vs ray phong</em> (the same mesh, so only shading differs). Data: "
          "<a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>.</p>\n";

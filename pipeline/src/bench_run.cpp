@@ -24,6 +24,7 @@
 #include "core/scene.h"
 #include "gl/render.h"
 #include "pipeline/bench.h"
+#include "rt/embree_scene.h"
 #include "rt/render.h"
 
 namespace pipeline {
@@ -335,6 +336,10 @@ std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int
     core::Image rayPhongImage = core::frameAllLayers(rayPhong);
 
     Subject subject = findSubject(scene, ref, job.sceneText);
+    // What the exact reference traced, per object: "analytic torus", "mesh", ... ("; " between).
+    std::string referenceGeometry;
+    for (const core::Object& obj : scene.objects)
+        referenceGeometry += (referenceGeometry.empty() ? "" : "; ") + std::string(rt::toString(rt::referenceGeometry(obj)));
     int angleFactor = scene.specularModel == core::SpecularModel::BlinnPhong ? 1 : 2;
     cmp::CompareOptions co;
     co.metrics = {cmp::Metric::Rmse, cmp::Metric::Ssim, cmp::Metric::Flip};
@@ -386,6 +391,7 @@ std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int
         row.set("width", double(scene.width));
         row.set("height", double(scene.height));
         row.set("triangles", double(scene.triangleCount()));
+        row.set("reference", referenceGeometry);
         row.set("subject", subject.object >= 0 ? BenchValue(double(subject.object)) : BenchValue(std::monostate{}));
         row.set("f", subject.object >= 0 ? BenchValue(subject.shininess) : BenchValue(std::monostate{}));
         if (subject.du && subject.dv) {
