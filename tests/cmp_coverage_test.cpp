@@ -1,0 +1,96 @@
+// cmp::splitCoverage: coverage mismatch in the silhouette band (an outline a pixel apart) against
+// interior pixels (a hole: another object, or the same one farther away, where the other image
+// shows no outline), and how compare reports them (summary, JSON, note).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cmp/analysis.h"
+#include "cmp/compare.h"
+
+namespace {
+
+// A 40 x 30 image: background (id 0) with object 1, a disc of radius `radius` at depth `depth`
+// (the centre at (cx, 15)); colour grey.
+core::Image disc(double cx, double radius, float depth = 5.0f) {
+    core::Image im;
+    im.width = 40;
+    im.height = 30;
+    im.linear = true;
+    im.channels = {"R", "G", "B", "A", "object.id", "depth.Z"};
+    im.pixels.assign(size_t(40 * 30) * im.channels.size(), 0.0f);
+    for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 40; ++x) {
+            double dx = x + 0.5 - cx, dy = y + 0.5 - 15;
+            bool in = dx * dx + dy * dy <= radius * radius;
+            float* p = &im.pixels[(size_t(y) * 40 + size_t(x)) * im.channels.size()];
+            p[0] = p[1] = p[2] = in ? 0.5f : 0.0f;
+            p[3] = in ? 1.0f : 0.0f;
+            p[4] = in ? 1.0f : 0.0f;
+            p[5] = in ? depth : 0.0f;
+        }
+    return im;
+}
+
+void setPixel(core::Image& im, int x, int y, float id, float depth) {
+    float* p = &im.pixels[(size_t(y) * size_t(im.width) + size_t(x)) * im.channels.size()];
+    p[4] = id;
+    p[5] = depth;
+}
+
+TEST(CoverageSplit, OutlineAPixelApartIsSilhouette) {
+    cmp::CoverageSplit c = cmp::splitCoverage(disc(20, 10), disc(20.6, 10));
+    EXPECT_TRUE(c.fromObjectIds && c.fromDepth);
+    EXPECT_GT(c.silhouette, 5u);
+    EXPECT_EQ(c.interior, 0u);
+}
+
+TEST(CoverageSplit, HolesAndFartherSurfacesAreInterior) {
+    core::Image ref = disc(20, 10), test = disc(20, 10);
+    setPixel(ref, 20, 15, 0, 0);     // background through the middle of the disc
+    setPixel(ref, 22, 12, 2, 6.0f);  // another object
+    setPixel(test, 14, 19, 1, 7.0f); // the same object 40% farther: its far side
+    setPixel(test, 17, 14, 1, 5.05f); // 1% farther: the same surface
+    cmp::CoverageSplit c = cmp::splitCoverage(ref, test);
+    EXPECT_EQ(c.interior, 3u);
+    EXPECT_EQ(c.interiorDepth, 1u);
+    EXPECT_EQ(c.silhouette, 0u);
+    ASSERT_EQ(c.examples.size(), 3u);
+    EXPECT_EQ(c.examples[0].y, 12); // row order
+    EXPECT_EQ(c.examples[0].refObject, 2u);
+    EXPECT_EQ(c.examples[1].x, 20);
+    EXPECT_EQ(c.examples[2].testDepth, 7.0f);
+}
+
+TEST(CoverageSplit, WithoutDepthOnlyObjectsCount) {
+    core::Image ref = disc(20, 10), test = disc(20, 10);
+    setPixel(test, 18, 17, 1, 7.0f);
+    test.channels.pop_back(); // drop depth.Z (the last channel of every pixel)
+    std::vector<float> px;
+    for (size_t i = 0; i < test.pixels.size(); ++i)
+        if (i % 6 != 5) px.push_back(test.pixels[i]);
+    test.pixels = px;
+    cmp::CoverageSplit c = cmp::splitCoverage(ref, test);
+    EXPECT_TRUE(c.fromObjectIds);
+    EXPECT_FALSE(c.fromDepth);
+    EXPECT_EQ(c.interior, 0u);
+}
+
+TEST(CoverageSplit, CompareReportsIt) {
+    core::Image ref = disc(20, 10), test = disc(20.6, 10);
+    setPixel(ref, 20, 15, 0, 0);
+    cmp::CompareOptions o;
+    o.mask = cmp::MaskMode::Interior;
+    cmp::Report r = cmp::compareImages(ref, test, "ref", "test", o);
+    EXPECT_EQ(r.coverage.interior, 1u);
+    EXPECT_EQ(r.coverageMismatch, r.coverage.silhouette + 1);
+    nlohmann::json j = nlohmann::json::parse(cmp::toJson(r));
+    EXPECT_EQ(j["coverage_interior"], 1);
+    EXPECT_EQ(j["coverage_silhouette"], r.coverage.silhouette);
+    EXPECT_EQ(j["coverage_interior_examples"][0]["x"], 20);
+    std::string text = cmp::summary(r);
+    EXPECT_NE(text.find("interior 1)"), std::string::npos) << text;
+    EXPECT_NE(text.find("note       1 interior coverage pixels"), std::string::npos) << text;
+}
+
+} // namespace
