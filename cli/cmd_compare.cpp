@@ -2,7 +2,6 @@
 // work is cmp::compareFiles.
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <optional>
 #include <string>
 
@@ -10,6 +9,7 @@
 #include "cmp/compare.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/output_file.h"
 
 namespace cli {
 namespace {
@@ -24,15 +24,6 @@ struct CompareArgs {
     double highlightThreshold = 0.1;
     bool quiet = false;
 };
-
-void writeText(const std::filesystem::path& file, const std::string& text) {
-    core::writeAtomically(file, [&](const std::filesystem::path& tmp) {
-        std::ofstream out(tmp, std::ios::binary);
-        out << text;
-        out.close();
-        if (!out) core::failEnvironment(file.string() + ": cannot write");
-    });
-}
 
 int runCompare(const CompareArgs& a) {
     cmp::CompareOptions options;
@@ -57,19 +48,27 @@ int runCompare(const CompareArgs& a) {
             core::fail("--warn " + std::to_string(*a.warn) + " is beyond --fail " + std::to_string(*a.fail) + " for " +
                        cmp::toString(chosen) + (higher ? " (higher is better: warn must be >= fail)" : " (warn must be <= fail)"));
     }
-    std::vector<std::filesystem::path> inputs = {a.ref, a.test};
-    for (const std::string* out : {&a.json, &a.heatmap, &a.signedMap, &a.montage})
-        if (!out->empty()) core::checkNotOverwritingInput(*out, inputs);
+    // Every output checked before the images are read; all written together at the end.
+    std::vector<std::filesystem::path> outputs;
+    for (const std::string* out : {&a.heatmap, &a.signedMap, &a.montage})
+        if (!out->empty()) {
+            core::checkImageOutputName(*out);
+            outputs.emplace_back(*out);
+        }
+    if (!a.json.empty()) outputs.emplace_back(a.json);
+    core::checkOutputs(outputs, {a.ref, a.test});
 
     cmp::Report report = cmp::compareFiles(a.ref, a.test, options);
     cmp::Verdict verdict = cmp::judge(report, chosen, a.fail, a.warn);
     std::optional<cmp::Metric> judged;
     if (a.fail || a.warn) judged = chosen;
 
+    core::OutputTransaction outputsTogether;
     if (!a.heatmap.empty()) cmp::writeHeatmap(report, a.heatmap);
     if (!a.signedMap.empty()) cmp::writeSignedMap(report, a.signedMap);
     if (!a.montage.empty()) cmp::writeMontage(report, a.montage);
-    if (!a.json.empty()) writeText(a.json, cmp::toJson(report, verdict, judged));
+    if (!a.json.empty()) core::writeTextFile(a.json, cmp::toJson(report, verdict, judged));
+    outputsTogether.commit();
     if (!a.quiet) std::fputs(cmp::summary(report, verdict, judged).c_str(), stdout);
     else std::printf("%s\n", cmp::toString(verdict));
     return verdict == cmp::Verdict::Fail ? core::kExitFail : core::kExitOk;

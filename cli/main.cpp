@@ -7,8 +7,10 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/input_file.h"
 
 int main(int argc, char** argv) {
+    core::rememberInputs(); // no output of this process may replace a file it read (docs/hardening.md)
     CLI::App app{"shadediff: a reference ray caster, an OpenGL rasterizer and a comparator for local "
                  "illumination (flat, Gouraud, Phong)",
                  "shadediff"};

@@ -3,8 +3,11 @@ add_library(core STATIC
   src/camera.cpp
   src/error.cpp
   src/image.cpp
+  src/image_open.cpp
+  src/input_file.cpp
   src/mesh.cpp
   src/obj.cpp
+  src/output_file.cpp
   src/progress.cpp
   src/scene.cpp
   src/shading.cpp

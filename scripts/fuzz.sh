@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs each libFuzzer target for a set time (docs/hardening.md).
 #   scripts/fuzz.sh [-t SECONDS] [-j JOBS] [--no-build] [TARGET...]
-# TARGET: fuzz_scene, fuzz_obj, fuzz_image (default: all three, one after the other).
+# TARGET: fuzz_scene, fuzz_obj, fuzz_image, fuzz_bench (default: all four, one after the other).
 # Builds the `fuzz` preset (clang-14) into build-fuzz/ first unless --no-build. The working corpus
 # is build-fuzz/corpus/TARGET, seeded from fuzz/corpus/TARGET, the scenes in scenes/, the test inputs
 # in tests/data and tests/bad/files, and Debian's assimp-testmodels (/usr/share/assimp/models/OBJ).
@@ -18,11 +18,11 @@ while [ $# -gt 0 ]; do
     -t) seconds=$2; shift 2 ;;
     --no-build) build=0; shift ;;
     -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
-    fuzz_scene|fuzz_obj|fuzz_image) targets+=("$1"); shift ;;
+    fuzz_scene|fuzz_obj|fuzz_image|fuzz_bench) targets+=("$1"); shift ;;
     *) echo "fuzz.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_obj fuzz_image)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_obj fuzz_image fuzz_bench)
 bdir="$root/build-fuzz"
 
 if [ $build = 1 ]; then
@@ -63,6 +63,16 @@ seed_corpus() { # target dir
         [ -f "$f" ] && [ "$(stat -c %s "$f")" -lt 65536 ] || continue
         case "$f" in *.png) b='\x00' ;; *.exr) b='\x01' ;; *.jpg) b='\x02' ;; *) continue ;; esac
         { printf "$b"; cat "$f"; } > "$dir/seed_$(basename "$f")"
+      done ;;
+    fuzz_bench)
+      # Each suite with the base scenes it names (relative to the suite's folder).
+      for f in "$root"/bench/*.json; do
+        [ -f "$f" ] && [ "$(stat -c %s "$f")" -lt 65536 ] || continue
+        local args=() s
+        for s in $(sed -n 's/.*"scene"[[:space:]]*:[[:space:]]*"\([^"]*\)".*/\1/p' "$f" | sort -u); do
+          [ -f "$(dirname "$f")/$s" ] && args+=("$s" "$(dirname "$f")/$s")
+        done
+        pack "$dir/seed_$(basename "$f").txt" "$f" "${args[@]}"
       done ;;
   esac
   # A glob matching nothing leaves the last test false; under set -e that must not end the script.

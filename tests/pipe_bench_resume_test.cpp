@@ -1,5 +1,5 @@
-// Long bench runs (issue 6, docs/bench.md "Resuming"): a run killed by SIGKILL (the test hook after N
-// stored jobs, or from outside at a random moment) and started again with the same command runs
+// Long bench runs (issue 6, docs/bench.md "Resuming"): a run killed by SIGKILL from outside (once N
+// jobs are stored, or at a random moment) and started again with the same command runs
 // only the jobs not stored, never shows a truncated job file, and ends with the results of an
 // uninterrupted run; --shard K/N + `bench merge` and --jobs 2 give the same results too.
 // A small suite (10 jobs at 64 x 48) written into a fresh folder per test.
@@ -195,20 +195,40 @@ class BenchResume : public testing::Test {
     std::vector<std::string> expected_;
 };
 
+// Stops the run with SIGKILL from outside the moment `files` job files are visible (watched every
+// millisecond), as a killed cluster job would. Returns the job files stored when it died. The
+// product has no hook for this: it is killed the way a user or a scheduler kills it.
+std::map<std::string, Stamp> killWhenStored(pid_t pid, size_t files, const fs::path& out, const fs::path& log) {
+    auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(2);
+    while (jobFiles(out).size() < files && std::chrono::steady_clock::now() < deadline) {
+        if (auto ended = testproc::poll(pid)) {
+            ADD_FAILURE() << "the run ended before the kill: " << readFile(log);
+            return jobFiles(out);
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ::kill(pid, SIGKILL);
+    int s = testproc::wait(pid);
+    EXPECT_TRUE(WIFSIGNALED(s) && WTERMSIG(s) == SIGKILL) << readFile(log);
+    return jobFiles(out);
+}
+
 TEST_F(BenchResume, KilledAfterThreeJobsResumesWithoutRepeatingThem) {
     fs::path out = f_.root / "run";
     Watcher watch(out);
-    int s = testproc::wait(
-        start(benchArgs(f_, out), f_.root / "killed.log", {{"SHADEDIFF_BENCH_KILL_AFTER", "3"}}));
-    ASSERT_TRUE(WIFSIGNALED(s) && WTERMSIG(s) == SIGKILL) << readFile(f_.root / "killed.log");
-    auto before = jobFiles(out);
-    ASSERT_EQ(before.size(), 3u);
+    // One job at a time: killed right after the third is stored (a fourth may finish in the
+    // millisecond before the kill lands; the counts below are taken from what is there).
+    auto before = killWhenStored(start(benchArgs(f_, out), f_.root / "killed.log"), 3, out, f_.root / "killed.log");
+    ASSERT_GE(before.size(), 3u);
+    ASSERT_LT(before.size(), kJobs);
     EXPECT_FALSE(fs::exists(out / "results.csv")) << "a killed run has no report yet";
+    const size_t stored = before.size();
 
     ASSERT_EQ(run(benchArgs(f_, out), f_.root / "resume.log"), 0) << readFile(f_.root / "resume.log");
     std::string log = readFile(f_.root / "resume.log");
-    EXPECT_NE(log.find("7 run now, 3 already stored"), std::string::npos) << log;
-    EXPECT_NE(log.find("resuming: 3 of 10 jobs already stored"), std::string::npos) << log;
+    const std::string n = std::to_string(stored), left = std::to_string(kJobs - stored);
+    EXPECT_NE(log.find(left + " run now, " + n + " already stored"), std::string::npos) << log;
+    EXPECT_NE(log.find("resuming: " + n + " of 10 jobs already stored"), std::string::npos) << log;
     auto after = jobFiles(out);
     EXPECT_EQ(after.size(), kJobs);
     for (const auto& [name, stamp] : before) {

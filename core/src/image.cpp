@@ -18,6 +18,9 @@
 #include "core/error.h"
 #include "core/scene.h"
 #include "core/texture.h"
+#include "core/input_file.h"
+#include "core/output_file.h"
+#include "image_open.h"
 #include "quiet_stderr.h"
 
 namespace core {
@@ -178,22 +181,6 @@ template <class T> std::string takeError(const T* io) {
     return msg.empty() ? std::string("unknown error") : msg;
 }
 
-// Writes all of `bytes` to fd, then flushes it to the disk; any failure (a full disk, a file-size
-// limit: EFBIG, ENOSPC, EIO) is an exit-3 error naming the target.
-void writeAllBytes(int fd, const std::vector<unsigned char>& bytes, const fs::path& target) {
-    size_t done = 0;
-    while (done < bytes.size()) {
-        ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0)
-            failEnvironment(target.string() + ": cannot write image: " +
-                            (n < 0 ? std::strerror(errno) : "no progress writing"));
-        done += size_t(n);
-    }
-    if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS)
-        failEnvironment(target.string() + ": cannot write image: " + std::strerror(errno));
-}
-
 // The file descriptor of the temporary file, closed on every path out.
 struct FileHandle {
     int fd = -1;
@@ -212,7 +199,7 @@ void writeImageNow(const Image& image, const fs::path& target, const fs::path& t
     // OIIO's writers (libpng's fwrite among them) do not report a write that fails part-way, and
     // would leave a truncated file to be renamed over the target.
     FileHandle file;
-    file.fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    file.fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
     if (file.fd < 0) failEnvironment(target.string() + ": cannot write image: " + std::strerror(errno));
     std::vector<unsigned char> encoded;
     OIIO::Filesystem::IOVecOutput memory(encoded);
@@ -255,7 +242,7 @@ void writeImageNow(const Image& image, const fs::path& target, const fs::path& t
     }
     if (!out->close()) failEnvironment(target.string() + ": cannot write image: " + takeError(out.get()));
     out.reset();
-    writeAllBytes(file.fd, encoded, target);
+    writeAllBytes(file.fd, encoded.data(), encoded.size(), target);
     const int fd = file.fd;
     file.fd = -1;
     if (::close(fd) != 0) failEnvironment(target.string() + ": cannot write image: " + std::strerror(errno));
@@ -314,8 +301,6 @@ Image encodedLayer(const Frame& f, const std::string& aov, Storage storage) {
     return img;
 }
 
-std::atomic<unsigned> gTempCounter{0};
-
 } // namespace
 
 Image frameLayer(const Frame& frame, const std::string& aov) {
@@ -326,6 +311,8 @@ Image frameLayer(const Frame& frame, const std::string& aov) {
 Image frameAllLayers(const Frame& frame) {
     return layersImage(frame, aovNames());
 }
+
+void checkImageOutputName(const fs::path& file) { requireFormat(file); }
 
 void writeImage(const Image& image, const fs::path& file) {
     requireFormat(file); // before touching the file system
@@ -345,14 +332,14 @@ void writeFrame(const Frame& frame, const fs::path& file, const std::optional<st
 
 Image readImage(const fs::path& file) {
     const std::string name = file.string();
-    std::error_code ec;
-    if (!fs::exists(file, ec)) fail(name + ": cannot read image: no such file");
-    if (!fs::is_regular_file(file, ec)) fail(name + ": cannot read image: not a regular file");
+    InputFile source(file, "image", kMaxImageFileBytes);
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); // values as stored, never premultiplied by OIIO
     detail::QuietStderr quiet; // libpng's own "libpng error: ..." line (the text reaches us anyway)
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(name, &config);
-    if (!in) fail(name + ": cannot read image: " + takeError<OIIO::ImageInput>(nullptr));
+    std::string openError;
+    detail::OpenedImage opened = detail::openImage(source, config, openError);
+    std::unique_ptr<OIIO::ImageInput>& in = opened.input;
+    if (!in) fail(name + ": cannot read image: " + openError);
     const OIIO::ImageSpec& spec = in->spec();
     const int nc = spec.nchannels;
     // Checked from the header, before pixel memory is allocated: no render is larger than this.
@@ -389,47 +376,6 @@ Image readImage(const fs::path& file) {
     in->close();
     takeError(in.get()); // nothing may stay pending for OIIO to print later
     return img;
-}
-
-void writeAtomically(const fs::path& file, const std::function<void(const fs::path& tmp)>& write) {
-    fs::path folder = file.parent_path();
-    if (folder.empty()) folder = ".";
-    std::error_code ec;
-    if (!fs::exists(folder, ec)) failEnvironment(folder.string() + ": output folder does not exist");
-    if (!fs::is_directory(folder, ec)) failEnvironment(folder.string() + ": output folder is not a folder");
-    if (::access(folder.c_str(), W_OK | X_OK) != 0)
-        failEnvironment(folder.string() + ": output folder is not writable");
-    if (fs::is_directory(file, ec)) fail(file.string() + ": output is an existing folder");
-    // Same folder, so the rename is atomic; the real extension last, so writers pick the format.
-    std::string tmpName(1, '.');
-    tmpName += file.filename().string();
-    tmpName += ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(gTempCounter++);
-    tmpName += file.extension().string();
-    const fs::path tmp = folder / tmpName;
-    try {
-        write(tmp);
-        if (!fs::is_regular_file(tmp, ec)) failEnvironment(file.string() + ": writer produced no file");
-        fs::rename(tmp, file, ec);
-        if (ec)
-            failEnvironment(file.string() + ": cannot rename the temporary file into place: " + ec.message());
-    } catch (...) {
-        std::error_code ignore;
-        fs::remove(tmp, ignore);
-        throw;
-    }
-}
-
-void checkNotOverwritingInput(const fs::path& output, const std::vector<fs::path>& inputs) {
-    std::error_code ec;
-    for (const fs::path& in : inputs) {
-        bool same;
-        if (fs::exists(output, ec) && fs::exists(in, ec)) {
-            same = fs::equivalent(output, in, ec) && !ec;
-        } else {
-            same = fs::absolute(output, ec).lexically_normal() == fs::absolute(in, ec).lexically_normal();
-        }
-        if (same) fail(output.string() + ": output would overwrite the input " + in.string());
-    }
 }
 
 } // namespace core

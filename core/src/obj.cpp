@@ -10,7 +10,8 @@
 #include <climits>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
+#include <sstream>
+#include <sys/stat.h>
 #include <map>
 #include <set>
 #include <string_view>
@@ -19,6 +20,7 @@
 #include <tiny_obj_loader.h>
 
 #include "core/error.h"
+#include "core/input_file.h"
 #include "core/texture.h"
 
 namespace core {
@@ -27,18 +29,30 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The whole file in one allocation of its size (the OBJ's text is the loader's largest buffer).
-std::string readWholeFile(const fs::path& file, const char* what) {
-    std::error_code ec;
-    if (!fs::exists(file, ec)) fail(file.string() + ": " + what + " not found");
-    if (!fs::is_regular_file(file, ec)) fail(file.string() + ": not a regular file");
-    const uintmax_t size = fs::file_size(file, ec);
-    std::ifstream in(file, std::ios::binary);
-    if (ec || !in) fail(file.string() + ": cannot read the " + what);
-    std::string text(size_t(size), '\0');
-    in.read(text.data(), std::streamsize(size));
-    if (size_t(in.gcount()) != text.size() || in.bad()) fail(file.string() + ": cannot read the " + what);
-    return text;
+// The names of an `mtllib` line as tinyobjloader splits them: the text after "mtllib" and one
+// blank, split at spaces, a backslash escaping the next character ("my\\ file.mtl"). Used for
+// messages only: which MTL file is read is decided by MtlReader, which tinyobjloader calls.
+std::vector<std::string> mtllibNames(std::string_view line) {
+    size_t p = line.find("mtllib");
+    std::string rest(p == std::string_view::npos || p + 7 > line.size() ? std::string_view() : line.substr(p + 7));
+    std::vector<std::string> names;
+    std::string token;
+    bool escaping = false;
+    for (char ch : rest) {
+        if (!escaping && ch == '\\') {
+            escaping = true;
+            continue;
+        }
+        if (!escaping && ch == ' ') {
+            if (!token.empty()) names.push_back(token);
+            token.clear();
+            continue;
+        }
+        escaping = false;
+        token += ch;
+    }
+    if (!token.empty()) names.push_back(token);
+    return names;
 }
 
 // Calls visit(line number, line) for every line of text, split at \n, \r\n or \r (tinyobjloader
@@ -171,7 +185,7 @@ Prescan prescanObj(std::string_view text, const Where& w) {
             current = &p.usemtls.back();                     // (re-taken after each push_back)
         } else if (k == "mtllib") {
             if (t.size() < 2) w.error(line, "mtllib: needs a file name");
-            p.mtllibs.push_back({line, std::vector<std::string>(t.begin() + 1, t.end())});
+            p.mtllibs.push_back({line, mtllibNames(l)});
         }
         // o, g, s, l, p, vp and the rest do not change the triangles.
     });
@@ -225,13 +239,53 @@ struct CornerHash {
     }
 };
 
+// tinyobjloader's MTL source: every file it asks for (each name of an `mtllib` line in turn,
+// until one is found) is opened here through InputFile, so a FIFO, a folder or a device is an
+// error naming it, never a blocked read, and the text checked by scanMtl is the text parsed.
+class MtlReader : public tinyobj::MaterialReader {
+  public:
+    explicit MtlReader(fs::path dir) : dir_(std::move(dir)) {}
+    bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
+                    std::map<std::string, int>* matMap, std::string* warn, std::string* err) override {
+        if (name.empty()) return false;
+        const fs::path p = fs::path(name).is_absolute() ? fs::path(name) : dir_ / name;
+        struct stat st {};
+        if (::stat(p.c_str(), &st) != 0 && (errno == ENOENT || errno == ENOTDIR)) return false; // try the next name
+        files.push_back({p, readInputFile(p, "MTL file")});
+        const size_t before = materials->size();
+        std::istringstream in(files.back().text);
+        tinyobj::LoadMtl(matMap, materials, &in, warn, err);
+        for (size_t i = before; i < materials->size(); ++i) fileOf.emplace((*materials)[i].name, p);
+        return true;
+    }
+    struct File {
+        fs::path path;
+        std::string text;
+    };
+    std::vector<File> files;                 // in the order read
+    std::map<std::string, fs::path> fileOf;  // material name -> the MTL file that defines it first
+
+  private:
+    fs::path dir_;
+};
+
+// An istream over text already in memory (no copy).
+struct TextBuf : std::streambuf {
+    explicit TextBuf(const std::string& text) {
+        char* p = const_cast<char*>(text.data());
+        setg(p, p, p + text.size());
+    }
+};
+
 } // namespace
 
 Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) {
     const Where w{file.string()};
     // The text lives only for the checks: tinyobjloader reads the file itself, and the two
     // together would double the loader's peak memory.
-    const Prescan pre = prescanObj(readWholeFile(file, "OBJ file"), w);
+    // One read of the checked file: the pre-scan and tinyobjloader see the same text.
+    const std::string text = readInputFile(file, "OBJ file", kMaxMeshFileBytes);
+    const Prescan pre = prescanObj(text, w);
     if (pre.faces == 0) fail(w.file + ": no faces (an OBJ needs at least one 'f' line)");
     if (pre.triangles > options.maxTriangles)
         fail(w.file + ": " + std::to_string(pre.triangles) + " triangles, more than the memory available allows (" +
@@ -239,62 +293,48 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
 
     const bool useMtl = !options.materialOverride.has_value();
     const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
-    // The MTL files tinyobjloader will read: per mtllib line, the first name that exists.
-    std::vector<fs::path> mtlFiles;
-    if (useMtl) {
-        for (const auto& [line, names] : pre.mtllibs) {
-            bool found = false;
-            for (const std::string& n : names) {
-                fs::path p = dir / n;
-                std::error_code ec;
-                if (fs::is_regular_file(p, ec)) {
-                    mtlFiles.push_back(p);
-                    found = true;
-                    break;
-                }
-            }
-            if (!found) {
-                std::string list;
-                for (const std::string& n : names) list += (list.empty() ? "'" : ", '") + n + "'";
-                w.error(line, "mtllib " + list + " not found in " + dir.string() +
-                                  " (give the object a 'material' to do without it)");
-            }
-        }
-    }
-
-    scene.inputs.push_back(file);
-    scene.inputs.insert(scene.inputs.end(), mtlFiles.begin(), mtlFiles.end());
-
-    tinyobj::ObjReaderConfig config;
-    config.triangulate = true;
-    config.vertex_color = false;
-    config.mtl_search_path = dir.string() + "/";
-    tinyobj::ObjReader reader;
-    if (!reader.ParseFromFile(file.string(), config)) {
-        std::string err = reader.Error();
+    MtlReader mtlReader(dir);
+    tinyobj::attrib_t attrib;
+    std::vector<tinyobj::shape_t> shapes;
+    std::vector<tinyobj::material_t> mtls;
+    std::string warn, err;
+    TextBuf buf(text);
+    std::istream objStream(&buf);
+    if (!tinyobj::LoadObj(&attrib, &shapes, &mtls, &warn, &err, &objStream, useMtl ? &mtlReader : nullptr,
+                          /*triangulate=*/true, /*default_vcols_fallback=*/false)) {
         std::replace(err.begin(), err.end(), '\n', ' ');
         fail(w.file + ": cannot parse OBJ: " + trimRight(err));
     }
-    const tinyobj::attrib_t& attrib = reader.GetAttrib();
-    const std::vector<tinyobj::material_t>& mtls = reader.GetMaterials();
+    if (useMtl && warn.find("Failed to load material file") != std::string::npos) {
+        // An mtllib line none of whose names exists: the first such line, for the message.
+        for (const auto& [line, names] : pre.mtllibs) {
+            bool found = false;
+            for (const auto& f : mtlReader.files)
+                for (const std::string& n : names) found = found || f.path == dir / n;
+            if (found) continue;
+            std::string list;
+            for (const std::string& n : names) list += (list.empty() ? "'" : ", '") + n + "'";
+            w.error(line, "mtllib " + list + " not found in " + dir.string() +
+                              " (give the object a 'material' to do without it)");
+        }
+        fail(w.file + ": an mtllib file was not found in " + dir.string());
+    }
+
+    scene.inputs.push_back(file);
+    for (const auto& f : mtlReader.files) scene.inputs.push_back(f.path);
 
     // Materials: check that every used usemtl exists, then append those faces use.
     std::vector<int> sceneMaterial(mtls.size(), -1);
     std::map<std::string, MtlKeys> mtlKeys;
-    std::map<std::string, fs::path> mtlFileOf;
+    std::map<std::string, fs::path>& mtlFileOf = mtlReader.fileOf;
     if (useMtl) {
-        for (const fs::path& p : mtlFiles) {
-            auto keys = scanMtl(readWholeFile(p, "MTL file"), Where{p.string()});
-            for (auto& [name, k] : keys) {
-                mtlKeys.emplace(name, k);
-                mtlFileOf.emplace(name, p);
-            }
-        }
+        for (const auto& f : mtlReader.files)
+            for (auto& [name, k] : scanMtl(f.text, Where{f.path.string()})) mtlKeys.emplace(name, k);
         std::vector<std::string> known;
         for (const auto& m : mtls) known.push_back(m.name);
         for (const Usemtl& u : pre.usemtls) {
             if (!u.used || std::find(known.begin(), known.end(), u.name) != known.end()) continue;
-            if (mtlFiles.empty())
+            if (mtlReader.files.empty() && pre.mtllibs.empty())
                 w.error(u.line, "usemtl '" + u.name + "': the file names no mtllib (give the object a 'material')");
             std::string msg = "usemtl '" + u.name + "': no such material in the MTL";
             std::string near = nearestKey(u.name, known);
@@ -330,7 +370,7 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
             if (it == textureOf.end()) {
                 std::error_code ec;
                 std::string where = mtlFileOf.count(t.name) ? mtlFileOf[t.name].string() : w.file;
-                if (!fs::is_regular_file(tp, ec))
+                if (!fs::exists(fs::symlink_status(tp, ec)))
                     fail(where + ":" + std::to_string(keys.line) + ": material '" + t.name + "': map_Kd '" +
                          t.diffuse_texname + "' not found (looked for " + tp.string() + ")");
                 Texture tex = loadTextureFile(tp); // sRGB for 8-bit files, linear for deeper ones
@@ -357,7 +397,7 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
     hasFileNormal.reserve(nv);
     mesh.triangles.reserve(pre.triangles);
     mesh.materials.reserve(pre.triangles);
-    for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+    for (const tinyobj::shape_t& shape : shapes) {
         const tinyobj::mesh_t& m = shape.mesh;
         size_t offset = 0;
         for (size_t f = 0; f < m.num_face_vertices.size(); ++f) {

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/input_file.h"
 #include "core/obj.h"
 #include "core/shapes.h"
 
@@ -920,17 +921,10 @@ Scene loadSceneFromText(std::string_view text, const fs::path& displayName, cons
 }
 
 Scene loadScene(const fs::path& file) {
-    std::error_code ec;
-    if (!fs::exists(file, ec)) fail(file.string() + ": scene file not found");
-    if (!fs::is_regular_file(file, ec)) fail(file.string() + ": not a regular file");
-    std::ifstream in(file, std::ios::binary);
-    if (!in) fail(file.string() + ": cannot read the scene file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) fail(file.string() + ": cannot read the scene file");
+    const std::string text = readInputFile(file, "scene file");
     fs::path base = file.parent_path();
     if (base.empty()) base = ".";
-    return loadSceneFromText(ss.str(), file, base);
+    return loadSceneFromText(text, file, base);
 }
 
 } // namespace core

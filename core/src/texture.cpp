@@ -8,6 +8,8 @@
 
 #include "core/error.h"
 #include "core/scene.h"
+#include "core/input_file.h"
+#include "image_open.h"
 #include "quiet_stderr.h"
 
 namespace core {
@@ -43,16 +45,16 @@ std::string takeOiioError(const OIIO::ImageInput* in) {
 
 Texture loadTextureFile(const std::filesystem::path& file, std::optional<ColorSpace> colorSpace) {
     const std::string name = file.string();
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(file, ec))
-        fail(name + ": texture file not found or not a regular file");
+    InputFile source(file, "texture file", kMaxImageFileBytes);
     // Texels as stored in the file: OIIO would otherwise premultiply PNG/TIFF colour by alpha,
     // which glTexImage2D does not do.
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
     detail::QuietStderr quiet; // libpng's own "libpng error: ..." line (the text reaches us anyway)
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(name, &config);
-    if (!in) fail(name + ": cannot read texture: " + takeOiioError(nullptr));
+    std::string openError;
+    detail::OpenedImage opened = detail::openImage(source, config, openError);
+    std::unique_ptr<OIIO::ImageInput>& in = opened.input;
+    if (!in) fail(name + ": cannot read texture: " + openError);
     const OIIO::ImageSpec& spec = in->spec();
     const int w = spec.width, h = spec.height, nc = spec.nchannels;
     // Checked from the header, before any pixel memory is allocated.

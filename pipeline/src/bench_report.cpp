@@ -69,14 +69,7 @@ std::vector<std::string> columnsOf(const std::vector<BenchRow>& rows) {
     return cols;
 }
 
-void writeText(const fs::path& file, const std::string& text) {
-    core::writeAtomically(file, [&](const fs::path& tmp) {
-        std::ofstream out(tmp, std::ios::binary);
-        out << text;
-        out.close();
-        if (!out) core::failEnvironment(file.string() + ": cannot write the file");
-    });
-}
+void writeText(const fs::path& file, const std::string& text) { core::writeTextFile(file, text); }
 
 // ---- SVG charts -------------------------------------------------------------------------------
 
@@ -284,6 +277,8 @@ std::optional<double> trianglesNeeded(std::vector<const BenchRow*> rows) {
 } // namespace
 
 void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, const std::string& title) {
+    // The three files are put in place together: the folder holds the old report or the new one.
+    core::OutputTransaction together;
     std::vector<std::string> cols = columnsOf(rows);
     // results.csv
     {
@@ -517,6 +512,7 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
     if (!anyPeak) h << "<p>No sweep of a sphere with explicit segments and rings: nothing to predict.</p>\n";
     h << "</body></html>\n";
     writeText(dir / "report.html", h.str());
+    together.commit();
 }
 
 } // namespace pipeline

@@ -4,7 +4,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdlib>
 #include <cstdio>
 #include <exception>
@@ -20,9 +19,12 @@
 #include "cmp/compare.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/input_file.h"
+#include "core/output_file.h"
 #include "core/progress.h"
 #include "core/scene.h"
 #include "gl/render.h"
+#include "bench_store.h"
 #include "pipeline/bench.h"
 #include "rt/render.h"
 
@@ -30,9 +32,9 @@ namespace pipeline {
 namespace {
 
 using nlohmann::ordered_json;
+using namespace store;
 namespace fs = std::filesystem;
 
-constexpr const char* kJobFormat = "shadediff-bench-job-1";
 constexpr double kPi = 3.14159265358979323846;
 
 // One GL context at a time: the rasterizer makes a context per render, and the drivers' context
@@ -139,95 +141,7 @@ void addComparison(BenchRow& row, const std::string& prefix, const cmp::Report& 
     row.set(prefix + "coverage_mismatch", double(rep.coverageMismatch));
 }
 
-ordered_json toJson(const BenchValue& v) {
-    if (std::holds_alternative<double>(v)) return std::get<double>(v);
-    if (std::holds_alternative<std::string>(v)) return std::get<std::string>(v);
-    return nullptr;
-}
-
-BenchValue fromJson(const ordered_json& v) {
-    if (v.is_number()) return v.get<double>();
-    if (v.is_string()) return v.get<std::string>();
-    if (v.is_boolean()) return v.get<bool>() ? 1.0 : 0.0;
-    return std::monostate{};
-}
-
-struct StoredJob {
-    std::string id;
-    size_t index = 0;
-    std::vector<BenchRow> rows;
-    fs::path file;
-};
-
-std::optional<StoredJob> readJobFile(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) return std::nullopt;
-    std::stringstream ss;
-    ss << in.rdbuf();
-    ordered_json doc;
-    try {
-        doc = ordered_json::parse(ss.str());
-    } catch (const std::exception&) {
-        core::fail(file.string() + ": not a bench job file (invalid JSON)");
-    }
-    if (!doc.is_object() || doc.value("format", "") != kJobFormat || !doc.contains("id") || !doc.contains("rows") ||
-        !doc["rows"].is_array())
-        core::fail(file.string() + ": not a bench job file of this version (format " + std::string(kJobFormat) + ")");
-    StoredJob job;
-    job.file = file;
-    job.id = doc["id"].get<std::string>();
-    job.index = doc.value("index", size_t(0));
-    for (const auto& r : doc["rows"]) {
-        BenchRow row;
-        for (auto it = r.begin(); it != r.end(); ++it) row.cells.emplace_back(it.key(), fromJson(it.value()));
-        job.rows.push_back(std::move(row));
-    }
-    return job;
-}
-
-std::string jobFileText(const BenchJob& job, const std::vector<BenchRow>& rows) {
-    ordered_json doc;
-    doc["format"] = kJobFormat;
-    doc["id"] = job.id;
-    doc["index"] = job.index;
-    doc["sweep"] = job.sweep;
-    ordered_json params = ordered_json::object();
-    for (const auto& [n, l] : job.parameters) params[n] = l;
-    doc["parameters"] = params;
-    doc["rows"] = ordered_json::array();
-    for (const auto& row : rows) {
-        ordered_json r = ordered_json::object();
-        for (const auto& [k, v] : row.cells) r[k] = toJson(v);
-        doc["rows"].push_back(r);
-    }
-    return doc.dump(1) + "\n";
-}
-
-void writeTextAtomically(const fs::path& file, const std::string& text) {
-    core::writeAtomically(file, [&](const fs::path& tmp) {
-        std::ofstream out(tmp, std::ios::binary);
-        out << text;
-        out.close();
-        if (!out) core::failEnvironment(file.string() + ": cannot write the file");
-    });
-}
-
-// Every job file under dir/jobs (hidden temporary files of an interrupted write are skipped).
-std::vector<StoredJob> readStoredJobs(const fs::path& dir) {
-    std::vector<StoredJob> jobs;
-    std::error_code ec;
-    fs::path jobsDir = dir / "jobs";
-    if (!fs::is_directory(jobsDir, ec)) return jobs;
-    for (const auto& e : fs::directory_iterator(jobsDir, ec)) {
-        std::string name = e.path().filename().string();
-        if (!e.is_regular_file() || name.empty() || name[0] == '.' || e.path().extension() != ".json") continue;
-        if (auto j = readJobFile(e.path())) jobs.push_back(std::move(*j));
-    }
-    std::sort(jobs.begin(), jobs.end(), [](const StoredJob& a, const StoredJob& b) {
-        return a.index != b.index ? a.index < b.index : a.id < b.id;
-    });
-    return jobs;
-}
+void writeTextAtomically(const fs::path& file, const std::string& text) { core::writeTextFile(file, text); }
 
 void ensureFolder(const fs::path& dir) {
     std::error_code ec;
@@ -245,22 +159,6 @@ void writeManifest(const fs::path& out, const std::string& suite, const std::vec
     doc["jobs"] = ordered_json::array();
     for (const auto& j : all) doc["jobs"].push_back(j.id);
     writeTextAtomically(out / "manifest.json", doc.dump(1) + "\n");
-}
-
-std::vector<std::string> manifestJobs(const fs::path& dir, std::string* suite) {
-    std::vector<std::string> ids;
-    std::ifstream in(dir / "manifest.json", std::ios::binary);
-    if (!in) return ids;
-    std::stringstream ss;
-    ss << in.rdbuf();
-    try {
-        auto doc = ordered_json::parse(ss.str());
-        if (suite && doc.contains("suite")) *suite = doc["suite"].get<std::string>();
-        for (const auto& j : doc["jobs"]) ids.push_back(j.get<std::string>());
-    } catch (const std::exception&) {
-        core::fail((dir / "manifest.json").string() + ": not a bench manifest (invalid JSON)");
-    }
-    return ids;
 }
 
 } // namespace
@@ -419,6 +317,10 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
     if (options.jobs < 1) core::fail("--jobs " + std::to_string(options.jobs) + ": expected at least 1");
     std::vector<BenchJob> all = expandJobs(suite);
     std::vector<BenchJob> mine = shardJobs(all, options.shard);
+    // Before any job runs: no file of the results may replace an input (a suite named
+    // results.json in --out), directly or through a link.
+    for (const char* f : {"manifest.json", "results.csv", "results.json", "report.html"})
+        core::checkNotOverwritingInput(options.out / f);
     ensureFolder(options.out);
     ensureFolder(options.out / "jobs");
     writeManifest(options.out, suite.name, all, options.shard);
@@ -457,8 +359,6 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
     std::exception_ptr firstError;
     std::mutex errorMutex;
     std::atomic<size_t> ran{0};
-    const char* killEnv = std::getenv("SHADEDIFF_BENCH_KILL_AFTER");
-    long killAfter = killEnv ? std::strtol(killEnv, nullptr, 10) : 0;
     {
         core::Progress progress("bench", todo.size());
         auto work = [&]() {
@@ -471,9 +371,6 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
                     writeTextAtomically(options.out / "jobs" / (job.id + ".json"), jobFileText(job, rows));
                     ++ran;
                     progress.advance();
-                    // Test hook (tests/pipe_bench_resume_test.cpp): die by SIGKILL right after storing
-                    // this many jobs, as a killed cluster job would, with other jobs mid-render.
-                    if (killAfter > 0 && ran >= size_t(killAfter)) std::raise(SIGKILL);
                 } catch (...) {
                     std::lock_guard<std::mutex> lock(errorMutex);
                     if (!firstError) firstError = std::current_exception();
@@ -513,14 +410,21 @@ size_t mergeBench(const std::vector<fs::path>& dirs, const fs::path& out) {
     std::map<std::string, StoredJob> byId;
     std::set<std::string> expected;
     std::string suite;
+    std::error_code ec;
     for (const auto& d : dirs) {
+        if (fs::exists(out, ec) && fs::equivalent(out, d, ec))
+            core::fail(out.string() + ": --out is one of the folders merged (" + d.string() +
+                       "); merge into a new folder");
         std::vector<StoredJob> jobs = readStoredJobs(d);
         if (jobs.empty()) core::fail(d.string() + ": no bench results (no jobs/*.json)");
         for (auto& j : jobs) byId[j.id] = std::move(j);
         for (auto& id : manifestJobs(d, &suite)) expected.insert(id);
     }
-    ensureFolder(out);
-    ensureFolder(out / "jobs");
+    core::checkOutputFolder(out);
+    // A new folder appears complete or not at all (staged beside it, renamed in one step); in an
+    // existing one every file is put in place together at the end.
+    core::OutputTransaction together(out);
+    if (fs::is_directory(out, ec)) ensureFolder(out / "jobs");
     std::vector<StoredJob> merged;
     for (auto& [id, j] : byId) merged.push_back(std::move(j));
     std::sort(merged.begin(), merged.end(), [](const StoredJob& a, const StoredJob& b) {
@@ -535,14 +439,7 @@ size_t mergeBench(const std::vector<fs::path>& dirs, const fs::path& out) {
     manifest["jobs"] = ordered_json::array();
     for (const auto& id : expected) manifest["jobs"].push_back(id);
     for (auto& j : merged) {
-        fs::path target = out / "jobs" / j.file.filename();
-        std::error_code ec;
-        if (!fs::exists(target, ec) || !fs::equivalent(target, j.file, ec)) {
-            std::ifstream in(j.file, std::ios::binary);
-            std::stringstream ss;
-            ss << in.rdbuf();
-            writeTextAtomically(target, ss.str());
-        }
+        writeTextAtomically(out / "jobs" / j.file.filename(), core::readInputFile(j.file, "bench job file"));
         for (auto& r : j.rows) rows.push_back(std::move(r));
     }
     writeTextAtomically(out / "manifest.json", manifest.dump(1) + "\n");
@@ -553,6 +450,7 @@ size_t mergeBench(const std::vector<fs::path>& dirs, const fs::path& out) {
         std::fprintf(stderr, "bench merge: %zu of %zu jobs of the suite are in no folder (shards not run yet?)\n",
                      missing, expected.size());
     writeBenchReport(rows, out, suite.empty() ? "bench" : suite);
+    together.commit();
     return merged.size();
 }
 

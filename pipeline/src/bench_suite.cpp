@@ -3,7 +3,6 @@
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <set>
 #include <sstream>
 #include <unistd.h>
@@ -11,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/input_file.h"
 #include "core/scene.h"
 #include "pipeline/bench.h"
 
@@ -22,14 +22,6 @@ namespace fs = std::filesystem;
 
 // Bumped whenever a job's rows change meaning, so stored results of an older build are not reused.
 constexpr const char* kBenchFormat = "shadediff-bench-2"; // 2: kappa with 1 / cos(gamma)
-
-std::string readText(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) core::fail(file.string() + ": cannot read the file");
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 json parseJson(const std::string& text, const std::string& name) {
     try {
@@ -287,7 +279,7 @@ void setAt(json& doc, const std::string& path, const json& value, const std::str
 
 BenchSuite loadBenchSuite(const fs::path& file, bool quick) {
     std::string name = file.string();
-    json doc = parseJson(readText(file), name);
+    json doc = parseJson(core::readInputFile(file, "bench suite"), name);
     BenchSuite suite;
     suite.file = file;
     if (!doc.is_object()) core::fail(name + ": expected a JSON object (a bench suite or a scene)");
@@ -326,9 +318,10 @@ BenchSuite loadBenchSuite(const fs::path& file, bool quick) {
             if (!validName(sweep.name)) core::fail(name + ": " + where + "/name: '" + sweep.name + "' must be 1-64 of [a-z0-9_-]");
             fs::path scene = requireString(s, "scene", name, where);
             sweep.scene = scene.is_absolute() ? scene : file.parent_path() / scene;
-            if (!fs::is_regular_file(sweep.scene))
-                core::fail(name + ": " + where + "/scene: cannot read '" + sweep.scene.string() + "'");
-            json base = parseJson(readText(sweep.scene), sweep.scene.string());
+            std::error_code ec;
+            if (!fs::exists(sweep.scene, ec))
+                core::fail(name + ": " + where + "/scene: cannot read '" + sweep.scene.string() + "': not found");
+            json base = parseJson(core::readInputFile(sweep.scene, "scene file"), sweep.scene.string());
             if (!base.is_object()) core::fail(sweep.scene.string() + ": expected a JSON object (a scene)");
             sweep.sceneJson = base.dump();
             if (s.contains("parameters")) {

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/output_file.h"
 #include "core/progress.h"
 #include "rt/render.h"
 
@@ -56,19 +57,28 @@ cmp::Report compareFrames(const core::Frame& ref, const core::Frame& test, const
 
 namespace {
 
+// Before rendering, nothing created: an existing file is a mistake on the command line (exit 2),
+// a folder that cannot be made or written an environment problem (exit 3). No probe file is
+// written: the report is staged and put in place by one OutputTransaction (writeDiffReport).
 void checkWritableFolder(const fs::path& dir) {
     std::error_code ec;
-    // An existing file is a mistake on the command line (exit 2), not a folder we cannot make.
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
         core::fail(dir.string() + ": --out names an existing file, not a folder");
-    fs::create_directories(dir, ec);
-    if (ec || !fs::is_directory(dir)) core::failEnvironment(dir.string() + ": cannot create the output folder (" + ec.message() + ")");
-    fs::path probe = dir / ".shadediff-write-test";
-    {
-        std::ofstream f(probe);
-        if (!f) core::failEnvironment(dir.string() + ": the output folder is not writable");
+    core::checkOutputFolder(dir);
+}
+
+// Every file a report with these renders and comparisons ("test-vs-against") may hold.
+std::vector<fs::path> reportFiles(const fs::path& dir, const std::vector<std::string>& renders,
+                                  const std::vector<std::string>& comparisons) {
+    std::vector<fs::path> files = {dir / "report.json", dir / "report.html"};
+    for (const std::string& r : renders) {
+        files.push_back(dir / (r + ".png"));
+        files.push_back(dir / (r + ".exr"));
     }
-    fs::remove(probe, ec);
+    for (const std::string& c : comparisons)
+        for (const char* suffix : {"-flip.png", "-signed.png", "-specular-lost.png", "-diffuse-lost.png"})
+            files.push_back(dir / (c + suffix));
+    return files;
 }
 
 // A note on stderr, only on a terminal (progress), so pipes and logs stay clean.
@@ -86,6 +96,21 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
     if (options.writeFiles) checkWritableFolder(options.out);
     bool progress = options.progress && core::Progress::enabled();
 
+    if (options.writeFiles) {
+        // Before anything else: no file the report may hold (with the rasterizer's images or the
+        // ray caster's twins) may replace a file the scene was read from (a texture called
+        // reference.png in the output folder), directly or through a link.
+        std::vector<std::string> renderNames = {"reference", "ray-phong"}, comparisons = {"ray-phong-vs-reference"};
+        for (const char* renderer : {"raster", "ray"})
+            for (core::ShadingMode m : {core::ShadingMode::Phong, core::ShadingMode::Gouraud, core::ShadingMode::Flat}) {
+                std::string t = std::string(renderer) + "-" + core::toString(m);
+                renderNames.push_back(t);
+                comparisons.push_back(t + "-vs-reference");
+                comparisons.push_back(t + "-vs-ray-phong");
+            }
+        for (const fs::path& f : reportFiles(options.out, renderNames, comparisons))
+            core::checkNotOverwritingInput(f, sceneIn.inputs);
+    }
     DiffResult result;
     result.scene = sceneName;
     result.inputs = sceneIn.inputs;
@@ -191,14 +216,7 @@ std::string htmlEscape(const std::string& s) {
     return out;
 }
 
-void writeText(const fs::path& file, const std::string& text) {
-    core::writeAtomically(file, [&](const fs::path& tmp) {
-        std::ofstream out(tmp, std::ios::binary);
-        out << text;
-        out.close();
-        if (!out) core::failEnvironment(file.string() + ": cannot write");
-    });
-}
+void writeText(const fs::path& file, const std::string& text) { core::writeTextFile(file, text); }
 
 std::string entryBase(const DiffEntry& e) { return e.test + "-vs-" + e.against; }
 
@@ -229,17 +247,16 @@ std::string diffSummary(const DiffResult& result) {
 void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     const fs::path& dir = options.out;
     checkWritableFolder(dir);
+    // Every file lands together: a new folder appears complete (staged as a hidden sibling, then
+    // renamed), an existing one gets all files renamed in at the end; an error, an out-of-memory
+    // or a signal before that leaves what was there.
+    core::OutputTransaction report(dir);
     // Before anything is written: no report file may replace a file the scene was read from (a
     // texture called reference.png in the output folder).
-    std::vector<fs::path> planned = {dir / "report.json", dir / "report.html"};
-    for (const Render& r : resultIn.renders) {
-        planned.push_back(dir / (r.name + ".png"));
-        planned.push_back(dir / (r.name + ".exr"));
-    }
-    for (const DiffEntry& e : resultIn.entries)
-        for (const char* suffix : {"-flip.png", "-signed.png", "-specular-lost.png", "-diffuse-lost.png"})
-            planned.push_back(dir / (entryBase(e) + suffix));
-    for (const fs::path& p : planned) core::checkNotOverwritingInput(p, resultIn.inputs);
+    std::vector<std::string> renderNames, entryNames;
+    for (const Render& r : resultIn.renders) renderNames.push_back(r.name);
+    for (const DiffEntry& e : resultIn.entries) entryNames.push_back(entryBase(e));
+    for (const fs::path& p : reportFiles(dir, renderNames, entryNames)) core::checkNotOverwritingInput(p, resultIn.inputs);
     DiffResult result = resultIn; // entries get their file names
     nlohmann::ordered_json renders = nlohmann::ordered_json::array();
     for (const Render& r : result.renders) {
@@ -353,6 +370,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     h << "<p>Machine-readable: <a href=\"report.json\">report.json</a>. Every image has an EXR with all AOV "
          "layers beside it.</p>\n</body></html>\n";
     writeText(dir / "report.html", h.str());
+    report.commit();
 }
 
 } // namespace pipeline

@@ -9,6 +9,8 @@
 
 #include <glm/glm.hpp>
 
+#include "core/output_file.h" // writeAtomically, checkNotOverwritingInput
+
 namespace core {
 
 // A render with every AOV of docs/shading-model.md, one entry per pixel, row 0 = top.
@@ -63,18 +65,11 @@ Image frameAllLayers(const Frame& frame);
 // Writes a generic image, atomically; 8-bit formats get values clamped to [0, 1] and written as
 // they are (no transfer function: encode before calling when the values are linear).
 void writeImage(const Image& image, const std::filesystem::path& file);
+// Refuses (exit 2) a file name whose extension writeImage cannot write, before anything is made.
+void checkImageOutputName(const std::filesystem::path& file);
 
 // Reads any format OpenImageIO reads; integer formats are normalized to [0, 1] as stored.
 // Throws core::Error naming the file when it cannot be read.
 Image readImage(const std::filesystem::path& file);
-
-// Runs write(tmp) with a temporary path next to `file`, then renames it onto `file`. On any
-// exception the temporary file is removed and nothing at `file` changes.
-void writeAtomically(const std::filesystem::path& file,
-                     const std::function<void(const std::filesystem::path& tmp)>& write);
-
-// Refuses (exit 2) when `output` is the same file as any of `inputs`.
-void checkNotOverwritingInput(const std::filesystem::path& output,
-                              const std::vector<std::filesystem::path>& inputs);
 
 } // namespace core

@@ -1,0 +1,345 @@
+// Writing outputs: temporaries, atomic renames, transactions, clean-up on signals, and the rule
+// that no output replaces an input (core/output_file.h).
+#include "core/output_file.h"
+
+#include <fcntl.h>
+#include <limits.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <mutex>
+
+#include "core/error.h"
+#include "core/input_file.h"
+
+namespace core {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// ---- temporaries removed on a signal ----------------------------------------------------------
+// A fixed table, so that the handler touches no allocator: a slot is claimed (0 -> 1), its path
+// written, then published (1 -> 2 for a file, 3 for a folder); the handler acts on published slots.
+constexpr int kSlots = 512;
+struct Slot {
+    std::atomic<int> state{0};
+    char path[PATH_MAX];
+};
+Slot gSlots[kSlots];
+
+// Set while OutputTransaction::commit renames: a signal then waits for the last rename.
+std::atomic<bool> gCommitting{false};
+std::atomic<int> gPendingSignal{0};
+const int kCleanSignals[] = {SIGINT, SIGTERM, SIGHUP};
+
+void removeTemporaries() {
+    for (Slot& s : gSlots)
+        if (s.state.load() == 2) ::unlink(s.path);
+    for (int pass = 0; pass < 4; ++pass) // nested folders: the innermost goes first
+        for (Slot& s : gSlots)
+            if (s.state.load() == 3) ::rmdir(s.path);
+}
+
+void dieBy(int sig) {
+    removeTemporaries();
+    ::signal(sig, SIG_DFL);
+    ::raise(sig); // blocked while the handler runs: delivered, with the default action, on return
+}
+
+extern "C" void onSignal(int sig) {
+    const int saved = errno;
+    if (gCommitting.load()) {
+        gPendingSignal.store(sig);
+    } else {
+        dieBy(sig);
+    }
+    errno = saved;
+}
+
+void installHandlers() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        for (int sig : kCleanSignals) {
+            struct sigaction old {};
+            if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler == SIG_IGN) continue; // nohup keeps it
+            struct sigaction sa {};
+            sa.sa_handler = onSignal;
+            sigemptyset(&sa.sa_mask);
+            for (int other : kCleanSignals) sigaddset(&sa.sa_mask, other);
+            sa.sa_flags = SA_RESTART;
+            ::sigaction(sig, &sa, nullptr);
+        }
+        ::signal(SIGXFSZ, SIG_IGN); // write(2) then fails with EFBIG: reported, temporaries removed
+    });
+}
+
+std::atomic<unsigned> gTempCounter{0};
+
+std::string temporaryName(const fs::path& file) {
+    std::string name(1, '.');
+    name += file.filename().string();
+    name += ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(gTempCounter++);
+    name += file.extension().string();
+    return name;
+}
+
+thread_local OutputTransaction* tCurrent = nullptr;
+
+bool sameIdentity(const struct stat& a, const struct stat& b) { return a.st_dev == b.st_dev && a.st_ino == b.st_ino; }
+
+void checkFolderWritable(const fs::path& folder) {
+    std::error_code ec;
+    if (!fs::exists(folder, ec)) failEnvironment(folder.string() + ": output folder does not exist");
+    if (!fs::is_directory(folder, ec)) failEnvironment(folder.string() + ": output folder is not a folder");
+    if (::access(folder.c_str(), W_OK | X_OK) != 0) failEnvironment(folder.string() + ": output folder is not writable");
+}
+
+} // namespace
+
+int rememberTemporary(const fs::path& path, bool folder) {
+    installHandlers();
+    const std::string& p = path.native();
+    if (p.size() >= PATH_MAX) return -1;
+    for (int i = 0; i < kSlots; ++i) {
+        int expected = 0;
+        if (!gSlots[i].state.compare_exchange_strong(expected, 1)) continue;
+        std::memcpy(gSlots[i].path, p.c_str(), p.size() + 1);
+        gSlots[i].state.store(folder ? 3 : 2);
+        return i;
+    }
+    return -1;
+}
+
+void forgetTemporary(int slot) {
+    if (slot >= 0 && slot < kSlots) gSlots[slot].state.store(0);
+}
+
+void writeAllBytes(int fd, const void* data, size_t size, const fs::path& target) {
+    const char* bytes = static_cast<const char*>(data);
+    size_t done = 0;
+    while (done < size) {
+        ssize_t n = ::write(fd, bytes + done, size - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0)
+            failEnvironment(target.string() + ": cannot write: " + (n < 0 ? std::strerror(errno) : "no progress writing"));
+        done += size_t(n);
+    }
+    if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS)
+        failEnvironment(target.string() + ": cannot write: " + std::strerror(errno));
+}
+
+void checkNotOverwritingInput(const fs::path& output, const std::vector<fs::path>& inputs) {
+    // By identity: the output itself (a hard link to an input is the input) and what it links to.
+    struct stat outLink {}, outFile {};
+    const bool hasLink = ::lstat(output.c_str(), &outLink) == 0;
+    const bool hasFile = ::stat(output.c_str(), &outFile) == 0;
+    for (const struct stat* st : {hasLink ? &outLink : nullptr, hasFile ? &outFile : nullptr}) {
+        if (!st) continue;
+        std::string in = inputWithIdentity(st->st_dev, st->st_ino);
+        if (!in.empty()) fail(output.string() + ": output would overwrite the input " + in);
+        for (const fs::path& p : inputs) {
+            struct stat inSt {};
+            if (::stat(p.c_str(), &inSt) == 0 && sameIdentity(*st, inSt))
+                fail(output.string() + ": output would overwrite the input " + p.string());
+        }
+    }
+    if (!hasLink) { // not there yet: the same path as an input not there yet either
+        std::error_code ec;
+        const fs::path o = fs::absolute(output, ec).lexically_normal();
+        for (const fs::path& p : inputs)
+            if (o == fs::absolute(p, ec).lexically_normal())
+                fail(output.string() + ": output would overwrite the input " + p.string());
+    }
+}
+
+void checkOutputs(const std::vector<fs::path>& outputs, const std::vector<fs::path>& inputs) {
+    std::vector<std::pair<fs::path, fs::path>> seen; // (absolute path, as given)
+    for (const fs::path& out : outputs) {
+        std::error_code ec;
+        const fs::path abs = fs::absolute(out, ec).lexically_normal();
+        for (const auto& [other, given] : seen) {
+            if (abs == other || fs::equivalent(abs, other, ec))
+                fail(out.string() + ": given as two outputs (also as " + given.string() + ")");
+        }
+        seen.emplace_back(abs, out);
+        if (fs::is_directory(out, ec)) fail(out.string() + ": output is an existing folder");
+        checkNotOverwritingInput(out, inputs);
+        fs::path folder = out.parent_path();
+        checkFolderWritable(folder.empty() ? fs::path(".") : folder);
+    }
+}
+
+void checkOutputFolder(const fs::path& folder) {
+    std::error_code ec;
+    const auto st = fs::status(folder, ec);
+    if (fs::exists(st)) {
+        if (!fs::is_directory(st)) fail(folder.string() + ": names an existing file, not a folder");
+        checkFolderWritable(folder);
+        return;
+    }
+    fs::path p = fs::absolute(folder, ec).lexically_normal();
+    if (p.filename().empty()) p = p.parent_path();
+    do {
+        p = p.parent_path();
+    } while (!p.empty() && p != p.parent_path() && !fs::exists(p, ec));
+    if (!fs::is_directory(p, ec)) failEnvironment(folder.string() + ": cannot create the folder: " + p.string() + " is not a folder");
+    if (::access(p.c_str(), W_OK | X_OK) != 0)
+        failEnvironment(folder.string() + ": cannot create the folder: " + p.string() + " is not writable");
+}
+
+void writeAtomically(const fs::path& file, const std::function<void(const fs::path& tmp)>& write) {
+    OutputTransaction* tx = OutputTransaction::current();
+    fs::path tmp = tx ? tx->stagedPath(file) : fs::path();
+    const bool staged = !tmp.empty();
+    if (!staged) {
+        fs::path folder = file.parent_path();
+        if (folder.empty()) folder = ".";
+        checkFolderWritable(folder);
+        std::error_code ec;
+        if (fs::is_directory(file, ec)) fail(file.string() + ": output is an existing folder");
+        checkNotOverwritingInput(file);
+        tmp = folder / temporaryName(file);
+    }
+    const int slot = rememberTemporary(tmp);
+    try {
+        write(tmp);
+        std::error_code ec;
+        if (!fs::is_regular_file(fs::symlink_status(tmp, ec))) failEnvironment(file.string() + ": writer produced no file");
+        if (tx) {
+            tx->add(tmp, staged ? fs::path() : file, slot); // renamed (or its folder renamed) by commit()
+            return;
+        }
+        checkNotOverwritingInput(file); // again: it may have appeared while writing
+        fs::rename(tmp, file, ec);
+        if (ec) failEnvironment(file.string() + ": cannot rename the temporary file into place: " + ec.message());
+        forgetTemporary(slot);
+    } catch (...) {
+        std::error_code ignore;
+        fs::remove(tmp, ignore);
+        forgetTemporary(slot);
+        throw;
+    }
+}
+
+void writeTextFile(const fs::path& file, const std::string& text) {
+    writeAtomically(file, [&](const fs::path& tmp) {
+        // O_EXCL | O_NOFOLLOW: the temporary is a new file, never a link planted under its name.
+        int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+        if (fd < 0) failEnvironment(file.string() + ": cannot write: " + std::strerror(errno));
+        try {
+            writeAllBytes(fd, text.data(), text.size(), file);
+        } catch (...) {
+            ::close(fd);
+            throw;
+        }
+        if (::close(fd) != 0) failEnvironment(file.string() + ": cannot write: " + std::strerror(errno));
+    });
+}
+
+// ---- transactions -----------------------------------------------------------------------------
+
+OutputTransaction* OutputTransaction::current() { return tCurrent; }
+
+OutputTransaction::OutputTransaction() : previous_(tCurrent), joined_(tCurrent != nullptr) {
+    if (!joined_) tCurrent = this;
+}
+
+OutputTransaction::OutputTransaction(const fs::path& folder) : OutputTransaction() {
+    if (joined_) return; // the outer transaction decides where its files go
+    std::error_code ec;
+    if (fs::exists(fs::symlink_status(folder, ec))) {
+        if (!fs::is_directory(folder, ec)) fail(folder.string() + ": names an existing file, not a folder");
+        return; // an existing folder: its outputs are staged file by file
+    }
+    folder_ = fs::absolute(folder, ec).lexically_normal();
+    if (folder_.filename().empty()) folder_ = folder_.parent_path();
+    fs::path parent = folder_.parent_path();
+    std::vector<fs::path> missing;
+    for (fs::path p = parent; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+        missing.push_back(p);
+        if (p == p.parent_path()) break;
+    }
+    for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+        if (::mkdir(it->c_str(), 0755) != 0 && errno != EEXIST)
+            failEnvironment(folder.string() + ": cannot create the folder " + it->string() + ": " + std::strerror(errno));
+        createdParents_.push_back(*it);
+    }
+    checkFolderWritable(parent);
+    staging_ = parent / temporaryName(folder_);
+    if (::mkdir(staging_.c_str(), 0755) != 0) {
+        staging_.clear();
+        failEnvironment(folder.string() + ": cannot create the output folder: " + std::strerror(errno));
+    }
+    folderSlots_.push_back(rememberTemporary(staging_, true));
+}
+
+fs::path OutputTransaction::stagedPath(const fs::path& file) {
+    if (staging_.empty()) return {};
+    std::error_code ec;
+    const fs::path abs = fs::absolute(file, ec).lexically_normal();
+    const fs::path rel = abs.lexically_relative(folder_);
+    if (rel.empty() || *rel.begin() == "..") return {};
+    fs::path dir = staging_;
+    for (auto it = rel.begin(); std::next(it) != rel.end(); ++it) { // subfolders (jobs/)
+        dir /= *it;
+        if (::mkdir(dir.c_str(), 0755) == 0) folderSlots_.push_back(rememberTemporary(dir, true));
+        else if (errno != EEXIST) failEnvironment(dir.string() + ": cannot create the folder: " + std::strerror(errno));
+    }
+    return staging_ / rel;
+}
+
+void OutputTransaction::add(const fs::path& tmp, const fs::path& target, int slot) {
+    pending_.push_back({tmp, target, slot});
+}
+
+void OutputTransaction::commit() {
+    if (joined_) return;
+    // Every check before the first rename, then the renames with the signals held back.
+    for (const Pending& p : pending_)
+        if (!p.target.empty()) checkNotOverwritingInput(p.target);
+    std::error_code ec;
+    if (!staging_.empty() && fs::exists(fs::symlink_status(folder_, ec)))
+        fail(folder_.string() + ": appeared while the outputs were written; not replaced");
+    gCommitting = true;
+    std::string error;
+    for (const Pending& p : pending_) {
+        if (p.target.empty()) continue; // inside the staged folder
+        if (::rename(p.tmp.c_str(), p.target.c_str()) != 0 && error.empty())
+            error = p.target.string() + ": cannot rename the temporary file into place: " + std::strerror(errno);
+    }
+    if (!staging_.empty() && error.empty()) {
+        if (::rename(staging_.c_str(), folder_.c_str()) != 0)
+            error = folder_.string() + ": cannot rename the staged folder into place: " + std::strerror(errno);
+        else
+            staging_.clear();
+    }
+    if (error.empty()) {
+        committed_ = true;
+        for (const Pending& p : pending_) forgetTemporary(p.slot);
+        for (int s : folderSlots_) forgetTemporary(s);
+    }
+    gCommitting = false;
+    if (int sig = gPendingSignal.exchange(0)) dieBy(sig);
+    if (!error.empty()) failEnvironment(error);
+}
+
+OutputTransaction::~OutputTransaction() {
+    if (joined_) return;
+    tCurrent = previous_;
+    if (committed_) return;
+    std::error_code ec;
+    for (const Pending& p : pending_) {
+        fs::remove(p.tmp, ec);
+        forgetTemporary(p.slot);
+    }
+    if (!staging_.empty()) fs::remove_all(staging_, ec);
+    for (int s : folderSlots_) forgetTemporary(s);
+    for (auto it = createdParents_.rbegin(); it != createdParents_.rend(); ++it) ::rmdir(it->c_str());
+}
+
+} // namespace core
