@@ -8,7 +8,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
+#include <cstring>
+#include <map>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -227,4 +231,236 @@ TEST(NothingLost, OutputOverTheSceneIsRefused) {
     EXPECT_EQ(WEXITSTATUS(status), 2);
     EXPECT_EQ(readFile(scene), kScene);
     EXPECT_TRUE(f.others("scene.png").empty());
+}
+
+// ---- issue 12: signals, staged folders, several outputs, no hooks ----------------------------
+
+namespace {
+
+// Runs the executable to the end with `args`, stderr to in/stderr.txt; returns the wait status.
+int runShadediff(const Folders& f, const std::vector<std::string>& args, const Limits& limits = {},
+                 const std::vector<std::pair<std::string, std::string>>& env = {}) {
+    testproc::Options o;
+    o.args = {SHADEDIFF_EXE};
+    o.args.insert(o.args.end(), args.begin(), args.end());
+    o.log = (f.in / "stderr.txt").string();
+    o.redirect = testproc::Redirect::StderrOnly;
+    o.env = env;
+    if (limits.fileSize != RLIM_INFINITY) o.limits = {{RLIMIT_FSIZE, limits.fileSize}}; // SIGXFSZ: the program's own
+    return testproc::wait(testproc::start(o));
+}
+
+// Every entry of a folder, recursively, hidden ones included.
+std::vector<std::string> entries(const fs::path& dir) {
+    std::vector<std::string> names;
+    std::error_code ec;
+    for (const auto& e : fs::recursive_directory_iterator(dir, ec)) names.push_back(fs::relative(e.path(), dir).string());
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+// A results folder with two stored jobs (what a `bench --shard` run leaves), written by hand.
+void writeShard(const fs::path& dir) {
+    fs::create_directories(dir / "jobs");
+    for (int i = 0; i < 2; ++i) {
+        std::string id = "ball-" + std::to_string(i) + "-0000000" + std::to_string(i);
+        std::string rows;
+        for (const char* mode : {"flat", "gouraud", "phong"})
+            rows += std::string(rows.empty() ? "" : ",") + R"({ "sweep": "ball", "job": ")" + id + R"(", "mode": ")" +
+                    mode + R"(", "rmse": 0.)" + std::to_string(i + 1) + R"(, "note": ")" + std::string(3000, 'x') + "\" }";
+        writeFile(dir / "jobs" / (id + ".json"), R"({ "format": "shadediff-bench-job-1", "id": ")" + id +
+                                                     R"(", "index": )" + std::to_string(i) + R"(, "rows": [)" + rows + "] }\n");
+    }
+    writeFile(dir / "manifest.json", R"({ "format": "shadediff-bench-manifest-1", "suite": "s", "jobs": ["ball-0-00000000", "ball-1-00000001"] })");
+}
+
+} // namespace
+
+// SIGINT, SIGTERM or SIGHUP the moment the temporary file appears (mid-encode): the process dies by
+// that signal, its temporary file is gone, and the old output is still there, byte for byte.
+TEST(NothingLost, SignalDuringWriteRemovesTheTemporary) {
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+        SCOPED_TRACE(strsignal(sig));
+        Folders f;
+        const fs::path target = f.out / "image.exr"; // a float EXR of 2048^2 x 23 layers: a long encode
+        writeFile(target, kOldBytes);
+        pid_t pid = startRay(f, target);
+        int status = 0;
+        bool sawTemp = waitUntil(pid, status, [&] { return !f.others("image.exr").empty(); });
+        if (sawTemp) {
+            kill(pid, sig);
+            status = testproc::wait(pid);
+        }
+        ASSERT_TRUE(sawTemp) << "no temporary file appeared before the process ended (status " << status << ")";
+        if (WIFSIGNALED(status)) {
+            EXPECT_EQ(WTERMSIG(status), sig);
+            EXPECT_EQ(readFile(target), kOldBytes);
+        } else {
+            EXPECT_EQ(WEXITSTATUS(status), 0) << readFile(f.in / "stderr.txt"); // the rename won the race
+        }
+        EXPECT_TRUE(f.others("image.exr").empty()) << "left " << f.others("image.exr").front();
+    }
+}
+
+// `diff` into a new folder, interrupted (SIGINT while rendering, SIGTERM once its staging folder
+// appears) or failing part-way (the file-size limit): the folder does not appear at all, and no
+// staging folder is left beside it.
+TEST(NothingLost, InterruptedDiffLeavesNoFolder) {
+    struct Case {
+        const char* name;
+        int sig;           // 0: no signal, a failing write instead
+        bool whenStaging;  // the signal once the staging folder exists (else during the render)
+    };
+    for (const Case c : {Case{"SIGINT while rendering", SIGINT, false}, Case{"SIGTERM while writing", SIGTERM, true},
+                         Case{"full disk", 0, false}}) {
+        SCOPED_TRACE(c.name);
+        Folders f;
+        const fs::path report = f.out / "report";
+        testproc::Options o;
+        o.args = {SHADEDIFF_EXE, "diff", (f.in / "scene.json").string(), "--out", report.string(),
+                  "--width", "512", "--height", "512", "--spp", c.sig && !c.whenStaging ? "64" : "1"};
+        o.log = (f.in / "stderr.txt").string();
+        o.redirect = testproc::Redirect::StderrOnly;
+        if (!c.sig) o.limits = {{RLIMIT_FSIZE, 16 * 1024}};
+        pid_t pid = testproc::start(o);
+        int status = 0;
+        if (c.sig) {
+            bool ready = waitUntil(pid, status, [&] {
+                return c.whenStaging ? !f.others("").empty() : cpuSeconds(pid) >= 0.5;
+            });
+            ASSERT_TRUE(ready) << "the diff ended before the signal: " << readFile(f.in / "stderr.txt");
+            kill(pid, c.sig);
+        }
+        status = testproc::wait(pid);
+        std::string err = readFile(f.in / "stderr.txt");
+        if (c.sig) {
+            if (WIFSIGNALED(status)) EXPECT_EQ(WTERMSIG(status), c.sig);
+            else EXPECT_EQ(WEXITSTATUS(status), 0) << err; // finished just before the signal
+        } else {
+            ASSERT_TRUE(WIFEXITED(status)) << err;
+            EXPECT_EQ(WEXITSTATUS(status), 3) << err;
+        }
+        if (fs::exists(report)) {
+            EXPECT_TRUE(WIFEXITED(status)) << "a killed diff left its folder";
+            EXPECT_TRUE(fs::is_regular_file(report / "report.html")); // complete, then
+        }
+        for (const auto& name : f.others("report")) ADD_FAILURE() << "left " << name << " beside the report";
+    }
+}
+
+// `diff` over an existing report that fails part-way: the old report is kept, file for file.
+TEST(NothingLost, FailingDiffKeepsTheOldReport) {
+    Folders f;
+    const fs::path report = f.out / "report";
+    ASSERT_EQ(runShadediff(f, {"diff", (f.in / "scene.json").string(), "--out", report.string(), "--width", "64",
+                                "--height", "64"}),
+              0)
+        << readFile(f.in / "stderr.txt");
+    const auto before = entries(report);
+    const std::string json = readFile(report / "report.json");
+    Limits limits;
+    limits.fileSize = 4 * 1024;
+    int status = runShadediff(f, {"diff", (f.in / "scene.json").string(), "--out", report.string(), "--width", "300",
+                                  "--height", "300"},
+                              limits);
+    std::string err = readFile(f.in / "stderr.txt");
+    ASSERT_TRUE(WIFEXITED(status)) << err;
+    EXPECT_EQ(WEXITSTATUS(status), 3) << err;
+    EXPECT_NE(err.find("shadediff: error: "), std::string::npos) << err;
+    EXPECT_EQ(entries(report), before);
+    EXPECT_EQ(readFile(report / "report.json"), json);
+}
+
+// A link planted where the old write-test probe was (and where a report file goes) is never
+// followed: the file it points to is unchanged.
+TEST(NothingLost, DiffFollowsNoPlantedLink) {
+    Folders f;
+    const fs::path victim = f.in / "precious.txt";
+    writeFile(victim, kOldBytes);
+    fs::create_directories(f.out / "report");
+    fs::create_symlink(victim, f.out / "report" / ".shadediff-write-test");
+    fs::create_symlink(victim, f.out / "report" / "report.json");
+    ASSERT_EQ(runShadediff(f, {"diff", (f.in / "scene.json").string(), "--out", (f.out / "report").string(),
+                                "--width", "32", "--height", "32"}),
+              0)
+        << readFile(f.in / "stderr.txt");
+    EXPECT_EQ(readFile(victim), kOldBytes);
+    EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(f.out / "report" / "report.json"))); // replaced the link
+}
+
+// `bench merge` into a new folder that fails part-way leaves no folder; into one of the merged
+// folders is refused before anything is written; a manifest that is a FIFO is refused, no hang.
+TEST(NothingLost, BenchMergeIsAllOrNothing) {
+    Folders f;
+    writeShard(f.in / "shard");
+    Limits limits;
+    limits.fileSize = 8 * 1024; // each job file is about 9 KiB: the first copy fails
+    const fs::path merged = f.out / "merged";
+    int status = runShadediff(f, {"bench", "merge", (f.in / "shard").string(), "--out", merged.string()}, limits);
+    std::string err = readFile(f.in / "stderr.txt");
+    ASSERT_TRUE(WIFEXITED(status)) << err;
+    EXPECT_EQ(WEXITSTATUS(status), 3) << err;
+    EXPECT_FALSE(fs::exists(merged));
+    EXPECT_TRUE(entries(f.out).empty()) << "left " << entries(f.out).front();
+
+    // The same merge with room: the folder appears, complete.
+    ASSERT_EQ(runShadediff(f, {"bench", "merge", (f.in / "shard").string(), "--out", merged.string()}), 0)
+        << readFile(f.in / "stderr.txt");
+    for (const char* file : {"manifest.json", "results.csv", "results.json", "report.html", "jobs/ball-0-00000000.json"})
+        EXPECT_TRUE(fs::is_regular_file(merged / file)) << file;
+
+    const auto shardBefore = entries(f.in / "shard");
+    status = runShadediff(f, {"bench", "merge", (f.in / "shard").string(), "--out", (f.in / "shard").string()});
+    EXPECT_EQ(testproc::exitCode(status), 2) << readFile(f.in / "stderr.txt");
+    EXPECT_EQ(entries(f.in / "shard"), shardBefore);
+
+    fs::remove(f.in / "shard" / "manifest.json");
+    ASSERT_EQ(mkfifo((f.in / "shard" / "manifest.json").c_str(), 0644), 0);
+    status = runShadediff(f, {"bench", "merge", (f.in / "shard").string(), "--out", (f.out / "m2").string()});
+    err = readFile(f.in / "stderr.txt");
+    EXPECT_EQ(testproc::exitCode(status), 2) << err;
+    EXPECT_NE(err.find("FIFO"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(f.out / "m2"));
+}
+
+// The bench report's three files over a full disk: the old report stays, all three files of it.
+TEST(NothingLost, BenchReportIsKeptWhole) {
+    Folders f;
+    writeShard(f.in / "shard");
+    const fs::path merged = f.out / "merged";
+    ASSERT_EQ(runShadediff(f, {"bench", "merge", (f.in / "shard").string(), "--out", merged.string()}), 0);
+    std::map<std::string, std::string> before;
+    for (const char* file : {"results.csv", "results.json", "report.html"}) before[file] = readFile(merged / file);
+    // A second shard with bigger rows: the new report does not fit under the limit.
+    writeShard(f.in / "shard2");
+    for (const auto& e : fs::directory_iterator(f.in / "shard2" / "jobs")) {
+        std::string text = readFile(e.path());
+        size_t at = text.find("xxx");
+        writeFile(e.path(), text.insert(at, std::string(20000, 'y')));
+    }
+    Limits limits;
+    limits.fileSize = 40 * 1024;
+    // Later folders win on equal ids: shard2's bigger rows make the report.
+    int status = runShadediff(f, {"bench", "merge", (f.in / "shard").string(), (f.in / "shard2").string(), "--out",
+                                  merged.string()},
+                              limits);
+    EXPECT_EQ(testproc::exitCode(status), 3) << readFile(f.in / "stderr.txt");
+    for (const auto& [file, text] : before) EXPECT_EQ(readFile(merged / file), text) << file;
+    for (const auto& name : entries(merged)) EXPECT_NE(name.rfind('.', 0), 0u) << "left " << name;
+}
+
+// No test hook in the product: the variable that once made `bench` kill itself does nothing, and
+// the executable does not contain its name.
+TEST(NothingLost, NoKillHookInTheProduct) {
+    Folders f;
+    std::string exe = readFile(SHADEDIFF_EXE);
+    EXPECT_EQ(exe.find("SHADEDIFF_BENCH_KILL_AFTER"), std::string::npos);
+    writeFile(f.in / "suite.json", std::string(R"({ "name": "tiny", "image": { "width": 8, "height": 6 },
+      "sweeps": [ { "name": "ball", "scene": "scene.json",
+        "parameters": [ { "name": "shininess", "path": "/materials/m/shininess", "values": [8, 64] } ] } ] })"));
+    int status = runShadediff(f, {"bench", (f.in / "suite.json").string(), "--out", (f.out / "b").string(),
+                                  "--ray-twins"},
+                              {}, {{"SHADEDIFF_BENCH_KILL_AFTER", "1"}, {"SHADEDIFF_NO_PROGRESS", "1"}});
+    EXPECT_EQ(testproc::exitCode(status), 0) << readFile(f.in / "stderr.txt");
+    EXPECT_TRUE(fs::is_regular_file(f.out / "b" / "results.csv"));
 }
