@@ -8,9 +8,9 @@
 set -u
 log=$(mktemp "${TMPDIR:-/tmp}/sanitizer-retry-XXXXXX")
 trap 'rm -f "$log"' EXIT
-"$@" > >(tee "$log") 2> >(tee -a "$log" >&2)
-status=$?
-wait # the tee processes: the log is complete before it is read
+# One stream (CTest keeps both anyway); the pipeline ends only when tee has written all of it.
+"$@" 2>&1 | tee "$log"
+status=${PIPESTATUS[0]}
 if [ $status -ne 0 ] && grep -qE "Tracer caught signal|LeakSanitizer has encountered a fatal error" "$log"; then
   echo "retry-tracer-crash.sh: LeakSanitizer's tracer crashed (not a finding); running the test once more" >&2
   "$@"
