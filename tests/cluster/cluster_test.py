@@ -3,9 +3,11 @@
   cluster_test.py reference  one uninterrupted `shadediff bench --quick`, what the others compare with
   cluster_test.py docs       README's blocks are docs/bench.md's; the Kubernetes manifest is checked
                              and its command is the Slurm script's
-  cluster_test.py slurm      a single-node Slurm runs the docs' job array; one task is cancelled by
-                             scancel mid-run and resubmitted; the merge equals the uninterrupted run
-  cluster_test.py parallel   the same with the docs' GNU parallel line and a shard killed by SIGTERM
+  cluster_test.py slurm      a single-node Slurm runs the docs' job array and the merge that waits for
+                             it; one task is cancelled by scancel mid-run, the merge says jobs are
+                             missing, the same submission again resumes it; the merge then equals the
+                             uninterrupted run
+  cluster_test.py parallel   the same with the docs' GNU parallel block and a shard killed by SIGTERM
 
 Every run prints what it checked; a failure is one message naming what failed (with the daemons'
 log tails where they matter) and exit status 1. Nothing started is left running, also on failure.
@@ -103,7 +105,7 @@ def check_docs(args):
              f"which is no volumeMount ({sorted(mounts)})")
     # The command lines the text names (`sbatch bench.sbatch`, the merge line, in a pod from the Job's
     # workingDir) are the recipes'.
-    allowed = (r.sbatch_submit, r.sbatch_resubmit, r.slurm_merge, f"cd {workdir} && {r.slurm_merge}")
+    allowed = (r.sbatch_submit, r.sbatch_merge, r.slurm_merge, f"cd {workdir} && {r.slurm_merge}")
     for (path, heading), cmd in r.prose_commands:
         if cmd not in allowed:
             fail(f"{path}, '{heading[3:]}': the text names `{cmd}`, which is none of the recipes' "
@@ -191,14 +193,6 @@ def check_first_runs(summary, sizes, skip, what):
             fail(f"{what}: shard {k}: {summary.get(k, 'no summary line')}, expected {size} jobs, all run now")
 
 
-def merge_and_compare(sb, command, run_dir, reference, what):
-    p = sb.run(["sh", "-c", command], cwd=run_dir, timeout=120, what=command)
-    merged = os.path.join(run_dir, "results", "all")
-    rows = store.compare_results(merged, reference)
-    print(f"{what}: `{command}` -> {rows} rows, equal to the uninterrupted run's (timings aside); "
-          f"{p.stdout.strip()}")
-
-
 def shard_processes(sb, k):
     """pids of the marked shadediff processes running shard k."""
     shard = f"{k}/{recipes.SHARDS}"
@@ -221,13 +215,33 @@ def gone(pids):
     return not any(alive(p) for p in pids)
 
 
+# The shard both scheduler tests interrupt.
+INTERRUPTED = 3
+
+
 # --- Slurm --------------------------------------------------------------------------------------------
+
+MISSING = re.compile(r"^bench merge: (\d+) of (\d+) jobs of the suite are in no folder", re.M)
+
+
+def check_merge_log(log, missing, total):
+    """The merge's log counts `missing` of the suite's `total` jobs as in no folder (none: no such line)."""
+    text = open(log, errors="replace").read()
+    m = MISSING.search(text)
+    got = (int(m.group(1)), int(m.group(2))) if m else (0, total)
+    if got != (missing, total):
+        fail(f"{log}: the merge says {got[0]} of {got[1]} jobs are in no folder, expected {missing} of {total}:\n"
+             f"{tail(log)}")
+    if f"bench merge: {total - missing} jobs from {recipes.SHARDS} folders" not in text:
+        fail(f"{log}: no 'bench merge: {total - missing} jobs from {recipes.SHARDS} folders' line:\n{tail(log)}")
+    return text
+
 
 def run_slurm(args, sb):
     import slurm
     slurm.require_tools()
     r = recipes.Recipes(args.source)
-    k = r.resubmit_task
+    k = INTERRUPTED
     all_jobs = store.manifest_jobs(args.reference)
     sizes = {s: store.shard_size(all_jobs, s, recipes.SHARDS) for s in range(1, recipes.SHARDS + 1)}
     cluster = slurm.Cluster(sb, os.path.join(args.workdir, "slurm"))
@@ -237,9 +251,16 @@ def run_slurm(args, sb):
     run_dir = fresh(os.path.join(args.workdir, "shared"))
     with open(os.path.join(run_dir, r.script_name), "w") as f:
         f.write(recipes.adapt(r.slurm_script))
-    submit = recipes.adapt(r.sbatch_submit)
-    job = cluster.submit(submit, run_dir)
-    print(f"slurm: `{submit}` -> job {job}, script:\n" + recipes.adapt(r.slurm_script))
+    # The docs' two lines in one shell, as a user types them; the echo tells the test the array's id.
+    submit = f'{recipes.adapt(r.sbatch_submit)}\necho "array job $J"\n{recipes.adapt(r.sbatch_merge)}'
+
+    def submit_both():
+        ids = cluster.submit_block(submit, run_dir)
+        if len(ids) != 2:
+            fail(f"`{submit}`: expected the array's job id and the merge's, got {ids}")
+        return ids
+    job, merge = submit_both()
+    print(f"slurm: `{submit}` -> array job {job}, merge job {merge}; script:\n" + recipes.adapt(r.slurm_script))
 
     folder = shard_folder(run_dir, k)
     wait_mid_run(folder, sizes[k], f"Slurm task {job}_{k}", cluster.alive_or_fail,
@@ -265,18 +286,38 @@ def run_slurm(args, sb):
             first += open(os.path.join(run_dir, f"slurm-{job}_{s}.out"), errors="replace").read()
     check_first_runs(store.summaries(first), sizes, k, f"job {job}")
 
-    resubmit = recipes.adapt(r.sbatch_resubmit)
-    again = cluster.submit(resubmit, run_dir)
-    cluster.wait_done(again, {k: "COMPLETED"}, timeout=120)
-    log = os.path.join(run_dir, f"slurm-{again}_{k}.out")
-    text = open(log, errors="replace").read()
-    check_resumed(store.summaries(text), k, sizes[k], before, f"`{resubmit}` (job {again}, {log})")
+    # afterany: the merge ran although a task was cancelled, and its log says the run is incomplete.
+    f = cluster.wait_job(merge, timeout=60)
+    if f.get("JobState") not in ("COMPLETED", "FAILED"):  # exit 0 today; an incomplete merge may fail one day
+        fail(f"merge job {merge}: {f.get('JobState')} (exit code {f.get('ExitCode')}), expected it to run")
+    log = os.path.join(run_dir, f"slurm-{merge}.out")
+    check_merge_log(log, sizes[k] - len(before), len(all_jobs))
+    print(f"slurm: merge job {merge} ran after the array and says {sizes[k] - len(before)} of {len(all_jobs)} "
+          f"jobs are in no folder ({log})")
+
+    # The repair the docs give: the same two lines again.
+    again, merge = submit_both()
+    cluster.wait_done(again, {s: "COMPLETED" for s in sizes}, timeout=120)
+    text = "".join(open(os.path.join(run_dir, f"slurm-{again}_{s}.out"), errors="replace").read() for s in sizes)
+    summary = store.summaries(text)
+    check_resumed(summary, k, sizes[k], before, f"the resubmitted array (job {again})")
     if f"resuming: {len(before)} of {sizes[k]} jobs already stored" not in text:
-        fail(f"{log}: no 'resuming: {len(before)} of {sizes[k]} jobs already stored' line:\n{tail(log)}")
-    store.check_untouched(before, folder, f"`{resubmit}`")
-    print(f"slurm: `{resubmit}` -> job {again}: resumed, ran the {sizes[k] - len(before)} missing jobs; the "
-          f"{len(before)} stored ones kept their inodes, mtimes and contents")
-    merge_and_compare(sb, r.slurm_merge, run_dir, args.reference, "slurm")
+        fail(f"job {again}: no 'resuming: {len(before)} of {sizes[k]} jobs already stored' line:\n{text}")
+    for s, size in sizes.items():
+        if s != k and summary.get(s, (None,))[:3] != (size, 0, size):
+            fail(f"job {again}: shard {s}: {summary.get(s, 'no summary line')}, expected {size} jobs, all "
+                 f"already stored")
+    store.check_untouched(before, folder, f"the resubmitted array (job {again})")
+    print(f"slurm: the same two lines again -> array job {again}: shard {k} resumed and ran the "
+          f"{sizes[k] - len(before)} missing jobs (the {len(before)} stored ones kept their inodes, mtimes and "
+          f"contents), the others ran none")
+    f = cluster.wait_job(merge, timeout=60)
+    if f.get("JobState") != "COMPLETED" or f.get("ExitCode") != "0:0":
+        fail(f"merge job {merge}: {f.get('JobState')} (exit code {f.get('ExitCode')}), expected COMPLETED 0:0")
+    check_merge_log(os.path.join(run_dir, f"slurm-{merge}.out"), 0, len(all_jobs))
+    rows = store.compare_results(os.path.join(run_dir, "results", "all"), args.reference)
+    print(f"slurm: merge job {merge}: no job in no folder; {rows} rows, equal to the uninterrupted run's "
+          f"(timings aside)")
 
 
 # --- GNU parallel -------------------------------------------------------------------------------------
@@ -286,14 +327,14 @@ def run_parallel(args, sb):
         fail("GNU parallel is not installed: the Debian package parallel is in scripts/setup.sh's list; "
              "run `bash scripts/setup.sh build`")
     r = recipes.Recipes(args.source)
-    k = r.resubmit_task  # the same shard as the Slurm test interrupts
+    k = INTERRUPTED
     all_jobs = store.manifest_jobs(args.reference)
     sizes = {s: store.shard_size(all_jobs, s, recipes.SHARDS) for s in range(1, recipes.SHARDS + 1)}
     run_dir = fresh(os.path.join(args.workdir, "shared"))
     if "--sshloginfile hosts.txt" in r.parallel:
         with open(os.path.join(run_dir, "hosts.txt"), "w") as f:
             f.write(":\n")  # GNU parallel's name for this machine
-    command = recipes.adapt(r.parallel)
+    command = recipes.adapt(r.parallel_block)  # the shards, then the merge if none failed
     log = os.path.join(args.workdir, "parallel.log")
     p = sb.start("parallel", ["sh", "-c", command], cwd=run_dir, log=log)
     print(f"parallel: `{command}` (hosts.txt: ':')")
@@ -325,7 +366,10 @@ def run_parallel(args, sb):
     store.check_untouched(before, folder, f"GNU parallel's retry of shard {k}")
     print(f"parallel: --retries ran shard {k} again: resumed, ran the {sizes[k] - len(before)} missing jobs; "
           f"the {len(before)} stored ones kept their inodes, mtimes and contents")
-    merge_and_compare(sb, r.parallel_merge, run_dir, args.reference, "parallel")
+    check_merge_log(log, 0, len(all_jobs))
+    rows = store.compare_results(os.path.join(run_dir, "results", "all"), args.reference)
+    print(f"parallel: then `{r.parallel_merge}`: no job in no folder; {rows} rows, equal to the uninterrupted "
+          f"run's (timings aside)")
 
 
 def main():

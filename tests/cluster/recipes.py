@@ -69,18 +69,26 @@ class Recipes:
         blocks = [body for _, body in fenced_blocks(docs)]
         self.docs_blocks = blocks
         self.slurm_script = one(blocks, "Slurm script", lambda b: "#SBATCH --array=" in b)
-        slurm_cmds = commands(one(blocks, "sbatch commands", lambda b: b.startswith("sbatch ")))
-        self.sbatch_submit = self._line(slurm_cmds, r"sbatch (?!--array)\S+", "the sbatch submit line")
-        self.sbatch_resubmit = self._line(slurm_cmds, r"sbatch --array=\d+ ", "the sbatch resubmit line")
-        self.slurm_merge = self._line(slurm_cmds, r"shadediff bench merge ", "the merge line after sbatch")
-        self.resubmit_task = int(re.match(r"sbatch --array=(\d+) ", self.sbatch_resubmit).group(1))
-        self.script_name = self.sbatch_submit.split()[1]
-        if self.script_name not in self.sbatch_resubmit.split():
-            raise RecipeError(f"{DOCS_SECTION[0]}: the resubmit line does not submit {self.script_name}")
+        slurm_cmds = commands(one(blocks, "sbatch commands", lambda b: "sbatch --parsable " in b))
+        self.sbatch_submit = self._line(slurm_cmds, r"J=\$\(sbatch --parsable \S+\)", "the sbatch submit line")
+        self.sbatch_merge = self._line(slurm_cmds, r"sbatch --dependency=\S+ ", "the sbatch line of the merge")
+        self.script_name = re.match(r"J=\$\(sbatch --parsable (\S+)\)", self.sbatch_submit).group(1)
+        wrapped = re.search(r"--wrap '([^']+)'$", self.sbatch_merge)
+        if not wrapped or not wrapped.group(1).startswith("shadediff bench merge "):
+            raise RecipeError(f"{DOCS_SECTION[0]}: the merge's sbatch line `{self.sbatch_merge}` does not end in "
+                              f"--wrap 'shadediff bench merge ...'")
+        self.slurm_merge = wrapped.group(1)
         self.kubernetes = one(blocks, "Kubernetes (yaml)", lambda b: "kind: Job" in b)
         par_cmds = commands(one(blocks, "GNU parallel", lambda b: "| parallel " in b))
-        self.parallel = self._line(par_cmds, r"seq \d+ \| parallel ", "the GNU parallel line")
+        line = self._line(par_cmds, r"seq \d+ \| parallel ", "the GNU parallel line")
         self.parallel_merge = self._line(par_cmds, r"shadediff bench merge ", "the merge line after parallel")
+        # parallel's exit status is the number of shards that failed: the merge runs only after none did.
+        bare = [re.sub(r"\s+#.*$", "", c) for c in par_cmds]
+        if not line.endswith(" &&") or bare.index(line) + 1 != bare.index(self.parallel_merge):
+            raise RecipeError(f"{DOCS_SECTION[0]}: the GNU parallel line does not end in `&&` followed by the "
+                              f"merge line (a merge after failed shards would look like a finished run)")
+        self.parallel = line[:-len(" &&")]  # the shards' commands
+        self.parallel_block = f"{line}\n{self.parallel_merge}"  # as the docs run it: merge if parallel succeeded
         if self.parallel_merge != self.slurm_merge:
             raise RecipeError(f"{DOCS_SECTION[0]}: the Slurm and GNU parallel merge lines differ:\n"
                               f"  {self.slurm_merge}\n  {self.parallel_merge}")

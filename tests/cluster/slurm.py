@@ -14,6 +14,8 @@ from sandbox import fail, tail, wait_for
 DAEMONS = ("munged", "munge", "unmunge", "slurmctld", "slurmd")
 CLIENTS = ("sbatch", "squeue", "scancel", "scontrol", "sinfo")
 NODE = "node1"
+FINAL_STATES = {"COMPLETED", "CANCELLED", "FAILED", "TIMEOUT", "NODE_FAIL", "OUT_OF_MEMORY", "BOOT_FAIL",
+                "DEADLINE", "PREEMPTED"}
 
 
 def require_tools():
@@ -157,15 +159,6 @@ PartitionName=debug Nodes={NODE} Default=YES MaxTime=INFINITE State=UP
         p = self.sb.run([which("sinfo"), "-h", "-n", NODE, "-o", "%T"], check=False, timeout=15)
         return p.stdout.strip() if p.returncode == 0 else f"(sinfo failed: {p.stderr.strip()})"
 
-    def submit(self, command, cwd):
-        """Runs an sbatch command line as the docs print it; the job id it reports."""
-        p = self.sb.run(["sh", "-c", command], cwd=cwd, what=command)
-        m = re.search(r"Submitted batch job (\d+)", p.stdout)
-        if not m:
-            fail(f"{command}: no job id in its output: {p.stdout}{p.stderr}")
-        self.jobs.append(int(m.group(1)))
-        return int(m.group(1))
-
     def cancel_all(self):
         """At the end: cancel what is still queued or running, so that slurmd ends the job steps
         (the sandbox kills whatever survives that)."""
@@ -177,6 +170,31 @@ PartitionName=debug Nodes={NODE} Default=YES MaxTime=INFINITE State=UP
                      timeout=15, poll=0.2)
         except Exception as e:
             print(f"cleanup: {e}")
+
+    def submit_block(self, script, cwd):
+        """Runs sbatch lines in one shell (as a user types them); the job ids of the lines
+        `echo "array job $J"` and sbatch's "Submitted batch job N" that the script prints."""
+        p = self.sb.run(["sh", "-c", script], cwd=cwd, what=script)
+        ids = [int(i) for i in re.findall(r"^(?:array job|Submitted batch job) (\d+)$", p.stdout, re.M)]
+        self.jobs += ids
+        return ids
+
+    def wait_job(self, job, timeout):
+        """Waits until a plain (not array) job has ended; its scontrol fields. Fails at once when its
+        dependency can never be satisfied (it would wait for ever)."""
+        def fields():
+            p = self.sb.run([which("scontrol"), "-o", "show", "job", str(job)], timeout=15)
+            return dict(re.findall(r"(\w+)=(\S*)", p.stdout))
+
+        def done():
+            self.alive_or_fail()
+            f = fields()
+            if f.get("Reason") == "DependencyNeverSatisfied":
+                fail(f"job {job} ({f.get('Command', '')}): its dependency {f.get('Dependency')} can never be "
+                     f"satisfied")
+            return f if f.get("JobState") in FINAL_STATES else None
+        return wait_for(f"job {job} to end", done, timeout=timeout, poll=0.3,
+                        explain=lambda: f"; state {fields().get('JobState')}{self.logs()}")
 
     def tasks(self, job):
         """{array task id: {field: value}} of an array job, from scontrol."""
@@ -204,15 +222,12 @@ PartitionName=debug Nodes={NODE} Default=YES MaxTime=INFINITE State=UP
     def wait_done(self, job, expect, timeout):
         """Waits until every task of job has left the queue; fails unless task k ended in expect[k]
         (COMPLETED tasks with exit code 0:0)."""
-        final = {"COMPLETED", "CANCELLED", "FAILED", "TIMEOUT", "NODE_FAIL", "OUT_OF_MEMORY", "BOOT_FAIL",
-                 "DEADLINE", "PREEMPTED"}
-
         def done():
             t = self.tasks(job)
             extra = self.task_ids(job) - set(expect)
             if extra:
                 fail(f"job {job} has tasks {sorted(extra)}, expected only {sorted(expect)}")
-            return t if set(t) == set(expect) and all(v["JobState"] in final for v in t.values()) else None
+            return t if set(t) == set(expect) and all(v["JobState"] in FINAL_STATES for v in t.values()) else None
         t = wait_for(f"job {job} (tasks {sorted(expect)}) to finish", done, timeout=timeout, poll=0.3,
                      explain=lambda: f"; states {[(k, v['JobState']) for k, v in sorted(self.tasks(job).items())]}"
                                      f"{self.logs()}")
