@@ -33,12 +33,12 @@ Command addBenchCommand(CLI::App& root) {
         "bench", "The shading-accuracy benchmark: sweeps of tessellation, shininess, light type and specular "
                  "model; results.csv, results.json and report.html in --out (docs/bench.md)");
     app->add_option("files", args->files,
-                    "suite files (with \"sweeps\") or scene files (default sweep); default bench/accuracy.json "
-                    "(reduced by --quick)");
-    app->add_option("--out", args->out, "results folder; jobs already stored there are not run again");
+                    "suite files (with \"sweeps\") or scene files (default sweep); default accuracy.json in "
+                    "$SHADEDIFF_BENCH_DIR, ./bench or beside the executable (reduced by --quick)");
+    app->add_option("--out", args->out, "results folder (required); jobs already stored there are not run again");
     app->add_flag("--quick", args->quick, "the reduced suite (128x96 images, each parameter's \"quick\" values)");
-    app->add_option("--jobs", args->jobs, "jobs run at once on this machine")->check(CLI::Range(1, 1024));
-    app->add_option("--shard", args->shard, "K/N: run only jobs with index % N == K - 1 (job arrays)");
+    app->add_option("--jobs", args->jobs, "jobs run at once on this machine (default 1)")->check(CLI::Range(1, 1024));
+    app->add_option("--shard", args->shard, "K/N: run only jobs with index % N == K - 1 (job arrays; default 1/1)");
     app->add_flag("--ray-twins", args->rayTwins,
                   "use the ray caster's flat/gouraud/phong instead of OpenGL even when a context can be made");
     app->require_subcommand(0, 1);
