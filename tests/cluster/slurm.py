@@ -190,8 +190,7 @@ PartitionName=debug Nodes={NODE} Default=YES MaxTime=INFINITE State=UP
             self.alive_or_fail()
             f = fields()
             if f.get("Reason") == "DependencyNeverSatisfied":
-                fail(f"job {job} ({f.get('Command', '')}): its dependency {f.get('Dependency')} can never be "
-                     f"satisfied")
+                fail(f"job {job}: its dependency {f.get('Dependency')} can never be satisfied")
             return f if f.get("JobState") in FINAL_STATES else None
         return wait_for(f"job {job} to end", done, timeout=timeout, poll=0.3,
                         explain=lambda: f"; state {fields().get('JobState')}{self.logs()}")
