@@ -1,5 +1,5 @@
-// The scene on the GPU: one vertex array per object, one draw per object and material, the
-// lights and face normals in buffer textures, the AOVs in float render targets.
+// The scene on the GPU: one vertex array per object (and an unindexed one for flat shading), one
+// draw per object and material, the lights in a buffer texture, the AOVs in float render targets.
 #include <epoxy/gl.h>
 
 #include "gl/renderer.h"
@@ -24,8 +24,7 @@ constexpr int kLightTexels = 6; // as kLightTexels in shading.glsl
 
 // Texture units, fixed for the surface programs.
 constexpr int kUnitLights = 0;
-constexpr int kUnitFaceNormals = 1;
-constexpr int kUnitTexture = 2;
+constexpr int kUnitTexture = 1;
 
 struct LayerFormat {
     GLenum internal;
@@ -128,7 +127,7 @@ float lightTypeCode(core::LightType t) {
 struct SurfaceProgram {
     GLuint id = 0;
     GLint clipFromWorld, viewFromWorld, eye, twoSided, specularModel, lightCount;
-    GLint ka, kd, ks, ke, shininess, hasTexture, objectId, triangleOffset;
+    GLint ka, kd, ks, ke, shininess, hasTexture, objectId;
 
     void init(GLuint program) {
         id = program;
@@ -146,10 +145,8 @@ struct SurfaceProgram {
         shininess = loc("uShininess");
         hasTexture = loc("uHasTexture");
         objectId = loc("uObjectId");
-        triangleOffset = loc("uTriangleOffset");
         glUseProgram(program);
         glUniform1i(loc("uLights"), kUnitLights);
-        glUniform1i(loc("uFaceNormals"), kUnitFaceNormals);
         glUniform1i(loc("uTexture"), kUnitTexture);
     }
 };
@@ -160,12 +157,17 @@ struct Draw {
     int material = -1;       // -1: the default material
     GLsizei indexCount = 0;
     size_t indexOffset = 0;  // bytes into the object's index buffer
-    GLint triangleOffset = 0; // first triangle of this draw in the face-normal buffer
+    GLint firstVertex = 0;   // the same triangles in the object's unindexed (flat) arrays
 };
 
 struct ObjectBuffers {
     GLuint vao = 0;
     std::array<GLuint, 4> buffers{}; // positions, normals, uvs, indices
+    std::vector<uint32_t> order;     // triangles in draw order (empty: as in the mesh)
+    // Flat shading, made on its first draw: three vertices per triangle in draw order, each with
+    // the triangle's face normal (a flat varying; gl_PrimitiveID is not used, see surface.frag).
+    GLuint flatVao = 0;
+    std::array<GLuint, 3> flatBuffers{}; // positions, uvs, face normals
 };
 
 } // namespace
@@ -179,7 +181,6 @@ struct SceneRenderer::Impl {
     std::vector<GLuint> textures;
     GLuint whiteTexture = 0;
     GLuint lightBuffer = 0, lightTexture = 0;
-    GLuint faceNormalBuffer = 0, faceNormalTexture = 0;
     // Resolved single-sample targets (textures, so the viewer can show them) and, with MSAA,
     // the multisampled renderbuffers drawn into.
     GLuint fbo = 0, depth = 0;
@@ -190,15 +191,6 @@ struct SceneRenderer::Impl {
     explicit Impl(const core::Scene& s) : scene(s) {}
 
     void uploadMeshes() {
-        GLint maxTexels = glInteger(GL_MAX_TEXTURE_BUFFER_SIZE);
-        std::vector<glm::vec4> faceNormals; // every draw's triangles, in draw order
-        size_t total = 0;
-        for (const core::Object& o : scene.objects) total += o.mesh.triangleCount();
-        faceNormals.reserve(total);
-        if (total > size_t(maxTexels))
-            core::fail("the scene has " + std::to_string(total) +
-                       " triangles; this GL implementation's face-normal buffer holds at most " +
-                       std::to_string(maxTexels) + " (GL_MAX_TEXTURE_BUFFER_SIZE)");
         objects.resize(scene.objects.size());
         for (size_t o = 0; o < scene.objects.size(); ++o) {
             const core::Mesh& mesh = scene.objects[o].mesh;
@@ -246,6 +238,7 @@ struct SceneRenderer::Impl {
                 for (uint32_t t : order) sorted.push_back(mesh.triangles[t]);
             }
             const glm::uvec3* indices = identity ? mesh.triangles.data() : sorted.data();
+            if (!identity) ob.order = order;
             for (const glm::uvec3& tri : identity ? mesh.triangles : sorted)
                 SD_CHECK(tri.x < nv && tri.y < nv && tri.z < nv);
             glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ob.buffers[3]);
@@ -260,35 +253,69 @@ struct SceneRenderer::Impl {
                 d.material = (m >= 0 && size_t(m) < scene.materials.size()) ? m : -1;
                 d.indexCount = GLsizei(3 * (j - i));
                 d.indexOffset = i * sizeof(glm::uvec3);
-                d.triangleOffset = GLint(faceNormals.size());
+                d.firstVertex = GLint(3 * i);
                 draws.push_back(d);
-                for (size_t k = i; k < j; ++k) {
-                    uint32_t t = order[k];
-                    glm::vec3 n;
-                    if (mesh.faceNormals.size() == nt) {
-                        n = mesh.faceNormals[t];
-                    } else { // a mesh built without core::computeFaceNormals: the same formula
-                        const glm::uvec3& tri = mesh.triangles[t];
-                        glm::vec3 c = glm::cross(mesh.positions[tri.y] - mesh.positions[tri.x],
-                                                 mesh.positions[tri.z] - mesh.positions[tri.x]);
-                        float len = glm::length(c);
-                        n = len > 0 ? c / len : glm::vec3(0);
-                    }
-                    faceNormals.emplace_back(n, 0.0f);
-                }
                 i = j;
             }
         }
         glBindVertexArray(0);
-        if (faceNormals.empty()) faceNormals.emplace_back(0.0f);
-        // RGBA32F, not RGB32F: three-component buffer textures need GL 4.0.
-        glGenBuffers(1, &faceNormalBuffer);
-        glBindBuffer(GL_TEXTURE_BUFFER, faceNormalBuffer);
-        glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(faceNormals.size() * sizeof(glm::vec4)), faceNormals.data(),
-                     GL_STATIC_DRAW);
-        glGenTextures(1, &faceNormalTexture);
-        glBindTexture(GL_TEXTURE_BUFFER, faceNormalTexture);
-        glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, faceNormalBuffer);
+    }
+
+    // The unindexed arrays of flat shading for every object (once): each triangle's three
+    // vertices in draw order with its unit face normal as a fourth attribute.
+    void uploadFlatMeshes() {
+        for (size_t o = 0; o < scene.objects.size(); ++o) {
+            const core::Mesh& mesh = scene.objects[o].mesh;
+            ObjectBuffers& ob = objects[o];
+            size_t nt = mesh.triangleCount();
+            if (nt == 0 || ob.flatVao) continue;
+            std::vector<glm::vec3> positions, faceNormals;
+            std::vector<glm::vec2> uvs;
+            positions.reserve(3 * nt);
+            faceNormals.reserve(3 * nt);
+            if (!mesh.uvs.empty()) uvs.reserve(3 * nt);
+            for (size_t k = 0; k < nt; ++k) {
+                uint32_t t = ob.order.empty() ? uint32_t(k) : ob.order[k];
+                const glm::uvec3& tri = mesh.triangles[t];
+                glm::vec3 n;
+                if (mesh.faceNormals.size() == nt) {
+                    n = mesh.faceNormals[t];
+                } else { // a mesh built without core::computeFaceNormals: the same formula
+                    glm::vec3 c = glm::cross(mesh.positions[tri.y] - mesh.positions[tri.x],
+                                             mesh.positions[tri.z] - mesh.positions[tri.x]);
+                    float len = glm::length(c);
+                    n = len > 0 ? c / len : glm::vec3(0);
+                }
+                for (uint32_t v : {tri.x, tri.y, tri.z}) {
+                    positions.push_back(mesh.positions[v]);
+                    faceNormals.push_back(n);
+                    if (!mesh.uvs.empty()) uvs.push_back(mesh.uvs[v]);
+                }
+            }
+            glGenVertexArrays(1, &ob.flatVao);
+            glBindVertexArray(ob.flatVao);
+            glGenBuffers(3, ob.flatBuffers.data());
+            glBindBuffer(GL_ARRAY_BUFFER, ob.flatBuffers[0]);
+            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(positions.size() * sizeof(glm::vec3)), positions.data(),
+                         GL_STATIC_DRAW);
+            glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+            glEnableVertexAttribArray(0);
+            glDisableVertexAttribArray(1); // vertex normals: unused by flat shading
+            if (!uvs.empty()) {
+                glBindBuffer(GL_ARRAY_BUFFER, ob.flatBuffers[1]);
+                glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(uvs.size() * sizeof(glm::vec2)), uvs.data(), GL_STATIC_DRAW);
+                glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(glm::vec2), nullptr);
+                glEnableVertexAttribArray(2);
+            } else {
+                glDisableVertexAttribArray(2); // uv (0, 0), the current value set in uploadMeshes
+            }
+            glBindBuffer(GL_ARRAY_BUFFER, ob.flatBuffers[2]);
+            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(faceNormals.size() * sizeof(glm::vec3)), faceNormals.data(),
+                         GL_STATIC_DRAW);
+            glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+            glEnableVertexAttribArray(3);
+        }
+        glBindVertexArray(0);
     }
 
     void uploadLights() {
@@ -445,6 +472,8 @@ struct SceneRenderer::Impl {
         glClearBufferuiv(GL_COLOR, 7, noObject);
         glClearBufferfv(GL_DEPTH, 0, &farDepth);
 
+        const bool flat = p.shading == core::ShadingMode::Flat;
+        if (flat) uploadFlatMeshes();
         const SurfaceProgram& prog = programs[p.shading == core::ShadingMode::Flat      ? 0
                                               : p.shading == core::ShadingMode::Gouraud ? 1
                                                                                         : 2];
@@ -459,8 +488,6 @@ struct SceneRenderer::Impl {
         glUniform1i(prog.lightCount, GLint(scene.lights.size()));
         glActiveTexture(GL_TEXTURE0 + kUnitLights);
         glBindTexture(GL_TEXTURE_BUFFER, lightTexture);
-        glActiveTexture(GL_TEXTURE0 + kUnitFaceNormals);
-        glBindTexture(GL_TEXTURE_BUFFER, faceNormalTexture);
         glActiveTexture(GL_TEXTURE0 + kUnitTexture);
 
         const core::Material defaultMaterial;
@@ -475,10 +502,14 @@ struct SceneRenderer::Impl {
             glUniform1i(prog.hasTexture, textured ? 1 : 0);
             glBindTexture(GL_TEXTURE_2D, textured ? textures[size_t(m.texture)] : whiteTexture);
             glUniform1ui(prog.objectId, GLuint(d.object + 1));
-            glUniform1i(prog.triangleOffset, d.triangleOffset);
-            glBindVertexArray(objects[d.object].vao);
-            glDrawElements(GL_TRIANGLES, d.indexCount, GL_UNSIGNED_INT,
-                           reinterpret_cast<const void*>(d.indexOffset));
+            if (flat) {
+                glBindVertexArray(objects[d.object].flatVao);
+                glDrawArrays(GL_TRIANGLES, d.firstVertex, d.indexCount);
+            } else {
+                glBindVertexArray(objects[d.object].vao);
+                glDrawElements(GL_TRIANGLES, d.indexCount, GL_UNSIGNED_INT,
+                               reinterpret_cast<const void*>(d.indexOffset));
+            }
         }
         glBindVertexArray(0);
 
@@ -575,12 +606,13 @@ SceneRenderer::~SceneRenderer() {
     for (auto& ob : m.objects) {
         if (ob.vao) glDeleteVertexArrays(1, &ob.vao);
         glDeleteBuffers(4, ob.buffers.data());
+        if (ob.flatVao) glDeleteVertexArrays(1, &ob.flatVao);
+        glDeleteBuffers(3, ob.flatBuffers.data());
     }
     glDeleteTextures(GLsizei(m.textures.size()), m.textures.data());
-    GLuint names[3] = {m.whiteTexture, m.lightTexture, m.faceNormalTexture};
-    glDeleteTextures(3, names);
-    GLuint buffers[2] = {m.lightBuffer, m.faceNormalBuffer};
-    glDeleteBuffers(2, buffers);
+    GLuint names[2] = {m.whiteTexture, m.lightTexture};
+    glDeleteTextures(2, names);
+    glDeleteBuffers(1, &m.lightBuffer);
     for (auto& p : m.programs)
         if (p.id) glDeleteProgram(p.id);
 }

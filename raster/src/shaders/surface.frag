@@ -4,6 +4,9 @@ in vec3 vPosition;
 in vec3 vNormal;
 in vec2 vUv;
 in float vDepth;
+#ifdef MODE_FLAT
+flat in vec3 vFaceNormal;
+#endif
 #ifdef MODE_GOURAUD
 in vec3 vFrontAmbient;
 in vec3 vFrontDiffuse;
@@ -16,8 +19,6 @@ in vec3 vBackSpecular;
 uniform bool uHasTexture;
 uniform sampler2D uTexture;      // linear RGBA32F texels, the scene's sampler state
 uniform uint uObjectId;          // object index + 1
-uniform samplerBuffer uFaceNormals; // per triangle of the object, in draw order (flat)
-uniform int uTriangleOffset;     // first triangle of this draw in uFaceNormals: gl_PrimitiveID restarts per draw
 
 layout(location = 0) out vec4 oColor;
 layout(location = 1) out vec4 oAmbient;
@@ -31,29 +32,27 @@ layout(location = 7) out uint oObject;
 void main() {
     // The sampler decides minification or magnification from the uv derivatives, as GL does.
     vec3 tex = uHasTexture ? texture(uTexture, vUv).rgb : vec3(1.0);
-    bool flip = uTwoSided && !gl_FrontFacing; // the two-sided rule: dot(Ng, V) < 0
+    // The two-sided rule (dot(Ng, V) < 0 flips N): shaded with the normal as given on a front face,
+    // or on any face when one-sided. gl_FrontFacing is only ever OR-ed or selected on, never negated
+    // or compared: Mesa's softpipe (22.3) hands it to integer logic as 1.0f/0.0f, so that
+    // `uTwoSided && !gl_FrontFacing` is true on front faces (docs/gl-drivers.md).
+    bool asGiven = gl_FrontFacing || !uTwoSided;
     Components c;
     vec3 N;
 #if defined(MODE_GOURAUD)
     N = normalize(vNormal);
-    if (flip) N = -N;
-    if (flip) {
-        c.ambient = vBackAmbient * tex;
-        c.diffuse = vBackDiffuse * tex;
-        c.specular = vBackSpecular;
-    } else {
-        c.ambient = vFrontAmbient * tex;
-        c.diffuse = vFrontDiffuse * tex;
-        c.specular = vFrontSpecular;
-    }
+    N = asGiven ? N : -N;
+    c.ambient = (asGiven ? vFrontAmbient : vBackAmbient) * tex;
+    c.diffuse = (asGiven ? vFrontDiffuse : vBackDiffuse) * tex;
+    c.specular = asGiven ? vFrontSpecular : vBackSpecular;
     c.emission = uKe;
 #else
 #if defined(MODE_FLAT)
-    N = texelFetch(uFaceNormals, uTriangleOffset + gl_PrimitiveID).xyz;
+    N = vFaceNormal; // not gl_PrimitiveID: softpipe (22.3) draws nothing when a fragment shader reads it
 #else
     N = normalize(vNormal);
 #endif
-    if (flip) N = -N;
+    N = asGiven ? N : -N;
     vec3 V = normalize(uEye - vPosition);
     c = shade(vPosition, N, V, uKa * tex, uKd * tex, uKs, uKe, uShininess);
 #endif

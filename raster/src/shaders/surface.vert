@@ -1,8 +1,12 @@
 // Surface vertex stage for every mode. MODE_GOURAUD evaluates the model here, once with the
 // vertex normal (front) and once with it negated (back), for the fragment to pick by facing.
+// MODE_FLAT draws unindexed triangles (three vertices each) that carry their face normal.
 layout(location = 0) in vec3 aPosition; // world space
 layout(location = 1) in vec3 aNormal;   // world space, unit
 layout(location = 2) in vec2 aUv;
+#ifdef MODE_FLAT
+layout(location = 3) in vec3 aFaceNormal; // the triangle's unit normal, the same at its three vertices
+#endif
 
 uniform mat4 uClipFromWorld;
 uniform mat4 uViewFromWorld;
@@ -11,6 +15,9 @@ out vec3 vPosition; // world space
 out vec3 vNormal;   // world space, interpolated (not unit)
 out vec2 vUv;
 out float vDepth;   // view-space distance along the view axis
+#ifdef MODE_FLAT
+flat out vec3 vFaceNormal;
+#endif
 #ifdef MODE_GOURAUD
 // Ambient and diffuse without the texture (the fragment multiplies by T(uv)), specular apart:
 // the separate-specular rule.
@@ -29,6 +36,9 @@ void main() {
     vNormal = aNormal;
     vUv = aUv;
     vDepth = -(uViewFromWorld * world).z;
+#ifdef MODE_FLAT
+    vFaceNormal = aFaceNormal;
+#endif
 #ifdef MODE_GOURAUD
     vec3 V = normalize(uEye - aPosition);
     Components front = shade(aPosition, aNormal, V, uKa, uKd, uKs, uKe, uShininess);
