@@ -3,11 +3,13 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/scene.h"
+#include "gl/context.h"
 #include "gl/render.h"
 
 namespace cli {
@@ -19,6 +21,8 @@ struct RasterArgs {
     std::string output;
     std::string shading = "phong";
     std::string backend = "auto";
+    std::optional<std::string> device;
+    bool listDevices = false;
     std::optional<int> width;
     std::optional<int> height;
     std::optional<std::string> aov;
@@ -27,13 +31,39 @@ struct RasterArgs {
     bool stats = false;
 };
 
+// --list-devices: one line per EGL device on stdout, "INDEX KIND DRM-FILE GL_RENDERER ...".
+int listDevices() {
+    std::vector<gl::EglDevice> devices = gl::listEglDevices();
+    std::printf("%zu EGL device%s\n", devices.size(), devices.size() == 1 ? "" : "s");
+    for (const gl::EglDevice& d : devices)
+        std::printf("%d  %s  %s  %s\n", d.index, d.software ? "software" : "hardware",
+                    d.drmFile.empty() ? "-" : d.drmFile.c_str(),
+                    d.renderer.empty() ? ("no OpenGL 3.3 core context: " + d.problem).c_str()
+                                       : gl::driverText(d.vendor, d.renderer, d.version).c_str());
+    std::fflush(stdout);
+    if (std::ferror(stdout)) core::failEnvironment("--list-devices: cannot write to stdout");
+    return core::kExitOk;
+}
+
 int runRaster(const RasterArgs& a) {
+    if (a.listDevices) {
+        if (!a.scene.empty() || !a.output.empty() || a.device)
+            core::fail("--list-devices takes no scene, --output or --device");
+        return listDevices();
+    }
+    if (a.scene.empty()) core::fail("raster: the SCENE argument is required");
+    if (a.output.empty()) core::fail("raster: --output is required");
     // Options first (exit 2), then the scene, then GL (exit 3): the cheapest check fails first.
     gl::RenderOptions options;
     options.shading = core::parseShadingMode(a.shading);
     if (options.shading == core::ShadingMode::Exact)
         core::fail("--shading exact is ray-only; raster takes phong, gouraud or flat");
     options.backend = gl::parseBackend(a.backend);
+    if (a.device) {
+        if (a.device->empty()) core::fail("--device: empty (give an index or a name from --list-devices)");
+        if (options.backend == gl::Backend::Glfw) core::fail("--device picks an EGL device: it needs --backend egl");
+        options.device = *a.device;
+    }
     options.msaa = a.msaa;
     options.verbose = a.verbose;
     if (a.msaa < 1 || a.msaa > 64) core::fail("--msaa " + std::to_string(a.msaa) + ": must be 1 to 64");
@@ -77,10 +107,13 @@ Command addRasterCommand(CLI::App& root) {
     Command cmd;
     cmd.app = root.add_subcommand("raster", "Render a scene with the OpenGL rasterizer (flat, Gouraud or Phong)");
     CLI::App& app = *cmd.app;
-    app.add_option("scene", args->scene, "Scene file (JSON)")->required();
-    app.add_option("-o,--output", args->output, "Output image: .exr gets every AOV as layers")->required();
+    app.add_option("scene", args->scene, "Scene file (JSON); required unless --list-devices");
+    app.add_option("-o,--output", args->output, "Output image: .exr gets every AOV as layers (required)");
     app.add_option("--shading", args->shading, "phong | gouraud | flat (default phong)");
     app.add_option("--backend", args->backend, "auto | egl | glfw (default auto: EGL without DISPLAY)");
+    app.add_option("--device", args->device,
+                   "EGL device to draw on: an index or a name from --list-devices (implies EGL)");
+    app.add_flag("--list-devices", args->listDevices, "List the EGL devices (index, kind, DRM file, driver) and exit");
     app.add_option("--width", args->width, "Image width in pixels (overrides the scene)");
     app.add_option("--height", args->height, "Image height in pixels (overrides the scene)");
     app.add_option("--aov", args->aov, "Write this layer instead of the total (non-EXR outputs)");

@@ -9,6 +9,8 @@
 
 #include "gl/context.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -50,6 +52,74 @@ bool checkCurrentContext(std::string& why) {
     return true;
 }
 
+// Mesa's libEGL prints a "libEGL warning" line on stderr for every driver it fails to load (four
+// to seven with a broken LIBGL_DRIVERS_PATH) before our one line, which already names every
+// attempt. Unless the user set EGL_LOG_LEVEL (debug shows them), only fatal messages are kept.
+// Read by libEGL at its first message, so this runs before any EGL call.
+void quietEglLog() { setenv("EGL_LOG_LEVEL", "fatal", 0); }
+
+// The EGL client extensions and entry points the device platform needs, looked up once per use.
+struct EglClient {
+    const char* extensions = nullptr;
+    PFNEGLGETPLATFORMDISPLAYEXTPROC getPlatformDisplay = nullptr;
+    PFNEGLQUERYDEVICESEXTPROC queryDevices = nullptr;
+    PFNEGLQUERYDEVICESTRINGEXTPROC queryDeviceString = nullptr;
+
+    // False (with `why`) when libEGL cannot make platform displays at all.
+    bool init(std::string& why) {
+        quietEglLog();
+        extensions = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+        if (!extensions) {
+            why = "EGL: no client extensions (libEGL without EGL_EXT_client_extensions)";
+            return false;
+        }
+        // Through eglGetProcAddress, not libepoxy: epoxy's eglGetPlatformDisplay wrapper aborts
+        // when no display exists yet.
+        getPlatformDisplay =
+            reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
+        if (!getPlatformDisplay) {
+            why = "EGL: no eglGetPlatformDisplayEXT";
+            return false;
+        }
+        if (hasExtension(extensions, "EGL_EXT_platform_device") &&
+            (hasExtension(extensions, "EGL_EXT_device_enumeration") || hasExtension(extensions, "EGL_EXT_device_base"))) {
+            queryDevices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
+            queryDeviceString =
+                reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(eglGetProcAddress("eglQueryDeviceStringEXT"));
+        }
+        return true;
+    }
+
+    // The EGL devices in the order eglQueryDevicesEXT gives them (the indices of --device).
+    std::vector<EGLDeviceEXT> devices() const {
+        std::vector<EGLDeviceEXT> out;
+        EGLint count = 0;
+        if (queryDevices && queryDevices(0, nullptr, &count) && count > 0) {
+            out.resize(size_t(count));
+            if (!queryDevices(count, out.data(), &count)) count = 0;
+            out.resize(size_t(count));
+        }
+        return out;
+    }
+
+    bool isSoftware(EGLDeviceEXT dev) const {
+        return hasExtension(queryDeviceString ? queryDeviceString(dev, EGL_EXTENSIONS) : nullptr,
+                            "EGL_MESA_device_software");
+    }
+
+    std::string drmFile(EGLDeviceEXT dev) const {
+        const char* ext = queryDeviceString ? queryDeviceString(dev, EGL_EXTENSIONS) : nullptr;
+        if (!hasExtension(ext, "EGL_EXT_device_drm")) return "";
+        const char* file = queryDeviceString(dev, EGL_DRM_DEVICE_FILE_EXT);
+        return file ? file : "";
+    }
+};
+
+std::string lowered(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return s;
+}
+
 // GLFW reports errors through a callback without a user pointer; the last message is kept per
 // thread so the exception can quote it.
 thread_local std::string glfwLastError;
@@ -64,7 +134,7 @@ void onGlfwError(int code, const char* text) {
 } // namespace
 
 struct Context::Impl {
-    std::string backend, renderer, version, attempt;
+    std::string backend, vendor, renderer, version, attempt;
     EGLDisplay display = EGL_NO_DISPLAY;
     EGLContext context = EGL_NO_CONTEXT;
     EGLSurface surface = EGL_NO_SURFACE;
@@ -152,42 +222,18 @@ struct Context::Impl {
     // EGL without any window system. Order: hardware EGL devices (an NVIDIA GPU server), then
     // Mesa's surfaceless platform (llvmpipe or a DRI GPU), then software EGL devices.
     bool tryEgl(std::string& report) {
-        const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
-        if (!client) {
-            report += "EGL: no client extensions (libEGL without EGL_EXT_client_extensions); ";
+        EglClient egl;
+        std::string why;
+        if (!egl.init(why)) {
+            report += why + "; ";
             return false;
         }
-        // Through eglGetProcAddress, not libepoxy: epoxy's eglGetPlatformDisplay wrapper aborts
-        // when no display exists yet.
-        auto getPlatformDisplay =
-            reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
-        if (!getPlatformDisplay) {
-            report += "EGL: no eglGetPlatformDisplayEXT; ";
-            return false;
-        }
-        std::vector<EGLDeviceEXT> hardware, software;
-        if (hasExtension(client, "EGL_EXT_platform_device") &&
-            (hasExtension(client, "EGL_EXT_device_enumeration") || hasExtension(client, "EGL_EXT_device_base"))) {
-            auto queryDevices =
-                reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
-            auto queryDeviceString =
-                reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(eglGetProcAddress("eglQueryDeviceStringEXT"));
-            EGLint count = 0;
-            if (queryDevices && queryDevices(0, nullptr, &count) && count > 0) {
-                std::vector<EGLDeviceEXT> devices(static_cast<size_t>(count));
-                queryDevices(count, devices.data(), &count);
-                devices.resize(size_t(count));
-                for (EGLDeviceEXT dev : devices) {
-                    const char* ext = queryDeviceString ? queryDeviceString(dev, EGL_EXTENSIONS) : nullptr;
-                    (hasExtension(ext, "EGL_MESA_device_software") ? software : hardware).push_back(dev);
-                }
-            }
-        }
-        auto tryDevices = [&](const std::vector<EGLDeviceEXT>& devices, const char* kind) {
+        std::vector<EGLDeviceEXT> devices = egl.devices();
+        auto tryDevices = [&](bool software) {
             for (size_t i = 0; i < devices.size(); ++i) {
-                std::string why;
-                std::string name = std::string("EGL ") + kind + " device " + std::to_string(i);
-                if (tryEglDisplay(getPlatformDisplay(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr), why)) {
+                if (egl.isSoftware(devices[i]) != software) continue;
+                std::string name = deviceName(egl, devices, i);
+                if (tryEglDisplay(egl.getPlatformDisplay(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr), why)) {
                     attempt = name;
                     return true;
                 }
@@ -195,10 +241,9 @@ struct Context::Impl {
             }
             return false;
         };
-        if (tryDevices(hardware, "hardware")) return true;
-        if (hasExtension(client, "EGL_MESA_platform_surfaceless")) {
-            std::string why;
-            if (tryEglDisplay(getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr), why)) {
+        if (tryDevices(false)) return true;
+        if (hasExtension(egl.extensions, "EGL_MESA_platform_surfaceless")) {
+            if (tryEglDisplay(egl.getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr), why)) {
                 attempt = "EGL surfaceless (Mesa)";
                 return true;
             }
@@ -206,9 +251,31 @@ struct Context::Impl {
         } else {
             report += "EGL: no EGL_MESA_platform_surfaceless; ";
         }
-        if (tryDevices(software, "software")) return true;
-        if (hardware.empty() && software.empty()) report += "EGL: no EGL devices; ";
+        if (tryDevices(true)) return true;
+        if (devices.empty()) report += "EGL: no EGL devices; ";
         return false;
+    }
+
+    // "EGL device 1 (hardware, /dev/dri/renderD128)": the index --device and --list-devices use.
+    static std::string deviceName(const EglClient& egl, const std::vector<EGLDeviceEXT>& devices, size_t i) {
+        std::string drm = egl.drmFile(devices[i]);
+        return "EGL device " + std::to_string(i) + " (" + (egl.isSoftware(devices[i]) ? "software" : "hardware") +
+               (drm.empty() ? "" : ", " + drm) + ")";
+    }
+
+    // The one EGL device `spec` names (an index or a name, see selectEglDevice); exit 2 when it
+    // names none, exit 3 when that device gives no context.
+    void useEglDevice(const std::string& spec) {
+        EglClient egl;
+        std::string why;
+        if (!egl.init(why)) core::failEnvironment("--device " + spec + ": " + why);
+        std::vector<EGLDeviceEXT> devices = egl.devices();
+        size_t i = selectEglDevice(spec, listEglDevices());
+        if (i >= devices.size()) core::failEnvironment("--device " + spec + ": the EGL devices changed while listed");
+        std::string name = deviceName(egl, devices, i);
+        if (!tryEglDisplay(egl.getPlatformDisplay(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr), why))
+            core::failEnvironment("--device " + spec + ": " + name + " gives no OpenGL 3.3 core context: " + why);
+        attempt = name;
     }
 
     bool tryGlfw(std::string& report) {
@@ -250,7 +317,71 @@ struct Context::Impl {
     }
 };
 
-Context::Context(Backend backend) : impl_(std::make_unique<Impl>()) {
+std::vector<EglDevice> listEglDevices() {
+    EglClient egl;
+    std::string why;
+    if (!egl.init(why)) core::failEnvironment(why);
+    if (!egl.queryDevices)
+        core::failEnvironment("this libEGL cannot list devices (no EGL_EXT_device_enumeration and "
+                              "EGL_EXT_platform_device)");
+    std::vector<EGLDeviceEXT> devices = egl.devices();
+    std::vector<EglDevice> out;
+    for (size_t i = 0; i < devices.size(); ++i) {
+        EglDevice d;
+        d.index = int(i);
+        d.software = egl.isSoftware(devices[i]);
+        d.drmFile = egl.drmFile(devices[i]);
+        Context::Impl probe;
+        if (probe.tryEglDisplay(egl.getPlatformDisplay(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr), why)) {
+            d.vendor = reinterpret_cast<const char*>(glGetString(GL_VENDOR));
+            d.renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+            d.version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+            probe.releaseEgl();
+        } else {
+            d.problem = why;
+        }
+        out.push_back(d);
+    }
+    return out;
+}
+
+size_t selectEglDevice(const std::string& spec, const std::vector<EglDevice>& devices) {
+    auto listing = [&] {
+        std::string s = std::to_string(devices.size()) + " EGL device" + (devices.size() == 1 ? "" : "s");
+        for (const EglDevice& d : devices)
+            s += (&d == &devices.front() ? ": " : ", ") + std::to_string(d.index) + " " +
+                 (d.renderer.empty() ? (d.software ? "software" : "hardware") : d.renderer);
+        return s + "; shadediff raster --list-devices shows them";
+    };
+    if (spec.empty()) core::fail("--device: empty (give an index or a name; " + listing() + ")");
+    bool digits = std::all_of(spec.begin(), spec.end(), [](unsigned char c) { return std::isdigit(c); });
+    if (digits) {
+        if (spec.size() > 9 || size_t(std::stoul(spec)) >= devices.size())
+            core::fail("--device " + spec + ": no such EGL device (" + listing() + ")");
+        return size_t(std::stoul(spec));
+    }
+    std::vector<size_t> hits;
+    const std::string want = lowered(spec);
+    for (size_t i = 0; i < devices.size(); ++i) {
+        const EglDevice& d = devices[i];
+        if (d.drmFile == spec || (!d.renderer.empty() && lowered(d.renderer).find(want) != std::string::npos))
+            hits.push_back(i);
+    }
+    if (hits.empty()) core::fail("--device '" + spec + "': no EGL device has that name (" + listing() + ")");
+    if (hits.size() > 1)
+        core::fail("--device '" + spec + "': names " + std::to_string(hits.size()) + " EGL devices; give an index (" +
+                   listing() + ")");
+    return hits.front();
+}
+
+Context::Context(Backend backend, const std::string& eglDevice) : impl_(std::make_unique<Impl>()) {
+    if (!eglDevice.empty()) {
+        if (backend == Backend::Glfw) core::fail("--device " + eglDevice + " picks an EGL device: it needs --backend egl");
+        impl_->useEglDevice(eglDevice);
+        impl_->backend = "egl";
+        finishSetUp();
+        return;
+    }
     const char* display = std::getenv("DISPLAY");
     bool haveDisplay = display && *display;
     std::vector<Backend> order;
@@ -279,7 +410,12 @@ Context::Context(Backend backend) : impl_(std::make_unique<Impl>()) {
                               "(apt-get install libegl-mesa0 libgl1-mesa-dri), or run under a display "
                               "(xvfb-run -a shadediff ... --backend glfw)");
     }
+    finishSetUp();
+}
+
+void Context::finishSetUp() {
     detail::pinDriverModulesForSanitizers();
+    impl_->vendor = reinterpret_cast<const char*>(glGetString(GL_VENDOR));
     impl_->renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     impl_->version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
 }
@@ -290,6 +426,7 @@ Context::~Context() {
 }
 
 const std::string& Context::backend() const { return impl_->backend; }
+const std::string& Context::vendor() const { return impl_->vendor; }
 const std::string& Context::renderer() const { return impl_->renderer; }
 const std::string& Context::version() const { return impl_->version; }
 const std::string& Context::attempt() const { return impl_->attempt; }

@@ -35,12 +35,11 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
                    ": width and height must be at least 1");
 
     auto t0 = std::chrono::steady_clock::now();
-    Context context(options.backend);
+    Context context(options.backend, options.device);
     double contextSeconds = secondsSince(t0);
     if (options.verbose)
-        std::fprintf(stderr, "shadediff: raster: %s via %s: GL_RENDERER %s, GL_VERSION %s\n",
-                     context.backend().c_str(), context.attempt().c_str(), context.renderer().c_str(),
-                     context.version().c_str());
+        std::fprintf(stderr, "shadediff: raster: %s via %s: %s\n", context.backend().c_str(), context.attempt().c_str(),
+                     driverText(context.vendor(), context.renderer(), context.version()).c_str());
 
     t0 = std::chrono::steady_clock::now();
     SceneRenderer renderer(scene, scene.width, scene.height, options.msaa);
@@ -62,6 +61,8 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
 
     if (stats) {
         stats->backend = context.backend();
+        stats->attempt = context.attempt();
+        stats->vendor = context.vendor();
         stats->renderer = context.renderer();
         stats->version = context.version();
         stats->contextSeconds = contextSeconds;
@@ -72,9 +73,14 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
     return frame;
 }
 
-bool available(Backend backend, std::string* why) {
+std::string driverText(const std::string& vendor, const std::string& renderer, const std::string& version) {
+    return "GL_VENDOR " + vendor + ", GL_RENDERER " + renderer + ", GL_VERSION " + version;
+}
+
+bool available(Backend backend, std::string* why, std::string* driver) {
     try {
         Context context(backend);
+        if (driver) *driver = driverText(context.vendor(), context.renderer(), context.version());
         return true;
     } catch (const core::Error& e) {
         if (why) *why = e.what();

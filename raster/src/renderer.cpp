@@ -13,6 +13,8 @@
 
 #include <glm/gtc/type_ptr.hpp>
 
+#include <unistd.h>
+
 #include "core/error.h"
 #include "shader_sources.h"
 
@@ -31,18 +33,28 @@ struct LayerFormat {
     GLenum format;
     GLenum type;
     int channels;
+    int bytes; // per pixel and sample
 };
 // Attachment order = gl::Layer = the fragment outputs' locations in surface.frag.
 constexpr std::array<LayerFormat, kLayerCount> kLayerFormats = {{
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // color
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // ambient
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // diffuse
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // specular
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // emission
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // normal xyz, depth w
-    {GL_RG32F, GL_RG, GL_FLOAT, 2},              // uv
-    {GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, 1}, // object id
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // color
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // ambient
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // diffuse
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // specular
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // emission
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // normal xyz, depth w
+    {GL_RG32F, GL_RG, GL_FLOAT, 2, 8},               // uv
+    {GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, 1, 4}, // object id
 }};
+constexpr int kDepthBytes = 4;
+constexpr std::array<const char*, kLayerCount> kLayerNames = {"color", "ambient", "diffuse", "specular",
+                                                              "emission", "normal and depth", "uv", "object id"}; // GL_DEPTH_COMPONENT32F
+
+std::string gibibytes(double bytes) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1u << 30));
+    return buf;
+}
 
 GLint glInteger(GLenum name) {
     GLint v = 0;
@@ -400,6 +412,26 @@ struct SceneRenderer::Impl {
         }
     }
 
+    // After one render-target allocation: GL_OUT_OF_MEMORY (or any other error) is exit 3 naming
+    // the size, instead of the "incomplete framebuffer" it would otherwise turn into.
+    void checkAllocation(const char* what, int samples) const {
+        GLenum e = glGetError();
+        if (e == GL_NO_ERROR) return;
+        double total = double(kDepthBytes);
+        for (const LayerFormat& f : kLayerFormats) total += f.bytes;
+        total *= double(width) * double(height) * double(std::max(samples, 1));
+        char code[48];
+        std::snprintf(code, sizeof code, e == GL_OUT_OF_MEMORY ? "GL_OUT_OF_MEMORY" : "GL error 0x%04X", unsigned(e));
+        // Built by appending (GCC 12's -Wrestrict misfires on a chain of temporaries here).
+        std::string msg = "the GL driver cannot allocate the ";
+        msg.append(std::to_string(width)).append("x").append(std::to_string(height));
+        if (samples > 1) msg.append(" ").append(std::to_string(samples)).append("-sample");
+        msg.append(" render targets (").append(what).append(": ").append(code);
+        msg.append("; all eight layers and depth take ").append(gibibytes(total));
+        msg.append("): use a smaller --width/--height");
+        core::failEnvironment(msg);
+    }
+
     void makeTargets(int w, int h) {
         GLint maxRb = glInteger(GL_MAX_RENDERBUFFER_SIZE), maxTex = glInteger(GL_MAX_TEXTURE_SIZE);
         GLint viewport[2] = {0, 0};
@@ -410,6 +442,8 @@ struct SceneRenderer::Impl {
                        " is outside what this GL implementation renders (1 to " + std::to_string(limit) +
                        " pixels a side)");
         releaseTargets();
+        while (glGetError() != GL_NO_ERROR) {
+        } // only the errors of these allocations count below
         width = w;
         height = h;
         std::array<GLenum, kLayerCount> attachments;
@@ -422,6 +456,7 @@ struct SceneRenderer::Impl {
             const LayerFormat& f = kLayerFormats[size_t(i)];
             glBindTexture(GL_TEXTURE_2D, layers[size_t(i)]);
             glTexImage2D(GL_TEXTURE_2D, 0, GLint(f.internal), w, h, 0, f.format, f.type, nullptr);
+            checkAllocation(kLayerNames[size_t(i)], 1);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
@@ -430,6 +465,7 @@ struct SceneRenderer::Impl {
         glGenRenderbuffers(1, &depth);
         glBindRenderbuffer(GL_RENDERBUFFER, depth);
         glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+        checkAllocation("depth", 1);
         glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
         glDrawBuffers(kLayerCount, attachments.data());
         checkComplete("single-sample");
@@ -441,11 +477,13 @@ struct SceneRenderer::Impl {
             for (int i = 0; i < kLayerCount; ++i) {
                 glBindRenderbuffer(GL_RENDERBUFFER, msLayers[size_t(i)]);
                 glRenderbufferStorageMultisample(GL_RENDERBUFFER, msaa, kLayerFormats[size_t(i)].internal, w, h);
+                checkAllocation(kLayerNames[size_t(i)], msaa);
                 glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachments[size_t(i)], GL_RENDERBUFFER, msLayers[size_t(i)]);
             }
             glGenRenderbuffers(1, &msDepth);
             glBindRenderbuffer(GL_RENDERBUFFER, msDepth);
             glRenderbufferStorageMultisample(GL_RENDERBUFFER, msaa, GL_DEPTH_COMPONENT32F, w, h);
+            checkAllocation("depth", msaa);
             glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msDepth);
             glDrawBuffers(kLayerCount, attachments.data());
             checkComplete("multisampled");
@@ -539,6 +577,16 @@ struct SceneRenderer::Impl {
     }
 
     core::Frame readback() const {
+        // The frame's layers and one read buffer live in host memory at once: refuse a size the
+        // machine cannot hold (exit 3) before allocating, rather than be killed part-way.
+        double need = double(width) * double(height) *
+                      double(sizeof(glm::vec4) * 2 + sizeof(glm::vec3) * 5 + sizeof(float) + sizeof(uint32_t) +
+                             sizeof(glm::vec2));
+        double have = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGE_SIZE));
+        if (have > 0 && need > have)
+            core::failEnvironment("reading back the " + std::to_string(width) + "x" + std::to_string(height) +
+                                  " frame needs " + gibibytes(need) + " of memory; this machine has " +
+                                  gibibytes(have) + ": use a smaller --width/--height");
         core::Frame frame;
         frame.width = width;
         frame.height = height;

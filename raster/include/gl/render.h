@@ -14,12 +14,15 @@ Backend parseBackend(const std::string& name); // "auto" | "egl" | "glfw"; throw
 struct RenderOptions {
     core::ShadingMode shading = core::ShadingMode::Phong; // Exact is refused (exit 2)
     Backend backend = Backend::Auto;
+    std::string device;   // non-empty: this EGL device only (an index or name, gl::selectEglDevice)
     int msaa = 1;         // samples per pixel (1: one sample at the pixel centre)
-    bool verbose = false; // print the GL renderer and version on stderr
+    bool verbose = false; // print the backend, device and driver (driverText) on stderr
 };
 
 struct RenderStats {
     std::string backend;        // "egl" or "glfw"
+    std::string attempt;        // which EGL platform or device, or GLFW, in words
+    std::string vendor;         // GL_VENDOR
     std::string renderer;       // GL_RENDERER
     std::string version;        // GL_VERSION
     double contextSeconds = 0;  // context creation
@@ -33,7 +36,11 @@ struct RenderStats {
 core::Frame render(const core::Scene& scene, const RenderOptions& options, RenderStats* stats = nullptr);
 
 // True when a GL 3.3 context can be made with `backend` (for diff's fallback to the ray twins);
-// on false, `why` holds the reason.
-bool available(Backend backend, std::string* why = nullptr);
+// on false, `why` holds the reason; on true, `driver` gets its driverText.
+bool available(Backend backend, std::string* why = nullptr, std::string* driver = nullptr);
+
+// "GL_VENDOR v, GL_RENDERER r, GL_VERSION s": how `raster --verbose` and the diff report name the
+// driver that drew.
+std::string driverText(const std::string& vendor, const std::string& renderer, const std::string& version);
 
 } // namespace gl
