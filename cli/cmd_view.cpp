@@ -37,6 +37,8 @@ int runView(const ViewArgs& a) {
         core::checkNotOverwritingInput(options.screenshot, {a.scene});
     }
     core::Scene scene = core::loadScene(a.scene);
+    // Every file the scene read (textures, OBJ, MTL), also through a link: before any window opens.
+    if (!a.screenshot.empty()) core::checkNotOverwritingInput(options.screenshot, scene.inputs);
     gl::runViewer(scene, options);
     return core::kExitOk;
 }

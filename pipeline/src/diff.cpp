@@ -93,7 +93,7 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
     result.height = scene.height;
     std::string why;
     try {
-        result.rasterAvailable = gl::available(options.backend, &why);
+        result.rasterAvailable = gl::available(options.backend, &why, &result.glDriver);
     } catch (const core::Error& e) {
         result.rasterAvailable = false;
         why = e.what();
@@ -207,7 +207,8 @@ std::string entryBase(const DiffEntry& e) { return e.test + "-vs-" + e.against; 
 std::string diffSummary(const DiffResult& result) {
     std::ostringstream out;
     out << "scene " << result.scene << ", " << result.width << " x " << result.height << ", tests by "
-        << (result.rasterAvailable ? "the rasterizer" : "the ray caster (no GL context: " + result.fallbackReason + ")")
+        << (result.rasterAvailable ? "the rasterizer (" + result.glDriver + ")"
+                                   : "the ray caster (no GL context: " + result.fallbackReason + ")")
         << "\n";
     out << pad("test", 15) << pad("against", 10) << pad("mae", 9) << pad("rmse", 9) << pad("psnr", 7)
         << pad("max_abs", 8) << pad("ssim", 7) << pad("flip", 7) << pad("spec_loss", 9) << pad("diff_loss", 9)
@@ -276,6 +277,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
                           {"width", result.width},
                           {"height", result.height},
                           {"raster_available", result.rasterAvailable},
+                          {"gl_driver", result.glDriver},
                           {"fallback_reason", result.fallbackReason},
                           {"renders", renders},
                           {"comparisons", comparisons}};
@@ -300,6 +302,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     h << "<h1>shadediff diff</h1>\n<p>Scene <code>" << htmlEscape(result.scene) << "</code>, " << w << " x " << hh
       << " pixels. Reference: the ray caster, <code>exact</code> shading. Tests: "
       << (result.rasterAvailable ? "the OpenGL rasterizer." : "the ray caster's twins of the raster modes.") << "</p>\n";
+    if (result.rasterAvailable) h << "<p>GL driver: <code>" << htmlEscape(result.glDriver) << "</code></p>\n";
     if (!result.rasterAvailable)
         h << "<p class=\"note\">No OpenGL context could be made (" << htmlEscape(result.fallbackReason)
           << "): the phong, gouraud and flat images come from the ray caster.</p>\n";

@@ -265,6 +265,9 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             std::filesystem::path file = options.screenshot.empty()
                                              ? std::filesystem::path("shadediff-view-" + std::to_string(screenshots) + ".png")
                                              : options.screenshot;
+            // --screenshot was checked before the window opened; key S's names are checked here
+            // (the same rule). core::writeImage writes a temporary file and renames it into place.
+            core::checkNotOverwritingInput(file, scene.inputs);
             core::writeImage(grabBackBuffer(renderer.width(), renderer.height()), file);
             std::fprintf(stderr, "shadediff: view: saved %s\n", file.string().c_str());
             ++screenshots;

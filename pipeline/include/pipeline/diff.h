@@ -48,6 +48,7 @@ struct DiffResult {
     int height = 0;
     bool rasterAvailable = true;     // false: the ray caster's twins were used
     std::string fallbackReason;      // why no GL context (when rasterAvailable is false)
+    std::string glDriver;            // gl::driverText of the GL driver that drew (when rasterAvailable)
     std::vector<Render> renders;     // reference first
     std::vector<DiffEntry> entries;
     std::filesystem::path html, json; // written files (empty when writeFiles is false)
