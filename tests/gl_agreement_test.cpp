@@ -27,7 +27,7 @@ Pair renderBoth(const core::Scene& scene, core::ShadingMode mode) {
     gl::RenderOptions go;
     go.shading = mode;
     go.backend = gl::Backend::Egl;
-    return {rt::render(scene, ro), gl::render(scene, go)};
+    return {rt::render(scene, ro), gltest::render(scene, go)};
 }
 
 void expectAgreement(const core::Scene& scene, core::ShadingMode mode, const char* what) {
@@ -109,8 +109,8 @@ TEST(GlAgreement, ManyLightsMatchRay) {
     expectAgreement(s, core::ShadingMode::Phong, "500 lights");
     gl::RenderOptions go;
     go.backend = gl::Backend::Egl;
-    core::Frame few = gl::render(gltest::allLights(128, 96), go);
-    core::Frame many = gl::render(s, go);
+    core::Frame few = gltest::render(gltest::allLights(128, 96), go);
+    core::Frame many = gltest::render(s, go);
     std::vector<char> mask = interiorMask(few, many);
     EXPECT_GT(compareRgb(few.diffuse, many.diffuse, mask).maxAbs, 0.01); // the extra lights count
 }
@@ -150,11 +150,11 @@ TEST(GlAgreement, PhongAndGouraudDifferOnShininess) {
     gl::RenderOptions go;
     go.backend = gl::Backend::Egl;
     go.shading = core::ShadingMode::Phong;
-    core::Frame phong = gl::render(s, go);
+    core::Frame phong = gltest::render(s, go);
     go.shading = core::ShadingMode::Gouraud;
-    core::Frame gouraud = gl::render(s, go);
+    core::Frame gouraud = gltest::render(s, go);
     go.shading = core::ShadingMode::Flat;
-    core::Frame flat = gl::render(s, go);
+    core::Frame flat = gltest::render(s, go);
     std::vector<char> mask = interiorMask(phong, gouraud);
     auto pg = compareRgb(phong.color, gouraud.color, mask);
     EXPECT_GT(pg.maxAbs, 0.1) << describe(pg, s.width);

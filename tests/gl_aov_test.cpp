@@ -4,22 +4,18 @@
 #include <cmath>
 
 #include "gl/render.h"
+#include "gl_driver_probe.h"
 #include "gl_test_support.h"
 
 namespace {
 
-gl::RenderOptions egl(core::ShadingMode mode) {
-    gl::RenderOptions o;
-    o.shading = mode;
-    o.backend = gl::Backend::Egl;
-    return o;
-}
+gl::RenderOptions egl(core::ShadingMode mode) { return gltest::driverOptions(mode); }
 
 TEST(GlAov, ComponentsAddUpToTotal) {
     core::Scene s = gltest::allLights();
     s.materials[0].emission = {0.05f, 0.02f, 0.0f}; // every component non-zero somewhere
     for (auto mode : {core::ShadingMode::Phong, core::ShadingMode::Gouraud, core::ShadingMode::Flat}) {
-        core::Frame f = gl::render(s, egl(mode));
+        core::Frame f = gltest::render(s, egl(mode));
         size_t lit[4] = {0, 0, 0, 0};
         for (size_t i = 0; i < f.pixelCount(); ++i) {
             if (f.object[i] == 0) continue; // background: the total is the background colour
@@ -40,7 +36,7 @@ TEST(GlAov, ComponentsAddUpToTotal) {
 TEST(GlAov, BackgroundPixels) {
     core::Scene s = gltest::allLights();
     s.camera.target = {0, 6, 0}; // looking over the sphere: the top rows see nothing
-    core::Frame f = gl::render(s, egl(core::ShadingMode::Phong));
+    core::Frame f = gltest::render(s, egl(core::ShadingMode::Phong));
     size_t background = 0;
     for (size_t i = 0; i < f.pixelCount(); ++i) {
         if (f.object[i] != 0) {
@@ -78,7 +74,7 @@ TEST(GlAov, QuadFacingTheCameraHasClosedFormLayers) {
     s.objects = {quad};
     s.lights = {gltest::ambientLight(glm::vec3(0.5f))};
     for (auto mode : {core::ShadingMode::Phong, core::ShadingMode::Flat, core::ShadingMode::Gouraud}) {
-        core::Frame f = gl::render(s, egl(mode));
+        core::Frame f = gltest::render(s, egl(mode));
         // The quad spans x, y in [-1, 1] at depth 2: NDC +-1 / (2 tan 30 deg * aspect...) -> pixels.
         double halfH = 2.0 * std::tan(glm::radians(30.0)), halfW = halfH * 128.0 / 96.0;
         size_t inside = 0;
@@ -104,7 +100,7 @@ TEST(GlAov, QuadFacingTheCameraHasClosedFormLayers) {
     // From behind (eye at z = -4 looking at +z): back faces, shaded with the flipped normal.
     s.camera.eye = {0, 0, -4};
     s.camera.target = {0, 0, 0};
-    core::Frame back = gl::render(s, egl(core::ShadingMode::Phong));
+    core::Frame back = gltest::render(s, egl(core::ShadingMode::Phong));
     size_t centre = size_t(back.height / 2) * back.width + back.width / 2;
     EXPECT_EQ(back.object[centre], 1u);
     EXPECT_NEAR(back.normal[centre].z, -1.0f, 1e-6f);
@@ -112,7 +108,7 @@ TEST(GlAov, QuadFacingTheCameraHasClosedFormLayers) {
 }
 
 // One object with two materials on alternate triangles: one draw per material, and the flat
-// face normals still belong to the right triangles (gl_PrimitiveID restarts per draw).
+// face normals still belong to the right triangles (the unindexed flat arrays follow the draws).
 TEST(GlAov, PerTriangleMaterialsAndFaceNormals) {
     core::Scene s;
     s.width = 96;
@@ -139,7 +135,7 @@ TEST(GlAov, PerTriangleMaterialsAndFaceNormals) {
     core::computeFaceNormals(m);
     s.objects = {fan};
     s.lights = {gltest::ambientLight(glm::vec3(1))};
-    core::Frame f = gl::render(s, egl(core::ShadingMode::Flat));
+    core::Frame f = gltest::render(s, egl(core::ShadingMode::Flat));
     int hits[8] = {};
     for (int y = 0; y < f.height; ++y)
         for (int x = 0; x < f.width; ++x) {
@@ -163,9 +159,24 @@ TEST(GlAov, PerTriangleMaterialsAndFaceNormals) {
 TEST(GlAov, MultisamplingSmoothsEdgesAndKeepsIds) {
     core::Scene s = gltest::allLights(128, 96);
     gl::RenderOptions o = egl(core::ShadingMode::Phong);
-    core::Frame one = gl::render(s, o);
+    core::Frame one = gltest::render(s, o);
     o.msaa = 4;
-    core::Frame four = gl::render(s, o);
+    // The float layers and the integer ids share one multisampled framebuffer, so the sample count
+    // is bounded by GL_MAX_SAMPLES and GL_MAX_INTEGER_SAMPLES. A driver with fewer than 4 (softpipe
+    // has 1, under GL 3.3's minimum of 4 for GL_MAX_SAMPLES) must refuse --msaa 4 in one line.
+    const int samples = gltest::maxSamples();
+    if (samples < 4) {
+        try {
+            gltest::render(s, o);
+            FAIL() << "--msaa 4 accepted by a driver with " << samples << " samples";
+        } catch (const core::Error& e) {
+            EXPECT_EQ(e.exitCode(), core::kExitBadInput) << e.what();
+            EXPECT_NE(std::string(e.what()).find("at most " + std::to_string(samples) + " samples"), std::string::npos)
+                << e.what();
+        }
+        return;
+    }
+    core::Frame four = gltest::render(s, o);
     size_t partial = 0;
     for (size_t i = 0; i < four.pixelCount(); ++i) {
         partial += four.color[i].a > 0.0f && four.color[i].a < 1.0f; // coverage blended on edges
@@ -181,7 +192,7 @@ TEST(GlAov, RejectsBadOptionsWithExit2) {
     core::Scene s = gltest::allLights(32, 24);
     gl::RenderOptions o = egl(core::ShadingMode::Exact);
     try {
-        gl::render(s, o);
+        gltest::render(s, o);
         FAIL() << "exact accepted";
     } catch (const core::Error& e) {
         EXPECT_EQ(e.exitCode(), core::kExitBadInput);
@@ -189,9 +200,9 @@ TEST(GlAov, RejectsBadOptionsWithExit2) {
     }
     o = egl(core::ShadingMode::Phong);
     o.msaa = 0;
-    EXPECT_THROW(gl::render(s, o), core::Error);
+    EXPECT_THROW(gltest::render(s, o), core::Error);
     o.msaa = 1000;
-    EXPECT_THROW(gl::render(s, o), core::Error);
+    EXPECT_THROW(gltest::render(s, o), core::Error);
 }
 
 } // namespace

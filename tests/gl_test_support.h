@@ -1,7 +1,14 @@
 #pragma once
 // Shared by the gl_* tests: the scenes they render, the "interior" mask, error metrics over it,
-// and running the shadediff executable. Every GL test gets Mesa llvmpipe through EGL; when no
-// context can be made the test fails with gl::Context's message (it never skips).
+// rendering through the driver under test, and running the shadediff executable. Every GL test
+// draws through EGL (Mesa llvmpipe on CI; softpipe in the ".softpipe" runs of tests/gl_drivers.cmake);
+// when no context can be made the test fails with gl::Context's message (it never skips).
+//
+// The driver under test, from the environment (docs/cli.md, "The agreement suite on your driver"):
+//   SHADEDIFF_TEST_EGL_DEVICE    draw on this EGL device (an index or name, as raster --device)
+//   SHADEDIFF_TEST_GL_RENDERER   every render must come from a driver whose GL_RENDERER contains
+//                                this text (default: GALLIUM_DRIVER's value, when that is set), so
+//                                a driver choice the GL library ignored fails the test
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -23,12 +30,49 @@
 #include "core/image.h"
 #include "core/scene.h"
 #include "core/shapes.h"
+#include "gl/render.h"
 
 namespace gltest {
 
 // Small images keep CI fast (the bound: 256x192).
 inline constexpr int kWidth = 256;
 inline constexpr int kHeight = 192;
+
+inline std::string envOr(const char* name, const std::string& fallback = "") {
+    const char* v = std::getenv(name);
+    return v ? std::string(v) : fallback;
+}
+
+// Options for the driver under test: EGL, on SHADEDIFF_TEST_EGL_DEVICE when set.
+inline gl::RenderOptions driverOptions(core::ShadingMode mode = core::ShadingMode::Phong) {
+    gl::RenderOptions o;
+    o.shading = mode;
+    o.backend = gl::Backend::Egl;
+    o.device = envOr("SHADEDIFF_TEST_EGL_DEVICE");
+    return o;
+}
+
+// Checks that a render came from the driver SHADEDIFF_TEST_GL_RENDERER names (when set).
+inline void expectDriver(const gl::RenderStats& stats) {
+    std::string want = envOr("SHADEDIFF_TEST_GL_RENDERER", envOr("GALLIUM_DRIVER"));
+    if (!want.empty()) {
+        EXPECT_NE(stats.renderer.find(want), std::string::npos)
+            << "SHADEDIFF_TEST_GL_RENDERER asks for '" << want << "' but GL_RENDERER is '" << stats.renderer
+            << "' (was GALLIUM_DRIVER or the device choice ignored?)";
+    }
+}
+
+// gl::render through the driver under test (backend and device taken from driverOptions when
+// `o` leaves them at their defaults), checked with expectDriver.
+inline core::Frame render(const core::Scene& scene, gl::RenderOptions o, gl::RenderStats* statsOut = nullptr) {
+    if (o.backend == gl::Backend::Auto) o.backend = gl::Backend::Egl;
+    if (o.device.empty()) o.device = envOr("SHADEDIFF_TEST_EGL_DEVICE");
+    gl::RenderStats stats;
+    core::Frame f = gl::render(scene, o, &stats);
+    expectDriver(stats);
+    if (statsOut) *statsOut = stats;
+    return f;
+}
 
 inline core::Scene loadAt(const std::string& name, int width = kWidth, int height = kHeight) {
     core::Scene s = core::loadScene(std::filesystem::path(SHADEDIFF_SCENES) / name);

@@ -83,7 +83,7 @@ TEST_P(GlTexture, MatchesRayCasterSampler) {
     go.shading = core::ShadingMode::Phong;
     go.backend = gl::Backend::Egl;
     core::Frame ray = rt::render(s, ro);
-    core::Frame raster = gl::render(s, go);
+    core::Frame raster = gltest::render(s, go);
     std::vector<char> mask = gltest::interiorMask(ray, raster);
 
     // The view must hold both regimes: texel footprints below and above one pixel, from the uv
