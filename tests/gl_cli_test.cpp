@@ -2,6 +2,7 @@
 // without DISPLAY (GLFW on an Xvfb server that xvfb-run starts for the test), the viewer's window,
 // and bad input (exit 2 or 3, one line, no file left behind).
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "core/image.h"
@@ -160,6 +161,147 @@ TEST(GlCli, BadInputIsOneLineAndLeavesNoFile) {
     size_t files = 0;
     for (auto& e : std::filesystem::directory_iterator(dir.path)) files += e.path().filename() != "scene.json";
     EXPECT_EQ(files, 0u) << "a temporary or partial file was left behind";
+}
+
+// EGL devices: the list names each device and its driver; an index or a name picks one (what
+// --verbose then names); a bad index or name is exit 2 in one line, and so is --device with GLFW.
+TEST(GlCli, EglDevicesAreListedAndPicked) {
+    gltest::TempDir dir("gl_cli_device");
+    auto scene = writeScene(dir);
+    std::string out;
+    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster --list-devices", &out), 0) << out;
+    // Here: Mesa's one software device.
+    EXPECT_EQ(out.rfind("1 EGL device\n", 0), 0u) << out;
+    EXPECT_NE(out.find("0  software  -  GL_VENDOR "), std::string::npos) << out;
+    EXPECT_NE(out.find("GL_RENDERER llvmpipe"), std::string::npos) << out;
+    for (const char* pick : {"0", "LLVMpipe"}) { // an index, a name in any case
+        ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "d.exr") +
+                                         " --device " + pick + " --verbose",
+                                     &out),
+                  0)
+            << pick << ": " << out;
+        EXPECT_NE(out.find("raster: egl via EGL device 0 (software): GL_VENDOR "), std::string::npos) << out;
+        EXPECT_NE(out.find("GL_RENDERER llvmpipe"), std::string::npos) << out;
+        EXPECT_NE(out.find("GL_VERSION "), std::string::npos) << out;
+    }
+    struct Case {
+        std::string args;
+        std::string says;
+    };
+    const Case cases[] = {
+        {"--device 1", "--device 1: no such EGL device (1 EGL device: 0 llvmpipe"},
+        {"--device 99999999999", "no such EGL device"},
+        {"--device nvidia", "no EGL device has that name"},
+        {"--device ''", "--device: empty"},
+        {"--device 0 --backend glfw", "needs --backend egl"},
+    };
+    for (const Case& c : cases) {
+        int rc = gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "x.exr") +
+                                        " " + c.args,
+                                    &out);
+        EXPECT_EQ(rc, 2) << c.args << ": " << out;
+        EXPECT_EQ(lineCount(out), 1u) << c.args << ": " << out;
+        EXPECT_NE(out.find(c.says), std::string::npos) << c.args << ": " << out;
+        EXPECT_FALSE(std::filesystem::exists(dir / "x.exr")) << c.args;
+    }
+}
+
+// A render target the driver cannot allocate (16384 x 16384: llvmpipe refuses a texture over
+// 1 GiB, without allocating it) is exit 3 naming GL_OUT_OF_MEMORY and the size.
+TEST(GlCli, RenderTargetsTooLargeAreOutOfMemoryNotIncomplete) {
+    gltest::TempDir dir("gl_cli_oom");
+    auto scene = writeScene(dir);
+    std::string out;
+    EXPECT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "big.exr") +
+                                     " --width 16384 --height 16384",
+                                 &out),
+              3)
+        << out;
+    EXPECT_EQ(lineCount(out), 1u) << out;
+    EXPECT_NE(out.find("16384x16384 render targets"), std::string::npos) << out;
+    EXPECT_NE(out.find("GL_OUT_OF_MEMORY"), std::string::npos) << out;
+    EXPECT_EQ(out.find("cannot render into"), std::string::npos) << out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "big.exr"));
+}
+
+// A broken driver path: libEGL's own warnings stay off stderr, which holds our one line (exit 3);
+// with EGL_LOG_LEVEL set by the user, libEGL speaks again.
+TEST(GlCli, BrokenDriverPathIsOneLine) {
+    gltest::TempDir dir("gl_cli_drivers");
+    auto scene = writeScene(dir);
+    for (const char* env : {"LIBGL_DRIVERS_PATH=/nonexistent", "LIBGL_DRIVERS_PATH=/nonexistent GALLIUM_DRIVER=softpipe"}) {
+        for (const char* args : {"--backend egl", "--backend auto", "--device 0"}) {
+            std::string out;
+            EXPECT_EQ(gltest::runCommand("env -u DISPLAY -u EGL_LOG_LEVEL " + std::string(env) + " " + q(kExe) +
+                                             " raster " + q(scene) + " -o " + q(dir / "x.exr") + " " + args,
+                                         &out),
+                      3)
+                << env << " " << args << ": " << out;
+            EXPECT_EQ(lineCount(out), 1u) << env << " " << args << ": " << out;
+            EXPECT_EQ(out.rfind("shadediff: error: ", 0), 0u) << out;
+            EXPECT_EQ(out.find("libEGL"), std::string::npos) << out;
+        }
+    }
+    std::string out;
+    EXPECT_EQ(gltest::runCommand("env -u DISPLAY EGL_LOG_LEVEL=warning LIBGL_DRIVERS_PATH=/nonexistent " + q(kExe) +
+                                     " raster " + q(scene) + " -o " + q(dir / "x.exr") + " --backend egl",
+                                 &out),
+              3)
+        << out;
+    EXPECT_NE(out.find("libEGL warning"), std::string::npos) << "the user's EGL_LOG_LEVEL is kept: " << out;
+}
+
+// view --screenshot never writes over a file the scene read (a texture here), directly or
+// through a link: exit 2 naming it, before any window opens (no display needed to refuse).
+TEST(GlCli, ViewScreenshotNeverOverwritesAnInput) {
+    gltest::TempDir dir("gl_cli_view_inputs");
+    std::filesystem::copy_file(std::filesystem::path(SHADEDIFF_SCENES) / "textures" / "crate.png", dir / "tex.png");
+    auto scene = dir / "scene.json";
+    std::ofstream(scene) << R"({
+  "image": { "width": 32, "height": 24 },
+  "camera": { "eye": [0, 0, 4], "target": [0, 0, 0], "fovy": 40 },
+  "materials": { "m": { "diffuse": [0.8, 0.8, 0.8], "texture": { "file": "tex.png" } } },
+  "lights": [ { "type": "ambient", "color": [1, 1, 1] } ],
+  "objects": [ { "shape": "sphere", "radius": 1, "material": "m" } ]
+})";
+    std::filesystem::create_symlink(dir / "tex.png", dir / "link.png");
+    std::filesystem::create_directory(dir / "sub");
+    const auto before = std::filesystem::file_size(dir / "tex.png");
+    for (const std::string target : {"tex.png", "link.png", "sub/../tex.png", "scene.json"}) {
+        std::string out;
+        EXPECT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " view " + q(scene) + " --frames 1 --screenshot " +
+                                         q(dir / target),
+                                     &out),
+                  2)
+            << target << ": " << out;
+        EXPECT_EQ(lineCount(out), 1u) << out;
+        EXPECT_NE(out.find("would overwrite the input"), std::string::npos) << target << ": " << out;
+    }
+    EXPECT_EQ(std::filesystem::file_size(dir / "tex.png"), before);
+    EXPECT_TRUE(std::filesystem::is_symlink(dir / "link.png"));
+}
+
+// Screenshots are written to a temporary file renamed into place: a link at the screenshot path
+// (to a file the scene did not read) is replaced by the image, the file it pointed to is
+// untouched, and no temporary file is left.
+TEST(GlCli, ViewScreenshotIsWrittenAtomically) {
+    gltest::TempDir dir("gl_cli_view_atomic");
+    auto scene = writeScene(dir);
+    std::ofstream(dir / "other.txt") << "not an image";
+    std::filesystem::create_symlink(dir / "other.txt", dir / "shot.png");
+    std::string out;
+    ASSERT_EQ(gltest::runCommand("xvfb-run -a -s '-screen 0 640x480x24' " + q(kExe) + " view " + q(scene) +
+                                     " --frames 2 --screenshot " + q(dir / "shot.png"),
+                                 &out),
+              0)
+        << out;
+    EXPECT_FALSE(std::filesystem::is_symlink(dir / "shot.png"));
+    EXPECT_EQ(core::readImage(dir / "shot.png").width, 64);
+    std::ifstream in(dir / "other.txt");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(text, "not an image");
+    for (auto& e : std::filesystem::directory_iterator(dir.path))
+        EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
 } // namespace
