@@ -43,6 +43,7 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
 
     t0 = std::chrono::steady_clock::now();
     SceneRenderer renderer(scene, scene.width, scene.height, options.msaa);
+    renderer.prepare(options.shading);
     SceneRenderer::finish();
     double uploadSeconds = secondsSince(t0);
 

@@ -666,6 +666,9 @@ SceneRenderer::~SceneRenderer() {
 }
 
 void SceneRenderer::resize(int width, int height) { impl_->makeTargets(width, height); }
+void SceneRenderer::prepare(core::ShadingMode shading) {
+    if (shading == core::ShadingMode::Flat) impl_->uploadFlatMeshes();
+}
 void SceneRenderer::draw(const FrameParams& params) { impl_->draw(params); }
 void SceneRenderer::finish() { glFinish(); }
 core::Frame SceneRenderer::readback() const { return impl_->readback(); }

@@ -30,6 +30,9 @@ class SceneRenderer {
 
     // Re-makes the targets for a new size (pixels, >= 1); the uploaded scene is kept.
     void resize(int width, int height);
+    // Uploads what `shading` needs beyond the common buffers (flat: its unindexed arrays), which
+    // draw() otherwise does on the first frame of that mode: lets callers time it as upload.
+    void prepare(core::ShadingMode shading);
     // Draws one frame into the targets (and resolves them when multisampled). Does not wait.
     void draw(const FrameParams& params);
     // Waits for the GPU (glFinish): for timing.
