@@ -1,5 +1,5 @@
-// The scene on the GPU: one vertex array per object, one draw per object and material, the
-// lights and face normals in buffer textures, the AOVs in float render targets.
+// The scene on the GPU: one vertex array per object (and an unindexed one for flat shading), one
+// draw per object and material, the lights in a buffer texture, the AOVs in float render targets.
 #include <epoxy/gl.h>
 
 #include "gl/renderer.h"
@@ -13,6 +13,8 @@
 
 #include <glm/gtc/type_ptr.hpp>
 
+#include <unistd.h>
+
 #include "core/error.h"
 #include "shader_sources.h"
 
@@ -24,26 +26,35 @@ constexpr int kLightTexels = 6; // as kLightTexels in shading.glsl
 
 // Texture units, fixed for the surface programs.
 constexpr int kUnitLights = 0;
-constexpr int kUnitFaceNormals = 1;
-constexpr int kUnitTexture = 2;
+constexpr int kUnitTexture = 1;
 
 struct LayerFormat {
     GLenum internal;
     GLenum format;
     GLenum type;
     int channels;
+    int bytes; // per pixel and sample
 };
 // Attachment order = gl::Layer = the fragment outputs' locations in surface.frag.
 constexpr std::array<LayerFormat, kLayerCount> kLayerFormats = {{
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // color
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // ambient
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // diffuse
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // specular
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // emission
-    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4},          // normal xyz, depth w
-    {GL_RG32F, GL_RG, GL_FLOAT, 2},              // uv
-    {GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, 1}, // object id
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // color
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // ambient
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // diffuse
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // specular
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // emission
+    {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16},          // normal xyz, depth w
+    {GL_RG32F, GL_RG, GL_FLOAT, 2, 8},               // uv
+    {GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, 1, 4}, // object id
 }};
+constexpr int kDepthBytes = 4;
+constexpr std::array<const char*, kLayerCount> kLayerNames = {"color", "ambient", "diffuse", "specular",
+                                                              "emission", "normal and depth", "uv", "object id"}; // GL_DEPTH_COMPONENT32F
+
+std::string gibibytes(double bytes) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1u << 30));
+    return buf;
+}
 
 GLint glInteger(GLenum name) {
     GLint v = 0;
@@ -128,7 +139,7 @@ float lightTypeCode(core::LightType t) {
 struct SurfaceProgram {
     GLuint id = 0;
     GLint clipFromWorld, viewFromWorld, eye, twoSided, specularModel, lightCount;
-    GLint ka, kd, ks, ke, shininess, hasTexture, objectId, triangleOffset;
+    GLint ka, kd, ks, ke, shininess, hasTexture, objectId;
 
     void init(GLuint program) {
         id = program;
@@ -146,10 +157,8 @@ struct SurfaceProgram {
         shininess = loc("uShininess");
         hasTexture = loc("uHasTexture");
         objectId = loc("uObjectId");
-        triangleOffset = loc("uTriangleOffset");
         glUseProgram(program);
         glUniform1i(loc("uLights"), kUnitLights);
-        glUniform1i(loc("uFaceNormals"), kUnitFaceNormals);
         glUniform1i(loc("uTexture"), kUnitTexture);
     }
 };
@@ -160,12 +169,17 @@ struct Draw {
     int material = -1;       // -1: the default material
     GLsizei indexCount = 0;
     size_t indexOffset = 0;  // bytes into the object's index buffer
-    GLint triangleOffset = 0; // first triangle of this draw in the face-normal buffer
+    GLint firstVertex = 0;   // the same triangles in the object's unindexed (flat) arrays
 };
 
 struct ObjectBuffers {
     GLuint vao = 0;
     std::array<GLuint, 4> buffers{}; // positions, normals, uvs, indices
+    std::vector<uint32_t> order;     // triangles in draw order (empty: as in the mesh)
+    // Flat shading, made on its first draw: three vertices per triangle in draw order, each with
+    // the triangle's face normal (a flat varying; gl_PrimitiveID is not used, see surface.frag).
+    GLuint flatVao = 0;
+    std::array<GLuint, 3> flatBuffers{}; // positions, uvs, face normals
 };
 
 } // namespace
@@ -179,7 +193,6 @@ struct SceneRenderer::Impl {
     std::vector<GLuint> textures;
     GLuint whiteTexture = 0;
     GLuint lightBuffer = 0, lightTexture = 0;
-    GLuint faceNormalBuffer = 0, faceNormalTexture = 0;
     // Resolved single-sample targets (textures, so the viewer can show them) and, with MSAA,
     // the multisampled renderbuffers drawn into.
     GLuint fbo = 0, depth = 0;
@@ -190,15 +203,6 @@ struct SceneRenderer::Impl {
     explicit Impl(const core::Scene& s) : scene(s) {}
 
     void uploadMeshes() {
-        GLint maxTexels = glInteger(GL_MAX_TEXTURE_BUFFER_SIZE);
-        std::vector<glm::vec4> faceNormals; // every draw's triangles, in draw order
-        size_t total = 0;
-        for (const core::Object& o : scene.objects) total += o.mesh.triangleCount();
-        faceNormals.reserve(total);
-        if (total > size_t(maxTexels))
-            core::fail("the scene has " + std::to_string(total) +
-                       " triangles; this GL implementation's face-normal buffer holds at most " +
-                       std::to_string(maxTexels) + " (GL_MAX_TEXTURE_BUFFER_SIZE)");
         objects.resize(scene.objects.size());
         for (size_t o = 0; o < scene.objects.size(); ++o) {
             const core::Mesh& mesh = scene.objects[o].mesh;
@@ -246,6 +250,7 @@ struct SceneRenderer::Impl {
                 for (uint32_t t : order) sorted.push_back(mesh.triangles[t]);
             }
             const glm::uvec3* indices = identity ? mesh.triangles.data() : sorted.data();
+            if (!identity) ob.order = order;
             for (const glm::uvec3& tri : identity ? mesh.triangles : sorted)
                 SD_CHECK(tri.x < nv && tri.y < nv && tri.z < nv);
             glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ob.buffers[3]);
@@ -260,35 +265,69 @@ struct SceneRenderer::Impl {
                 d.material = (m >= 0 && size_t(m) < scene.materials.size()) ? m : -1;
                 d.indexCount = GLsizei(3 * (j - i));
                 d.indexOffset = i * sizeof(glm::uvec3);
-                d.triangleOffset = GLint(faceNormals.size());
+                d.firstVertex = GLint(3 * i);
                 draws.push_back(d);
-                for (size_t k = i; k < j; ++k) {
-                    uint32_t t = order[k];
-                    glm::vec3 n;
-                    if (mesh.faceNormals.size() == nt) {
-                        n = mesh.faceNormals[t];
-                    } else { // a mesh built without core::computeFaceNormals: the same formula
-                        const glm::uvec3& tri = mesh.triangles[t];
-                        glm::vec3 c = glm::cross(mesh.positions[tri.y] - mesh.positions[tri.x],
-                                                 mesh.positions[tri.z] - mesh.positions[tri.x]);
-                        float len = glm::length(c);
-                        n = len > 0 ? c / len : glm::vec3(0);
-                    }
-                    faceNormals.emplace_back(n, 0.0f);
-                }
                 i = j;
             }
         }
         glBindVertexArray(0);
-        if (faceNormals.empty()) faceNormals.emplace_back(0.0f);
-        // RGBA32F, not RGB32F: three-component buffer textures need GL 4.0.
-        glGenBuffers(1, &faceNormalBuffer);
-        glBindBuffer(GL_TEXTURE_BUFFER, faceNormalBuffer);
-        glBufferData(GL_TEXTURE_BUFFER, GLsizeiptr(faceNormals.size() * sizeof(glm::vec4)), faceNormals.data(),
-                     GL_STATIC_DRAW);
-        glGenTextures(1, &faceNormalTexture);
-        glBindTexture(GL_TEXTURE_BUFFER, faceNormalTexture);
-        glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, faceNormalBuffer);
+    }
+
+    // The unindexed arrays of flat shading for every object (once): each triangle's three
+    // vertices in draw order with its unit face normal as a fourth attribute.
+    void uploadFlatMeshes() {
+        for (size_t o = 0; o < scene.objects.size(); ++o) {
+            const core::Mesh& mesh = scene.objects[o].mesh;
+            ObjectBuffers& ob = objects[o];
+            size_t nt = mesh.triangleCount();
+            if (nt == 0 || ob.flatVao) continue;
+            std::vector<glm::vec3> positions, faceNormals;
+            std::vector<glm::vec2> uvs;
+            positions.reserve(3 * nt);
+            faceNormals.reserve(3 * nt);
+            if (!mesh.uvs.empty()) uvs.reserve(3 * nt);
+            for (size_t k = 0; k < nt; ++k) {
+                uint32_t t = ob.order.empty() ? uint32_t(k) : ob.order[k];
+                const glm::uvec3& tri = mesh.triangles[t];
+                glm::vec3 n;
+                if (mesh.faceNormals.size() == nt) {
+                    n = mesh.faceNormals[t];
+                } else { // a mesh built without core::computeFaceNormals: the same formula
+                    glm::vec3 c = glm::cross(mesh.positions[tri.y] - mesh.positions[tri.x],
+                                             mesh.positions[tri.z] - mesh.positions[tri.x]);
+                    float len = glm::length(c);
+                    n = len > 0 ? c / len : glm::vec3(0);
+                }
+                for (uint32_t v : {tri.x, tri.y, tri.z}) {
+                    positions.push_back(mesh.positions[v]);
+                    faceNormals.push_back(n);
+                    if (!mesh.uvs.empty()) uvs.push_back(mesh.uvs[v]);
+                }
+            }
+            glGenVertexArrays(1, &ob.flatVao);
+            glBindVertexArray(ob.flatVao);
+            glGenBuffers(3, ob.flatBuffers.data());
+            glBindBuffer(GL_ARRAY_BUFFER, ob.flatBuffers[0]);
+            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(positions.size() * sizeof(glm::vec3)), positions.data(),
+                         GL_STATIC_DRAW);
+            glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+            glEnableVertexAttribArray(0);
+            glDisableVertexAttribArray(1); // vertex normals: unused by flat shading
+            if (!uvs.empty()) {
+                glBindBuffer(GL_ARRAY_BUFFER, ob.flatBuffers[1]);
+                glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(uvs.size() * sizeof(glm::vec2)), uvs.data(), GL_STATIC_DRAW);
+                glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, sizeof(glm::vec2), nullptr);
+                glEnableVertexAttribArray(2);
+            } else {
+                glDisableVertexAttribArray(2); // uv (0, 0), the current value set in uploadMeshes
+            }
+            glBindBuffer(GL_ARRAY_BUFFER, ob.flatBuffers[2]);
+            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(faceNormals.size() * sizeof(glm::vec3)), faceNormals.data(),
+                         GL_STATIC_DRAW);
+            glVertexAttribPointer(3, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+            glEnableVertexAttribArray(3);
+        }
+        glBindVertexArray(0);
     }
 
     void uploadLights() {
@@ -373,6 +412,26 @@ struct SceneRenderer::Impl {
         }
     }
 
+    // After one render-target allocation: GL_OUT_OF_MEMORY (or any other error) is exit 3 naming
+    // the size, instead of the "incomplete framebuffer" it would otherwise turn into.
+    void checkAllocation(const char* what, int samples) const {
+        GLenum e = glGetError();
+        if (e == GL_NO_ERROR) return;
+        double total = double(kDepthBytes);
+        for (const LayerFormat& f : kLayerFormats) total += f.bytes;
+        total *= double(width) * double(height) * double(std::max(samples, 1));
+        char code[48];
+        std::snprintf(code, sizeof code, e == GL_OUT_OF_MEMORY ? "GL_OUT_OF_MEMORY" : "GL error 0x%04X", unsigned(e));
+        // Built by appending (GCC 12's -Wrestrict misfires on a chain of temporaries here).
+        std::string msg = "the GL driver cannot allocate the ";
+        msg.append(std::to_string(width)).append("x").append(std::to_string(height));
+        if (samples > 1) msg.append(" ").append(std::to_string(samples)).append("-sample");
+        msg.append(" render targets (").append(what).append(": ").append(code);
+        msg.append("; all eight layers and depth take ").append(gibibytes(total));
+        msg.append("): use a smaller --width/--height");
+        core::failEnvironment(msg);
+    }
+
     void makeTargets(int w, int h) {
         GLint maxRb = glInteger(GL_MAX_RENDERBUFFER_SIZE), maxTex = glInteger(GL_MAX_TEXTURE_SIZE);
         GLint viewport[2] = {0, 0};
@@ -383,6 +442,8 @@ struct SceneRenderer::Impl {
                        " is outside what this GL implementation renders (1 to " + std::to_string(limit) +
                        " pixels a side)");
         releaseTargets();
+        while (glGetError() != GL_NO_ERROR) {
+        } // only the errors of these allocations count below
         width = w;
         height = h;
         std::array<GLenum, kLayerCount> attachments;
@@ -395,6 +456,7 @@ struct SceneRenderer::Impl {
             const LayerFormat& f = kLayerFormats[size_t(i)];
             glBindTexture(GL_TEXTURE_2D, layers[size_t(i)]);
             glTexImage2D(GL_TEXTURE_2D, 0, GLint(f.internal), w, h, 0, f.format, f.type, nullptr);
+            checkAllocation(kLayerNames[size_t(i)], 1);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
@@ -403,6 +465,7 @@ struct SceneRenderer::Impl {
         glGenRenderbuffers(1, &depth);
         glBindRenderbuffer(GL_RENDERBUFFER, depth);
         glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+        checkAllocation("depth", 1);
         glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
         glDrawBuffers(kLayerCount, attachments.data());
         checkComplete("single-sample");
@@ -414,11 +477,13 @@ struct SceneRenderer::Impl {
             for (int i = 0; i < kLayerCount; ++i) {
                 glBindRenderbuffer(GL_RENDERBUFFER, msLayers[size_t(i)]);
                 glRenderbufferStorageMultisample(GL_RENDERBUFFER, msaa, kLayerFormats[size_t(i)].internal, w, h);
+                checkAllocation(kLayerNames[size_t(i)], msaa);
                 glFramebufferRenderbuffer(GL_FRAMEBUFFER, attachments[size_t(i)], GL_RENDERBUFFER, msLayers[size_t(i)]);
             }
             glGenRenderbuffers(1, &msDepth);
             glBindRenderbuffer(GL_RENDERBUFFER, msDepth);
             glRenderbufferStorageMultisample(GL_RENDERBUFFER, msaa, GL_DEPTH_COMPONENT32F, w, h);
+            checkAllocation("depth", msaa);
             glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msDepth);
             glDrawBuffers(kLayerCount, attachments.data());
             checkComplete("multisampled");
@@ -445,6 +510,8 @@ struct SceneRenderer::Impl {
         glClearBufferuiv(GL_COLOR, 7, noObject);
         glClearBufferfv(GL_DEPTH, 0, &farDepth);
 
+        const bool flat = p.shading == core::ShadingMode::Flat;
+        if (flat) uploadFlatMeshes();
         const SurfaceProgram& prog = programs[p.shading == core::ShadingMode::Flat      ? 0
                                               : p.shading == core::ShadingMode::Gouraud ? 1
                                                                                         : 2];
@@ -459,8 +526,6 @@ struct SceneRenderer::Impl {
         glUniform1i(prog.lightCount, GLint(scene.lights.size()));
         glActiveTexture(GL_TEXTURE0 + kUnitLights);
         glBindTexture(GL_TEXTURE_BUFFER, lightTexture);
-        glActiveTexture(GL_TEXTURE0 + kUnitFaceNormals);
-        glBindTexture(GL_TEXTURE_BUFFER, faceNormalTexture);
         glActiveTexture(GL_TEXTURE0 + kUnitTexture);
 
         const core::Material defaultMaterial;
@@ -475,10 +540,14 @@ struct SceneRenderer::Impl {
             glUniform1i(prog.hasTexture, textured ? 1 : 0);
             glBindTexture(GL_TEXTURE_2D, textured ? textures[size_t(m.texture)] : whiteTexture);
             glUniform1ui(prog.objectId, GLuint(d.object + 1));
-            glUniform1i(prog.triangleOffset, d.triangleOffset);
-            glBindVertexArray(objects[d.object].vao);
-            glDrawElements(GL_TRIANGLES, d.indexCount, GL_UNSIGNED_INT,
-                           reinterpret_cast<const void*>(d.indexOffset));
+            if (flat) {
+                glBindVertexArray(objects[d.object].flatVao);
+                glDrawArrays(GL_TRIANGLES, d.firstVertex, d.indexCount);
+            } else {
+                glBindVertexArray(objects[d.object].vao);
+                glDrawElements(GL_TRIANGLES, d.indexCount, GL_UNSIGNED_INT,
+                               reinterpret_cast<const void*>(d.indexOffset));
+            }
         }
         glBindVertexArray(0);
 
@@ -508,6 +577,16 @@ struct SceneRenderer::Impl {
     }
 
     core::Frame readback() const {
+        // The frame's layers and one read buffer live in host memory at once: refuse a size the
+        // machine cannot hold (exit 3) before allocating, rather than be killed part-way.
+        double need = double(width) * double(height) *
+                      double(sizeof(glm::vec4) * 2 + sizeof(glm::vec3) * 5 + sizeof(float) + sizeof(uint32_t) +
+                             sizeof(glm::vec2));
+        double have = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGE_SIZE));
+        if (have > 0 && need > have)
+            core::failEnvironment("reading back the " + std::to_string(width) + "x" + std::to_string(height) +
+                                  " frame needs " + gibibytes(need) + " of memory; this machine has " +
+                                  gibibytes(have) + ": use a smaller --width/--height");
         core::Frame frame;
         frame.width = width;
         frame.height = height;
@@ -575,17 +654,21 @@ SceneRenderer::~SceneRenderer() {
     for (auto& ob : m.objects) {
         if (ob.vao) glDeleteVertexArrays(1, &ob.vao);
         glDeleteBuffers(4, ob.buffers.data());
+        if (ob.flatVao) glDeleteVertexArrays(1, &ob.flatVao);
+        glDeleteBuffers(3, ob.flatBuffers.data());
     }
     glDeleteTextures(GLsizei(m.textures.size()), m.textures.data());
-    GLuint names[3] = {m.whiteTexture, m.lightTexture, m.faceNormalTexture};
-    glDeleteTextures(3, names);
-    GLuint buffers[2] = {m.lightBuffer, m.faceNormalBuffer};
-    glDeleteBuffers(2, buffers);
+    GLuint names[2] = {m.whiteTexture, m.lightTexture};
+    glDeleteTextures(2, names);
+    glDeleteBuffers(1, &m.lightBuffer);
     for (auto& p : m.programs)
         if (p.id) glDeleteProgram(p.id);
 }
 
 void SceneRenderer::resize(int width, int height) { impl_->makeTargets(width, height); }
+void SceneRenderer::prepare(core::ShadingMode shading) {
+    if (shading == core::ShadingMode::Flat) impl_->uploadFlatMeshes();
+}
 void SceneRenderer::draw(const FrameParams& params) { impl_->draw(params); }
 void SceneRenderer::finish() { glFinish(); }
 core::Frame SceneRenderer::readback() const { return impl_->readback(); }
