@@ -361,3 +361,38 @@ TEST(WriteFrame, EveryListedExtensionWritesAReadableFile) {
     }
     fs::remove_all(dir);
 }
+
+// ---- issue 12: only the channels asked for are read (a 64-channel EXR needs no 64-channel buffer),
+// with every value where it belongs.
+TEST(ReadImage, SelectorReadsOnlyTheChosenChannels) {
+    fs::path dir = tempFolder("select");
+    core::Image im;
+    im.width = 5;
+    im.height = 3;
+    for (int c = 0; c < 64; ++c) im.channels.push_back(c < 3 ? std::string(1, "RGB"[c]) : "extra.c" + std::to_string(c));
+    // EXR stores channels sorted by name; values name their pixel and channel, so any mix-up shows.
+    for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; ++x)
+            for (int c = 0; c < 64; ++c) im.pixels.push_back(float(1000 * c + 10 * y + x));
+    core::writeImage(im, dir / "wide.exr");
+    int asked = 0;
+    core::Image all = core::readImage(dir / "wide.exr");
+    ASSERT_EQ(all.channels.size(), 64u);
+    core::Image rgb = core::readImage(dir / "wide.exr", [&](const std::vector<std::string>& names) {
+        ++asked;
+        std::vector<int> keep;
+        for (size_t i = 0; i < names.size(); ++i)
+            if (names[i] == "R" || names[i] == "B" || names[i] == "extra.c63") keep.push_back(int(i));
+        return keep;
+    });
+    EXPECT_EQ(asked, 1);
+    ASSERT_EQ(rgb.channels.size(), 3u);
+    ASSERT_EQ(rgb.pixels.size(), size_t(5 * 3 * 3));
+    for (size_t k = 0; k < 3; ++k) {
+        int source = rgb.channels[k] == "R" ? 0 : rgb.channels[k] == "B" ? 2 : 63;
+        for (int y = 0; y < 3; ++y)
+            for (int x = 0; x < 5; ++x)
+                EXPECT_EQ(rgb.at(x, y, int(k)), float(1000 * source + 10 * y + x)) << rgb.channels[k];
+    }
+    fs::remove_all(dir);
+}

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -229,7 +230,7 @@ const BadCase kBad[] = {
      "test.json: /materials/red/shinyness: unknown key 'shinyness'; did you mean 'shininess'?", true},
     {"UnknownTopLevelKey", R"({ "object": [] })", "test.json: /object: unknown key 'object'; did you mean 'objects'?", true},
     {"WrongType", camera(R"("fovy": "45")"), "test.json: /camera/fovy: expected a number, got a string", true},
-    {"FovyOutOfRange", camera(R"("fovy": 180)"), "/camera/fovy|out of range|(0, 180)", false},
+    {"FovyOutOfRange", camera(R"("fovy": 180)"), "/camera/fovy|out of range|[0.01, 180)", false},
     {"NearNotPositive", camera(R"("near": 0)"), "/camera/near|must be > 0", false},
     {"FarBeforeNear", camera(R"("near": 2, "far": 1)"), "/camera/far|0 < near < far", false},
     {"EyeEqualsTarget", camera(R"("eye": [1, 2, 3], "target": [1, 2, 3])"), "/camera/target|eye and target must differ", false},
@@ -264,8 +265,9 @@ const BadCase kBad[] = {
     {"TessellationTooHigh", objects(R"({ "shape": "torus", "rings": 70000 })"), "/objects/0/rings|3 .. 65536", false},
     {"OverTheTriangleLimit", objects(R"({ "shape": "sphere", "segments": 65536, "rings": 65536 })"),
      "/objects/0|8589803520 triangles|limit", false},
-    {"OverTheMemory", objects(R"({ "shape": "sphere", "segments": 65536, "rings": 16384 })"),
-     "/objects/0|2147352576 triangles|memory available", false},
+    // Under the triangle limit (715827882), over the memory of any machine below 168 GB.
+    {"OverTheMemory", objects(R"({ "shape": "sphere", "segments": 65536, "rings": 5000 })"),
+     "/objects/0|655228928 triangles|memory available", false},
     {"ZeroScale", objects(R"({ "shape": "cube", "transform": { "scale": [1, 0, 1] } })"),
      "/objects/0/transform/scale|must not be zero", false},
     {"SingularMatrix",
@@ -350,6 +352,98 @@ TEST(SetImageSize, ChecksTheLimits) {
     EXPECT_EQ(s.width, 16384);
     EXPECT_THROW(core::setImageSize(s, 0, 10), core::Error);
     EXPECT_THROW(core::setImageSize(s, 10, 16385), core::Error);
+}
+
+// ---- issue 12: the limits at their edges (the value at the limit loads, the next one is refused)
+// and bounded work.
+
+std::string sceneWith(const std::string& camera, const std::string& objects = R"([ { "shape": "sphere" } ])") {
+    return R"({ "camera": )" + camera + R"(, "objects": )" + objects + " }";
+}
+
+TEST(SceneNumberLimits, EachLimitHoldsAtItsEdge) {
+    // kMaxCoordinate: an eye at 1e12 is a scene, one float step beyond it is not.
+    core::Scene s = fromText(sceneWith(R"({ "eye": [0, 0, 1e12], "far": 1e13 })"));
+    EXPECT_EQ(s.camera.eye.z, 1e12f);
+    EXPECT_NE(errorOf(sceneWith(R"({ "eye": [0, 0, 1.0001e12] })")).find("/camera/eye/2"), std::string::npos);
+    // kMinFovy and kMaxFar.
+    EXPECT_NO_THROW(fromText(sceneWith(R"({ "fovy": 0.01 })")));
+    EXPECT_NE(errorOf(sceneWith(R"({ "fovy": 0.0099 })")).find("/camera/fovy"), std::string::npos);
+    EXPECT_NE(errorOf(sceneWith(R"({ "far": 1.01e13 })")).find("/camera/far"), std::string::npos);
+    // kMinLength on a radius and on a scale; the world check on their product.
+    EXPECT_NO_THROW(fromText(sceneWith("{}", R"([ { "shape": "sphere", "radius": 1e-9 } ])")));
+    EXPECT_NE(errorOf(sceneWith("{}", R"([ { "shape": "sphere", "radius": 9e-10 } ])")).find("/objects/0/radius"),
+              std::string::npos);
+    EXPECT_NE(errorOf(sceneWith("{}", R"([ { "shape": "cube", "transform": { "scale": [1, 1e-10, 1] } } ])"))
+                  .find("/objects/0/transform/scale"),
+              std::string::npos);
+    EXPECT_NO_THROW(fromText(sceneWith("{}", R"([ { "shape": "sphere", "radius": 1e6, "transform": { "scale": 1e6 } } ])")));
+    EXPECT_NE(errorOf(sceneWith("{}", R"([ { "shape": "sphere", "radius": 1e6, "transform": { "scale": 2e6 } } ])"))
+                  .find("/objects/0/transform: the object reaches"),
+              std::string::npos);
+    // Colours and exponents.
+    EXPECT_NO_THROW(fromText(R"({ "materials": { "m": { "diffuse": [1e6, 0, 0], "shininess": 1e6 } } })"));
+    EXPECT_NE(errorOf(R"({ "materials": { "m": { "diffuse": [1.01e6, 0, 0] } } })").find("/materials/m/diffuse/0"),
+              std::string::npos);
+    EXPECT_NE(errorOf(R"({ "materials": { "m": { "shininess": 1.01e6 } } })").find("/materials/m/shininess"),
+              std::string::npos);
+    // Attenuation: 0 is allowed (the usual [1, 0, 0]), tiny non-zero factors are not.
+    EXPECT_NO_THROW(fromText(R"({ "lights": [ { "type": "point", "position": [0, 1, 0], "attenuation": [0, 0, 1e-6] } ] })"));
+    EXPECT_NE(errorOf(R"({ "lights": [ { "type": "point", "position": [0, 1, 0], "attenuation": [0, 0, 1e-7] } ] })")
+                  .find("/lights/0/attenuation/2"),
+              std::string::npos);
+}
+
+TEST(SceneNumberLimits, AnObjMeshBeyondTheWorldIsRefusedAfterItsTransform) {
+    // The OBJ's own numbers are finite floats; only its world-space extent is out of range.
+    fs::path dir = fs::temp_directory_path() / ("scene-limit-" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    std::ofstream(dir / "far.obj") << "v 0 0 0\nv 1e11 0 0\nv 0 1 0\nf 1 2 3\n";
+    const std::string mesh = R"({ "objects": [ { "shape": "mesh", "file": "far.obj", "transform": { "scale": )";
+    EXPECT_NO_THROW(core::loadSceneFromText(mesh + "1 } } ] }", "test.json", dir));
+    try {
+        core::loadSceneFromText(mesh + "100 } } ] }", "test.json", dir);
+        ADD_FAILURE() << "accepted";
+    } catch (const core::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("/objects/0/transform: the object reaches 9.99"), std::string::npos)
+            << e.what();
+    }
+    fs::remove_all(dir);
+}
+
+TEST(SceneJson, NestingIsBoundedAtTheLimit) {
+    // kMaxJsonDepth = 64 levels: the document itself is level 1.
+    auto nested = [](int levels) {
+        return R"({ "objects": )" + std::string(size_t(levels - 1), '[') + std::string(size_t(levels - 1), ']') + " }";
+    };
+    std::string at = errorOf(nested(core::kMaxJsonDepth)); // loads as JSON, then fails as a scene
+    EXPECT_EQ(at.find("nested deeper"), std::string::npos) << at;
+    std::string over = errorOf(nested(core::kMaxJsonDepth + 1));
+    EXPECT_NE(over.find("nested deeper than 64"), std::string::npos) << over;
+    std::string deep = errorOf(nested(100000)); // 200 KB: refused at level 65, no 10 GB of pointers
+    EXPECT_NE(deep.find("nested deeper than 64"), std::string::npos);
+}
+
+TEST(NearestKey, WorkIsBoundedAndTheAnswerStable) {
+    // 200 names of 5,000 characters: no suggestion for such a word, and no work on such names.
+    std::vector<std::string> longNames;
+    for (int i = 0; i < 200; ++i) longNames.push_back(std::string(5000, char('a' + i % 26)) + std::to_string(i));
+    EXPECT_EQ(core::nearestKey(longNames[7] + "x", longNames), "");
+    EXPECT_EQ(core::nearestKey("shinyness", longNames), "");
+    // Many short names: the right one is still found, and the same one every time.
+    std::vector<std::string> many;
+    for (int i = 0; i < 20000; ++i) many.push_back("material_" + std::to_string(i));
+    many.push_back("red_plastic");
+    std::string first = core::nearestKey("red_plastc", many);
+    EXPECT_EQ(first, "red_plastic");
+    EXPECT_EQ(core::nearestKey("red_plastc", many), first);
+    // The messages that list names stay one short line.
+    std::string text = R"({ "materials": {)";
+    for (int i = 0; i < 100; ++i) text += std::string(i ? "," : "") + "\"mat" + std::to_string(i) + "\": {}";
+    text += R"(}, "objects": [ { "shape": "sphere", "material": "zzzzzzzzzzzzzzzzzzzzzz" } ] })";
+    std::string msg = errorOf(text);
+    EXPECT_NE(msg.find("(80 more)"), std::string::npos) << msg;
+    EXPECT_LT(msg.size(), 400u);
 }
 
 } // namespace

@@ -343,42 +343,97 @@ void writeFrame(const Frame& frame, const fs::path& file, const std::optional<st
     writeImage(encodedLayer(frame, aov.value_or("color"), fmt.storage), file);
 }
 
-Image readImage(const fs::path& file) {
+Image readImage(const fs::path& file, const ChannelSelector& select) {
     const std::string name = file.string();
     std::error_code ec;
-    if (!fs::exists(file, ec)) fail(name + ": cannot read image: no such file");
+    if (!fs::exists(file, ec)) fail(name + ": cannot read image: " + whyNotFound(file));
     if (!fs::is_regular_file(file, ec)) fail(name + ": cannot read image: not a regular file");
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); // values as stored, never premultiplied by OIIO
     detail::QuietStderr quiet; // libpng's own "libpng error: ..." line (the text reaches us anyway)
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(name, &config);
     if (!in) fail(name + ": cannot read image: " + takeError<OIIO::ImageInput>(nullptr));
-    const OIIO::ImageSpec& spec = in->spec();
+    // Every failure from here on closes the file and takes OIIO's pending error first, so nothing
+    // is left for OIIO to print later and the message is ours alone.
+    auto refuse = [&](const std::string& what) {
+        takeError(in.get());
+        in->close();
+        takeError(in.get());
+        fail(name + ": cannot read image: " + what);
+    };
+    const OIIO::ImageSpec spec = in->spec();
     const int nc = spec.nchannels;
+    if (spec.deep) refuse("it is a deep image (deep OpenEXR: several samples per pixel); compare reads flat images");
+    // A second part (EXR multi-part, multi-page TIFF) would be ignored without a word: refused.
+    if (in->seek_subimage(1, 0)) {
+        int parts = 1;
+        while (parts < 1000 && in->seek_subimage(parts, 0)) ++parts;
+        refuse("it holds " + std::to_string(parts) + (parts >= 1000 ? "+" : "") +
+               " parts (subimages); compare reads single-part images: extract one first (oiiotool FILE "
+               "--subimage 0 -o part.exr)");
+    }
+    takeError(in.get()); // seek_subimage(1) of a one-part file leaves an error behind
+    if (!in->seek_subimage(0, 0)) refuse(takeError(in.get()));
     // Checked from the header, before pixel memory is allocated: no render is larger than this.
-    if (spec.width > kMaxImageSize || spec.height > kMaxImageSize) {
-        in->close();
-        fail(name + ": cannot read image: it is " + std::to_string(spec.width) + " x " +
-             std::to_string(spec.height) + ", over the limit of " + std::to_string(kMaxImageSize) + " x " +
-             std::to_string(kMaxImageSize) + " pixels");
-    }
-    if (spec.width <= 0 || spec.height <= 0 || nc <= 0) {
-        in->close();
-        fail(name + ": cannot read image: unsupported size " + std::to_string(spec.width) + " x " +
-             std::to_string(spec.height) + " x " + std::to_string(nc) + " channels");
-    }
+    if (spec.width > kMaxImageSize || spec.height > kMaxImageSize)
+        refuse("it is " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + ", over the limit of " +
+               std::to_string(kMaxImageSize) + " x " + std::to_string(kMaxImageSize) + " pixels");
+    if (spec.width <= 0 || spec.height <= 0 || nc <= 0)
+        refuse("unsupported size " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + " x " +
+               std::to_string(nc) + " channels");
+    std::vector<std::string> names = spec.channelnames;
+    names.resize(size_t(nc));
+    for (int c = 0; c < nc; ++c)
+        if (names[size_t(c)].empty()) names[size_t(c)] = "channel" + std::to_string(c);
+    std::vector<int> keep;
+    if (select) keep = select(names);
+    else
+        for (int c = 0; c < nc; ++c) keep.push_back(c);
+    std::sort(keep.begin(), keep.end());
+    keep.erase(std::unique(keep.begin(), keep.end()), keep.end());
+    SD_CHECK(std::all_of(keep.begin(), keep.end(), [nc](int c) { return c >= 0 && c < nc; }));
+    if (keep.empty()) keep.push_back(0); // the caller's error (no RGB) names what is missing
+    const int lo = keep.front(), hi = keep.back() + 1;
+
+    // Memory, before any pixel is allocated: our float copy of the channels kept plus the decoder's
+    // buffer (some decoders, PNG's among them, hold the whole image as stored).
+    const size_t pixels = size_t(spec.width) * size_t(spec.height);
+    const double need = double(pixels) * (double(keep.size()) * sizeof(float) + double(nc) * double(spec.format.size()));
+    const size_t available = availableMemoryBytes();
+    if (need > double(available))
+        refuse(std::to_string(spec.width) + " x " + std::to_string(spec.height) + " with " + std::to_string(nc) +
+               " channels needs about " + std::to_string(size_t(need / (1024.0 * 1024.0))) + " MiB, more than the " +
+               std::to_string(available / (1024 * 1024)) + " MiB of memory available");
+
     Image img;
     img.width = spec.width;
     img.height = spec.height;
-    img.channels = spec.channelnames;
-    img.channels.resize(size_t(nc));
-    for (int c = 0; c < nc; ++c)
-        if (img.channels[size_t(c)].empty()) img.channels[size_t(c)] = "channel" + std::to_string(c);
-    img.pixels.resize(size_t(img.width) * size_t(img.height) * size_t(nc));
-    if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, img.pixels.data())) {
-        std::string msg = takeError(in.get());
-        in->close();
-        fail(name + ": cannot read image pixels: " + msg);
+    for (int c : keep) img.channels.push_back(names[size_t(c)]);
+    const size_t nk = keep.size(), span = size_t(hi - lo);
+    // The channels lo .. hi - 1 of a band of rows at a time (the whole image for tiled files), so
+    // unused channels never take a full-size buffer. Every read is checked for its return value
+    // and for an error left pending: TIFF, JPEG and TGA readers report a truncated file only that
+    // way, and would otherwise hand out black pixels.
+    const bool tiled = spec.tile_width > 0;
+    const int band = tiled ? spec.height : std::max(1, int((size_t(1) << 22) / (size_t(spec.width) * span)));
+    std::vector<float> raw;
+    for (int y0 = 0; y0 < spec.height; y0 += band) {
+        const int y1 = std::min(spec.height, y0 + band);
+        raw.resize(size_t(y1 - y0) * size_t(spec.width) * span);
+        bool ok = tiled ? in->read_image(0, 0, lo, hi, OIIO::TypeDesc::FLOAT, raw.data())
+                        : in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, lo, hi, OIIO::TypeDesc::FLOAT,
+                                             raw.data());
+        if (!ok || in->has_error()) {
+            std::string msg = takeError(in.get());
+            in->close();
+            takeError(in.get());
+            fail(name + ": cannot read image pixels (rows " + std::to_string(y0) + " .. " + std::to_string(y1 - 1) +
+                 "): " + msg);
+        }
+        if (y0 == 0) img.pixels.reserve(pixels * nk); // the first band read: the file is an image
+        const size_t n = size_t(y1 - y0) * size_t(spec.width);
+        for (size_t i = 0; i < n; ++i)
+            for (int c : keep) img.pixels.push_back(raw[i * span + size_t(c - lo)]);
     }
     img.format = in->format_name();
     const OIIO::TypeDesc stored = spec.format;
@@ -386,9 +441,27 @@ Image readImage(const fs::path& file) {
                          stored.basetype == OIIO::TypeDesc::HALF || stored.basetype == OIIO::TypeDesc::DOUBLE;
     img.bitsPerChannel = spec.get_int_attribute("oiio:BitsPerSample", int(stored.size() * 8));
     img.linear = isFloat || spec.get_string_attribute("oiio:ColorSpace") == "Linear";
-    in->close();
+    bool closed = in->close();
+    if (!closed || in->has_error()) {
+        std::string msg = takeError(in.get());
+        fail(name + ": cannot read image: " + msg);
+    }
     takeError(in.get()); // nothing may stay pending for OIIO to print later
     return img;
+}
+
+std::string whyNotFound(const fs::path& file) {
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(file, ec))) {
+        // A loop in a folder on the way (a/b with a -> a) is ELOOP too.
+        (void)fs::status(file, ec);
+        return ec == std::errc::too_many_symbolic_link_levels ? "a symbolic link loop (ELOOP) in its path"
+                                                                      : "no such file";
+    }
+    (void)fs::status(file, ec);
+    if (ec == std::errc::too_many_symbolic_link_levels) return "a symbolic link loop (ELOOP)";
+    fs::path target = fs::read_symlink(file, ec);
+    return "a symbolic link to a missing file ('" + target.string() + "')";
 }
 
 void writeAtomically(const fs::path& file, const std::function<void(const fs::path& tmp)>& write) {

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/image.h"
 #include "core/obj.h"
 #include "core/shapes.h"
 
@@ -108,9 +109,20 @@ size_t editDistance(std::string_view a, std::string_view b) {
 } // namespace
 
 std::string nearestKey(std::string_view word, const std::vector<std::string>& candidates) {
+    // Bounded work: a word or candidate longer than kMaxSuggestLength gets no suggestion (a typo in
+    // a 5,000-character name is no typo), a candidate whose length alone puts it out of reach is
+    // skipped, and the search stops after kMaxSuggestWork cells of edit-distance tables, so any
+    // number of names costs at most milliseconds. The same inputs give the same answer every time.
+    if (word.size() > kMaxSuggestLength) return "";
+    const size_t reach = std::max<size_t>(2, word.size() / 3);
     std::string best;
     size_t bestDist = SIZE_MAX;
+    size_t work = 0;
     for (const std::string& c : candidates) {
+        if (c.size() > kMaxSuggestLength) continue;
+        if ((c.size() > word.size() ? c.size() - word.size() : word.size() - c.size()) > reach) continue;
+        work += (word.size() + 1) * (c.size() + 1);
+        if (work > kMaxSuggestWork) break;
         size_t d = editDistance(word, c);
         if (d < bestDist) {
             bestDist = d;
@@ -160,16 +172,21 @@ const char* typeName(const Json& j) {
     }
 }
 
+// Quoted, and cut to 80 characters: a message quotes what the file says, within one line.
 std::string squote(std::string_view s) {
     std::string out(1, '\'');
-    out.append(s);
+    if (s.size() > 80) out.append(s.substr(0, 80)).append("...");
+    else out.append(s);
     out.push_back('\'');
     return out;
 }
 
+// At most 20 names: a message stays one readable line however many a scene defines.
 std::string joinNames(const std::vector<std::string>& names) {
+    const size_t shown = std::min<size_t>(names.size(), 20);
     std::string out;
-    for (size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
+    for (size_t i = 0; i < shown; ++i) out += (i ? ", " : "") + names[i];
+    if (shown < names.size()) out += ", ... (" + std::to_string(names.size() - shown) + " more)";
     return out;
 }
 
@@ -241,22 +258,42 @@ struct Ctx {
             std::string p = jsonPointerChild(path, size_t(k));
             c[k] = real(j[size_t(k)], p);
             if (c[k] < 0) error(p, "colour components must be >= 0, got " + fmtNum(c[k]));
+            if (c[k] > kMaxColor) error(p, fmtNum(c[k]) + " is over the limit of " + fmtNum(kMaxColor) + " for a colour");
         }
         return c;
     }
-    glm::vec3 direction(const Json& j, const std::string& path) const {
-        glm::vec3 d = vec3(j, path);
-        if (!(glm::length(glm::dvec3(d)) > 0)) error(path, "a direction must not be zero");
-        return d;
-    }
-    float positive(const Json& j, const std::string& path) const {
-        float v = real(j, path);
-        if (!(v > 0)) error(path, "must be > 0, got " + fmtNum(v));
+    // A point of the world (or of an object): every coordinate within kMaxCoordinate.
+    glm::vec3 point(const Json& j, const std::string& path) const {
+        glm::vec3 v = vec3(j, path);
+        for (int k = 0; k < 3; ++k)
+            if (std::fabs(v[k]) > kMaxCoordinate)
+                error(jsonPointerChild(path, size_t(k)), fmtNum(v[k]) + " is out of range: coordinates within +-" +
+                                                             fmtNum(kMaxCoordinate));
         return v;
     }
-    float nonNegative(const Json& j, const std::string& path) const {
+    // A direction: its length between kMinLength and kMaxCoordinate, so it normalizes in float.
+    glm::vec3 direction(const Json& j, const std::string& path) const {
+        glm::vec3 d = vec3(j, path);
+        double len = glm::length(glm::dvec3(d));
+        if (!(len > 0)) error(path, "a direction must not be zero");
+        if (len < double(float(kMinLength)) || len > kMaxCoordinate)
+            error(path, "a direction's length must be within " + fmtNum(kMinLength) + " .. " + fmtNum(kMaxCoordinate) +
+                            ", got " + fmtNum(len));
+        return d;
+    }
+    // A length (radius, size, near plane): kMinLength .. kMaxCoordinate.
+    float length(const Json& j, const std::string& path) const {
+        float v = real(j, path);
+        if (!(v > 0)) error(path, "must be > 0, got " + fmtNum(v));
+        if (v < float(kMinLength) || v > kMaxCoordinate)
+            error(path, fmtNum(v) + " is out of range: lengths within " + fmtNum(kMinLength) + " .. " +
+                            fmtNum(kMaxCoordinate));
+        return v;
+    }
+    float nonNegative(const Json& j, const std::string& path, double hi) const {
         float v = real(j, path);
         if (!(v >= 0)) error(path, "must be >= 0, got " + fmtNum(v));
+        if (v > hi) error(path, fmtNum(v) + " is out of range: allowed 0 .. " + fmtNum(hi));
         return v;
     }
 };
@@ -320,10 +357,15 @@ Json parseText(std::string_view text, const Ctx& ctx) {
         if (f.isArray) return jsonPointerChild(f.path, f.index++);
         return jsonPointerChild(f.path, f.key);
     };
-    Json::parser_callback_t cb = [&](int, Json::parse_event_t event, Json& parsed) -> bool {
+    Json::parser_callback_t cb = [&](int depth, Json::parse_event_t event, Json& parsed) -> bool {
         switch (event) {
         case Json::parse_event_t::object_start:
         case Json::parse_event_t::array_start: {
+            // Bounded before the frame (and its pointer, as long as the depth) is made: 100,000
+            // nested arrays would otherwise keep 100,000 growing pointers alive at once.
+            if (depth >= kMaxJsonDepth)
+                ctx.error(childPath(), "nested deeper than " + std::to_string(kMaxJsonDepth) +
+                                           " arrays and objects (the limit; a scene needs 6)");
             Frame f;
             f.isArray = event == Json::parse_event_t::array_start;
             f.path = childPath();
@@ -408,7 +450,8 @@ fs::path resolve(const Ctx& ctx, const std::string& written) {
 
 void requireFile(const Ctx& ctx, const std::string& path, const std::string& written, const fs::path& file) {
     std::error_code ec;
-    if (!fs::exists(file, ec)) ctx.error(path, "file not found: " + squote(written) + " (looked for " + file.string() + ")");
+    if (!fs::exists(file, ec))
+        ctx.error(path, "file not found: " + squote(written) + " (looked for " + file.string() + ": " + whyNotFound(file) + ")");
     if (!fs::is_regular_file(file, ec)) ctx.error(path, "not a regular file: " + squote(written));
 }
 
@@ -463,6 +506,8 @@ TextureSpec parseTexture(const Ctx& ctx, const Json& j, const std::string& path)
         for (size_t k = 0; k < 4; ++k) {
             t.border[int(k)] = ctx.real(v[k], jsonPointerChild(p, k));
             if (t.border[int(k)] < 0) ctx.error(jsonPointerChild(p, k), "colour components must be >= 0");
+            if (t.border[int(k)] > kMaxColor)
+                ctx.error(jsonPointerChild(p, k), "over the limit of " + fmtNum(kMaxColor) + " for a colour");
         }
     }
     return t;
@@ -477,7 +522,7 @@ Material parseMaterial(const Ctx& ctx, const std::string& name, const Json& j, c
     m.ambient = o.has("ambient") ? ctx.color(o["ambient"], o.at("ambient")) : m.diffuse;
     if (o.has("specular")) m.specular = ctx.color(o["specular"], o.at("specular"));
     if (o.has("emission")) m.emission = ctx.color(o["emission"], o.at("emission"));
-    if (o.has("shininess")) m.shininess = ctx.nonNegative(o["shininess"], o.at("shininess"));
+    if (o.has("shininess")) m.shininess = ctx.nonNegative(o["shininess"], o.at("shininess"), kMaxExponent);
     if (o.has("texture")) texture = parseTexture(ctx, o["texture"], o.at("texture"));
     return m;
 }
@@ -494,7 +539,7 @@ Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
     Obj o(ctx, j, path, keys);
 
     Light l;
-    float intensity = o.has("intensity") ? ctx.nonNegative(o["intensity"], o.at("intensity")) : 1.0f;
+    float intensity = o.has("intensity") ? ctx.nonNegative(o["intensity"], o.at("intensity"), kMaxColor) : 1.0f;
     glm::vec3 color(1);
     if (o.has("color")) color = ctx.color(o["color"], o.at("color"));
     if (type == "ambient") {
@@ -512,12 +557,17 @@ Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
     l.specular = (o.has("specular") ? ctx.color(o["specular"], o.at("specular")) : color) * intensity;
     l.color = glm::vec3(0);
     if (type == "point" || type == "spot") {
-        l.position = ctx.vec3(o.require("position"), o.at("position"));
+        l.position = ctx.point(o.require("position"), o.at("position"));
         if (o.has("attenuation")) {
             l.attenuation = ctx.vec3(o["attenuation"], o.at("attenuation"));
-            for (int k = 0; k < 3; ++k)
-                if (l.attenuation[k] < 0)
-                    ctx.error(jsonPointerChild(o.at("attenuation"), size_t(k)), "attenuation factors must be >= 0");
+            for (int k = 0; k < 3; ++k) {
+                std::string pk = jsonPointerChild(o.at("attenuation"), size_t(k));
+                if (l.attenuation[k] < 0) ctx.error(pk, "attenuation factors must be >= 0");
+                // 0, or within a range where 1 / attenuation stays a bounded factor (docs/hardening.md).
+                if (l.attenuation[k] != 0 && (l.attenuation[k] < float(kMinAttenuation) || l.attenuation[k] > kMaxAttenuation))
+                    ctx.error(pk, fmtNum(l.attenuation[k]) + " is out of range: an attenuation factor is 0 or within " +
+                                      fmtNum(kMinAttenuation) + " .. " + fmtNum(kMaxAttenuation));
+            }
             if (l.attenuation == glm::vec3(0)) ctx.error(o.at("attenuation"), "attenuation factors must not all be 0");
         }
     }
@@ -532,7 +582,7 @@ Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
             ctx.error(o.at("inner_angle"), fmtNum(l.innerAngle) + " is out of range: 0 <= inner_angle <= outer_angle <= 90");
         if (l.outerAngle < l.innerAngle || l.outerAngle > 90)
             ctx.error(o.at("outer_angle"), fmtNum(l.outerAngle) + " is out of range: 0 <= inner_angle <= outer_angle <= 90");
-        if (o.has("exponent")) l.exponent = ctx.nonNegative(o["exponent"], o.at("exponent"));
+        if (o.has("exponent")) l.exponent = ctx.nonNegative(o["exponent"], o.at("exponent"), kMaxExponent);
     }
     finalizeLight(l);
     return l;
@@ -541,18 +591,25 @@ Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
 Camera parseCamera(const Ctx& ctx, const Json& j, const std::string& path) {
     Obj o(ctx, j, path, {"eye", "target", "up", "fovy", "near", "far"});
     Camera c;
-    if (o.has("eye")) c.eye = ctx.vec3(o["eye"], o.at("eye"));
-    if (o.has("target")) c.target = ctx.vec3(o["target"], o.at("target"));
-    if (o.has("up")) c.up = ctx.vec3(o["up"], o.at("up"));
+    if (o.has("eye")) c.eye = ctx.point(o["eye"], o.at("eye"));
+    if (o.has("target")) c.target = ctx.point(o["target"], o.at("target"));
+    if (o.has("up")) c.up = ctx.direction(o["up"], o.at("up"));
     if (o.has("fovy")) {
         c.fovy = ctx.real(o["fovy"], o.at("fovy"));
-        if (!(c.fovy > 0 && c.fovy < 180)) ctx.error(o.at("fovy"), fmtNum(c.fovy) + " is out of range: fovy in (0, 180) degrees");
+        if (!(c.fovy >= float(kMinFovy) && c.fovy < 180))
+            ctx.error(o.at("fovy"), fmtNum(c.fovy) + " is out of range: fovy in [" + fmtNum(kMinFovy) + ", 180) degrees");
     }
-    if (o.has("near")) c.near = ctx.positive(o["near"], o.at("near"));
-    if (o.has("far")) c.far = ctx.real(o["far"], o.at("far"));
+    if (o.has("near")) c.near = ctx.length(o["near"], o.at("near"));
+    if (o.has("far")) {
+        c.far = ctx.real(o["far"], o.at("far"));
+        if (c.far > kMaxFar) ctx.error(o.at("far"), fmtNum(c.far) + " is out of range: far <= " + fmtNum(kMaxFar));
+    }
     if (!(c.far > c.near)) ctx.error(o.has("far") ? o.at("far") : o.at("near"), "must have 0 < near < far (near " + fmtNum(c.near) + ", far " + fmtNum(c.far) + ")");
     glm::dvec3 f = glm::dvec3(c.target) - glm::dvec3(c.eye);
     if (!(glm::length(f) > 0)) ctx.error(o.at("target"), "eye and target must differ");
+    if (glm::length(f) < double(float(kMinLength)))
+        ctx.error(o.at("target"), "eye and target must be at least " + fmtNum(kMinLength) + " apart, got " +
+                                      fmtNum(glm::length(f)));
     glm::dvec3 up(c.up);
     if (!(glm::length(up) > 0)) ctx.error(o.at("up"), "'up' must not be zero");
     if (glm::length(glm::cross(glm::normalize(f), glm::normalize(up))) < 1e-6)
@@ -575,6 +632,15 @@ glm::mat4 parseTransform(const Ctx& ctx, const Json& j, const std::string& path)
         if (m[0][3] != 0 || m[1][3] != 0 || m[2][3] != 0 || m[3][3] != 1)
             ctx.error(p, "the last row must be [0, 0, 0, 1] (an affine transform)");
         glm::dmat3 l(m);
+        for (int c = 0; c < 3; ++c) {
+            if (std::fabs(m[3][c]) > kMaxCoordinate)
+                ctx.error(jsonPointerChild(p, size_t(c * 4 + 3)), fmtNum(m[3][c]) + " is out of range: a translation within +-" +
+                                                                      fmtNum(kMaxCoordinate));
+            double len = glm::length(l[c]);
+            if (len > kMaxCoordinate || (len > 0 && len < double(float(kMinLength))))
+                ctx.error(p, "column " + std::to_string(c) + " of the matrix has length " + fmtNum(len) +
+                                 ": each column's scale must be within " + fmtNum(kMinLength) + " .. " + fmtNum(kMaxCoordinate));
+        }
         double scale = glm::length(l[0]) * glm::length(l[1]) * glm::length(l[2]);
         if (!(scale > 0) || !(std::fabs(glm::determinant(l)) > 1e-12 * scale))
             ctx.error(p, "the matrix is singular (normals need its inverse)");
@@ -587,6 +653,10 @@ glm::mat4 parseTransform(const Ctx& ctx, const Json& j, const std::string& path)
         else if (o["scale"].is_array()) s = glm::dvec3(ctx.vec3(o["scale"], p));
         else ctx.error(p, std::string("expected a number or [sx, sy, sz], got ") + typeName(o["scale"]));
         if (s.x == 0 || s.y == 0 || s.z == 0) ctx.error(p, "a scale must not be zero (normals need the inverse)");
+        for (int k = 0; k < 3; ++k)
+            if (std::fabs(s[k]) < double(float(kMinLength)) || std::fabs(s[k]) > kMaxCoordinate)
+                ctx.error(p, fmtNum(s[k]) + " is out of range: a scale's magnitude within " + fmtNum(kMinLength) + " .. " +
+                                 fmtNum(kMaxCoordinate));
     }
     glm::dmat4 r(1.0);
     if (o.has("rotate")) {
@@ -602,12 +672,14 @@ glm::mat4 parseTransform(const Ctx& ctx, const Json& j, const std::string& path)
             glm::dvec3 axis(ctx.real(a[i][1], jsonPointerChild(pi, 1)), ctx.real(a[i][2], jsonPointerChild(pi, 2)),
                             ctx.real(a[i][3], jsonPointerChild(pi, 3)));
             if (!(glm::length(axis) > 0)) ctx.error(pi, "the rotation axis must not be zero");
+            if (glm::length(axis) < double(float(kMinLength)) || glm::length(axis) > kMaxCoordinate)
+                ctx.error(pi, "the rotation axis's length must be within " + fmtNum(kMinLength) + " .. " + fmtNum(kMaxCoordinate));
             // Applied in order: the first rotation acts on the object first.
             r = glm::rotate(glm::dmat4(1.0), glm::radians(angle), glm::normalize(axis)) * r;
         }
     }
     glm::dvec3 t(0.0);
-    if (o.has("translate")) t = glm::dvec3(ctx.vec3(o["translate"], o.at("translate")));
+    if (o.has("translate")) t = glm::dvec3(ctx.point(o["translate"], o.at("translate")));
     m = glm::translate(glm::dmat4(1.0), t) * r * glm::scale(glm::dmat4(1.0), s);
     return glm::mat4(m);
 }
@@ -618,6 +690,7 @@ struct ObjectSpec {
     std::string shape;
     int material = -1;          // -1: none named (default material, or the OBJ's own)
     glm::mat4 worldFromObject{1};
+    bool transformed = false;   // a "transform" key was given
     size_t triangles = 0;       // from the documented formulas (0 for meshes until parsed)
     // shape parameters
     glm::vec3 center{0};
@@ -671,14 +744,15 @@ ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
         s.material = it->second;
     }
     if (o.has("transform")) s.worldFromObject = parseTransform(ctx, o["transform"], o.at("transform"));
+    s.transformed = o.has("transform");
 
     const long kMaxT = long(kMaxTessellation);
     auto tess = [&](const char* key, int& value, long lo) {
         if (o.has(key)) value = ctx.integer(o[key], o.at(key), lo, kMaxT);
     };
     if (s.shape == "sphere") {
-        if (o.has("center")) s.center = ctx.vec3(o["center"], o.at("center"));
-        if (o.has("radius")) s.radius = ctx.positive(o["radius"], o.at("radius"));
+        if (o.has("center")) s.center = ctx.point(o["center"], o.at("center"));
+        if (o.has("radius")) s.radius = ctx.length(o["radius"], o.at("radius"));
         tess("segments", s.segments, 3);
         tess("rings", s.rings, 2);
         s.triangles = sphereTriangles(s.segments, s.rings);
@@ -686,10 +760,10 @@ ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
         if (o.has("size")) {
             const Json& v = o["size"];
             std::string p = o.at("size");
-            if (v.is_number()) s.size2 = glm::vec2(ctx.positive(v, p));
+            if (v.is_number()) s.size2 = glm::vec2(ctx.length(v, p));
             else {
                 ctx.array(v, p, 2, "a number or [width, depth]");
-                s.size2 = {ctx.positive(v[0], jsonPointerChild(p, 0)), ctx.positive(v[1], jsonPointerChild(p, 1))};
+                s.size2 = {ctx.length(v[0], jsonPointerChild(p, 0)), ctx.length(v[1], jsonPointerChild(p, 1))};
             }
         }
         if (o.has("subdivisions")) {
@@ -704,12 +778,12 @@ ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
         }
         s.triangles = planeTriangles(s.sub2);
     } else if (s.shape == "cube") {
-        if (o.has("size")) s.size = ctx.positive(o["size"], o.at("size"));
+        if (o.has("size")) s.size = ctx.length(o["size"], o.at("size"));
         tess("subdivisions", s.sub, 1);
         s.triangles = cubeTriangles(s.sub);
     } else if (s.shape == "torus") {
-        if (o.has("major_radius")) s.majorRadius = ctx.positive(o["major_radius"], o.at("major_radius"));
-        if (o.has("minor_radius")) s.minorRadius = ctx.positive(o["minor_radius"], o.at("minor_radius"));
+        if (o.has("major_radius")) s.majorRadius = ctx.length(o["major_radius"], o.at("major_radius"));
+        if (o.has("minor_radius")) s.minorRadius = ctx.length(o["minor_radius"], o.at("minor_radius"));
         if (!(s.minorRadius < s.majorRadius))
             ctx.error(o.has("minor_radius") ? o.at("minor_radius") : o.at("major_radius"),
                       "a torus needs 0 < minor_radius < major_radius (minor " + fmtNum(s.minorRadius) +
@@ -719,8 +793,8 @@ ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
         s.triangles = torusTriangles(s.segments, s.rings);
     } else if (s.shape == "cylinder") {
         s.rings = 1;
-        if (o.has("radius")) s.radius = ctx.positive(o["radius"], o.at("radius"));
-        if (o.has("height")) s.height = ctx.positive(o["height"], o.at("height"));
+        if (o.has("radius")) s.radius = ctx.length(o["radius"], o.at("radius"));
+        if (o.has("height")) s.height = ctx.length(o["height"], o.at("height"));
         tess("segments", s.segments, 3);
         tess("rings", s.rings, 1);
         if (o.has("caps")) s.caps = ctx.boolean(o["caps"], o.at("caps"));
@@ -730,13 +804,19 @@ ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
             const Json& v = o["positions"];
             std::string p = o.at("positions");
             ctx.array(v, p, 4, "four corners (top-left, top-right, bottom-left, bottom-right)");
-            for (size_t k = 0; k < 4; ++k) s.corners[k] = ctx.vec3(v[k], jsonPointerChild(p, k));
+            for (size_t k = 0; k < 4; ++k) s.corners[k] = ctx.point(v[k], jsonPointerChild(p, k));
         }
         if (o.has("uvs")) {
             const Json& v = o["uvs"];
             std::string p = o.at("uvs");
             ctx.array(v, p, 4, "four [s, t] pairs");
-            for (size_t k = 0; k < 4; ++k) s.uvs[k] = ctx.vec2(v[k], jsonPointerChild(p, k));
+            for (size_t k = 0; k < 4; ++k) {
+                s.uvs[k] = ctx.vec2(v[k], jsonPointerChild(p, k));
+                for (int c = 0; c < 2; ++c)
+                    if (std::fabs(s.uvs[k][c]) > kMaxUv)
+                        ctx.error(jsonPointerChild(jsonPointerChild(p, k), size_t(c)),
+                                  fmtNum(s.uvs[k][c]) + " is out of range: texture coordinates within +-" + fmtNum(kMaxUv));
+            }
         }
         glm::dvec3 c[4];
         for (int k = 0; k < 4; ++k) c[k] = glm::dvec3(s.corners[k]);
@@ -771,7 +851,8 @@ std::string mib(double bytes) { return fmtNum(std::round(bytes / (1024.0 * 1024.
 
 // Refuses a scene whose data would not fit: checked before the allocation it guards.
 void checkMemory(const Ctx& ctx, const std::string& path, size_t triangles, size_t texels, size_t budget) {
-    const size_t kMaxTotalTriangles = size_t(1) << 31; // 32-bit indices in both renderers
+    // GL draws take the index count as a GLsizei (int): 3 * triangles must stay below 2^31.
+    const size_t kMaxTotalTriangles = size_t(INT32_MAX) / 3;
     double need = double(triangles) * double(kBytesPerTriangle) + double(texels) * 2.0 * sizeof(glm::vec4);
     if (triangles > kMaxTotalTriangles)
         ctx.error(path, "the scene would hold " + std::to_string(triangles) + " triangles, more than the limit of " +
@@ -810,6 +891,9 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
         for (auto it = mats.begin(); it != mats.end(); ++it) {
             std::optional<TextureSpec> tex;
             if (it.key().empty()) ctx.error(jsonPointerChild(p, it.key()), "a material name must not be empty");
+            if (it.key().size() > kMaxNameLength)
+                ctx.error(p, "a material name of " + std::to_string(it.key().size()) + " characters, more than the limit of " +
+                                 std::to_string(kMaxNameLength));
             scene.materials.push_back(parseMaterial(ctx, it.key(), it.value(), jsonPointerChild(p, it.key()), tex));
             materialIndex[it.key()] = int(scene.materials.size() - 1);
             materialNames.push_back(it.key());
@@ -899,6 +983,17 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
             if (s.shape == "sphere") obj.sphere = AnalyticSphere{s.center, s.radius, s.worldFromObject};
         }
         transformMesh(obj.mesh, s.worldFromObject);
+        // Wherever its numbers came from (sizes, scales, a matrix, an OBJ's vertices), the object
+        // must lie inside the world both renderers handle.
+        Bounds wb = meshBounds(obj.mesh);
+        if (!wb.empty()) {
+            double reach = 0;
+            for (int k = 0; k < 3; ++k) reach = std::max({reach, std::fabs(double(wb.lo[k])), std::fabs(double(wb.hi[k]))});
+            if (!(reach <= kMaxCoordinate))
+                ctx.error(s.transformed ? s.path + "/transform" : s.path,
+                          "the object reaches " + fmtNum(reach) + " in world space, outside the limit of +-" +
+                              fmtNum(kMaxCoordinate) + " on each axis");
+        }
         // The object's material when one serves all its triangles.
         const auto& mats = obj.mesh.materials;
         if (!mats.empty() && std::all_of(mats.begin(), mats.end(), [&](uint32_t m) { return m == mats[0]; }))
@@ -921,7 +1016,7 @@ Scene loadSceneFromText(std::string_view text, const fs::path& displayName, cons
 
 Scene loadScene(const fs::path& file) {
     std::error_code ec;
-    if (!fs::exists(file, ec)) fail(file.string() + ": scene file not found");
+    if (!fs::exists(file, ec)) fail(file.string() + ": scene file not found: " + whyNotFound(file));
     if (!fs::is_regular_file(file, ec)) fail(file.string() + ": not a regular file");
     std::ifstream in(file, std::ios::binary);
     if (!in) fail(file.string() + ": cannot read the scene file");

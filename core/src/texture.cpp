@@ -7,6 +7,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "core/error.h"
+#include "core/image.h"
 #include "core/scene.h"
 #include "quiet_stderr.h"
 
@@ -44,6 +45,7 @@ std::string takeOiioError(const OIIO::ImageInput* in) {
 Texture loadTextureFile(const std::filesystem::path& file, std::optional<ColorSpace> colorSpace) {
     const std::string name = file.string();
     std::error_code ec;
+    if (!std::filesystem::exists(file, ec)) fail(name + ": texture file not found: " + whyNotFound(file));
     if (!std::filesystem::is_regular_file(file, ec))
         fail(name + ": texture file not found or not a regular file");
     // Texels as stored in the file: OIIO would otherwise premultiply PNG/TIFF colour by alpha,
@@ -55,6 +57,11 @@ Texture loadTextureFile(const std::filesystem::path& file, std::optional<ColorSp
     if (!in) fail(name + ": cannot read texture: " + takeOiioError(nullptr));
     const OIIO::ImageSpec& spec = in->spec();
     const int w = spec.width, h = spec.height, nc = spec.nchannels;
+    if (spec.deep) {
+        in->close();
+        takeOiioError(in.get());
+        fail(name + ": cannot read texture: it is a deep image (deep OpenEXR); textures are flat images");
+    }
     // Checked from the header, before any pixel memory is allocated.
     if (w <= 0 || h <= 0 || w > kMaxTextureSize || h > kMaxTextureSize) {
         in->close();
@@ -83,8 +90,11 @@ Texture loadTextureFile(const std::filesystem::path& file, std::optional<ColorSp
     std::vector<float> raw(size_t(std::min(band, h)) * size_t(w) * size_t(nc));
     for (int y0 = 0; y0 < h; y0 += band) {
         const int y1 = std::min(h, y0 + band);
+        // A pending error counts too: TIFF, JPEG and TGA readers report a truncated file only that
+        // way, and would otherwise hand out black texels.
         if (!in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, 0, nc, OIIO::TypeDesc::FLOAT,
-                                raw.data())) {
+                                raw.data()) ||
+            in->has_error()) {
             std::string msg = takeOiioError(in.get());
             in->close();
             fail(name + ": cannot read texture pixels: " + msg);
@@ -108,11 +118,21 @@ Texture loadTextureFile(const std::filesystem::path& file, std::optional<ColorSp
                     t = glm::vec4(rgb(p[0]), rgb(p[1]), rgb(p[2]), p[3]);
                     break; // extra channels ignored
                 }
+                // A texel multiplies the material's colours: bounded like them (kMaxColor), and
+                // never NaN or inf, which would reach every pixel it is sampled into.
+                for (int k = 0; k < 4; ++k)
+                    if (!(std::fabs(t[k]) <= float(kMaxColor))) {
+                        in->close();
+                        takeOiioError(in.get());
+                        fail(name + ": texel (" + std::to_string(x) + ", " + std::to_string(y) + ") holds " +
+                             std::to_string(t[k]) + ": texels must be finite and within +-" +
+                             std::to_string(int(kMaxColor)));
+                    }
                 tex.texels[size_t(row) * size_t(w) + size_t(x)] = t;
             }
         }
     }
-    in->close();
+    if (!in->close() || in->has_error()) fail(name + ": cannot read texture: " + takeOiioError(in.get()));
     takeOiioError(in.get()); // nothing may stay pending for OIIO to print later
     return tex;
 }

@@ -64,9 +64,19 @@ Image frameAllLayers(const Frame& frame);
 // they are (no transfer function: encode before calling when the values are linear).
 void writeImage(const Image& image, const std::filesystem::path& file);
 
-// Reads any format OpenImageIO reads; integer formats are normalized to [0, 1] as stored.
-// Throws core::Error naming the file when it cannot be read.
-Image readImage(const std::filesystem::path& file);
+// Which channels of a file to read, given all its channel names: their indices (any order; the
+// image keeps file order). Unset: every channel.
+using ChannelSelector = std::function<std::vector<int>(const std::vector<std::string>& names)>;
+
+// Reads any format OpenImageIO reads; integer formats are normalized to [0, 1] as stored. Only the
+// channels `select` picks are read. Throws core::Error (exit 2) naming the file when it cannot be
+// read, when the decoder reports an error at any point (a truncated file is never read as black),
+// when it is a deep or multi-part file, or when its pixels would not fit the available memory.
+Image readImage(const std::filesystem::path& file, const ChannelSelector& select = {});
+
+// Why an existing-looking path names no file: "no such file", "a symbolic link loop (ELOOP)", "a
+// symbolic link to a missing file ('target')". For messages about a path fs::exists refused.
+std::string whyNotFound(const std::filesystem::path& file);
 
 // Runs write(tmp) with a temporary path next to `file`, then renames it onto `file`. On any
 // exception the temporary file is removed and nothing at `file` changes.

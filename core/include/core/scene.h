@@ -68,6 +68,22 @@ inline constexpr int kMaxImageSize = 16384;      // width and height, pixels
 inline constexpr int kMaxTextureSize = 16384;    // width and height, texels
 inline constexpr size_t kMaxLights = 4096;
 inline constexpr size_t kMaxTessellation = 1 << 16; // segments, rings, subdivisions per shape
+// The numbers both renderers can use (docs/hardening.md, "Numbers a scene may hold", derives them):
+inline constexpr double kMaxCoordinate = 1e12;   // |x| of every world-space point, length, scale
+inline constexpr double kMinLength = 1e-9;       // lengths, scales, direction lengths, near
+inline constexpr double kMaxFar = 1e13;          // camera far plane
+inline constexpr double kMinFovy = 0.01;         // degrees
+inline constexpr double kMaxColor = 1e6;         // colour components, light intensity, texels
+inline constexpr double kMaxExponent = 1e6;      // shininess, spot exponent
+inline constexpr double kMinAttenuation = 1e-6;  // each attenuation factor is 0 or within these
+inline constexpr double kMaxAttenuation = 1e6;
+inline constexpr double kMaxUv = 65536;          // |s|, |t| of texture coordinates a scene gives
+inline constexpr int kMaxJsonDepth = 64;         // nested arrays and objects in a scene or bench JSON file
+inline constexpr size_t kMaxNameLength = 256;    // characters of a material name
+// nearestKey's "did you mean": words up to this length, and a bound on the edit-distance work
+// (table cells) of one search.
+inline constexpr size_t kMaxSuggestLength = 64;
+inline constexpr size_t kMaxSuggestWork = size_t(1) << 22;
 
 // Loads and validates a scene file (JSON with // and /* */ comments). Strict: unknown keys, wrong
 // types, out-of-range values, dangling names and missing files throw core::Error with
