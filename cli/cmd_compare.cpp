@@ -58,8 +58,9 @@ int runCompare(const CompareArgs& a) {
                        cmp::toString(chosen) + (higher ? " (higher is better: warn must be >= fail)" : " (warn must be <= fail)"));
     }
     std::vector<std::filesystem::path> inputs = {a.ref, a.test};
+    const bool jsonToStdout = a.json == "-"; // the report on stdout instead of the summary
     for (const std::string* out : {&a.json, &a.heatmap, &a.signedMap, &a.montage})
-        if (!out->empty()) core::checkNotOverwritingInput(*out, inputs);
+        if (!out->empty() && !(out == &a.json && jsonToStdout)) core::checkNotOverwritingInput(*out, inputs);
 
     cmp::Report report = cmp::compareFiles(a.ref, a.test, options);
     cmp::Verdict verdict = cmp::judge(report, chosen, a.fail, a.warn);
@@ -69,6 +70,10 @@ int runCompare(const CompareArgs& a) {
     if (!a.heatmap.empty()) cmp::writeHeatmap(report, a.heatmap);
     if (!a.signedMap.empty()) cmp::writeSignedMap(report, a.signedMap);
     if (!a.montage.empty()) cmp::writeMontage(report, a.montage);
+    if (jsonToStdout) { // stdout holds the JSON alone (main() checks that it was written)
+        std::fputs(cmp::toJson(report, verdict, judged).c_str(), stdout);
+        return verdict == cmp::Verdict::Fail ? core::kExitFail : core::kExitOk;
+    }
     if (!a.json.empty()) writeText(a.json, cmp::toJson(report, verdict, judged));
     if (!a.quiet) std::fputs(cmp::summary(report, verdict, judged).c_str(), stdout);
     else std::printf("%s\n", cmp::toString(verdict));
@@ -83,7 +88,7 @@ Command addCompareCommand(CLI::App& root) {
     CLI::App* app = root.add_subcommand("compare", "Compare a test image against a reference: metrics, masks, maps");
     app->add_option("REF", args->ref, "reference image (any format OpenImageIO reads)")->required();
     app->add_option("TEST", args->test, "test image, same size")->required();
-    app->add_option("--json", args->json, "write the report as JSON");
+    app->add_option("--json", args->json, "write the report as JSON (- for stdout, instead of the summary)");
     app->add_option("--heatmap", args->heatmap, "write the per-pixel error of the chosen metric (magma, with a colour bar)");
     app->add_option("--signed", args->signedMap, "write a signed map: blue where the test is darker, orange where brighter");
     app->add_option("--montage", args->montage, "write reference | test | error side by side");

@@ -1,6 +1,8 @@
 // shadediff: one program, subcommands. Only this file catches errors: it prints one line,
 // "shadediff: error: ...", and returns the documented exit code (docs/cli.md).
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <string>
 #include <vector>
@@ -8,7 +10,30 @@
 #include "cli/commands.h"
 #include "core/error.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+// What a command printed must have reached stdout: a full disk or /dev/full behind it is exit 3
+// (one line), never a silent 0 with the output lost. Called after every path that prints.
+int checkStdout(int code) {
+    errno = 0;
+    const bool ok = std::fflush(stdout) == 0 && !std::ferror(stdout);
+    // A command that failed has printed its one line already; that error stands.
+    if (ok || (code != core::kExitOk && code != core::kExitFail)) return code;
+    const int err = errno;
+    std::fprintf(stderr, "shadediff: error: cannot write to standard output: %s\n",
+                 err ? std::strerror(err) : "write error");
+    return core::kExitEnvironment;
+}
+
+int run(int argc, char** argv);
+
+} // namespace
+
+int main(int argc, char** argv) { return checkStdout(run(argc, argv)); }
+
+namespace {
+
+int run(int argc, char** argv) {
     CLI::App app{"shadediff: a reference ray caster, an OpenGL rasterizer and a comparator for local "
                  "illumination (flat, Gouraud, Phong)",
                  "shadediff"};
@@ -61,3 +86,5 @@ int main(int argc, char** argv) {
     }
     return core::kExitBadInput;
 }
+
+} // namespace

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -205,4 +206,120 @@ TEST_F(CmpCli, MapsAreWrittenAndReadable) {
     ASSERT_GE(c, 0);
     EXPECT_NEAR(m.at(0, 16, c), 0.7354, 0.005); // sRGB(0.5), below the 16-pixel label strip
     EXPECT_EQ(run(q(a) + " " + q(b) + " --heatmap " + q(a)).code, 2); // never overwrite an input
+}
+
+// ---- issue 12: numbers that cannot be trusted are reported and fail; answers are the same on every
+// run; a stdout that cannot be written is exit 3.
+
+namespace {
+
+// A w x h RGB EXR whose every value is `v` except pixel (0, 0), which gets `first`.
+fs::path writeConstant(const fs::path& file, int w, int h, float v, float first) {
+    core::Image im;
+    im.width = w;
+    im.height = h;
+    im.channels = {"R", "G", "B"};
+    im.pixels.assign(size_t(w) * size_t(h) * 3, v);
+    im.pixels[0] = first;
+    core::writeImage(im, file);
+    return file;
+}
+
+// Runs `shadediff ARGS` with stdout sent to `out` (a path or /dev/full), stderr to dir/stderr.
+Result runTo(const fs::path& dir, const std::string& args, const std::string& out) {
+    Result r;
+    std::string cmd = q(SHADEDIFF_EXE);
+    cmd += " " + args + " >" + out + " 2>" + q(dir / "stderr");
+    int status = std::system(cmd.c_str());
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.err = slurp(dir / "stderr");
+    return r;
+}
+
+size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
+
+} // namespace
+
+TEST_F(CmpCli, AllNanImageFailsEveryMetricAndIsCounted) {
+    const float nan = std::nanf("");
+    fs::path a = writeConstant(dir / "a.exr", 16, 16, 0.5f, 0.5f), n = writeConstant(dir / "n.exr", 16, 16, nan, nan);
+    // The example of the issue: max_abs used to drop the NaN and pass with 0.
+    Result r = run(q(a) + " " + q(n) + " --metric max_abs --fail 0.01 --json " + q(dir / "r.json"));
+    EXPECT_EQ(r.code, 1) << r.out << r.err;
+    EXPECT_EQ(lastLine(r.out), "FAIL");
+    EXPECT_NE(r.out.find("max_abs    nan"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("256 NaN and 0 infinite pixels"), std::string::npos) << r.out;
+    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    EXPECT_TRUE(j["metrics"]["max_abs"].is_null());
+    EXPECT_EQ(j["non_finite"]["test_nan"], 256);
+    EXPECT_EQ(j["non_finite"]["reference_nan"], 0);
+    // Every metric, ssim included (it used to become "not computed", exit 2), fails its threshold;
+    // a higher-is-better metric fails a floor as well.
+    for (const char* m : {"mae", "rmse", "max_abs", "flip"})
+        EXPECT_EQ(run(q(n) + " " + q(a) + " --metric " + m + " --fail 1e30").code, 1) << m;
+    for (const char* m : {"psnr", "ssim"})
+        EXPECT_EQ(run(q(a) + " " + q(n) + " --metric " + m + " --fail -1e30").code, 1) << m;
+}
+
+TEST_F(CmpCli, OneInfinitePixelIsCountedAndFails) {
+    const float inf = std::numeric_limits<float>::infinity();
+    fs::path a = writeConstant(dir / "a.exr", 16, 16, 0.5f, 0.5f), b = writeConstant(dir / "b.exr", 16, 16, 0.5f, inf);
+    Result r = run(q(a) + " " + q(b) + " --metric mae --fail 1e30 --json " + q(dir / "r.json"));
+    EXPECT_EQ(r.code, 1) << r.out << r.err;
+    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    EXPECT_EQ(j["non_finite"]["test_inf"], 1);
+    EXPECT_EQ(j["non_finite"]["test_nan"], 0);
+    EXPECT_TRUE(j["metrics"]["mae"].is_null());
+    // Outside the mask it does not count: the same images with the inf pixel masked out would need
+    // object ids; without them every pixel is in the mask, so the count is the whole story here.
+    Result same = run(q(a) + " " + q(a) + " --metric mae --fail 0");
+    EXPECT_EQ(same.code, 0) << same.err;
+}
+
+TEST_F(CmpCli, UnreadablePairGivesTheSameAnswerEveryRun) {
+    // Both files fail to decode, in parallel: the message and exit code are the first file's, always.
+    std::ofstream(dir / "first.exr") << "not an exr";
+    fs::path png = write("real.png", 8, 8, 0.0f);
+    fs::copy_file(png, dir / "png_named.exr");
+    std::string first;
+    for (int i = 0; i < 12; ++i) {
+        Result r = run(q(dir / "first.exr") + " " + q(dir / "png_named.exr"));
+        EXPECT_EQ(r.code, 2) << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << r.err;
+        EXPECT_NE(r.err.find("first.exr: cannot read image"), std::string::npos) << r.err;
+        if (i == 0) first = r.err;
+        EXPECT_EQ(r.err, first) << "run " << i;
+    }
+}
+
+TEST_F(CmpCli, JsonOnStdout) {
+    fs::path a = write("a.exr", 16, 12, 0.0f), b = write("b.exr", 16, 12, 0.1f);
+    Result r = run(q(a) + " " + q(b) + " --metric mae --json -");
+    EXPECT_EQ(r.code, 0) << r.err;
+    auto j = nlohmann::json::parse(r.out); // the JSON alone, no summary around it
+    EXPECT_FALSE(fs::exists(dir / "-"));
+    // The same report as --json FILE writes.
+    EXPECT_EQ(run(q(a) + " " + q(b) + " --metric mae --json " + q(dir / "r.json")).code, 0);
+    EXPECT_EQ(j, nlohmann::json::parse(slurp(dir / "r.json")));
+    EXPECT_GT(j["metrics"]["mae"].get<double>(), 0.0);
+}
+
+TEST_F(CmpCli, FullStdoutIsExitThree) {
+    ASSERT_TRUE(fs::exists("/dev/full")) << "this test needs /dev/full (a Linux character device)";
+    fs::path a = write("a.exr", 16, 12, 0.0f), b = write("b.exr", 16, 12, 0.1f);
+    std::ofstream(dir / "s.json") << "{}\n";
+    for (const std::string& args : {"compare " + q(a) + " " + q(b), "compare " + q(a) + " " + q(b) + " --json -",
+                                    "compare " + q(a) + " " + q(b) + " --quiet", "info " + q(dir / "s.json")}) {
+        Result r = runTo(dir, args, "/dev/full");
+        EXPECT_EQ(r.code, 3) << args << ": " << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << r.err;
+        EXPECT_NE(r.err.find("shadediff: error: cannot write to standard output"), std::string::npos) << r.err;
+    }
+    // A comparison that fails and a full stdout: the lost verdict is an environment error too.
+    Result failed = runTo(dir, "compare " + q(a) + " " + q(b) + " --metric mae --fail 0.001", "/dev/full");
+    EXPECT_EQ(failed.code, 3) << failed.err;
+    // Bad input keeps its own code and its one line.
+    Result bad = runTo(dir, "info " + q(dir / "missing.json"), "/dev/full");
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_EQ(lines(bad.err), 1u) << bad.err;
 }

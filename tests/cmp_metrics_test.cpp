@@ -419,3 +419,48 @@ TEST(CmpReport, SrgbAgainstLinearIsDecodedAndNoted) {
     ASSERT_FALSE(rep.notes.empty());
     EXPECT_NE(rep.notes[0].find("test.png is 8-bit sRGB"), std::string::npos) << rep.notes[0];
 }
+
+// ---- issue 12: NaN and inf are counted, and make NaN every metric that reads them.
+TEST(CmpMetrics, NonFiniteValuesAreCountedInTheMaskAndPoisonEveryMetric) {
+    const int w = 16, h = 16;
+    cmp::RgbImage ref, test;
+    for (cmp::RgbImage* im : {&ref, &test}) {
+        im->width = w;
+        im->height = h;
+        for (int c = 0; c < 3; ++c) im->plane(c).assign(size_t(w) * h, 0.25f);
+    }
+    for (int c = 0; c < 3; ++c) test.plane(c).assign(size_t(w) * h, 0.5f); // |d| = 0.25 everywhere
+    ref.g[17] = std::nanf("");                                              // pixel (1, 1)
+    test.b[200] = std::numeric_limits<float>::infinity();                   // pixel (8, 12)
+    test.r[201] = -std::numeric_limits<float>::infinity();                  // pixel (9, 12)
+    cmp::Mask all;
+    all.width = w;
+    all.height = h;
+    cmp::Metrics m = cmp::computeMetrics(ref, test, all, {});
+    EXPECT_EQ(m.refNan, 1u);
+    EXPECT_EQ(m.refInf, 0u);
+    EXPECT_EQ(m.testNan, 0u);
+    EXPECT_EQ(m.testInf, 2u);
+    for (cmp::Metric metric : cmp::allMetrics()) {
+        ASSERT_TRUE(m.get(metric)) << cmp::toString(metric);
+        EXPECT_TRUE(std::isnan(*m.get(metric))) << cmp::toString(metric);
+    }
+    // A NaN fails both kinds of threshold.
+    cmp::Report rep;
+    rep.metrics = m;
+    EXPECT_EQ(cmp::judge(rep, cmp::Metric::MaxAbs, 1e30, std::nullopt), cmp::Verdict::Fail);
+    EXPECT_EQ(cmp::judge(rep, cmp::Metric::Psnr, -1e30, std::nullopt), cmp::Verdict::Fail);
+    // The three pixels masked out: still counted (the whole image), the per-pixel metrics get their
+    // closed-form values back, and ssim and flip, whose filters read every pixel, stay NaN.
+    cmp::Mask some = all;
+    some.keep.assign(size_t(w) * h, 1);
+    some.keep[17] = some.keep[200] = some.keep[201] = 0;
+    cmp::Metrics masked = cmp::computeMetrics(ref, test, some, {});
+    EXPECT_EQ(masked.nonFinite(), 3u);
+    EXPECT_EQ(masked.pixels, size_t(w) * h - 3);
+    EXPECT_DOUBLE_EQ(*masked.mae, 0.25);
+    EXPECT_DOUBLE_EQ(*masked.maxAbs, 0.25);
+    EXPECT_DOUBLE_EQ(*masked.rmse, 0.25);
+    EXPECT_TRUE(std::isnan(*masked.ssim));
+    EXPECT_TRUE(std::isnan(*masked.flip));
+}

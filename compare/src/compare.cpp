@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <exception>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 #include <tbb/blocked_range.h>
@@ -66,9 +67,8 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
         core::fail(refName + " (" + sizeText(ref) + ") and " + testName + " (" + sizeText(test) +
                    "): the images differ in size");
     for (auto [im, name] : {std::pair{&ref, &refName}, std::pair{&test, &testName}})
-        if (!hasLayer(*im, options.layer))
-            core::fail(refName + " vs " + testName + ": " + *name + " has " +
-                       (options.layer.empty() ? std::string("no RGB channels") : "no layer '" + options.layer + "'"));
+        if (std::string why = layerProblem(*im, options.layer); !why.empty())
+            core::fail(refName + " vs " + testName + ": " + *name + " has " + why);
     if (options.metrics.empty()) core::fail("compare: no metric asked for");
 
     Report rep;
@@ -117,6 +117,11 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
     if (contains(options.metrics, Metric::Ssim) && !rep.metrics.ssim && rep.metrics.pixels > 0)
         rep.notes.push_back("ssim needs at least 11x11 pixels (its window) with masked pixels inside its 5-pixel border");
     if (rep.metrics.pixels == 0) rep.notes.push_back("the mask keeps no pixel: no metric is defined");
+    for (auto [nan, inf, name] : {std::tuple{rep.metrics.refNan, rep.metrics.refInf, &refName},
+                                  std::tuple{rep.metrics.testNan, rep.metrics.testInf, &testName}})
+        if (nan + inf > 0)
+            rep.notes.push_back(*name + " has " + std::to_string(nan) + " NaN and " + std::to_string(inf) +
+                                " infinite pixels: the metrics that read them are NaN and fail any threshold");
 
     if (options.analyzeLayers) {
         for (const char* layer : {"specular", "diffuse"}) {
@@ -142,9 +147,10 @@ Report compareFiles(const std::filesystem::path& ref, const std::filesystem::pat
     // read time on two cores. Each read keeps its own error; the reference's is reported first.
     core::Image a, b;
     std::exception_ptr errors[2];
-    auto read = [](const std::filesystem::path& file, core::Image& image, std::exception_ptr& error) {
+    auto select = [&options](const std::vector<std::string>& names) { return channelsUsed(names, options.layer); };
+    auto read = [&select](const std::filesystem::path& file, core::Image& image, std::exception_ptr& error) {
         try {
-            image = core::readImage(file);
+            image = core::readImage(file, select);
         } catch (...) {
             error = std::current_exception();
         }
@@ -224,6 +230,8 @@ std::string toJson(const Report& report, std::optional<Verdict> verdict, std::op
     j["metrics"] = m;
     j["identical"] = report.metrics.identical;
     j["coverage_mismatch"] = report.coverageMismatch;
+    j["non_finite"] = {{"reference_nan", report.metrics.refNan}, {"reference_inf", report.metrics.refInf},
+                       {"test_nan", report.metrics.testNan}, {"test_inf", report.metrics.testInf}};
     j["notes"] = report.notes;
     if (report.specular) {
         j["specular_loss"] = number(report.specular->loss);
@@ -256,7 +264,8 @@ std::string summary(const Report& report, std::optional<Verdict> verdict, std::o
         std::string name = toString(metric);
         name.resize(11, ' ');
         std::string value;
-        if (metric == Metric::Psnr && std::isinf(*v)) value = "inf dB (identical)";
+        if (std::isnan(*v)) value = "nan (NaN or inf in the inputs)";
+        else if (metric == Metric::Psnr && std::isinf(*v)) value = "inf dB (identical)";
         else if (metric == Metric::Psnr) value = fmt("%.4f dB", *v);
         else value = fmt("%.6f", *v);
         if (judgedMetric && *judgedMetric == metric) value += "   <- judged";

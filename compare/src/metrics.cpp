@@ -75,50 +75,104 @@ MaskMode parseMaskMode(const std::string& name) {
 
 namespace {
 
-int findChannel(const core::Image& image, const std::string& name) {
-    for (size_t i = 0; i < image.channels.size(); ++i)
-        if (image.channels[i] == name) return int(i);
+int findChannel(const std::vector<std::string>& names, const std::string& name) {
+    for (size_t i = 0; i < names.size(); ++i)
+        if (names[i] == name) return int(i);
     return -1;
 }
+int findChannel(const core::Image& image, const std::string& name) { return findChannel(image.channels, name); }
 
-// The channel indices of `layer`'s RGB, or {-1, -1, -1}.
-std::array<int, 3> layerChannels(const core::Image& image, const std::string& layer) {
-    std::array<int, 3> idx{-1, -1, -1};
+// The channels that belong to no layer (no '.'), alpha excepted: a grey PNG's "Y", unnamed ones.
+std::vector<int> plainChannels(const std::vector<std::string>& names) {
+    std::vector<int> plain;
+    for (size_t i = 0; i < names.size(); ++i)
+        if (names[i].find('.') == std::string::npos && names[i] != "A") plain.push_back(int(i));
+    return plain;
+}
+
+// The one-channel layers compared as grey: depth.Z, object.id, and a layer's lone Y, X, U or V.
+constexpr const char* kSingleSuffixes[] = {".Z", ".id", ".Y", ".X", ".U", ".V"};
+
+// The channel indices of `layer`'s RGB, or {-1, -1, -1} (see layerProblem for why).
+std::array<int, 3> layerChannels(const std::vector<std::string>& names, const std::string& layer) {
     if (layer.empty() || layer == "color") {
-        idx = {findChannel(image, "R"), findChannel(image, "G"), findChannel(image, "B")};
+        std::array<int, 3> idx = {findChannel(names, "R"), findChannel(names, "G"), findChannel(names, "B")};
         if (idx[0] >= 0 && idx[1] >= 0 && idx[2] >= 0) return idx;
-        // Files without named RGB (a grey PNG reads as "Y", or unnamed channels): take the first
-        // channels that belong to no layer, replicating a single one.
-        std::vector<int> plain;
-        for (size_t i = 0; i < image.channels.size(); ++i)
-            if (image.channels[i].find('.') == std::string::npos && image.channels[i] != "A")
-                plain.push_back(int(i));
+        // Files without named RGB (a grey PNG reads as "Y", or unnamed channels): the first three
+        // channels that belong to no layer, or a single one replicated. Two would leave the choice
+        // of one unsaid: refused (layerProblem).
+        std::vector<int> plain = plainChannels(names);
         if (plain.size() >= 3) return {plain[0], plain[1], plain[2]};
-        if (plain.size() >= 1) return {plain[0], plain[0], plain[0]};
+        if (plain.size() == 1) return {plain[0], plain[0], plain[0]};
         return {-1, -1, -1};
     }
-    idx = {findChannel(image, layer + ".R"), findChannel(image, layer + ".G"), findChannel(image, layer + ".B")};
+    std::array<int, 3> idx = {findChannel(names, layer + ".R"), findChannel(names, layer + ".G"),
+                              findChannel(names, layer + ".B")};
     if (idx[0] >= 0 && idx[1] >= 0 && idx[2] >= 0) return idx;
-    // One-channel layers (depth.Z, object.id) are compared as grey.
-    for (const char* single : {".Z", ".id", ".Y", ".X", ".U"}) {
-        int c = findChannel(image, layer + single);
-        if (c >= 0) return {c, c, c};
-    }
+    std::vector<int> single;
+    for (const char* suffix : kSingleSuffixes)
+        if (int c = findChannel(names, layer + suffix); c >= 0) single.push_back(c);
+    if (single.size() == 1) return {single[0], single[0], single[0]};
     return {-1, -1, -1};
+}
+
+std::string channelList(const std::vector<std::string>& names, const std::vector<int>& idx) {
+    std::string s;
+    for (int i : idx) s += (s.empty() ? "" : ", ") + names[size_t(i)];
+    return s;
 }
 
 } // namespace
 
+std::string layerProblem(const core::Image& image, const std::string& layer) {
+    const std::vector<std::string>& names = image.channels;
+    if (layerChannels(names, layer)[0] >= 0) return "";
+    if (layer.empty() || layer == "color") {
+        std::vector<int> plain = plainChannels(names);
+        if (plain.size() == 2)
+            return "2 colour channels (" + channelList(names, plain) +
+                   ") where compare needs 1 (grey) or 3 (R, G, B); pass --layer to pick a layer";
+        return "no RGB channels";
+    }
+    std::vector<int> single;
+    for (const char* suffix : kSingleSuffixes)
+        if (int c = findChannel(names, layer + suffix); c >= 0) single.push_back(c);
+    if (single.size() > 1)
+        return "a layer '" + layer + "' of " + std::to_string(single.size()) + " channels (" +
+               channelList(names, single) + ") where compare needs 1 (grey) or 3 (R, G, B)";
+    return "no layer '" + layer + "'";
+}
+
 bool hasLayer(const core::Image& image, const std::string& layer) {
-    return layerChannels(image, layer)[0] >= 0;
+    return layerChannels(image.channels, layer)[0] >= 0;
+}
+
+std::vector<int> channelsUsed(const std::vector<std::string>& names, const std::string& layer) {
+    std::vector<int> used;
+    auto add = [&](const std::string& l) {
+        for (int c : layerChannels(names, l))
+            if (c >= 0) used.push_back(c);
+    };
+    add(layer);
+    add("specular");
+    add("diffuse");
+    if (int c = findChannel(names, "object.id"); c >= 0) used.push_back(c);
+    // Enough for layerProblem to tell what is wrong with a file that has none of these.
+    if (used.empty()) {
+        std::vector<int> plain = plainChannels(names);
+        used.insert(used.end(), plain.begin(), plain.begin() + std::min<size_t>(plain.size(), 3));
+        std::string prefix = layer + ".";
+        for (size_t i = 0; i < names.size() && !layer.empty(); ++i)
+            if (names[i].rfind(prefix, 0) == 0) used.push_back(int(i));
+    }
+    std::sort(used.begin(), used.end());
+    used.erase(std::unique(used.begin(), used.end()), used.end());
+    return used;
 }
 
 RgbImage extractRgb(const core::Image& image, const std::string& layer, const std::string& displayName) {
-    auto idx = layerChannels(image, layer);
-    if (idx[0] < 0) {
-        std::string what = layer.empty() ? std::string("no RGB channels") : "no layer '" + layer + "'";
-        core::fail(displayName + ": " + what);
-    }
+    auto idx = layerChannels(image.channels, layer);
+    if (idx[0] < 0) core::fail(displayName + ": " + layerProblem(image, layer));
     RgbImage out;
     out.width = image.width;
     out.height = image.height;
@@ -245,11 +299,21 @@ namespace {
 struct Sums {
     double abs = 0, sq = 0, max = 0;
     size_t pixels = 0;
+    size_t refNan = 0, refInf = 0, testNan = 0, testInf = 0; // whole image
+    size_t maskedNonFinite = 0;                              // pixels of the mask, either image
 };
 
-// One pass over the mask: sum |d|, sum d^2 and max |d| over the three channels. Every reduction of
-// the comparator is tbb::parallel_deterministic_reduce: the same splits and joins on every run, so
-// the sums, and the report, are the same to the last bit from run to run.
+// 0 finite, 1 NaN, 2 inf: the worst value of the pixel's three channels (NaN before inf).
+int nonFiniteKind(float r, float g, float b) {
+    if (std::isnan(r) || std::isnan(g) || std::isnan(b)) return 1;
+    if (std::isinf(r) || std::isinf(g) || std::isinf(b)) return 2;
+    return 0;
+}
+
+// One pass over the mask: sum |d|, sum d^2 and max |d| over the three channels, and the pixels
+// holding NaN or inf. Every reduction of the comparator is tbb::parallel_deterministic_reduce: the
+// same splits and joins on every run, so the sums, and the report, are the same to the last bit
+// from run to run.
 Sums differenceSums(const RgbImage& ref, const RgbImage& test, const Mask& mask) {
     size_t n = ref.pixelCount();
     return tbb::parallel_deterministic_reduce(
@@ -261,11 +325,17 @@ Sums differenceSums(const RgbImage& ref, const RgbImage& test, const Mask& mask)
             float maxAbs = float(s.max);
             size_t count = 0;
             for (size_t i = range.begin(); i < range.end(); ++i) {
+                const int kr = nonFiniteKind(ref.r[i], ref.g[i], ref.b[i]);
+                const int kt = nonFiniteKind(test.r[i], test.g[i], test.b[i]);
+                if (kr) ++(kr == 1 ? s.refNan : s.refInf);
+                if (kt) ++(kt == 1 ? s.testNan : s.testInf);
                 if (!mask.kept(i)) continue;
+                s.maskedNonFinite += (kr || kt) ? 1 : 0;
                 float dr = test.r[i] - ref.r[i], dg = test.g[i] - ref.g[i], db = test.b[i] - ref.b[i];
                 double ar = std::fabs(double(dr)), ag = std::fabs(double(dg)), ab = std::fabs(double(db));
                 absSum += ar + ag + ab;
                 sqSum += ar * ar + ag * ag + ab * ab;
+                // std::max drops a NaN; the NaN is counted below and makes every metric NaN.
                 maxAbs = std::max({maxAbs, std::fabs(dr), std::fabs(dg), std::fabs(db)});
                 ++count;
             }
@@ -280,6 +350,11 @@ Sums differenceSums(const RgbImage& ref, const RgbImage& test, const Mask& mask)
             a.sq += b.sq;
             a.max = std::max(a.max, b.max);
             a.pixels += b.pixels;
+            a.refNan += b.refNan;
+            a.refInf += b.refInf;
+            a.testNan += b.testNan;
+            a.testInf += b.testInf;
+            a.maskedNonFinite += b.maskedNonFinite;
             return a;
         });
 }
@@ -299,16 +374,35 @@ Metrics computeMetrics(const RgbImage& ref, const RgbImage& test, const Mask& ma
     Metrics m;
     Sums s = differenceSums(ref, test, mask);
     m.pixels = s.pixels;
+    m.refNan = s.refNan;
+    m.refInf = s.refInf;
+    m.testNan = s.testNan;
+    m.testInf = s.testInf;
     if (s.pixels == 0) return m; // nothing in the mask: every metric stays undefined
+    // No metric over NaN or inf is a number to trust (a max would drop a NaN, FLIP reads it as 0):
+    // such a metric is NaN, which fails any threshold, and the counts say why. The per-pixel
+    // metrics see the mask's pixels; SSIM's and FLIP's filters see every pixel of the image.
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const bool maskedBad = s.maskedNonFinite > 0, imageBad = m.nonFinite() > 0;
     double values = 3.0 * double(s.pixels);
     double mse = s.sq / values;
-    m.identical = mse == 0;
+    m.identical = mse == 0 && !maskedBad;
     if (wants(options, Metric::Mae)) m.mae = s.abs / values;
     if (wants(options, Metric::Rmse)) m.rmse = std::sqrt(mse);
     if (wants(options, Metric::Psnr))
         m.psnr = mse == 0 ? std::numeric_limits<double>::infinity() : 10.0 * std::log10(1.0 / mse);
     if (wants(options, Metric::MaxAbs)) m.maxAbs = s.max;
+    if (maskedBad)
+        for (std::optional<double>* v : {&m.mae, &m.rmse, &m.psnr, &m.maxAbs})
+            if (*v) *v = nan;
+    if (imageBad) {
+        if (wants(options, Metric::Ssim)) m.ssim = nan;
+        if (wants(options, Metric::Flip)) m.flip = nan;
+        return m;
+    }
     if (wants(options, Metric::Ssim) && ref.width >= 11 && ref.height >= 11) {
+        // Inputs are finite here (NaN and inf returned above) and the sums are double, so a NaN
+        // from ssimChannel means no masked pixel inside the 5-pixel border: not computed.
         double sum = 0;
         bool ok = true;
         for (int c = 0; c < 3 && ok; ++c) {

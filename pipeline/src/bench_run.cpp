@@ -173,11 +173,22 @@ std::optional<StoredJob> readJobFile(const fs::path& file) {
     if (!doc.is_object() || doc.value("format", "") != kJobFormat || !doc.contains("id") || !doc.contains("rows") ||
         !doc["rows"].is_array())
         core::fail(file.string() + ": not a bench job file of this version (format " + std::string(kJobFormat) + ")");
+    // A hand-edited file can hold any JSON in these places: each is checked, and the message names
+    // the file and the key instead of passing on the JSON library's exception.
+    auto bad = [&](const std::string& where, const std::string& what) {
+        core::fail(file.string() + ": " + where + ": " + what + " (a bench job file as shadediff writes it)");
+    };
     StoredJob job;
     job.file = file;
+    if (!doc["id"].is_string()) bad("/id", "expected a string");
     job.id = doc["id"].get<std::string>();
-    job.index = doc.value("index", size_t(0));
-    for (const auto& r : doc["rows"]) {
+    if (doc.contains("index")) {
+        if (!doc["index"].is_number_unsigned()) bad("/index", "expected an integer >= 0");
+        job.index = doc["index"].get<size_t>();
+    }
+    for (size_t i = 0; i < doc["rows"].size(); ++i) {
+        const ordered_json& r = doc["rows"][i];
+        if (!r.is_object()) bad("/rows/" + std::to_string(i), "expected an object");
         BenchRow row;
         for (auto it = r.begin(); it != r.end(); ++it) row.cells.emplace_back(it.key(), fromJson(it.value()));
         job.rows.push_back(std::move(row));
@@ -231,6 +242,9 @@ std::vector<StoredJob> readStoredJobs(const fs::path& dir) {
 
 void ensureFolder(const fs::path& dir) {
     std::error_code ec;
+    // A file where the folder should be is a usage error (exit 2), as `diff --out` says.
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+        core::fail(dir.string() + ": an existing file where the output folder should be");
     fs::create_directories(dir, ec);
     if (ec || !fs::is_directory(dir)) core::failEnvironment(dir.string() + ": cannot create the output folder");
 }

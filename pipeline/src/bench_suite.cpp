@@ -32,8 +32,16 @@ std::string readText(const fs::path& file) {
 }
 
 json parseJson(const std::string& text, const std::string& name) {
+    // Nesting is bounded as in scene files (core::kMaxJsonDepth), before the parser builds it.
+    json::parser_callback_t depthLimit = [&name](int depth, json::parse_event_t event, json&) {
+        if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
+            depth >= core::kMaxJsonDepth)
+            core::fail(name + ": nested deeper than " + std::to_string(core::kMaxJsonDepth) +
+                       " arrays and objects (the limit)");
+        return true;
+    };
     try {
-        return json::parse(text, nullptr, true, /*ignore_comments=*/true);
+        return json::parse(text, depthLimit, true, /*ignore_comments=*/true);
     } catch (const json::parse_error& e) {
         // nlohmann's message starts with "[json.exception.parse_error.101] parse error at line 3, ..."
         std::string what = e.what();
@@ -401,6 +409,21 @@ fs::path defaultSuiteFile(bool quick) {
 }
 
 std::vector<BenchJob> expandJobs(const BenchSuite& suite) {
+    // Counted before any job is made: a few lines of values multiply to millions of jobs.
+    size_t total = 0;
+    for (const BenchSweep& sweep : suite.sweeps) {
+        size_t count = 1;
+        std::string product;
+        for (const BenchParameter& par : sweep.parameters) {
+            count = std::min(count * par.values.size(), kMaxBenchJobs + 1); // values <= kMaxBenchJobs each
+            product += (product.empty() ? "" : " x ") + std::to_string(par.values.size()) + " " + par.name;
+        }
+        total = std::min(total + count, kMaxBenchJobs + 1);
+        if (total > kMaxBenchJobs)
+            core::fail(suite.file.string() + ": sweep '" + sweep.name + "' (" + (product.empty() ? "1" : product) +
+                       ") takes the suite over the limit of " + std::to_string(kMaxBenchJobs) +
+                       " jobs; split it into several suites");
+    }
     std::vector<BenchJob> jobs;
     for (const BenchSweep& sweep : suite.sweeps) {
         json base = json::parse(sweep.sceneJson);

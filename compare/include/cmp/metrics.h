@@ -41,6 +41,12 @@ struct RgbImage {
 RgbImage extractRgb(const core::Image& image, const std::string& layer, const std::string& displayName);
 // True when `image` has the three channels of `layer` (same naming as extractRgb).
 bool hasLayer(const core::Image& image, const std::string& layer);
+// Why `image` has no usable `layer`: "" when it has one, else "no RGB channels", "no layer 'x'", or
+// a two-channel layer (compare takes 1 channel as grey or 3 as RGB, never one of two unsaid).
+std::string layerProblem(const core::Image& image, const std::string& layer);
+// The channels of a file (by name) that a comparison of `layer` uses: that layer, specular, diffuse
+// and object.id, or what layerProblem needs to explain their absence (core::readImage's selector).
+std::vector<int> channelsUsed(const std::vector<std::string>& names, const std::string& layer);
 
 // The exact sRGB transfer functions (IEC 61966-2-1), per value.
 float srgbToLinear(float encoded);
@@ -80,11 +86,17 @@ std::optional<std::vector<uint32_t>> objectIds(const core::Image& image);
 Mask buildMask(const std::vector<uint32_t>* refIds, const std::vector<uint32_t>* testIds, int width,
                int height, MaskMode mode);
 
-// Every metric value; a metric not asked for stays nullopt. psnr is +inf when mse == 0.
+// Every metric value; a metric not asked for stays nullopt. psnr is +inf when mse == 0. NaN or inf
+// in either image makes the metrics that see it NaN (no number over such pixels can be trusted,
+// and a NaN fails every threshold: cmp::judge): mae, rmse, psnr and max_abs when such a pixel is in
+// the mask, ssim and flip (whose filters read every pixel) when it is anywhere in the image.
 struct Metrics {
     std::optional<double> mae, rmse, psnr, maxAbs, ssim, flip;
     bool identical = false;          // mse == 0 over the mask
     size_t pixels = 0;               // pixels in the mask
+    // Pixels of the whole image with a NaN (else an infinite) value in a compared channel, per image.
+    size_t refNan = 0, refInf = 0, testNan = 0, testInf = 0;
+    size_t nonFinite() const { return refNan + refInf + testNan + testInf; }
     std::optional<double> get(Metric metric) const;
 };
 

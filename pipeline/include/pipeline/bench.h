@@ -31,6 +31,10 @@ struct BenchSweep {
     std::vector<BenchParameter> parameters; // the product is taken in this order (last varies fastest)
 };
 
+// The most jobs one suite may expand to (the product of each sweep's value counts, summed over
+// its sweeps), checked before any job is made (docs/bench.md).
+inline constexpr size_t kMaxBenchJobs = 10000;
+
 struct BenchSuite {
     std::string name;                  // "accuracy", "quick", ...
     std::filesystem::path file;        // the suite file ("" for a suite made from scene files)
