@@ -290,6 +290,11 @@ TEST_F(CmpCli, UnreadablePairGivesTheSameAnswerEveryRun) {
         if (i == 0) first = r.err;
         EXPECT_EQ(r.err, first) << "run " << i;
     }
+    // Two PNGs named .exr, decoded at once: OpenImageIO's fallback to the PNG reader used to fail
+    // on some runs ("is not an OpenEXR file", exit 2) and succeed on others.
+    fs::copy_file(write("other.png", 8, 8, 0.1f), dir / "other_named.exr");
+    for (int i = 0; i < 12; ++i)
+        EXPECT_EQ(run(q(dir / "png_named.exr") + " " + q(dir / "other_named.exr") + " --quiet").code, 0) << "run " << i;
 }
 
 TEST_F(CmpCli, JsonOnStdout) {

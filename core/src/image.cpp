@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/scene.h"
 #include "core/texture.h"
+#include "oiio_open.h"
 #include "quiet_stderr.h"
 
 namespace core {
@@ -351,7 +352,7 @@ Image readImage(const fs::path& file, const ChannelSelector& select) {
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1); // values as stored, never premultiplied by OIIO
     detail::QuietStderr quiet; // libpng's own "libpng error: ..." line (the text reaches us anyway)
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(name, &config);
+    std::unique_ptr<OIIO::ImageInput> in = detail::openImageInput(name, config);
     if (!in) fail(name + ": cannot read image: " + takeError<OIIO::ImageInput>(nullptr));
     // Every failure from here on closes the file and takes OIIO's pending error first, so nothing
     // is left for OIIO to print later and the message is ours alone.

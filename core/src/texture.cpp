@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/scene.h"
+#include "oiio_open.h"
 #include "quiet_stderr.h"
 
 namespace core {
@@ -53,7 +54,7 @@ Texture loadTextureFile(const std::filesystem::path& file, std::optional<ColorSp
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);
     detail::QuietStderr quiet; // libpng's own "libpng error: ..." line (the text reaches us anyway)
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(name, &config);
+    std::unique_ptr<OIIO::ImageInput> in = detail::openImageInput(name, config);
     if (!in) fail(name + ": cannot read texture: " + takeOiioError(nullptr));
     const OIIO::ImageSpec& spec = in->spec();
     const int w = spec.width, h = spec.height, nc = spec.nchannels;
