@@ -49,13 +49,14 @@ int runCompare(const CompareArgs& a) {
                        cmp::toString(chosen) + (higher ? " (higher is better: warn must be >= fail)" : " (warn must be <= fail)"));
     }
     // Every output checked before the images are read; all written together at the end.
+    const bool jsonToStdout = a.json == "-"; // the report on stdout instead of the summary
     std::vector<std::filesystem::path> outputs;
     for (const std::string* out : {&a.heatmap, &a.signedMap, &a.montage})
         if (!out->empty()) {
             core::checkImageOutputName(*out);
             outputs.emplace_back(*out);
         }
-    if (!a.json.empty()) outputs.emplace_back(a.json);
+    if (!a.json.empty() && !jsonToStdout) outputs.emplace_back(a.json);
     core::checkOutputs(outputs, {a.ref, a.test});
 
     cmp::Report report = cmp::compareFiles(a.ref, a.test, options);
@@ -67,8 +68,12 @@ int runCompare(const CompareArgs& a) {
     if (!a.heatmap.empty()) cmp::writeHeatmap(report, a.heatmap);
     if (!a.signedMap.empty()) cmp::writeSignedMap(report, a.signedMap);
     if (!a.montage.empty()) cmp::writeMontage(report, a.montage);
-    if (!a.json.empty()) core::writeTextFile(a.json, cmp::toJson(report, verdict, judged));
+    if (!a.json.empty() && !jsonToStdout) core::writeTextFile(a.json, cmp::toJson(report, verdict, judged));
     outputsTogether.commit();
+    if (jsonToStdout) { // stdout holds the JSON alone (main() checks that it was written)
+        std::fputs(cmp::toJson(report, verdict, judged).c_str(), stdout);
+        return verdict == cmp::Verdict::Fail ? core::kExitFail : core::kExitOk;
+    }
     if (!a.quiet) std::fputs(cmp::summary(report, verdict, judged).c_str(), stdout);
     else std::printf("%s\n", cmp::toString(verdict));
     return verdict == cmp::Verdict::Fail ? core::kExitFail : core::kExitOk;
@@ -82,7 +87,7 @@ Command addCompareCommand(CLI::App& root) {
     CLI::App* app = root.add_subcommand("compare", "Compare a test image against a reference: metrics, masks, maps");
     app->add_option("REF", args->ref, "reference image (any format OpenImageIO reads)")->required();
     app->add_option("TEST", args->test, "test image, same size")->required();
-    app->add_option("--json", args->json, "write the report as JSON");
+    app->add_option("--json", args->json, "write the report as JSON (- for stdout, instead of the summary)");
     app->add_option("--heatmap", args->heatmap, "write the per-pixel error of the chosen metric (magma, with a colour bar)");
     app->add_option("--signed", args->signedMap, "write a signed map: blue where the test is darker, orange where brighter");
     app->add_option("--montage", args->montage, "write reference | test | error side by side");

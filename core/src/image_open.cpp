@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <mutex>
 
 namespace core::detail {
 
@@ -35,6 +36,11 @@ bool tryReader(std::unique_ptr<OIIO::ImageInput>& in, OIIO::Filesystem::IOFile& 
 } // namespace
 
 OpenedImage openImage(InputFile& file, const OIIO::ImageSpec& config, std::string& error) {
+    // One open at a time: OpenImageIO 2.4's reader creation and its fallback between formats are
+    // not safe while another thread opens a file (`compare` opens both images at once, and a
+    // mislabelled file then opened on some runs and failed on others). Decoding stays parallel.
+    static std::mutex mutex;
+    std::lock_guard<std::mutex> lock(mutex);
     OpenedImage r;
     r.proxy = std::make_unique<OIIO::Filesystem::IOFile>(file.stream(), OIIO::Filesystem::IOProxy::Read);
     const std::string name = file.path().string();

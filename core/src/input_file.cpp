@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/image.h"
 #include "core/scene.h"
 
 namespace core {
@@ -48,8 +49,8 @@ InputFile::InputFile(const fs::path& file, const std::string& what, uint64_t max
     fd_ = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
     if (fd_ < 0) {
         const int e = errno;
-        if (e == ENOENT) fail(name + ": " + what + " not found");
-        if (e == ELOOP) fail(name + ": cannot read the " + what + ": a loop of symbolic links");
+        if (e == ENOENT) fail(name + ": " + what + " not found: " + whyNotFound(file));
+        if (e == ELOOP) fail(name + ": cannot read the " + what + ": " + whyNotFound(file));
         if (e == EACCES) fail(name + ": cannot read the " + what + ": permission denied");
         if (e == ENOTDIR) fail(name + ": " + what + " not found (a part of the path is not a folder)");
         if (e == ENXIO) fail(name + ": cannot read the " + what + ": it is a socket or a device without a reader, not a regular file");

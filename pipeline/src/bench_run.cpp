@@ -146,6 +146,9 @@ void writeTextAtomically(const fs::path& file, const std::string& text) { core::
 
 void ensureFolder(const fs::path& dir) {
     std::error_code ec;
+    // A file where the folder should be is a usage error (exit 2), as `diff --out` says.
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+        core::fail(dir.string() + ": an existing file where the output folder should be");
     fs::create_directories(dir, ec);
     if (ec || !fs::is_directory(dir)) core::failEnvironment(dir.string() + ": cannot create the output folder");
 }

@@ -68,8 +68,18 @@ void writeImage(const Image& image, const std::filesystem::path& file);
 // Refuses (exit 2) a file name whose extension writeImage cannot write, before anything is made.
 void checkImageOutputName(const std::filesystem::path& file);
 
-// Reads any format OpenImageIO reads; integer formats are normalized to [0, 1] as stored.
-// Throws core::Error naming the file when it cannot be read.
-Image readImage(const std::filesystem::path& file);
+// Which channels of a file to read, given all its channel names: their indices (any order; the
+// image keeps file order). Unset: every channel.
+using ChannelSelector = std::function<std::vector<int>(const std::vector<std::string>& names)>;
+
+// Reads any format OpenImageIO reads; integer formats are normalized to [0, 1] as stored. Only the
+// channels `select` picks are read. Throws core::Error (exit 2) naming the file when it cannot be
+// read, when the decoder reports an error at any point (a truncated file is never read as black),
+// when it is a deep or multi-part file, or when its pixels would not fit the available memory.
+Image readImage(const std::filesystem::path& file, const ChannelSelector& select = {});
+
+// Why an existing-looking path names no file: "no such file", "a symbolic link loop (ELOOP)", "a
+// symbolic link to a missing file ('target')". For messages about a path fs::exists refused.
+std::string whyNotFound(const std::filesystem::path& file);
 
 } // namespace core
