@@ -62,6 +62,38 @@ TEST(CoverageSplit, HolesAndFartherSurfacesAreInterior) {
     EXPECT_EQ(c.examples[2].testDepth, 7.0f);
 }
 
+// Object 1 fills the image as a plane seen at a grazing angle: the inverse depth falls by 0.03 a
+// row (affine, as perspective makes it), so each row is 3% to 23% farther than the one above.
+core::Image grazingPlane() {
+    core::Image im = disc(20, 100);
+    for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 40; ++x) setPixel(im, x, y, 1, float(1.0 / (1.0 - 0.03 * y)));
+    return im;
+}
+
+TEST(CoverageSplit, HoleInAGrazingPlaneIsInterior) {
+    // A depth change of more than 2% per pixel along a smooth surface is no edge, so a hole in it
+    // is not hidden in a "silhouette band" that covers the whole plane.
+    core::Image ref = grazingPlane(), test = grazingPlane();
+    setPixel(test, 20, 15, 0, 0);                           // background through a hole
+    setPixel(test, 10, 20, 2, 2.0f);                        // another object
+    setPixel(test, 30, 10, 1, float(1.4 / (1.0 - 0.3))); // the same object 40% farther
+    cmp::CoverageSplit c = cmp::splitCoverage(ref, test);
+    EXPECT_EQ(c.interior, 3u);
+    EXPECT_EQ(c.interiorDepth, 1u);
+    EXPECT_EQ(c.silhouette, 0u);
+    // A real step in it still makes an edge: the rows below 15 40% farther in both images, with
+    // the outline a row apart, is silhouette band.
+    core::Image a = grazingPlane(), b = grazingPlane();
+    for (int x = 0; x < 40; ++x) {
+        for (int y = 15; y < 30; ++y) setPixel(a, x, y, 1, float(1.4 / (1.0 - 0.03 * y)));
+        for (int y = 16; y < 30; ++y) setPixel(b, x, y, 1, float(1.4 / (1.0 - 0.03 * y)));
+    }
+    cmp::CoverageSplit s = cmp::splitCoverage(a, b);
+    EXPECT_EQ(s.interior, 0u);
+    EXPECT_EQ(s.silhouette, 0u); // same object: a depth step at an outline is no mismatch
+}
+
 TEST(CoverageSplit, WithoutDepthOnlyObjectsCount) {
     core::Image ref = disc(20, 10), test = disc(20, 10);
     setPixel(test, 18, 17, 1, 7.0f);

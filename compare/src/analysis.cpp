@@ -124,8 +124,25 @@ bool apart(float a, float b) {
     return double(std::abs(a - b)) > kSurfaceGap * std::max(std::abs(double(a)), std::abs(double(b)));
 }
 
-// 1 where the image has an edge (another id, or the same object at a distant depth, among the
-// eight neighbours inside the image).
+// Whether the surface seen at pixel (x, y) continues to (x + dx, y + dy): the inverse view depth,
+// which is affine in screen space across a plane, extrapolated from the pixel behind (x - dx,
+// y - dy) of the same object predicts the neighbour's within kSurfaceGap. Without that pixel: no.
+bool continues(const std::vector<uint32_t>& ids, const std::vector<float>& depth, int width, int height, int x,
+               int y, int dx, int dy) {
+    int bx = x - dx, by = y - dy;
+    if (bx < 0 || by < 0 || bx >= width || by >= height) return false;
+    size_t i = size_t(y) * size_t(width) + size_t(x), j = size_t(y + dy) * size_t(width) + size_t(x + dx);
+    size_t k = size_t(by) * size_t(width) + size_t(bx);
+    if (ids[k] != ids[i]) return false;
+    double di = depth[i], dj = depth[j], dk = depth[k];
+    if (!(di > 0 && dj > 0 && dk > 0) || !std::isfinite(di + dj + dk)) return false;
+    double predicted = 2 / di - 1 / dk;
+    return std::abs(1 / dj - predicted) <= kSurfaceGap / di;
+}
+
+// 1 where the image has an edge among the eight neighbours inside the image: another id, or the
+// same object at a depth more than kSurfaceGap apart that neither side's surface extrapolates to
+// (a step; a plane seen at a grazing angle changes depth by more than that per pixel, smoothly).
 std::vector<uint8_t> edges(const std::vector<uint32_t>& ids, const std::vector<float>* depth, int width, int height) {
     std::vector<uint8_t> e(ids.size(), 0);
     for (int y = 0; y < height; ++y)
@@ -137,7 +154,10 @@ std::vector<uint8_t> edges(const std::vector<uint32_t>& ids, const std::vector<f
                     int nx = x + dx, ny = y + dy;
                     if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
                     size_t j = size_t(ny) * size_t(width) + size_t(nx);
-                    edge = ids[j] != ids[i] || (depth && ids[i] != 0 && apart((*depth)[i], (*depth)[j]));
+                    edge = ids[j] != ids[i] ||
+                           (depth && ids[i] != 0 && apart((*depth)[i], (*depth)[j]) &&
+                            !continues(ids, *depth, width, height, x, y, dx, dy) &&
+                            !continues(ids, *depth, width, height, nx, ny, -dx, -dy));
                 }
             e[i] = edge ? 1 : 0;
         }

@@ -47,7 +47,8 @@ struct LayerAnalysis {
 // different objects there (object.id), or, when both carry depth.Z, the same object at view depths
 // more than kSurfaceGap apart (relative): a farther surface of it. An image has an edge at a pixel
 // whose 8-neighbourhood holds another id or, with depth, the same object more than kSurfaceGap
-// nearer or farther. A mismatched pixel within 1 pixel (8-neighbourhood) of an edge in both images
+// nearer or farther where neither side's surface, extrapolated (inverse depth, affine across a
+// plane), reaches the other within kSurfaceGap: a step, not a grazing surface. A mismatched pixel within 1 pixel (8-neighbourhood) of an edge in both images
 // lies in the silhouette band: the two renderers put an outline a pixel apart, as sampling does.
 // Anywhere else it is interior: one side sees another object or a farther surface where the other
 // shows no outline nearby, as through a hole in a mesh.
