@@ -256,6 +256,31 @@ TEST(AnalyticCylinder, MatchesClosedFormWithAndWithoutCaps) {
 // Rays through the hole, parallel to the axis or slanted, never hit; rays that graze the top of
 // the tube or its outer equator from outside never hit, and from just inside hit where the
 // closed form says.
+TEST(AnalyticTorus, DistantEyeFindsTheEntryNearTheOuterEquator) {
+    // An eye 1e5 away aimed at points of the tube near its outer equator, where the torus touches
+    // its bounding sphere: the first root must be the entry (the chord of the bounding sphere, if
+    // computed as b^2 - c, was 1e-6 off and the solver started inside the tube, returning the exit).
+    const double R = 1.0, r = 0.4;
+    const glm::dvec3 eye(0, 3e4, 1e5);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u01(0, 1);
+    int checked = 0;
+    for (int i = 0; i < 4000; ++i) {
+        double phi = kTwoPi * u01(rng), theta = 0.3 * (u01(rng) - 0.5); // near the outer equator
+        glm::dvec3 target((R + r * std::cos(theta)) * std::cos(phi), r * std::sin(theta),
+                          (R + r * std::cos(theta)) * std::sin(phi));
+        glm::dvec3 d = glm::normalize(target - eye);
+        bool undecided = false;
+        std::optional<double> oracle = traceTorus(R, r, eye + (glm::length(target - eye) - 3) * d, d, 0, 10, &undecided);
+        if (!oracle) continue;
+        double t;
+        ASSERT_TRUE(rt::intersectTorus(R, r, eye, d, 0, 1e30, t)) << i;
+        EXPECT_NEAR(t, glm::length(target - eye) - 3 + *oracle, 1e-6) << "ray " << i << " phi " << phi;
+        ++checked;
+    }
+    EXPECT_GT(checked, 1000);
+}
+
 TEST(AnalyticTorus, HoleAndGrazingRays) {
     const double R = 1.0, r = 0.4, inf = 1e30;
     double t;

@@ -100,13 +100,18 @@ bool intersectTorus(double R, double r, const glm::dvec3& oIn, const glm::dvec3&
     // The bounding sphere of radius B = R + r: the quartic is solved only between its entry and
     // exit, with the origin moved to the entry and lengths in units of B, so every coefficient is
     // of order 1 however far the eye is (no cancellation from a distant origin).
+    // The chord comes from the point of closest approach to the centre, not from b^2 - c: that
+    // difference of two numbers of order |o|^2 lost the entry by ~1e-6 B for an eye 1e5 away, and a
+    // ray entering the tube near the outer equator (where torus and sphere touch) then started
+    // inside the tube and returned the exit: a hole. The chord is widened by a margin (f > 0
+    // outside the torus, so starting early loses no root).
     const double B = R + r;
-    double b = glm::dot(oIn, d), c = glm::dot(oIn, oIn) - B * B;
-    double disc = b * b - c;
+    const double tc = -glm::dot(oIn, d);
+    const glm::dvec3 closest = oIn + tc * d;
+    double disc = B * B - glm::dot(closest, closest);
     if (!(disc > 0)) return false;
-    double q = -(b + std::copysign(std::sqrt(disc), b));
-    double s0 = q, s1 = q != 0 ? c / q : q;
-    if (s0 > s1) std::swap(s0, s1);
+    const double half = std::sqrt(disc), margin = 1e-9 * B + 1e-15 * std::abs(tc);
+    double s0 = tc - half - margin, s1 = tc + half + margin;
     double lo = std::max(s0, tNear * len), hi = std::min(s1, tFar * len);
     if (!(lo <= hi)) return false;
 
