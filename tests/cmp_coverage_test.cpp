@@ -121,7 +121,7 @@ TEST(CoverageSplit, CompareReportsIt) {
     EXPECT_EQ(j["coverage_silhouette"], r.coverage.silhouette);
     EXPECT_EQ(j["coverage_interior_examples"][0]["x"], 20);
     std::string text = cmp::summary(r);
-    EXPECT_NE(text.find("interior 1)"), std::string::npos) << text;
+    EXPECT_NE(text.find("interior mismatch 1 ("), std::string::npos) << text;
     EXPECT_NE(text.find("note       1 interior coverage pixels"), std::string::npos) << text;
 }
 

@@ -105,7 +105,8 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
         const CoveragePixel& p = rep.coverage.examples.front();
         rep.notes.push_back(std::to_string(rep.coverage.interior) +
                             " interior coverage pixels: one side sees another object or a farther surface of the "
-                            "same one where the other shows no outline nearby (a hole, not silhouette sampling); "
+                            "same one where the other shows no outline nearby (not silhouette sampling: a hole when both images "
+                            "trace the same geometry; against an analytic reference a coarse mesh gives them too); "
                             "first at (" + std::to_string(p.x) + ", " + std::to_string(p.y) + "): object " +
                             std::to_string(p.refObject) + " in the reference, " + std::to_string(p.testObject) +
                             " in the test");
@@ -278,8 +279,9 @@ std::string summary(const Report& report, std::optional<Verdict> verdict, std::o
     out << "size       " << report.width << " x " << report.height << ", layer "
         << (report.layer.empty() ? "total" : report.layer) << "\n";
     out << "mask       " << toString(report.mask) << ": " << report.metrics.pixels << " pixels, coverage mismatch "
-        << report.coverageMismatch << " (silhouette " << report.coverage.silhouette << ", interior "
-        << report.coverage.interior << ")\n";
+        << report.coverageMismatch << " (object ids differ; " << report.coverage.silhouette
+        << " of them in the silhouette band), interior mismatch " << report.coverage.interior
+        << " (another object or a surface > 2% farther, away from any outline)\n";
     for (const std::string& note : report.notes) out << "note       " << note << "\n";
     for (Metric metric : allMetrics()) {
         auto v = report.metrics.get(metric);

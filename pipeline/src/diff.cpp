@@ -204,6 +204,18 @@ std::string pad(std::string s, size_t n) {
     return s + " ";
 }
 
+// What interior coverage pixels mean for one comparison: against the analytic reference a coarse
+// mesh differs from the true surface by more than the 2% depth gap, so only a comparison of two
+// renders of the same geometry (against ray-phong, or a reference of meshes only) proves a hole.
+std::string interiorMeaning(const DiffResult& result, const DiffEntry& e) {
+    bool analytic = false;
+    for (const std::string& g : result.referenceGeometry) analytic = analytic || g.rfind("analytic", 0) == 0;
+    if (e.against == "reference" && analytic)
+        return "the mesh and the analytic surface differ there (a coarse tessellation), or a hole; against "
+               "ray-phong, the same mesh, this count must be 0";
+    return "both images trace the same geometry, so this is a hole";
+}
+
 std::string htmlEscape(const std::string& s) {
     std::string out;
     for (char c : s) {
@@ -247,7 +259,8 @@ std::string diffSummary(const DiffResult& result) {
     for (const DiffEntry& e : result.entries)
         if (e.report.coverage.interior > 0)
             out << "WARNING: " << e.test << " against " << e.against << ": " << e.report.coverage.interior
-                << " interior coverage pixels (another object or a farther surface away from any outline: a hole)\n";
+                << " interior coverage pixels (another object or a farther surface away from any outline: "
+                << interiorMeaning(result, e) << ")\n";
     out << "reference geometry:";
     for (size_t i = 0; i < result.referenceGeometry.size(); ++i)
         out << (i ? ", " : " ") << "object " << i + 1 << " " << result.referenceGeometry[i];
@@ -342,8 +355,8 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         h << "<p class=\"alarm\">" << htmlEscape(e.test) << " against " << htmlEscape(e.against) << ": "
           << c.interior << " interior coverage pixels";
         if (c.interiorDepth) h << " (" << c.interiorDepth << " of them a farther surface of the same object)";
-        h << ": one image sees another object or a farther surface where the other shows no outline nearby, as "
-             "through a hole in a mesh; silhouette sampling cannot explain them. First at";
+        h << ": one image sees another object or a farther surface where the other shows no outline nearby; "
+             "silhouette sampling cannot explain them: " << htmlEscape(interiorMeaning(result, e)) << ". First at";
         for (size_t k = 0; k < c.examples.size() && k < 3; ++k)
             h << (k ? "; " : " ") << "(" << c.examples[k].x << ", " << c.examples[k].y << ")";
         h << ".</p>\n";
