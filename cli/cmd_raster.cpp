@@ -60,7 +60,8 @@ int runRaster(const RasterArgs& a) {
         core::fail("--shading exact is ray-only; raster takes phong, gouraud or flat");
     options.backend = gl::parseBackend(a.backend);
     if (a.device) {
-        if (a.device->empty()) core::fail("--device: empty (give an index or a name from --list-devices)");
+        if (a.device->find_first_not_of(" \t") == std::string::npos)
+            core::fail("--device '" + *a.device + "': empty (give an index or a name from --list-devices)");
         if (options.backend == gl::Backend::Glfw) core::fail("--device picks an EGL device: it needs --backend egl");
         options.device = *a.device;
     }

@@ -1,6 +1,7 @@
 // shadediff: one program, subcommands. Only this file catches errors: it prints one line,
 // "shadediff: error: ...", and returns the documented exit code (docs/cli.md).
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -36,6 +37,9 @@ namespace {
 
 int run(int argc, char** argv) {
     core::rememberInputs(); // no output of this process may replace a file it read (docs/hardening.md)
+    // A file-size limit (a full disk for this process) is a failed write reported as exit 3, on
+    // stdout too, never a silent kill by SIGXFSZ.
+    std::signal(SIGXFSZ, SIG_IGN);
     CLI::App app{"shadediff: a reference ray caster, an OpenGL rasterizer and a comparator for local "
                  "illumination (flat, Gouraud, Phong)",
                  "shadediff"};

@@ -328,3 +328,65 @@ TEST_F(CmpCli, FullStdoutIsExitThree) {
     EXPECT_EQ(bad.code, 2);
     EXPECT_EQ(lines(bad.err), 1u) << bad.err;
 }
+
+namespace {
+
+// An image with R G B, specular.R/G/B and object.id, every value `v`, with `special` at pixel 0 of
+// the channel named `at` (its other pixels keep `v`, object ids 1).
+fs::path writeLayered(const fs::path& file, float v, const std::string& at, float special) {
+    core::Image im;
+    im.width = 16;
+    im.height = 16;
+    im.channels = {"R", "G", "B", "object.id", "specular.R", "specular.G", "specular.B"};
+    im.pixels.assign(16 * 16 * im.channels.size(), v);
+    for (size_t i = 0; i < 256; ++i) im.pixels[i * im.channels.size() + 3] = 1.0f;
+    im.pixels[size_t(im.channelIndex(at))] = special;
+    core::writeImage(im, file);
+    return file;
+}
+
+} // namespace
+
+// The review of issue 12 found these passing: each must fail or be refused.
+TEST_F(CmpCli, NanFailsWhateverOutputsAreAsked) {
+    const float nan = std::nanf("");
+    fs::path a = writeConstant(dir / "a.exr", 16, 16, 0.5f, 0.5f), n = writeConstant(dir / "n.exr", 16, 16, nan, nan);
+    // FLIP taken from the heat map (reused when a map is written) used to hide the NaN: PASS.
+    for (const char* out : {"--heatmap", "--signed", "--montage"}) {
+        Result r = run(q(a) + " " + q(n) + " --metric flip --fail 0.9 " + out + " " + q(dir / "map.png"));
+        EXPECT_EQ(r.code, 1) << out << "\n" << r.out << r.err;
+        fs::remove(dir / "map.png");
+    }
+}
+
+TEST_F(CmpCli, NanInTheSpecularLayerMakesItsLossNaN) {
+    fs::path a = writeLayered(dir / "a.exr", 0.5f, "specular.R", 0.5f);
+    fs::path b = writeLayered(dir / "b.exr", 0.5f, "specular.R", std::nanf(""));
+    Result r = run(q(a) + " " + q(b) + " --json " + q(dir / "r.json"));
+    EXPECT_NE(r.out.find("the specular layers hold 1 NaN or infinite values"), std::string::npos) << r.out << r.err;
+    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    EXPECT_TRUE(j["specular"]["loss"].is_null()) << j.dump();
+}
+
+TEST_F(CmpCli, ObjectIdsThatAreNoIdsAreRefused) {
+    fs::path a = writeLayered(dir / "a.exr", 0.5f, "R", 0.5f);
+    for (float bad : {std::nanf(""), -1.0f, 1.5f, std::numeric_limits<float>::infinity()}) {
+        fs::path b = writeLayered(dir / "b.exr", 0.5f, "object.id", bad);
+        Result r = run(q(a) + " " + q(b) + " --mask interior");
+        EXPECT_EQ(r.code, 2) << bad << "\n" << r.out << r.err;
+        EXPECT_NE(r.err.find("b.exr: object.id holds 1 values that are no object id"), std::string::npos) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+}
+
+TEST_F(CmpCli, FileSizeLimitOnStdoutIsExitThree) {
+    // ulimit -f 0 with stdout a file: the write fails (EFBIG) and is reported, never a silent
+    // SIGXFSZ. The limit is set in a subshell whose stderr is a pipe (a pipe has no size limit).
+    fs::path a = writeConstant(dir / "a.exr", 16, 16, 0.5f, 0.5f);
+    std::string cmd = "(ulimit -f 0; " + q(SHADEDIFF_EXE) + " compare " + q(a) + " " + q(a) + " >" +
+                      q(dir / "out.txt") + "; echo \"rc=$?\" >&2) 2>&1 | cat >" + q(dir / "err.txt");
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    std::string err = slurp(dir / "err.txt");
+    EXPECT_NE(err.find("cannot write to standard output"), std::string::npos) << err;
+    EXPECT_NE(err.find("rc=3"), std::string::npos) << err;
+}

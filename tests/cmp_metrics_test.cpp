@@ -1,5 +1,6 @@
 // The comparator's metrics, masks and highlight analysis on images built in code, against closed
 // forms a reader can check by hand.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -463,4 +464,26 @@ TEST(CmpMetrics, NonFiniteValuesAreCountedInTheMaskAndPoisonEveryMetric) {
     EXPECT_DOUBLE_EQ(*masked.rmse, 0.25);
     EXPECT_TRUE(std::isnan(*masked.ssim));
     EXPECT_TRUE(std::isnan(*masked.flip));
+}
+
+// The normal layer is stored as normal.X/Y/Z: --layer normal compares its three components (it was
+// refused as "no layer"), and a two-channel layer (uv.U/V) is refused naming its channels.
+TEST(CmpLayers, VectorLayerIsComparedAsItsThreeComponents) {
+    core::Image img;
+    img.width = 2;
+    img.height = 1;
+    img.channels = {"R", "G", "B", "normal.X", "normal.Y", "normal.Z", "uv.U", "uv.V"};
+    img.pixels = {0, 0, 0, 0.1f, 0.2f, 0.3f, 0.5f, 0.6f, //
+                  0, 0, 0, -1.f, 0.f, 1.f, 0.7f, 0.8f};
+    ASSERT_TRUE(cmp::hasLayer(img, "normal"));
+    cmp::RgbImage n = cmp::extractRgb(img, "normal", "img");
+    EXPECT_FLOAT_EQ(n.r[0], 0.1f);
+    EXPECT_FLOAT_EQ(n.g[0], 0.2f);
+    EXPECT_FLOAT_EQ(n.b[1], 1.f);
+    std::vector<int> used = cmp::channelsUsed(img.channels, "normal");
+    EXPECT_NE(std::find(used.begin(), used.end(), 5), used.end());
+    EXPECT_FALSE(cmp::hasLayer(img, "uv"));
+    EXPECT_NE(cmp::layerProblem(img, "uv").find("uv.U, uv.V"), std::string::npos) << cmp::layerProblem(img, "uv");
+    used = cmp::channelsUsed(img.channels, "uv");
+    EXPECT_NE(std::find(used.begin(), used.end(), 6), used.end()); // read, so the problem can be told
 }

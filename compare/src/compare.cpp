@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <limits>
 #include <sstream>
 #include <tuple>
 
@@ -93,6 +94,21 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
         rep.notes.push_back("both files are sRGB-encoded: metrics use the stored values; flip decodes them to linear");
     }
 
+    // An object id that is NaN, inf, negative or not a whole number is no object: refused (it used to
+    // read as 0, the background, and the masks were built from it without a word).
+    for (auto [image, name] : {std::pair{&ref, &refName}, std::pair{&test, &testName}}) {
+        int c = image->channelIndex("object.id");
+        if (c < 0) continue;
+        size_t n = size_t(image->width) * size_t(image->height), nc = image->channels.size(), bad = 0, first = 0;
+        for (size_t i = 0; i < n; ++i) {
+            float v = image->pixels[i * nc + size_t(c)];
+            if (!(std::isfinite(v) && v >= 0 && v <= 16777216.f && v == std::floor(v)) && bad++ == 0) first = i;
+        }
+        if (bad)
+            core::fail(*name + ": object.id holds " + std::to_string(bad) +
+                       " values that are no object id (NaN, inf, negative or fractional), first at (" +
+                       std::to_string(first % size_t(image->width)) + ", " + std::to_string(first / size_t(image->width)) + ")");
+    }
     auto refIds = objectIds(ref), testIds = objectIds(test);
     Mask mask = buildMask(refIds ? &*refIds : nullptr, testIds ? &*testIds : nullptr, a.width, a.height,
                           options.mask);
@@ -123,7 +139,11 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
     if (options.keepMaps) {
         rep.errorMap = errorMap(a, b, mapMetric, mo);
         rep.mapMetric = mapMetric;
-        if (reuseFlip && rep.metrics.pixels > 0) rep.metrics.flip = maskedMean(rep.errorMap, mask);
+        // FLIP taken from the map must obey the rule computeMetrics applies: a NaN or inf anywhere in
+        // either image makes it NaN (the map's colour steps would otherwise hide them).
+        const bool nonFinite = rep.metrics.refNan + rep.metrics.refInf + rep.metrics.testNan + rep.metrics.testInf > 0;
+        if (reuseFlip && rep.metrics.pixels > 0)
+            rep.metrics.flip = nonFinite ? std::numeric_limits<double>::quiet_NaN() : maskedMean(rep.errorMap, mask);
     }
     if (contains(options.metrics, Metric::Ssim) && !rep.metrics.ssim && rep.metrics.pixels > 0)
         rep.notes.push_back("ssim needs at least 11x11 pixels (its window) with masked pixels inside its 5-pixel border");
@@ -137,8 +157,18 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
     if (options.analyzeLayers) {
         for (const char* layer : {"specular", "diffuse"}) {
             if (!hasLayer(ref, layer) || !hasLayer(test, layer)) continue;
-            LayerAnalysis an = analyzeLayer(extractRgb(ref, layer, refName), extractRgb(test, layer, testName), mask,
-                                            layer, options.analysis);
+            RgbImage lr = extractRgb(ref, layer, refName), lt = extractRgb(test, layer, testName);
+            LayerAnalysis an = analyzeLayer(lr, lt, mask, layer, options.analysis);
+            // A NaN or inf in the layer makes its loss untrustworthy: NaN (fails any condition), said.
+            size_t nonFiniteLayer = 0;
+            for (const RgbImage* im : {&lr, &lt})
+                for (int ch = 0; ch < 3; ++ch)
+                    for (float v : im->plane(ch)) nonFiniteLayer += !std::isfinite(v);
+            if (nonFiniteLayer) {
+                an.loss = std::numeric_limits<double>::quiet_NaN();
+                rep.notes.push_back(std::string("the ") + layer + " layers hold " + std::to_string(nonFiniteLayer) +
+                                    " NaN or infinite values: its loss is NaN");
+            }
             (std::string(layer) == "specular" ? rep.specular : rep.diffuse) = std::move(an);
         }
     }

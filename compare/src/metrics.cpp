@@ -109,6 +109,9 @@ std::array<int, 3> layerChannels(const std::vector<std::string>& names, const st
     std::array<int, 3> idx = {findChannel(names, layer + ".R"), findChannel(names, layer + ".G"),
                               findChannel(names, layer + ".B")};
     if (idx[0] >= 0 && idx[1] >= 0 && idx[2] >= 0) return idx;
+    // A vector layer (normal.X, normal.Y, normal.Z) is compared as its three components.
+    idx = {findChannel(names, layer + ".X"), findChannel(names, layer + ".Y"), findChannel(names, layer + ".Z")};
+    if (idx[0] >= 0 && idx[1] >= 0 && idx[2] >= 0) return idx;
     std::vector<int> single;
     for (const char* suffix : kSingleSuffixes)
         if (int c = findChannel(names, layer + suffix); c >= 0) single.push_back(c);
@@ -154,6 +157,11 @@ std::vector<int> channelsUsed(const std::vector<std::string>& names, const std::
             if (c >= 0) used.push_back(c);
     };
     add(layer);
+    // A layer compare cannot use is read whole, so that layerProblem can say what is wrong with it
+    // (two channels, say) instead of "no layer".
+    if (!layer.empty() && layerChannels(names, layer)[0] < 0)
+        for (size_t i = 0; i < names.size(); ++i)
+            if (names[i].rfind(layer + ".", 0) == 0) used.push_back(int(i));
     add("specular");
     add("diffuse");
     if (int c = findChannel(names, "object.id"); c >= 0) used.push_back(c);

@@ -91,7 +91,9 @@ std::vector<StoredJob> readStoredJobs(const fs::path& dir) {
     if (!fs::is_directory(jobsDir, ec)) return jobs;
     for (const auto& e : fs::directory_iterator(jobsDir, ec)) {
         std::string name = e.path().filename().string();
-        if (!e.is_regular_file() || name.empty() || name[0] == '.' || e.path().extension() != ".json") continue;
+        if (name.empty() || name[0] == '.' || e.path().extension() != ".json") continue;
+        // A visible job file that is not a regular file (a FIFO, a link to a device) is refused by
+        // the reader, naming it, instead of being skipped and counted as a job never run.
         if (auto j = readJobFile(e.path())) jobs.push_back(std::move(*j));
     }
     std::sort(jobs.begin(), jobs.end(), [](const StoredJob& a, const StoredJob& b) {

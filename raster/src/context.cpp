@@ -353,7 +353,9 @@ size_t selectEglDevice(const std::string& spec, const std::vector<EglDevice>& de
                  (d.renderer.empty() ? (d.software ? "software" : "hardware") : d.renderer);
         return s + "; shadediff raster --list-devices shows them";
     };
-    if (spec.empty()) core::fail("--device: empty (give an index or a name; " + listing() + ")");
+    // Blank (empty or only spaces) names nothing: a space is part of nearly every renderer name.
+    if (spec.find_first_not_of(" \t") == std::string::npos)
+        core::fail("--device '" + spec + "': empty (give an index or a name; " + listing() + ")");
     bool digits = std::all_of(spec.begin(), spec.end(), [](unsigned char c) { return std::isdigit(c); });
     if (digits) {
         if (spec.size() > 9 || size_t(std::stoul(spec)) >= devices.size())
