@@ -192,7 +192,8 @@ TEST(GlCli, EglDevicesAreListedAndPicked) {
         {"--device 1", "--device 1: no such EGL device (1 EGL device: 0 llvmpipe"},
         {"--device 99999999999", "no such EGL device"},
         {"--device nvidia", "no EGL device has that name"},
-        {"--device ''", "--device: empty"},
+        {"--device ''", "--device '': empty"},
+        {"--device ' '", "--device ' ': empty"}, // a space is in nearly every renderer name: blank
         {"--device 0 --backend glfw", "needs --backend egl"},
     };
     for (const Case& c : cases) {
