@@ -12,6 +12,10 @@ endforeach()
 string(APPEND lights "{ \"type\": \"ambient\", \"color\": [0, 0, 0] }")
 file(WRITE ${bad_gen}/too_many_lights.json "{ \"lights\": [\n${lights} ] }\n")
 
+# A key of 100,000 characters: the message cuts its JSON pointer as it cuts quoted text.
+string(REPEAT "x" 100000 long_key)
+file(WRITE ${bad_gen}/long_key.json "{ \"image\": { \"${long_key}\": 1 } }\n")
+
 file(STRINGS ${bad_dir}/cases.txt bad_lines)
 foreach(line IN LISTS bad_lines)
   if(line MATCHES "^([a-z0-9_]+) *\\|")

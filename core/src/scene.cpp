@@ -196,7 +196,11 @@ struct Ctx {
     fs::path baseDir; // relative paths resolve here
 
     [[noreturn]] void error(const std::string& path, const std::string& what) const {
-        fail(file + ": " + (path.empty() ? std::string("/") : path) + ": " + what);
+        // A pointer holds the file's own keys, which may be of any length: cut, as squote cuts
+        // quoted text, so the message stays one readable line.
+        std::string where = path.empty() ? std::string("/") : path;
+        if (where.size() > 160) where = where.substr(0, 80) + "..." + where.substr(where.size() - 60);
+        fail(file + ": " + where + ": " + what);
     }
 
     // ---- scalars
