@@ -87,11 +87,13 @@ struct Limits {
 };
 
 // Starts `shadediff ray scene -o output ...` with stderr to in/stderr.txt.
-pid_t startRay(const Folders& f, const fs::path& output, const Limits& limits = {}) {
+// One sample per pixel unless asked: the tests need a long encode, not a long render (under the
+// sanitizers 16 samples of 2048^2 pixels take minutes).
+pid_t startRay(const Folders& f, const fs::path& output, const Limits& limits = {}, int spp = 1) {
     testproc::Options o;
     o.args = {SHADEDIFF_EXE, "ray", (f.in / "scene.json").string(), "-o", output.string(),
               "--width", std::to_string(kSize), "--height", std::to_string(kSize),
-              "--spp", "16"};
+              "--spp", std::to_string(spp)};
     o.log = (f.in / "stderr.txt").string();
     o.redirect = testproc::Redirect::StderrOnly;
     if (limits.fileSize != RLIM_INFINITY) {
@@ -141,7 +143,7 @@ TEST(NothingLost, KillDuringRenderKeepsTheOldOutput) {
     Folders f;
     const fs::path target = f.out / "image.png";
     writeFile(target, kOldBytes);
-    pid_t pid = startRay(f, target);
+    pid_t pid = startRay(f, target, {}, 16); // a render long enough to be caught in
     int status = 0;
     bool killedInRender = waitUntil(pid, status, [&] { return cpuSeconds(pid) >= 1.0 && f.others("image.png").empty(); });
     if (killedInRender) {
