@@ -1,7 +1,8 @@
 // Nothing lost: a `shadediff ray` killed at any moment never leaves a truncated output, an existing
 // output is replaced only by a complete new one, and a write that fails leaves no file behind.
-// The renders are made big enough (2048 x 2048, 16 samples per pixel) that the kill lands while
-// the process is still working; each test checks that it did, rather than assuming it.
+// The renders are made big enough (1024 x 1024; 16 samples per pixel where the kill must land in
+// the render, one where it must land in the encode) that the kill lands while the process is
+// still working; each test checks that it did, rather than assuming it.
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -31,7 +32,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kSize = 2048; // pixels per side: long enough to render and to encode
+constexpr int kSize = 1024; // pixels per side: long enough to render and to encode
 constexpr const char* kOldBytes = "the previous output, which must survive\n";
 
 const char* kScene = R"({
@@ -87,8 +88,8 @@ struct Limits {
 };
 
 // Starts `shadediff ray scene -o output ...` with stderr to in/stderr.txt.
-// One sample per pixel unless asked: the tests need a long encode, not a long render (under the
-// sanitizers 16 samples of 2048^2 pixels take minutes).
+// One sample per pixel unless asked: most tests need a long encode, not a long render (under the
+// sanitizers 16 samples of 2048^2 pixels took minutes).
 pid_t startRay(const Folders& f, const fs::path& output, const Limits& limits = {}, int spp = 1) {
     testproc::Options o;
     o.args = {SHADEDIFF_EXE, "ray", (f.in / "scene.json").string(), "-o", output.string(),
@@ -193,7 +194,7 @@ TEST(NothingLost, FailingWriteLeavesNoFile) {
     Folders f;
     const fs::path target = f.out / "new.png";
     Limits limits;
-    limits.fileSize = 64 * 1024; // the PNG of a 2048^2 render is far bigger
+    limits.fileSize = 64 * 1024; // the PNG of a 1024^2 render is far bigger (about 150 KB)
     pid_t pid = startRay(f, target, limits);
     int status = testproc::wait(pid);
     std::string err = readFile(f.in / "stderr.txt");
@@ -284,7 +285,7 @@ TEST(NothingLost, SignalDuringWriteRemovesTheTemporary) {
     for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
         SCOPED_TRACE(strsignal(sig));
         Folders f;
-        const fs::path target = f.out / "image.exr"; // a float EXR of 2048^2 x 23 layers: a long encode
+        const fs::path target = f.out / "image.exr"; // a float EXR of 1024^2 x 23 layers: a long encode
         writeFile(target, kOldBytes);
         pid_t pid = startRay(f, target);
         int status = 0;
