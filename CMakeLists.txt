@@ -38,6 +38,11 @@ if(SHADEDIFF_SANITIZE)
   target_link_options(shadediff_warnings INTERFACE -fsanitize=${SHADEDIFF_SANITIZE})
 endif()
 
+if(SHADEDIFF_FUZZ)
+  # Under a fuzzer, stderr carries the fuzzer's and the sanitizers' reports: it is never silenced
+  # (core/src/quiet_stderr.h), or a crash inside an image read would leave an input and no report.
+  add_compile_definitions(SHADEDIFF_KEEP_STDERR)
+endif()
 add_subdirectory(core)
 add_subdirectory(raytracer)
 add_subdirectory(raster)

@@ -9,7 +9,8 @@
 // counted: the first reader to enter points fd 2 at /dev/null and the last one to leave restores
 // it, so two images can still be read in parallel (compare reads both files at once). Other
 // threads printing to stderr meanwhile (a progress bar) lose that output, which is why the scope
-// is kept to the open and the read.
+// is kept to the open and the read. Fuzzing builds (SHADEDIFF_KEEP_STDERR) keep stderr as it is:
+// there it carries the fuzzer's and the sanitizers' reports, which must never go to /dev/null.
 #include <cstdio>
 #include <mutex>
 
@@ -18,6 +19,14 @@
 
 namespace core::detail {
 
+#ifdef SHADEDIFF_KEEP_STDERR
+class QuietStderr {
+  public:
+    QuietStderr() {} // user-provided: a scope object, never "unused"
+    QuietStderr(const QuietStderr&) = delete;
+    QuietStderr& operator=(const QuietStderr&) = delete;
+};
+#else
 class QuietStderr {
   public:
     QuietStderr() {
@@ -55,5 +64,6 @@ class QuietStderr {
         return s;
     }
 };
+#endif
 
 } // namespace core::detail
