@@ -3,7 +3,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <mutex>
+#include <vector>
+
+#include <unistd.h>
 
 namespace core::detail {
 
@@ -33,6 +37,60 @@ bool tryReader(std::unique_ptr<OIIO::ImageInput>& in, OIIO::Filesystem::IOFile& 
     return false;
 }
 
+// The sizes an OpenEXR header claims, checked against the file before OpenEXR reads it: OpenEXR
+// 3.1 allocates and clears whatever an attribute claims (a 600-byte file claiming a 300 MB string
+// took 40 s and 2 GB), so an attribute that claims more bytes than the file still holds is
+// refused here. Layout (OpenEXR file format): magic, version word, then each part's header as a
+// list of (name NUL, type NUL, int32 size, value) ended by a NUL byte; a multi-part file ends its
+// list of headers with one more NUL. "" when the file is no EXR or its headers hold together.
+std::string checkExrHeaders(InputFile& file) {
+    const int fd = ::fileno(file.stream());
+    const uint64_t size = file.size();
+    std::vector<unsigned char> bytes(size_t(std::min<uint64_t>(size, 1 << 20)));
+    const ssize_t got = ::pread(fd, bytes.data(), bytes.size(), 0);
+    if (got < 8) return "";
+    bytes.resize(size_t(got));
+    if (bytes[0] != 0x76 || bytes[1] != 0x2f || bytes[2] != 0x31 || bytes[3] != 0x01) return "";
+    const bool multipart = (bytes[5] & 0x10) != 0; // version word bit 12
+    size_t at = 8;
+    auto cString = [&](std::string& out) {
+        size_t end = at;
+        while (end < bytes.size() && bytes[end] != 0 && end - at < 256) ++end;
+        if (end >= bytes.size() || bytes[end] != 0) return false;
+        out.assign(reinterpret_cast<const char*>(&bytes[at]), end - at);
+        for (char& c : out)
+            if (!std::isprint((unsigned char)c)) c = '?'; // named in a one-line message
+        at = end + 1;
+        return true;
+    };
+    for (int part = 0;; ++part) {
+        if (at >= bytes.size()) return "EXR header ends before its end marker";
+        if (bytes[at] == 0) { // the end of one header's attributes, or of the list of headers
+            ++at;
+            if (!multipart || part > 0) return "";
+            continue;
+        }
+        for (;;) {
+            if (at >= bytes.size()) return "EXR header ends before its end marker";
+            if (bytes[at] == 0) break;
+            std::string name, type;
+            if (!cString(name) || !cString(type)) return "EXR header attribute name or type not terminated";
+            if (at + 4 > bytes.size()) return "EXR header attribute '" + name + "' has no size";
+            const uint32_t claimed = uint32_t(bytes[at]) | uint32_t(bytes[at + 1]) << 8 |
+                                     uint32_t(bytes[at + 2]) << 16 | uint32_t(bytes[at + 3]) << 24;
+            at += 4;
+            const uint64_t left = size - at;
+            if (int32_t(claimed) < 0 || claimed > left)
+                return "EXR header attribute '" + name + "' claims " + std::to_string(int32_t(claimed)) +
+                       " bytes, the file holds " + std::to_string(left) + " more";
+            at += claimed;
+            if (at > bytes.size()) return ""; // a header over 1 MiB: OpenEXR's own checks from here
+        }
+        ++at;
+        if (!multipart) return "";
+    }
+}
+
 } // namespace
 
 OpenedImage openImage(InputFile& file, const OIIO::ImageSpec& config, std::string& error) {
@@ -42,6 +100,8 @@ OpenedImage openImage(InputFile& file, const OIIO::ImageSpec& config, std::strin
     static std::mutex mutex;
     std::lock_guard<std::mutex> lock(mutex);
     OpenedImage r;
+    error = checkExrHeaders(file);
+    if (!error.empty()) return r;
     r.proxy = std::make_unique<OIIO::Filesystem::IOFile>(file.stream(), OIIO::Filesystem::IOProxy::Read);
     const std::string name = file.path().string();
     std::string ext = file.path().extension().string();
