@@ -28,8 +28,6 @@ const char* wrapName(core::Wrap w) {
     return "?";
 }
 
-const char* filterName(core::Filter f) { return f == core::Filter::Nearest ? "nearest" : "linear"; }
-
 std::string materialName(const core::Scene& s, int index) {
     if (index < 0 || size_t(index) >= s.materials.size()) return "(several)";
     return s.materials[size_t(index)].name;

@@ -26,6 +26,7 @@ struct RayArgs {
     std::string shading = "exact";
     int spp = 1;
     bool shadows = false;
+    std::string lod = "analytic";
     std::optional<int> width;
     std::optional<int> height;
     int threads = 0;
@@ -54,6 +55,8 @@ int runRay(const RayArgs& a) {
     if (a.threads < 0) core::fail("--threads " + std::to_string(a.threads) + ": must be >= 0");
     options.threads = a.threads;
     options.shadows = a.shadows;
+    if (a.lod != "analytic" && a.lod != "quad") core::fail("--lod '" + a.lod + "': must be analytic or quad");
+    options.lod = a.lod == "quad" ? rt::Lod::Quad : rt::Lod::Analytic;
     options.progress = core::Progress::enabled();
     if (a.aov) {
         const auto& names = core::aovNames();
@@ -133,6 +136,7 @@ Command addRayCommand(CLI::App& root) {
     app->add_option("--shading", args->shading, "exact | phong | gouraud | flat (default exact)");
     app->add_option("--spp", args->spp, "samples per pixel, a perfect square (stratified, box filter)");
     app->add_flag("--shadows", args->shadows, "shadow rays for point, spot and distant lights (beyond the local model)");
+    app->add_option("--lod", args->lod, "texture level of detail: analytic (ray differentials, default) | quad (GL's 2x2 pixel quads)");
     app->add_option("--width", args->width, "image width in pixels (overrides the scene)");
     app->add_option("--height", args->height, "image height in pixels (overrides the scene)");
     app->add_option("--threads", args->threads, "worker threads (0: all)");

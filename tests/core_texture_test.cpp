@@ -513,3 +513,171 @@ TEST(SampleFilter, NonFiniteAndHugeCoordinatesStayInRange) {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Mip chains (issue 17): sizes, the box filter's closed forms, level selection, anisotropy.
+
+namespace {
+
+float channelMean(const std::vector<glm::vec4>& t, int c) {
+    double s = 0;
+    for (const glm::vec4& v : t)
+        s += double(v[c]);
+    return float(s / double(t.size()));
+}
+
+// A texture whose level d is the constant d (every channel), to read back the level(s) chosen.
+Texture levelNumbered(int w, int h, Filter minFilter) {
+    Texture t;
+    t.width = w;
+    t.height = h;
+    t.texels.assign(size_t(w) * size_t(h), glm::vec4(0));
+    t.minFilter = minFilter;
+    t.magFilter = Filter::Nearest;
+    core::buildMipmaps(t);
+    for (size_t d = 0; d < t.mips.size(); ++d)
+        std::fill(t.mips[d].texels.begin(), t.mips[d].texels.end(), glm::vec4(float(d + 1)));
+    return t;
+}
+
+} // namespace
+
+TEST(MipChain, GlLevelSizesForNonPowerOfTwo) {
+    EXPECT_EQ(core::mipLevelCount(1, 1), 1);
+    EXPECT_EQ(core::mipLevelCount(64, 64), 7);
+    EXPECT_EQ(core::mipLevelCount(1024, 1), 11);
+    EXPECT_EQ(core::mipLevelCount(37, 10), 6); // 1 + floor(log2 37)
+    Texture t = makeNumbered(37, 10);
+    core::buildMipmaps(t);
+    const glm::ivec2 want[] = {{18, 5}, {9, 2}, {4, 1}, {2, 1}, {1, 1}}; // floor(size / 2^d), at least 1
+    ASSERT_EQ(t.mips.size(), 5u);
+    for (size_t d = 0; d < 5; ++d) {
+        EXPECT_EQ(t.mips[d].width, want[d].x) << "level " << d + 1;
+        EXPECT_EQ(t.mips[d].height, want[d].y) << "level " << d + 1;
+        EXPECT_EQ(core::mipLevelSize(37, 10, int(d + 1)), want[d]);
+        EXPECT_EQ(t.mips[d].texels.size(), size_t(want[d].x * want[d].y));
+    }
+}
+
+TEST(MipChain, ConstantStaysConstant) {
+    Texture t = makeNumbered(37, 10);
+    std::fill(t.texels.begin(), t.texels.end(), glm::vec4(0.3f, 0.6f, 0.9f, 1.0f));
+    core::buildMipmaps(t);
+    for (const core::MipLevel& m : t.mips)
+        for (const glm::vec4& v : m.texels) {
+            EXPECT_FLOAT_EQ(v.r, 0.3f);
+            EXPECT_FLOAT_EQ(v.g, 0.6f);
+            EXPECT_FLOAT_EQ(v.b, 0.9f);
+            EXPECT_FLOAT_EQ(v.a, 1.0f);
+        }
+}
+
+TEST(MipChain, CheckerAveragesToGreyAtTheLastLevel) {
+    // 8 x 8 squares of 8 x 8 texels: level 3 is the checker at one texel a square, level 4 and
+    // below are uniformly grey (each texel covers 2 x 2 squares), the last level is the grey.
+    Texture t = core::makeChecker({8, 8}, glm::vec3(1), glm::vec3(0), {64, 64});
+    core::buildMipmaps(t);
+    ASSERT_EQ(t.mips.size(), 6u);
+    for (int j = 0; j < 8; ++j)
+        for (int i = 0; i < 8; ++i)
+            EXPECT_EQ(t.mips[2].texels[size_t(j * 8 + i)].r, (i + j) % 2 == 0 ? 1.0f : 0.0f);
+    for (size_t d = 3; d < 6; ++d)
+        for (const glm::vec4& v : t.mips[d].texels)
+            EXPECT_EQ(v, glm::vec4(0.5f, 0.5f, 0.5f, 1.0f)) << "level " << d + 1;
+    // Not a power of two: 6 x 5 squares over 48 x 40 texels (15 squares of each colour).
+    Texture n = core::makeChecker({6, 5}, glm::vec3(1), glm::vec3(0), {48, 40});
+    core::buildMipmaps(n);
+    ASSERT_EQ(n.mips.back().width, 1);
+    ASSERT_EQ(n.mips.back().height, 1);
+    EXPECT_NEAR(n.mips.back().texels[0].r, 0.5f, 1e-6f);
+}
+
+TEST(MipChain, OddSidesWeighSplitTexelsByArea) {
+    // 5 -> 2: each child covers 2.5 parent texels, the middle one split in halves.
+    Texture t;
+    t.width = 5;
+    t.height = 1;
+    for (float v : {1.0f, 2.0f, 4.0f, 8.0f, 16.0f})
+        t.texels.emplace_back(v, 0, 0, 1);
+    core::buildMipmaps(t);
+    ASSERT_EQ(t.mips.size(), 2u);
+    EXPECT_FLOAT_EQ(t.mips[0].texels[0].r, (1 + 2 + 0.5f * 4) / 2.5f);
+    EXPECT_FLOAT_EQ(t.mips[0].texels[1].r, (0.5f * 4 + 8 + 16) / 2.5f);
+    EXPECT_FLOAT_EQ(t.mips[1].texels[0].r, 31.0f / 5.0f); // the mean of level 0
+}
+
+TEST(MipChain, EveryLevelKeepsTheMean) {
+    Texture t = makeNumbered(37, 10); // distinct texels, odd and even sides
+    core::buildMipmaps(t);
+    for (int c = 0; c < 4; ++c) {
+        const float m0 = channelMean(t.texels, c);
+        for (size_t d = 0; d < t.mips.size(); ++d)
+            EXPECT_NEAR(channelMean(t.mips[d].texels, c), m0, 1e-5f * std::max(1.0f, std::fabs(m0)))
+                << "level " << d + 1 << " channel " << c;
+    }
+}
+
+TEST(SampleTexture, MipmapNearestPicksGlLevel) {
+    // GL 4.5 eq. 8.15: d = ceil(lambda + 1/2) - 1 above 1/2, clamped to q = 6 (64 x 64).
+    for (Filter f : {Filter::NearestMipmapNearest, Filter::LinearMipmapNearest}) {
+        Texture t = levelNumbered(64, 64, f);
+        const glm::vec2 uv(0.3f, 0.7f);
+        EXPECT_EQ(core::sampleTexture(t, uv, 0.0f).r, 0.0f); // magnification
+        EXPECT_EQ(core::sampleTexture(t, uv, 0.25f).r, 0.0f);
+        EXPECT_EQ(core::sampleTexture(t, uv, 0.5f).r, 0.0f);
+        EXPECT_EQ(core::sampleTexture(t, uv, 0.51f).r, 1.0f);
+        EXPECT_EQ(core::sampleTexture(t, uv, 1.5f).r, 1.0f);
+        EXPECT_EQ(core::sampleTexture(t, uv, 1.51f).r, 2.0f);
+        EXPECT_EQ(core::sampleTexture(t, uv, 5.9f).r, 6.0f);
+        EXPECT_EQ(core::sampleTexture(t, uv, 40.0f).r, 6.0f);
+    }
+}
+
+TEST(SampleTexture, MipmapLinearBlendsByFraction) {
+    // GL 4.5 eq. 8.16-8.17: (1 - frac) level floor(lambda) + frac level floor(lambda) + 1.
+    for (Filter f : {Filter::NearestMipmapLinear, Filter::LinearMipmapLinear}) {
+        Texture t = levelNumbered(64, 64, f);
+        const glm::vec2 uv(0.3f, 0.7f);
+        for (float lambda : {0.125f, 0.5f, 1.0f, 1.25f, 3.75f, 5.5f})
+            EXPECT_FLOAT_EQ(core::sampleTexture(t, uv, lambda).r, lambda) << core::filterName(f);
+        EXPECT_EQ(core::sampleTexture(t, uv, 6.0f).r, 6.0f);
+        EXPECT_EQ(core::sampleTexture(t, uv, 100.0f).r, 6.0f);
+        EXPECT_EQ(core::sampleTexture(t, uv, -1.0f).r, 0.0f); // magnification
+    }
+}
+
+TEST(SampleTextureGrad, AnisotropyDividesTheFootprint) {
+    // 16 texels per pixel along x, 2 along y: isotropic lambda = log2 16 = 4; with
+    // max_anisotropy 4, N = min(ceil(16 / 2), 4) = 4 samples at lambda = log2(16 / 4) = 2.
+    Texture t = levelNumbered(64, 64, Filter::LinearMipmapLinear);
+    const glm::vec2 dx(16.0f / 64, 0), dy(0, 2.0f / 64), uv(0.5f, 0.5f);
+    EXPECT_FLOAT_EQ(core::sampleTextureGrad(t, uv, dx, dy).r, 4.0f);
+    t.maxAnisotropy = 4;
+    EXPECT_FLOAT_EQ(core::sampleTextureGrad(t, uv, dx, dy).r, 2.0f);
+    t.maxAnisotropy = 16; // N = 8: lambda = 1
+    EXPECT_FLOAT_EQ(core::sampleTextureGrad(t, uv, dx, dy).r, 1.0f);
+    // The N samples average the major axis: on level 0 of a ramp in s they average to its centre.
+    Texture r = makeNumbered(64, 1);
+    r.minFilter = r.magFilter = Filter::Linear;
+    r.wrapS = Wrap::ClampToEdge;
+    r.maxAnisotropy = 4;
+    const glm::vec4 centre = core::sampleFilter(r, uv, Filter::Linear);
+    EXPECT_NEAR(core::sampleTextureGrad(r, uv, glm::vec2(4.0f / 64, 0), glm::vec2(0, 1.0f)).r, centre.r, 1e-5f);
+}
+
+TEST(SceneTexture, MipmappedFiltersAndAnisotropyParse) {
+    const std::string text = R"({
+  "image": { "width": 16, "height": 12 },
+  "camera": { "eye": [0, 3, 5], "target": [0, 0, 0], "up": [0, 1, 0] },
+  "materials": { "t": { "diffuse": [1, 1, 1], "texture": { "checker": { "resolution": [48, 40] },
+      "min_filter": "nearest_mipmap_linear", "mag_filter": "nearest", "max_anisotropy": 8 } } },
+  "lights": [ { "type": "ambient", "color": [1, 1, 1] } ],
+  "objects": [ { "shape": "plane", "size": [2, 2], "material": "t" } ]
+})";
+    core::Scene s = core::loadSceneFromText(text, "test.json", fs::temp_directory_path());
+    ASSERT_EQ(s.textures.size(), 1u);
+    EXPECT_EQ(s.textures[0].minFilter, Filter::NearestMipmapLinear);
+    EXPECT_EQ(s.textures[0].magFilter, Filter::Nearest);
+    EXPECT_EQ(s.textures[0].maxAnisotropy, 8.0f);
+    EXPECT_EQ(s.textures[0].mips.size(), 5u); // 24x20 12x10 6x5 3x2 1x1, built once by the loader
+}

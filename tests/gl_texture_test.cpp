@@ -5,9 +5,13 @@
 // interpolated uv); nearest identical except <= 0.1 % of pixels (texel-boundary ties).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 
 #include "core/texture.h"
+#include "gl/context.h"
 #include "gl/render.h"
+#include "gl/renderer.h"
 #include "gl_test_support.h"
 #include "rt/render.h"
 
@@ -133,3 +137,92 @@ INSTANTIATE_TEST_SUITE_P(AllWrapsAndFilters, GlTexture,
                                             ::testing::Values(core::Filter::Nearest, core::Filter::Linear)));
 
 } // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Mipmaps (issue 17): the chain core builds is what GL holds, and GL's level selection agrees
+// with the ray caster's `--lod quad` on a receding plane.
+
+namespace {
+
+core::Scene mipmappedQuad(core::Filter minFilter) {
+    core::Scene s = texturedQuad(core::Wrap::Repeat, core::Filter::Linear);
+    core::Texture& t = s.textures[0];
+    t.minFilter = minFilter;
+    t.magFilter = core::Filter::Linear;
+    core::buildMipmaps(t);
+    return s;
+}
+
+} // namespace
+
+TEST(GlMipmap, LevelsReadBackBitIdentical) {
+    // Not a power of two, so GL's floor(size / 2^d) sizes are exercised: 37x10 -> ... -> 1x1.
+    core::Scene s = texturedQuad(core::Wrap::Repeat, core::Filter::Linear);
+    core::Texture t;
+    t.name = "npot";
+    t.width = 37;
+    t.height = 10;
+    for (int j = 0; j < 10; ++j)
+        for (int i = 0; i < 37; ++i)
+            t.texels.emplace_back(float(i) / 37.0f, float(j) / 10.0f, float((i * 7 + j * 3) % 11) / 11.0f, 1.0f);
+    t.minFilter = core::Filter::LinearMipmapLinear;
+    core::buildMipmaps(t);
+    s.textures = {t};
+    gl::Context ctx(gl::Backend::Egl, gltest::envOr("SHADEDIFF_TEST_EGL_DEVICE"));
+    gl::SceneRenderer renderer(s, 8, 8);
+    std::vector<core::MipLevel> got = renderer.readTextureLevels(0);
+    ASSERT_EQ(got.size(), t.mips.size() + 1) << "levels GL holds";
+    for (size_t d = 0; d < got.size(); ++d) {
+        const int w = d == 0 ? t.width : t.mips[d - 1].width, h = d == 0 ? t.height : t.mips[d - 1].height;
+        const std::vector<glm::vec4>& want = d == 0 ? t.texels : t.mips[d - 1].texels;
+        ASSERT_EQ(got[d].width, w) << "level " << d;
+        ASSERT_EQ(got[d].height, h) << "level " << d;
+        size_t differ = 0;
+        for (size_t k = 0; k < want.size(); ++k)
+            differ += std::memcmp(&want[k], &got[d].texels[k], sizeof(glm::vec4)) != 0;
+        EXPECT_EQ(differ, 0u) << "level " << d << ": texels not bit-identical";
+    }
+}
+
+class GlMipmap : public ::testing::TestWithParam<core::Filter> {};
+
+TEST_P(GlMipmap, AgreesWithRayCasterQuadLod) {
+    const core::Filter filter = GetParam();
+    core::Scene s = mipmappedQuad(filter);
+    rt::RenderOptions ro;
+    ro.shading = core::ShadingMode::Phong;
+    ro.progress = false;
+    ro.lod = rt::Lod::Quad;
+    core::Frame ray = rt::render(s, ro);
+    core::Frame raster = gltest::render(s, gltest::driverOptions());
+    std::vector<char> mask = gltest::interiorMask(ray, raster);
+    auto stats = gltest::compareRgb(ray.color, raster.color, mask);
+    SCOPED_TRACE(std::string(core::filterName(filter)) + ": " + gltest::describe(stats, s.width));
+    ASSERT_GT(stats.pixels, size_t(s.width * s.height / 3));
+    EXPECT_EQ(stats.nonFinite, 0u);
+    if (filter == core::Filter::NearestMipmapNearest || filter == core::Filter::LinearMipmapNearest) {
+        // One level per quad from the same rho: llvmpipe's integer level (the exponent of rho^2
+        // rounded) is GL's ceil(lambda + 1/2) - 1 but at exact ties. Measured: 113 dB.
+        EXPECT_GE(stats.psnr(), 60.0);
+    } else {
+        // llvmpipe's lambda for a blend of two levels is 1/2 log2(rho^2) with log2 replaced by its
+        // chord between powers of two, at most 0.0861 / 2 below GL's (docs/shading-model.md,
+        // "Level of detail"); the blend weight moves by as much, and texels lie in [0, 1].
+        // Measured: about 50-54 dB, 113 dB with that approximation in the ray caster.
+        EXPECT_LE(stats.maxAbs, 0.0431 + 1e-4);
+        EXPECT_GE(stats.psnr(), 45.0);
+    }
+
+    // Analytic differentials against the quad's: the same image up to the level-of-detail shift
+    // between a derivative at the pixel and a difference across the quad (measured: 33-52 dB).
+    ro.lod = rt::Lod::Analytic;
+    core::Frame analytic = rt::render(s, ro);
+    auto a = gltest::compareRgb(analytic.color, ray.color, mask);
+    SCOPED_TRACE(std::string("analytic vs quad: ") + gltest::describe(a, s.width));
+    EXPECT_GE(a.psnr(), 30.0);
+    EXPECT_LT(a.psnr(), 200.0) << "the two derivative modes gave the same image: --lod has no effect";
+}
+
+INSTANTIATE_TEST_SUITE_P(MipmappedFilters, GlMipmap,
+                         ::testing::Values(core::Filter::NearestMipmapNearest, core::Filter::LinearMipmapNearest,
+                                           core::Filter::NearestMipmapLinear, core::Filter::LinearMipmapLinear));

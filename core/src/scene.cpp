@@ -433,6 +433,7 @@ struct TextureSpec {
     std::optional<ColorSpace> colorSpace; // unset: by the file's pixel format (loadTextureFile)
     Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
     Filter minFilter = Filter::Linear, magFilter = Filter::Linear;
+    float maxAnisotropy = 1;
     glm::vec4 border{0, 0, 0, 1};
 };
 
@@ -444,8 +445,14 @@ Wrap parseWrap(const Ctx& ctx, const Json& j, const std::string& path) {
     return Wrap::ClampToBorder;
 }
 
-Filter parseFilter(const Ctx& ctx, const Json& j, const std::string& path) {
-    return ctx.choice(j, path, {"nearest", "linear"}) == "nearest" ? Filter::Nearest : Filter::Linear;
+// Minification takes the two plain filters and the four mipmapped ones; magnification the plain two.
+Filter parseFilter(const Ctx& ctx, const Json& j, const std::string& path, bool minification) {
+    static const std::vector<std::string> names = {"nearest", "linear", "nearest_mipmap_nearest", "linear_mipmap_nearest",
+                                                   "nearest_mipmap_linear", "linear_mipmap_linear"};
+    const std::string s = ctx.choice(j, path, minification ? names : std::vector<std::string>(names.begin(), names.begin() + 2));
+    const Filter filters[] = {Filter::Nearest, Filter::Linear, Filter::NearestMipmapNearest, Filter::LinearMipmapNearest,
+                              Filter::NearestMipmapLinear, Filter::LinearMipmapLinear};
+    return filters[std::find(names.begin(), names.end(), s) - names.begin()];
 }
 
 fs::path resolve(const Ctx& ctx, const std::string& written) {
@@ -462,7 +469,7 @@ void requireFile(const Ctx& ctx, const std::string& path, const std::string& wri
 
 TextureSpec parseTexture(const Ctx& ctx, const Json& j, const std::string& path) {
     Obj o(ctx, j, path,
-          {"file", "checker", "wrap_s", "wrap_t", "min_filter", "mag_filter", "border_color", "colorspace"});
+          {"file", "checker", "wrap_s", "wrap_t", "min_filter", "mag_filter", "max_anisotropy", "border_color", "colorspace"});
     TextureSpec t;
     t.path = path;
     if (o.has("file") == o.has("checker")) ctx.error(path, "a texture needs exactly one of 'file' or 'checker'");
@@ -502,8 +509,15 @@ TextureSpec parseTexture(const Ctx& ctx, const Json& j, const std::string& path)
     }
     if (o.has("wrap_s")) t.wrapS = parseWrap(ctx, o["wrap_s"], o.at("wrap_s"));
     if (o.has("wrap_t")) t.wrapT = parseWrap(ctx, o["wrap_t"], o.at("wrap_t"));
-    if (o.has("min_filter")) t.minFilter = parseFilter(ctx, o["min_filter"], o.at("min_filter"));
-    if (o.has("mag_filter")) t.magFilter = parseFilter(ctx, o["mag_filter"], o.at("mag_filter"));
+    if (o.has("min_filter")) t.minFilter = parseFilter(ctx, o["min_filter"], o.at("min_filter"), true);
+    if (o.has("mag_filter")) t.magFilter = parseFilter(ctx, o["mag_filter"], o.at("mag_filter"), false);
+    if (o.has("max_anisotropy")) {
+        // GL_TEXTURE_MAX_ANISOTROPY: 1 (isotropic) up to 16, the largest value GL requires to be accepted.
+        const double a = ctx.number(o["max_anisotropy"], o.at("max_anisotropy"));
+        if (!(a >= 1.0 && a <= kMaxAnisotropy))
+            ctx.error(o.at("max_anisotropy"), "max_anisotropy " + fmtNum(a) + " is outside 1 .. " + fmtNum(kMaxAnisotropy));
+        t.maxAnisotropy = float(a);
+    }
     if (o.has("border_color")) {
         const Json& v = o["border_color"];
         std::string p = o.at("border_color");
@@ -854,6 +868,17 @@ Mesh buildShape(const ObjectSpec& s) {
 
 std::string mib(double bytes) { return fmtNum(std::round(bytes / (1024.0 * 1024.0))) + " MiB"; }
 
+// Texels a texture holds: level 0, and with a mipmapped min filter the rest of its chain.
+size_t texelCount(int width, int height, Filter minFilter) {
+    size_t n = 0;
+    const int levels = isMipmapped(minFilter) ? mipLevelCount(width, height) : 1;
+    for (int d = 0; d < levels; ++d) {
+        const glm::ivec2 s = mipLevelSize(width, height, d);
+        n += size_t(s.x) * size_t(s.y);
+    }
+    return n;
+}
+
 // Refuses a scene whose data would not fit: checked before the allocation it guards.
 void checkMemory(const Ctx& ctx, const std::string& path, size_t triangles, size_t texels, size_t budget) {
     // GL draws take the index count as a GLsizei (int): 3 * triangles must stay below 2^31.
@@ -929,7 +954,7 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
     const size_t budget = availableMemoryBytes();
     size_t triangles = 0, texels = 0;
     for (const auto& t : textureSpecs)
-        if (t && t->checker) texels += size_t(t->resolution.x) * size_t(t->resolution.y);
+        if (t && t->checker) texels += texelCount(t->resolution.x, t->resolution.y, t->minFilter);
     for (const ObjectSpec& s : specs) {
         triangles += s.triangles;
         checkMemory(ctx, s.path, triangles, texels, budget);
@@ -950,14 +975,16 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
             }
             tex.name = t.fileAsWritten;
             scene.inputs.push_back(t.file);
-            texels += size_t(tex.width) * size_t(tex.height);
+            texels += texelCount(tex.width, tex.height, t.minFilter);
             checkMemory(ctx, jsonPointerChild(t.path, "file"), triangles, texels, budget);
         }
         tex.wrapS = t.wrapS;
         tex.wrapT = t.wrapT;
         tex.minFilter = t.minFilter;
         tex.magFilter = t.magFilter;
+        tex.maxAnisotropy = t.maxAnisotropy;
         tex.borderColor = t.border;
+        if (isMipmapped(tex.minFilter)) buildMipmaps(tex); // once, for both renderers
         scene.textures.push_back(std::move(tex));
         scene.materials[m].texture = int(scene.textures.size() - 1);
     }

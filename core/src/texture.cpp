@@ -180,11 +180,45 @@ int floorToInt(float u) {
     return int(f);
 }
 
-glm::vec4 fetch(const Texture& tex, int i, int j) {
-    const int wi = wrapTexelIndex(i, tex.width, tex.wrapS);
-    const int wj = wrapTexelIndex(j, tex.height, tex.wrapT);
+// One level of the chain as the sampler sees it.
+struct LevelRef {
+    int width, height;
+    const glm::vec4* texels;
+};
+
+LevelRef levelOf(const Texture& tex, int level) {
+    if (level == 0) return {tex.width, tex.height, tex.texels.data()};
+    SD_CHECK(level > 0 && size_t(level) <= tex.mips.size());
+    const MipLevel& m = tex.mips[size_t(level - 1)];
+    return {m.width, m.height, m.texels.data()};
+}
+
+glm::vec4 fetch(const Texture& tex, const LevelRef& l, int i, int j) {
+    const int wi = wrapTexelIndex(i, l.width, tex.wrapS);
+    const int wj = wrapTexelIndex(j, l.height, tex.wrapT);
     if (wi < 0 || wj < 0) return tex.borderColor; // a border texel (CLAMP_TO_BORDER only)
-    return tex.texel(wi, wj);
+    return l.texels[size_t(wj) * size_t(l.width) + size_t(wi)];
+}
+
+// The box filter along one axis: child texel c of n covers parent texels [c * N / n, (c + 1) * N / n).
+struct Taps {
+    int first;
+    std::vector<double> weights; // for parent texels first, first + 1, ...
+};
+
+std::vector<Taps> boxTaps(int parent, int child) {
+    std::vector<Taps> taps(static_cast<size_t>(child));
+    for (int c = 0; c < child; ++c) {
+        // In units of 1 / child parent texels, so the ends are integers: [c * parent, (c + 1) * parent).
+        const long a = long(c) * parent, b = long(c + 1) * parent;
+        Taps& t = taps[size_t(c)];
+        t.first = int(a / child);
+        for (long k = t.first; k * child < b; ++k) {
+            const long lo = std::max(a, k * child), hi = std::min(b, (k + 1) * child);
+            t.weights.push_back(double(hi - lo) / double(parent));
+        }
+    }
+    return taps;
 }
 
 glm::vec4 lerp(const glm::vec4& t0, const glm::vec4& t1, float w) {
@@ -210,11 +244,74 @@ int wrapTexelIndex(int i, int size, Wrap wrap) {
     return -1;
 }
 
-glm::vec4 sampleFilter(const Texture& tex, glm::vec2 uv, Filter filter) {
+bool isMipmapped(Filter f) { return f != Filter::Nearest && f != Filter::Linear; }
+
+const char* filterName(Filter f) {
+    switch (f) {
+    case Filter::Nearest: return "nearest";
+    case Filter::Linear: return "linear";
+    case Filter::NearestMipmapNearest: return "nearest_mipmap_nearest";
+    case Filter::LinearMipmapNearest: return "linear_mipmap_nearest";
+    case Filter::NearestMipmapLinear: return "nearest_mipmap_linear";
+    case Filter::LinearMipmapLinear: return "linear_mipmap_linear";
+    }
+    return "?";
+}
+
+int mipLevelCount(int width, int height) {
+    SD_CHECK(width > 0 && height > 0);
+    int n = 1;
+    for (int s = std::max(width, height); s > 1; s /= 2)
+        ++n;
+    return n;
+}
+
+glm::ivec2 mipLevelSize(int width, int height, int level) {
+    SD_CHECK(level >= 0 && level < 31);
+    return {std::max(1, width >> level), std::max(1, height >> level)};
+}
+
+void buildMipmaps(Texture& tex) {
     SD_CHECK(tex.width > 0 && tex.height > 0 && tex.texels.size() == size_t(tex.width) * size_t(tex.height));
-    const float u = uv.x * float(tex.width); // texel space
-    const float v = uv.y * float(tex.height);
-    if (filter == Filter::Nearest) return fetch(tex, floorToInt(u), floorToInt(v));
+    tex.mips.clear();
+    const int levels = mipLevelCount(tex.width, tex.height);
+    for (int d = 1; d < levels; ++d) {
+        const LevelRef p = levelOf(tex, d - 1);
+        const glm::ivec2 size = mipLevelSize(tex.width, tex.height, d);
+        const std::vector<Taps> tx = boxTaps(p.width, size.x), ty = boxTaps(p.height, size.y);
+        // Rows first (parent height x child width), then columns.
+        std::vector<glm::dvec4> rows(size_t(p.height) * size_t(size.x));
+        for (int j = 0; j < p.height; ++j)
+            for (int i = 0; i < size.x; ++i) {
+                glm::dvec4 sum(0);
+                const Taps& t = tx[size_t(i)];
+                for (size_t k = 0; k < t.weights.size(); ++k)
+                    sum += t.weights[k] * glm::dvec4(p.texels[size_t(j) * size_t(p.width) + size_t(t.first) + k]);
+                rows[size_t(j) * size_t(size.x) + size_t(i)] = sum;
+            }
+        MipLevel m;
+        m.width = size.x;
+        m.height = size.y;
+        m.texels.resize(size_t(size.x) * size_t(size.y));
+        for (int j = 0; j < size.y; ++j)
+            for (int i = 0; i < size.x; ++i) {
+                glm::dvec4 sum(0);
+                const Taps& t = ty[size_t(j)];
+                for (size_t k = 0; k < t.weights.size(); ++k)
+                    sum += t.weights[k] * rows[(size_t(t.first) + k) * size_t(size.x) + size_t(i)];
+                m.texels[size_t(j) * size_t(size.x) + size_t(i)] = glm::vec4(sum);
+            }
+        tex.mips.push_back(std::move(m));
+    }
+}
+
+glm::vec4 sampleFilter(const Texture& tex, glm::vec2 uv, Filter filter, int level) {
+    SD_CHECK(tex.width > 0 && tex.height > 0 && tex.texels.size() == size_t(tex.width) * size_t(tex.height));
+    SD_CHECK(!isMipmapped(filter));
+    const LevelRef l = levelOf(tex, level);
+    const float u = uv.x * float(l.width); // texel space
+    const float v = uv.y * float(l.height);
+    if (filter == Filter::Nearest) return fetch(tex, l, floorToInt(u), floorToInt(v));
     // GL 4.5 eq. 8.10-8.12: i0 = floor(u - 1/2), i1 = i0 + 1, alpha = frac(u - 1/2).
     const float us = u - 0.5f, vs = v - 0.5f;
     const float fu = std::floor(us), fv = std::floor(vs);
@@ -223,14 +320,43 @@ glm::vec4 sampleFilter(const Texture& tex, glm::vec2 uv, Filter filter) {
     // so that a bad uv gives a texel rather than a NaN colour.
     const float alpha = std::isfinite(us) ? us - fu : 0.0f;
     const float beta = std::isfinite(vs) ? vs - fv : 0.0f;
-    const glm::vec4 bottom = lerp(fetch(tex, i0, j0), fetch(tex, i0 + 1, j0), alpha);
-    const glm::vec4 top = lerp(fetch(tex, i0, j0 + 1), fetch(tex, i0 + 1, j0 + 1), alpha);
+    const glm::vec4 bottom = lerp(fetch(tex, l, i0, j0), fetch(tex, l, i0 + 1, j0), alpha);
+    const glm::vec4 top = lerp(fetch(tex, l, i0, j0 + 1), fetch(tex, l, i0 + 1, j0 + 1), alpha);
     return lerp(bottom, top, beta);
 }
 
 glm::vec4 sampleTexture(const Texture& tex, glm::vec2 uv, float lambda) {
-    // No mipmaps, so GL's switch-over point c is 0 (eq. 8.9 with non-mipmapped filters).
-    return sampleFilter(tex, uv, lambda > 0.0f ? tex.minFilter : tex.magFilter);
+    // GL's switch-over point between magnification and minification is lambda = 0.
+    if (!(lambda > 0.0f)) return sampleFilter(tex, uv, tex.magFilter);
+    if (!isMipmapped(tex.minFilter)) return sampleFilter(tex, uv, tex.minFilter);
+    const int q = mipLevelCount(tex.width, tex.height) - 1; // base level 0, max level q
+    SD_CHECK(tex.mips.size() == size_t(q)); // buildMipmaps ran
+    const bool linearInLevel = tex.minFilter == Filter::LinearMipmapNearest || tex.minFilter == Filter::LinearMipmapLinear;
+    const Filter within = linearInLevel ? Filter::Linear : Filter::Nearest;
+    if (tex.minFilter == Filter::NearestMipmapNearest || tex.minFilter == Filter::LinearMipmapNearest) {
+        // GL 4.5 eq. 8.15: d = 0 for lambda <= 1/2, else ceil(lambda + 1/2) - 1, at most q.
+        const int d = lambda <= 0.5f ? 0 : int(std::min(float(q), std::ceil(lambda + 0.5f) - 1.0f));
+        return sampleFilter(tex, uv, within, d);
+    }
+    // GL 4.5 eq. 8.16-8.17: levels floor(lambda) and the next, weight frac(lambda); both q beyond q.
+    if (lambda >= float(q)) return sampleFilter(tex, uv, within, q);
+    const int d1 = int(std::floor(lambda));
+    return lerp(sampleFilter(tex, uv, within, d1), sampleFilter(tex, uv, within, d1 + 1), lambda - float(d1));
+}
+
+glm::vec4 sampleTextureGrad(const Texture& tex, glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy) {
+    const glm::vec2 size(float(tex.width), float(tex.height));
+    const float px = glm::length(duvdx * size), py = glm::length(duvdy * size); // texels per pixel
+    const float pmax = std::max(px, py), pmin = std::min(px, py);
+    if (!(tex.maxAnisotropy > 1.0f) || !(pmin > 0.0f) || !(pmax > pmin) || !std::isfinite(pmax))
+        return sampleTexture(tex, uv, textureLambda(tex, duvdx, duvdy));
+    const int n = int(std::min(std::ceil(pmax / pmin), std::floor(tex.maxAnisotropy)));
+    const float lambda = std::clamp(std::log2(pmax / float(n)), -1000.0f, 1000.0f);
+    const glm::vec2 axis = px >= py ? duvdx : duvdy;
+    glm::vec4 sum(0);
+    for (int i = 1; i <= n; ++i)
+        sum += sampleTexture(tex, uv + axis * (-0.5f + float(i) / float(n + 1)), lambda);
+    return sum / float(n);
 }
 
 float textureLambda(const Texture& tex, glm::vec2 duvdx, glm::vec2 duvdy) {

@@ -123,7 +123,17 @@ GLenum glWrap(core::Wrap w) {
     return GL_REPEAT;
 }
 
-GLenum glFilter(core::Filter f) { return f == core::Filter::Nearest ? GL_NEAREST : GL_LINEAR; }
+GLenum glFilter(core::Filter f) {
+    switch (f) {
+    case core::Filter::Nearest: return GL_NEAREST;
+    case core::Filter::Linear: return GL_LINEAR;
+    case core::Filter::NearestMipmapNearest: return GL_NEAREST_MIPMAP_NEAREST;
+    case core::Filter::LinearMipmapNearest: return GL_LINEAR_MIPMAP_NEAREST;
+    case core::Filter::NearestMipmapLinear: return GL_NEAREST_MIPMAP_LINEAR;
+    case core::Filter::LinearMipmapLinear: return GL_LINEAR_MIPMAP_LINEAR;
+    }
+    return GL_LINEAR;
+}
 
 float lightTypeCode(core::LightType t) {
     switch (t) {
@@ -368,11 +378,27 @@ struct SceneRenderer::Impl {
             GLuint id = 0;
             glGenTextures(1, &id);
             glBindTexture(GL_TEXTURE_2D, id);
-            // core's linear float texels as they are, bottom row first as glTexImage2D takes them.
+            // core's linear float texels as they are, bottom row first as glTexImage2D takes them,
+            // and core's mip chain level by level (never glGenerateMipmap: its filter is the driver's).
             glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, tex.width, tex.height, 0, GL_RGBA, GL_FLOAT,
                          tex.texels.data());
+            const bool mipmapped = core::isMipmapped(tex.minFilter);
+            SD_CHECK(!mipmapped || tex.mips.size() == size_t(core::mipLevelCount(tex.width, tex.height) - 1));
+            for (size_t d = 0; mipmapped && d < tex.mips.size(); ++d) {
+                const core::MipLevel& m = tex.mips[d];
+                glTexImage2D(GL_TEXTURE_2D, GLint(d + 1), GL_RGBA32F, m.width, m.height, 0, GL_RGBA, GL_FLOAT,
+                             m.texels.data());
+            }
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
-            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0); // no mipmaps: complete with level 0
+            // Complete with level 0 alone, or with the whole chain.
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, mipmapped ? GLint(tex.mips.size()) : 0);
+            if (tex.maxAnisotropy > 1.0f) {
+                if (!epoxy_has_gl_extension("GL_EXT_texture_filter_anisotropic") &&
+                    !epoxy_has_gl_extension("GL_ARB_texture_filter_anisotropic"))
+                    core::fail("texture '" + tex.name + "' asks for max_anisotropy " + std::to_string(tex.maxAnisotropy) +
+                               "; this GL implementation has no anisotropic filtering (GL_EXT_texture_filter_anisotropic)");
+                glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_ANISOTROPY_EXT, tex.maxAnisotropy);
+            }
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GLint(glWrap(tex.wrapS)));
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GLint(glWrap(tex.wrapT)));
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GLint(glFilter(tex.minFilter)));
@@ -673,6 +699,22 @@ void SceneRenderer::draw(const FrameParams& params) { impl_->draw(params); }
 void SceneRenderer::finish() { glFinish(); }
 core::Frame SceneRenderer::readback() const { return impl_->readback(); }
 unsigned SceneRenderer::layerTexture(Layer layer) const { return impl_->layers[size_t(layer)]; }
+std::vector<core::MipLevel> SceneRenderer::readTextureLevels(size_t index) const {
+    glBindTexture(GL_TEXTURE_2D, impl_->textures.at(index));
+    GLint maxLevel = 0;
+    glGetTexParameteriv(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, &maxLevel);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    std::vector<core::MipLevel> levels;
+    for (GLint d = 0; d <= maxLevel; ++d) {
+        core::MipLevel m;
+        glGetTexLevelParameteriv(GL_TEXTURE_2D, d, GL_TEXTURE_WIDTH, &m.width);
+        glGetTexLevelParameteriv(GL_TEXTURE_2D, d, GL_TEXTURE_HEIGHT, &m.height);
+        m.texels.resize(size_t(m.width) * size_t(m.height));
+        glGetTexImage(GL_TEXTURE_2D, d, GL_RGBA, GL_FLOAT, m.texels.data());
+        levels.push_back(std::move(m));
+    }
+    return levels;
+}
 int SceneRenderer::width() const { return impl_->width; }
 int SceneRenderer::height() const { return impl_->height; }
 

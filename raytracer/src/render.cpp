@@ -206,9 +206,59 @@ const core::Material& materialOf(const Context& ctx, const core::Object& obj, un
     return ctx.scene.materials[size_t(m)];
 }
 
-// uv per pixel along x and y from two neighbouring pixel rays, for GL's level of detail.
-float lambdaFrom(const core::Texture& tex, glm::vec2 uv, glm::vec2 uvx, glm::vec2 uvy) {
-    return core::textureLambda(tex, uvx - uv, uvy - uv);
+// The texture's colour at a hit, with the uv derivatives per pixel that its filters need.
+// uvOfPoint maps a point of the surface's tangent plane at P (normal n) to uv: affine for a
+// triangle, the shape's parameterization (seams unwrapped to the side of P's uv) otherwise.
+template <class UvOfPoint>
+glm::vec4 textureAt(const Context& ctx, const core::Texture& tex, glm::vec2 uv, float px, float py,
+                    const glm::dvec3& P, const glm::dvec3& n, UvOfPoint uvOfPoint) {
+    // Non-mipmapped, isotropic and min = mag: the footprint changes nothing.
+    if (tex.minFilter == tex.magFilter && !(tex.maxAnisotropy > 1.0f)) return core::sampleTexture(tex, uv);
+    // Where the ray through continuous pixel position (qx, qy) meets the tangent plane.
+    auto onPlane = [&](float qx, float qy, glm::dvec3& Q) {
+        const core::Ray r = ctx.camera.ray(qx, qy);
+        const glm::dvec3 ro(r.origin), rd(r.dir);
+        const double den = glm::dot(rd, n);
+        if (den == 0.0 || !std::isfinite(den)) return false;
+        Q = ro + rd * (glm::dot(P - ro, n) / den);
+        return true;
+    };
+    glm::vec2 dx(0), dy(0);
+    if (ctx.options.lod == Lod::Quad) {
+        // GL evaluates derivatives over 2x2 quads of pixel centres aligned on even window
+        // coordinates (y up), every pixel of a quad sharing its first pixel's differences: the
+        // quad's first pixel (even x, even window y), its x neighbour and its y neighbour.
+        const int H = ctx.camera.height;
+        const int ix = std::clamp(int(std::floor(px)), 0, ctx.camera.width - 1);
+        const int wy = H - 1 - std::clamp(int(std::floor(py)), 0, H - 1); // window row, 0 at the bottom
+        const float bx = float(ix & ~1) + 0.5f, by = float(H - 1 - (wy & ~1)) + 0.5f; // image position
+        glm::dvec3 Q0, Qx, Qy;
+        if (onPlane(bx, by, Q0) && onPlane(bx + 1.0f, by, Qx) && onPlane(bx, by - 1.0f, Qy)) {
+            const glm::vec2 u0 = uvOfPoint(Q0);
+            dx = uvOfPoint(Qx) - u0;
+            dy = uvOfPoint(Qy) - u0;
+        }
+    } else {
+        // Ray differentials (Igehy 1999) at the sample's own position: the pinhole camera's
+        // direction scaled to unit depth, D = d / (d . f), is affine in the pixel position, so one
+        // pixel's difference is its exact derivative; on the plane, dP = t (dD - (dD . n) / (D . n) D).
+        // uv's derivative along dP by a central difference over 1/16 of it (exact for triangles).
+        const core::Ray r = ctx.camera.ray(px, py), rx = ctx.camera.ray(px + 1.0f, py), ry = ctx.camera.ray(px, py - 1.0f);
+        auto unitDepth = [&](const core::Ray& q) { return glm::dvec3(q.dir) / glm::dot(glm::dvec3(q.dir), ctx.forward); };
+        const glm::dvec3 ro(r.origin), D = unitDepth(r);
+        const double Dn = glm::dot(D, n);
+        if (Dn != 0.0 && std::isfinite(Dn)) {
+            const double t = glm::dot(P - ro, n) / Dn;
+            auto dP = [&](const glm::dvec3& dD) { return t * (dD - (glm::dot(dD, n) / Dn) * D); };
+            const double h = 1.0 / 16.0;
+            auto derivative = [&](const glm::dvec3& d) {
+                return (uvOfPoint(P + h * d) - uvOfPoint(P - h * d)) / float(2 * h);
+            };
+            dx = derivative(dP(unitDepth(rx) - D));
+            dy = derivative(dP(unitDepth(ry) - D)); // window y up: image row up
+        }
+    }
+    return core::sampleTextureGrad(tex, uv, dx, dy);
 }
 
 // Shades one hit. tEmbree: Embree's hit distance; (px, py): the continuous pixel position of the ray.
@@ -256,34 +306,24 @@ Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, un
         glm::vec3 T(1);
         if (mat.texture >= 0) {
             const core::Texture& tex = ctx.scene.textures[size_t(mat.texture)];
-            float lambda = 0;
-            if (tex.minFilter != tex.magFilter) {
-                // Neighbouring pixel rays meet the tangent plane at P; their points, mapped back to
-                // the surface's parameterization, give the uv footprint (a periodic coordinate is
-                // unwrapped to the nearer side of its seam).
-                glm::dvec3 nd(nTrue);
-                const bool periodicT = g.kind == GeometryKind::Torus;
-                const bool periodicS = periodicT || g.kind == GeometryKind::Sphere ||
-                                       (g.kind == GeometryKind::Cylinder && h.part == int(CylinderPart::Side));
-                auto unwrap = [](float w, float ref) {
-                    if (w - ref > 0.5f) return w - 1.0f;
-                    if (w - ref < -0.5f) return w + 1.0f;
-                    return w;
-                };
-                auto uvAt = [&](const core::Ray& r) {
-                    glm::dvec3 ro(r.origin), rd(r.dir);
-                    double den = glm::dot(rd, nd);
-                    if (den == 0.0) return uv;
-                    glm::dvec3 Q = ro + rd * (glm::dot(P - ro, nd) / den);
-                    glm::dvec3 q = glm::dvec3(g.objectFromWorld * glm::dvec4(Q, 1.0)) - g.center;
-                    glm::vec2 w = analyticUv(g, q, h.part);
-                    if (periodicS) w.x = unwrap(w.x, uv.x);
-                    if (periodicT) w.y = unwrap(w.y, uv.y);
-                    return w;
-                };
-                lambda = lambdaFrom(tex, uv, uvAt(ctx.camera.ray(px + 1.0f, py)), uvAt(ctx.camera.ray(px, py + 1.0f)));
-            }
-            T = glm::vec3(core::sampleTexture(tex, uv, lambda));
+            // A tangent-plane point mapped back to the surface's parameterization (a periodic
+            // coordinate unwrapped to the nearer side of its seam).
+            const bool periodicT = g.kind == GeometryKind::Torus;
+            const bool periodicS = periodicT || g.kind == GeometryKind::Sphere ||
+                                   (g.kind == GeometryKind::Cylinder && h.part == int(CylinderPart::Side));
+            auto unwrap = [](float w, float ref) {
+                if (w - ref > 0.5f) return w - 1.0f;
+                if (w - ref < -0.5f) return w + 1.0f;
+                return w;
+            };
+            auto uvOfPoint = [&](const glm::dvec3& Q) {
+                glm::dvec3 q = glm::dvec3(g.objectFromWorld * glm::dvec4(Q, 1.0)) - g.center;
+                glm::vec2 w = analyticUv(g, q, h.part);
+                if (periodicS) w.x = unwrap(w.x, uv.x);
+                if (periodicT) w.y = unwrap(w.y, uv.y);
+                return w;
+            };
+            T = glm::vec3(textureAt(ctx, tex, uv, px, py, P, glm::dvec3(nTrue), uvOfPoint));
         }
         core::SurfacePoint sp;
         sp.position = glm::vec3(P);
@@ -338,18 +378,17 @@ Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, un
     glm::vec3 T(1);
     if (mat.texture >= 0 && !m.uvs.empty()) {
         const core::Texture& tex = ctx.scene.textures[size_t(mat.texture)];
-        float lambda = 0;
-        if (tex.minFilter != tex.magFilter) {
-            // The rays through the neighbouring pixel centres meet the triangle's plane; the uv
-            // there (extrapolated barycentrics) minus the uv here are duv/dx and duv/dy.
-            auto uvAt = [&](const core::Ray& r) {
-                double tt, c1, c2;
-                if (!planeHit(glm::dvec3(r.origin), glm::dvec3(r.dir), p0, p1, p2, tt, c1, c2)) return uv;
-                return uvAtBary(c1, c2);
-            };
-            lambda = lambdaFrom(tex, uv, uvAt(ctx.camera.ray(px + 1.0f, py)), uvAt(ctx.camera.ray(px, py + 1.0f)));
-        }
-        T = glm::vec3(core::sampleTexture(tex, uv, lambda));
+        // A point of the triangle's plane: its barycentrics from the edge Gram matrix, then uv.
+        const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
+        const double a11 = glm::dot(e1, e1), a12 = glm::dot(e1, e2), a22 = glm::dot(e2, e2);
+        const double det = a11 * a22 - a12 * a12;
+        auto uvOfPoint = [&](const glm::dvec3& Q) {
+            const glm::dvec3 r = Q - p0;
+            const double r1 = glm::dot(r, e1), r2 = glm::dot(r, e2);
+            return uvAtBary((a22 * r1 - a12 * r2) / det, (a11 * r2 - a12 * r1) / det);
+        };
+        const glm::dvec3 nPlane = glm::cross(e1, e2);
+        T = glm::vec3(textureAt(ctx, tex, uv, px, py, P, nPlane, uvOfPoint));
     }
 
     glm::vec3 N;

@@ -85,6 +85,7 @@ struct Scene {
 // Limits checked before allocating (each an exit-2 error naming the limit).
 inline constexpr int kMaxImageSize = 16384;      // width and height, pixels
 inline constexpr int kMaxTextureSize = 16384;    // width and height, texels
+inline constexpr double kMaxAnisotropy = 16;      // a texture's max_anisotropy, 1 .. this
 inline constexpr size_t kMaxLights = 4096;
 inline constexpr size_t kMaxTessellation = 1 << 16; // segments, rings, subdivisions per shape
 // The numbers both renderers can use (docs/hardening.md, "Numbers a scene may hold", derives them):

@@ -1,7 +1,9 @@
 #pragma once
 // A scene uploaded once to the current GL context and drawn many times (gl::render, the viewer,
 // the benchmark). Needs a current gl::Context (or the viewer's window) for its whole life.
+#include <cstddef>
 #include <memory>
+#include <vector>
 
 #include "core/image.h"
 #include "core/scene.h"
@@ -41,6 +43,9 @@ class SceneRenderer {
     core::Frame readback() const;
     // The GL texture name of a resolved layer, for display (the viewer samples it).
     unsigned layerTexture(Layer layer) const;
+    // Reads scene.textures[index] back from GL, level by level (glGetTexImage, RGBA float): what
+    // the sampler really holds, for tests. Element 0 is level 0; the rest is the mip chain.
+    std::vector<core::MipLevel> readTextureLevels(size_t index) const;
 
     int width() const;
     int height() const;

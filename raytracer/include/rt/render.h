@@ -8,6 +8,12 @@
 
 namespace rt {
 
+// How a texture's level of detail gets its screen-space uv derivatives (docs/shading-model.md).
+enum class Lod {
+    Analytic, // ray differentials: the exact derivative at the sample's own pixel position
+    Quad      // GL's way: differences between the pixel centres of the 2x2 quad the pixel is in
+};
+
 struct RenderOptions {
     core::ShadingMode shading = core::ShadingMode::Exact;
     int spp = 1;          // a square (1, 4, 9, ...): stratified sub-pixel samples, box filter
@@ -15,6 +21,7 @@ struct RenderOptions {
     int threads = 0;      // 0: all hardware threads
     bool progress = true; // a bar on stderr when it is a terminal
     bool allLayers = true; // false: only Frame::color is allocated and filled (PNG output, less memory)
+    Lod lod = Lod::Analytic;
 };
 
 struct RenderStats {
