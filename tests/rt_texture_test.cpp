@@ -3,6 +3,7 @@
 // footprint from ray differentials.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "rt/render.h"
@@ -160,6 +161,42 @@ TEST(RayTexture, MinOrMagFilterFromRayDifferentials) {
     big.minFilter = core::Filter::Linear;
     big.magFilter = core::Filter::Nearest;
     EXPECT_LE(maxTextureError(quadScene(16, big), core::Filter::Linear, 1, 0), 2e-5);
+}
+
+// A mipmapped texture whose level d holds the constant d, so a pixel's value is the level (or the
+// blend of levels) the ray caster chose.
+core::Texture levelNumbered(int size, core::Filter minFilter) {
+    core::Texture t;
+    t.width = t.height = size;
+    t.texels.assign(size_t(size) * size_t(size), glm::vec4(0, 0, 0, 1));
+    t.minFilter = minFilter;
+    t.magFilter = core::Filter::Nearest;
+    core::buildMipmaps(t);
+    for (size_t d = 0; d < t.mips.size(); ++d)
+        std::fill(t.mips[d].texels.begin(), t.mips[d].texels.end(), glm::vec4(float(d + 1), float(d + 1), float(d + 1), 1));
+    return t;
+}
+
+TEST(RayTexture, MipLevelFromTheFootprintInBothLodModes) {
+    // Head-on, uv is affine in the pixel position: rho = texels / pixels exactly, the same from
+    // ray differentials and from quad differences. 96 texels over 16 pixels: lambda = log2 6.
+    const double lambda = std::log2(6.0);
+    for (rt::Lod lod : {rt::Lod::Analytic, rt::Lod::Quad}) {
+        for (core::Filter f : {core::Filter::LinearMipmapLinear, core::Filter::NearestMipmapNearest}) {
+            core::Scene s = quadScene(16, levelNumbered(96, f));
+            rt::RenderOptions o;
+            o.shading = core::ShadingMode::Phong;
+            o.progress = false;
+            o.lod = lod;
+            core::Frame fr = rt::render(s, o);
+            // Blend of levels 2 and 3 by frac(lambda); the nearest level is ceil(lambda + 1/2) - 1 = 3.
+            const double want = f == core::Filter::LinearMipmapLinear ? lambda : 3.0;
+            double worst = 0;
+            for (const glm::vec4& c : fr.color)
+                worst = std::max(worst, std::abs(double(c.r) - want));
+            EXPECT_LE(worst, 1e-5) << core::filterName(f) << (lod == rt::Lod::Quad ? " quad" : " analytic");
+        }
+    }
 }
 
 } // namespace
