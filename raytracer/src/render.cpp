@@ -383,6 +383,7 @@ Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, un
         const double a11 = glm::dot(e1, e1), a12 = glm::dot(e1, e2), a22 = glm::dot(e2, e2);
         const double det = a11 * a22 - a12 * a12;
         auto uvOfPoint = [&](const glm::dvec3& Q) {
+            if (!(det > 0.0)) return uv; // a degenerate triangle: no footprint (magnification)
             const glm::dvec3 r = Q - p0;
             const double r1 = glm::dot(r, e1), r2 = glm::dot(r, e2);
             return uvAtBary((a22 * r1 - a12 * r2) / det, (a11 * r2 - a12 * r1) / det);
