@@ -226,3 +226,46 @@ TEST_P(GlMipmap, AgreesWithRayCasterQuadLod) {
 INSTANTIATE_TEST_SUITE_P(MipmappedFilters, GlMipmap,
                          ::testing::Values(core::Filter::NearestMipmapNearest, core::Filter::LinearMipmapNearest,
                                            core::Filter::NearestMipmapLinear, core::Filter::LinearMipmapLinear));
+
+// The physics of mipmaps: against a supersampled reference (the ray caster, 256 samples a pixel,
+// nearest on level 0: the checker's true area average over each pixel), linear_mipmap_linear's
+// error far away, where a pixel covers many texels, falls below linear's, which aliases there.
+TEST(GlMipmapPhysics, TrilinearBeatsLinearFarAwayOnTheChecker) {
+    core::Scene s = texturedQuad(core::Wrap::Repeat, core::Filter::Nearest);
+    s.width = 128;
+    s.height = 96;
+    s.textures = {core::makeChecker({8, 8}, glm::vec3(1), glm::vec3(0), {64, 64})};
+    rt::RenderOptions ro;
+    ro.shading = core::ShadingMode::Phong;
+    ro.progress = false;
+    ro.spp = 256;
+    core::Frame reference = rt::render(s, ro);
+    ro.spp = 1;
+    core::Frame centres = rt::render(s, ro); // the uv layer at pixel centres, for the footprint
+
+    auto rasterWith = [&](core::Filter minFilter) {
+        core::Scene t = s;
+        t.textures[0].minFilter = minFilter;
+        t.textures[0].magFilter = core::Filter::Linear;
+        if (core::isMipmapped(minFilter)) core::buildMipmaps(t.textures[0]);
+        return gltest::render(t, gltest::driverOptions());
+    };
+    core::Frame linear = rasterWith(core::Filter::Linear), trilinear = rasterWith(core::Filter::LinearMipmapLinear);
+
+    // Far: more than 4 texels a pixel (GL's rho from the centres' uv differences).
+    std::vector<char> far = gltest::interiorMask(reference, linear);
+    const int w = s.width;
+    for (int y = 0; y + 1 < s.height; ++y)
+        for (int x = 0; x + 1 < w; ++x) {
+            const size_t i = size_t(y) * w + x;
+            const glm::vec2 dx = (centres.uv[i + 1] - centres.uv[i]) * 64.0f, dy = (centres.uv[i + w] - centres.uv[i]) * 64.0f;
+            far[i] = far[i] && std::max(glm::length(dx), glm::length(dy)) > 4.0f;
+        }
+    auto lin = gltest::compareRgb(reference.color, linear.color, far);
+    auto tri = gltest::compareRgb(reference.color, trilinear.color, far);
+    SCOPED_TRACE("linear: " + gltest::describe(lin, w) + "; linear_mipmap_linear: " + gltest::describe(tri, w));
+    std::printf("far pixels vs 256 spp: linear %s; linear_mipmap_linear %s\n", gltest::describe(lin, w).c_str(),
+                gltest::describe(tri, w).c_str());
+    ASSERT_GT(lin.pixels, 200u) << "too few far pixels in view";
+    EXPECT_LT(tri.mse, 0.5 * lin.mse) << "mipmapping did not remove the far aliasing";
+}
