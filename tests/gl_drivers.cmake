@@ -7,7 +7,13 @@
 # splits list values.)
 set(shadediff_gl_driver_tests gl_agreement_test gl_texture_test gl_aov_test gl_facing_test)
 foreach(t IN LISTS shadediff_gl_driver_tests)
-  gtest_discover_tests(${t} TEST_SUFFIX .softpipe DISCOVERY_TIMEOUT 60
+  # Mipmap level selection is not compared with `ray --lod quad` on softpipe: it takes GL's
+  # other permitted approximation of the scale factor (docs/gl-drivers.md, "Mipmaps").
+  set(filter "")
+  if(t STREQUAL "gl_texture_test")
+    set(filter TEST_FILTER "-MipmappedFilters/GlMipmap.AgreesWithRayCasterQuadLod/*")
+  endif()
+  gtest_discover_tests(${t} TEST_SUFFIX .softpipe DISCOVERY_TIMEOUT 60 ${filter}
     PROPERTIES LABELS gl-softpipe ENVIRONMENT GALLIUM_DRIVER=softpipe)
 endforeach()
 

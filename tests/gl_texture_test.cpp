@@ -225,7 +225,10 @@ TEST_P(GlMipmap, AgreesWithRayCasterQuadLod) {
 
 INSTANTIATE_TEST_SUITE_P(MipmappedFilters, GlMipmap,
                          ::testing::Values(core::Filter::NearestMipmapNearest, core::Filter::LinearMipmapNearest,
-                                           core::Filter::NearestMipmapLinear, core::Filter::LinearMipmapLinear));
+                                           core::Filter::NearestMipmapLinear, core::Filter::LinearMipmapLinear),
+                         [](const ::testing::TestParamInfo<core::Filter>& info) {
+                             return std::string(core::filterName(info.param));
+                         });
 
 // The physics of mipmaps: against a supersampled reference (the ray caster, 256 samples a pixel,
 // nearest on level 0: the checker's true area average over each pixel), linear_mipmap_linear's
