@@ -1,11 +1,13 @@
-// `shadediff info SCENE`: what the loader made of a scene file (docs/cli.md). Loading is the
-// whole check: a scene that `info` accepts is one both renderers accept.
+// `shadediff info SCENE [--json]`: what the loader made of a scene file (docs/cli.md), as text or
+// as the versioned JSON of docs/external.md. Loading is the whole check: a scene that `info`
+// accepts is one both renderers accept.
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "cli/commands.h"
 #include "core/scene.h"
+#include "pipeline/scene_export.h"
 #include "rt/embree_scene.h"
 
 namespace cli {
@@ -107,12 +109,15 @@ void printScene(const core::Scene& s) {
 Command addInfoCommand(CLI::App& root) {
     Command cmd;
     auto scene = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
     cmd.app = root.add_subcommand("info", "Load a scene and print what it holds (objects, lights, materials, "
                                           "textures, bounds, triangles)");
     cmd.app->add_option("scene", *scene, "scene file (JSON)")->required();
-    cmd.run = [scene]() -> int {
+    cmd.app->add_flag("--json", *json, "print the fully resolved scene as JSON (schema: docs/external.md)");
+    cmd.run = [scene, json]() -> int {
         core::Scene s = core::loadScene(*scene);
-        printScene(s);
+        if (*json) std::fputs(pipeline::sceneInfoJson(s).c_str(), stdout);
+        else printScene(s);
         return 0;
     };
     return cmd;

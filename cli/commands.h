@@ -19,5 +19,6 @@ Command addViewCommand(CLI::App& root);
 Command addCompareCommand(CLI::App& root);
 Command addDiffCommand(CLI::App& root);
 Command addBenchCommand(CLI::App& root);
+Command addExportCommand(CLI::App& root);
 
 } // namespace cli

@@ -48,7 +48,7 @@ int run(int argc, char** argv) {
     std::vector<cli::Command> commands = {
         cli::addInfoCommand(app),    cli::addRayCommand(app),  cli::addRasterCommand(app),
         cli::addViewCommand(app),    cli::addCompareCommand(app), cli::addDiffCommand(app),
-        cli::addBenchCommand(app),
+        cli::addBenchCommand(app),   cli::addExportCommand(app),
     };
     try {
         app.parse(argc, argv);

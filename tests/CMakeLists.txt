@@ -50,3 +50,6 @@ endforeach()
 
 # The watertightness test splits coverage with the comparator's cmp::splitCoverage.
 target_link_libraries(gl_watertight_test PRIVATE compare)
+
+# The export test reads glTF back with tinygltf (docs/external.md).
+target_link_libraries(pipe_scene_export_test PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)

@@ -842,6 +842,49 @@ ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
     return s;
 }
 
+// The resolved parameters of a spec, under their scene-file keys (Object::parameters).
+std::vector<ShapeParameter> shapeParameters(const ObjectSpec& s) {
+    std::vector<ShapeParameter> out;
+    auto num = [&](const char* key, std::vector<double> v, int columns = 0) { out.push_back({key, std::move(v), columns, false, ""}); };
+    auto v3 = [](glm::vec3 v) { return std::vector<double>{v.x, v.y, v.z}; };
+    if (s.shape == "sphere") {
+        num("center", v3(s.center));
+        num("radius", {s.radius});
+        num("segments", {double(s.segments)});
+        num("rings", {double(s.rings)});
+    } else if (s.shape == "plane") {
+        num("size", {s.size2.x, s.size2.y});
+        num("subdivisions", {double(s.sub2.x), double(s.sub2.y)});
+    } else if (s.shape == "cube") {
+        num("size", {s.size});
+        num("subdivisions", {double(s.sub)});
+    } else if (s.shape == "torus") {
+        num("major_radius", {s.majorRadius});
+        num("minor_radius", {s.minorRadius});
+        num("segments", {double(s.segments)});
+        num("rings", {double(s.rings)});
+    } else if (s.shape == "cylinder") {
+        num("radius", {s.radius});
+        num("height", {s.height});
+        num("segments", {double(s.segments)});
+        num("rings", {double(s.rings)});
+        out.push_back({"caps", {s.caps ? 1.0 : 0.0}, 0, true, ""});
+    } else if (s.shape == "quad") {
+        std::vector<double> p, t;
+        for (int k = 0; k < 4; ++k) {
+            p.insert(p.end(), {s.corners[k].x, s.corners[k].y, s.corners[k].z});
+            t.insert(t.end(), {s.uvs[k].x, s.uvs[k].y});
+        }
+        num("positions", p, 3);
+        num("uvs", t, 2);
+    } else {
+        out.push_back({"file", {}, 0, false, s.fileAsWritten});
+        const char* n = s.normals == NormalMode::File ? "file" : s.normals == NormalMode::Smooth ? "smooth" : "flat";
+        out.push_back({"normals", {}, 0, false, n});
+    }
+    return out;
+}
+
 Mesh buildShape(const ObjectSpec& s) {
     if (s.shape == "sphere") return makeSphere(s.center, s.radius, s.segments, s.rings);
     if (s.shape == "plane") return makePlane(s.size2, s.sub2);
@@ -990,6 +1033,8 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
             if (s.shape == "cylinder") obj.cylinder = AnalyticCylinder{s.radius, s.height, s.caps, s.worldFromObject};
         }
         transformMesh(obj.mesh, s.worldFromObject);
+        obj.worldFromObject = s.worldFromObject;
+        obj.parameters = shapeParameters(s);
         // Wherever its numbers came from (sizes, scales, a matrix, an OBJ's vertices), the object
         // must lie inside the world both renderers handle.
         Bounds wb = meshBounds(obj.mesh);

@@ -51,6 +51,17 @@ struct AnalyticCylinder {
     glm::mat4 worldFromObject{1};
 };
 
+// One parameter of a generated shape or mesh as the loader resolved it (defaults filled in), under
+// its scene-file key: numbers (`columns` > 0: rows of that many, e.g. a quad's four corners), a
+// boolean (cylinder caps) or text (a mesh's file and normal mode). For `info --json`.
+struct ShapeParameter {
+    std::string key;
+    std::vector<double> numbers;
+    int columns = 0;             // 0: one number, or a flat vector when numbers has several
+    bool isBool = false;         // numbers[0] is 0 or 1
+    std::string text;            // set for text parameters (numbers empty)
+};
+
 struct Object {
     std::string shape;           // "sphere", "plane", "cube", "torus", "cylinder", "quad", "mesh"
     std::string source;          // for meshes: the OBJ path as written in the scene; else empty
@@ -59,6 +70,8 @@ struct Object {
     std::optional<AnalyticTorus> torus;   // set for shape "torus"
     std::optional<AnalyticCylinder> cylinder; // set for shape "cylinder"
     int material = -1;           // the object's material when it has one for all triangles, else -1
+    glm::mat4 worldFromObject{1}; // the scene's transform (identity without one), baked into mesh
+    std::vector<ShapeParameter> parameters; // the shape's resolved parameters, in scene-file order
 };
 
 struct Scene {
