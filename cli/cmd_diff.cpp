@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "core/error.h"
@@ -21,7 +22,21 @@ struct DiffArgs {
     std::string backend = "auto";
     bool noRayPhong = false;
     double highlightThreshold = 0.1;
+    std::vector<std::string> tests; // --test NAME=FILE, as given
+    bool testsOnly = false;
 };
+
+// --test NAME=FILE: the external images (issue 14); names are checked by pipeline::runDiff.
+std::vector<pipeline::ExternalTest> parseExternalTests(const std::vector<std::string>& given) {
+    std::vector<pipeline::ExternalTest> out;
+    for (const std::string& g : given) {
+        const size_t eq = g.find('=');
+        if (eq == std::string::npos || eq == 0 || eq + 1 == g.size())
+            core::fail("--test '" + g + "': expected NAME=FILE (for example --test mine=mine.exr)");
+        out.push_back({g.substr(0, eq), g.substr(eq + 1)});
+    }
+    return out;
+}
 
 int runDiffCommand(const DiffArgs& a) {
     pipeline::DiffOptions o;
@@ -41,6 +56,9 @@ int runDiffCommand(const DiffArgs& a) {
     o.backend = gl::parseBackend(a.backend);
     o.againstRayPhong = !a.noRayPhong;
     o.highlightThreshold = a.highlightThreshold;
+    o.tests = parseExternalTests(a.tests);
+    o.ownTests = !a.testsOnly;
+    if (a.testsOnly && o.tests.empty()) core::fail("--tests-only: give at least one --test NAME=FILE");
     core::Scene scene = core::loadScene(a.scene);
     if (a.width || a.height) core::setImageSize(scene, a.width.value_or(scene.width), a.height.value_or(scene.height));
     pipeline::DiffResult result = pipeline::runDiff(scene, a.scene, o);
@@ -65,6 +83,8 @@ Command addDiffCommand(CLI::App& root) {
     app->add_flag("--no-ray-phong", args->noRayPhong, "skip the comparisons against the ray caster's phong");
     app->add_option("--highlight-threshold", args->highlightThreshold,
                     "highlight pixels: reference luminance >= this fraction of its maximum (default 0.1)");
+    app->add_option("--test", args->tests, "NAME=FILE: also compare this image (PNG, EXR, ...; repeatable)");
+    app->add_flag("--tests-only", args->testsOnly, "compare only the --test images (no raster phong/gouraud/flat)");
     cmd.app = app;
     cmd.run = [args]() { return runDiffCommand(*args); };
     return cmd;

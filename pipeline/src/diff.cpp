@@ -2,6 +2,7 @@
 #include "pipeline/diff.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -87,6 +88,88 @@ void say(bool progress, const std::string& text) {
     if (progress) std::fprintf(stderr, "diff: %s\n", text.c_str());
 }
 
+// --- external tests (`diff --test NAME=FILE`)
+
+// The names our own renders take, which an external test may not.
+std::vector<std::string> ownRenderNames() {
+    std::vector<std::string> names = {"reference", "ray-phong"};
+    for (const char* renderer : {"raster", "ray"})
+        for (core::ShadingMode m : {core::ShadingMode::Phong, core::ShadingMode::Gouraud, core::ShadingMode::Flat})
+            names.push_back(std::string(renderer) + "-" + core::toString(m));
+    return names;
+}
+
+// Checks the names before anything is read or rendered (exit 2).
+void checkExternalNames(const std::vector<ExternalTest>& tests) {
+    const std::vector<std::string> ours = ownRenderNames();
+    for (size_t i = 0; i < tests.size(); ++i) {
+        const std::string& n = tests[i].name;
+        const bool charsOk = !n.empty() && n.size() <= 64 && std::all_of(n.begin(), n.end(), [](char c) {
+            return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+        }) && n[0] != '.';
+        if (!charsOk)
+            core::fail("--test '" + n + "=" + tests[i].file.string() +
+                       "': the name must be 1 to 64 of A-Z a-z 0-9 - _ . (not starting with '.')");
+        if (std::find(ours.begin(), ours.end(), n) != ours.end())
+            core::fail("--test " + n + ": the name is one of diff's own images; choose another");
+        for (size_t k = 0; k < i; ++k)
+            if (tests[k].name == n) core::fail("--test " + n + ": the name is given twice");
+    }
+}
+
+// Reads one external test image; its size must be the scene's (exit 2 naming the file).
+Render readExternal(const ExternalTest& t, int width, int height) {
+    Render r;
+    r.name = t.name;
+    r.renderer = "external";
+    r.file = t.file;
+    core::Image img = core::readImage(t.file);
+    if (img.width != width || img.height != height)
+        core::fail(t.file.string() + ": " + std::to_string(img.width) + " x " + std::to_string(img.height) +
+                   " pixels, but the scene renders " + std::to_string(width) + " x " + std::to_string(height) +
+                   " (render at the scene's size, or give diff --width/--height)");
+    r.image = std::move(img);
+    return r;
+}
+
+// What the comparator reads of a render: the external file as it is, or all of our layers.
+core::Image comparable(const Render& r) { return r.image ? *r.image : core::frameAllLayers(r.frame); }
+
+cmp::Report compareRenders(const Render& ref, const Render& test, double highlightThreshold) {
+    if (!ref.image && !test.image) return compareFrames(ref.frame, test.frame, ref.name, test.name, highlightThreshold);
+    cmp::CompareOptions o;
+    o.mask = cmp::MaskMode::Interior;
+    o.keepMaps = true;
+    o.heatmapMetric = cmp::Metric::Flip;
+    o.analysis.threshold = highlightThreshold;
+    return cmp::compareImages(comparable(ref), comparable(test), ref.name, test.name, o);
+}
+
+// The report's pictures of an external image: FILE.exr as read, FILE.png its colour in sRGB.
+void writeExternalImages(const Render& r, const fs::path& dir) {
+    const core::Image& src = *r.image;
+    core::writeImage(src, dir / (r.name + ".exr"));
+    core::Image png;
+    png.width = src.width;
+    png.height = src.height;
+    png.channels = {"R", "G", "B"};
+    png.pixels.resize(size_t(src.width) * size_t(src.height) * 3);
+    int ch[3];
+    const char* names[3] = {"R", "G", "B"};
+    for (int c = 0; c < 3; ++c) {
+        ch[c] = src.channelIndex(names[c]);
+        if (ch[c] < 0) ch[c] = src.channels.empty() ? -1 : 0; // a grey image: its one channel
+    }
+    for (int y = 0; y < src.height; ++y)
+        for (int x = 0; x < src.width; ++x)
+            for (int c = 0; c < 3; ++c) {
+                float v = ch[c] < 0 ? 0.0f : src.at(x, y, ch[c]);
+                if (src.linear) v = core::linearToSrgb(v);
+                png.pixels[(size_t(y) * size_t(src.width) + size_t(x)) * 3 + size_t(c)] = v;
+            }
+    core::writeImage(png, dir / (r.name + ".png"));
+}
+
 } // namespace
 
 DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, const DiffOptions& options) {
@@ -95,6 +178,7 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
         core::setImageSize(scene, options.width > 0 ? options.width : scene.width,
                            options.height > 0 ? options.height : scene.height);
     if (options.writeFiles) checkWritableFolder(options.out);
+    checkExternalNames(options.tests);
     bool progress = options.progress && core::Progress::enabled();
 
     if (options.writeFiles) {
@@ -109,8 +193,14 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
                 comparisons.push_back(t + "-vs-reference");
                 comparisons.push_back(t + "-vs-ray-phong");
             }
+        std::vector<fs::path> inputs = sceneIn.inputs;
+        for (const ExternalTest& t : options.tests) {
+            renderNames.push_back(t.name);
+            comparisons.insert(comparisons.end(), {t.name + "-vs-reference", t.name + "-vs-ray-phong"});
+            inputs.push_back(t.file);
+        }
         for (const fs::path& f : reportFiles(options.out, renderNames, comparisons))
-            core::checkNotOverwritingInput(f, sceneIn.inputs);
+            core::checkNotOverwritingInput(f, inputs);
     }
     DiffResult result;
     result.scene = sceneName;
@@ -131,10 +221,13 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
                      result.fallbackReason.c_str());
     }
 
+    // External images are read before any rendering, so that a bad one costs nothing.
+    std::vector<Render> external;
+    for (const ExternalTest& t : options.tests) external.push_back(readExternal(t, scene.width, scene.height));
     const std::string testRenderer = result.rasterAvailable ? "raster" : "ray";
     const core::ShadingMode modes[] = {core::ShadingMode::Phong, core::ShadingMode::Gouraud, core::ShadingMode::Flat};
     bool rayPhongExtra = options.againstRayPhong && result.rasterAvailable;
-    size_t steps = 1 + 3 + (rayPhongExtra ? 1 : 0);
+    size_t steps = 1 + (options.ownTests ? 3 : 0) + (rayPhongExtra ? 1 : 0);
     std::unique_ptr<core::Progress> bar;
     if (progress) bar = std::make_unique<core::Progress>("diff: rendering", steps);
 
@@ -148,9 +241,11 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
         if (bar) bar->advance();
     }
     for (core::ShadingMode m : modes) {
+        if (!options.ownTests) break;
         result.renders.push_back(renderOne(scene, testRenderer, m, 1, options.backend, false));
         if (bar) bar->advance();
     }
+    for (Render& t : external) result.renders.push_back(std::move(t));
     if (bar) bar->finish();
     bar.reset();
 
@@ -169,7 +264,7 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
             DiffEntry e;
             e.test = t.name;
             e.against = against->name;
-            e.report = compareFrames(against->frame, t.frame, against->name, t.name, options.highlightThreshold);
+            e.report = compareRenders(*against, t, options.highlightThreshold);
             result.entries.push_back(std::move(e));
             if (bar) bar->advance();
         }
@@ -284,14 +379,22 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     DiffResult result = resultIn; // entries get their file names
     nlohmann::ordered_json renders = nlohmann::ordered_json::array();
     for (const Render& r : result.renders) {
-        core::writeFrame(r.frame, dir / (r.name + ".png"));
-        core::writeFrame(r.frame, dir / (r.name + ".exr"));
+        if (r.image) {
+            writeExternalImages(r, dir);
+        } else {
+            core::writeFrame(r.frame, dir / (r.name + ".png"));
+            core::writeFrame(r.frame, dir / (r.name + ".exr"));
+        }
         renders.push_back({{"name", r.name},
                            {"renderer", r.renderer},
                            {"shading", core::toString(r.shading)},
                            {"seconds", r.seconds},
                            {"png", r.name + ".png"},
                            {"exr", r.name + ".exr"}});
+        if (r.image) {
+            renders.back()["shading"] = nullptr; // unknown: made elsewhere
+            renders.back()["file"] = r.file.string();
+        }
     }
     nlohmann::ordered_json comparisons = nlohmann::ordered_json::array();
     for (DiffEntry& e : result.entries) {
@@ -373,8 +476,9 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
       << options.highlightThreshold << " of its maximum).</p>\n";
     h << "<h2>Images</h2>\n";
     for (const Render& r : result.renders)
-        img(r.name + ".png", shown, shownH, r.name + " (" + r.renderer + " " + core::toString(r.shading) + ", " +
-                                                fmt("%.2f s", r.seconds) + ")");
+        img(r.name + ".png", shown, shownH,
+            r.image ? r.name + " (external: " + r.file.string() + ")"
+                    : r.name + " (" + r.renderer + " " + core::toString(r.shading) + ", " + fmt("%.2f s", r.seconds) + ")");
     h << "<h2>Metrics</h2>\n<table><tr><th>test</th><th>against</th><th>mae</th><th>rmse</th><th>psnr (dB)</th>"
          "<th>max_abs</th><th>ssim</th><th>flip</th><th>specular loss</th><th>diffuse loss</th>"
          "<th>highlights missed</th><th>coverage mismatch</th><th>interior</th><th>pixels</th></tr>\n";

@@ -3,6 +3,7 @@
 // flat images (the ray caster's twins when no GL context can be made), each compared with
 // cmp::compareImages, with report.html, report.json, images and maps written to one folder.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,12 @@
 #include "gl/render.h"
 
 namespace pipeline {
+
+// An image made elsewhere (`diff --test NAME=FILE`, docs/cli.md): compared as our renders are.
+struct ExternalTest {
+    std::string name;                // the report's name for it: [A-Za-z0-9_.-]+, none of ours
+    std::filesystem::path file;      // any image core::readImage reads, at the scene's size
+};
 
 struct DiffOptions {
     std::filesystem::path out;       // output folder (created); must be writable (exit 3)
@@ -23,6 +30,8 @@ struct DiffOptions {
     bool progress = true;            // bars on stderr when it is a terminal
     bool writeFiles = true;          // false: compute only (for sweeps)
     double highlightThreshold = 0.1; // fraction of the reference's max specular luminance
+    std::vector<ExternalTest> tests; // external images, compared after our own tests
+    bool ownTests = true;            // false: only the external tests (no raster phong/gouraud/flat)
 };
 
 // One rendered image: which renderer and mode made it, and the frame.
@@ -32,6 +41,9 @@ struct Render {
     core::ShadingMode shading = core::ShadingMode::Exact;
     core::Frame frame;
     double seconds = 0;              // wall-clock render time
+    // External tests (renderer "external"): the file as read, instead of `frame`.
+    std::optional<core::Image> image;
+    std::filesystem::path file;
 };
 
 // One comparison: test `test` against reference `against`.
