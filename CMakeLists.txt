@@ -44,6 +44,7 @@ add_subdirectory(raster)
 add_subdirectory(compare)
 add_subdirectory(pipeline)
 add_subdirectory(cli)
+add_subdirectory(examples/external-renderer) # uses none of the libraries above (docs/external.md)
 
 if(SHADEDIFF_BUILD_TESTS)
   enable_testing()
