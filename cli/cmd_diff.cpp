@@ -23,16 +23,18 @@ struct DiffArgs {
     bool noRayPhong = false;
     double highlightThreshold = 0.1;
     std::vector<std::string> tests; // --test NAME=FILE, as given
+    std::vector<std::string> shaders; // --shader NAME=FILE.glsl, as given
     bool testsOnly = false;
 };
 
 // --test NAME=FILE: the external images (issue 14); names are checked by pipeline::runDiff.
-std::vector<pipeline::ExternalTest> parseExternalTests(const std::vector<std::string>& given) {
+std::vector<pipeline::ExternalTest> parseExternalTests(const std::vector<std::string>& given,
+                                                      const std::string& flag = "--test", const char* example = "mine.exr") {
     std::vector<pipeline::ExternalTest> out;
     for (const std::string& g : given) {
         const size_t eq = g.find('=');
         if (eq == std::string::npos || eq == 0 || eq + 1 == g.size())
-            core::fail("--test '" + g + "': expected NAME=FILE (for example --test mine=mine.exr)");
+            core::fail(flag + " '" + g + "': expected NAME=FILE (for example " + flag + " mine=" + example + ")");
         out.push_back({g.substr(0, eq), g.substr(eq + 1)});
     }
     return out;
@@ -57,8 +59,10 @@ int runDiffCommand(const DiffArgs& a) {
     o.againstRayPhong = !a.noRayPhong;
     o.highlightThreshold = a.highlightThreshold;
     o.tests = parseExternalTests(a.tests);
+    o.shaders = parseExternalTests(a.shaders, "--shader", "mine.glsl");
     o.ownTests = !a.testsOnly;
-    if (a.testsOnly && o.tests.empty()) core::fail("--tests-only: give at least one --test NAME=FILE");
+    if (a.testsOnly && o.tests.empty() && o.shaders.empty())
+        core::fail("--tests-only: give at least one --test NAME=FILE or --shader NAME=FILE.glsl");
     core::Scene scene = core::loadScene(a.scene);
     if (a.width || a.height) core::setImageSize(scene, a.width.value_or(scene.width), a.height.value_or(scene.height));
     pipeline::DiffResult result = pipeline::runDiff(scene, a.scene, o);
@@ -84,6 +88,7 @@ Command addDiffCommand(CLI::App& root) {
     app->add_option("--highlight-threshold", args->highlightThreshold,
                     "highlight pixels: reference luminance >= this fraction of its maximum (default 0.1)");
     app->add_option("--test", args->tests, "NAME=FILE: also compare this image (PNG, EXR, ...; repeatable)");
+    app->add_option("--shader", args->shaders, "NAME=FILE.glsl: also compare raster phong with this lighting function (repeatable)");
     app->add_flag("--tests-only", args->testsOnly, "compare only the --test images (no raster phong/gouraud/flat)");
     cmd.app = app;
     cmd.run = [args]() { return runDiffCommand(*args); };

@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/input_file.h"
 #include "core/scene.h"
 #include "gl/context.h"
 #include "gl/render.h"
@@ -29,6 +30,7 @@ struct RasterArgs {
     int msaa = 1;
     bool verbose = false;
     bool stats = false;
+    std::string shader; // --shader FILE.glsl (docs/external.md)
 };
 
 // --list-devices: one line per EGL device on stdout, "INDEX KIND DRM-FILE GL_RENDERER ...".
@@ -59,6 +61,10 @@ int runRaster(const RasterArgs& a) {
     if (options.shading == core::ShadingMode::Exact)
         core::fail("--shading exact is ray-only; raster takes phong, gouraud or flat");
     options.backend = gl::parseBackend(a.backend);
+    if (!a.shader.empty()) {
+        options.shaderFile = a.shader;
+        options.shaderSource = core::readInputFile(a.shader, "shader file");
+    }
     if (a.device) {
         if (a.device->find_first_not_of(" \t") == std::string::npos)
             core::fail("--device '" + *a.device + "': empty (give an index or a name from --list-devices)");
@@ -118,6 +124,7 @@ Command addRasterCommand(CLI::App& root) {
     app.add_option("--width", args->width, "Image width in pixels (overrides the scene)");
     app.add_option("--height", args->height, "Image height in pixels (overrides the scene)");
     app.add_option("--aov", args->aov, "Write this layer instead of the total (non-EXR outputs)");
+    app.add_option("--shader", args->shader, "GLSL file defining userShade(): replaces our lighting (phong, flat)");
     app.add_option("--msaa", args->msaa, "Samples per pixel (default 1: the pixel centre)");
     app.add_flag("--verbose", args->verbose, "Print the GL backend, renderer and version on stderr");
     app.add_flag("--stats", args->stats, "Print context, upload, draw and readback times on stderr");

@@ -3,7 +3,7 @@
 
 # GLSL sources are embedded at build time: embed_shaders.cmake turns them into string literals in
 # a generated .cpp, so the binary needs no files at run time and a shader edit triggers a rebuild.
-set(shader_names shading.glsl surface.vert surface.frag display.vert display.frag)
+set(shader_names shading.glsl surface.vert surface.frag display.vert display.frag user_interface.glsl)
 set(shader_files "")
 foreach(name IN LISTS shader_names)
   list(APPEND shader_files ${CMAKE_CURRENT_SOURCE_DIR}/src/shaders/${name})

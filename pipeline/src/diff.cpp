@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/input_file.h"
 #include "core/output_file.h"
 #include "core/progress.h"
 #include "rt/embree_scene.h"
@@ -132,6 +133,24 @@ Render readExternal(const ExternalTest& t, int width, int height) {
     return r;
 }
 
+// `diff --shader NAME=FILE.glsl`: our rasterizer's phong mode with the user's lighting function.
+Render renderWithShader(const core::Scene& scene, const ExternalTest& t, gl::Backend backend) {
+    Render r;
+    r.name = t.name;
+    r.renderer = "raster";
+    r.shading = core::ShadingMode::Phong;
+    r.file = t.file;
+    gl::RenderOptions o;
+    o.shading = core::ShadingMode::Phong;
+    o.backend = backend;
+    o.shaderFile = t.file.string();
+    o.shaderSource = core::readInputFile(t.file, "shader file");
+    auto start = std::chrono::steady_clock::now();
+    r.frame = gl::render(scene, o);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+}
+
 // What the comparator reads of a render: the external file as it is, or all of our layers.
 core::Image comparable(const Render& r) { return r.image ? *r.image : core::frameAllLayers(r.frame); }
 
@@ -178,7 +197,11 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
         core::setImageSize(scene, options.width > 0 ? options.width : scene.width,
                            options.height > 0 ? options.height : scene.height);
     if (options.writeFiles) checkWritableFolder(options.out);
-    checkExternalNames(options.tests);
+    {
+        std::vector<ExternalTest> all = options.tests;
+        all.insert(all.end(), options.shaders.begin(), options.shaders.end());
+        checkExternalNames(all);
+    }
     bool progress = options.progress && core::Progress::enabled();
 
     if (options.writeFiles) {
@@ -194,7 +217,9 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
                 comparisons.push_back(t + "-vs-ray-phong");
             }
         std::vector<fs::path> inputs = sceneIn.inputs;
-        for (const ExternalTest& t : options.tests) {
+        std::vector<ExternalTest> named = options.tests;
+        named.insert(named.end(), options.shaders.begin(), options.shaders.end());
+        for (const ExternalTest& t : named) {
             renderNames.push_back(t.name);
             comparisons.insert(comparisons.end(), {t.name + "-vs-reference", t.name + "-vs-ray-phong"});
             inputs.push_back(t.file);
@@ -244,6 +269,12 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
         if (!options.ownTests) break;
         result.renders.push_back(renderOne(scene, testRenderer, m, 1, options.backend, false));
         if (bar) bar->advance();
+    }
+    for (const ExternalTest& t : options.shaders) {
+        if (!result.rasterAvailable)
+            core::failEnvironment("--shader " + t.name + ": a user shader needs an OpenGL 3.3 context (" +
+                                  result.fallbackReason + ")");
+        result.renders.push_back(renderWithShader(scene, t, options.backend));
     }
     for (Render& t : external) result.renders.push_back(std::move(t));
     if (bar) bar->finish();
@@ -391,10 +422,8 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
                            {"seconds", r.seconds},
                            {"png", r.name + ".png"},
                            {"exr", r.name + ".exr"}});
-        if (r.image) {
-            renders.back()["shading"] = nullptr; // unknown: made elsewhere
-            renders.back()["file"] = r.file.string();
-        }
+        if (r.image) renders.back()["shading"] = nullptr; // unknown: made elsewhere
+        if (!r.file.empty()) renders.back()["file"] = r.file.string(); // the image or the shader
     }
     nlohmann::ordered_json comparisons = nlohmann::ordered_json::array();
     for (DiffEntry& e : result.entries) {

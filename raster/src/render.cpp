@@ -34,6 +34,9 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
         core::fail("image size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
                    ": width and height must be at least 1");
 
+    if (!options.shaderFile.empty() && options.shading == core::ShadingMode::Gouraud)
+        core::fail(options.shaderFile + ": a --shader replaces per-pixel lighting: use --shading phong or flat, not gouraud");
+
     auto t0 = std::chrono::steady_clock::now();
     Context context(options.backend, options.device);
     double contextSeconds = secondsSince(t0);
@@ -42,7 +45,8 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
                      driverText(context.vendor(), context.renderer(), context.version()).c_str());
 
     t0 = std::chrono::steady_clock::now();
-    SceneRenderer renderer(scene, scene.width, scene.height, options.msaa);
+    const UserShader user{options.shaderFile, options.shaderSource};
+    SceneRenderer renderer(scene, scene.width, scene.height, options.msaa, options.shaderFile.empty() ? nullptr : &user);
     renderer.prepare(options.shading);
     SceneRenderer::finish();
     double uploadSeconds = secondsSince(t0);

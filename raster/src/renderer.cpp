@@ -8,6 +8,7 @@
 #include <array>
 #include <cstring>
 #include <numeric>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -81,17 +82,54 @@ GLuint compileShader(GLenum stage, const std::string& source, const char* what) 
     return shader;
 }
 
-// "#version 330 core", the mode define, then the shading model (for both stages), then the stage.
+// A user shader's compile log as one line "FILE:LINE: message": its text is source string 1 (the
+// `#line 1 1` before it), which drivers print as "1:LINE(COL): error: ..." (Mesa) or "1(LINE) :
+// error ..." (others); anything else is quoted whole.
+[[noreturn]] void failUserShader(const UserShader& user, const std::string& log) {
+    std::smatch m;
+    static const std::regex mesa(R"((?:^|\s)1:(\d+)\(\d+\): ((?:error|ERROR)[^\n]*?)(?=\s+\d+:\d+\(|$))");
+    static const std::regex other(R"((?:^|\s)1\((\d+)\) ?: ((?:error|ERROR)[^\n]*))");
+    if (std::regex_search(log, m, mesa) || std::regex_search(log, m, other)) {
+        std::string what = m[2].str();
+        while (!what.empty() && what.back() == ' ') what.pop_back();
+        core::fail(user.name + ":" + m[1].str() + ": " + what);
+    }
+    core::fail(user.name + ": the shader does not compile with our interface (docs/external.md): " + log);
+}
+
+GLuint compileUserStage(GLenum stage, const std::string& source, const UserShader& user) {
+    GLuint shader = glCreateShader(stage);
+    const char* text = source.c_str();
+    glShaderSource(shader, 1, &text, nullptr);
+    glCompileShader(shader);
+    GLint ok = 0;
+    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (ok) return shader;
+    std::string log(4096, '\0');
+    GLsizei len = 0;
+    glGetShaderInfoLog(shader, GLsizei(log.size()), &len, log.data());
+    log.resize(size_t(len));
+    std::replace(log.begin(), log.end(), '\n', ' ');
+    glDeleteShader(shader);
+    failUserShader(user, log);
+}
+
+// "#version 330 core", the mode define, then the shading model (for both stages), then the stage;
+// with a user shader, the fragment stage ends with our interface and the user's text.
 GLuint buildProgram(const std::string& defines, const char* vertexFile, const char* fragmentFile,
-                    bool withShading) {
-    auto source = [&](const char* file) {
+                    bool withShading, const UserShader* user = nullptr) {
+    auto source = [&](const char* file, bool withUser) {
         std::string text = "#version 330 core\n" + defines;
+        if (withUser) text += "#define USER_SHADER 1\n";
         if (withShading) text += std::string(detail::shaderSource("shading.glsl")) + "\n";
+        if (withUser) text += std::string(detail::shaderSource("user_interface.glsl")) + "\n";
         text += std::string(detail::shaderSource(file));
+        if (withUser) text += "\n#line 1 1\n" + user->source + "\n";
         return text;
     };
-    GLuint vs = compileShader(GL_VERTEX_SHADER, source(vertexFile), vertexFile);
-    GLuint fs = compileShader(GL_FRAGMENT_SHADER, source(fragmentFile), fragmentFile);
+    GLuint vs = compileShader(GL_VERTEX_SHADER, source(vertexFile, false), vertexFile);
+    GLuint fs = user ? compileUserStage(GL_FRAGMENT_SHADER, source(fragmentFile, true), *user)
+                     : compileShader(GL_FRAGMENT_SHADER, source(fragmentFile, false), fragmentFile);
     GLuint program = glCreateProgram();
     glAttachShader(program, vs);
     glAttachShader(program, fs);
@@ -107,6 +145,7 @@ GLuint buildProgram(const std::string& defines, const char* vertexFile, const ch
         log.resize(size_t(len));
         std::replace(log.begin(), log.end(), '\n', ' ');
         glDeleteProgram(program);
+        if (user) core::fail(user->name + ": the shader does not link (is userShade defined as docs/external.md shows?): " + log);
         core::failEnvironment(std::string("the GL driver could not link ") + vertexFile + " + " +
                               fragmentFile + ": " + log);
     }
@@ -627,7 +666,7 @@ struct SceneRenderer::Impl {
     }
 };
 
-SceneRenderer::SceneRenderer(const core::Scene& scene, int width, int height, int msaa)
+SceneRenderer::SceneRenderer(const core::Scene& scene, int width, int height, int msaa, const UserShader* shader)
     : impl_(std::make_unique<Impl>(scene)) {
     if (glInteger(GL_MAX_DRAW_BUFFERS) < kLayerCount || glInteger(GL_MAX_COLOR_ATTACHMENTS) < kLayerCount)
         core::failEnvironment("this GL implementation has fewer than 8 draw buffers (GL 3.3 guarantees 8)");
@@ -639,9 +678,9 @@ SceneRenderer::SceneRenderer(const core::Scene& scene, int width, int height, in
                        std::to_string(maxSamples) + " samples for float and integer targets");
     }
     impl_->msaa = msaa;
-    impl_->programs[0].init(buildProgram("#define MODE_FLAT 1\n", "surface.vert", "surface.frag", true));
+    impl_->programs[0].init(buildProgram("#define MODE_FLAT 1\n", "surface.vert", "surface.frag", true, shader));
     impl_->programs[1].init(buildProgram("#define MODE_GOURAUD 1\n", "surface.vert", "surface.frag", true));
-    impl_->programs[2].init(buildProgram("#define MODE_PHONG 1\n", "surface.vert", "surface.frag", true));
+    impl_->programs[2].init(buildProgram("#define MODE_PHONG 1\n", "surface.vert", "surface.frag", true, shader));
     impl_->uploadMeshes();
     impl_->uploadLights();
     impl_->uploadTextures();

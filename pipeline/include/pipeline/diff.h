@@ -31,6 +31,9 @@ struct DiffOptions {
     bool writeFiles = true;          // false: compute only (for sweeps)
     double highlightThreshold = 0.1; // fraction of the reference's max specular luminance
     std::vector<ExternalTest> tests; // external images, compared after our own tests
+    // `diff --shader NAME=FILE.glsl`: the rasterizer's phong with the user's lighting function
+    // (docs/external.md), one test each; needs a GL context (exit 3 without one).
+    std::vector<ExternalTest> shaders;
     bool ownTests = true;            // false: only the external tests (no raster phong/gouraud/flat)
 };
 

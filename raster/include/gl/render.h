@@ -17,6 +17,10 @@ struct RenderOptions {
     std::string device;   // non-empty: this EGL device only (an index or name, gl::selectEglDevice)
     int msaa = 1;         // samples per pixel (1: one sample at the pixel centre)
     bool verbose = false; // print the backend, device and driver (driverText) on stderr
+    // A user's lighting function (`--shader FILE.glsl`, docs/external.md): replaces ours in the
+    // flat and phong modes (gouraud is refused, exit 2). Empty file: our lighting.
+    std::string shaderFile;
+    std::string shaderSource;
 };
 
 struct RenderStats {

@@ -2,6 +2,7 @@
 // A scene uploaded once to the current GL context and drawn many times (gl::render, the viewer,
 // the benchmark). Needs a current gl::Context (or the viewer's window) for its whole life.
 #include <memory>
+#include <string>
 
 #include "core/image.h"
 #include "core/scene.h"
@@ -18,12 +19,20 @@ struct FrameParams {
 // The float render targets, in attachment order (normal and depth share one RGBA32F target).
 enum class Layer { Color, Ambient, Diffuse, Specular, Emission, NormalDepth, Uv, Object };
 
+// A user's GLSL lighting function (docs/external.md): replaces our lighting in the flat and phong
+// programs. `name` is the file it came from, for messages.
+struct UserShader {
+    std::string name;
+    std::string source;
+};
+
 class SceneRenderer {
   public:
     // Uploads meshes, textures and lights, compiles the three programs and makes width x height
     // targets with `msaa` samples per pixel (1: one at the pixel centre). Throws core::Error
     // (exit 2) when the scene or size exceeds a limit of this GL implementation.
-    SceneRenderer(const core::Scene& scene, int width, int height, int msaa = 1);
+    // With `shader`, its compile and link errors are exit 2, "FILE:LINE: message".
+    SceneRenderer(const core::Scene& scene, int width, int height, int msaa = 1, const UserShader* shader = nullptr);
     ~SceneRenderer();
     SceneRenderer(const SceneRenderer&) = delete;
     SceneRenderer& operator=(const SceneRenderer&) = delete;

@@ -54,7 +54,11 @@ void main() {
 #endif
     N = asGiven ? N : -N;
     vec3 V = normalize(uEye - vPosition);
+#if defined(USER_SHADER)
+    c = userShade(vPosition, N, V, vUv, Material(uKa * tex, uKd * tex, uKs, uKe, uShininess));
+#else
     c = shade(vPosition, N, V, uKa * tex, uKd * tex, uKs, uKe, uShininess);
+#endif
 #endif
     // The order of core::Components::total(), so that the layers add up alike on both sides.
     oColor = vec4(c.emission + c.ambient + c.diffuse + c.specular, 1.0);

@@ -1,0 +1,36 @@
+// Student bug 1: the half vector is not normalized. |L + V| = 2 cos(angle(L, V) / 2) is above 1
+// unless L and V are more than 120 degrees apart, so N.(L + V) exceeds 1 around the highlight and
+// pow() inflates it: the specular layer gains energy (a negative specular loss) in and around the
+// highlights. Compare with blinn-phong.glsl.
+Components userShade(vec3 P, vec3 N, vec3 V, vec2 uv, Material m) {
+    Components c;
+    c.ambient = vec3(0.0);
+    c.diffuse = vec3(0.0);
+    c.specular = vec3(0.0);
+    c.emission = m.ke;
+    for (int i = 0; i < lightCount(); ++i) {
+        Light l = sceneLight(i);
+        if (l.type == kAmbientLight) {
+            c.ambient += m.ka * l.diffuse;
+            continue;
+        }
+        vec3 L;
+        float factor = 1.0;
+        if (l.type == kDistantLight) {
+            L = -l.direction;
+        } else {
+            vec3 d = l.position - P;
+            float dist = length(d);
+            L = dist > 0.0 ? d / dist : vec3(0.0);
+            factor = 1.0 / (l.attenuation.x + l.attenuation.y * dist + l.attenuation.z * dist * dist);
+            if (l.type == kSpotLight) factor *= spotFactor(dot(-L, l.direction), l.cosInner, l.cosOuter, l.exponent);
+        }
+        float nDotL = dot(N, L);
+        vec3 H = L + V; // BUG: not normalized
+        float base = dot(N, H);
+        float s = (nDotL > 0.0 && base > 0.0) ? pow(base, m.shininess) : 0.0;
+        c.diffuse += factor * (m.kd * l.diffuse * max(nDotL, 0.0));
+        c.specular += factor * (m.ks * l.specular * s);
+    }
+    return c;
+}
