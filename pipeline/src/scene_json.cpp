@@ -33,8 +33,6 @@ const char* wrapName(core::Wrap w) {
     return "repeat";
 }
 
-const char* filterName(core::Filter f) { return f == core::Filter::Nearest ? "nearest" : "linear"; }
-
 const char* lightTypeName(core::LightType t) {
     switch (t) {
     case core::LightType::Ambient: return "ambient";
@@ -152,8 +150,10 @@ std::string sceneInfoJson(const core::Scene& s) {
                             {"height", t.height},
                             {"wrap_s", wrapName(t.wrapS)},
                             {"wrap_t", wrapName(t.wrapT)},
-                            {"min_filter", filterName(t.minFilter)},
-                            {"mag_filter", filterName(t.magFilter)},
+                            {"min_filter", core::filterName(t.minFilter)},
+                            {"mag_filter", core::filterName(t.magFilter)},
+                            {"max_anisotropy", double(t.maxAnisotropy)},
+                            {"levels", 1 + int(t.mips.size())},
                             {"border_color", vec(t.borderColor)},
                             {"colorspace", t.colorSpace == core::ColorSpace::Srgb ? "srgb" : "linear"}});
     j["textures"] = textures;
