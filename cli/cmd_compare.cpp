@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "cmp/compare.h"
+#include "cmp/condition.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/output_file.h"
@@ -21,6 +22,10 @@ struct CompareArgs {
     std::string mask = "all";
     std::string layer;
     std::optional<double> fail, warn;
+    std::vector<std::string> failOn, warnOn;
+    double exposure = 0;
+    std::string tonemapper = "aces";
+    std::string hdr = "auto";
     double highlightThreshold = 0.1;
     bool quiet = false;
 };
@@ -48,6 +53,23 @@ int runCompare(const CompareArgs& a) {
             core::fail("--warn " + std::to_string(*a.warn) + " is beyond --fail " + std::to_string(*a.fail) + " for " +
                        cmp::toString(chosen) + (higher ? " (higher is better: warn must be >= fail)" : " (warn must be <= fail)"));
     }
+    if (!std::isfinite(a.exposure) || std::abs(a.exposure) > 64)
+        core::fail("--exposure " + std::to_string(a.exposure) + ": must be a finite number of stops from -64 to 64");
+    options.exposure = a.exposure;
+    options.tonemapper = cmp::parseTonemapper(a.tonemapper);
+    if (a.hdr == "auto") options.hdr = cmp::CompareOptions::Hdr::Auto;
+    else if (a.hdr == "on") options.hdr = cmp::CompareOptions::Hdr::On;
+    else if (a.hdr == "off") options.hdr = cmp::CompareOptions::Hdr::Off;
+    else core::fail("--hdr '" + a.hdr + "': must be auto, on or off");
+    // The conditions: --fail-on/--warn-on, and the old --fail/--warn on the chosen metric.
+    std::vector<cmp::Condition> conditions;
+    for (const std::string& e : a.failOn) conditions.push_back(cmp::parseCondition(e, true, "--fail-on"));
+    for (const std::string& e : a.warnOn) conditions.push_back(cmp::parseCondition(e, false, "--warn-on"));
+    if (a.fail) conditions.push_back(cmp::thresholdCondition(chosen, *a.fail, true));
+    if (a.warn) conditions.push_back(cmp::thresholdCondition(chosen, *a.warn, false));
+    for (const cmp::Condition& c : conditions)
+        if (c.metric == "hdr_flip" && options.hdr == cmp::CompareOptions::Hdr::Off)
+            core::fail(std::string(c.fail ? "--fail-on" : "--warn-on") + " '" + c.text + "': hdr_flip is off (--hdr off)");
     // Every output checked before the images are read; all written together at the end.
     const bool jsonToStdout = a.json == "-"; // the report on stdout instead of the summary
     std::vector<std::filesystem::path> outputs;
@@ -60,21 +82,20 @@ int runCompare(const CompareArgs& a) {
     core::checkOutputs(outputs, {a.ref, a.test});
 
     cmp::Report report = cmp::compareFiles(a.ref, a.test, options);
-    cmp::Verdict verdict = cmp::judge(report, chosen, a.fail, a.warn);
-    std::optional<cmp::Metric> judged;
-    if (a.fail || a.warn) judged = chosen;
+    const cmp::Judgement judgement = cmp::judge(report, conditions);
+    const cmp::Verdict verdict = judgement.verdict;
 
     core::OutputTransaction outputsTogether;
     if (!a.heatmap.empty()) cmp::writeHeatmap(report, a.heatmap);
     if (!a.signedMap.empty()) cmp::writeSignedMap(report, a.signedMap);
     if (!a.montage.empty()) cmp::writeMontage(report, a.montage);
-    if (!a.json.empty() && !jsonToStdout) core::writeTextFile(a.json, cmp::toJson(report, verdict, judged));
+    if (!a.json.empty() && !jsonToStdout) core::writeTextFile(a.json, cmp::toJson(report, &judgement));
     outputsTogether.commit();
     if (jsonToStdout) { // stdout holds the JSON alone (main() checks that it was written)
-        std::fputs(cmp::toJson(report, verdict, judged).c_str(), stdout);
+        std::fputs(cmp::toJson(report, &judgement).c_str(), stdout);
         return verdict == cmp::Verdict::Fail ? core::kExitFail : core::kExitOk;
     }
-    if (!a.quiet) std::fputs(cmp::summary(report, verdict, judged).c_str(), stdout);
+    if (!a.quiet) std::fputs(cmp::summary(report, &judgement).c_str(), stdout);
     else std::printf("%s\n", cmp::toString(verdict));
     return verdict == cmp::Verdict::Fail ? core::kExitFail : core::kExitOk;
 }
@@ -96,8 +117,17 @@ Command addCompareCommand(CLI::App& root) {
                     "first is judged and mapped, flip when absent)");
     app->add_option("--mask", args->mask, "all | covered | interior (needs object.id in both files)");
     app->add_option("--layer", args->layer, "compare an EXR AOV layer (specular, diffuse, ...) instead of the total");
-    app->add_option("--fail", args->fail, "exit 1 when the chosen metric is worse than this (for psnr, ssim: lower)");
+    app->add_option("--fail", args->fail, "exit 1 when the chosen metric is worse than this (for psnr, ssim: lower); the condition 'METRIC > X' (< for psnr, ssim)");
     app->add_option("--warn", args->warn, "print WARN when the chosen metric is worse than this");
+    app->add_option("--fail-on", args->failOn,
+                    "exit 1 when 'METRIC OP NUMBER' holds (OP > >= < <=; METRIC a report key, p99, p999 or "
+                    "over(T)); repeatable; a NaN value fails")
+        ->expected(1);
+    app->add_option("--warn-on", args->warnOn, "print WARN when 'METRIC OP NUMBER' holds; repeatable")
+        ->expected(1);
+    app->add_option("--exposure", args->exposure, "scale both images by 2^STOPS before the metrics (linear light)");
+    app->add_option("--tonemapper", args->tonemapper, "hdr_flip's tone mapper: aces | hable | reinhard (default aces)");
+    app->add_option("--hdr", args->hdr, "hdr_flip: auto (when an image holds values above 1) | on | off");
     app->add_option("--highlight-threshold", args->highlightThreshold,
                     "highlight pixels: reference specular luminance >= this fraction of its maximum (default 0.1)");
     app->add_flag("--quiet", args->quiet, "print only PASS, WARN or FAIL");

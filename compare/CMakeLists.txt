@@ -3,7 +3,9 @@
 add_library(compare STATIC
   src/analysis.cpp
   src/compare.cpp
+  src/condition.cpp
   src/flip.cpp
+  src/hdr_flip.cpp
   src/maps.cpp
   src/metrics.cpp
   src/ssim.cpp

@@ -11,6 +11,7 @@
 
 #include "cmp/analysis.h"
 #include "cmp/compare.h"
+#include "cmp/condition.h"
 #include "cmp/metrics.h"
 #include "core/error.h"
 
@@ -369,20 +370,35 @@ TEST(CmpReport, JsonWritesInfinitePsnrAsNullWithIdentical) {
     EXPECT_NE(json.find("\"psnr\": null"), std::string::npos) << json;
     EXPECT_NE(json.find("\"identical\": true"), std::string::npos) << json;
     EXPECT_NE(json.find("\"mask\": \"all\""), std::string::npos);
-    std::string text = cmp::summary(rep, cmp::Verdict::Pass);
+    cmp::Judgement pass = cmp::judge(rep, {cmp::parseCondition("mae > 0", true, "--fail-on")});
+    std::string text = cmp::summary(rep, &pass);
     EXPECT_EQ(text.substr(text.size() - 5), "PASS\n");
+    cmp::Judgement none = cmp::judge(rep, {});
+    text = cmp::summary(rep, &none);
+    EXPECT_NE(text.find("\nNOT JUDGED"), std::string::npos) << text;
 }
+
+namespace {
+// The old --metric M --fail X --warn Y, as the conditions they stand for.
+cmp::Verdict judge(const cmp::Report& rep, cmp::Metric m, std::optional<double> fail, std::optional<double> warn) {
+    std::vector<cmp::Condition> cs;
+    if (fail) cs.push_back(cmp::thresholdCondition(m, *fail, true));
+    if (warn) cs.push_back(cmp::thresholdCondition(m, *warn, false));
+    return cmp::judge(rep, cs).verdict;
+}
+} // namespace
 
 TEST(CmpReport, JudgeTreatsPsnrAndSsimAsHigherIsBetter) {
     cmp::Report rep;
     rep.metrics.psnr = 30;
     rep.metrics.flip = 0.2;
-    EXPECT_EQ(cmp::judge(rep, cmp::Metric::Psnr, 35.0, 40.0), cmp::Verdict::Fail);
-    EXPECT_EQ(cmp::judge(rep, cmp::Metric::Psnr, 25.0, 35.0), cmp::Verdict::Warn);
-    EXPECT_EQ(cmp::judge(rep, cmp::Metric::Psnr, 25.0, 28.0), cmp::Verdict::Pass);
-    EXPECT_EQ(cmp::judge(rep, cmp::Metric::Flip, 0.1, std::nullopt), cmp::Verdict::Fail);
-    EXPECT_EQ(cmp::judge(rep, cmp::Metric::Flip, 0.3, 0.1), cmp::Verdict::Warn);
-    EXPECT_THROW(cmp::judge(rep, cmp::Metric::Ssim, 0.9, std::nullopt), core::Error);
+    EXPECT_EQ(judge(rep, cmp::Metric::Psnr, std::nullopt, std::nullopt), cmp::Verdict::None);
+    EXPECT_EQ(judge(rep, cmp::Metric::Psnr, 35.0, 40.0), cmp::Verdict::Fail);
+    EXPECT_EQ(judge(rep, cmp::Metric::Psnr, 25.0, 35.0), cmp::Verdict::Warn);
+    EXPECT_EQ(judge(rep, cmp::Metric::Psnr, 25.0, 28.0), cmp::Verdict::Pass);
+    EXPECT_EQ(judge(rep, cmp::Metric::Flip, 0.1, std::nullopt), cmp::Verdict::Fail);
+    EXPECT_EQ(judge(rep, cmp::Metric::Flip, 0.3, 0.1), cmp::Verdict::Warn);
+    EXPECT_THROW(judge(rep, cmp::Metric::Ssim, 0.9, std::nullopt), core::Error);
 }
 
 TEST(CmpReport, SizeMismatchAndMissingLayerAreBadInput) {
@@ -449,8 +465,8 @@ TEST(CmpMetrics, NonFiniteValuesAreCountedInTheMaskAndPoisonEveryMetric) {
     // A NaN fails both kinds of threshold.
     cmp::Report rep;
     rep.metrics = m;
-    EXPECT_EQ(cmp::judge(rep, cmp::Metric::MaxAbs, 1e30, std::nullopt), cmp::Verdict::Fail);
-    EXPECT_EQ(cmp::judge(rep, cmp::Metric::Psnr, -1e30, std::nullopt), cmp::Verdict::Fail);
+    EXPECT_EQ(judge(rep, cmp::Metric::MaxAbs, 1e30, std::nullopt), cmp::Verdict::Fail);
+    EXPECT_EQ(judge(rep, cmp::Metric::Psnr, -1e30, std::nullopt), cmp::Verdict::Fail);
     // The three pixels masked out: still counted (the whole image), the per-pixel metrics get their
     // closed-form values back, and ssim and flip, whose filters read every pixel, stay NaN.
     cmp::Mask some = all;

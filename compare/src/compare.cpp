@@ -2,6 +2,8 @@
 // highlight analyses, and formats the JSON report and the one-screen summary.
 #include "cmp/compare.h"
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -14,12 +16,14 @@
 #include <tbb/parallel_invoke.h>
 #include <tbb/parallel_reduce.h>
 
+#include "cmp/condition.h"
 #include "core/error.h"
 
 namespace cmp {
 
 const char* toString(Verdict verdict) {
     switch (verdict) {
+    case Verdict::None: return "NOT JUDGED";
     case Verdict::Pass: return "PASS";
     case Verdict::Warn: return "WARN";
     case Verdict::Fail: return "FAIL";
@@ -60,7 +64,63 @@ double maskedMean(const std::vector<float>& map, const Mask& mask) {
     return a.n ? a.sum / double(a.n) : std::nan("");
 }
 
+// The largest channel error at each mask pixel, sorted, and where the largest lies.
+PixelErrors pixelErrors(const RgbImage& a, const RgbImage& b, const Mask& mask) {
+    PixelErrors pe;
+    pe.sorted.reserve(mask.count());
+    for (size_t i = 0; i < a.pixelCount(); ++i) {
+        if (!mask.kept(i)) continue;
+        float e = 0;
+        bool nan = false;
+        for (int c = 0; c < 3; ++c) {
+            float d = std::abs(b.plane(c)[i] - a.plane(c)[i]);
+            if (!std::isfinite(d)) nan = true;
+            else e = std::max(e, d);
+        }
+        if (nan) {
+            ++pe.nanPixels;
+            continue;
+        }
+        pe.sorted.push_back(e);
+        if (pe.worstX < 0 || e > pe.worst) {
+            pe.worst = e;
+            pe.worstX = int(i % size_t(a.width));
+            pe.worstY = int(i / size_t(a.width));
+            for (int c = 0; c < 3; ++c) {
+                pe.worstRef[c] = a.plane(c)[i];
+                pe.worstTest[c] = b.plane(c)[i];
+            }
+        }
+    }
+    std::sort(pe.sorted.begin(), pe.sorted.end());
+    return pe;
+}
+
+bool aboveOne(const RgbImage& im) {
+    for (int c = 0; c < 3; ++c)
+        for (float v : im.plane(c))
+            if (v > 1.0f && std::isfinite(v)) return true;
+    return false;
+}
+
 } // namespace
+
+double PixelErrors::percentile(double q) const {
+    if (nanPixels > 0 || sorted.empty()) return std::numeric_limits<double>::quiet_NaN();
+    double pos = q / 100.0 * double(sorted.size() - 1);
+    size_t lo = size_t(std::floor(pos)), hi = std::min(lo + 1, sorted.size() - 1);
+    double f = pos - double(lo);
+    return double(sorted[lo]) + f * (double(sorted[hi]) - double(sorted[lo]));
+}
+
+double PixelErrors::fractionOver(double t) const {
+    if (nanPixels > 0 || sorted.empty()) return std::numeric_limits<double>::quiet_NaN();
+    auto first = std::upper_bound(sorted.begin(), sorted.end(), float(t), [](float x, float v) { return double(x) < double(v); });
+    // upper_bound on float(t) may land on values v with float(t) < v <= t (t not a float): count v > t exactly.
+    while (first != sorted.end() && !(double(*first) > t)) ++first;
+    while (first != sorted.begin() && double(*(first - 1)) > t) --first;
+    return double(sorted.end() - first) / double(sorted.size());
+}
 
 Report compareImages(const core::Image& ref, const core::Image& test, const std::string& refName,
                      const std::string& testName, const CompareOptions& options) {
@@ -92,6 +152,27 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
         aSrgb = bSrgb = false;
     } else if (aSrgb) {
         rep.notes.push_back("both files are sRGB-encoded: metrics use the stored values; flip decodes them to linear");
+    }
+    // HDR-FLIP sees the linear images as rendered (its own exposure range); computed here, before
+    // --exposure scales them, and averaged over the mask below.
+    const bool linearInputs = !aSrgb && !bSrgb;
+    const bool wantHdr = linearInputs && (options.hdr == CompareOptions::Hdr::On ||
+                                          (options.hdr == CompareOptions::Hdr::Auto && (aboveOne(a) || aboveOne(b))));
+    if (options.hdr == CompareOptions::Hdr::On && !linearInputs)
+        rep.notes.push_back("hdr_flip needs linear inputs: both files are 8-bit sRGB, it was not computed");
+    if (wantHdr) rep.hdrFlip = hdrFlip(a, b, options.tonemapper);
+    if (options.exposure != 0) {
+        if (aSrgb) {
+            srgbToLinear(a);
+            srgbToLinear(b);
+            aSrgb = bSrgb = false;
+            rep.notes.push_back("--exposure scales linear light: both sRGB files were decoded to linear first");
+        }
+        const float scale = float(std::exp2(options.exposure));
+        for (RgbImage* im : {&a, &b})
+            for (int c = 0; c < 3; ++c)
+                for (float& v : im->plane(c)) v *= scale;
+        rep.exposure = options.exposure;
     }
 
     // An object id that is NaN, inf, negative or not a whole number is no object: refused (it used to
@@ -144,6 +225,12 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
         const bool nonFinite = rep.metrics.refNan + rep.metrics.refInf + rep.metrics.testNan + rep.metrics.testInf > 0;
         if (reuseFlip && rep.metrics.pixels > 0)
             rep.metrics.flip = nonFinite ? std::numeric_limits<double>::quiet_NaN() : maskedMean(rep.errorMap, mask);
+    }
+    rep.pixelErrors = pixelErrors(a, b, mask);
+    if (rep.hdrFlip) {
+        const bool nonFinite = rep.metrics.nonFinite() > 0;
+        rep.hdrFlip->mean = nonFinite || rep.metrics.pixels == 0 ? std::numeric_limits<double>::quiet_NaN()
+                                                                 : maskedMean(rep.hdrFlip->map, mask);
     }
     if (contains(options.metrics, Metric::Ssim) && !rep.metrics.ssim && rep.metrics.pixels > 0)
         rep.notes.push_back("ssim needs at least 11x11 pixels (its window) with masked pixels inside its 5-pixel border");
@@ -209,18 +296,6 @@ Report compareFiles(const std::filesystem::path& ref, const std::filesystem::pat
     return compareImages(a, b, ref.string(), test.string(), options);
 }
 
-Verdict judge(const Report& report, Metric metric, std::optional<double> fail, std::optional<double> warn) {
-    if (!fail && !warn) return Verdict::Pass;
-    std::optional<double> v = report.metrics.get(metric);
-    if (!v) core::fail(std::string("--fail/--warn: metric '") + toString(metric) + "' was not computed");
-    if (std::isnan(*v)) return Verdict::Fail;
-    bool higher = higherIsBetter(metric);
-    auto worse = [&](double limit) { return higher ? *v < limit : *v > limit; };
-    if (fail && worse(*fail)) return Verdict::Fail;
-    if (warn && worse(*warn)) return Verdict::Warn;
-    return Verdict::Pass;
-}
-
 namespace {
 
 nlohmann::ordered_json number(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
@@ -255,8 +330,7 @@ std::string fmt(const char* f, double v) {
 
 } // namespace
 
-std::string toJson(const Report& report, std::optional<Verdict> verdict, std::optional<Metric> judgedMetric,
-                   int indent) {
+std::string toJson(const Report& report, const Judgement* judgement, int indent) {
     nlohmann::ordered_json j;
     j["reference"] = report.reference;
     j["test"] = report.test;
@@ -268,7 +342,26 @@ std::string toJson(const Report& report, std::optional<Verdict> verdict, std::op
     nlohmann::ordered_json m = nlohmann::ordered_json::object();
     for (Metric metric : allMetrics())
         if (auto v = report.metrics.get(metric)) m[toString(metric)] = number(*v);
+    if (report.hdrFlip) m["hdr_flip"] = number(report.hdrFlip->mean);
+    m["p99"] = number(report.pixelErrors.percentile(99));
+    m["p999"] = number(report.pixelErrors.percentile(99.9));
     j["metrics"] = m;
+    if (report.hdrFlip)
+        j["hdr_flip"] = {{"tonemapper", toString(report.hdrFlip->tonemapper)},
+                         {"start_exposure", number(report.hdrFlip->range.start)},
+                         {"stop_exposure", number(report.hdrFlip->range.stop)},
+                         {"exposures", report.hdrFlip->range.count}};
+    j["exposure"] = report.exposure;
+    const PixelErrors& pe = report.pixelErrors;
+    if (pe.worstX >= 0)
+        j["largest_error"] = {{"x", pe.worstX},
+                              {"y", pe.worstY},
+                              {"error", number(pe.worst)},
+                              {"reference", {number(pe.worstRef[0]), number(pe.worstRef[1]), number(pe.worstRef[2])}},
+                              {"test", {number(pe.worstTest[0]), number(pe.worstTest[1]), number(pe.worstTest[2])}}};
+    else
+        j["largest_error"] = nullptr;
+    j["nan_error_pixels"] = pe.nanPixels;
     j["identical"] = report.metrics.identical;
     j["coverage_mismatch"] = report.coverageMismatch;
     j["coverage_silhouette"] = report.coverage.silhouette;
@@ -295,14 +388,21 @@ std::string toJson(const Report& report, std::optional<Verdict> verdict, std::op
         j["diffuse_loss"] = number(report.diffuse->loss);
         j["diffuse"] = analysisJson(*report.diffuse);
     }
-    if (verdict) {
-        j["verdict"] = toString(*verdict);
-        if (judgedMetric) j["judged_metric"] = toString(*judgedMetric);
+    if (judgement) {
+        j["verdict"] = judgement->verdict == Verdict::None ? "NOT_JUDGED" : toString(judgement->verdict);
+        nlohmann::ordered_json cs = nlohmann::ordered_json::array();
+        for (const ConditionResult& r : judgement->results)
+            cs.push_back({{"condition", r.condition.text},
+                          {"kind", r.condition.fail ? "fail" : "warn"},
+                          {"metric", r.condition.name()},
+                          {"value", number(r.value)},
+                          {"triggered", r.triggered}});
+        j["conditions"] = cs;
     }
     return j.dump(indent) + "\n";
 }
 
-std::string summary(const Report& report, std::optional<Verdict> verdict, std::optional<Metric> judgedMetric) {
+std::string summary(const Report& report, const Judgement* judgement) {
     std::ostringstream out;
     out << "reference  " << report.reference << "\n";
     out << "test       " << report.test << "\n";
@@ -323,9 +423,20 @@ std::string summary(const Report& report, std::optional<Verdict> verdict, std::o
         else if (metric == Metric::Psnr && std::isinf(*v)) value = "inf dB (identical)";
         else if (metric == Metric::Psnr) value = fmt("%.4f dB", *v);
         else value = fmt("%.6f", *v);
-        if (judgedMetric && *judgedMetric == metric) value += "   <- judged";
         out << name << value << "\n";
     }
+    if (report.hdrFlip)
+        out << "hdr_flip   " << fmt("%.6f", report.hdrFlip->mean) << " (" << toString(report.hdrFlip->tonemapper)
+            << ", exposures " << fmt("%.4f", report.hdrFlip->range.start) << " to "
+            << fmt("%.4f", report.hdrFlip->range.stop) << " in " << report.hdrFlip->range.count << ")\n";
+    const PixelErrors& pe = report.pixelErrors;
+    out << "p99        " << fmt("%.6f", pe.percentile(99)) << ", p999 " << fmt("%.6f", pe.percentile(99.9))
+        << " (largest channel error per pixel)\n";
+    if (pe.worstX >= 0)
+        out << "largest    " << fmt("%.6f", pe.worst) << " at (" << pe.worstX << ", " << pe.worstY << "): reference ("
+            << fmt("%.4g", pe.worstRef[0]) << ", " << fmt("%.4g", pe.worstRef[1]) << ", " << fmt("%.4g", pe.worstRef[2])
+            << "), test (" << fmt("%.4g", pe.worstTest[0]) << ", " << fmt("%.4g", pe.worstTest[1]) << ", "
+            << fmt("%.4g", pe.worstTest[2]) << ")\n";
     for (const auto* an : {report.specular ? &*report.specular : nullptr, report.diffuse ? &*report.diffuse : nullptr}) {
         if (!an) continue;
         std::string name = an->layer;
@@ -334,7 +445,15 @@ std::string summary(const Report& report, std::optional<Verdict> verdict, std::o
             << an->highlightPixels << " pixels >= " << fmt("%g", an->threshold) << " x max), missed "
             << an->highlightsMissed << "\n";
     }
-    if (verdict) out << toString(*verdict) << "\n";
+    if (judgement) {
+        for (const ConditionResult& r : judgement->results)
+            out << (r.condition.fail ? "fail-on    " : "warn-on    ") << r.condition.text << ": " << r.condition.name()
+                << " = " << (std::isnan(r.value) ? std::string("nan (untrusted: fails)") : fmt("%.6g", r.value))
+                << (r.triggered ? (r.condition.fail ? "  FAILED" : "  WARNED") : "  ok") << "\n";
+        out << (judgement->verdict == Verdict::None ? "NOT JUDGED (no --fail-on/--warn-on condition)"
+                                                    : toString(judgement->verdict))
+            << "\n";
+    }
     return out.str();
 }
 

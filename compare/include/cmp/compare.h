@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cmp/analysis.h"
+#include "cmp/hdr_flip.h"
 #include "cmp/maps.h"
 #include "cmp/metrics.h"
 
@@ -20,10 +21,29 @@ struct CompareOptions {
     AnalysisOptions analysis;        // highlight threshold (fraction of the reference's max)
     bool analyzeLayers = true;       // run the specular / diffuse analysis when both carry the layers
     bool keepMaps = false;           // keep the per-pixel error map and images in the Report
+    double exposure = 0;             // stops: both linear images scaled by 2^exposure before the metrics
+    // hdr_flip: Auto computes it when either image holds a value above 1 (linear inputs only).
+    enum class Hdr { Auto, On, Off } hdr = Hdr::Auto;
+    Tonemapper tonemapper = Tonemapper::Aces;
 };
 
-enum class Verdict { Pass, Warn, Fail };
-const char* toString(Verdict verdict); // "PASS", "WARN", "FAIL"
+// None: no condition was given, nothing was judged (never read as a pass).
+enum class Verdict { None, Pass, Warn, Fail };
+const char* toString(Verdict verdict); // "NOT JUDGED", "PASS", "WARN", "FAIL"
+
+// The per-pixel error the conditions read (p99, p999, over(T)) and the report's largest error: at
+// each mask pixel, the largest |test - reference| over R, G and B (after --exposure).
+struct PixelErrors {
+    std::vector<float> sorted;       // the finite errors of the mask's pixels, ascending
+    size_t nanPixels = 0;            // mask pixels whose error is NaN (a NaN or inf in either image)
+    int worstX = -1, worstY = -1;    // the pixel of the largest finite error (first in row order), -1 = none
+    double worst = 0;
+    float worstRef[3] = {0, 0, 0}, worstTest[3] = {0, 0, 0};
+    // numpy.percentile's default (linear between closest ranks); NaN when a pixel is NaN or none is kept.
+    double percentile(double q) const;
+    // The fraction of mask pixels whose error exceeds t; NaN as percentile.
+    double fractionOver(double t) const;
+};
 
 struct Report {
     std::string reference;           // names as given (files) or labels (renders)
@@ -38,6 +58,9 @@ struct Report {
     std::vector<std::string> notes;  // conversions, mask fallbacks, ... (one sentence each)
     std::optional<LayerAnalysis> specular; // present when both carry `specular`
     std::optional<LayerAnalysis> diffuse;  // present when both carry `diffuse`
+    PixelErrors pixelErrors;
+    double exposure = 0;             // stops applied before the metrics
+    std::optional<HdrFlip> hdrFlip;  // HDR-FLIP of the unscaled images, when computed
     // Filled with keepMaps: the prepared inputs (linear unless noted), the mask and the error map.
     RgbImage refRgb, testRgb;
     bool refSrgb = false, testSrgb = false; // values still sRGB-encoded (both 8-bit: no conversion)
@@ -55,20 +78,17 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
 Report compareFiles(const std::filesystem::path& ref, const std::filesystem::path& test,
                     const CompareOptions& options);
 
-// The verdict of `metric` against thresholds (either may be absent). For psnr and ssim lower is
-// worse: fail when value < fail; for the others fail when value > fail. A metric not computed is
-// an exit-2 error.
-Verdict judge(const Report& report, Metric metric, std::optional<double> fail, std::optional<double> warn);
+struct Judgement; // cmp/condition.h
 
 // The --json document: reference, test, width, height, pixels, mask, metrics (psnr null with
-// "identical": true when mse == 0), coverage_mismatch and its split (coverage_silhouette,
-// coverage_interior, ...), notes, layer, specular/diffuse analyses, and verdict when given.
-std::string toJson(const Report& report, std::optional<Verdict> verdict = std::nullopt,
-                   std::optional<Metric> judgedMetric = std::nullopt, int indent = 2);
+// "identical": true when mse == 0; hdr_flip, p99, p999 too), largest_error, coverage_mismatch and its
+// split (coverage_silhouette, coverage_interior, ...), notes, layer, specular/diffuse analyses, and
+// with a judgement the verdict and each condition's value.
+std::string toJson(const Report& report, const Judgement* judgement = nullptr, int indent = 2);
 
-// The stable one-screen summary, ending in a line "PASS", "WARN" or "FAIL" when a verdict is given.
-std::string summary(const Report& report, std::optional<Verdict> verdict = std::nullopt,
-                    std::optional<Metric> judgedMetric = std::nullopt);
+// The stable one-screen summary, ending with a judgement in one line per condition and a last line
+// "PASS", "WARN", "FAIL" or "NOT JUDGED (no --fail-on/--warn-on condition)".
+std::string summary(const Report& report, const Judgement* judgement = nullptr);
 
 // Writes maps of a report made with keepMaps (atomically, any OpenImageIO format; 8-bit sRGB).
 void writeHeatmap(const Report& report, const std::filesystem::path& file);
