@@ -122,9 +122,9 @@ Command addCompareCommand(CLI::App& root) {
     app->add_option("--fail-on", args->failOn,
                     "exit 1 when 'METRIC OP NUMBER' holds (OP > >= < <=; METRIC a report key, p99, p999 or "
                     "over(T)); repeatable; a NaN value fails")
-        ->expected(1);
+        ->allow_extra_args(false);
     app->add_option("--warn-on", args->warnOn, "print WARN when 'METRIC OP NUMBER' holds; repeatable")
-        ->expected(1);
+        ->allow_extra_args(false);
     app->add_option("--exposure", args->exposure, "scale both images by 2^STOPS before the metrics (linear light)");
     app->add_option("--tonemapper", args->tonemapper, "hdr_flip's tone mapper: aces | hable | reinhard (default aces)");
     app->add_option("--hdr", args->hdr, "hdr_flip: auto (when an image holds values above 1) | on | off");

@@ -108,7 +108,10 @@ TEST_F(CmpCli, IdenticalFilesPassWithNullPsnr) {
     fs::path a = write("a.exr", 32, 24, 0.0f);
     Result r = run(q(a) + " " + q(a) + " --json " + q(dir / "r.json"));
     EXPECT_EQ(r.code, 0) << r.err;
-    EXPECT_EQ(lastLine(r.out), "PASS");
+    // No condition: nothing judged, which is not a pass.
+    EXPECT_EQ(lastLine(r.out), "NOT JUDGED (no --fail-on/--warn-on condition)");
+    EXPECT_EQ(lastLine(run(q(a) + " " + q(a) + " --quiet").out), "NOT JUDGED");
+    EXPECT_EQ(lastLine(run(q(a) + " " + q(a) + " --fail-on 'mae > 0'").out), "PASS");
     auto j = nlohmann::json::parse(slurp(dir / "r.json"));
     EXPECT_TRUE(j["metrics"]["psnr"].is_null());
     EXPECT_EQ(j["identical"], true);
@@ -132,6 +135,36 @@ TEST_F(CmpCli, FailThresholdExitsOne) {
     Result pass = run(q(a) + " " + q(b) + " --metric psnr --fail 10");
     EXPECT_EQ(pass.code, 0);
     EXPECT_EQ(lastLine(pass.out), "PASS");
+}
+
+TEST_F(CmpCli, ConditionsJudgeEitherWayAndAreReported) {
+    fs::path a = write("a.exr", 32, 24, 0.0f), b = write("b.exr", 32, 24, 0.1f);
+    Result fail = run(q(a) + " " + q(b) + " --fail-on 'mae > 0.05' --fail-on 'psnr < 10' --json " + q(dir / "f.json"));
+    EXPECT_EQ(fail.code, 1) << fail.out << fail.err;
+    EXPECT_EQ(lastLine(fail.out), "FAIL");
+    EXPECT_NE(fail.out.find("fail-on    mae > 0.05: mae = 0.0644"), std::string::npos) << fail.out;
+    auto j = nlohmann::json::parse(slurp(dir / "f.json"));
+    EXPECT_EQ(j["verdict"], "FAIL");
+    ASSERT_EQ(j["conditions"].size(), 2u);
+    EXPECT_EQ(j["conditions"][0]["triggered"], true);
+    EXPECT_EQ(j["conditions"][1]["triggered"], false);
+    // The gradient tops out at 1: the largest error is the offset, 0.1, in float rounding.
+    EXPECT_GE(j["largest_error"]["x"].get<int>(), 0);
+    EXPECT_NEAR(j["largest_error"]["error"].get<double>(), 0.1, 1e-6);
+    EXPECT_NE(fail.out.find("largest    0.1"), std::string::npos) << fail.out;
+    Result pass = run(q(a) + " " + q(b) + " --fail-on 'mae > 0.5' --fail-on 'over(0.2) > 0'");
+    EXPECT_EQ(pass.code, 0) << pass.err;
+    EXPECT_EQ(lastLine(pass.out), "PASS");
+    Result warn = run(q(a) + " " + q(b) + " --fail-on 'mae > 0.5' --warn-on 'p99 >= 0.05'");
+    EXPECT_EQ(warn.code, 0) << warn.err;
+    EXPECT_EQ(lastLine(warn.out), "WARN");
+    // The old options are a condition too, next to new ones.
+    Result both = run(q(a) + " " + q(b) + " --metric ssim,max_abs --fail 0.5 --fail-on 'max_abs > 0.05' --quiet");
+    EXPECT_EQ(both.code, 1);
+    EXPECT_EQ(lastLine(both.out), "FAIL");
+    Result bad = run(q(a) + " " + q(b) + " --fail-on 'mae >> 1'");
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--fail-on 'mae >> 1'"), std::string::npos) << bad.err;
 }
 
 TEST_F(CmpCli, SizeMismatchExitsTwoNamingBothFiles) {

@@ -39,7 +39,7 @@ const char* opText(ConditionOp op) {
 
 std::string numberText(double v) {
     char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
+    std::snprintf(buf, sizeof buf, "%.10g", v);
     return buf;
 }
 
