@@ -68,6 +68,10 @@ int runCompare(const CompareArgs& a) {
     if (a.fail) conditions.push_back(cmp::thresholdCondition(chosen, *a.fail, true));
     if (a.warn) conditions.push_back(cmp::thresholdCondition(chosen, *a.warn, false));
     for (const cmp::Condition& c : conditions)
+        if (!c.scope.empty())
+            core::fail(std::string(c.fail ? "--fail-on" : "--warn-on") + " '" + c.text +
+                       "': compare makes one comparison, a 'NAME:' scope is for diff and --batch");
+    for (const cmp::Condition& c : conditions)
         if (c.metric == "hdr_flip" && options.hdr == cmp::CompareOptions::Hdr::Off)
             core::fail(std::string(c.fail ? "--fail-on" : "--warn-on") + " '" + c.text + "': hdr_flip is off (--hdr off)");
     // Every output checked before the images are read; all written together at the end.

@@ -21,6 +21,7 @@ struct DiffArgs {
     std::string backend = "auto";
     bool noRayPhong = false;
     double highlightThreshold = 0.1;
+    std::vector<std::string> failOn, warnOn;
 };
 
 int runDiffCommand(const DiffArgs& a) {
@@ -41,12 +42,14 @@ int runDiffCommand(const DiffArgs& a) {
     o.backend = gl::parseBackend(a.backend);
     o.againstRayPhong = !a.noRayPhong;
     o.highlightThreshold = a.highlightThreshold;
+    for (const std::string& e : a.failOn) o.conditions.push_back(cmp::parseCondition(e, true, "--fail-on"));
+    for (const std::string& e : a.warnOn) o.conditions.push_back(cmp::parseCondition(e, false, "--warn-on"));
     core::Scene scene = core::loadScene(a.scene);
     if (a.width || a.height) core::setImageSize(scene, a.width.value_or(scene.width), a.height.value_or(scene.height));
     pipeline::DiffResult result = pipeline::runDiff(scene, a.scene, o);
     std::fputs(pipeline::diffSummary(result).c_str(), stdout);
     std::printf("report: %s\n", result.html.string().c_str());
-    return core::kExitOk;
+    return result.verdict == cmp::Verdict::Fail ? core::kExitFail : core::kExitOk;
 }
 
 } // namespace
@@ -65,6 +68,12 @@ Command addDiffCommand(CLI::App& root) {
     app->add_flag("--no-ray-phong", args->noRayPhong, "skip the comparisons against the ray caster's phong");
     app->add_option("--highlight-threshold", args->highlightThreshold,
                     "highlight pixels: reference luminance >= this fraction of its maximum (default 0.1)");
+    app->add_option("--fail-on", args->failOn,
+                    "exit 1 when '[NAME:] METRIC OP NUMBER' holds for a comparison (NAME: a test such as "
+                    "raster-gouraud, or raster-gouraud-vs-reference; none = every comparison); repeatable")
+        ->allow_extra_args(false);
+    app->add_option("--warn-on", args->warnOn, "print WARN when '[NAME:] METRIC OP NUMBER' holds; repeatable")
+        ->allow_extra_args(false);
     cmd.app = app;
     cmd.run = [args]() { return runDiffCommand(*args); };
     return cmd;

@@ -71,6 +71,11 @@ Condition parseCondition(const std::string& textIn, bool fail, const std::string
                            : (orEqual ? ConditionOp::LessEqual : ConditionOp::Less);
     std::string lhs = trim(text.substr(0, at)), rhs = trim(text.substr(at + (orEqual ? 2 : 1)));
     if (rhs.find_first_of("<>=") != std::string::npos) return bad("more than one operator");
+    if (size_t colon = lhs.find(':'); colon != std::string::npos) {
+        c.scope = trim(lhs.substr(0, colon));
+        lhs = trim(lhs.substr(colon + 1));
+        if (c.scope.empty()) return bad("nothing before ':' (write NAME: METRIC OP NUMBER)");
+    }
     if (!parseNumber(rhs, c.limit)) return bad("'" + rhs + "' is not a finite number");
     if (lhs.rfind("over(", 0) == 0 || lhs.rfind("over ", 0) == 0) {
         size_t open = lhs.find('('), close = lhs.rfind(')');

@@ -89,6 +89,38 @@ void say(bool progress, const std::string& text) {
 
 } // namespace
 
+namespace {
+
+std::string entryBase(const DiffEntry& e) { return e.test + "-vs-" + e.against; }
+
+// Each entry judged by the conditions whose scope names it; a scope that names no comparison is an
+// error (exit 2), before any file is written.
+void judgeEntries(DiffResult& result, const std::vector<cmp::Condition>& conditions) {
+    std::vector<bool> used(conditions.size(), false);
+    for (DiffEntry& e : result.entries) {
+        std::vector<cmp::Condition> mine;
+        for (size_t i = 0; i < conditions.size(); ++i) {
+            const std::string& scope = conditions[i].scope;
+            if (scope.empty() || scope == e.test || scope == entryBase(e)) {
+                mine.push_back(conditions[i]);
+                used[i] = true;
+            }
+        }
+        e.judgement = cmp::judge(e.report, mine, entryBase(e));
+        result.verdict = std::max(result.verdict, e.judgement.verdict);
+    }
+    for (size_t i = 0; i < conditions.size(); ++i)
+        if (!used[i]) {
+            std::string names;
+            for (const DiffEntry& e : result.entries) names += (names.empty() ? "" : ", ") + entryBase(e);
+            core::fail(std::string(conditions[i].fail ? "--fail-on" : "--warn-on") + " '" + conditions[i].text +
+                       "': no comparison is called '" + conditions[i].scope + "' (this run has " + names +
+                       ", or their test names)");
+        }
+}
+
+} // namespace
+
 DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, const DiffOptions& options) {
     core::Scene scene = sceneIn;
     if (options.width > 0 || options.height > 0)
@@ -176,6 +208,7 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
     }
     if (bar) bar->finish();
     bar.reset();
+    judgeEntries(result, options.conditions);
 
     if (options.writeFiles) {
         writeDiffReport(result, options);
@@ -232,8 +265,6 @@ std::string htmlEscape(const std::string& s) {
 
 void writeText(const fs::path& file, const std::string& text) { core::writeTextFile(file, text); }
 
-std::string entryBase(const DiffEntry& e) { return e.test + "-vs-" + e.against; }
-
 } // namespace
 
 std::string diffSummary(const DiffResult& result) {
@@ -265,6 +296,14 @@ std::string diffSummary(const DiffResult& result) {
     for (size_t i = 0; i < result.referenceGeometry.size(); ++i)
         out << (i ? ", " : " ") << "object " << i + 1 << " " << result.referenceGeometry[i];
     out << "\n";
+    for (const DiffEntry& e : result.entries)
+        for (const cmp::ConditionResult& r : e.judgement.results)
+            out << (r.condition.fail ? "fail-on " : "warn-on ") << entryBase(e) << ": " << r.condition.text << ": "
+                << r.condition.name() << " = " << (std::isnan(r.value) ? std::string("nan (untrusted: fails)") : fmt("%.6g", r.value))
+                << (r.triggered ? (r.condition.fail ? "  FAILED" : "  WARNED") : "  ok") << "\n";
+    out << (result.verdict == cmp::Verdict::None ? "NOT JUDGED (no --fail-on/--warn-on condition)"
+                                                 : cmp::toString(result.verdict))
+        << "\n";
     return out.str();
 }
 
@@ -308,7 +347,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
             e.diffuseLossFile = base + "-diffuse-lost.png";
             cmp::writeLostEnergyMap(*e.report.diffuse, dir / e.diffuseLossFile);
         }
-        nlohmann::ordered_json j = nlohmann::ordered_json::parse(cmp::toJson(e.report));
+        nlohmann::ordered_json j = nlohmann::ordered_json::parse(cmp::toJson(e.report, &e.judgement));
         j["files"] = {{"heatmap", e.heatmapFile}, {"signed", e.signedFile},
                       {"specular_lost", e.specularLossFile}, {"diffuse_lost", e.diffuseLossFile}};
         comparisons.push_back(j);
@@ -321,7 +360,8 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
                           {"fallback_reason", result.fallbackReason},
                           {"reference_geometry", result.referenceGeometry},
                           {"renders", renders},
-                          {"comparisons", comparisons}};
+                          {"comparisons", comparisons},
+                          {"verdict", result.verdict == cmp::Verdict::None ? "NOT_JUDGED" : cmp::toString(result.verdict)}};
     writeText(dir / "report.json", doc.dump(2) + "\n");
 
     // The HTML report: plain HTML and CSS, images beside it, readable offline.

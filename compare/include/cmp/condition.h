@@ -13,6 +13,7 @@ enum class ConditionOp { Greater, GreaterEqual, Less, LessEqual };
 
 struct Condition {
     std::string text;        // as written (trimmed)
+    std::string scope;       // "NAME: EXPR" in diff: the comparisons it judges ("" = every one)
     std::string metric;      // a report key: "mae", "specular_loss", "p99", "over", ...
     double argument = 0;     // T of over(T)
     ConditionOp op = ConditionOp::Greater;
@@ -21,8 +22,9 @@ struct Condition {
     std::string name() const; // the metric as written back: "over(0.05)", "p99", "mae"
 };
 
-// Parses "METRIC OP NUMBER" (spaces optional; OP one of > >= < <=; NUMBER finite). `option` names the
-// command-line option in the message: a bad expression throws core::Error (exit 2) naming it and the text.
+// Parses "[SCOPE:] METRIC OP NUMBER" (spaces optional; OP one of > >= < <=; NUMBER finite; SCOPE a
+// comparison name, checked by the caller). `option` names the command-line option in the message: a
+// bad expression throws core::Error (exit 2) naming it and the text.
 Condition parseCondition(const std::string& text, bool fail, const std::string& option);
 // The metric keys a condition may name (over(T) written as "over(T)"), for messages and docs.
 const std::vector<std::string>& conditionMetrics();

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cmp/compare.h"
+#include "cmp/condition.h"
 #include "core/image.h"
 #include "core/scene.h"
 #include "gl/render.h"
@@ -23,6 +24,9 @@ struct DiffOptions {
     bool progress = true;            // bars on stderr when it is a terminal
     bool writeFiles = true;          // false: compute only (for sweeps)
     double highlightThreshold = 0.1; // fraction of the reference's max specular luminance
+    // --fail-on / --warn-on: each judges the comparisons its scope names (a test, "raster-gouraud",
+    // or one comparison, "raster-gouraud-vs-reference"; none = every comparison).
+    std::vector<cmp::Condition> conditions;
 };
 
 // One rendered image: which renderer and mode made it, and the frame.
@@ -39,6 +43,7 @@ struct DiffEntry {
     std::string test;                // Render::name of the test
     std::string against;             // Render::name of the reference ("reference" or "ray-phong")
     cmp::Report report;              // mask interior, all six metrics, specular/diffuse analyses
+    cmp::Judgement judgement;        // the conditions that apply to it (verdict None without any)
     std::string heatmapFile, signedFile, specularLossFile, diffuseLossFile; // relative to out ("" = none)
 };
 
@@ -54,6 +59,7 @@ struct DiffResult {
     std::string glDriver;            // gl::driverText of the GL driver that drew (when rasterAvailable)
     std::vector<Render> renders;     // reference first
     std::vector<DiffEntry> entries;
+    cmp::Verdict verdict = cmp::Verdict::None; // the worst of the entries' verdicts
     std::filesystem::path html, json; // written files (empty when writeFiles is false)
     std::vector<std::filesystem::path> inputs; // the scene's files (core::Scene::inputs): never overwritten
 };
