@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "cmp/compare.h"
 #include "cmp/condition.h"
+#include "cmp/junit.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/output_file.h"
@@ -17,7 +18,7 @@ namespace {
 
 struct CompareArgs {
     std::string ref, test;
-    std::string json, heatmap, signedMap, montage;
+    std::string json, heatmap, signedMap, montage, junit;
     std::string metrics;           // comma-separated; empty = all six
     std::string mask = "all";
     std::string layer;
@@ -83,6 +84,7 @@ int runCompare(const CompareArgs& a) {
             outputs.emplace_back(*out);
         }
     if (!a.json.empty() && !jsonToStdout) outputs.emplace_back(a.json);
+    if (!a.junit.empty()) outputs.emplace_back(a.junit);
     core::checkOutputs(outputs, {a.ref, a.test});
 
     cmp::Report report = cmp::compareFiles(a.ref, a.test, options);
@@ -94,6 +96,8 @@ int runCompare(const CompareArgs& a) {
     if (!a.signedMap.empty()) cmp::writeSignedMap(report, a.signedMap);
     if (!a.montage.empty()) cmp::writeMontage(report, a.montage);
     if (!a.json.empty() && !jsonToStdout) core::writeTextFile(a.json, cmp::toJson(report, &judgement));
+    if (!a.junit.empty())
+        core::writeTextFile(a.junit, cmp::junitXml("compare", {{a.ref + " vs " + a.test, &report, &judgement}}));
     outputsTogether.commit();
     if (jsonToStdout) { // stdout holds the JSON alone (main() checks that it was written)
         std::fputs(cmp::toJson(report, &judgement).c_str(), stdout);
@@ -129,6 +133,7 @@ Command addCompareCommand(CLI::App& root) {
         ->allow_extra_args(false);
     app->add_option("--warn-on", args->warnOn, "print WARN when 'METRIC OP NUMBER' holds; repeatable")
         ->allow_extra_args(false);
+    app->add_option("--junit", args->junit, "write the comparison as JUnit XML (one test case with its metrics and verdict)");
     app->add_option("--exposure", args->exposure, "scale both images by 2^STOPS before the metrics (linear light)");
     app->add_option("--tonemapper", args->tonemapper, "hdr_flip's tone mapper: aces | hable | reinhard (default aces)");
     app->add_option("--hdr", args->hdr, "hdr_flip: auto (when an image holds values above 1) | on | off");

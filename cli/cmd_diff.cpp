@@ -6,7 +6,9 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cmp/junit.h"
 #include "core/error.h"
+#include "core/output_file.h"
 #include "core/scene.h"
 #include "pipeline/diff.h"
 
@@ -22,6 +24,7 @@ struct DiffArgs {
     bool noRayPhong = false;
     double highlightThreshold = 0.1;
     std::vector<std::string> failOn, warnOn;
+    std::string junit;
 };
 
 int runDiffCommand(const DiffArgs& a) {
@@ -45,8 +48,15 @@ int runDiffCommand(const DiffArgs& a) {
     for (const std::string& e : a.failOn) o.conditions.push_back(cmp::parseCondition(e, true, "--fail-on"));
     for (const std::string& e : a.warnOn) o.conditions.push_back(cmp::parseCondition(e, false, "--warn-on"));
     core::Scene scene = core::loadScene(a.scene);
+    if (!a.junit.empty()) core::checkOutputs({a.junit}, scene.inputs);
     if (a.width || a.height) core::setImageSize(scene, a.width.value_or(scene.width), a.height.value_or(scene.height));
     pipeline::DiffResult result = pipeline::runDiff(scene, a.scene, o);
+    if (!a.junit.empty()) {
+        std::vector<cmp::JunitCase> cases;
+        for (const pipeline::DiffEntry& e : result.entries)
+            cases.push_back({e.test + "-vs-" + e.against, &e.report, &e.judgement});
+        core::writeTextFile(a.junit, cmp::junitXml("diff", cases));
+    }
     std::fputs(pipeline::diffSummary(result).c_str(), stdout);
     std::printf("report: %s\n", result.html.string().c_str());
     return result.verdict == cmp::Verdict::Fail ? core::kExitFail : core::kExitOk;
@@ -74,6 +84,7 @@ Command addDiffCommand(CLI::App& root) {
         ->allow_extra_args(false);
     app->add_option("--warn-on", args->warnOn, "print WARN when '[NAME:] METRIC OP NUMBER' holds; repeatable")
         ->allow_extra_args(false);
+    app->add_option("--junit", args->junit, "also write JUnit XML: one test case per comparison, with its metrics and verdict");
     cmd.app = app;
     cmd.run = [args]() { return runDiffCommand(*args); };
     return cmd;

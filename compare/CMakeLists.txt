@@ -6,6 +6,7 @@ add_library(compare STATIC
   src/condition.cpp
   src/flip.cpp
   src/hdr_flip.cpp
+  src/junit.cpp
   src/maps.cpp
   src/metrics.cpp
   src/ssim.cpp

@@ -2,6 +2,7 @@
 // summary, report.json and the exit status (spot-on-plane: a four-vertex floor under a spot light,
 // whose highlight Gouraud cannot carry: its vertices see none of it).
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -38,7 +39,7 @@ std::string lastLine(std::string s) {
 TEST(GlDiffGate, GouraudHighlightLossFailsAndPhongPasses) {
     gltest::TempDir dir("gl_diff_gate");
     int code = -1;
-    std::string out = diff(dir, "fail", "--fail-on 'raster-gouraud: specular_loss > 0.5'", &code);
+    std::string out = diff(dir, "fail", "--fail-on 'raster-gouraud: specular_loss > 0.5' --junit " + q(dir / "j.xml"), &code);
     EXPECT_EQ(code, 1) << out;
     EXPECT_EQ(lastLine(out).rfind("report: ", 0), 0u) << out;
     EXPECT_NE(out.find("fail-on raster-gouraud-vs-reference: raster-gouraud: specular_loss > 0.5: specular_loss = 1  FAILED"),
@@ -56,6 +57,14 @@ TEST(GlDiffGate, GouraudHighlightLossFailsAndPhongPasses) {
         }
     }
     EXPECT_EQ(judged, 1);
+    // JUnit: the three comparisons, one failed, two not judged (skipped). The structure is parsed and
+    // checked against the schema by tests/validation/validate_conditions.py.
+    std::ifstream xf(dir / "j.xml");
+    std::string xml((std::istreambuf_iterator<char>(xf)), std::istreambuf_iterator<char>());
+    EXPECT_NE(xml.find("<testsuites name=\"diff\" tests=\"3\" failures=\"1\" errors=\"0\" skipped=\"2\">"),
+              std::string::npos) << xml;
+    EXPECT_NE(xml.find("<testcase name=\"raster-gouraud-vs-reference\" classname=\"shadediff.diff\">\n      <failure"),
+              std::string::npos) << xml;
     // The same condition on phong, which keeps the highlight, passes; a warning does not fail.
     out = diff(dir, "pass", "--fail-on 'raster-phong: specular_loss > 0.5' --warn-on 'raster-gouraud-vs-reference: flip > 0.01'", &code);
     EXPECT_EQ(code, 0) << out;

@@ -1,10 +1,12 @@
 """The numbers `compare` conditions read, checked against independent sources: p99, p999 and over(T)
 against numpy on generated pairs, and hdr_flip against the known answers of NVIDIA's FLIP tool
-(tests/data/hdr-flip/answers.json) for every tone mapper.
+(tests/data/hdr-flip/answers.json) for every tone mapper; and --junit output parsed and held to
+the JUnit XML schema's required structure.
 Usage: /usr/bin/python3 validate_conditions.py --shadediff EXE --data DIR --workdir DIR"""
 import argparse
 import json
 import os
+import xml.etree.ElementTree as ET
 
 import numpy as np
 
@@ -60,6 +62,42 @@ def main():
             chk.close('hdr_flip %s %s stop exposure' % (case, tm), j['hdr_flip']['stop_exposure'],
                       want['stop_exposure'], 5.1e-5)
             chk.true('hdr_flip %s %s exposures' % (case, tm), j['hdr_flip']['exposures'] == want['num_exposures'])
+    # JUnit: testsuites > testsuite (name, tests, failures, errors; properties before testcases) >
+    # testcase (name, classname) with failure (message) or skipped; counts agree with the elements.
+    for label, conds, want in (('fail', ['--fail-on', 'mae > 0'], 'failure'), ('pass', ['--fail-on', 'mae > 100'], None),
+                               ('none', [], 'skipped')):
+        xml = os.path.join(a.workdir, label + '.xml')
+        common.run([a.shadediff, 'compare', rp, tp, '--quiet', '--junit', xml, *conds])
+        root = ET.parse(xml).getroot()
+        ok = root.tag == 'testsuites'
+        cases = failures = skipped = 0
+        for suite in root:
+            ok &= suite.tag == 'testsuite' and all(k in suite.attrib for k in ('name', 'tests', 'failures', 'errors'))
+            tags = [c.tag for c in suite]
+            ok &= 'testcase' in tags and set(tags) <= {'properties', 'testcase', 'system-out', 'system-err'}
+            ok &= 'properties' not in tags or tags.index('properties') < tags.index('testcase')
+            for prop in suite.iter('property'):
+                ok &= 'name' in prop.attrib and 'value' in prop.attrib
+            n_case = n_fail = n_skip = 0
+            for case in suite.findall('testcase'):
+                n_case += 1
+                ok &= 'name' in case.attrib and 'classname' in case.attrib
+                for child in case:
+                    ok &= child.tag in ('failure', 'error', 'skipped', 'system-out', 'system-err')
+                    if child.tag == 'failure':
+                        n_fail += 1
+                        ok &= 'message' in child.attrib
+                    n_skip += child.tag == 'skipped'
+            ok &= int(suite.get('tests')) == n_case and int(suite.get('failures')) == n_fail
+            ok &= int(suite.get('skipped', '0')) == n_skip and int(suite.get('errors')) == 0
+            cases += n_case
+            failures += n_fail
+            skipped += n_skip
+        ok &= int(root.get('tests')) == cases == 1 and int(root.get('failures')) == failures
+        ok &= (want == 'failure') == (failures == 1) and (want == 'skipped') == (skipped == 1)
+        mae = [p.get('value') for p in root.iter('property') if p.get('name') == 'mae']
+        ok &= len(mae) == 1 and float(mae[0]) > 0
+        chk.true('junit %s: schema structure, counts, verdict' % label, ok)
     chk.finish()
 
 
