@@ -18,7 +18,7 @@ namespace {
 
 struct CompareArgs {
     std::string ref, test;
-    std::string json, heatmap, signedMap, montage, junit;
+    std::string json, heatmap, signedMap, montage, junit, maskImage;
     std::string metrics;           // comma-separated; empty = all six
     std::string mask = "all";
     std::string layer;
@@ -87,6 +87,13 @@ int runCompare(const CompareArgs& a) {
     if (!a.junit.empty()) outputs.emplace_back(a.junit);
     core::checkOutputs(outputs, {a.ref, a.test});
 
+    if (!a.maskImage.empty()) {
+        core::Image m = core::readImage(a.maskImage);
+        options.maskImage = cmp::maskFromImage(m);
+        options.maskImageWidth = m.width;
+        options.maskImageHeight = m.height;
+        options.maskImageName = a.maskImage;
+    }
     cmp::Report report = cmp::compareFiles(a.ref, a.test, options);
     const cmp::Judgement judgement = cmp::judge(report, conditions);
     const cmp::Verdict verdict = judgement.verdict;
@@ -133,6 +140,7 @@ Command addCompareCommand(CLI::App& root) {
         ->allow_extra_args(false);
     app->add_option("--warn-on", args->warnOn, "print WARN when 'METRIC OP NUMBER' holds; repeatable")
         ->allow_extra_args(false);
+    app->add_option("--mask-image", args->maskImage, "compare only the pixels where this image is non-zero (within --mask)");
     app->add_option("--junit", args->junit, "write the comparison as JUnit XML (one test case with its metrics and verdict)");
     app->add_option("--exposure", args->exposure, "scale both images by 2^STOPS before the metrics (linear light)");
     app->add_option("--tonemapper", args->tonemapper, "hdr_flip's tone mapper: aces | hable | reinhard (default aces)");

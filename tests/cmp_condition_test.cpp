@@ -213,3 +213,34 @@ TEST(CmpCondition, HdrFlipIsAutomaticAboveOneAndLdrFlipUnchanged) {
     }
     EXPECT_THROW(cmp::parseTonemapper("filmic"), core::Error);
 }
+
+TEST(CmpCondition, MaskImageKeepsItsNonZeroPixels) {
+    // The left half differs by 0.5; a mask image keeping the right half (and a NaN pixel, which
+    // counts as zero) leaves nothing to see, one keeping column 0 sees only the error.
+    core::Image a = image(10, 10, [](size_t, int) { return 0.25f; });
+    core::Image b = image(10, 10, [](size_t i, int) { return i % 10 < 5 ? 0.75f : 0.25f; });
+    core::Image right = image(10, 10, [](size_t i, int c) { return i % 10 >= 5 && c == 2 ? 1.0f : (i == 0 ? std::nanf("") : 0.0f); });
+    core::Image left = image(10, 10, [](size_t i, int) { return i % 10 == 0 ? 0.2f : 0.0f; });
+    cmp::CompareOptions o;
+    o.maskImage = cmp::maskFromImage(right);
+    o.maskImageWidth = o.maskImageHeight = 10;
+    o.maskImageName = "right.png";
+    cmp::Report r = cmp::compareImages(a, b, "a", "b", o);
+    EXPECT_EQ(r.metrics.pixels, 50u);
+    EXPECT_EQ(*r.metrics.mae, 0.0);
+    EXPECT_EQ(verdict(r, {"over(0.1) > 0"}), cmp::Verdict::Pass);
+    o.maskImage = cmp::maskFromImage(left);
+    cmp::Report l = cmp::compareImages(a, b, "a", "b", o);
+    EXPECT_EQ(l.metrics.pixels, 10u);
+    EXPECT_DOUBLE_EQ(*l.metrics.mae, 0.5);
+    EXPECT_EQ(l.pixelErrors.worstX, 0);
+    EXPECT_EQ(verdict(l, {"over(0.1) >= 1"}), cmp::Verdict::Fail);
+    o.maskImageWidth = 5;
+    o.maskImageHeight = 20;
+    try {
+        cmp::compareImages(a, b, "a", "b", o);
+        ADD_FAILURE() << "a 5x20 mask was taken for 10x10 images";
+    } catch (const core::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("right.png (5x20): --mask-image must be the size"), std::string::npos) << e.what();
+    }
+}

@@ -105,6 +105,17 @@ bool aboveOne(const RgbImage& im) {
 
 } // namespace
 
+std::vector<uint8_t> maskFromImage(const core::Image& image) {
+    const size_t n = size_t(image.width) * size_t(image.height), nc = image.channels.size();
+    std::vector<uint8_t> keep(n, 0);
+    for (size_t i = 0; i < n; ++i)
+        for (size_t c = 0; c < nc; ++c) {
+            float v = image.pixels[i * nc + c];
+            if (v != 0.0f && !std::isnan(v)) keep[i] = 1;
+        }
+    return keep;
+}
+
 double PixelErrors::percentile(double q) const {
     if (nanPixels > 0 || sorted.empty()) return std::numeric_limits<double>::quiet_NaN();
     double pos = q / 100.0 * double(sorted.size() - 1);
@@ -193,6 +204,14 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
     auto refIds = objectIds(ref), testIds = objectIds(test);
     Mask mask = buildMask(refIds ? &*refIds : nullptr, testIds ? &*testIds : nullptr, a.width, a.height,
                           options.mask);
+    if (!options.maskImage.empty()) {
+        if (options.maskImageWidth != a.width || options.maskImageHeight != a.height)
+            core::fail(options.maskImageName + " (" + std::to_string(options.maskImageWidth) + "x" +
+                       std::to_string(options.maskImageHeight) + "): --mask-image must be the size of the images (" +
+                       sizeText(ref) + ")");
+        if (mask.keep.empty()) mask.keep.assign(a.pixelCount(), 1);
+        for (size_t i = 0; i < mask.keep.size(); ++i) mask.keep[i] = mask.keep[i] && options.maskImage[i];
+    }
     if (options.mask != MaskMode::All && !mask.fromObjectIds)
         rep.notes.push_back(std::string("mask '") + toString(options.mask) +
                             "' needs an object.id layer in both files: every pixel was compared");

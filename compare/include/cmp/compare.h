@@ -25,7 +25,15 @@ struct CompareOptions {
     // hdr_flip: Auto computes it when either image holds a value above 1 (linear inputs only).
     enum class Hdr { Auto, On, Off } hdr = Hdr::Auto;
     Tonemapper tonemapper = Tonemapper::Aces;
+    // --mask-image: when set (width * height), only its non-zero pixels are compared, within `mask`.
+    std::vector<uint8_t> maskImage;
+    int maskImageWidth = 0, maskImageHeight = 0;
+    std::string maskImageName;       // for messages
 };
+
+// A mask image's keep vector: 1 where any channel is non-zero (NaN counts as zero). compareImages
+// refuses (exit 2, naming the mask file) one whose size is not the images'.
+std::vector<uint8_t> maskFromImage(const core::Image& image);
 
 // None: no condition was given, nothing was judged (never read as a pass).
 enum class Verdict { None, Pass, Warn, Fail };
