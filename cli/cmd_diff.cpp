@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cmp/junit.h"
 #include "core/error.h"
+#include "core/output_file.h"
 #include "core/scene.h"
 #include "pipeline/diff.h"
 
@@ -25,6 +27,8 @@ struct DiffArgs {
     std::vector<std::string> tests; // --test NAME=FILE, as given
     std::vector<std::string> shaders; // --shader NAME=FILE.glsl, as given
     bool testsOnly = false;
+    std::vector<std::string> failOn, warnOn;
+    std::string junit;
 };
 
 // --test NAME=FILE: the external images (issue 14); names are checked by pipeline::runDiff.
@@ -63,12 +67,21 @@ int runDiffCommand(const DiffArgs& a) {
     o.ownTests = !a.testsOnly;
     if (a.testsOnly && o.tests.empty() && o.shaders.empty())
         core::fail("--tests-only: give at least one --test NAME=FILE or --shader NAME=FILE.glsl");
+    for (const std::string& e : a.failOn) o.conditions.push_back(cmp::parseCondition(e, true, "--fail-on"));
+    for (const std::string& e : a.warnOn) o.conditions.push_back(cmp::parseCondition(e, false, "--warn-on"));
     core::Scene scene = core::loadScene(a.scene);
+    if (!a.junit.empty()) core::checkOutputs({a.junit}, scene.inputs);
     if (a.width || a.height) core::setImageSize(scene, a.width.value_or(scene.width), a.height.value_or(scene.height));
     pipeline::DiffResult result = pipeline::runDiff(scene, a.scene, o);
+    if (!a.junit.empty()) {
+        std::vector<cmp::JunitCase> cases;
+        for (const pipeline::DiffEntry& e : result.entries)
+            cases.push_back({e.test + "-vs-" + e.against, &e.report, &e.judgement});
+        core::writeTextFile(a.junit, cmp::junitXml("diff", cases));
+    }
     std::fputs(pipeline::diffSummary(result).c_str(), stdout);
     std::printf("report: %s\n", result.html.string().c_str());
-    return core::kExitOk;
+    return result.verdict == cmp::Verdict::Fail ? core::kExitFail : core::kExitOk;
 }
 
 } // namespace
@@ -90,6 +103,13 @@ Command addDiffCommand(CLI::App& root) {
     app->add_option("--test", args->tests, "NAME=FILE: also compare this image (PNG, EXR, ...; repeatable)");
     app->add_option("--shader", args->shaders, "NAME=FILE.glsl: also compare raster phong with this lighting function (repeatable)");
     app->add_flag("--tests-only", args->testsOnly, "compare only the --test images (no raster phong/gouraud/flat)");
+    app->add_option("--fail-on", args->failOn,
+                    "exit 1 when '[NAME:] METRIC OP NUMBER' holds for a comparison (NAME: a test such as "
+                    "raster-gouraud, or raster-gouraud-vs-reference; none = every comparison); repeatable")
+        ->allow_extra_args(false);
+    app->add_option("--warn-on", args->warnOn, "print WARN when '[NAME:] METRIC OP NUMBER' holds; repeatable")
+        ->allow_extra_args(false);
+    app->add_option("--junit", args->junit, "also write JUnit XML: one test case per comparison, with its metrics and verdict");
     cmd.app = app;
     cmd.run = [args]() { return runDiffCommand(*args); };
     return cmd;

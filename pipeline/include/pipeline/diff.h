@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cmp/compare.h"
+#include "cmp/condition.h"
 #include "core/image.h"
 #include "core/scene.h"
 #include "gl/render.h"
@@ -35,6 +36,9 @@ struct DiffOptions {
     // (docs/external.md), one test each; needs a GL context (exit 3 without one).
     std::vector<ExternalTest> shaders;
     bool ownTests = true;            // false: only the external tests (no raster phong/gouraud/flat)
+    // --fail-on / --warn-on: each judges the comparisons its scope names (a test, "raster-gouraud",
+    // or one comparison, "raster-gouraud-vs-reference"; none = every comparison).
+    std::vector<cmp::Condition> conditions;
 };
 
 // One rendered image: which renderer and mode made it, and the frame.
@@ -54,6 +58,7 @@ struct DiffEntry {
     std::string test;                // Render::name of the test
     std::string against;             // Render::name of the reference ("reference" or "ray-phong")
     cmp::Report report;              // mask interior, all six metrics, specular/diffuse analyses
+    cmp::Judgement judgement;        // the conditions that apply to it (verdict None without any)
     std::string heatmapFile, signedFile, specularLossFile, diffuseLossFile; // relative to out ("" = none)
 };
 
@@ -69,6 +74,7 @@ struct DiffResult {
     std::string glDriver;            // gl::driverText of the GL driver that drew (when rasterAvailable)
     std::vector<Render> renders;     // reference first
     std::vector<DiffEntry> entries;
+    cmp::Verdict verdict = cmp::Verdict::None; // the worst of the entries' verdicts
     std::filesystem::path html, json; // written files (empty when writeFiles is false)
     std::vector<std::filesystem::path> inputs; // the scene's files (core::Scene::inputs): never overwritten
 };
