@@ -681,3 +681,18 @@ TEST(SceneTexture, MipmappedFiltersAndAnisotropyParse) {
     EXPECT_EQ(s.textures[0].maxAnisotropy, 8.0f);
     EXPECT_EQ(s.textures[0].mips.size(), 5u); // 24x20 12x10 6x5 3x2 1x1, built once by the loader
 }
+
+TEST(TexelFootprint, ForwardDifferencesInTexelsZeroAtTheLastRowAndColumn) {
+    core::Texture tex = core::makeChecker({2, 2}, glm::vec3(1), glm::vec3(0), {64, 32});
+    const int w = 5, h = 4;
+    std::vector<glm::vec2> uv(size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) uv[size_t(y) * w + x] = {x / 8.0f, y * y / 16.0f}; // v grows faster down
+    std::vector<float> rho = core::texelFootprint(tex, uv, w, h);
+    ASSERT_EQ(rho.size(), uv.size());
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float expected = x + 1 < w && y + 1 < h ? std::max(64 / 8.0f, (2 * y + 1) * 32 / 16.0f) : 0.0f;
+            EXPECT_FLOAT_EQ(rho[size_t(y) * w + x], expected) << x << "," << y;
+        }
+}

@@ -255,12 +255,8 @@ TEST(GlMipmapPhysics, TrilinearBeatsLinearFarAwayOnTheChecker) {
     // Far: more than 4 texels a pixel (GL's rho from the centres' uv differences).
     std::vector<char> far = gltest::interiorMask(reference, linear);
     const int w = s.width;
-    for (int y = 0; y + 1 < s.height; ++y)
-        for (int x = 0; x + 1 < w; ++x) {
-            const size_t i = size_t(y) * w + x;
-            const glm::vec2 dx = (centres.uv[i + 1] - centres.uv[i]) * 64.0f, dy = (centres.uv[i + w] - centres.uv[i]) * 64.0f;
-            far[i] = far[i] && std::max(glm::length(dx), glm::length(dy)) > 4.0f;
-        }
+    const std::vector<float> rho = core::texelFootprint(s.textures[0], centres.uv, s.width, s.height);
+    for (size_t i = 0; i < far.size(); ++i) far[i] = far[i] && rho[i] > 4.0f;
     auto lin = gltest::compareRgb(reference.color, linear.color, far);
     auto tri = gltest::compareRgb(reference.color, trilinear.color, far);
     SCOPED_TRACE("linear: " + gltest::describe(lin, w) + "; linear_mipmap_linear: " + gltest::describe(tri, w));

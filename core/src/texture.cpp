@@ -359,12 +359,26 @@ glm::vec4 sampleTextureGrad(const Texture& tex, glm::vec2 uv, glm::vec2 duvdx, g
     return sum / float(n);
 }
 
-float textureLambda(const Texture& tex, glm::vec2 duvdx, glm::vec2 duvdy) {
+float textureRho(const Texture& tex, glm::vec2 duvdx, glm::vec2 duvdy) {
     const float w = float(tex.width), h = float(tex.height);
     // GL 4.5 eq. 8.7 with u = s * w, v = t * h.
     const float rx = std::sqrt(duvdx.x * w * duvdx.x * w + duvdx.y * h * duvdx.y * h);
     const float ry = std::sqrt(duvdy.x * w * duvdy.x * w + duvdy.y * h * duvdy.y * h);
-    const float rho = std::max(rx, ry);
+    return std::max(rx, ry);
+}
+
+std::vector<float> texelFootprint(const Texture& tex, const std::vector<glm::vec2>& uv, int width, int height) {
+    std::vector<float> rho(size_t(width) * size_t(height), 0.0f);
+    for (int y = 0; y + 1 < height; ++y)
+        for (int x = 0; x + 1 < width; ++x) {
+            const size_t i = size_t(y) * size_t(width) + size_t(x);
+            rho[i] = textureRho(tex, uv[i + 1] - uv[i], uv[i + size_t(width)] - uv[i]);
+        }
+    return rho;
+}
+
+float textureLambda(const Texture& tex, glm::vec2 duvdx, glm::vec2 duvdy) {
+    const float rho = textureRho(tex, duvdx, duvdy);
     // lambda is clamped to [TEXTURE_MIN_LOD, TEXTURE_MAX_LOD] = [-1000, 1000] by default.
     if (!(rho > 0.0f)) return -1000.0f; // no footprint (or NaN): magnification
     return std::clamp(std::log2(rho), -1000.0f, 1000.0f);

@@ -95,7 +95,13 @@ glm::vec4 sampleTexture(const Texture& tex, glm::vec2 uv, float lambda = 0.0f);
 // along the major axis at offsets -1/2 + i / (N + 1), i = 1 .. N, each at lambda = log2(Pmax / N)).
 glm::vec4 sampleTextureGrad(const Texture& tex, glm::vec2 uv, glm::vec2 duvdx, glm::vec2 duvdy);
 
+// GL's scale factor rho (GL 4.5 eq. 8.7): texels per pixel along the longer of the two screen axes.
+float textureRho(const Texture& tex, glm::vec2 duvdx, glm::vec2 duvdy);
 // GL's level of detail from the uv derivatives along screen x and y (texture coordinates per pixel).
 float textureLambda(const Texture& tex, glm::vec2 duvdx, glm::vec2 duvdy);
+// rho of every pixel of a uv image (width x height, row 0 at the top, uvs at pixel centres) from the
+// forward differences to the right and lower neighbours; 0 in the last column and row, where there
+// is no neighbour. The footprint the bench's texture suite and the mipmap tests sort pixels by.
+std::vector<float> texelFootprint(const Texture& tex, const std::vector<glm::vec2>& uv, int width, int height);
 
 } // namespace core
