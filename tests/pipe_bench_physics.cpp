@@ -73,6 +73,11 @@ class BenchQuick : public testing::Test {
         log_ = readFile(out_.string() + ".log");
         if (exitCode_ == 0) rows_ = pipeline::readBenchRows(out_);
         for (const BenchRow& r : rows_) {
+            if (r.text("kind") == pipeline::kTextureSweep) {
+                textureRows_.push_back(&r);
+                continue;
+            }
+            shadingRows_.push_back(&r);
             Key k{r.text("sweep"), r.text("light"), r.text("model"), num(r, "f")};
             series_[k][r.text("mode")].push_back(&r);
         }
@@ -94,6 +99,7 @@ class BenchQuick : public testing::Test {
     static inline int exitCode_ = -1;
     static inline std::string log_;
     static inline std::vector<BenchRow> rows_;
+    static inline std::vector<const BenchRow*> shadingRows_, textureRows_; // by the sweep's kind
     static inline std::map<Key, std::map<std::string, std::vector<const BenchRow*>>> series_;
 };
 
@@ -113,8 +119,10 @@ TEST(BenchModel, PredictionAndBoundClosedForms) {
 
 TEST_F(BenchQuick, RanEveryJobWithOpenGL) {
     // 2 lights x 2 specular models x 3 shininesses x 5 sphere meshes, 2 shininesses x 4 plane grids.
-    std::set<std::string> jobs;
-    for (const BenchRow& r : rows_) {
+    std::set<std::string> jobs, textureJobs;
+    for (const BenchRow* t : textureRows_) textureJobs.insert(t->text("job"));
+    for (const BenchRow* t : shadingRows_) {
+        const BenchRow& r = *t;
         jobs.insert(r.text("job"));
         ASSERT_EQ(r.text("raster"), "gl") << "no OpenGL context (Mesa's EGL llvmpipe is needed); the bench fell "
                                              "back to the ray caster's twins:\n"
@@ -123,7 +131,14 @@ TEST_F(BenchQuick, RanEveryJobWithOpenGL) {
         EXPECT_EQ(num(r, "height"), 96);
     }
     EXPECT_EQ(jobs.size(), 68u);
-    EXPECT_EQ(rows_.size(), 3 * jobs.size());
+    EXPECT_EQ(shadingRows_.size(), 3 * jobs.size());
+    // Texture sweeps: 2 checker frequencies, 2 photo repeats; 6 filters x (4 bands + all) each.
+    EXPECT_EQ(textureJobs.size(), 4u);
+    EXPECT_EQ(textureRows_.size(), textureJobs.size() * 6 * (pipeline::kTextureBands + 1));
+    for (const BenchRow* r : textureRows_) {
+        EXPECT_EQ(r->text("raster"), "gl") << log_;
+        EXPECT_EQ(num(*r, "width"), 128);
+    }
     for (const char* f : {"results.csv", "results.json", "report.html", "manifest.json"})
         EXPECT_TRUE(fs::is_regular_file(out_ / f)) << f;
     std::string csv = readFile(out_ / "results.csv");
@@ -285,12 +300,56 @@ TEST_F(BenchQuick, ReportHasThePlotsAndTheHeadlineTable) {
     std::string html = readFile(out_ / "report.html");
     EXPECT_NE(html.find("Triangles needed for flip &lt; 0.05 and specular_loss &lt; 10%"), std::string::npos);
     EXPECT_NE(html.find("Gouraud's peak highlight loss against the worst-case prediction"), std::string::npos);
-    // 5 panels (4 sphere, 1 plane) x 3 metrics x 3 modes of error plots, 4 peak-loss plots.
+    // 5 panels (4 sphere, 1 plane) x 3 metrics x 3 modes of error plots, 4 peak-loss plots; texture:
+    // 4 sweep points x (rmse, contrast) against distance, 2 sweeps x (all, far band) against frequency.
     size_t svgs = 0;
     for (size_t at = html.find("<svg"); at != std::string::npos; at = html.find("<svg", at + 1)) ++svgs;
-    EXPECT_EQ(svgs, 5u * 3 * 3 + 4);
+    EXPECT_EQ(svgs, 5u * 3 * 3 + 4 + 4 * 2 + 2 * 2);
+    EXPECT_NE(html.find("Texture filtering against a 256-spp reference"), std::string::npos);
+    EXPECT_NE(html.find("texture-checker, squares=4: rmse"), std::string::npos);
+    EXPECT_NE(html.find("texture-photo: rmse, band 4"), std::string::npos);
     EXPECT_NE(html.find("gouraud: flip"), std::string::npos);
     EXPECT_NE(html.find("(log)"), std::string::npos);
+}
+
+} // namespace
+
+namespace {
+
+// The mipmap physics (docs/bench.md "Texture suite"): on the checker, in the far distance band
+// (many texels a pixel), linear_mipmap_linear is closer to the 256-spp reference than linear,
+// which aliases there (contrast above the reference's), while near the eye (band 1, texels/pixel
+// about 1 or below) the two filters sample the same level and agree. Also what the bands are:
+// distance grows and the footprint grows with it.
+TEST_F(BenchQuick, TrilinearBeatsLinearFarAwayOnTheChecker) {
+    std::map<std::string, std::map<std::string, std::map<std::string, const BenchRow*>>> byJob; // job, filter, band
+    for (const BenchRow* r : textureRows_) byJob[r->text("job")][r->text("filter")][r->text("band")] = r;
+    const std::string far = std::to_string(pipeline::kTextureBands);
+    size_t checked = 0;
+    for (const auto& [job, byFilter] : byJob) {
+        const BenchRow& any = *byFilter.begin()->second.begin()->second;
+        for (const auto& [filter, byBand] : byFilter) {
+            ASSERT_EQ(byBand.size(), size_t(pipeline::kTextureBands + 1)) << job << " " << filter;
+            for (int b = 1; b < pipeline::kTextureBands; ++b) {
+                const BenchRow& nearer = *byBand.at(std::to_string(b));
+                const BenchRow& farther = *byBand.at(std::to_string(b + 1));
+                EXPECT_LT(num(nearer, "distance"), num(farther, "distance")) << job;
+                EXPECT_LT(num(nearer, "texels_per_pixel"), num(farther, "texels_per_pixel")) << job;
+                EXPECT_GT(num(nearer, "pixels"), 0) << job;
+            }
+        }
+        if (any.text("sweep") != "texture-checker") continue;
+        const BenchRow& lin = *byFilter.at("linear").at(far);
+        const BenchRow& lml = *byFilter.at("linear_mipmap_linear").at(far);
+        std::printf("%s squares=%s far band (%.3g texels/pixel): rmse linear %.4f (contrast %.2f), "
+                    "linear_mipmap_linear %.4f (contrast %.2f)\n",
+                    job.c_str(), any.text("squares").c_str(), num(lin, "texels_per_pixel"), num(lin, "rmse"),
+                    num(lin, "contrast"), num(lml, "rmse"), num(lml, "contrast"));
+        EXPECT_GT(num(lin, "texels_per_pixel"), 4) << job << ": the far band is not minified";
+        EXPECT_LT(num(lml, "rmse"), num(lin, "rmse")) << job << ": mipmapping did not lower the far error";
+        ++checked;
+    }
+    EXPECT_EQ(checked, 2u);
 }
 
 } // namespace

@@ -274,6 +274,105 @@ std::optional<double> trianglesNeeded(std::vector<const BenchRow*> rows) {
     return needed;
 }
 
+
+// The texture sweeps' section: per sweep point, rmse and contrast against distance (one line per
+// min filter); per sweep, rmse against the frequency parameter over all bands and in the far band.
+void writeTextureSection(std::ostringstream& h, const std::vector<BenchRow>& rows) {
+    std::vector<std::string> panels, sweeps;
+    std::map<std::string, std::vector<const BenchRow*>> byPanel, bySweep;
+    std::vector<std::string> filters;
+    for (const BenchRow& r : rows) {
+        if (r.text("kind") != kTextureSweep) continue;
+        std::string panel = r.text("sweep");
+        for (const auto& [c, role] : parameterRoles(r)) panel += ", " + c + "=" + r.text(c);
+        if (!byPanel.count(panel)) panels.push_back(panel);
+        byPanel[panel].push_back(&r);
+        if (!bySweep.count(r.text("sweep"))) sweeps.push_back(r.text("sweep"));
+        bySweep[r.text("sweep")].push_back(&r);
+        if (std::find(filters.begin(), filters.end(), r.text("filter")) == filters.end()) filters.push_back(r.text("filter"));
+    }
+    if (panels.empty()) return;
+    const std::string far = fmt(kTextureBands, "%.0f");
+    h << "<h2>Texture filtering against a " << kTextureReferenceSpp << "-spp reference</h2>\n"
+         "<p class='note'>Reference: the ray caster at " << kTextureReferenceSpp << " samples a pixel with min and "
+         "mag filter nearest on level 0 (the texture box-filtered over the pixel). Each min filter (mag linear) "
+         "against it over the plane's interior pixels, in " << kTextureBands << " bands of equal width in log "
+         "distance (band 1 nearest, band " << far << " up to the horizon). rmse in linear RGB; contrast: the "
+         "standard deviation of the test's luminance over the reference's in the band, above 1 where the filter "
+         "aliases (sampling noise, moir&eacute;), below 1 where it blurs. texels/pixel: the band's median GL "
+         "footprint rho.</p>\n";
+    // Far-band table.
+    h << "<table><tr><th>sweep point</th><th>far band: texels/pixel</th>";
+    for (const auto& f : filters) h << "<th>" << escapeHtml(f) << "<br>rmse (contrast)</th>";
+    h << "</tr>\n";
+    for (const auto& panel : panels) {
+        std::string tpp;
+        std::map<std::string, std::string> cells;
+        for (const BenchRow* r : byPanel[panel]) {
+            if (r->text("band") != far) continue;
+            if (auto t = r->number("texels_per_pixel")) tpp = fmt(*t, "%.3g");
+            auto e = r->number("rmse");
+            auto c = r->number("contrast");
+            cells[r->text("filter")] = (e ? fmt(*e, "%.3g") : std::string("&ndash;")) + " (" +
+                                       (c ? fmt(*c, "%.2f") : std::string("&ndash;")) + ")";
+        }
+        h << "<tr><td class='l'>" << escapeHtml(panel) << "</td><td>" << tpp << "</td>";
+        for (const auto& f : filters) h << "<td>" << cells[f] << "</td>";
+        h << "</tr>\n";
+    }
+    h << "</table>\n";
+    auto seriesOf = [&](const std::vector<const BenchRow*>& rs, const std::string& xColumn, const std::string& yColumn,
+                        bool bandsOnly, const std::string& onlyBand) {
+        std::vector<Series> list;
+        for (size_t k = 0; k < filters.size(); ++k) {
+            Series s;
+            s.label = filters[k];
+            s.color = kPalette[k % 10];
+            for (const BenchRow* r : rs) {
+                if (r->text("filter") != filters[k]) continue;
+                if (bandsOnly && r->text("band") == "all") continue;
+                if (!onlyBand.empty() && r->text("band") != onlyBand) continue;
+                auto x = r->number(xColumn);
+                auto y = r->number(yColumn);
+                if (x && y) s.points.emplace_back(*x, *y);
+            }
+            list.push_back(s);
+        }
+        return list;
+    };
+    auto range = [](const std::vector<Series>& list, bool xs) {
+        std::vector<double> v;
+        for (const auto& s : list)
+            for (auto [x, y] : s.points) v.push_back(xs ? x : y);
+        return v;
+    };
+    h << "<h3>Error against distance</h3>\n";
+    for (const auto& panel : panels) {
+        h << "<div class='row'>\n";
+        for (const char* column : {"rmse", "contrast"}) {
+            std::vector<Series> list = seriesOf(byPanel[panel], "distance", column, true, "");
+            Axis ax = makeAxis(range(list, true), true, "distance", std::nullopt, std::nullopt);
+            Axis ay = makeAxis(range(list, false), true, column, std::nullopt, std::nullopt);
+            h << svgChart(panel + ": " + column, ax, ay, list);
+        }
+        h << "</div>\n";
+    }
+    h << "<h3>Error against texture frequency</h3>\n";
+    for (const auto& sweep : sweeps) {
+        std::string xColumn;
+        for (const auto& [c, role] : parameterRoles(*bySweep[sweep][0]))
+            if (role == "frequency") xColumn = c;
+        if (xColumn.empty()) continue;
+        h << "<div class='row'>\n";
+        for (const std::string& band : {std::string("all"), far}) {
+            std::vector<Series> list = seriesOf(bySweep[sweep], xColumn, "rmse", false, band);
+            Axis ax = makeAxis(range(list, true), true, xColumn, std::nullopt, std::nullopt);
+            Axis ay = makeAxis(range(list, false), true, "rmse", std::nullopt, std::nullopt);
+            h << svgChart(sweep + ": rmse, " + (band == "all" ? std::string("all bands") : "band " + band), ax, ay, list);
+        }
+        h << "</div>\n";
+    }
+}
 } // namespace
 
 void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, const std::string& title) {
@@ -318,6 +417,7 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
     std::map<std::string, std::vector<const BenchRow*>> byPanel;
     std::set<std::string> rasters;
     for (const auto& r : rows) {
+        if (r.text("kind") == kTextureSweep) continue; // their own section, below
         std::string k = panelKey(r);
         if (!byPanel.count(k)) panels.push_back(k);
         byPanel[k].push_back(&r);
@@ -348,7 +448,7 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
     }
     std::set<std::string> references;
     for (const BenchRow& r : rows)
-        if (!r.text("reference").empty()) references.insert(r.text("reference"));
+        if (!r.text("reference").empty() && r.text("kind") != kTextureSweep) references.insert(r.text("reference"));
     h << ". Reference geometry of the <code>exact</code> renders:";
     bool firstRef = true;
     for (const std::string& ref : references) {
@@ -520,6 +620,7 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
     }
     h << "</div>\n";
     if (!anyPeak) h << "<p>No sweep of a sphere with explicit segments and rings: nothing to predict.</p>\n";
+    writeTextureSection(h, rows);
     h << "</body></html>\n";
     writeText(dir / "report.html", h.str());
     together.commit();

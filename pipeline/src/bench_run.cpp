@@ -23,6 +23,7 @@
 #include "core/output_file.h"
 #include "core/progress.h"
 #include "core/scene.h"
+#include "core/texture.h"
 #include "gl/render.h"
 #include "bench_store.h"
 #include "pipeline/bench.h"
@@ -165,6 +166,161 @@ void writeManifest(const fs::path& out, const std::string& suite, const std::vec
     writeTextAtomically(out / "manifest.json", doc.dump(1) + "\n");
 }
 
+// The columns every row of a job starts with: which job, which sweep point.
+void setJobCells(BenchRow& row, const BenchJob& job) {
+    row.set("sweep", job.sweep);
+    row.set("job", job.id);
+    row.set("job_index", double(job.index));
+    std::string roles;
+    for (size_t p = 0; p < job.parameters.size(); ++p)
+        roles += (p ? ";" : "") + job.parameters[p].first + ":" + job.roles[p];
+    row.set("parameters", roles);
+    for (size_t p = 0; p < job.parameters.size(); ++p) row.set(job.parameters[p].first, job.parameters[p].second);
+}
+
+double luminance(const glm::vec4& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
+
+// A texture job (docs/bench.md "Texture suite"): the reference is the ray caster at 256 spp with
+// every texture's min and mag filter nearest on level 0 (the box-filtered texture itself); each min
+// filter (mag linear) is rendered once by the rasterizer (or the ray caster with GL's quad
+// derivatives) and compared per band of distance over the interior pixels of the plane.
+std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, int threads) {
+    auto t0 = std::chrono::steady_clock::now();
+    std::string display = job.sceneFile.string() + " [job " + job.id + "]";
+    core::Scene scene = core::loadSceneFromText(job.sceneText, display, job.sceneFile.parent_path());
+    core::setImageSize(scene, job.width, job.height);
+    const core::Texture* texture = nullptr; // the first textured material's: its size gives the footprint
+    for (const core::Material& m : scene.materials)
+        if (m.texture >= 0 && !texture) texture = &scene.textures[size_t(m.texture)];
+
+    core::Scene refScene = scene;
+    for (core::Texture& t : refScene.textures) {
+        t.minFilter = core::Filter::Nearest;
+        t.magFilter = core::Filter::Nearest;
+        t.maxAnisotropy = 1;
+        t.mips.clear();
+    }
+    rt::RenderOptions ro;
+    ro.threads = threads;
+    ro.progress = false;
+    ro.shading = core::ShadingMode::Phong;
+    ro.spp = kTextureReferenceSpp;
+    rt::RenderStats refStats;
+    core::Frame ref = rt::render(refScene, ro, &refStats);
+    ro.spp = 1;
+    core::Frame centres = rt::render(refScene, ro); // object, depth and uv at the pixel centres
+    const std::vector<float> rho = core::texelFootprint(*texture, centres.uv, scene.width, scene.height);
+
+    // Bands of equal width in log depth over the pixels whose 3x3 neighbourhood is all one object.
+    const int w = scene.width, h = scene.height;
+    std::vector<char> inside(centres.pixelCount(), 0);
+    double dmin = INFINITY, dmax = 0;
+    for (int y = 1; y + 1 < h; ++y)
+        for (int x = 1; x + 1 < w; ++x) {
+            const size_t i = size_t(y) * size_t(w) + size_t(x);
+            const uint32_t id = centres.object[i];
+            bool ok = id != 0 && centres.depth[i] > 0;
+            for (int dy = -1; dy <= 1 && ok; ++dy)
+                for (int dx = -1; dx <= 1 && ok; ++dx) ok = centres.object[size_t(y + dy) * size_t(w) + size_t(x + dx)] == id;
+            inside[i] = ok;
+            if (ok) dmin = std::min(dmin, double(centres.depth[i])), dmax = std::max(dmax, double(centres.depth[i]));
+        }
+    std::vector<int> band(centres.pixelCount(), -1);
+    for (size_t i = 0; i < band.size(); ++i) {
+        if (!inside[i]) continue;
+        double t = dmax > dmin ? (std::log(centres.depth[i]) - std::log(dmin)) / (std::log(dmax) - std::log(dmin)) : 0;
+        band[i] = std::clamp(int(t * kTextureBands), 0, kTextureBands - 1);
+    }
+
+    std::vector<BenchRow> rows;
+    for (core::Filter filter : {core::Filter::Nearest, core::Filter::Linear, core::Filter::NearestMipmapNearest,
+                                core::Filter::LinearMipmapNearest, core::Filter::NearestMipmapLinear,
+                                core::Filter::LinearMipmapLinear}) {
+        core::Scene t = scene;
+        for (core::Texture& tex : t.textures) {
+            tex.minFilter = filter;
+            tex.magFilter = core::Filter::Linear;
+            tex.maxAnisotropy = 1;
+            tex.mips.clear();
+            if (core::isMipmapped(filter)) core::buildMipmaps(tex);
+        }
+        core::Frame test;
+        double ms = 0;
+        if (rasterAvailable) {
+            gl::RenderOptions go;
+            go.shading = core::ShadingMode::Phong;
+            gl::RenderStats gs;
+            std::lock_guard<std::mutex> lock(gGlMutex);
+            test = gl::render(t, go, &gs);
+            ms = gs.drawSeconds * 1000;
+        } else {
+            rt::RenderOptions to = ro;
+            to.lod = rt::Lod::Quad;
+            rt::RenderStats ts;
+            test = rt::render(t, to, &ts);
+            ms = ts.renderSeconds * 1000;
+        }
+        // Per band, and over all bands (the last, "all"): squared error, luminance moments, depth, rho.
+        struct Acc {
+            double se = 0, n = 0, depth = 0, lo = INFINITY, hi = 0;
+            double rs = 0, rs2 = 0, ts = 0, ts2 = 0;
+            std::vector<float> rho;
+        };
+        std::vector<Acc> acc(kTextureBands + 1);
+        for (size_t i = 0; i < band.size(); ++i) {
+            if (band[i] < 0 || test.object[i] != centres.object[i]) continue;
+            for (Acc* a : {&acc[size_t(band[i])], &acc[kTextureBands]}) {
+                const glm::vec4 d = test.color[i] - ref.color[i];
+                a->se += double(d.r) * d.r + double(d.g) * d.g + double(d.b) * d.b;
+                a->n += 1;
+                a->depth += centres.depth[i];
+                a->lo = std::min(a->lo, double(centres.depth[i]));
+                a->hi = std::max(a->hi, double(centres.depth[i]));
+                const double lr = luminance(ref.color[i]), lt = luminance(test.color[i]);
+                a->rs += lr, a->rs2 += lr * lr, a->ts += lt, a->ts2 += lt * lt;
+                a->rho.push_back(rho[i]);
+            }
+        }
+        for (int b = 0; b <= kTextureBands; ++b) {
+            Acc& a = acc[size_t(b)];
+            BenchRow row;
+            setJobCells(row, job);
+            row.set("kind", std::string(kTextureSweep));
+            row.set("filter", std::string(core::filterName(filter)));
+            row.set("band", b < kTextureBands ? BenchValue(double(b + 1)) : BenchValue(std::string("all")));
+            row.set("raster", std::string(rasterAvailable ? "gl" : "ray-twin"));
+            row.set("width", double(scene.width));
+            row.set("height", double(scene.height));
+            row.set("texture", texture->name);
+            row.set("texture_size", std::to_string(texture->width) + "x" + std::to_string(texture->height));
+            row.set("reference", "ray spp " + std::to_string(kTextureReferenceSpp) + " nearest level 0");
+            row.set("pixels", a.n);
+            if (a.n > 0) {
+                std::nth_element(a.rho.begin(), a.rho.begin() + long(a.rho.size() / 2), a.rho.end());
+                const double refVar = a.rs2 / a.n - (a.rs / a.n) * (a.rs / a.n);
+                const double testVar = a.ts2 / a.n - (a.ts / a.n) * (a.ts / a.n);
+                row.set("distance", a.depth / a.n);
+                row.set("distance_min", a.lo);
+                row.set("distance_max", a.hi);
+                row.set("texels_per_pixel", double(a.rho[a.rho.size() / 2]));
+                row.set("rmse", std::sqrt(a.se / (3 * a.n)));
+                // Above 1: more contrast than the reference (aliasing); below 1: less (blur).
+                row.set("contrast", refVar > 0 ? BenchValue(std::sqrt(std::max(0.0, testVar) / refVar))
+                                               : BenchValue(std::monostate{}));
+            } else {
+                for (const char* c : {"distance", "distance_min", "distance_max", "texels_per_pixel", "rmse", "contrast"})
+                    row.set(c, std::monostate{});
+            }
+            row.set("ray_ms", refStats.renderSeconds * 1000);
+            row.set("raster_ms", ms);
+            rows.push_back(std::move(row));
+        }
+    }
+    double total = secondsSince(t0);
+    for (auto& r : rows) r.set("job_s", total);
+    return rows;
+}
+
 } // namespace
 
 const BenchValue* BenchRow::find(const std::string& column) const {
@@ -220,6 +376,7 @@ double boundPeakLoss(double shininess, double du, double dv, int angleFactor) {
 }
 
 std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int threads) {
+    if (job.kind == kTextureSweep) return runTextureJob(job, rasterAvailable, threads);
     auto t0 = std::chrono::steady_clock::now();
     std::string display = job.sceneFile.string() + " [job " + job.id + "]";
     core::Scene scene = core::loadSceneFromText(job.sceneText, display, job.sceneFile.parent_path());
@@ -277,14 +434,7 @@ std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int
         cmp::Report vsMesh = cmp::compareImages(rayPhongImage, testImage, "ray-phong", name, co);
 
         BenchRow row;
-        row.set("sweep", job.sweep);
-        row.set("job", job.id);
-        row.set("job_index", double(job.index));
-        std::string roles;
-        for (size_t p = 0; p < job.parameters.size(); ++p)
-            roles += (p ? ";" : "") + job.parameters[p].first + ":" + job.roles[p];
-        row.set("parameters", roles);
-        for (size_t p = 0; p < job.parameters.size(); ++p) row.set(job.parameters[p].first, job.parameters[p].second);
+        setJobCells(row, job);
         row.set("mode", std::string(core::toString(mode)));
         row.set("raster", std::string(rasterAvailable ? "gl" : "ray-twin"));
         row.set("specular_model",

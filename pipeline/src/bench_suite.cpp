@@ -22,6 +22,7 @@ namespace fs = std::filesystem;
 
 // Bumped whenever a job's rows change meaning, so stored results of an older build are not reused.
 constexpr const char* kBenchFormat = "shadediff-bench-2"; // 2: kappa with 1 / cos(gamma)
+// A texture job hashes its kind too (the same scene text is a different job as a texture sweep).
 
 json parseJson(const std::string& text, const std::string& name) {
     // Nesting is bounded as in scene files (core::kMaxJsonDepth), before the parser builds it.
@@ -133,8 +134,9 @@ BenchParameter readParameter(const json& p, const std::string& file, const std::
         }
     }
     out.role = p.contains("role") ? requireString(p, "role", file, where) : defaultRole(out.paths[0]);
-    if (out.role != "tessellation" && out.role != "shininess" && out.role != "group")
-        core::fail(file + ": " + where + "/role: '" + out.role + "' is not one of tessellation, shininess, group");
+    if (out.role != "tessellation" && out.role != "shininess" && out.role != "group" && out.role != "frequency")
+        core::fail(file + ": " + where + "/role: '" + out.role +
+                   "' is not one of tessellation, shininess, group, frequency");
     if (!p.contains("values") || !p["values"].is_array() || p["values"].empty())
         core::fail(file + ": " + where + "/values: expected a non-empty array");
     const json& values = p["values"];
@@ -320,9 +322,14 @@ BenchSuite loadBenchSuite(const fs::path& file, bool quick) {
         for (size_t i = 0; i < sweeps.size(); ++i) {
             std::string where = "/sweeps/" + std::to_string(i);
             const json& s = sweeps[i];
-            checkKeys(s, {"name", "description", "scene", "parameters"}, name, where);
+            checkKeys(s, {"name", "description", "kind", "scene", "parameters"}, name, where);
             BenchSweep sweep;
             sweep.name = requireString(s, "name", name, where);
+            if (s.contains("kind")) {
+                sweep.kind = requireString(s, "kind", name, where);
+                if (sweep.kind != kShadingSweep && sweep.kind != kTextureSweep)
+                    core::fail(name + ": " + where + "/kind: '" + sweep.kind + "' is not one of shading, texture");
+            }
             if (!validName(sweep.name)) core::fail(name + ": " + where + "/name: '" + sweep.name + "' must be 1-64 of [a-z0-9_-]");
             fs::path scene = requireString(s, "scene", name, where);
             sweep.scene = scene.is_absolute() ? scene : file.parent_path() / scene;
@@ -425,6 +432,7 @@ std::vector<BenchJob> expandJobs(const BenchSuite& suite) {
             json doc = base;
             BenchJob job;
             job.sweep = sweep.name;
+            job.kind = sweep.kind;
             job.sceneFile = sweep.scene;
             job.width = suite.width;
             job.height = suite.height;
@@ -447,9 +455,13 @@ std::vector<BenchJob> expandJobs(const BenchSuite& suite) {
             // The strict loader is the judge of every edited scene, before any job runs.
             core::Scene scene = core::loadSceneFromText(job.sceneText, display, sweep.scene.parent_path());
             core::setImageSize(scene, suite.width, suite.height);
+            if (job.kind == kTextureSweep &&
+                std::none_of(scene.materials.begin(), scene.materials.end(), [](const core::Material& m) { return m.texture >= 0; }))
+                core::fail(display + ": a texture sweep's scene has no textured material");
             char hash[17];
+            std::string kindLine = job.kind == kTextureSweep ? std::string("texture\n") : std::string();
             std::snprintf(hash, sizeof hash, "%016" PRIx64,
-                          fnv1a(std::string(kBenchFormat) + "\n" + std::to_string(suite.width) + "x" +
+                          fnv1a(std::string(kBenchFormat) + "\n" + kindLine + std::to_string(suite.width) + "x" +
                                 std::to_string(suite.height) + "\n" + job.sceneText));
             job.index = jobs.size();
             job.id = sweep.name + "-" + std::string(hash).substr(0, 12);

@@ -18,14 +18,22 @@ namespace pipeline {
 // either one JSON value for all paths or an array with one JSON value per path.
 struct BenchParameter {
     std::string name;                // column name in the results ("segments", "light", ...)
-    std::string role;                // "tessellation", "shininess" or "group" (plots: x, series, panel)
+    std::string role;                // "tessellation", "shininess", "group" (plots: x, series, panel) or
+                                     // "frequency" (texture sweeps: the x of the error-vs-frequency plot)
     std::vector<std::string> paths;  // JSON pointers, e.g. "/objects/0/segments"
     std::vector<std::string> values; // JSON text of each value, as it is written into the scene
     std::vector<std::string> labels; // one per value: the cell in the results ("64", "spot")
 };
 
+// What a sweep's jobs measure (docs/bench.md): "shading" (the ray caster's exact reference against
+// flat / gouraud / phong) or "texture" (a 256-spp ray render with min_filter nearest on level 0
+// against every min filter, per distance band).
+inline constexpr const char* kShadingSweep = "shading";
+inline constexpr const char* kTextureSweep = "texture";
+
 struct BenchSweep {
     std::string name;                  // unique in the suite; [a-z0-9_-]
+    std::string kind = kShadingSweep;  // kShadingSweep or kTextureSweep
     std::filesystem::path scene;       // base scene file (resolved against the suite's folder)
     std::string sceneJson;             // the base scene, parsed (comments stripped) and re-dumped
     std::vector<BenchParameter> parameters; // the product is taken in this order (last varies fastest)
@@ -48,6 +56,7 @@ struct BenchJob {
     size_t index = 0;                  // position in the suite's job list (0-based)
     std::string id;                    // "<sweep>-<index>-<hash>": the hash covers scene text + size
     std::string sweep;
+    std::string kind = kShadingSweep;  // the sweep's kind
     std::vector<std::pair<std::string, std::string>> parameters; // name -> label, in parameter order
     std::vector<std::string> roles;    // role of each parameter (same order)
     std::string sceneText;             // the base scene with the values written in (JSON)
@@ -114,7 +123,9 @@ struct BenchSummary {
 // results.csv, results.json and report.html over every job stored in `out` that belongs to the suite.
 BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options);
 
-// Runs one job and returns its rows (flat, gouraud, phong). rasterAvailable false: ray twins.
+// Runs one job and returns its rows: a shading job's flat, gouraud, phong; a texture job's one row
+// per min filter x distance band (and per filter over all bands). rasterAvailable false: ray twins
+// (for texture jobs the ray caster with GL's quad derivatives).
 std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int threads);
 
 // Reads every DIR/jobs/*.json (later folders win on equal ids), writes them under `out`/jobs and
@@ -127,6 +138,12 @@ std::vector<BenchRow> readBenchRows(const std::filesystem::path& dir);
 // Writes results.csv, results.json and report.html into `dir` from `rows` (atomically).
 void writeBenchReport(const std::vector<BenchRow>& rows, const std::filesystem::path& dir,
                       const std::string& title);
+
+// The distance bands of a texture job: the textured interior pixels split into this many bands of
+// equal width in log depth, band 1 nearest.
+inline constexpr int kTextureBands = 4;
+// The supersampling of a texture job's reference (ray --spp 256, min_filter nearest, level 0).
+inline constexpr int kTextureReferenceSpp = 256;
 
 // Peak-loss model for the report and the physics test (docs/bench.md). delta is the angle between
 // neighbouring vertex normals (radians); m = 1 for blinn-phong (N.H), 2 for phong (R.V turns twice
