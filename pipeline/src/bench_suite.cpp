@@ -161,7 +161,10 @@ BenchParameter readParameter(const json& p, const std::string& file, const std::
     // Parameter columns sit beside the fixed ones; they must not take their names.
     static const std::set<std::string> kReserved = {
         "sweep", "job", "job_index", "parameters", "mode", "raster", "specular_model", "width", "height",
-        "triangles", "subject", "f", "delta_deg", "curvature", "predicted_peak_loss", "bound_peak_loss"};
+        "triangles", "subject", "f", "delta_deg", "curvature", "predicted_peak_loss", "bound_peak_loss",
+        // a texture job's (docs/bench.md "Texture suite")
+        "kind", "filter", "band", "texture", "texture_size", "reference", "pixels", "distance", "distance_min",
+        "distance_max", "texels_per_pixel", "rmse", "contrast"};
     if (kReserved.count(out.name) || out.name.rfind("mesh_", 0) == 0)
         core::fail(file + ": " + where + "/name: '" + out.name + "' is a results column; pick another name");
     std::set<std::string> seen;
