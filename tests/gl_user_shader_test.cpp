@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/input_file.h"
 #include "core/scene.h"
+#include "core/shading.h"
 #include "gl/render.h"
 
 namespace fs = std::filesystem;
@@ -23,9 +24,10 @@ core::Scene scene(const fs::path& file, core::SpecularModel model = core::Specul
     return s;
 }
 
-core::Frame render(const core::Scene& s, const std::string& shader = "") {
+core::Frame render(const core::Scene& s, const std::string& shader = "",
+                   core::ShadingMode mode = core::ShadingMode::Phong) {
     gl::RenderOptions o;
-    o.shading = core::ShadingMode::Phong;
+    o.shading = mode;
     if (!shader.empty()) {
         o.shaderFile = (kShaders / shader).string();
         o.shaderSource = core::readInputFile(kShaders / shader, "shader file");
@@ -33,7 +35,7 @@ core::Frame render(const core::Scene& s, const std::string& shader = "") {
     return gl::render(s, o);
 }
 
-float maxDiff(const std::vector<glm::vec3>& a, const std::vector<glm::vec3>& b) {
+template <class V> float maxDiff(const std::vector<V>& a, const std::vector<V>& b) {
     float m = 0;
     for (size_t i = 0; i < a.size(); ++i) m = std::max(m, glm::length(a[i] - b[i]));
     return m;
@@ -47,18 +49,34 @@ double sum(const std::vector<glm::vec3>& a) {
 
 } // namespace
 
+// In every interpolation mode: per pixel in phong and flat, per vertex in gouraud (the texture
+// then multiplies the interpolated ambient and diffuse, as ours does).
 TEST(UserShader, TheCorrectShadersReproduceOurLighting) {
     for (auto [shader, model] : {std::pair{"phong.glsl", core::SpecularModel::Phong},
                                  std::pair{"blinn-phong.glsl", core::SpecularModel::BlinnPhong}})
-        for (const char* file : {"default.json", "spot.json", "all-lights.json"}) {
-            SCOPED_TRACE(std::string(shader) + " on " + file);
-            const core::Scene s = scene(fs::path(SHADEDIFF_SCENES) / file, model);
-            const core::Frame ours = render(s), theirs = render(s, shader);
-            EXPECT_LT(maxDiff(ours.specular, theirs.specular), 1e-5f);
-            EXPECT_LT(maxDiff(ours.diffuse, theirs.diffuse), 1e-5f);
-            EXPECT_LT(maxDiff(ours.ambient, theirs.ambient), 1e-5f);
-            EXPECT_GT(sum(ours.specular), 0.0);
-        }
+        for (const char* file : {"default.json", "spot.json", "all-lights.json", "textured-quad.json"})
+            for (core::ShadingMode mode : {core::ShadingMode::Phong, core::ShadingMode::Gouraud, core::ShadingMode::Flat}) {
+                SCOPED_TRACE(std::string(shader) + " on " + file + ", " + core::toString(mode));
+                const core::Scene s = scene(fs::path(SHADEDIFF_SCENES) / file, model);
+                const core::Frame ours = render(s, "", mode), theirs = render(s, shader, mode);
+                EXPECT_LT(maxDiff(ours.specular, theirs.specular), 1e-5f);
+                EXPECT_LT(maxDiff(ours.diffuse, theirs.diffuse), 1e-5f);
+                EXPECT_LT(maxDiff(ours.ambient, theirs.ambient), 1e-5f);
+                EXPECT_LT(maxDiff(ours.emission, theirs.emission), 1e-5f);
+                EXPECT_LT(maxDiff(ours.color, theirs.color), 1e-5f);
+                if (std::string(file) != "textured-quad.json") {
+                    EXPECT_GT(sum(ours.specular), 0.0);
+                }
+            }
+}
+
+// Gouraud with a user shader is lit at the vertices: its highlight differs from the same shader
+// in phong exactly as ours does (the loss Gouraud is measured for).
+TEST(UserShader, GouraudLightsTheVertices) {
+    const core::Scene s = scene(fs::path(SHADEDIFF_SCENES) / "default.json");
+    const core::Frame phong = render(s, "phong.glsl", core::ShadingMode::Phong);
+    const core::Frame gouraud = render(s, "phong.glsl", core::ShadingMode::Gouraud);
+    EXPECT_GT(maxDiff(phong.specular, gouraud.specular), 0.05f);
 }
 
 TEST(UserShader, UnnormalizedHalfVectorInflatesOnlyTheHighlights) {

@@ -34,9 +34,6 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
         core::fail("image size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
                    ": width and height must be at least 1");
 
-    if (!options.shaderFile.empty() && options.shading == core::ShadingMode::Gouraud)
-        core::fail(options.shaderFile + ": a --shader replaces per-pixel lighting: use --shading phong or flat, not gouraud");
-
     auto t0 = std::chrono::steady_clock::now();
     Context context(options.backend, options.device);
     double contextSeconds = secondsSince(t0);

@@ -85,14 +85,23 @@ GLuint compileShader(GLenum stage, const std::string& source, const char* what) 
 // A user shader's compile log as one line "FILE:LINE: message": its text is source string 1 (the
 // `#line 1 1` before it), which drivers print as "1:LINE(COL): error: ..." (Mesa) or "1(LINE) :
 // error ..." (others); anything else is quoted whole.
+// The user's text starts at line kUserLine + 1 of the compiled source (`#line` below), so a line
+// number past kUserLine is the user's whatever source-string number the compiler reports (Mesa
+// reports 0 for errors found after parsing, 1 for syntax errors), and the first such error is
+// named as FILE:LINE.
+constexpr long kUserLine = 1000000;
+
 [[noreturn]] void failUserShader(const UserShader& user, const std::string& log) {
-    std::smatch m;
-    static const std::regex mesa(R"((?:^|\s)1:(\d+)\(\d+\): ((?:error|ERROR)[^\n]*?)(?=\s+\d+:\d+\(|$))");
-    static const std::regex other(R"((?:^|\s)1\((\d+)\) ?: ((?:error|ERROR)[^\n]*))");
-    if (std::regex_search(log, m, mesa) || std::regex_search(log, m, other)) {
-        std::string what = m[2].str();
-        while (!what.empty() && what.back() == ' ') what.pop_back();
-        core::fail(user.name + ":" + m[1].str() + ": " + what);
+    static const std::regex mesa(R"((?:^|\s)\d+:(\d+)\(\d+\): ((?:error|ERROR)[^\n]*?)(?=\s+\d+:\d+\(|$))");
+    static const std::regex other(R"((?:^|\s)\d+\((\d+)\) ?: ((?:error|ERROR)[^\n]*?)(?=\s+\d+\(\d+\) ?:|$))");
+    for (const std::regex* form : {&mesa, &other}) {
+        for (auto it = std::sregex_iterator(log.begin(), log.end(), *form); it != std::sregex_iterator(); ++it) {
+            const long line = std::atol((*it)[1].str().c_str());
+            if (line <= kUserLine) continue; // in our interface: reported whole below
+            std::string what = (*it)[2].str();
+            while (!what.empty() && what.back() == ' ') what.pop_back();
+            core::fail(user.name + ":" + std::to_string(line - kUserLine) + ": " + what);
+        }
     }
     core::fail(user.name + ": the shader does not compile with our interface (docs/external.md): " + log);
 }
@@ -115,7 +124,8 @@ GLuint compileUserStage(GLenum stage, const std::string& source, const UserShade
 }
 
 // "#version 330 core", the mode define, then the shading model (for both stages), then the stage;
-// with a user shader, the fragment stage ends with our interface and the user's text.
+// with a user shader, the stage that lights (the vertex stage in gouraud, else the fragment stage)
+// ends with our interface and the user's text.
 GLuint buildProgram(const std::string& defines, const char* vertexFile, const char* fragmentFile,
                     bool withShading, const UserShader* user = nullptr) {
     auto source = [&](const char* file, bool withUser) {
@@ -124,12 +134,16 @@ GLuint buildProgram(const std::string& defines, const char* vertexFile, const ch
         if (withShading) text += std::string(detail::shaderSource("shading.glsl")) + "\n";
         if (withUser) text += std::string(detail::shaderSource("user_interface.glsl")) + "\n";
         text += std::string(detail::shaderSource(file));
-        if (withUser) text += "\n#line 1 1\n" + user->source + "\n";
+        if (withUser) text += "\n#line " + std::to_string(kUserLine + 1) + " 1\n" + user->source + "\n";
         return text;
     };
-    GLuint vs = compileShader(GL_VERTEX_SHADER, source(vertexFile, false), vertexFile);
-    GLuint fs = user ? compileUserStage(GL_FRAGMENT_SHADER, source(fragmentFile, true), *user)
-                     : compileShader(GL_FRAGMENT_SHADER, source(fragmentFile, false), fragmentFile);
+    const bool perVertex = defines.find("MODE_GOURAUD") != std::string::npos;
+    const UserShader* vsUser = user && perVertex ? user : nullptr;
+    const UserShader* fsUser = user && !perVertex ? user : nullptr;
+    GLuint vs = vsUser ? compileUserStage(GL_VERTEX_SHADER, source(vertexFile, true), *vsUser)
+                       : compileShader(GL_VERTEX_SHADER, source(vertexFile, false), vertexFile);
+    GLuint fs = fsUser ? compileUserStage(GL_FRAGMENT_SHADER, source(fragmentFile, true), *fsUser)
+                       : compileShader(GL_FRAGMENT_SHADER, source(fragmentFile, false), fragmentFile);
     GLuint program = glCreateProgram();
     glAttachShader(program, vs);
     glAttachShader(program, fs);
@@ -705,7 +719,7 @@ SceneRenderer::SceneRenderer(const core::Scene& scene, int width, int height, in
     }
     impl_->msaa = msaa;
     impl_->programs[0].init(buildProgram("#define MODE_FLAT 1\n", "surface.vert", "surface.frag", true, shader));
-    impl_->programs[1].init(buildProgram("#define MODE_GOURAUD 1\n", "surface.vert", "surface.frag", true));
+    impl_->programs[1].init(buildProgram("#define MODE_GOURAUD 1\n", "surface.vert", "surface.frag", true, shader));
     impl_->programs[2].init(buildProgram("#define MODE_PHONG 1\n", "surface.vert", "surface.frag", true, shader));
     impl_->uploadMeshes();
     impl_->uploadLights();

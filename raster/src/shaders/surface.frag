@@ -14,6 +14,10 @@ in vec3 vFrontSpecular;
 in vec3 vBackAmbient;
 in vec3 vBackDiffuse;
 in vec3 vBackSpecular;
+#ifdef USER_SHADER
+in vec3 vFrontEmission;
+in vec3 vBackEmission;
+#endif
 #endif
 
 uniform bool uHasTexture;
@@ -45,7 +49,11 @@ void main() {
     c.ambient = (asGiven ? vFrontAmbient : vBackAmbient) * tex;
     c.diffuse = (asGiven ? vFrontDiffuse : vBackDiffuse) * tex;
     c.specular = asGiven ? vFrontSpecular : vBackSpecular;
+#if defined(USER_SHADER)
+    c.emission = asGiven ? vFrontEmission : vBackEmission;
+#else
     c.emission = uKe;
+#endif
 #else
 #if defined(MODE_FLAT)
     N = vFaceNormal; // not gl_PrimitiveID: softpipe (22.3) draws nothing when a fragment shader reads it

@@ -27,7 +27,21 @@ out vec3 vFrontSpecular;
 out vec3 vBackAmbient;
 out vec3 vBackDiffuse;
 out vec3 vBackSpecular;
+#ifdef USER_SHADER
+out vec3 vFrontEmission; // the user's emission (ours is the material's, uKe, in the fragment)
+out vec3 vBackEmission;
 #endif
+#endif
+
+// The vertex's lighting with normal N: ours, or the user's function (`raster --shader`) with the
+// material untextured (the fragment multiplies ambient and diffuse by the texture, as ours).
+Components lightVertex(vec3 N, vec3 V) {
+#ifdef USER_SHADER
+    return userShade(aPosition, N, V, aUv, Material(uKa, uKd, uKs, uKe, uShininess));
+#else
+    return shade(aPosition, N, V, uKa, uKd, uKs, uKe, uShininess);
+#endif
+}
 
 void main() {
     vec4 world = vec4(aPosition, 1.0);
@@ -41,19 +55,28 @@ void main() {
 #endif
 #ifdef MODE_GOURAUD
     vec3 V = normalize(uEye - aPosition);
-    Components front = shade(aPosition, aNormal, V, uKa, uKd, uKs, uKe, uShininess);
+    Components front = lightVertex(aNormal, V);
     vFrontAmbient = front.ambient;
     vFrontDiffuse = front.diffuse;
     vFrontSpecular = front.specular;
     if (uTwoSided) {
-        Components back = shade(aPosition, -aNormal, V, uKa, uKd, uKs, uKe, uShininess);
+        Components back = lightVertex(-aNormal, V);
         vBackAmbient = back.ambient;
         vBackDiffuse = back.diffuse;
         vBackSpecular = back.specular;
+#ifdef USER_SHADER
+        vBackEmission = back.emission;
+#endif
     } else {
         vBackAmbient = front.ambient;
         vBackDiffuse = front.diffuse;
         vBackSpecular = front.specular;
+#ifdef USER_SHADER
+        vBackEmission = front.emission;
+#endif
     }
+#ifdef USER_SHADER
+    vFrontEmission = front.emission;
+#endif
 #endif
 }
