@@ -5,8 +5,10 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "cmp/maps.h"
 #include "core/scene.h"
 #include "gl/viewer.h"
+#include "gl/viewer_keys.h"
 
 namespace cli {
 
@@ -17,6 +19,10 @@ struct ViewArgs {
     std::string shading = "phong";
     int frames = 0;
     std::string screenshot;
+    std::string keys;
+    bool keysGiven = false;
+    std::string shotDir = ".";
+    bool noHud = false;
     bool verbose = false;
 };
 
@@ -28,6 +34,15 @@ int runView(const ViewArgs& a) {
     if (a.frames < 0) core::fail("--frames " + std::to_string(a.frames) + ": must be >= 0");
     options.frames = a.frames;
     options.verbose = a.verbose;
+    // The script before anything else that needs the display: a bad one is exit 2 everywhere.
+    if (a.keysGiven) options.keys = gl::parseKeyScript(a.keys);
+    options.hud = !a.noHud;
+    options.drawText = [](core::Image& image, int x, int y, const std::string& text) {
+        cmp::drawText(image, x, y, text, glm::vec3(1.0f));
+    };
+    options.shotFolder = a.shotDir;
+    if (!std::filesystem::is_directory(options.shotFolder))
+        core::failEnvironment("--shot-dir " + a.shotDir + ": the folder does not exist");
     if (!a.screenshot.empty()) {
         options.screenshot = a.screenshot;
         std::filesystem::path folder = options.screenshot.has_parent_path() ? options.screenshot.parent_path()
@@ -37,6 +52,8 @@ int runView(const ViewArgs& a) {
         core::checkNotOverwritingInput(options.screenshot, {a.scene});
     }
     core::Scene scene = core::loadScene(a.scene);
+    // Key S's names are checked against the scene's files when each is written; its folder is
+    // checked here, before any window opens.
     // Every file the scene read (textures, OBJ, MTL), also through a link: before any window opens.
     if (!a.screenshot.empty()) core::checkNotOverwritingInput(options.screenshot, scene.inputs);
     gl::runViewer(scene, options);
@@ -50,12 +67,17 @@ Command addViewCommand(CLI::App& root) {
     Command cmd;
     cmd.app = root.add_subcommand(
         "view", "Interactive window: drag to orbit, wheel to zoom, 1/2/3 flat/Gouraud/Phong, B Blinn-Phong, "
-                "A next AOV, S screenshot, Esc/Q quit");
+                "A next AOV, H keys, S screenshot, Esc/Q quit");
     CLI::App& app = *cmd.app;
     app.add_option("scene", args->scene, "Scene file (JSON)")->required();
     app.add_option("--shading", args->shading, "Start mode: phong | gouraud | flat (default phong)");
     app.add_option("--frames", args->frames, "Close after N frames (0: run until closed)");
-    app.add_option("--screenshot", args->screenshot, "PNG file for the last frame and for key S");
+    app.add_option("--screenshot", args->screenshot, "PNG file for the last frame");
+    app.add_option("--keys", args->keys, "Key script run one step a frame: \"2,wait 10,S,A,S\" (keys " +
+                                              gl::keyScriptNames() + ", wait N frames); the window closes after it")
+        ->each([args](const std::string&) { args->keysGiven = true; });
+    app.add_option("--shot-dir", args->shotDir, "Folder for key S's screenshots shot-0001.png, ... (default .)");
+    app.add_flag("--no-hud", args->noHud, "Leave the HUD (mode, AOV, triangles, frame time) out of the window");
     app.add_flag("--verbose", args->verbose, "Print the GL renderer and version on stderr");
     cmd.run = [args]() { return runView(*args); };
     return cmd;

@@ -25,6 +25,8 @@ add_library(raster STATIC
   src/renderer.cpp
   src/render.cpp
   src/viewer.cpp
+  src/viewer_keys.cpp
+  src/hud.cpp
   ${shader_cpp}
 )
 target_include_directories(raster PUBLIC include PRIVATE src)

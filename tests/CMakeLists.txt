@@ -50,3 +50,4 @@ endforeach()
 
 # The watertightness test splits coverage with the comparator's cmp::splitCoverage.
 target_link_libraries(gl_watertight_test PRIVATE compare)
+target_link_libraries(gl_view_test PRIVATE compare) # the HUD font, to check its text by pixels

@@ -103,7 +103,7 @@ TEST(GlCli, ViewOpensAWindowAndSavesAScreenshot) {
     auto scene = writeScene(dir);
     std::string out;
     ASSERT_EQ(gltest::runCommand("xvfb-run -a -s '-screen 0 640x480x24' " + q(kExe) + " view " + q(scene) +
-                                     " --frames 5 --screenshot " + q(dir / "shot.png") + " --verbose",
+                                     " --frames 5 --screenshot " + q(dir / "shot.png") + " --verbose --no-hud",
                                  &out),
               0)
         << out;
@@ -111,7 +111,8 @@ TEST(GlCli, ViewOpensAWindowAndSavesAScreenshot) {
     core::Image shot = core::readImage(dir / "shot.png");
     ASSERT_EQ(shot.width, 64);
     ASSERT_EQ(shot.height, 48);
-    // Not blank: the lit sphere in the middle is bright, the corner is the dark background.
+    // Not blank: the lit sphere in the middle is bright, the corner is the dark background (no HUD:
+    // its box would cover most of this small window).
     float centre = shot.at(32, 24, 0), corner = shot.at(0, 0, 0);
     EXPECT_GT(centre, 0.3f);
     EXPECT_LT(corner, 0.5f);

@@ -1,5 +1,6 @@
 // The interactive viewer: the same SceneRenderer as `raster`, shown in a GLFW window through a
-// full-screen pass that encodes one layer for display.
+// full-screen pass that encodes one layer for display, with the HUD on top and the key script run
+// one step a frame.
 #include <epoxy/gl.h>
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -10,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,8 +20,9 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "gl/renderer.h"
-#include "shader_sources.h"
 #include "driver_pin.h"
+#include "hud.h"
+#include "shader_sources.h"
 
 namespace gl {
 namespace {
@@ -48,6 +51,7 @@ struct ViewState {
     bool dragging = false;
     double lastX = 0, lastY = 0;
     bool screenshotRequested = false;
+    bool showKeys = false;
     bool quit = false;
 };
 
@@ -68,9 +72,8 @@ void orbit(core::Camera& cam, float yaw, float pitch) {
 
 ViewState& stateOf(GLFWwindow* w) { return *static_cast<ViewState*>(glfwGetWindowUserPointer(w)); }
 
-void onKey(GLFWwindow* w, int key, int, int action, int) {
-    if (action != GLFW_PRESS) return;
-    ViewState& s = stateOf(w);
+// One key press, from the keyboard or the script (viewer_keys.cpp lists the keys a script may name).
+void applyKey(ViewState& s, int key) {
     switch (key) {
     case GLFW_KEY_1: s.shading = core::ShadingMode::Flat; break;
     case GLFW_KEY_2: s.shading = core::ShadingMode::Gouraud; break;
@@ -81,10 +84,15 @@ void onKey(GLFWwindow* w, int key, int, int action, int) {
         break;
     case GLFW_KEY_A: s.aov = (s.aov + 1) % kAovCount; break;
     case GLFW_KEY_S: s.screenshotRequested = true; break;
+    case GLFW_KEY_H: s.showKeys = !s.showKeys; break;
     case GLFW_KEY_ESCAPE:
     case GLFW_KEY_Q: s.quit = true; break;
     default: break;
     }
+}
+
+void onKey(GLFWwindow* w, int key, int, int action, int) {
+    if (action == GLFW_PRESS) applyKey(stateOf(w), key);
 }
 
 void onMouseButton(GLFWwindow* w, int button, int action, int) {
@@ -175,7 +183,37 @@ float depthScale(const core::Scene& scene) {
     return 1.0f / std::max(far, 1e-6f);
 }
 
+const char* specularName(core::SpecularModel m) { return m == core::SpecularModel::Phong ? "phong" : "blinn-phong"; }
+
+// The HUD's text: the state on the first line, the tessellation (triangles of each object) on the
+// second, the frame time on the third; H adds the key list.
+std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, double frameMs) {
+    std::vector<std::string> lines;
+    lines.push_back(std::string("mode ") + core::toString(s.shading) + "  spec " + specularName(s.specularModel) +
+                    "  aov " + kAovs[s.aov].name);
+    std::string tris = "tris " + std::to_string(scene.triangleCount()) + ":";
+    for (size_t i = 0; i < scene.objects.size(); ++i)
+        tris += (i ? ", " : " ") + scene.objects[i].shape + " " + std::to_string(scene.objects[i].mesh.triangleCount());
+    lines.push_back(tris);
+    char frame[64];
+    std::snprintf(frame, sizeof frame, "frame %.1f ms   h: keys", frameMs);
+    lines.push_back(frame);
+    if (s.showKeys) {
+        lines.push_back("drag: orbit  wheel: zoom");
+        lines.push_back("1 flat  2 gouraud  3 phong");
+        lines.push_back("b phong/blinn-phong  a next aov");
+        lines.push_back("s screenshot  h keys  q/esc quit");
+    }
+    return lines;
+}
+
 } // namespace
+
+std::string screenshotName(int n) {
+    char name[32];
+    std::snprintf(name, sizeof name, "shot-%04d.png", n);
+    return name;
+}
 
 void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     if (options.shading == core::ShadingMode::Exact)
@@ -201,7 +239,8 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     } destroy{window};
     detail::pinDriverModulesForSanitizers();
     glfwMakeContextCurrent(window);
-    glfwSwapInterval(options.frames > 0 ? 0 : 1); // scripted runs do not wait for vsync
+    bool scripted = options.frames > 0 || !options.keys.empty();
+    glfwSwapInterval(scripted ? 0 : 1); // scripted runs do not wait for vsync
     if (options.verbose)
         std::fprintf(stderr, "shadediff: view: glfw: GL_RENDERER %s, GL_VERSION %s\n",
                      reinterpret_cast<const char*>(glGetString(GL_RENDERER)),
@@ -230,14 +269,28 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     glUniform1i(glGetUniformLocation(display, "uObjectLayer"), 1);
     glUniform1f(glGetUniformLocation(display, "uDepthScale"), depthScale(scene));
     GLint kindLoc = glGetUniformLocation(display, "uKind");
+    std::optional<detail::Hud> hud;
+    if (options.hud) hud.emplace(options.drawText);
 
     int frame = 0, screenshots = 0;
+    size_t step = 0; // the next script step
+    int waitLeft = 0; // frames of the current `wait` still to draw
     double titleTime = 0, frameMs = 0;
     auto last = std::chrono::steady_clock::now();
     while (!glfwWindowShouldClose(window) && !state.quit) {
         int w = 0, h = 0;
         glfwGetFramebufferSize(window, &w, &h);
         if (w > 0 && h > 0 && (w != renderer.width() || h != renderer.height())) renderer.resize(w, h);
+        // One script step before each frame: a key acts on this frame (S saves it), a wait of N
+        // frames draws this one and N - 1 more.
+        if (waitLeft > 0) {
+            --waitLeft;
+        } else if (step < options.keys.size()) {
+            const KeyStep& k = options.keys[step++];
+            if (k.wait > 0) waitLeft = k.wait - 1;
+            else applyKey(state, k.key);
+        }
+        if (state.quit) break;
 
         FrameParams params;
         params.shading = state.shading;
@@ -258,21 +311,23 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         glBindVertexArray(emptyVao);
         glDrawArrays(GL_TRIANGLES, 0, 3);
         glBindVertexArray(0);
+        if (hud) hud->draw(hudLines(scene, state, frameMs), renderer.width(), renderer.height());
 
         ++frame;
-        bool lastFrame = options.frames > 0 && frame >= options.frames;
-        if (state.screenshotRequested || (lastFrame && !options.screenshot.empty())) {
-            std::filesystem::path file = options.screenshot.empty()
-                                             ? std::filesystem::path("shadediff-view-" + std::to_string(screenshots) + ".png")
-                                             : options.screenshot;
+        bool scriptDone = !options.keys.empty() && step >= options.keys.size() && waitLeft == 0;
+        bool lastFrame = options.frames > 0 ? frame >= options.frames : scriptDone;
+        auto save = [&](const std::filesystem::path& file) {
             // --screenshot was checked before the window opened; key S's names are checked here
             // (the same rule). core::writeImage writes a temporary file and renames it into place.
             core::checkNotOverwritingInput(file, scene.inputs);
             core::writeImage(grabBackBuffer(renderer.width(), renderer.height()), file);
             std::fprintf(stderr, "shadediff: view: saved %s\n", file.string().c_str());
-            ++screenshots;
+        };
+        if (state.screenshotRequested) {
+            save(options.shotFolder / screenshotName(++screenshots));
             state.screenshotRequested = false;
         }
+        if (lastFrame && !options.screenshot.empty()) save(options.screenshot);
         glfwSwapBuffers(window);
         glfwPollEvents();
 
@@ -285,9 +340,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             titleTime = 0;
             char title[200];
             std::snprintf(title, sizeof title, "shadediff view - %s, %s specular - %s - %.1f ms",
-                          core::toString(state.shading),
-                          state.specularModel == core::SpecularModel::Phong ? "Phong" : "Blinn-Phong", aov.name,
-                          frameMs);
+                          core::toString(state.shading), specularName(state.specularModel), aov.name, frameMs);
             glfwSetWindowTitle(window, title);
         }
         if (lastFrame) break;

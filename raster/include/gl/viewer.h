@@ -1,22 +1,38 @@
 #pragma once
-// The interactive viewer (`shadediff view`): a GLFW window showing the rasterized scene.
+// The interactive viewer (`shadediff view`): a GLFW window showing the rasterized scene, with a
+// heads-up display and an optional key script.
 #include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
 
+#include "core/image.h"
 #include "core/scene.h"
+#include "gl/viewer_keys.h"
 
 namespace gl {
 
 struct ViewerOptions {
     core::ShadingMode shading = core::ShadingMode::Phong; // start mode (keys 1/2/3 switch)
-    int frames = 0;                  // > 0: close after this many frames; 0: until closed
-    std::filesystem::path screenshot; // non-empty: the file the last frame (and key S) is saved to
+    int frames = 0;                  // > 0: close after this many frames; 0: until closed (or the script ends)
+    std::filesystem::path screenshot; // non-empty: the file the last frame is saved to
+    std::filesystem::path shotFolder = "."; // key S saves shot-0001.png, shot-0002.png, ... here
+    std::vector<KeyStep> keys;       // run one step a frame from the first frame (gl/viewer_keys.h)
+    bool hud = true;                 // draw the HUD (also into screenshots)
     bool verbose = false;            // print GL_RENDERER and GL_VERSION on stderr
+    // Draws white text into an RGB image, top-left corner at (x, y): the HUD's font (raster does
+    // not link the comparator, whose maps own it). Required when hud is true.
+    std::function<void(core::Image& image, int x, int y, const std::string& text)> drawText;
 };
 
-// Opens a window of the scene's image size and runs until Esc/Q, the close button or
-// options.frames. Throws core::Error (exit 3) when no window can be opened (no display).
-// Mouse: left drag orbits the target, wheel zooms. Keys: 1 flat, 2 Gouraud, 3 Phong,
-// B Phong/Blinn-Phong specular, A cycles the AOV shown, S saves a screenshot (PNG), Esc/Q quit.
+// Opens a window of the scene's image size and runs until Esc/Q, the close button, options.frames
+// or the end of options.keys (when frames is 0). Throws core::Error (exit 3) when no window can be
+// opened (no display). Mouse: left drag orbits the target, wheel zooms. Keys: 1 flat, 2 Gouraud,
+// 3 Phong, B Phong/Blinn-Phong specular, A cycles the AOV shown, H lists the keys in the HUD,
+// S saves a numbered screenshot (PNG), Esc/Q quit.
 void runViewer(const core::Scene& scene, const ViewerOptions& options);
+
+// The name of key S's n-th screenshot (n from 1): shot-0001.png, ..., shot-9999.png, shot-10000.png.
+std::string screenshotName(int n);
 
 } // namespace gl

@@ -1,0 +1,176 @@
+// `shadediff view` as a scripted process under an Xvfb that xvfb-run starts for the test: the key
+// script, numbered screenshots, the HUD (checked pixel by pixel against the same text drawn by the
+// comparator's font on the CPU) and bad scripts (exit 2, one line, naming the item).
+#include <fstream>
+#include <string>
+
+#include "cmp/maps.h"
+#include "core/image.h"
+#include "core/scene.h"
+#include "gl_test_support.h"
+
+namespace {
+
+const std::string kExe = SHADEDIFF_EXE;
+const std::string kXvfb = "xvfb-run -a -s '-screen 0 640x480x24' ";
+constexpr int kW = 240, kH = 160;
+// The HUD box's layout (raster/src/hud.h): 3 pixels of padding, 9 pixels a line, 6 a character.
+constexpr int kPad = 3, kLine = 9, kAdvance = 6;
+
+std::filesystem::path writeScene(const gltest::TempDir& dir) {
+    auto file = dir / "scene.json";
+    std::ofstream(file) << R"({
+  "image": { "width": 240, "height": 160, "background": [0.1, 0.1, 0.2] },
+  "camera": { "eye": [0, 0, 4], "target": [0, 0, 0], "fovy": 40 },
+  "materials": { "m": { "diffuse": [0.8, 0.3, 0.3], "specular": [1, 1, 1], "shininess": 32 } },
+  "lights": [ { "type": "ambient", "color": [0.1, 0.1, 0.1] },
+              { "type": "point", "position": [2, 2, 3], "color": [1, 1, 1] } ],
+  "objects": [ { "shape": "sphere", "radius": 1, "material": "m" } ]
+})";
+    return file;
+}
+
+std::string q(const std::filesystem::path& p) {
+    std::string s = "'";
+    s.append(p.string());
+    s.push_back('\'');
+    return s;
+}
+
+size_t lineCount(const std::string& s) {
+    size_t n = 0;
+    for (char c : s) n += c == '\n';
+    return n;
+}
+
+// How many pixels of HUD line `line` in `shot` differ from `text` drawn in white on black by the
+// comparator's font at the place the HUD puts it (the whole line's band, the box's width).
+int hudLineMismatches(const core::Image& shot, int line, const std::string& text) {
+    int y0 = kPad + line * kLine, width = int(text.size()) * kAdvance - 1;
+    core::Image expected;
+    expected.width = width + kPad;
+    expected.height = y0 + 7;
+    expected.channels = {"R", "G", "B"};
+    expected.pixels.assign(size_t(expected.width) * size_t(expected.height) * 3, 0.0f);
+    cmp::drawText(expected, kPad, y0, text, glm::vec3(1.0f));
+    int bad = 0;
+    for (int y = y0; y < y0 + 7; ++y)
+        for (int x = kPad; x < kPad + width; ++x)
+            for (int c = 0; c < 3; ++c) bad += std::abs(shot.at(x, y, c) - expected.at(x, y, c)) > 1e-6f;
+    return bad;
+}
+
+TEST(GlView, KeyScriptSavesNumberedScreenshotsWithTheHud) {
+    gltest::TempDir dir("gl_view_script");
+    auto scene = writeScene(dir);
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys '2,wait 3,S,A,H,S' --shot-dir " +
+                                     q(dir.path),
+                                 &out),
+              0)
+        << out;
+    ASSERT_TRUE(std::filesystem::exists(dir / "shot-0001.png")) << out;
+    ASSERT_TRUE(std::filesystem::exists(dir / "shot-0002.png")) << out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "shot-0003.png")) << out;
+    core::Image first = core::readImage(dir / "shot-0001.png"), second = core::readImage(dir / "shot-0002.png");
+    ASSERT_EQ(first.width, kW);
+    ASSERT_EQ(first.height, kH);
+    // The state after "2" and after "A" (the next AOV, ambient), as the HUD's first line says it.
+    EXPECT_EQ(hudLineMismatches(first, 0, "mode gouraud  spec phong  aov color"), 0);
+    EXPECT_EQ(hudLineMismatches(second, 0, "mode gouraud  spec phong  aov ambient"), 0);
+    EXPECT_GT(hudLineMismatches(first, 0, "mode phong  spec phong  aov color"), 0); // the check can fail
+    // The second line: the scene's triangle count, the number `info` prints for the same file.
+    size_t tris = core::loadScene(scene).triangleCount();
+    std::string trisLine = "tris " + std::to_string(tris) + ": sphere " + std::to_string(tris);
+    EXPECT_EQ(hudLineMismatches(first, 1, trisLine), 0);
+    ASSERT_EQ(gltest::runCommand(q(kExe) + " info " + q(scene), &out), 0) << out;
+    EXPECT_NE(out.find("triangles: " + std::to_string(tris)), std::string::npos) << out;
+    // H (pressed before the second shot) adds the key list under the frame-time line.
+    EXPECT_EQ(hudLineMismatches(second, 3, "drag: orbit  wheel: zoom"), 0);
+    EXPECT_NE(hudLineMismatches(first, 3, "drag: orbit  wheel: zoom"), 0);
+    // Below the HUD the image is the render: the ambient layer is darker than the colour at the
+    // sphere's lit centre.
+    EXPECT_GT(first.at(kW / 2, kH / 2, 0), second.at(kW / 2, kH / 2, 0) + 0.1f);
+}
+
+// --no-hud: the screenshot is the rasterizer's image, as `raster` writes it (8-bit sRGB; the
+// viewer encodes in GLSL, raster in C++: at most one level apart); with the HUD the pixels outside
+// its box are the same.
+TEST(GlView, NoHudScreenshotIsTheRasterImage) {
+    gltest::TempDir dir("gl_view_nohud");
+    auto scene = writeScene(dir);
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys 'wait 2,S' --no-hud --shot-dir " +
+                                     q(dir.path) + " --screenshot " + q(dir / "hud-off-last.png"),
+                                 &out),
+              0)
+        << out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys 'wait 2' --screenshot " +
+                                     q(dir / "hud.png"),
+                                 &out),
+              0)
+        << out;
+    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "r.png"), &out),
+              0)
+        << out;
+    core::Image shot = core::readImage(dir / "shot-0001.png"), last = core::readImage(dir / "hud-off-last.png");
+    core::Image hud = core::readImage(dir / "hud.png"), ras = core::readImage(dir / "r.png");
+    ASSERT_EQ(shot.pixels.size(), ras.pixels.size());
+    float worst = 0;
+    for (size_t i = 0; i < shot.pixels.size(); ++i) worst = std::max(worst, std::abs(shot.pixels[i] - ras.pixels[i]));
+    EXPECT_LE(worst, 1.0f / 255.0f + 1e-6f);
+    EXPECT_EQ(shot.pixels, last.pixels); // S and --screenshot save the same frame
+    // The HUD's three lines end at row 3 + 3 * 9 - 2 + 3 = 31; below it the images agree exactly.
+    int boxBottom = kPad + 3 * kLine - 2 + kPad, differ = 0, inBox = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            for (int c = 0; c < 3; ++c) {
+                bool same = hud.at(x, y, c) == shot.at(x, y, c);
+                if (y >= boxBottom) differ += !same;
+                else inBox += !same;
+            }
+    EXPECT_EQ(differ, 0);
+    EXPECT_GT(inBox, 100); // the HUD is there
+}
+
+// A bad script is refused before the display is needed (exit 2 without DISPLAY, one line naming
+// the item); a good one without a display is still exit 3.
+TEST(GlView, BadKeyScriptsAreOneLineExit2) {
+    gltest::TempDir dir("gl_view_bad");
+    auto scene = writeScene(dir);
+    struct Case {
+        std::string keys, says;
+    };
+    const Case cases[] = {
+        {"Z", "--keys item 1 'Z': not a key"},
+        {"2,,S", "--keys item 2 is empty"},
+        {"", "--keys item 1 is empty"},
+        {"wait", "--keys item 1 'wait': a wait is"},
+        {"2,wait 0", "--keys item 2 'wait 0'"},
+        {"wait x", "'wait x': a wait is"},
+        {"wait 100001", "'wait 100001'"},
+        {"wait 3.5", "'wait 3.5'"},
+    };
+    for (const Case& c : cases) {
+        std::string out;
+        EXPECT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " view " + q(scene) + " --keys '" + c.keys + "'", &out),
+                  2)
+            << c.keys << ": " << out;
+        EXPECT_EQ(lineCount(out), 1u) << c.keys << ": " << out;
+        EXPECT_NE(out.find(c.says), std::string::npos) << c.keys << ": " << out;
+    }
+    std::string out;
+    EXPECT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " view " + q(scene) + " --keys '2,wait 10,S,a,s'", &out),
+              3)
+        << out;
+    EXPECT_EQ(lineCount(out), 1u) << out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "shot-0001.png"));
+    EXPECT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " view " + q(scene) + " --keys S --shot-dir " +
+                                     q(dir / "missing"),
+                                 &out),
+              3)
+        << out;
+    EXPECT_NE(out.find("missing"), std::string::npos) << out;
+}
+
+} // namespace
