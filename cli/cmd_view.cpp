@@ -1,6 +1,8 @@
 // `shadediff view SCENE`: the interactive GLFW viewer of the rasterizer.
+#include <algorithm>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 #include "cli/commands.h"
 #include "core/error.h"
@@ -9,6 +11,7 @@
 #include "core/scene.h"
 #include "gl/viewer.h"
 #include "gl/viewer_keys.h"
+#include "rt/render.h"
 
 namespace cli {
 
@@ -40,6 +43,17 @@ int runView(const ViewArgs& a) {
     options.drawText = [](core::Image& image, int x, int y, const std::string& text) {
         cmp::drawText(image, x, y, text, glm::vec3(1.0f));
     };
+    options.renderReference = [](const core::Scene& scene, core::ShadingMode mode) {
+        rt::RenderOptions o;
+        o.shading = mode;
+        o.progress = false;
+        o.allLayers = false;
+        // One hardware thread is left to the window, so that interaction stays smooth.
+        o.threads = int(std::max(std::thread::hardware_concurrency(), 2u) - 1);
+        core::Frame frame = rt::render(scene, o);
+        return frame.color;
+    };
+    options.colorMap = [](float t) { return cmp::magma(t); };
     options.shotFolder = a.shotDir;
     if (!std::filesystem::is_directory(options.shotFolder))
         core::failEnvironment("--shot-dir " + a.shotDir + ": the folder does not exist");

@@ -27,6 +27,8 @@ add_library(raster STATIC
   src/viewer.cpp
   src/viewer_keys.cpp
   src/hud.cpp
+  src/reference_worker.cpp
+  src/compare_view.cpp
   ${shader_cpp}
 )
 target_include_directories(raster PUBLIC include PRIVATE src)

@@ -133,6 +133,84 @@ TEST(GlView, NoHudScreenshotIsTheRasterImage) {
     EXPECT_GT(inBox, 100); // the HUD is there
 }
 
+// Split view, its divider dragged from the middle to column 60, after `sync` (the reference
+// complete): left of the divider the raster image, the divider white, right of it `ray`'s image of
+// the same view (the window encodes sRGB on the GPU, `ray` on the CPU: one 8-bit level at most).
+TEST(GlView, SplitShowsRasterLeftAndTheConvergedReferenceRight) {
+    gltest::TempDir dir("gl_view_split");
+    auto scene = writeScene(dir);
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) +
+                                     " --keys 'C,drag 120 80 60 80,sync,S' --no-hud --shot-dir " + q(dir.path),
+                                 &out),
+              0)
+        << out;
+    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "r.png"), &out),
+              0)
+        << out;
+    ASSERT_EQ(gltest::runCommand(q(kExe) + " ray " + q(scene) + " -o " + q(dir / "ray.png"), &out), 0) << out;
+    core::Image shot = core::readImage(dir / "shot-0001.png"), ras = core::readImage(dir / "r.png"),
+                ray = core::readImage(dir / "ray.png");
+    ASSERT_EQ(shot.width, kW);
+    ASSERT_EQ(ray.width, kW);
+    const int divider = 60;
+    float worstLeft = 0, worstRight = 0;
+    double sumRight = 0;
+    int whiteDivider = 0, whiteMiddle = 0, rightCount = 0;
+    for (int y = 0; y < kH; ++y) {
+        whiteDivider += shot.at(divider, y, 0) == 1.0f && shot.at(divider, y, 1) == 1.0f && shot.at(divider, y, 2) == 1.0f;
+        whiteMiddle += shot.at(kW / 2, y, 0) == 1.0f && shot.at(kW / 2, y, 1) == 1.0f && shot.at(kW / 2, y, 2) == 1.0f;
+        for (int x = 0; x < kW; ++x)
+            for (int c = 0; c < 3; ++c) {
+                if (x < divider) worstLeft = std::max(worstLeft, std::abs(shot.at(x, y, c) - ras.at(x, y, c)));
+                if (x > divider) {
+                    float d = std::abs(shot.at(x, y, c) - ray.at(x, y, c));
+                    worstRight = std::max(worstRight, d);
+                    sumRight += d;
+                    ++rightCount;
+                }
+            }
+    }
+    EXPECT_EQ(whiteDivider, kH);
+    EXPECT_EQ(whiteMiddle, 0); // the divider left the middle
+    EXPECT_LE(worstLeft, 1.0f / 255.0f + 1e-6f);
+    EXPECT_LE(worstRight, 1.0f / 255.0f + 1e-6f);
+    EXPECT_LE(sumRight / rightCount, 1e-3);
+}
+
+// The distance in RGB between two colours.
+float distance(glm::vec3 a, glm::vec3 b) { return glm::length(a - b); }
+glm::vec3 pixel(const core::Image& im, int x, int y) { return {im.at(x, y, 0), im.at(x, y, 1), im.at(x, y, 2)}; }
+
+// The difference view: raster Phong against the ray caster's Phong twin (E) agree, so the heat map
+// over the sphere is magma's bottom colour; raster Gouraud against the exact reference loses the
+// highlight, which shows. The colour bar at the right edge runs from magma(0) up to magma(1).
+TEST(GlView, DifferenceViewIsZeroWhereTheModesAgree) {
+    gltest::TempDir dir("gl_view_diff");
+    auto scene = writeScene(dir);
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) +
+                                     " --keys 'E,C,C,C,sync,S,E,2,sync,S' --no-hud --shot-dir " + q(dir.path),
+                                 &out),
+              0)
+        << out;
+    core::Image twin = core::readImage(dir / "shot-0001.png"), gouraud = core::readImage(dir / "shot-0002.png");
+    ASSERT_EQ(twin.width, kW);
+    // The sphere (radius 1 at distance 4, fovy 40) covers a disc of about 57 pixels; 45 is inside.
+    float worstTwin = 0, worstGouraud = 0;
+    glm::vec3 zero = cmp::magma(0.0f);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            if ((x - kW / 2) * (x - kW / 2) + (y - kH / 2) * (y - kH / 2) < 45 * 45) {
+                worstTwin = std::max(worstTwin, distance(pixel(twin, x, y), zero));
+                worstGouraud = std::max(worstGouraud, distance(pixel(gouraud, x, y), zero));
+            }
+    EXPECT_LE(worstTwin, distance(cmp::magma(0.05f), zero)); // a mean difference under 0.005
+    EXPECT_GE(worstGouraud, distance(cmp::magma(0.3f), zero)) << "the lost highlight does not show";
+    EXPECT_LE(distance(pixel(twin, kW - 4, kH - 1), zero), 3.0f / 255.0f);
+    EXPECT_LE(distance(pixel(twin, kW - 4, 0), cmp::magma(1.0f)), 3.0f / 255.0f);
+}
+
 // A bad script is refused before the display is needed (exit 2 without DISPLAY, one line naming
 // the item); a good one without a display is still exit 3.
 TEST(GlView, BadKeyScriptsAreOneLineExit2) {
@@ -150,6 +228,9 @@ TEST(GlView, BadKeyScriptsAreOneLineExit2) {
         {"wait x", "'wait x': a wait is"},
         {"wait 100001", "'wait 100001'"},
         {"wait 3.5", "'wait 3.5'"},
+        {"drag 1 2 3", "'drag 1 2 3': a drag is"},
+        {"drag 1 2 3 -4", "'drag 1 2 3 -4'"},
+        {"sync 2", "'sync 2': not a key"},
     };
     for (const Case& c : cases) {
         std::string out;

@@ -21,7 +21,9 @@
 #include "core/image.h"
 #include "gl/renderer.h"
 #include "driver_pin.h"
+#include "compare_view.h"
 #include "hud.h"
+#include "reference_worker.h"
 #include "shader_sources.h"
 
 namespace gl {
@@ -43,17 +45,30 @@ constexpr AovView kAovs[] = {
 };
 constexpr int kAovCount = int(sizeof kAovs / sizeof kAovs[0]);
 
+// What key C shows of the live reference.
+enum class Compare { Off, Split, Flicker, Difference };
+constexpr const char* kCompareNames[] = {"off", "split", "flicker", "difference"};
+// Flicker alternates raster and reference every this many frames.
+constexpr int kFlickerFrames = 30;
+
 struct ViewState {
     core::Camera camera;
     core::ShadingMode shading = core::ShadingMode::Phong;
     core::SpecularModel specularModel = core::SpecularModel::Phong;
     int aov = 0;
     bool dragging = false;
+    bool draggingDivider = false;
     double lastX = 0, lastY = 0;
     bool screenshotRequested = false;
     bool showKeys = false;
     bool quit = false;
+    Compare compare = Compare::Off;
+    bool referenceExact = true; // false: the reference renders the raster's mode (its ray twin)
+    double divider = 0.5;       // the split's divider as a fraction of the window's width
 };
+
+// Where the split's divider is drawn: the column of the window's width * fraction.
+int dividerColumn(double divider, int width) { return std::clamp(int(std::lround(divider * width)), 0, width - 1); }
 
 // Rotates the eye around the target: yaw about the camera's up axis, pitch about its right axis,
 // stopping short of the poles so that up never becomes parallel to the view direction.
@@ -85,6 +100,8 @@ void applyKey(ViewState& s, int key) {
     case GLFW_KEY_A: s.aov = (s.aov + 1) % kAovCount; break;
     case GLFW_KEY_S: s.screenshotRequested = true; break;
     case GLFW_KEY_H: s.showKeys = !s.showKeys; break;
+    case GLFW_KEY_C: s.compare = Compare((int(s.compare) + 1) % 4); break;
+    case GLFW_KEY_E: s.referenceExact = !s.referenceExact; break;
     case GLFW_KEY_ESCAPE:
     case GLFW_KEY_Q: s.quit = true; break;
     default: break;
@@ -95,25 +112,48 @@ void onKey(GLFWwindow* w, int key, int, int action, int) {
     if (action == GLFW_PRESS) applyKey(stateOf(w), key);
 }
 
+// The left button at window position (x, y) (pixels, top-left origin) in a window `width` wide:
+// within 4 pixels of the split's divider it grabs the divider, elsewhere it starts an orbit.
+void pressLeft(ViewState& s, double x, double y, int width) {
+    bool nearDivider = s.compare == Compare::Split && std::abs(x - dividerColumn(s.divider, width)) <= 4;
+    s.draggingDivider = nearDivider;
+    s.dragging = !nearDivider;
+    s.lastX = x;
+    s.lastY = y;
+}
+
+void releaseLeft(ViewState& s) { s.dragging = s.draggingDivider = false; }
+
+void moveCursor(ViewState& s, double x, double y, int width, int height) {
+    width = std::max(width, 1);
+    height = std::max(height, 1);
+    if (s.draggingDivider) {
+        s.divider = std::clamp(x / width, 0.0, 1.0);
+    } else if (s.dragging) {
+        // A drag across the whole window turns the view by a half turn.
+        float yaw = -float(x - s.lastX) / float(width) * glm::pi<float>();
+        float pitch = float(y - s.lastY) / float(height) * glm::pi<float>();
+        orbit(s.camera, yaw, pitch);
+    }
+    s.lastX = x;
+    s.lastY = y;
+}
+
 void onMouseButton(GLFWwindow* w, int button, int action, int) {
     ViewState& s = stateOf(w);
-    if (button == GLFW_MOUSE_BUTTON_LEFT) {
-        s.dragging = action == GLFW_PRESS;
-        glfwGetCursorPos(w, &s.lastX, &s.lastY);
-    }
+    if (button != GLFW_MOUSE_BUTTON_LEFT) return;
+    double x = 0, y = 0;
+    glfwGetCursorPos(w, &x, &y);
+    int width = 1, height = 1;
+    glfwGetWindowSize(w, &width, &height);
+    if (action == GLFW_PRESS) pressLeft(s, x, y, width);
+    else releaseLeft(s);
 }
 
 void onCursor(GLFWwindow* w, double x, double y) {
-    ViewState& s = stateOf(w);
-    if (!s.dragging) return;
     int width = 1, height = 1;
     glfwGetWindowSize(w, &width, &height);
-    // A drag across the whole window turns the view by a half turn.
-    float yaw = -float(x - s.lastX) / float(std::max(width, 1)) * glm::pi<float>();
-    float pitch = float(y - s.lastY) / float(std::max(height, 1)) * glm::pi<float>();
-    orbit(s.camera, yaw, pitch);
-    s.lastX = x;
-    s.lastY = y;
+    moveCursor(stateOf(w), x, y, width, height);
 }
 
 void onScroll(GLFWwindow* w, double, double dy) {
@@ -183,11 +223,38 @@ float depthScale(const core::Scene& scene) {
     return 1.0f / std::max(far, 1e-6f);
 }
 
+// The live metrics of a full reference against the raster's colour layer of the same view (linear
+// RGB over every pixel): rmse and the mean absolute difference.
+std::string differenceLine(const detail::ReferenceImage& ref, GLuint rasterColor) {
+    std::vector<glm::vec4> raster(ref.color.size());
+    glBindTexture(GL_TEXTURE_2D, rasterColor);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glGetTexImage(GL_TEXTURE_2D, 0, GL_RGBA, GL_FLOAT, raster.data());
+    double sq = 0, abs = 0;
+    size_t n = 0;
+    for (int y = 0; y < ref.height; ++y)
+        for (int x = 0; x < ref.width; ++x) {
+            glm::vec4 a = ref.color[size_t(y) * size_t(ref.width) + size_t(x)];
+            glm::vec4 b = raster[size_t(ref.height - 1 - y) * size_t(ref.width) + size_t(x)]; // GL rows bottom first
+            for (int c = 0; c < 3; ++c) {
+                double d = double(a[c]) - double(b[c]);
+                sq += d * d;
+                abs += std::abs(d);
+                ++n;
+            }
+        }
+    char line[96];
+    std::snprintf(line, sizeof line, "rmse %.4f  mae %.4f", std::sqrt(sq / double(std::max<size_t>(n, 1))),
+                  abs / double(std::max<size_t>(n, 1)));
+    return line;
+}
+
 const char* specularName(core::SpecularModel m) { return m == core::SpecularModel::Phong ? "phong" : "blinn-phong"; }
 
 // The HUD's text: the state on the first line, the tessellation (triangles of each object) on the
-// second, the frame time on the third; H adds the key list.
-std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, double frameMs) {
+// second, the frame time on the third; then the comparison's lines (`compare`); H adds the key list.
+std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, double frameMs,
+                                  const std::vector<std::string>& compare) {
     std::vector<std::string> lines;
     lines.push_back(std::string("mode ") + core::toString(s.shading) + "  spec " + specularName(s.specularModel) +
                     "  aov " + kAovs[s.aov].name);
@@ -198,10 +265,12 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
     char frame[64];
     std::snprintf(frame, sizeof frame, "frame %.1f ms   h: keys", frameMs);
     lines.push_back(frame);
+    lines.insert(lines.end(), compare.begin(), compare.end());
     if (s.showKeys) {
         lines.push_back("drag: orbit  wheel: zoom");
         lines.push_back("1 flat  2 gouraud  3 phong");
         lines.push_back("b phong/blinn-phong  a next aov");
+        lines.push_back("c compare  e exact/twin reference");
         lines.push_back("s screenshot  h keys  q/esc quit");
     }
     return lines;
@@ -271,6 +340,16 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     GLint kindLoc = glGetUniformLocation(display, "uKind");
     std::optional<detail::Hud> hud;
     if (options.hud) hud.emplace(options.drawText);
+    // The live reference: started by the first key C (its thread and textures cost nothing before).
+    std::optional<detail::ReferenceWorker> worker;
+    std::optional<detail::ComparePass> comparePass;
+    detail::ReferenceView requested;
+    uint64_t requestedGeneration = 0, shownGeneration = 0;
+    bool shownFull = false, referenceFailed = false;
+    double shownSeconds = 0;
+    detail::ReferenceImage shownImage; // the full reference shown, kept for the metrics
+    std::string metricsLine; // rmse and mae of the shown full reference, current view only
+    core::ShadingMode metricsShading = core::ShadingMode::Exact; // the raster mode metricsLine is of
 
     int frame = 0, screenshots = 0;
     size_t step = 0; // the next script step
@@ -286,9 +365,20 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         if (waitLeft > 0) {
             --waitLeft;
         } else if (step < options.keys.size()) {
-            const KeyStep& k = options.keys[step++];
-            if (k.wait > 0) waitLeft = k.wait - 1;
-            else applyKey(state, k.key);
+            const KeyStep& k = options.keys[step];
+            // A sync holds the script (frames still drawn) until the reference of the view is full.
+            bool converged = state.compare == Compare::Off || !options.renderReference || referenceFailed ||
+                             (shownFull && shownGeneration == requestedGeneration);
+            if (!k.sync || converged) ++step;
+            if (k.wait > 0) {
+                waitLeft = k.wait - 1;
+            } else if (k.drag) {
+                pressLeft(state, k.from[0], k.from[1], renderer.width());
+                moveCursor(state, k.to[0], k.to[1], renderer.width(), renderer.height());
+                releaseLeft(state);
+            } else if (k.key) {
+                applyKey(state, k.key);
+            }
         }
         if (state.quit) break;
 
@@ -311,7 +401,79 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         glBindVertexArray(emptyVao);
         glDrawArrays(GL_TRIANGLES, 0, 3);
         glBindVertexArray(0);
-        if (hud) hud->draw(hudLines(scene, state, frameMs), renderer.width(), renderer.height());
+
+        std::vector<std::string> compareLines;
+        if (state.compare != Compare::Off && !options.renderReference) {
+            compareLines.push_back("compare: no reference renderer");
+        } else if (state.compare != Compare::Off) {
+            if (!worker) {
+                worker.emplace(scene, options.renderReference);
+                comparePass.emplace(options.colorMap);
+            }
+            detail::ReferenceView view{state.camera, state.specularModel,
+                                       state.referenceExact ? core::ShadingMode::Exact : state.shading,
+                                       renderer.width(), renderer.height()};
+            if (requestedGeneration == 0 || !detail::sameView(view, requested)) {
+                requested = view;
+                requestedGeneration = worker->request(view);
+                referenceFailed = false;
+                metricsLine.clear();
+            }
+            detail::ReferenceImage image;
+            if (worker->take(image)) {
+                if (!image.error.empty()) {
+                    if (image.generation == requestedGeneration && !referenceFailed)
+                        std::fprintf(stderr, "shadediff: view: the reference failed: %s\n", image.error.c_str());
+                    referenceFailed = image.generation == requestedGeneration;
+                } else if (image.generation >= shownGeneration) {
+                    comparePass->upload(image);
+                    shownGeneration = image.generation;
+                    shownFull = image.full;
+                    shownSeconds = image.seconds;
+                    if (image.full) shownImage = std::move(image);
+                }
+            }
+            // The metrics of the full reference against this frame's raster: again when either changes.
+            if (shownFull && shownGeneration == requestedGeneration &&
+                (metricsLine.empty() || metricsShading != state.shading)) {
+                metricsLine = differenceLine(shownImage, renderer.layerTexture(Layer::Color));
+                metricsShading = state.shading;
+            }
+            int cw = renderer.width(), ch = renderer.height();
+            if (comparePass->hasImage()) {
+                if (state.compare == Compare::Split) {
+                    int x = dividerColumn(state.divider, cw);
+                    comparePass->drawReference(x + 1, cw, cw, ch);
+                    glEnable(GL_SCISSOR_TEST); // the divider: one white column
+                    glScissor(x, 0, 1, ch);
+                    glClearColor(1, 1, 1, 1);
+                    glClear(GL_COLOR_BUFFER_BIT);
+                    glDisable(GL_SCISSOR_TEST);
+                } else if (state.compare == Compare::Flicker) {
+                    if ((frame / kFlickerFrames) % 2 == 1) comparePass->drawReference(0, cw, cw, ch);
+                } else {
+                    comparePass->drawDifference(renderer.layerTexture(Layer::Color), cw, ch);
+                    comparePass->drawColorBar(cw, ch);
+                }
+            }
+            char line[160];
+            bool current = shownGeneration == requestedGeneration;
+            std::snprintf(line, sizeof line, "%s vs ref %s: %s", kCompareNames[int(state.compare)],
+                          core::toString(requested.mode),
+                          referenceFailed               ? "failed"
+                          : !comparePass->hasImage()    ? "rendering"
+                          : current && shownFull        ? "full"
+                          : current                     ? "coarse, rendering"
+                                                        : "old view, rendering");
+            compareLines.push_back(line);
+            if (comparePass->hasImage()) {
+                std::snprintf(line, sizeof line, "ref %.2f s%s", shownSeconds,
+                              state.compare == Compare::Difference ? "  bar: |ref - raster| 0 to 0.1" : "");
+                compareLines.push_back(line);
+            }
+            if (!metricsLine.empty()) compareLines.push_back(metricsLine);
+        }
+        if (hud) hud->draw(hudLines(scene, state, frameMs, compareLines), renderer.width(), renderer.height());
 
         ++frame;
         bool scriptDone = !options.keys.empty() && step >= options.keys.size() && waitLeft == 0;

@@ -19,7 +19,8 @@ struct KeyName {
 // Every key the viewer acts on (viewer.cpp's applyKey); a script naming another is refused.
 constexpr KeyName kKeys[] = {
     {"1", GLFW_KEY_1}, {"2", GLFW_KEY_2}, {"3", GLFW_KEY_3}, {"A", GLFW_KEY_A},      {"B", GLFW_KEY_B},
-    {"H", GLFW_KEY_H}, {"S", GLFW_KEY_S}, {"Q", GLFW_KEY_Q}, {"Esc", GLFW_KEY_ESCAPE},
+    {"H", GLFW_KEY_H}, {"S", GLFW_KEY_S}, {"C", GLFW_KEY_C}, {"E", GLFW_KEY_E},      {"Q", GLFW_KEY_Q},
+    {"Esc", GLFW_KEY_ESCAPE},
 };
 constexpr int kMaxWait = 100000;
 
@@ -36,6 +37,12 @@ bool sameIgnoringCase(const std::string& a, const char* b) {
         if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i])))
             return false;
     return i == a.size() && !b[i];
+}
+
+// A whole number in [lo, hi] and nothing else, or false.
+bool parseInt(const std::string& text, int lo, int hi, int& value) {
+    auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    return !text.empty() && ec == std::errc() && end == text.data() + text.size() && value >= lo && value <= hi;
 }
 
 // Quoted for a message, cut so that a long item cannot make a long line.
@@ -73,19 +80,39 @@ std::vector<KeyStep> parseKeyScript(const std::string& script) {
         KeyStep step;
         step.name = item;
         if (item.size() >= 4 && sameIgnoringCase(item.substr(0, 4), "wait")) {
-            std::string n = trim(item.substr(4));
             int frames = 0;
-            auto [end, ec] = std::from_chars(n.data(), n.data() + n.size(), frames);
-            if (n.empty() || ec != std::errc() || end != n.data() + n.size() || frames < 1 || frames > kMaxWait)
+            if (!parseInt(trim(item.substr(4)), 1, kMaxWait, frames))
                 core::fail(where + " " + quoted(item) + ": a wait is 'wait N' with N a whole number of frames, 1 to " +
                            std::to_string(kMaxWait));
             step.wait = frames;
+        } else if (item.size() >= 4 && sameIgnoringCase(item.substr(0, 4), "drag")) {
+            std::vector<std::string> words;
+            std::string rest = item.substr(4);
+            for (size_t b = 0; b < rest.size();) {
+                while (b < rest.size() && rest[b] == ' ') ++b;
+                size_t e = rest.find(' ', b);
+                if (b < rest.size()) words.push_back(rest.substr(b, e == std::string::npos ? std::string::npos : e - b));
+                b = e == std::string::npos ? rest.size() : e;
+            }
+            int v[4] = {0, 0, 0, 0};
+            bool ok = words.size() == 4;
+            for (size_t i = 0; ok && i < 4; ++i) ok = parseInt(words[i], 0, kMaxWait, v[i]);
+            if (!ok)
+                core::fail(where + " " + quoted(item) + ": a drag is 'drag X0 Y0 X1 Y1' in whole window pixels, 0 to " +
+                           std::to_string(kMaxWait));
+            step.drag = true;
+            step.from[0] = v[0];
+            step.from[1] = v[1];
+            step.to[0] = v[2];
+            step.to[1] = v[3];
+        } else if (sameIgnoringCase(item, "sync")) {
+            step.sync = true;
         } else {
             for (const KeyName& k : kKeys)
                 if (sameIgnoringCase(item, k.name)) step.key = k.key;
             if (step.key == 0)
                 core::fail(where + " " + quoted(item) + ": not a key the viewer handles (" + keyScriptNames() +
-                           ", or wait N)");
+                           ", or wait N, drag X0 Y0 X1 Y1, sync)");
         }
         steps.push_back(step);
         if (comma == std::string::npos) break;

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "core/image.h"
 #include "core/scene.h"
 #include "gl/viewer_keys.h"
@@ -23,13 +25,21 @@ struct ViewerOptions {
     // Draws white text into an RGB image, top-left corner at (x, y): the HUD's font (raster does
     // not link the comparator, whose maps own it). Required when hud is true.
     std::function<void(core::Image& image, int x, int y, const std::string& text)> drawText;
+    // The live reference (key C): renders the colour of `scene` (its camera, specular model and
+    // size) in `mode` as linear RGBA, row 0 at the top; called on a background thread (raster does
+    // not link the ray caster). Without it key C says so in the HUD.
+    std::function<std::vector<glm::vec4>(const core::Scene& scene, core::ShadingMode mode)> renderReference;
+    // The difference view's colour map, t in [0, 1] to display-encoded RGB (the comparator's magma).
+    std::function<glm::vec3(float t)> colorMap;
 };
 
 // Opens a window of the scene's image size and runs until Esc/Q, the close button, options.frames
 // or the end of options.keys (when frames is 0). Throws core::Error (exit 3) when no window can be
-// opened (no display). Mouse: left drag orbits the target, wheel zooms. Keys: 1 flat, 2 Gouraud,
-// 3 Phong, B Phong/Blinn-Phong specular, A cycles the AOV shown, H lists the keys in the HUD,
-// S saves a numbered screenshot (PNG), Esc/Q quit.
+// opened (no display). Mouse: left drag orbits the target (or moves the split divider), wheel
+// zooms. Keys: 1 flat, 2 Gouraud, 3 Phong, B Phong/Blinn-Phong specular, A cycles the AOV shown,
+// C cycles the comparison with the live reference (off, split, flicker, difference), E switches
+// the reference between exact and the raster's mode, H lists the keys in the HUD, S saves a
+// numbered screenshot (PNG), Esc/Q quit.
 void runViewer(const core::Scene& scene, const ViewerOptions& options);
 
 // The name of key S's n-th screenshot (n from 1): shot-0001.png, ..., shot-9999.png, shot-10000.png.
