@@ -27,6 +27,7 @@ struct ViewArgs {
     std::string shotDir = ".";
     bool noHud = false;
     bool verbose = false;
+    bool stats = false;
 };
 
 int runView(const ViewArgs& a) {
@@ -37,6 +38,7 @@ int runView(const ViewArgs& a) {
     if (a.frames < 0) core::fail("--frames " + std::to_string(a.frames) + ": must be >= 0");
     options.frames = a.frames;
     options.verbose = a.verbose;
+    options.stats = a.stats;
     // The script before anything else that needs the display: a bad one is exit 2 everywhere.
     if (a.keysGiven) options.keys = gl::parseKeyScript(a.keys);
     options.hud = !a.noHud;
@@ -93,6 +95,7 @@ Command addViewCommand(CLI::App& root) {
     app.add_option("--shot-dir", args->shotDir, "Folder for key S's screenshots shot-0001.png, ... (default .)");
     app.add_flag("--no-hud", args->noHud, "Leave the HUD (mode, AOV, triangles, frame time) out of the window");
     app.add_flag("--verbose", args->verbose, "Print the GL renderer and version on stderr");
+    app.add_flag("--stats", args->stats, "Print the median frame times, with and without a reference render, at the end");
     cmd.run = [args]() { return runView(*args); };
     return cmd;
 }

@@ -29,6 +29,7 @@ add_library(raster STATIC
   src/hud.cpp
   src/reference_worker.cpp
   src/compare_view.cpp
+  src/wireframe.cpp
   ${shader_cpp}
 )
 target_include_directories(raster PUBLIC include PRIVATE src)

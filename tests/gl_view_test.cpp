@@ -3,6 +3,8 @@
 // comparator's font on the CPU) and bad scripts (exit 2, one line, naming the item).
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cmp/maps.h"
 #include "core/image.h"
@@ -209,6 +211,73 @@ TEST(GlView, DifferenceViewIsZeroWhereTheModesAgree) {
     EXPECT_GE(worstGouraud, distance(cmp::magma(0.3f), zero)) << "the lost highlight does not show";
     EXPECT_LE(distance(pixel(twin, kW - 4, kH - 1), zero), 3.0f / 255.0f);
     EXPECT_LE(distance(pixel(twin, kW - 4, 0), cmp::magma(1.0f)), 3.0f / 255.0f);
+}
+
+// The distance from point p to the segment a-b (pixels).
+float segmentDistance(glm::vec2 p, glm::vec2 a, glm::vec2 b) {
+    glm::vec2 ab = b - a;
+    float t = glm::clamp(glm::dot(p - a, ab) / std::max(glm::dot(ab, ab), 1e-12f), 0.0f, 1.0f);
+    return glm::length(p - (a + t * ab));
+}
+
+// W: the pixels the wireframe changes all lie on the triangles' edges (projected here from the
+// loaded mesh with the scene's camera, independently of the GL path), and every edge, the quad's
+// inner diagonal included, is drawn along its whole length.
+TEST(GlView, WireframePixelsLieOnTriangleEdges) {
+    gltest::TempDir dir("gl_view_wire");
+    auto scene = dir / "quad.json";
+    std::ofstream(scene) << R"({
+  "image": { "width": 240, "height": 160, "background": [0.1, 0.1, 0.2] },
+  "camera": { "eye": [0.3, 0.2, 3], "target": [0, 0, 0], "fovy": 40 },
+  "materials": { "m": { "diffuse": [0.5, 0.5, 0.5], "specular": [0, 0, 0], "shininess": 8 } },
+  "lights": [ { "type": "ambient", "color": [0.3, 0.3, 0.3] } ],
+  "objects": [ { "shape": "quad", "material": "m" } ]
+})";
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys 'S,W,S' --no-hud --shot-dir " +
+                                     q(dir.path),
+                                 &out),
+              0)
+        << out;
+    core::Image plain = core::readImage(dir / "shot-0001.png"), wire = core::readImage(dir / "shot-0002.png");
+    ASSERT_EQ(wire.width, kW);
+    core::Scene sc = core::loadScene(scene);
+    glm::mat4 clipFromWorld = sc.camera.clipFromView(float(kW) / float(kH)) * sc.camera.viewFromWorld();
+    std::vector<std::pair<glm::vec2, glm::vec2>> edges;
+    const core::Mesh& mesh = sc.objects.at(0).mesh;
+    auto project = [&](glm::vec3 p) {
+        glm::vec4 c = clipFromWorld * glm::vec4(p, 1.0f);
+        glm::vec2 ndc = glm::vec2(c) / c.w;
+        return glm::vec2((ndc.x + 1) * 0.5f * kW, (1 - ndc.y) * 0.5f * kH); // pixel units, top-left origin
+    };
+    for (const glm::uvec3& t : mesh.triangles)
+        for (int e = 0; e < 3; ++e) edges.push_back({project(mesh.positions[t[e]]), project(mesh.positions[t[(e + 1) % 3]])});
+    ASSERT_EQ(edges.size(), 6u); // two triangles; the diagonal twice
+    std::vector<glm::vec2> changed;
+    int offEdge = 0;
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            if (pixel(plain, x, y) == pixel(wire, x, y)) continue;
+            glm::vec2 centre(x + 0.5f, y + 0.5f);
+            float nearest = 1e9f;
+            for (auto& [a, b] : edges) nearest = std::min(nearest, segmentDistance(centre, a, b));
+            offEdge += nearest > 1.5f;
+            changed.push_back(centre);
+        }
+    EXPECT_EQ(offEdge, 0) << "of " << changed.size() << " changed pixels";
+    int samples = 0, covered = 0;
+    for (auto& [a, b] : edges) {
+        int n = int(glm::length(b - a));
+        for (int i = 1; i < n; ++i) {
+            glm::vec2 p = a + (b - a) * (float(i) / float(n));
+            bool hit = false;
+            for (glm::vec2 c : changed) hit = hit || glm::length(c - p) <= 1.5f;
+            ++samples;
+            covered += hit;
+        }
+    }
+    EXPECT_GT(samples, 400);
+    EXPECT_GE(covered, samples * 95 / 100) << covered << " of " << samples << " edge points drawn";
 }
 
 // A bad script is refused before the display is needed (exit 2 without DISPLAY, one line naming

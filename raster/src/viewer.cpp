@@ -24,6 +24,7 @@
 #include "compare_view.h"
 #include "hud.h"
 #include "reference_worker.h"
+#include "wireframe.h"
 #include "shader_sources.h"
 
 namespace gl {
@@ -61,6 +62,7 @@ struct ViewState {
     double lastX = 0, lastY = 0;
     bool screenshotRequested = false;
     bool showKeys = false;
+    bool wireframe = false;
     bool quit = false;
     Compare compare = Compare::Off;
     bool referenceExact = true; // false: the reference renders the raster's mode (its ray twin)
@@ -102,6 +104,7 @@ void applyKey(ViewState& s, int key) {
     case GLFW_KEY_H: s.showKeys = !s.showKeys; break;
     case GLFW_KEY_C: s.compare = Compare((int(s.compare) + 1) % 4); break;
     case GLFW_KEY_E: s.referenceExact = !s.referenceExact; break;
+    case GLFW_KEY_W: s.wireframe = !s.wireframe; break;
     case GLFW_KEY_ESCAPE:
     case GLFW_KEY_Q: s.quit = true; break;
     default: break;
@@ -270,6 +273,7 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
         lines.push_back("drag: orbit  wheel: zoom");
         lines.push_back("1 flat  2 gouraud  3 phong");
         lines.push_back("b phong/blinn-phong  a next aov");
+        lines.push_back("w wireframe");
         lines.push_back("c compare  e exact/twin reference");
         lines.push_back("s screenshot  h keys  q/esc quit");
     }
@@ -341,6 +345,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     std::optional<detail::Hud> hud;
     if (options.hud) hud.emplace(options.drawText);
     // The live reference: started by the first key C (its thread and textures cost nothing before).
+    std::optional<detail::Wireframe> wireframe; // made by the first key W
     std::optional<detail::ReferenceWorker> worker;
     std::optional<detail::ComparePass> comparePass;
     detail::ReferenceView requested;
@@ -355,6 +360,8 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     size_t step = 0; // the next script step
     int waitLeft = 0; // frames of the current `wait` still to draw
     double titleTime = 0, frameMs = 0;
+    bool referenceBusy = false; // the reference thread was rendering during this frame
+    std::vector<double> quietMs, busyMs; // frame times for --stats, the first two frames left out
     auto last = std::chrono::steady_clock::now();
     while (!glfwWindowShouldClose(window) && !state.quit) {
         int w = 0, h = 0;
@@ -401,6 +408,11 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         glBindVertexArray(emptyVao);
         glDrawArrays(GL_TRIANGLES, 0, 3);
         glBindVertexArray(0);
+        if (state.wireframe) {
+            if (!wireframe) wireframe.emplace(scene);
+            wireframe->draw(state.camera, renderer.layerTexture(Layer::NormalDepth), renderer.width(),
+                            renderer.height());
+        }
 
         std::vector<std::string> compareLines;
         if (state.compare != Compare::Off && !options.renderReference) {
@@ -439,6 +451,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
                 metricsLine = differenceLine(shownImage, renderer.layerTexture(Layer::Color));
                 metricsShading = state.shading;
             }
+            referenceBusy = worker->busy();
             int cw = renderer.width(), ch = renderer.height();
             if (comparePass->hasImage()) {
                 if (state.compare == Compare::Split) {
@@ -497,6 +510,8 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         double ms = std::chrono::duration<double, std::milli>(now - last).count();
         last = now;
         frameMs = frame == 1 ? ms : 0.9 * frameMs + 0.1 * ms; // smoothed for a readable title
+        if (frame > 2) (referenceBusy ? busyMs : quietMs).push_back(ms);
+        referenceBusy = false;
         titleTime += ms;
         if (titleTime > 250 || frame == 1) {
             titleTime = 0;
@@ -506,6 +521,18 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             glfwSetWindowTitle(window, title);
         }
         if (lastFrame) break;
+    }
+    if (options.stats) {
+        auto median = [](std::vector<double> v) {
+            if (v.empty()) return std::nan("");
+            std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+            return v[v.size() / 2];
+        };
+        std::fprintf(stderr,
+                     "shadediff: view: %d frames, %dx%d: median frame %.2f ms with no reference rendering (%zu "
+                     "frames), %.2f ms while the reference renders (%zu frames)\n",
+                     frame, renderer.width(), renderer.height(), median(quietMs), quietMs.size(), median(busyMs),
+                     busyMs.size());
     }
     glDeleteVertexArrays(1, &emptyVao);
     glDeleteProgram(display);

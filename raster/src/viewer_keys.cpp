@@ -19,7 +19,8 @@ struct KeyName {
 // Every key the viewer acts on (viewer.cpp's applyKey); a script naming another is refused.
 constexpr KeyName kKeys[] = {
     {"1", GLFW_KEY_1}, {"2", GLFW_KEY_2}, {"3", GLFW_KEY_3}, {"A", GLFW_KEY_A},      {"B", GLFW_KEY_B},
-    {"H", GLFW_KEY_H}, {"S", GLFW_KEY_S}, {"C", GLFW_KEY_C}, {"E", GLFW_KEY_E},      {"Q", GLFW_KEY_Q},
+    {"H", GLFW_KEY_H}, {"S", GLFW_KEY_S}, {"C", GLFW_KEY_C}, {"E", GLFW_KEY_E},      {"W", GLFW_KEY_W},
+    {"Q", GLFW_KEY_Q},
     {"Esc", GLFW_KEY_ESCAPE},
 };
 constexpr int kMaxWait = 100000;

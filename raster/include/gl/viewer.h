@@ -22,6 +22,7 @@ struct ViewerOptions {
     std::vector<KeyStep> keys;       // run one step a frame from the first frame (gl/viewer_keys.h)
     bool hud = true;                 // draw the HUD (also into screenshots)
     bool verbose = false;            // print GL_RENDERER and GL_VERSION on stderr
+    bool stats = false;              // print the median frame times (with and without a reference render) at the end
     // Draws white text into an RGB image, top-left corner at (x, y): the HUD's font (raster does
     // not link the comparator, whose maps own it). Required when hud is true.
     std::function<void(core::Image& image, int x, int y, const std::string& text)> drawText;

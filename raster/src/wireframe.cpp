@@ -1,0 +1,113 @@
+// The wireframe overlay: the edges in one vertex buffer of line segments (world space), drawn
+// with the frame's camera; a fragment farther than the visible surface at its pixel is dropped.
+#include "wireframe.h"
+
+#include <algorithm>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "core/error.h"
+
+namespace gl::detail {
+namespace {
+
+constexpr const char* kVertex = R"(#version 330 core
+layout(location = 0) in vec3 aPosition; // world space
+uniform mat4 uClipFromWorld;
+uniform mat4 uViewFromWorld;
+out float vDepth; // view-space distance along the view axis, as the depth layer stores it
+void main() {
+    vDepth = -(uViewFromWorld * vec4(aPosition, 1.0)).z;
+    gl_Position = uClipFromWorld * vec4(aPosition, 1.0);
+}
+)";
+// An edge on the visible surface lies at its depth; 1% (plus a little) lets it through where the
+// line and the surface are rasterized a hair apart, and still hides edges behind the surface.
+constexpr const char* kFragment = R"(#version 330 core
+uniform sampler2D uNormalDepth;
+in float vDepth;
+out vec4 oColor;
+void main() {
+    float surface = texelFetch(uNormalDepth, ivec2(gl_FragCoord.xy), 0).w;
+    if (surface > 0.0 && vDepth > surface * 1.01 + 1e-4) discard;
+    oColor = vec4(1.0, 0.85, 0.0, 1.0);
+}
+)";
+
+GLuint compile(GLenum stage, const char* src) {
+    GLuint sh = glCreateShader(stage);
+    glShaderSource(sh, 1, &src, nullptr);
+    glCompileShader(sh);
+    GLint ok = 0;
+    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[2048] = {};
+        glGetShaderInfoLog(sh, sizeof log, nullptr, log);
+        core::failEnvironment(std::string("the GL driver rejected the viewer's wireframe shader: ") + log);
+    }
+    return sh;
+}
+
+} // namespace
+
+Wireframe::Wireframe(const core::Scene& scene) {
+    GLuint vs = compile(GL_VERTEX_SHADER, kVertex), fs = compile(GL_FRAGMENT_SHADER, kFragment);
+    program_ = glCreateProgram();
+    glAttachShader(program_, vs);
+    glAttachShader(program_, fs);
+    glLinkProgram(program_);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    GLint ok = 0;
+    glGetProgramiv(program_, GL_LINK_STATUS, &ok);
+    if (!ok) core::failEnvironment("the GL driver could not link the viewer's wireframe program");
+    clipLoc_ = glGetUniformLocation(program_, "uClipFromWorld");
+    viewLoc_ = glGetUniformLocation(program_, "uViewFromWorld");
+    glUseProgram(program_);
+    glUniform1i(glGetUniformLocation(program_, "uNormalDepth"), 0);
+
+    std::vector<glm::vec3> lines;
+    for (const core::Object& o : scene.objects) {
+        std::set<std::pair<uint32_t, uint32_t>> seen; // an edge shared by two triangles is drawn once
+        for (const glm::uvec3& t : o.mesh.triangles)
+            for (int e = 0; e < 3; ++e) {
+                uint32_t a = t[e], b = t[(e + 1) % 3];
+                if (!seen.insert({std::min(a, b), std::max(a, b)}).second) continue;
+                lines.push_back(o.mesh.positions[a]);
+                lines.push_back(o.mesh.positions[b]);
+            }
+    }
+    vertices_ = GLsizei(lines.size());
+    glGenVertexArrays(1, &vao_);
+    glGenBuffers(1, &vbo_);
+    glBindVertexArray(vao_);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(lines.size() * sizeof(glm::vec3)), lines.data(), GL_STATIC_DRAW);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+    glBindVertexArray(0);
+}
+
+Wireframe::~Wireframe() {
+    glDeleteBuffers(1, &vbo_);
+    glDeleteVertexArrays(1, &vao_);
+    glDeleteProgram(program_);
+}
+
+void Wireframe::draw(const core::Camera& camera, GLuint normalDepth, int width, int height) {
+    glm::mat4 viewFromWorld = camera.viewFromWorld();
+    glm::mat4 clipFromWorld = camera.clipFromView(float(width) / float(height)) * viewFromWorld; // as the renderer
+    glViewport(0, 0, width, height);
+    glDisable(GL_DEPTH_TEST);
+    glUseProgram(program_);
+    glUniformMatrix4fv(clipLoc_, 1, GL_FALSE, &clipFromWorld[0][0]);
+    glUniformMatrix4fv(viewLoc_, 1, GL_FALSE, &viewFromWorld[0][0]);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, normalDepth);
+    glBindVertexArray(vao_);
+    glDrawArrays(GL_LINES, 0, vertices_);
+    glBindVertexArray(0);
+}
+
+} // namespace gl::detail
