@@ -19,17 +19,30 @@ constexpr int kW = 240, kH = 160;
 // The HUD box's layout (raster/src/hud.h): 3 pixels of padding, 9 pixels a line, 6 a character.
 constexpr int kPad = 3, kLine = 9, kAdvance = 6;
 
-std::filesystem::path writeScene(const gltest::TempDir& dir) {
-    auto file = dir / "scene.json";
+// A lit sphere; `shininess` and the point light's x are parameters for the key tests.
+std::filesystem::path writeScene(const gltest::TempDir& dir, const std::string& name = "scene.json",
+                                 const std::string& shininess = "32", const std::string& lightX = "2") {
+    auto file = dir / name;
     std::ofstream(file) << R"({
   "image": { "width": 240, "height": 160, "background": [0.1, 0.1, 0.2] },
   "camera": { "eye": [0, 0, 4], "target": [0, 0, 0], "fovy": 40 },
-  "materials": { "m": { "diffuse": [0.8, 0.3, 0.3], "specular": [1, 1, 1], "shininess": 32 } },
+  "materials": { "m": { "diffuse": [0.8, 0.3, 0.3], "specular": [1, 1, 1], "shininess": )"
+                        << shininess << R"( } },
   "lights": [ { "type": "ambient", "color": [0.1, 0.1, 0.1] },
-              { "type": "point", "position": [2, 2, 3], "color": [1, 1, 1] } ],
+              { "type": "point", "position": [)"
+                        << lightX << R"(, 2, 3], "color": [1, 1, 1] } ],
   "objects": [ { "shape": "sphere", "radius": 1, "material": "m" } ]
 })";
     return file;
+}
+
+// The largest difference of two images' values (same size asserted by the caller).
+float worstDifference(const core::Image& a, const core::Image& b, int x0 = 0, int x1 = 1 << 30) {
+    float worst = 0;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = std::max(x0, 0); x < std::min(x1, a.width); ++x)
+            for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(a.at(x, y, c) - b.at(x, y, c)));
+    return worst;
 }
 
 std::string q(const std::filesystem::path& p) {
@@ -87,9 +100,11 @@ TEST(GlView, KeyScriptSavesNumberedScreenshotsWithTheHud) {
     EXPECT_EQ(hudLineMismatches(first, 1, trisLine), 0);
     ASSERT_EQ(gltest::runCommand(q(kExe) + " info " + q(scene), &out), 0) << out;
     EXPECT_NE(out.find("triangles: " + std::to_string(tris)), std::string::npos) << out;
+    // The third: the shininess scale and the selected light (the scene's second, the point light).
+    EXPECT_EQ(hudLineMismatches(first, 2, "shininess x1  light 2 (2.00 2.00 3.00)"), 0);
     // H (pressed before the second shot) adds the key list under the frame-time line.
-    EXPECT_EQ(hudLineMismatches(second, 3, "drag: orbit  wheel: zoom"), 0);
-    EXPECT_NE(hudLineMismatches(first, 3, "drag: orbit  wheel: zoom"), 0);
+    EXPECT_EQ(hudLineMismatches(second, 4, "drag: orbit  wheel: zoom"), 0);
+    EXPECT_NE(hudLineMismatches(first, 4, "drag: orbit  wheel: zoom"), 0);
     // Below the HUD the image is the render: the ambient layer is darker than the colour at the
     // sphere's lit centre.
     EXPECT_GT(first.at(kW / 2, kH / 2, 0), second.at(kW / 2, kH / 2, 0) + 0.1f);
@@ -122,8 +137,8 @@ TEST(GlView, NoHudScreenshotIsTheRasterImage) {
     for (size_t i = 0; i < shot.pixels.size(); ++i) worst = std::max(worst, std::abs(shot.pixels[i] - ras.pixels[i]));
     EXPECT_LE(worst, 1.0f / 255.0f + 1e-6f);
     EXPECT_EQ(shot.pixels, last.pixels); // S and --screenshot save the same frame
-    // The HUD's three lines end at row 3 + 3 * 9 - 2 + 3 = 31; below it the images agree exactly.
-    int boxBottom = kPad + 3 * kLine - 2 + kPad, differ = 0, inBox = 0;
+    // The HUD's four lines end at row 3 + 4 * 9 - 2 + 3 = 40; below it the images agree exactly.
+    int boxBottom = kPad + 4 * kLine - 2 + kPad, differ = 0, inBox = 0;
     for (int y = 0; y < kH; ++y)
         for (int x = 0; x < kW; ++x)
             for (int c = 0; c < 3; ++c) {
@@ -278,6 +293,54 @@ TEST(GlView, WireframePixelsLieOnTriangleEdges) {
     }
     EXPECT_GT(samples, 400);
     EXPECT_GE(covered, samples * 95 / 100) << covered << " of " << samples << " edge points drawn";
+}
+
+// ] doubles the shininess: the raster side is `raster` of the scene written with shininess 64, and
+// the reference follows the change (the split's right half is `ray` of that scene); [ [ quarters it.
+TEST(GlView, BracketsScaleTheShininessOfRasterAndReference) {
+    gltest::TempDir dir("gl_view_shine");
+    auto scene = writeScene(dir), sharp = writeScene(dir, "sharp.json", "64"), broad = writeScene(dir, "broad.json", "8");
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) +
+                                     " --keys '],C,sync,S,C,C,C,[,[,[,S' --no-hud --shot-dir " + q(dir.path),
+                                 &out),
+              0)
+        << out;
+    for (auto [file, args] : {std::pair{"r64.png", sharp}, std::pair{"r8.png", broad}})
+        ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(args) + " -o " + q(dir / file), &out), 0)
+            << out;
+    ASSERT_EQ(gltest::runCommand(q(kExe) + " ray " + q(sharp) + " -o " + q(dir / "ray64.png"), &out), 0) << out;
+    core::Image split = core::readImage(dir / "shot-0001.png"), quarter = core::readImage(dir / "shot-0002.png");
+    core::Image r64 = core::readImage(dir / "r64.png"), r8 = core::readImage(dir / "r8.png");
+    core::Image ray64 = core::readImage(dir / "ray64.png");
+    const float level = 1.0f / 255.0f + 1e-6f;
+    EXPECT_LE(worstDifference(split, r64, 0, kW / 2), level);
+    EXPECT_LE(worstDifference(split, ray64, kW / 2 + 1), level);
+    EXPECT_LE(worstDifference(quarter, r8), level);
+    EXPECT_GT(worstDifference(r64, r8), 0.05f); // the scale shows: the check can fail
+}
+
+// Right-drag moves the selected light (the point light, the first movable one) parallel to the
+// image plane: 30 pixels right at its view depth 1 (eye z 4, light z 3) are
+// 30 * 2 * 1 * tan(20 deg) / 160 = 0.13649 world units along +x.
+TEST(GlView, RightDragMovesTheLight) {
+    gltest::TempDir dir("gl_view_light");
+    auto scene = writeScene(dir);
+    auto moved = writeScene(dir, "moved.json", "32", "2.136486");
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) +
+                                     " --keys 'Tab,rdrag 100 50 130 50,S' --no-hud --shot-dir " + q(dir.path),
+                                 &out),
+              0)
+        << out;
+    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(moved) + " -o " + q(dir / "m.png"), &out), 0)
+        << out;
+    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "o.png"), &out), 0)
+        << out;
+    core::Image shot = core::readImage(dir / "shot-0001.png"), expected = core::readImage(dir / "m.png"),
+                original = core::readImage(dir / "o.png");
+    EXPECT_LE(worstDifference(shot, expected), 1.0f / 255.0f + 1e-6f);
+    EXPECT_GT(worstDifference(shot, original), 0.01f);
 }
 
 // A bad script is refused before the display is needed (exit 2 without DISPLAY, one line naming

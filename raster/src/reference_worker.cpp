@@ -14,7 +14,7 @@ bool sameView(const ReferenceView& a, const ReferenceView& b) {
     const core::Camera &p = a.camera, &q = b.camera;
     return p.eye == q.eye && p.target == q.target && p.up == q.up && p.fovy == q.fovy && p.near == q.near &&
            p.far == q.far && a.specularModel == b.specularModel && a.mode == b.mode && a.width == b.width &&
-           a.height == b.height;
+           a.height == b.height && a.sceneVersion == b.sceneVersion;
 }
 
 ReferenceWorker::ReferenceWorker(const core::Scene& scene, ReferenceRenderer render)
@@ -43,6 +43,11 @@ uint64_t ReferenceWorker::request(const ReferenceView& view) {
     return generation;
 }
 
+void ReferenceWorker::setScene(const core::Scene& scene) {
+    std::lock_guard lock(mutex_);
+    scene_ = scene;
+}
+
 bool ReferenceWorker::take(ReferenceImage& out) {
     std::lock_guard lock(mutex_);
     if (!haveResult_) return false;
@@ -59,12 +64,14 @@ bool ReferenceWorker::busy() {
 void ReferenceWorker::run() {
     for (;;) {
         ReferenceView view;
+        core::Scene base; // copied under the lock: setScene may replace scene_ meanwhile
         uint64_t generation;
         {
             std::unique_lock lock(mutex_);
             wake_.wait(lock, [&] { return stop_ || wantedGeneration_ != startedGeneration_; });
             if (stop_) return;
             view = wanted_;
+            base = scene_;
             generation = startedGeneration_ = wantedGeneration_;
             working_ = true;
         }
@@ -73,7 +80,7 @@ void ReferenceWorker::run() {
             image.generation = generation;
             image.full = full;
             int factor = full ? 1 : kCoarseFactor;
-            core::Scene s = scene_; // the camera, specular model and size of this view
+            core::Scene s = base; // the camera, specular model and size of this view
             s.camera = view.camera;
             s.specularModel = view.specularModel;
             s.width = image.width = std::max(view.width / factor, 1);

@@ -25,6 +25,7 @@ struct ReferenceView {
     core::SpecularModel specularModel = core::SpecularModel::Phong;
     core::ShadingMode mode = core::ShadingMode::Exact;
     int width = 0, height = 0; // full resolution
+    int sceneVersion = 0;      // the viewer's count of changes to materials and lights
 };
 bool sameView(const ReferenceView& a, const ReferenceView& b);
 
@@ -48,6 +49,8 @@ class ReferenceWorker {
     ReferenceWorker& operator=(const ReferenceWorker&) = delete;
     // Asks for `view` (the newest request replaces one not started); returns its generation.
     uint64_t request(const ReferenceView& view);
+    // The scene later requests render (materials or lights changed); the image in progress keeps its own.
+    void setScene(const core::Scene& scene);
     // Moves the newest finished image into `out` when there is one not taken yet.
     bool take(ReferenceImage& out);
     // True while an image is being rendered or a request waits.

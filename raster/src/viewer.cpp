@@ -64,6 +64,12 @@ struct ViewState {
     bool showKeys = false;
     bool wireframe = false;
     bool quit = false;
+    float shininessScale = 1;   // every material's shininess times this ([ halves, ] doubles)
+    int light = -1;             // the light right-drag moves (Tab: the next point or spot light)
+    bool draggingLight = false;
+    std::vector<glm::vec3> lightPositions; // world space, one per scene light (only point/spot used)
+    std::vector<core::LightType> lightTypes;
+    int version = 0;            // counts the changes to shininess and lights
     Compare compare = Compare::Off;
     bool referenceExact = true; // false: the reference renders the raster's mode (its ray twin)
     double divider = 0.5;       // the split's divider as a fraction of the window's width
@@ -89,6 +95,17 @@ void orbit(core::Camera& cam, float yaw, float pitch) {
 
 ViewState& stateOf(GLFWwindow* w) { return *static_cast<ViewState*>(glfwGetWindowUserPointer(w)); }
 
+// The light after `from` (cyclically) that right-drag can move, -1 when there is none.
+int nextMovableLight(const ViewState& s, int from) {
+    int n = int(s.lightTypes.size());
+    for (int k = 1; k <= n; ++k) {
+        int i = ((from < 0 ? -1 : from) + k + n) % n;
+        if (s.lightTypes[size_t(i)] == core::LightType::Point || s.lightTypes[size_t(i)] == core::LightType::Spot)
+            return i;
+    }
+    return -1;
+}
+
 // One key press, from the keyboard or the script (viewer_keys.cpp lists the keys a script may name).
 void applyKey(ViewState& s, int key) {
     switch (key) {
@@ -105,6 +122,14 @@ void applyKey(ViewState& s, int key) {
     case GLFW_KEY_C: s.compare = Compare((int(s.compare) + 1) % 4); break;
     case GLFW_KEY_E: s.referenceExact = !s.referenceExact; break;
     case GLFW_KEY_W: s.wireframe = !s.wireframe; break;
+    case GLFW_KEY_RIGHT_BRACKET:
+    case GLFW_KEY_LEFT_BRACKET: {
+        float next = std::clamp(s.shininessScale * (key == GLFW_KEY_RIGHT_BRACKET ? 2.0f : 0.5f), 1.0f / 64, 64.0f);
+        s.version += next != s.shininessScale;
+        s.shininessScale = next;
+        break;
+    }
+    case GLFW_KEY_TAB: s.light = nextMovableLight(s, s.light); break;
     case GLFW_KEY_ESCAPE:
     case GLFW_KEY_Q: s.quit = true; break;
     default: break;
@@ -127,10 +152,33 @@ void pressLeft(ViewState& s, double x, double y, int width) {
 
 void releaseLeft(ViewState& s) { s.dragging = s.draggingDivider = false; }
 
+// The right button drags the selected light (when there is one) parallel to the image plane.
+void pressRight(ViewState& s, double x, double y) {
+    s.draggingLight = s.light >= 0;
+    s.lastX = x;
+    s.lastY = y;
+}
+
+// Moves the selected light by a cursor step of (dx, dy) pixels: at the light's view depth one
+// pixel is as wide as one pixel of the image plane scaled to that depth, so the light follows the
+// cursor.
+void dragLight(ViewState& s, double dx, double dy, int height) {
+    const core::Camera& c = s.camera;
+    glm::vec3& p = s.lightPositions[size_t(s.light)];
+    glm::vec3 forward = c.forward();
+    glm::vec3 right = glm::normalize(glm::cross(forward, c.up)), up = glm::cross(right, forward);
+    float depth = std::max(glm::dot(p - c.eye, forward), c.near);
+    float perPixel = 2.0f * depth * std::tan(glm::radians(c.fovy) * 0.5f) / float(std::max(height, 1));
+    p += right * float(dx) * perPixel - up * float(dy) * perPixel;
+    ++s.version;
+}
+
 void moveCursor(ViewState& s, double x, double y, int width, int height) {
     width = std::max(width, 1);
     height = std::max(height, 1);
-    if (s.draggingDivider) {
+    if (s.draggingLight) {
+        dragLight(s, x - s.lastX, y - s.lastY, height);
+    } else if (s.draggingDivider) {
         s.divider = std::clamp(x / width, 0.0, 1.0);
     } else if (s.dragging) {
         // A drag across the whole window turns the view by a half turn.
@@ -144,13 +192,17 @@ void moveCursor(ViewState& s, double x, double y, int width, int height) {
 
 void onMouseButton(GLFWwindow* w, int button, int action, int) {
     ViewState& s = stateOf(w);
-    if (button != GLFW_MOUSE_BUTTON_LEFT) return;
     double x = 0, y = 0;
     glfwGetCursorPos(w, &x, &y);
     int width = 1, height = 1;
     glfwGetWindowSize(w, &width, &height);
-    if (action == GLFW_PRESS) pressLeft(s, x, y, width);
-    else releaseLeft(s);
+    if (button == GLFW_MOUSE_BUTTON_RIGHT) {
+        if (action == GLFW_PRESS) pressRight(s, x, y);
+        else s.draggingLight = false;
+    } else if (button == GLFW_MOUSE_BUTTON_LEFT) {
+        if (action == GLFW_PRESS) pressLeft(s, x, y, width);
+        else releaseLeft(s);
+    }
 }
 
 void onCursor(GLFWwindow* w, double x, double y) {
@@ -252,10 +304,18 @@ std::string differenceLine(const detail::ReferenceImage& ref, GLuint rasterColor
     return line;
 }
 
+// The scene with the keys' changes: shininess scaled, point and spot lights moved.
+core::Scene liveScene(const core::Scene& scene, const ViewState& s) {
+    core::Scene live = scene;
+    for (core::Material& m : live.materials) m.shininess *= s.shininessScale;
+    for (size_t i = 0; i < live.lights.size(); ++i) live.lights[i].position = s.lightPositions[i];
+    return live;
+}
+
 const char* specularName(core::SpecularModel m) { return m == core::SpecularModel::Phong ? "phong" : "blinn-phong"; }
 
 // The HUD's text: the state on the first line, the tessellation (triangles of each object) on the
-// second, the frame time on the third; then the comparison's lines (`compare`); H adds the key list.
+// second, the shininess scale and selected light on the third, the frame time on the fourth; then the comparison's lines (`compare`); H adds the key list.
 std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, double frameMs,
                                   const std::vector<std::string>& compare) {
     std::vector<std::string> lines;
@@ -265,6 +325,15 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
     for (size_t i = 0; i < scene.objects.size(); ++i)
         tris += (i ? ", " : " ") + scene.objects[i].shape + " " + std::to_string(scene.objects[i].mesh.triangleCount());
     lines.push_back(tris);
+    char light[96] = "";
+    if (s.light >= 0) {
+        glm::vec3 p = s.lightPositions[size_t(s.light)];
+        std::snprintf(light, sizeof light, "  light %d (%.2f %.2f %.2f)", s.light + 1, double(p.x), double(p.y),
+                      double(p.z));
+    }
+    char shine[160];
+    std::snprintf(shine, sizeof shine, "shininess x%g%s", double(s.shininessScale), light);
+    lines.push_back(shine);
     char frame[64];
     std::snprintf(frame, sizeof frame, "frame %.1f ms   h: keys", frameMs);
     lines.push_back(frame);
@@ -273,7 +342,8 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
         lines.push_back("drag: orbit  wheel: zoom");
         lines.push_back("1 flat  2 gouraud  3 phong");
         lines.push_back("b phong/blinn-phong  a next aov");
-        lines.push_back("w wireframe");
+        lines.push_back("w wireframe  brackets: shininess");
+        lines.push_back("tab next light  right drag: move it");
         lines.push_back("c compare  e exact/twin reference");
         lines.push_back("s screenshot  h keys  q/esc quit");
     }
@@ -321,6 +391,11 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
 
     ViewState state;
     state.camera = scene.camera;
+    for (const core::Light& l : scene.lights) {
+        state.lightPositions.push_back(l.position);
+        state.lightTypes.push_back(l.type);
+    }
+    state.light = nextMovableLight(state, -1);
     state.shading = options.shading;
     state.specularModel = scene.specularModel;
     glfwSetWindowUserPointer(window, &state);
@@ -333,7 +408,11 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     glfwGetFramebufferSize(window, &fbWidth, &fbHeight);
     fbWidth = std::max(fbWidth, 1);
     fbHeight = std::max(fbHeight, 1);
-    SceneRenderer renderer(scene, fbWidth, fbHeight);
+    // The scene as the keys changed it (shininess, light positions); the renderer is made again
+    // when it changes (it uploads materials and lights once).
+    core::Scene live = scene;
+    int liveVersion = 0, rendererVersion = 0;
+    auto renderer = std::make_unique<SceneRenderer>(live, fbWidth, fbHeight);
     GLuint display = displayProgram();
     GLuint emptyVao = 0; // core profile: a draw needs a bound vertex array, even without attributes
     glGenVertexArrays(1, &emptyVao);
@@ -366,7 +445,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     while (!glfwWindowShouldClose(window) && !state.quit) {
         int w = 0, h = 0;
         glfwGetFramebufferSize(window, &w, &h);
-        if (w > 0 && h > 0 && (w != renderer.width() || h != renderer.height())) renderer.resize(w, h);
+        if (w > 0 && h > 0 && (w != renderer->width() || h != renderer->height())) renderer->resize(w, h);
         // One script step before each frame: a key acts on this frame (S saves it), a wait of N
         // frames draws this one and N - 1 more.
         if (waitLeft > 0) {
@@ -379,39 +458,53 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             if (!k.sync || converged) ++step;
             if (k.wait > 0) {
                 waitLeft = k.wait - 1;
+            } else if (k.drag && k.right) {
+                pressRight(state, k.from[0], k.from[1]);
+                moveCursor(state, k.to[0], k.to[1], renderer->width(), renderer->height());
+                state.draggingLight = false;
             } else if (k.drag) {
-                pressLeft(state, k.from[0], k.from[1], renderer.width());
-                moveCursor(state, k.to[0], k.to[1], renderer.width(), renderer.height());
+                pressLeft(state, k.from[0], k.from[1], renderer->width());
+                moveCursor(state, k.to[0], k.to[1], renderer->width(), renderer->height());
                 releaseLeft(state);
             } else if (k.key) {
                 applyKey(state, k.key);
             }
         }
         if (state.quit) break;
+        if (state.version != liveVersion) {
+            live = liveScene(scene, state);
+            liveVersion = state.version;
+        }
+        if (rendererVersion != liveVersion) {
+            int rw = renderer->width(), rh = renderer->height();
+            renderer.reset(); // frees its GL objects before the new one makes its own
+            renderer = std::make_unique<SceneRenderer>(live, rw, rh);
+            rendererVersion = liveVersion;
+        }
 
         FrameParams params;
         params.shading = state.shading;
         params.specularModel = state.specularModel;
         params.camera = state.camera;
-        renderer.draw(params);
+        renderer->draw(params);
 
         const AovView& aov = kAovs[state.aov];
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
-        glViewport(0, 0, renderer.width(), renderer.height());
+        glViewport(0, 0, renderer->width(), renderer->height());
         glDisable(GL_DEPTH_TEST);
         glUseProgram(display);
         glUniform1i(kindLoc, aov.kind);
         glActiveTexture(GL_TEXTURE0);
-        glBindTexture(GL_TEXTURE_2D, renderer.layerTexture(aov.kind == 3 ? Layer::Color : aov.layer));
+        glBindTexture(GL_TEXTURE_2D, renderer->layerTexture(aov.kind == 3 ? Layer::Color : aov.layer));
         glActiveTexture(GL_TEXTURE1);
-        glBindTexture(GL_TEXTURE_2D, renderer.layerTexture(Layer::Object));
+        glBindTexture(GL_TEXTURE_2D, renderer->layerTexture(Layer::Object));
         glBindVertexArray(emptyVao);
         glDrawArrays(GL_TRIANGLES, 0, 3);
         glBindVertexArray(0);
         if (state.wireframe) {
             if (!wireframe) wireframe.emplace(scene);
-            wireframe->draw(state.camera, renderer.layerTexture(Layer::NormalDepth), renderer.width(),
-                            renderer.height());
+            wireframe->draw(state.camera, renderer->layerTexture(Layer::NormalDepth), renderer->width(),
+                            renderer->height());
         }
 
         std::vector<std::string> compareLines;
@@ -419,13 +512,14 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             compareLines.push_back("compare: no reference renderer");
         } else if (state.compare != Compare::Off) {
             if (!worker) {
-                worker.emplace(scene, options.renderReference);
+                worker.emplace(live, options.renderReference);
                 comparePass.emplace(options.colorMap);
             }
             detail::ReferenceView view{state.camera, state.specularModel,
                                        state.referenceExact ? core::ShadingMode::Exact : state.shading,
-                                       renderer.width(), renderer.height()};
+                                       renderer->width(), renderer->height(), liveVersion};
             if (requestedGeneration == 0 || !detail::sameView(view, requested)) {
+                if (view.sceneVersion != requested.sceneVersion) worker->setScene(live);
                 requested = view;
                 requestedGeneration = worker->request(view);
                 referenceFailed = false;
@@ -448,11 +542,11 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             // The metrics of the full reference against this frame's raster: again when either changes.
             if (shownFull && shownGeneration == requestedGeneration &&
                 (metricsLine.empty() || metricsShading != state.shading)) {
-                metricsLine = differenceLine(shownImage, renderer.layerTexture(Layer::Color));
+                metricsLine = differenceLine(shownImage, renderer->layerTexture(Layer::Color));
                 metricsShading = state.shading;
             }
             referenceBusy = worker->busy();
-            int cw = renderer.width(), ch = renderer.height();
+            int cw = renderer->width(), ch = renderer->height();
             if (comparePass->hasImage()) {
                 if (state.compare == Compare::Split) {
                     int x = dividerColumn(state.divider, cw);
@@ -465,7 +559,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
                 } else if (state.compare == Compare::Flicker) {
                     if ((frame / kFlickerFrames) % 2 == 1) comparePass->drawReference(0, cw, cw, ch);
                 } else {
-                    comparePass->drawDifference(renderer.layerTexture(Layer::Color), cw, ch);
+                    comparePass->drawDifference(renderer->layerTexture(Layer::Color), cw, ch);
                     comparePass->drawColorBar(cw, ch);
                 }
             }
@@ -486,7 +580,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             }
             if (!metricsLine.empty()) compareLines.push_back(metricsLine);
         }
-        if (hud) hud->draw(hudLines(scene, state, frameMs, compareLines), renderer.width(), renderer.height());
+        if (hud) hud->draw(hudLines(scene, state, frameMs, compareLines), renderer->width(), renderer->height());
 
         ++frame;
         bool scriptDone = !options.keys.empty() && step >= options.keys.size() && waitLeft == 0;
@@ -495,7 +589,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             // --screenshot was checked before the window opened; key S's names are checked here
             // (the same rule). core::writeImage writes a temporary file and renames it into place.
             core::checkNotOverwritingInput(file, scene.inputs);
-            core::writeImage(grabBackBuffer(renderer.width(), renderer.height()), file);
+            core::writeImage(grabBackBuffer(renderer->width(), renderer->height()), file);
             std::fprintf(stderr, "shadediff: view: saved %s\n", file.string().c_str());
         };
         if (state.screenshotRequested) {
@@ -531,7 +625,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         std::fprintf(stderr,
                      "shadediff: view: %d frames, %dx%d: median frame %.2f ms with no reference rendering (%zu "
                      "frames), %.2f ms while the reference renders (%zu frames)\n",
-                     frame, renderer.width(), renderer.height(), median(quietMs), quietMs.size(), median(busyMs),
+                     frame, renderer->width(), renderer->height(), median(quietMs), quietMs.size(), median(busyMs),
                      busyMs.size());
     }
     glDeleteVertexArrays(1, &emptyVao);

@@ -20,7 +20,7 @@ struct KeyName {
 constexpr KeyName kKeys[] = {
     {"1", GLFW_KEY_1}, {"2", GLFW_KEY_2}, {"3", GLFW_KEY_3}, {"A", GLFW_KEY_A},      {"B", GLFW_KEY_B},
     {"H", GLFW_KEY_H}, {"S", GLFW_KEY_S}, {"C", GLFW_KEY_C}, {"E", GLFW_KEY_E},      {"W", GLFW_KEY_W},
-    {"Q", GLFW_KEY_Q},
+    {"[", GLFW_KEY_LEFT_BRACKET}, {"]", GLFW_KEY_RIGHT_BRACKET}, {"Tab", GLFW_KEY_TAB}, {"Q", GLFW_KEY_Q},
     {"Esc", GLFW_KEY_ESCAPE},
 };
 constexpr int kMaxWait = 100000;
@@ -86,9 +86,11 @@ std::vector<KeyStep> parseKeyScript(const std::string& script) {
                 core::fail(where + " " + quoted(item) + ": a wait is 'wait N' with N a whole number of frames, 1 to " +
                            std::to_string(kMaxWait));
             step.wait = frames;
-        } else if (item.size() >= 4 && sameIgnoringCase(item.substr(0, 4), "drag")) {
+        } else if ((item.size() >= 4 && sameIgnoringCase(item.substr(0, 4), "drag")) ||
+                   (item.size() >= 5 && sameIgnoringCase(item.substr(0, 5), "rdrag"))) {
+            step.right = item[0] == 'r' || item[0] == 'R';
             std::vector<std::string> words;
-            std::string rest = item.substr(4);
+            std::string rest = item.substr(step.right ? 5 : 4);
             for (size_t b = 0; b < rest.size();) {
                 while (b < rest.size() && rest[b] == ' ') ++b;
                 size_t e = rest.find(' ', b);
@@ -99,7 +101,7 @@ std::vector<KeyStep> parseKeyScript(const std::string& script) {
             bool ok = words.size() == 4;
             for (size_t i = 0; ok && i < 4; ++i) ok = parseInt(words[i], 0, kMaxWait, v[i]);
             if (!ok)
-                core::fail(where + " " + quoted(item) + ": a drag is 'drag X0 Y0 X1 Y1' in whole window pixels, 0 to " +
+                core::fail(where + " " + quoted(item) + ": a drag is 'drag X0 Y0 X1 Y1' (or rdrag) in whole window pixels, 0 to " +
                            std::to_string(kMaxWait));
             step.drag = true;
             step.from[0] = v[0];
@@ -113,7 +115,7 @@ std::vector<KeyStep> parseKeyScript(const std::string& script) {
                 if (sameIgnoringCase(item, k.name)) step.key = k.key;
             if (step.key == 0)
                 core::fail(where + " " + quoted(item) + ": not a key the viewer handles (" + keyScriptNames() +
-                           ", or wait N, drag X0 Y0 X1 Y1, sync)");
+                           ", or wait N, drag X0 Y0 X1 Y1, rdrag X0 Y0 X1 Y1, sync)");
         }
         steps.push_back(step);
         if (comma == std::string::npos) break;

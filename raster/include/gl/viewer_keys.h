@@ -13,14 +13,15 @@ struct KeyStep {
     int key = 0;
     int wait = 0;
     bool drag = false;
+    bool right = false; // a right-button drag (`rdrag`): moves the selected light
     double from[2] = {0, 0}, to[2] = {0, 0};
     bool sync = false;
     std::string name; // as written in the script, for messages
 };
 
 // Parses a comma-separated list of key names (the keys the viewer handles, keyScriptNames(),
-// letters in either case), `wait N` items (N frames, 1 to 100000), `drag X0 Y0 X1 Y1` (whole
-// pixels, 0 to 100000) and `sync`. Throws core::Error (exit 2) naming the item, its position and
+// letters in either case), `wait N` items (N frames, 1 to 100000), `drag X0 Y0 X1 Y1` or `rdrag ...`
+// (left or right button; whole pixels, 0 to 100000) and `sync`. Throws core::Error (exit 2) naming the item, its position and
 // what is allowed.
 std::vector<KeyStep> parseKeyScript(const std::string& script);
 
