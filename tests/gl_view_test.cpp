@@ -9,6 +9,7 @@
 #include "cmp/maps.h"
 #include "core/image.h"
 #include "core/scene.h"
+#include "core/shading.h"
 #include "gl_test_support.h"
 
 namespace {
@@ -341,6 +342,67 @@ TEST(GlView, RightDragMovesTheLight) {
                 original = core::readImage(dir / "o.png");
     EXPECT_LE(worstDifference(shot, expected), 1.0f / 255.0f + 1e-6f);
     EXPECT_GT(worstDifference(shot, original), 0.01f);
+}
+
+// V: dots at the vertices coloured by the specular term Gouraud computes there. Every pixel the dots
+// change lies within 2.5 pixels of a projected vertex; the brightest dot has the sRGB value of the
+// largest vertex specular (core::shade at the front vertices, computed here) and sits on a vertex
+// whose specular is near that largest one.
+TEST(GlView, VertexDotsShowTheGouraudSpecular) {
+    gltest::TempDir dir("gl_view_dots");
+    auto scene = writeScene(dir);
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys '2,S,V,S' --no-hud --shot-dir " +
+                                     q(dir.path),
+                                 &out),
+              0)
+        << out;
+    core::Image plain = core::readImage(dir / "shot-0001.png"), dots = core::readImage(dir / "shot-0002.png");
+    core::Scene sc = core::loadScene(scene);
+    glm::mat4 clipFromWorld = sc.camera.clipFromView(float(kW) / float(kH)) * sc.camera.viewFromWorld();
+    const core::Mesh& mesh = sc.objects.at(0).mesh;
+    const core::Material& mat = sc.materials.at(0);
+    std::vector<glm::vec2> projected;
+    std::vector<float> spec;
+    float maxSpec = 0;
+    for (size_t v = 0; v < mesh.positions.size(); ++v) {
+        glm::vec4 c = clipFromWorld * glm::vec4(mesh.positions[v], 1.0f);
+        glm::vec2 ndc = glm::vec2(c) / c.w;
+        projected.push_back({(ndc.x + 1) * 0.5f * kW, (1 - ndc.y) * 0.5f * kH});
+        core::SurfacePoint p;
+        p.position = mesh.positions[v];
+        p.toEye = glm::normalize(sc.camera.eye - p.position);
+        p.normal = mesh.normals[v];
+        p.ks = mat.specular;
+        p.shininess = mat.shininess;
+        float s = glm::dot(p.normal, p.toEye) > 0 ? core::shade(sc.lights, sc.specularModel, p).specular.r : 0.0f;
+        spec.push_back(s);
+        maxSpec = std::max(maxSpec, s);
+    }
+    ASSERT_GT(maxSpec, 0.5f); // the highlight is on the front
+    int changed = 0, offVertex = 0;
+    float brightest = -1;
+    glm::vec2 at(0);
+    for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+            if (pixel(plain, x, y) == pixel(dots, x, y)) continue;
+            ++changed;
+            glm::vec2 c(x + 0.5f, y + 0.5f);
+            float nearest = 1e9f;
+            for (glm::vec2 p : projected) nearest = std::min(nearest, glm::length(c - p));
+            offVertex += nearest > 2.5f;
+            if (dots.at(x, y, 0) > brightest) {
+                brightest = dots.at(x, y, 0);
+                at = c;
+            }
+        }
+    EXPECT_GT(changed, 200);
+    EXPECT_EQ(offVertex, 0) << "of " << changed;
+    float encoded = maxSpec >= 1 ? 1.0f : 1.055f * std::pow(maxSpec, 1.0f / 2.4f) - 0.055f;
+    EXPECT_NEAR(brightest, encoded, 2.0f / 255.0f);
+    bool onBright = false;
+    for (size_t v = 0; v < projected.size(); ++v) onBright = onBright || (glm::length(at - projected[v]) <= 2.5f && spec[v] >= 0.9f * maxSpec);
+    EXPECT_TRUE(onBright) << "brightest dot at " << at.x << ", " << at.y;
 }
 
 // A bad script is refused before the display is needed (exit 2 without DISPLAY, one line naming

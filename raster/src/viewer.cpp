@@ -63,6 +63,7 @@ struct ViewState {
     bool screenshotRequested = false;
     bool showKeys = false;
     bool wireframe = false;
+    bool dots = false;
     bool quit = false;
     float shininessScale = 1;   // every material's shininess times this ([ halves, ] doubles)
     int light = -1;             // the light right-drag moves (Tab: the next point or spot light)
@@ -122,6 +123,7 @@ void applyKey(ViewState& s, int key) {
     case GLFW_KEY_C: s.compare = Compare((int(s.compare) + 1) % 4); break;
     case GLFW_KEY_E: s.referenceExact = !s.referenceExact; break;
     case GLFW_KEY_W: s.wireframe = !s.wireframe; break;
+    case GLFW_KEY_V: s.dots = !s.dots; break;
     case GLFW_KEY_RIGHT_BRACKET:
     case GLFW_KEY_LEFT_BRACKET: {
         float next = std::clamp(s.shininessScale * (key == GLFW_KEY_RIGHT_BRACKET ? 2.0f : 0.5f), 1.0f / 64, 64.0f);
@@ -342,7 +344,8 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
         lines.push_back("drag: orbit  wheel: zoom");
         lines.push_back("1 flat  2 gouraud  3 phong");
         lines.push_back("b phong/blinn-phong  a next aov");
-        lines.push_back("w wireframe  brackets: shininess");
+        lines.push_back("w wireframe  v vertex dots");
+        lines.push_back("brackets: shininess");
         lines.push_back("tab next light  right drag: move it");
         lines.push_back("c compare  e exact/twin reference");
         lines.push_back("s screenshot  h keys  q/esc quit");
@@ -424,7 +427,9 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     std::optional<detail::Hud> hud;
     if (options.hud) hud.emplace(options.drawText);
     // The live reference: started by the first key C (its thread and textures cost nothing before).
-    std::optional<detail::Wireframe> wireframe; // made by the first key W
+    std::optional<detail::Wireframe> wireframe; // made by the first key W or V
+    detail::ReferenceView dotsView;            // what the dots' colours were computed for
+    bool dotsValid = false;
     std::optional<detail::ReferenceWorker> worker;
     std::optional<detail::ComparePass> comparePass;
     detail::ReferenceView requested;
@@ -501,10 +506,17 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         glBindVertexArray(emptyVao);
         glDrawArrays(GL_TRIANGLES, 0, 3);
         glBindVertexArray(0);
-        if (state.wireframe) {
+        if (state.wireframe || state.dots) {
             if (!wireframe) wireframe.emplace(scene);
+            // The dots' colours depend on the eye, the lights, the shininess and the specular model.
+            detail::ReferenceView dotsNow{state.camera, state.specularModel, core::ShadingMode::Gouraud, 0, 0, liveVersion};
+            if (state.dots && (!dotsValid || !detail::sameView(dotsNow, dotsView))) {
+                wireframe->setDots(live, state.camera, state.specularModel);
+                dotsView = dotsNow;
+                dotsValid = true;
+            }
             wireframe->draw(state.camera, renderer->layerTexture(Layer::NormalDepth), renderer->width(),
-                            renderer->height());
+                            renderer->height(), state.wireframe, state.dots);
         }
 
         std::vector<std::string> compareLines;
