@@ -24,173 +24,25 @@
 #include "compare_view.h"
 #include "hud.h"
 #include "reference_worker.h"
+#include "viewer_input.h"
 #include "wireframe.h"
 #include "shader_sources.h"
 
 namespace gl {
 namespace {
 
-thread_local std::string viewerGlfwError;
-void onViewerGlfwError(int, const char* text) { viewerGlfwError = text ? text : "unknown"; }
-
-// What the display pass shows: a layer and how to encode it (display.frag's uKind).
-struct AovView {
-    const char* name;
-    Layer layer;
-    int kind; // 0 colour (sRGB-encoded), 1 normal, 2 depth, 3 object, 4 uv
-};
-constexpr AovView kAovs[] = {
-    {"color", Layer::Color, 0},      {"ambient", Layer::Ambient, 0},   {"diffuse", Layer::Diffuse, 0},
-    {"specular", Layer::Specular, 0}, {"emission", Layer::Emission, 0}, {"normal", Layer::NormalDepth, 1},
-    {"depth", Layer::NormalDepth, 2}, {"object", Layer::Object, 3},     {"uv", Layer::Uv, 4},
-};
-constexpr int kAovCount = int(sizeof kAovs / sizeof kAovs[0]);
-
-// What key C shows of the live reference.
-enum class Compare { Off, Split, Flicker, Difference };
-constexpr const char* kCompareNames[] = {"off", "split", "flicker", "difference"};
-// Flicker alternates raster and reference every this many frames.
-constexpr int kFlickerFrames = 30;
-
-struct ViewState {
-    core::Camera camera;
-    core::ShadingMode shading = core::ShadingMode::Phong;
-    core::SpecularModel specularModel = core::SpecularModel::Phong;
-    int aov = 0;
-    bool dragging = false;
-    bool draggingDivider = false;
-    double lastX = 0, lastY = 0;
-    bool screenshotRequested = false;
-    bool showKeys = false;
-    bool wireframe = false;
-    bool dots = false;
-    bool quit = false;
-    float shininessScale = 1;   // every material's shininess times this ([ halves, ] doubles)
-    int light = -1;             // the light right-drag moves (Tab: the next point or spot light)
-    bool draggingLight = false;
-    std::vector<glm::vec3> lightPositions; // world space, one per scene light (only point/spot used)
-    std::vector<core::LightType> lightTypes;
-    int version = 0;            // counts the changes to shininess and lights
-    Compare compare = Compare::Off;
-    bool referenceExact = true; // false: the reference renders the raster's mode (its ray twin)
-    double divider = 0.5;       // the split's divider as a fraction of the window's width
-};
-
-// Where the split's divider is drawn: the column of the window's width * fraction.
-int dividerColumn(double divider, int width) { return std::clamp(int(std::lround(divider * width)), 0, width - 1); }
-
-// Rotates the eye around the target: yaw about the camera's up axis, pitch about its right axis,
-// stopping short of the poles so that up never becomes parallel to the view direction.
-void orbit(core::Camera& cam, float yaw, float pitch) {
-    glm::vec3 up = glm::normalize(cam.up);
-    glm::vec3 offset = cam.eye - cam.target;
-    offset = glm::vec3(glm::rotate(glm::mat4(1), yaw, up) * glm::vec4(offset, 0));
-    glm::vec3 right = glm::normalize(glm::cross(up, offset));
-    float r = glm::length(offset);
-    float elevation = std::asin(std::clamp(glm::dot(offset, up) / r, -1.0f, 1.0f));
-    float limit = glm::radians(89.0f);
-    pitch = std::clamp(elevation + pitch, -limit, limit) - elevation;
-    offset = glm::vec3(glm::rotate(glm::mat4(1), -pitch, right) * glm::vec4(offset, 0));
-    cam.eye = cam.target + offset;
-}
+using namespace detail; // the view state and its input handling (viewer_input.h)
 
 ViewState& stateOf(GLFWwindow* w) { return *static_cast<ViewState*>(glfwGetWindowUserPointer(w)); }
-
-// The light after `from` (cyclically) that right-drag can move, -1 when there is none.
-int nextMovableLight(const ViewState& s, int from) {
-    int n = int(s.lightTypes.size());
-    for (int k = 1; k <= n; ++k) {
-        int i = ((from < 0 ? -1 : from) + k + n) % n;
-        if (s.lightTypes[size_t(i)] == core::LightType::Point || s.lightTypes[size_t(i)] == core::LightType::Spot)
-            return i;
-    }
-    return -1;
-}
-
-// One key press, from the keyboard or the script (viewer_keys.cpp lists the keys a script may name).
-void applyKey(ViewState& s, int key) {
-    switch (key) {
-    case GLFW_KEY_1: s.shading = core::ShadingMode::Flat; break;
-    case GLFW_KEY_2: s.shading = core::ShadingMode::Gouraud; break;
-    case GLFW_KEY_3: s.shading = core::ShadingMode::Phong; break;
-    case GLFW_KEY_B:
-        s.specularModel = s.specularModel == core::SpecularModel::Phong ? core::SpecularModel::BlinnPhong
-                                                                        : core::SpecularModel::Phong;
-        break;
-    case GLFW_KEY_A: s.aov = (s.aov + 1) % kAovCount; break;
-    case GLFW_KEY_S: s.screenshotRequested = true; break;
-    case GLFW_KEY_H: s.showKeys = !s.showKeys; break;
-    case GLFW_KEY_C: s.compare = Compare((int(s.compare) + 1) % 4); break;
-    case GLFW_KEY_E: s.referenceExact = !s.referenceExact; break;
-    case GLFW_KEY_W: s.wireframe = !s.wireframe; break;
-    case GLFW_KEY_V: s.dots = !s.dots; break;
-    case GLFW_KEY_RIGHT_BRACKET:
-    case GLFW_KEY_LEFT_BRACKET: {
-        float next = std::clamp(s.shininessScale * (key == GLFW_KEY_RIGHT_BRACKET ? 2.0f : 0.5f), 1.0f / 64, 64.0f);
-        s.version += next != s.shininessScale;
-        s.shininessScale = next;
-        break;
-    }
-    case GLFW_KEY_TAB: s.light = nextMovableLight(s, s.light); break;
-    case GLFW_KEY_ESCAPE:
-    case GLFW_KEY_Q: s.quit = true; break;
-    default: break;
-    }
-}
 
 void onKey(GLFWwindow* w, int key, int, int action, int) {
     if (action == GLFW_PRESS) applyKey(stateOf(w), key);
 }
 
-// The left button at window position (x, y) (pixels, top-left origin) in a window `width` wide:
-// within 4 pixels of the split's divider it grabs the divider, elsewhere it starts an orbit.
-void pressLeft(ViewState& s, double x, double y, int width) {
-    bool nearDivider = s.compare == Compare::Split && std::abs(x - dividerColumn(s.divider, width)) <= 4;
-    s.draggingDivider = nearDivider;
-    s.dragging = !nearDivider;
-    s.lastX = x;
-    s.lastY = y;
-}
+thread_local std::string viewerGlfwError;
+void onViewerGlfwError(int, const char* text) { viewerGlfwError = text ? text : "unknown"; }
 
-void releaseLeft(ViewState& s) { s.dragging = s.draggingDivider = false; }
 
-// The right button drags the selected light (when there is one) parallel to the image plane.
-void pressRight(ViewState& s, double x, double y) {
-    s.draggingLight = s.light >= 0;
-    s.lastX = x;
-    s.lastY = y;
-}
-
-// Moves the selected light by a cursor step of (dx, dy) pixels: at the light's view depth one
-// pixel is as wide as one pixel of the image plane scaled to that depth, so the light follows the
-// cursor.
-void dragLight(ViewState& s, double dx, double dy, int height) {
-    const core::Camera& c = s.camera;
-    glm::vec3& p = s.lightPositions[size_t(s.light)];
-    glm::vec3 forward = c.forward();
-    glm::vec3 right = glm::normalize(glm::cross(forward, c.up)), up = glm::cross(right, forward);
-    float depth = std::max(glm::dot(p - c.eye, forward), c.near);
-    float perPixel = 2.0f * depth * std::tan(glm::radians(c.fovy) * 0.5f) / float(std::max(height, 1));
-    p += right * float(dx) * perPixel - up * float(dy) * perPixel;
-    ++s.version;
-}
-
-void moveCursor(ViewState& s, double x, double y, int width, int height) {
-    width = std::max(width, 1);
-    height = std::max(height, 1);
-    if (s.draggingLight) {
-        dragLight(s, x - s.lastX, y - s.lastY, height);
-    } else if (s.draggingDivider) {
-        s.divider = std::clamp(x / width, 0.0, 1.0);
-    } else if (s.dragging) {
-        // A drag across the whole window turns the view by a half turn.
-        float yaw = -float(x - s.lastX) / float(width) * glm::pi<float>();
-        float pitch = float(y - s.lastY) / float(height) * glm::pi<float>();
-        orbit(s.camera, yaw, pitch);
-    }
-    s.lastX = x;
-    s.lastY = y;
-}
 
 void onMouseButton(GLFWwindow* w, int button, int action, int) {
     ViewState& s = stateOf(w);
@@ -317,7 +169,8 @@ core::Scene liveScene(const core::Scene& scene, const ViewState& s) {
 const char* specularName(core::SpecularModel m) { return m == core::SpecularModel::Phong ? "phong" : "blinn-phong"; }
 
 // The HUD's text: the state on the first line, the tessellation (triangles of each object) on the
-// second, the shininess scale and selected light on the third, the frame time on the fourth; then the comparison's lines (`compare`); H adds the key list.
+// second, the shininess scale and selected light on the third, the frame time on the fourth; then
+// the comparison's lines (`compare`); H adds the key list.
 std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, double frameMs,
                                   const std::vector<std::string>& compare) {
     std::vector<std::string> lines;
@@ -426,10 +279,10 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     GLint kindLoc = glGetUniformLocation(display, "uKind");
     std::optional<detail::Hud> hud;
     if (options.hud) hud.emplace(options.drawText);
-    // The live reference: started by the first key C (its thread and textures cost nothing before).
     std::optional<detail::Wireframe> wireframe; // made by the first key W or V
     detail::ReferenceView dotsView;            // what the dots' colours were computed for
     bool dotsValid = false;
+    // The live reference: started by the first key C (its thread and textures cost nothing before).
     std::optional<detail::ReferenceWorker> worker;
     std::optional<detail::ComparePass> comparePass;
     detail::ReferenceView requested;
