@@ -38,12 +38,18 @@ if(SHADEDIFF_SANITIZE)
   target_link_options(shadediff_warnings INTERFACE -fsanitize=${SHADEDIFF_SANITIZE})
 endif()
 
+if(SHADEDIFF_FUZZ)
+  # Under a fuzzer, stderr carries the fuzzer's and the sanitizers' reports: it is never silenced
+  # (core/src/quiet_stderr.h), or a crash inside an image read would leave an input and no report.
+  add_compile_definitions(SHADEDIFF_KEEP_STDERR)
+endif()
 add_subdirectory(core)
 add_subdirectory(raytracer)
 add_subdirectory(raster)
 add_subdirectory(compare)
 add_subdirectory(pipeline)
 add_subdirectory(cli)
+add_subdirectory(examples/external-renderer) # uses none of the libraries above (docs/external.md)
 
 if(SHADEDIFF_BUILD_TESTS)
   enable_testing()

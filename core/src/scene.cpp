@@ -433,6 +433,7 @@ struct TextureSpec {
     std::optional<ColorSpace> colorSpace; // unset: by the file's pixel format (loadTextureFile)
     Wrap wrapS = Wrap::Repeat, wrapT = Wrap::Repeat;
     Filter minFilter = Filter::Linear, magFilter = Filter::Linear;
+    float maxAnisotropy = 1;
     glm::vec4 border{0, 0, 0, 1};
 };
 
@@ -444,8 +445,14 @@ Wrap parseWrap(const Ctx& ctx, const Json& j, const std::string& path) {
     return Wrap::ClampToBorder;
 }
 
-Filter parseFilter(const Ctx& ctx, const Json& j, const std::string& path) {
-    return ctx.choice(j, path, {"nearest", "linear"}) == "nearest" ? Filter::Nearest : Filter::Linear;
+// Minification takes the two plain filters and the four mipmapped ones; magnification the plain two.
+Filter parseFilter(const Ctx& ctx, const Json& j, const std::string& path, bool minification) {
+    static const std::vector<std::string> names = {"nearest", "linear", "nearest_mipmap_nearest", "linear_mipmap_nearest",
+                                                   "nearest_mipmap_linear", "linear_mipmap_linear"};
+    const std::string s = ctx.choice(j, path, minification ? names : std::vector<std::string>(names.begin(), names.begin() + 2));
+    const Filter filters[] = {Filter::Nearest, Filter::Linear, Filter::NearestMipmapNearest, Filter::LinearMipmapNearest,
+                              Filter::NearestMipmapLinear, Filter::LinearMipmapLinear};
+    return filters[std::find(names.begin(), names.end(), s) - names.begin()];
 }
 
 fs::path resolve(const Ctx& ctx, const std::string& written) {
@@ -462,7 +469,7 @@ void requireFile(const Ctx& ctx, const std::string& path, const std::string& wri
 
 TextureSpec parseTexture(const Ctx& ctx, const Json& j, const std::string& path) {
     Obj o(ctx, j, path,
-          {"file", "checker", "wrap_s", "wrap_t", "min_filter", "mag_filter", "border_color", "colorspace"});
+          {"file", "checker", "wrap_s", "wrap_t", "min_filter", "mag_filter", "max_anisotropy", "border_color", "colorspace"});
     TextureSpec t;
     t.path = path;
     if (o.has("file") == o.has("checker")) ctx.error(path, "a texture needs exactly one of 'file' or 'checker'");
@@ -502,8 +509,15 @@ TextureSpec parseTexture(const Ctx& ctx, const Json& j, const std::string& path)
     }
     if (o.has("wrap_s")) t.wrapS = parseWrap(ctx, o["wrap_s"], o.at("wrap_s"));
     if (o.has("wrap_t")) t.wrapT = parseWrap(ctx, o["wrap_t"], o.at("wrap_t"));
-    if (o.has("min_filter")) t.minFilter = parseFilter(ctx, o["min_filter"], o.at("min_filter"));
-    if (o.has("mag_filter")) t.magFilter = parseFilter(ctx, o["mag_filter"], o.at("mag_filter"));
+    if (o.has("min_filter")) t.minFilter = parseFilter(ctx, o["min_filter"], o.at("min_filter"), true);
+    if (o.has("mag_filter")) t.magFilter = parseFilter(ctx, o["mag_filter"], o.at("mag_filter"), false);
+    if (o.has("max_anisotropy")) {
+        // GL_TEXTURE_MAX_ANISOTROPY: 1 (isotropic) up to 16, the largest value GL requires to be accepted.
+        const double a = ctx.number(o["max_anisotropy"], o.at("max_anisotropy"));
+        if (!(a >= 1.0 && a <= kMaxAnisotropy))
+            ctx.error(o.at("max_anisotropy"), "max_anisotropy " + fmtNum(a) + " is outside 1 .. " + fmtNum(kMaxAnisotropy));
+        t.maxAnisotropy = float(a);
+    }
     if (o.has("border_color")) {
         const Json& v = o["border_color"];
         std::string p = o.at("border_color");
@@ -842,6 +856,49 @@ ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
     return s;
 }
 
+// The resolved parameters of a spec, under their scene-file keys (Object::parameters).
+std::vector<ShapeParameter> shapeParameters(const ObjectSpec& s) {
+    std::vector<ShapeParameter> out;
+    auto num = [&](const char* key, std::vector<double> v, int columns = 0) { out.push_back({key, std::move(v), columns, false, ""}); };
+    auto v3 = [](glm::vec3 v) { return std::vector<double>{v.x, v.y, v.z}; };
+    if (s.shape == "sphere") {
+        num("center", v3(s.center));
+        num("radius", {s.radius});
+        num("segments", {double(s.segments)});
+        num("rings", {double(s.rings)});
+    } else if (s.shape == "plane") {
+        num("size", {s.size2.x, s.size2.y});
+        num("subdivisions", {double(s.sub2.x), double(s.sub2.y)});
+    } else if (s.shape == "cube") {
+        num("size", {s.size});
+        num("subdivisions", {double(s.sub)});
+    } else if (s.shape == "torus") {
+        num("major_radius", {s.majorRadius});
+        num("minor_radius", {s.minorRadius});
+        num("segments", {double(s.segments)});
+        num("rings", {double(s.rings)});
+    } else if (s.shape == "cylinder") {
+        num("radius", {s.radius});
+        num("height", {s.height});
+        num("segments", {double(s.segments)});
+        num("rings", {double(s.rings)});
+        out.push_back({"caps", {s.caps ? 1.0 : 0.0}, 0, true, ""});
+    } else if (s.shape == "quad") {
+        std::vector<double> p, t;
+        for (int k = 0; k < 4; ++k) {
+            p.insert(p.end(), {s.corners[k].x, s.corners[k].y, s.corners[k].z});
+            t.insert(t.end(), {s.uvs[k].x, s.uvs[k].y});
+        }
+        num("positions", p, 3);
+        num("uvs", t, 2);
+    } else {
+        out.push_back({"file", {}, 0, false, s.fileAsWritten});
+        const char* n = s.normals == NormalMode::File ? "file" : s.normals == NormalMode::Smooth ? "smooth" : "flat";
+        out.push_back({"normals", {}, 0, false, n});
+    }
+    return out;
+}
+
 Mesh buildShape(const ObjectSpec& s) {
     if (s.shape == "sphere") return makeSphere(s.center, s.radius, s.segments, s.rings);
     if (s.shape == "plane") return makePlane(s.size2, s.sub2);
@@ -853,6 +910,17 @@ Mesh buildShape(const ObjectSpec& s) {
 }
 
 std::string mib(double bytes) { return fmtNum(std::round(bytes / (1024.0 * 1024.0))) + " MiB"; }
+
+// Texels a texture holds: level 0, and with a mipmapped min filter the rest of its chain.
+size_t texelCount(int width, int height, Filter minFilter) {
+    size_t n = 0;
+    const int levels = isMipmapped(minFilter) ? mipLevelCount(width, height) : 1;
+    for (int d = 0; d < levels; ++d) {
+        const glm::ivec2 s = mipLevelSize(width, height, d);
+        n += size_t(s.x) * size_t(s.y);
+    }
+    return n;
+}
 
 // Refuses a scene whose data would not fit: checked before the allocation it guards.
 void checkMemory(const Ctx& ctx, const std::string& path, size_t triangles, size_t texels, size_t budget) {
@@ -929,7 +997,7 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
     const size_t budget = availableMemoryBytes();
     size_t triangles = 0, texels = 0;
     for (const auto& t : textureSpecs)
-        if (t && t->checker) texels += size_t(t->resolution.x) * size_t(t->resolution.y);
+        if (t && t->checker) texels += texelCount(t->resolution.x, t->resolution.y, t->minFilter);
     for (const ObjectSpec& s : specs) {
         triangles += s.triangles;
         checkMemory(ctx, s.path, triangles, texels, budget);
@@ -950,14 +1018,16 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
             }
             tex.name = t.fileAsWritten;
             scene.inputs.push_back(t.file);
-            texels += size_t(tex.width) * size_t(tex.height);
+            texels += texelCount(tex.width, tex.height, t.minFilter);
             checkMemory(ctx, jsonPointerChild(t.path, "file"), triangles, texels, budget);
         }
         tex.wrapS = t.wrapS;
         tex.wrapT = t.wrapT;
         tex.minFilter = t.minFilter;
         tex.magFilter = t.magFilter;
+        tex.maxAnisotropy = t.maxAnisotropy;
         tex.borderColor = t.border;
+        if (isMipmapped(tex.minFilter)) buildMipmaps(tex); // once, for both renderers
         scene.textures.push_back(std::move(tex));
         scene.materials[m].texture = int(scene.textures.size() - 1);
     }
@@ -990,6 +1060,8 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
             if (s.shape == "cylinder") obj.cylinder = AnalyticCylinder{s.radius, s.height, s.caps, s.worldFromObject};
         }
         transformMesh(obj.mesh, s.worldFromObject);
+        obj.worldFromObject = s.worldFromObject;
+        obj.parameters = shapeParameters(s);
         // Wherever its numbers came from (sizes, scales, a matrix, an OBJ's vertices), the object
         // must lie inside the world both renderers handle.
         Bounds wb = meshBounds(obj.mesh);

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstring>
 #include <numeric>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -81,17 +82,54 @@ GLuint compileShader(GLenum stage, const std::string& source, const char* what) 
     return shader;
 }
 
-// "#version 330 core", the mode define, then the shading model (for both stages), then the stage.
+// A user shader's compile log as one line "FILE:LINE: message": its text is source string 1 (the
+// `#line 1 1` before it), which drivers print as "1:LINE(COL): error: ..." (Mesa) or "1(LINE) :
+// error ..." (others); anything else is quoted whole.
+[[noreturn]] void failUserShader(const UserShader& user, const std::string& log) {
+    std::smatch m;
+    static const std::regex mesa(R"((?:^|\s)1:(\d+)\(\d+\): ((?:error|ERROR)[^\n]*?)(?=\s+\d+:\d+\(|$))");
+    static const std::regex other(R"((?:^|\s)1\((\d+)\) ?: ((?:error|ERROR)[^\n]*))");
+    if (std::regex_search(log, m, mesa) || std::regex_search(log, m, other)) {
+        std::string what = m[2].str();
+        while (!what.empty() && what.back() == ' ') what.pop_back();
+        core::fail(user.name + ":" + m[1].str() + ": " + what);
+    }
+    core::fail(user.name + ": the shader does not compile with our interface (docs/external.md): " + log);
+}
+
+GLuint compileUserStage(GLenum stage, const std::string& source, const UserShader& user) {
+    GLuint shader = glCreateShader(stage);
+    const char* text = source.c_str();
+    glShaderSource(shader, 1, &text, nullptr);
+    glCompileShader(shader);
+    GLint ok = 0;
+    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (ok) return shader;
+    std::string log(4096, '\0');
+    GLsizei len = 0;
+    glGetShaderInfoLog(shader, GLsizei(log.size()), &len, log.data());
+    log.resize(size_t(len));
+    std::replace(log.begin(), log.end(), '\n', ' ');
+    glDeleteShader(shader);
+    failUserShader(user, log);
+}
+
+// "#version 330 core", the mode define, then the shading model (for both stages), then the stage;
+// with a user shader, the fragment stage ends with our interface and the user's text.
 GLuint buildProgram(const std::string& defines, const char* vertexFile, const char* fragmentFile,
-                    bool withShading) {
-    auto source = [&](const char* file) {
+                    bool withShading, const UserShader* user = nullptr) {
+    auto source = [&](const char* file, bool withUser) {
         std::string text = "#version 330 core\n" + defines;
+        if (withUser) text += "#define USER_SHADER 1\n";
         if (withShading) text += std::string(detail::shaderSource("shading.glsl")) + "\n";
+        if (withUser) text += std::string(detail::shaderSource("user_interface.glsl")) + "\n";
         text += std::string(detail::shaderSource(file));
+        if (withUser) text += "\n#line 1 1\n" + user->source + "\n";
         return text;
     };
-    GLuint vs = compileShader(GL_VERTEX_SHADER, source(vertexFile), vertexFile);
-    GLuint fs = compileShader(GL_FRAGMENT_SHADER, source(fragmentFile), fragmentFile);
+    GLuint vs = compileShader(GL_VERTEX_SHADER, source(vertexFile, false), vertexFile);
+    GLuint fs = user ? compileUserStage(GL_FRAGMENT_SHADER, source(fragmentFile, true), *user)
+                     : compileShader(GL_FRAGMENT_SHADER, source(fragmentFile, false), fragmentFile);
     GLuint program = glCreateProgram();
     glAttachShader(program, vs);
     glAttachShader(program, fs);
@@ -107,6 +145,7 @@ GLuint buildProgram(const std::string& defines, const char* vertexFile, const ch
         log.resize(size_t(len));
         std::replace(log.begin(), log.end(), '\n', ' ');
         glDeleteProgram(program);
+        if (user) core::fail(user->name + ": the shader does not link (is userShade defined as docs/external.md shows?): " + log);
         core::failEnvironment(std::string("the GL driver could not link ") + vertexFile + " + " +
                               fragmentFile + ": " + log);
     }
@@ -123,7 +162,17 @@ GLenum glWrap(core::Wrap w) {
     return GL_REPEAT;
 }
 
-GLenum glFilter(core::Filter f) { return f == core::Filter::Nearest ? GL_NEAREST : GL_LINEAR; }
+GLenum glFilter(core::Filter f) {
+    switch (f) {
+    case core::Filter::Nearest: return GL_NEAREST;
+    case core::Filter::Linear: return GL_LINEAR;
+    case core::Filter::NearestMipmapNearest: return GL_NEAREST_MIPMAP_NEAREST;
+    case core::Filter::LinearMipmapNearest: return GL_LINEAR_MIPMAP_NEAREST;
+    case core::Filter::NearestMipmapLinear: return GL_NEAREST_MIPMAP_LINEAR;
+    case core::Filter::LinearMipmapLinear: return GL_LINEAR_MIPMAP_LINEAR;
+    }
+    return GL_LINEAR;
+}
 
 float lightTypeCode(core::LightType t) {
     switch (t) {
@@ -368,11 +417,27 @@ struct SceneRenderer::Impl {
             GLuint id = 0;
             glGenTextures(1, &id);
             glBindTexture(GL_TEXTURE_2D, id);
-            // core's linear float texels as they are, bottom row first as glTexImage2D takes them.
+            // core's linear float texels as they are, bottom row first as glTexImage2D takes them,
+            // and core's mip chain level by level (never glGenerateMipmap: its filter is the driver's).
             glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, tex.width, tex.height, 0, GL_RGBA, GL_FLOAT,
                          tex.texels.data());
+            const bool mipmapped = core::isMipmapped(tex.minFilter);
+            SD_CHECK(!mipmapped || tex.mips.size() == size_t(core::mipLevelCount(tex.width, tex.height) - 1));
+            for (size_t d = 0; mipmapped && d < tex.mips.size(); ++d) {
+                const core::MipLevel& m = tex.mips[d];
+                glTexImage2D(GL_TEXTURE_2D, GLint(d + 1), GL_RGBA32F, m.width, m.height, 0, GL_RGBA, GL_FLOAT,
+                             m.texels.data());
+            }
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
-            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0); // no mipmaps: complete with level 0
+            // Complete with level 0 alone, or with the whole chain.
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, mipmapped ? GLint(tex.mips.size()) : 0);
+            if (tex.maxAnisotropy > 1.0f) {
+                if (!epoxy_has_gl_extension("GL_EXT_texture_filter_anisotropic") &&
+                    !epoxy_has_gl_extension("GL_ARB_texture_filter_anisotropic"))
+                    core::fail("texture '" + tex.name + "' asks for max_anisotropy " + std::to_string(tex.maxAnisotropy) +
+                               "; this GL implementation has no anisotropic filtering (GL_EXT_texture_filter_anisotropic)");
+                glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_ANISOTROPY_EXT, tex.maxAnisotropy);
+            }
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GLint(glWrap(tex.wrapS)));
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GLint(glWrap(tex.wrapT)));
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GLint(glFilter(tex.minFilter)));
@@ -627,7 +692,7 @@ struct SceneRenderer::Impl {
     }
 };
 
-SceneRenderer::SceneRenderer(const core::Scene& scene, int width, int height, int msaa)
+SceneRenderer::SceneRenderer(const core::Scene& scene, int width, int height, int msaa, const UserShader* shader)
     : impl_(std::make_unique<Impl>(scene)) {
     if (glInteger(GL_MAX_DRAW_BUFFERS) < kLayerCount || glInteger(GL_MAX_COLOR_ATTACHMENTS) < kLayerCount)
         core::failEnvironment("this GL implementation has fewer than 8 draw buffers (GL 3.3 guarantees 8)");
@@ -639,9 +704,9 @@ SceneRenderer::SceneRenderer(const core::Scene& scene, int width, int height, in
                        std::to_string(maxSamples) + " samples for float and integer targets");
     }
     impl_->msaa = msaa;
-    impl_->programs[0].init(buildProgram("#define MODE_FLAT 1\n", "surface.vert", "surface.frag", true));
+    impl_->programs[0].init(buildProgram("#define MODE_FLAT 1\n", "surface.vert", "surface.frag", true, shader));
     impl_->programs[1].init(buildProgram("#define MODE_GOURAUD 1\n", "surface.vert", "surface.frag", true));
-    impl_->programs[2].init(buildProgram("#define MODE_PHONG 1\n", "surface.vert", "surface.frag", true));
+    impl_->programs[2].init(buildProgram("#define MODE_PHONG 1\n", "surface.vert", "surface.frag", true, shader));
     impl_->uploadMeshes();
     impl_->uploadLights();
     impl_->uploadTextures();
@@ -673,6 +738,22 @@ void SceneRenderer::draw(const FrameParams& params) { impl_->draw(params); }
 void SceneRenderer::finish() { glFinish(); }
 core::Frame SceneRenderer::readback() const { return impl_->readback(); }
 unsigned SceneRenderer::layerTexture(Layer layer) const { return impl_->layers[size_t(layer)]; }
+std::vector<core::MipLevel> SceneRenderer::readTextureLevels(size_t index) const {
+    glBindTexture(GL_TEXTURE_2D, impl_->textures.at(index));
+    GLint maxLevel = 0;
+    glGetTexParameteriv(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, &maxLevel);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    std::vector<core::MipLevel> levels;
+    for (GLint d = 0; d <= maxLevel; ++d) {
+        core::MipLevel m;
+        glGetTexLevelParameteriv(GL_TEXTURE_2D, d, GL_TEXTURE_WIDTH, &m.width);
+        glGetTexLevelParameteriv(GL_TEXTURE_2D, d, GL_TEXTURE_HEIGHT, &m.height);
+        m.texels.resize(size_t(m.width) * size_t(m.height));
+        glGetTexImage(GL_TEXTURE_2D, d, GL_RGBA, GL_FLOAT, m.texels.data());
+        levels.push_back(std::move(m));
+    }
+    return levels;
+}
 int SceneRenderer::width() const { return impl_->width; }
 int SceneRenderer::height() const { return impl_->height; }
 

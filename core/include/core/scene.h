@@ -51,6 +51,17 @@ struct AnalyticCylinder {
     glm::mat4 worldFromObject{1};
 };
 
+// One parameter of a generated shape or mesh as the loader resolved it (defaults filled in), under
+// its scene-file key: numbers (`columns` > 0: rows of that many, e.g. a quad's four corners), a
+// boolean (cylinder caps) or text (a mesh's file and normal mode). For `info --json`.
+struct ShapeParameter {
+    std::string key;
+    std::vector<double> numbers;
+    int columns = 0;             // 0: one number, or a flat vector when numbers has several
+    bool isBool = false;         // numbers[0] is 0 or 1
+    std::string text;            // set for text parameters (numbers empty)
+};
+
 struct Object {
     std::string shape;           // "sphere", "plane", "cube", "torus", "cylinder", "quad", "mesh"
     std::string source;          // for meshes: the OBJ path as written in the scene; else empty
@@ -59,6 +70,8 @@ struct Object {
     std::optional<AnalyticTorus> torus;   // set for shape "torus"
     std::optional<AnalyticCylinder> cylinder; // set for shape "cylinder"
     int material = -1;           // the object's material when it has one for all triangles, else -1
+    glm::mat4 worldFromObject{1}; // the scene's transform (identity without one), baked into mesh
+    std::vector<ShapeParameter> parameters; // the shape's resolved parameters, in scene-file order
 };
 
 struct Scene {
@@ -85,6 +98,7 @@ struct Scene {
 // Limits checked before allocating (each an exit-2 error naming the limit).
 inline constexpr int kMaxImageSize = 16384;      // width and height, pixels
 inline constexpr int kMaxTextureSize = 16384;    // width and height, texels
+inline constexpr double kMaxAnisotropy = 16;      // a texture's max_anisotropy, 1 .. this
 inline constexpr size_t kMaxLights = 4096;
 inline constexpr size_t kMaxTessellation = 1 << 16; // segments, rings, subdivisions per shape
 // The numbers both renderers can use (docs/hardening.md, "Numbers a scene may hold", derives them):
