@@ -26,6 +26,7 @@ add_library(raster STATIC
   src/render.cpp
   src/viewer.cpp
   src/viewer_keys.cpp
+  src/tessellation.cpp
   src/viewer_input.cpp
   src/hud.cpp
   src/reference_worker.cpp

@@ -5,6 +5,7 @@
 // `raster` of the changed scene, and bad scripts (exit 2, one line, naming the item).
 #include <fstream>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -321,6 +322,47 @@ TEST(GlView, BracketsScaleTheShininessOfRasterAndReference) {
     EXPECT_LE(worstDifference(split, ray64, kW / 2 + 1), level);
     EXPECT_LE(worstDifference(quarter, r8), level);
     EXPECT_GT(worstDifference(r64, r8), 0.05f); // the scale shows: the check can fail
+}
+
+// + doubles and - halves the sphere's segments and rings: the HUD's tris line says the count `info`
+// prints for the scene written with those numbers (sphere 2 * segments * (rings - 1)), and below
+// the HUD the image is `raster` of that scene.
+TEST(GlView, PlusAndMinusRetessellateTheShapes) {
+    gltest::TempDir dir("gl_view_tess");
+    auto sphere = [&](const std::string& name, int segments, int rings) {
+        auto file = dir / name;
+        std::ofstream(file) << R"({ "image": { "width": 240, "height": 160 }, "camera": { "eye": [0, 0, 4], "target": [0, 0, 0], "fovy": 40 },
+  "lights": [ { "type": "point", "position": [2, 2, 3], "color": [1, 1, 1] } ],
+  "objects": [ { "shape": "sphere", "radius": 1, "segments": )"
+                            << segments << R"(, "rings": )" << rings << R"(, "transform": { "translate": [0.2, 0, 0] } } ] })";
+        return file;
+    };
+    auto scene = sphere("scene.json", 8, 4), fine = sphere("fine.json", 16, 8), coarse = sphere("coarse.json", 4, 2);
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys '+,S,-,-,S' --shot-dir " + q(dir.path),
+                                 &out),
+              0)
+        << out;
+    core::Image doubled = core::readImage(dir / "shot-0001.png"), halved = core::readImage(dir / "shot-0002.png");
+    for (auto [shot, file, tess, tris] : {std::tuple{&doubled, fine, "x2", 224}, std::tuple{&halved, coarse, "x1/2", 8}}) {
+        ASSERT_EQ(gltest::runCommand(q(kExe) + " info " + q(file), &out), 0) << out;
+        EXPECT_NE(out.find("triangles: " + std::to_string(tris)), std::string::npos) << out;
+        std::string n = std::to_string(tris);
+        EXPECT_EQ(hudLineMismatches(*shot, 1, "tris " + n + " (tess " + tess + "): sphere " + n), 0) << tess;
+    }
+    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(fine) + " -o " + q(dir / "fine.png"), &out), 0)
+        << out;
+    core::Image expected = core::readImage(dir / "fine.png");
+    ASSERT_EQ(expected.width, kW);
+    float worst = 0, changed = 0; // rows below the HUD's box (4 lines)
+    for (int y = kPad + 5 * kLine; y < kH; ++y)
+        for (int x = 0; x < kW; ++x)
+            for (int c = 0; c < 3; ++c) {
+                worst = std::max(worst, std::abs(doubled.at(x, y, c) - expected.at(x, y, c)));
+                changed = std::max(changed, std::abs(halved.at(x, y, c) - expected.at(x, y, c)));
+            }
+    EXPECT_LE(worst, 1.0f / 255.0f + 1e-6f);
+    EXPECT_GT(changed, 0.05f); // 8 triangles look different: the check can fail
 }
 
 // Right-drag moves the selected light (the point light, the first movable one) parallel to the

@@ -24,6 +24,7 @@
 #include "compare_view.h"
 #include "hud.h"
 #include "reference_worker.h"
+#include "tessellation.h"
 #include "viewer_input.h"
 #include "wireframe.h"
 #include "shader_sources.h"
@@ -158,9 +159,11 @@ std::string differenceLine(const detail::ReferenceImage& ref, GLuint rasterColor
     return line;
 }
 
-// The scene with the keys' changes: shininess scaled, point and spot lights moved.
+// The scene with the keys' changes: generated shapes tessellated again, shininess scaled, point
+// and spot lights moved.
 core::Scene liveScene(const core::Scene& scene, const ViewState& s) {
     core::Scene live = scene;
+    retessellate(live, s.tessellation);
     for (core::Material& m : live.materials) m.shininess *= s.shininessScale;
     for (size_t i = 0; i < live.lights.size(); ++i) live.lights[i].position = s.lightPositions[i];
     return live;
@@ -176,7 +179,10 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
     std::vector<std::string> lines;
     lines.push_back(std::string("mode ") + core::toString(s.shading) + "  spec " + specularName(s.specularModel) +
                     "  aov " + kAovs[s.aov].name);
-    std::string tris = "tris " + std::to_string(scene.triangleCount()) + ":";
+    std::string tris = "tris " + std::to_string(scene.triangleCount());
+    if (s.tessellation != 0) // the level + and - set: segments, rings and subdivisions times this
+        tris += std::string(" (tess x") + (s.tessellation < 0 ? "1/" : "") + std::to_string(1 << std::abs(s.tessellation)) + ")";
+    tris += ":";
     for (size_t i = 0; i < scene.objects.size(); ++i)
         tris += (i ? ", " : " ") + scene.objects[i].shape + " " + std::to_string(scene.objects[i].mesh.triangleCount());
     lines.push_back(tris);
@@ -198,7 +204,7 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
         lines.push_back("1 flat  2 gouraud  3 phong");
         lines.push_back("b phong/blinn-phong  a next aov");
         lines.push_back("w wireframe  v vertex dots");
-        lines.push_back("brackets: shininess");
+        lines.push_back("brackets: shininess  +/- tessellation");
         lines.push_back("tab next light  right drag: move it");
         lines.push_back("c compare  e exact/twin reference");
         lines.push_back("s screenshot  h keys  q/esc quit");
@@ -267,7 +273,9 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     // The scene as the keys changed it (shininess, light positions); the renderer is made again
     // when it changes (it uploads materials and lights once).
     core::Scene live = scene;
-    int liveVersion = 0, rendererVersion = 0;
+    int liveVersion = 0, rendererVersion = 0, wireframeTessellation = 0;
+    int liveTessellation = 0;
+    bool tessellationRefused = false; // the last + would have made more than kMaxViewerTriangles
     auto renderer = std::make_unique<SceneRenderer>(live, fbWidth, fbHeight);
     GLuint display = displayProgram();
     GLuint emptyVao = 0; // core profile: a draw needs a bound vertex array, even without attributes
@@ -330,6 +338,11 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         }
         if (state.quit) break;
         if (state.version != liveVersion) {
+            if (state.tessellation != liveTessellation) {
+                tessellationRefused = triangleCountAt(scene, state.tessellation) > kMaxViewerTriangles;
+                if (tessellationRefused) state.tessellation = liveTessellation;
+                liveTessellation = state.tessellation;
+            }
             live = liveScene(scene, state);
             liveVersion = state.version;
         }
@@ -360,7 +373,14 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         glDrawArrays(GL_TRIANGLES, 0, 3);
         glBindVertexArray(0);
         if (state.wireframe || state.dots) {
-            if (!wireframe) wireframe.emplace(scene);
+            if (wireframe && wireframeTessellation != liveTessellation) {
+                wireframe.reset(); // the edges and dots of the shapes as they were tessellated
+                dotsValid = false;
+            }
+            if (!wireframe) {
+                wireframe.emplace(live);
+                wireframeTessellation = liveTessellation;
+            }
             // The dots' colours depend on the eye, the lights, the shininess and the specular model.
             detail::ReferenceView dotsNow{state.camera, state.specularModel, core::ShadingMode::Gouraud, 0, 0, liveVersion};
             if (state.dots && (!dotsValid || !detail::sameView(dotsNow, dotsView))) {
@@ -445,7 +465,9 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             }
             if (!metricsLine.empty()) compareLines.push_back(metricsLine);
         }
-        if (hud) hud->draw(hudLines(scene, state, frameMs, compareLines), renderer->width(), renderer->height());
+        if (tessellationRefused)
+            compareLines.insert(compareLines.begin(), "+ refused: over " + std::to_string(kMaxViewerTriangles) + " tris");
+        if (hud) hud->draw(hudLines(live, state, frameMs, compareLines), renderer->width(), renderer->height());
 
         ++frame;
         bool scriptDone = !options.keys.empty() && step >= options.keys.size() && waitLeft == 0;

@@ -10,6 +10,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "tessellation.h"
+
 namespace gl::detail {
 namespace {
 
@@ -79,6 +81,16 @@ void applyKey(ViewState& s, int key) {
         float next = std::clamp(s.shininessScale * (key == GLFW_KEY_RIGHT_BRACKET ? 2.0f : 0.5f), 1.0f / 64, 64.0f);
         s.version += next != s.shininessScale;
         s.shininessScale = next;
+        break;
+    }
+    case GLFW_KEY_EQUAL:
+    case GLFW_KEY_KP_ADD:
+    case GLFW_KEY_MINUS:
+    case GLFW_KEY_KP_SUBTRACT: {
+        bool up = key == GLFW_KEY_EQUAL || key == GLFW_KEY_KP_ADD;
+        int next = std::clamp(s.tessellation + (up ? 1 : -1), -kMaxTessellationLevel, kMaxTessellationLevel);
+        s.version += next != s.tessellation;
+        s.tessellation = next;
         break;
     }
     case GLFW_KEY_TAB: s.light = nextMovableLight(s, s.light); break;

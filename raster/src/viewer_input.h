@@ -42,11 +42,12 @@ struct ViewState {
     bool dots = false;
     bool quit = false;
     float shininessScale = 1;   // every material's shininess times this ([ halves, ] doubles)
+    int tessellation = 0;       // the generated shapes' tessellation level (+ and -, tessellation.h)
     int light = -1;             // the light right-drag moves (Tab: the next point or spot light)
     bool draggingLight = false;
     std::vector<glm::vec3> lightPositions; // world space, one per scene light (only point/spot used)
     std::vector<core::LightType> lightTypes;
-    int version = 0;            // counts the changes to shininess and lights
+    int version = 0;            // counts the changes to shininess, tessellation and lights
     Compare compare = Compare::Off;
     bool referenceExact = true; // false: the reference renders the raster's mode (its ray twin)
     double divider = 0.5;       // the split's divider as a fraction of the window's width

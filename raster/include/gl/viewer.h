@@ -39,7 +39,8 @@ struct ViewerOptions {
 // opened (no display). Mouse: left drag orbits the target (or moves the split divider), wheel
 // zooms. Keys: 1 flat, 2 Gouraud, 3 Phong, B Phong/Blinn-Phong specular, A cycles the AOV shown,
 // C cycles the comparison with the live reference (off, split, flicker, difference), E switches
-// the reference between exact and the raster's mode, H lists the keys in the HUD, S saves a
+// the reference between exact and the raster's mode, + and - double and halve the generated
+// shapes' tessellation, H lists the keys in the HUD, S saves a
 // numbered screenshot (PNG), Esc/Q quit.
 void runViewer(const core::Scene& scene, const ViewerOptions& options);
 
