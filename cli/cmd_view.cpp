@@ -1,5 +1,6 @@
 // `shadediff view SCENE`: the interactive GLFW viewer of the rasterizer.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -7,6 +8,7 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "cmp/compare.h"
 #include "cmp/maps.h"
 #include "core/scene.h"
 #include "gl/viewer.h"
@@ -49,11 +51,21 @@ int runView(const ViewArgs& a) {
         rt::RenderOptions o;
         o.shading = mode;
         o.progress = false;
-        o.allLayers = false;
+        o.allLayers = true; // the specular layer for the live metrics
         // One hardware thread is left to the window, so that interaction stays smooth.
         o.threads = int(std::max(std::thread::hardware_concurrency(), 2u) - 1);
-        core::Frame frame = rt::render(scene, o);
-        return frame.color;
+        return rt::render(scene, o);
+    };
+    // The metrics `compare` prints, through the same function (cmp::compareImages).
+    options.liveMetrics = [](const core::Frame& reference, const core::Frame& raster) {
+        cmp::CompareOptions o;
+        o.metrics = {cmp::Metric::Rmse, cmp::Metric::Flip};
+        cmp::Report r = cmp::compareImages(core::frameAllLayers(reference), core::frameAllLayers(raster), "reference",
+                                           "raster", o);
+        const double nan = std::nan("");
+        return gl::liveMetricsLine(r.metrics.rmse.value_or(nan), r.metrics.flip.value_or(nan),
+                                   r.specular ? r.specular->loss : nan, r.specular ? r.specular->highlightsMissed : 0,
+                                   r.specular ? r.specular->highlights.size() : 0);
     };
     options.colorMap = [](float t) { return cmp::magma(t); };
     options.shotFolder = a.shotDir;

@@ -3,12 +3,14 @@
 // comparator's font on the CPU), the live reference (split, difference) against `ray`, the
 // wireframe and vertex dots against the mesh projected here, shininess and light keys against
 // `raster` of the changed scene, and bad scripts (exit 2, one line, naming the item).
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
 
+#include "cmp/compare.h"
 #include "cmp/maps.h"
 #include "core/image.h"
 #include "core/scene.h"
@@ -197,6 +199,38 @@ TEST(GlView, SplitShowsRasterLeftAndTheConvergedReferenceRight) {
     EXPECT_LE(worstLeft, 1.0f / 255.0f + 1e-6f);
     EXPECT_LE(worstRight, 1.0f / 255.0f + 1e-6f);
     EXPECT_LE(sumRight / rightCount, 1e-3);
+}
+
+// The HUD's live metrics of raster Gouraud against the converged exact reference are what the
+// comparator computes from `ray`'s and `raster`'s EXR files of the same view: rmse and flip of the
+// colour, the specular layer's energy loss and highlights missed.
+TEST(GlView, LiveMetricsAreTheComparatorsOnRayAndRaster) {
+    gltest::TempDir dir("gl_view_metrics");
+    auto scene = writeScene(dir);
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys '2,C,sync,S' --shot-dir " + q(dir.path),
+                                 &out),
+              0)
+        << out;
+    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " --shading gouraud -o " +
+                                     q(dir / "r.exr"),
+                                 &out),
+              0)
+        << out;
+    ASSERT_EQ(gltest::runCommand(q(kExe) + " ray " + q(scene) + " -o " + q(dir / "ray.exr"), &out), 0) << out;
+    cmp::CompareOptions o;
+    o.metrics = {cmp::Metric::Rmse, cmp::Metric::Flip};
+    cmp::Report r = cmp::compareFiles(dir / "ray.exr", dir / "r.exr", o);
+    ASSERT_TRUE(r.specular.has_value());
+    EXPECT_GT(r.specular->loss, 0.05); // Gouraud loses part of the highlight: the line says something
+    char first[64], second[64];
+    std::snprintf(first, sizeof first, "rmse %.4f  flip %.4f", *r.metrics.rmse, *r.metrics.flip);
+    std::snprintf(second, sizeof second, "spec loss %.3f  missed %d of %zu", r.specular->loss,
+                  r.specular->highlightsMissed, r.specular->highlights.size());
+    core::Image shot = core::readImage(dir / "shot-0001.png");
+    // Lines 4 and 5 are the comparison's state and the reference's time; the metrics follow.
+    EXPECT_EQ(hudLineMismatches(shot, 6, first), 0) << first;
+    EXPECT_EQ(hudLineMismatches(shot, 7, second), 0) << second;
 }
 
 // The distance in RGB between two colours.

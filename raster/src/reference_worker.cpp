@@ -87,7 +87,9 @@ void ReferenceWorker::run() {
             s.height = image.height = std::max(view.height / factor, 1);
             auto start = std::chrono::steady_clock::now();
             try {
-                image.color = render_(s, view.mode);
+                core::Frame frame = render_(s, view.mode);
+                image.color = std::move(frame.color);
+                image.specular = std::move(frame.specular);
             } catch (const std::exception& e) {
                 image.error = e.what();
             }

@@ -12,12 +12,13 @@
 
 #include <glm/glm.hpp>
 
+#include "core/image.h"
 #include "core/scene.h"
 
 namespace gl::detail {
 
-// Renders the colour of `scene` at its width x height in `mode` (linear RGB, row 0 at the top).
-using ReferenceRenderer = std::function<std::vector<glm::vec4>(const core::Scene& scene, core::ShadingMode mode)>;
+// Renders `scene` at its width x height in `mode` (linear, row 0 at the top; color and specular used).
+using ReferenceRenderer = std::function<core::Frame(const core::Scene& scene, core::ShadingMode mode)>;
 
 // What the reference shows: the view and the settings that change its pixels.
 struct ReferenceView {
@@ -34,6 +35,7 @@ struct ReferenceImage {
     bool full = false;       // false: the coarse image (a quarter of the width and height)
     int width = 0, height = 0;
     std::vector<glm::vec4> color; // linear RGB, row 0 at the top
+    std::vector<glm::vec3> specular; // the specular layer, the same layout
     double seconds = 0;      // the ray caster's time for this image
     std::string error;       // non-empty: the render failed with this message (no pixels)
 };

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <optional>
 #include <string>
 #include <vector>
@@ -133,30 +134,32 @@ float depthScale(const core::Scene& scene) {
     return 1.0f / std::max(far, 1e-6f);
 }
 
-// The live metrics of a full reference against the raster's colour layer of the same view (linear
-// RGB over every pixel): rmse and the mean absolute difference.
-std::string differenceLine(const detail::ReferenceImage& ref, GLuint rasterColor) {
-    std::vector<glm::vec4> raster(ref.color.size());
-    glBindTexture(GL_TEXTURE_2D, rasterColor);
+// A frame of width x height holding `color` and `specular` (row 0 at the top), the other layers
+// background: what the live metrics compare.
+core::Frame metricsFrame(int width, int height, glm::vec3 background, std::vector<glm::vec4> color,
+                         std::vector<glm::vec3> specular) {
+    core::Frame f;
+    f.resize(width, height, background);
+    f.color = std::move(color);
+    f.specular = std::move(specular);
+    return f;
+}
+
+// The raster's colour and specular layers of this frame as metricsFrame() (GL rows bottom first).
+core::Frame rasterLayers(const SceneRenderer& renderer, glm::vec3 background) {
+    int w = renderer.width(), h = renderer.height();
+    std::vector<glm::vec4> color(size_t(w) * size_t(h)), spec4(color.size()), flipped(color.size());
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
-    glGetTexImage(GL_TEXTURE_2D, 0, GL_RGBA, GL_FLOAT, raster.data());
-    double sq = 0, abs = 0;
-    size_t n = 0;
-    for (int y = 0; y < ref.height; ++y)
-        for (int x = 0; x < ref.width; ++x) {
-            glm::vec4 a = ref.color[size_t(y) * size_t(ref.width) + size_t(x)];
-            glm::vec4 b = raster[size_t(ref.height - 1 - y) * size_t(ref.width) + size_t(x)]; // GL rows bottom first
-            for (int c = 0; c < 3; ++c) {
-                double d = double(a[c]) - double(b[c]);
-                sq += d * d;
-                abs += std::abs(d);
-                ++n;
-            }
-        }
-    char line[96];
-    std::snprintf(line, sizeof line, "rmse %.4f  mae %.4f", std::sqrt(sq / double(std::max<size_t>(n, 1))),
-                  abs / double(std::max<size_t>(n, 1)));
-    return line;
+    glBindTexture(GL_TEXTURE_2D, renderer.layerTexture(Layer::Color));
+    glGetTexImage(GL_TEXTURE_2D, 0, GL_RGBA, GL_FLOAT, flipped.data());
+    for (int y = 0; y < h; ++y)
+        std::copy_n(&flipped[size_t(h - 1 - y) * size_t(w)], w, &color[size_t(y) * size_t(w)]);
+    glBindTexture(GL_TEXTURE_2D, renderer.layerTexture(Layer::Specular));
+    glGetTexImage(GL_TEXTURE_2D, 0, GL_RGBA, GL_FLOAT, flipped.data());
+    std::vector<glm::vec3> specular(color.size());
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) specular[size_t(y) * size_t(w) + size_t(x)] = glm::vec3(flipped[size_t(h - 1 - y) * size_t(w) + size_t(x)]);
+    return metricsFrame(w, h, background, std::move(color), std::move(specular));
 }
 
 // The scene with the keys' changes: generated shapes tessellated again, shininess scaled, point
@@ -213,6 +216,13 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
 }
 
 } // namespace
+
+std::string liveMetricsLine(double rmse, double flip, double specularLoss, int highlightsMissed, size_t highlights) {
+    char line[128];
+    std::snprintf(line, sizeof line, "rmse %.4f  flip %.4f\nspec loss %.3f  missed %d of %zu", rmse, flip,
+                  specularLoss, highlightsMissed, highlights);
+    return line;
+}
 
 std::string screenshotName(int n) {
     char name[32];
@@ -298,8 +308,13 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     bool shownFull = false, referenceFailed = false;
     double shownSeconds = 0;
     detail::ReferenceImage shownImage; // the full reference shown, kept for the metrics
-    std::string metricsLine; // rmse and mae of the shown full reference, current view only
+    std::string metricsLine; // the live metrics against the shown full reference, current view only
     core::ShadingMode metricsShading = core::ShadingMode::Exact; // the raster mode metricsLine is of
+    // The live metrics are computed on their own thread (options.liveMetrics), one job at a time;
+    // a result for an older view or mode is dropped.
+    std::future<std::string> metricsJob;
+    uint64_t metricsJobGeneration = 0;
+    core::ShadingMode metricsJobShading = core::ShadingMode::Exact;
 
     int frame = 0, screenshots = 0;
     size_t step = 0; // the next script step
@@ -320,7 +335,8 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             const KeyStep& k = options.keys[step];
             // A sync holds the script (frames still drawn) until the reference of the view is full.
             bool converged = state.compare == Compare::Off || !options.renderReference || referenceFailed ||
-                             (shownFull && shownGeneration == requestedGeneration);
+                             (shownFull && shownGeneration == requestedGeneration &&
+                              (!options.liveMetrics || !metricsLine.empty()));
             if (!k.sync || converged) ++step;
             if (k.wait > 0) {
                 waitLeft = k.wait - 1;
@@ -425,10 +441,26 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
                 }
             }
             // The metrics of the full reference against this frame's raster: again when either changes.
-            if (shownFull && shownGeneration == requestedGeneration &&
+            if (metricsJob.valid() && metricsJob.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+                std::string line;
+                try {
+                    line = metricsJob.get();
+                } catch (const std::exception& e) {
+                    line = std::string("metrics failed: ") + e.what();
+                }
+                if (metricsJobGeneration == requestedGeneration && metricsJobShading == state.shading) {
+                    metricsLine = line;
+                    metricsShading = state.shading;
+                }
+            }
+            if (options.liveMetrics && !metricsJob.valid() && shownFull && shownGeneration == requestedGeneration &&
                 (metricsLine.empty() || metricsShading != state.shading)) {
-                metricsLine = differenceLine(shownImage, renderer->layerTexture(Layer::Color));
-                metricsShading = state.shading;
+                core::Frame ref = metricsFrame(shownImage.width, shownImage.height, scene.background,
+                                               shownImage.color, shownImage.specular);
+                metricsJob = std::async(std::launch::async, options.liveMetrics, std::move(ref),
+                                        rasterLayers(*renderer, scene.background));
+                metricsJobGeneration = requestedGeneration;
+                metricsJobShading = state.shading;
             }
             referenceBusy = worker->busy();
             int cw = renderer->width(), ch = renderer->height();
@@ -463,7 +495,11 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
                               state.compare == Compare::Difference ? "  bar: |ref - raster| 0 to 0.1" : "");
                 compareLines.push_back(line);
             }
-            if (!metricsLine.empty()) compareLines.push_back(metricsLine);
+            for (size_t b = 0; b < metricsLine.size();) { // one HUD line each
+                size_t e = std::min(metricsLine.find('\n', b), metricsLine.size());
+                compareLines.push_back(metricsLine.substr(b, e - b));
+                b = e + 1;
+            }
         }
         if (tessellationRefused)
             compareLines.insert(compareLines.begin(), "+ refused: over " + std::to_string(kMaxViewerTriangles) + " tris");

@@ -26,10 +26,14 @@ struct ViewerOptions {
     // Draws white text into an RGB image, top-left corner at (x, y): the HUD's font (raster does
     // not link the comparator, whose maps own it). Required when hud is true.
     std::function<void(core::Image& image, int x, int y, const std::string& text)> drawText;
-    // The live reference (key C): renders the colour of `scene` (its camera, specular model and
-    // size) in `mode` as linear RGBA, row 0 at the top; called on a background thread (raster does
-    // not link the ray caster). Without it key C says so in the HUD.
-    std::function<std::vector<glm::vec4>(const core::Scene& scene, core::ShadingMode mode)> renderReference;
+    // The live reference (key C): renders `scene` (its camera, specular model and size) in `mode`,
+    // linear, row 0 at the top; its color and specular layers are used. Called on a background
+    // thread (raster does not link the ray caster). Without it key C says so in the HUD.
+    std::function<core::Frame(const core::Scene& scene, core::ShadingMode mode)> renderReference;
+    // The HUD's live metrics of the raster against the full reference of the same view
+    // (the comparator's rmse, flip, specular loss and highlights missed; liveMetricsLine()); both frames carry their
+    // color and specular layers. Called on a background thread. Without it the HUD shows no metrics.
+    std::function<std::string(const core::Frame& reference, const core::Frame& raster)> liveMetrics;
     // The difference view's colour map, t in [0, 1] to display-encoded RGB (the comparator's magma).
     std::function<glm::vec3(float t)> colorMap;
 };
@@ -43,6 +47,9 @@ struct ViewerOptions {
 // shapes' tessellation, H lists the keys in the HUD, S saves a
 // numbered screenshot (PNG), Esc/Q quit.
 void runViewer(const core::Scene& scene, const ViewerOptions& options);
+
+// The HUD's metrics, two lines: "rmse 0.0123  flip 0.0456\nspec loss 0.789  missed 1 of 2".
+std::string liveMetricsLine(double rmse, double flip, double specularLoss, int highlightsMissed, size_t highlights);
 
 // The name of key S's n-th screenshot (n from 1): shot-0001.png, ..., shot-9999.png, shot-10000.png.
 std::string screenshotName(int n);
