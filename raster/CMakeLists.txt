@@ -25,6 +25,13 @@ add_library(raster STATIC
   src/renderer.cpp
   src/render.cpp
   src/viewer.cpp
+  src/viewer_keys.cpp
+  src/tessellation.cpp
+  src/viewer_input.cpp
+  src/hud.cpp
+  src/reference_worker.cpp
+  src/compare_view.cpp
+  src/wireframe.cpp
   ${shader_cpp}
 )
 target_include_directories(raster PUBLIC include PRIVATE src)
