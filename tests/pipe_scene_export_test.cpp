@@ -24,6 +24,7 @@
 
 #include "core/input_file.h"
 #include "core/scene.h"
+#include "core/texture.h"
 #include "gl/render.h"
 #include "pipeline/scene_export.h"
 #include "rt/render.h"
@@ -217,6 +218,23 @@ core::Scene reloadFromObj(const fs::path& original, const fs::path& obj) {
     std::ofstream(file) << j.dump(1);
     core::Scene s = core::loadScene(file);
     core::setImageSize(s, kW, kH);
+    // MTL carries no sampler state: take it from the original, as a user takes it from info
+    // --json (docs/external.md). The exported texture FILE-texN.exr is the original's texture N-1.
+    const core::Scene before = core::loadScene(original);
+    for (core::Texture& t : s.textures) {
+        const size_t at = t.name.rfind("-tex");
+        if (at == std::string::npos) continue;
+        const size_t n = size_t(std::stoul(t.name.substr(at + 4)));
+        if (n < 1 || n > before.textures.size()) continue;
+        const core::Texture& o = before.textures[n - 1];
+        t.wrapS = o.wrapS;
+        t.wrapT = o.wrapT;
+        t.minFilter = o.minFilter;
+        t.magFilter = o.magFilter;
+        t.maxAnisotropy = o.maxAnisotropy;
+        t.borderColor = o.borderColor;
+        if (!o.mips.empty()) core::buildMipmaps(t);
+    }
     return s;
 }
 
