@@ -11,7 +11,10 @@
 #include <cstring>
 #include <cmath>
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
+
+#include <sys/wait.h>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -371,4 +374,34 @@ TEST(SceneExport, GltfRoundTripHoldsTheTrianglesCameraAndLights) {
                 }
             }
         }
+}
+
+// A write that fails part-way (a file-size limit standing for a full disk) is exit 3 in every
+// format, and the previous export is kept byte for byte (tinygltf's own file writer reported
+// success over a truncated file).
+TEST(SceneExport, FailingWriteKeepsThePreviousExport) {
+    const fs::path scene = fs::path(SHADEDIFF_SCENES) / "obj-model.json";
+    for (const char* name : {"kept.gltf", "kept.glb", "kept.obj"}) {
+        SCOPED_TRACE(name);
+        const fs::path dir = workDir(std::string("fail-") + name);
+        const fs::path out = dir / name;
+        const std::string run = std::string(SHADEDIFF_EXE) + " export " + scene.string() + " -o " + out.string();
+        ASSERT_EQ(std::system(run.c_str()), 0);
+        const std::string before = core::readInputFile(out, "export");
+        ASSERT_GT(before.size(), 20u * 1024u);
+        const int status = std::system(("ulimit -f 20; " + run + " 2>" + (dir / "err.txt").string()).c_str());
+        ASSERT_TRUE(WIFEXITED(status));
+        EXPECT_EQ(WEXITSTATUS(status), 3) << core::readInputFile(dir / "err.txt", "stderr");
+        EXPECT_EQ(core::readInputFile(out, "export"), before);
+    }
+}
+
+// An empty scene exports as valid glTF: no zero-length buffer (the schema's byteLength >= 1).
+TEST(SceneExport, EmptySceneIsValidGltf) {
+    const fs::path dir = workDir("empty");
+    std::ofstream(dir / "empty.json") << R"({ "camera": { "eye": [0, 0, 5], "target": [0, 0, 0] }, "objects": [] })";
+    pipeline::exportScene(core::loadScene(dir / "empty.json"), dir / "empty.gltf");
+    const Json j = Json::parse(core::readInputFile(dir / "empty.gltf", "export"));
+    for (const Json& b : j.value("buffers", Json::array())) EXPECT_GE(b.at("byteLength").get<long>(), 1);
+    EXPECT_FALSE(j.contains("buffers") && j.at("buffers").empty());
 }

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <cstdint>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -296,11 +298,20 @@ void exportGltf(const core::Scene& s, const fs::path& file, bool binary) {
     model.scenes.push_back(scene);
     model.defaultScene = 0;
 
-    core::writeAtomically(file, [&](const fs::path& tmp) {
-        tinygltf::TinyGLTF writer;
-        if (!writer.WriteGltfSceneToFile(&model, tmp.string(), true, true, !binary, binary))
-            throw core::Error(file.string() + ": cannot write the glTF file", core::kExitEnvironment);
-    });
+    // A scene with no triangles has no buffer: glTF requires byteLength >= 1 of every buffer.
+    if (!model.buffers.empty() && model.buffers[0].data.empty()) model.buffers.clear();
+    // Serialized in memory, then written through our checked, atomic writer: tinygltf's own file
+    // writer does not report a failing write (a full disk left a truncated file and exit 0).
+    std::ostringstream text;
+    tinygltf::TinyGLTF writer;
+    if (!writer.WriteGltfSceneToStream(&model, text, !binary, binary))
+        throw core::Error(file.string() + ": cannot serialize the glTF file", core::kExitEnvironment);
+    const std::string bytes = std::move(text).str();
+    if (binary && bytes.size() > size_t(UINT32_MAX))
+        throw core::Error(file.string() + ": " + std::to_string(bytes.size()) +
+                              " bytes is over the 4 GiB a .glb can hold; export to .gltf or .obj",
+                          core::kExitBadInput);
+    core::writeTextFile(file, bytes);
 }
 
 } // namespace
