@@ -264,6 +264,7 @@ struct SceneRenderer::Impl {
     std::array<GLuint, kLayerCount> msLayers{};
 
     explicit Impl(const core::Scene& s) : scene(s) {}
+    std::string userShader; // the --shader file's name, "" for ours
 
     void uploadMeshes() {
         objects.resize(scene.objects.size());
@@ -700,7 +701,20 @@ struct SceneRenderer::Impl {
         readLayer(6, buf);
         for (size_t i = 0; i < n; ++i) frame.uv[dst(i)] = glm::make_vec2(&buf[2 * i]);
         readLayer(7, ids);
-        for (size_t i = 0; i < n; ++i) frame.object[dst(i)] = ids[i];
+        for (size_t i = 0; i < n; ++i) {
+            // Every id is 0 or an object's: anything else is a draw the driver did not finish (it
+            // stops a --shader that never ends and leaves the attachments half written).
+            if (ids[i] > scene.objects.size()) {
+                const std::string what = "object id " + std::to_string(ids[i]) + " at pixel " +
+                                         std::to_string(dst(i) % size_t(width)) + ", " +
+                                         std::to_string(dst(i) / size_t(width)) + " of a scene with " +
+                                         std::to_string(scene.objects.size()) + " objects: the draw did not finish";
+                if (!userShader.empty()) // the driver stops a shader that never returns
+                    core::fail(userShader + ": the render holds " + what + " (does userShade always return?)");
+                core::failEnvironment("the GL driver returned " + what);
+            }
+            frame.object[dst(i)] = ids[i];
+        }
         glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
         return frame;
     }
@@ -718,6 +732,12 @@ SceneRenderer::SceneRenderer(const core::Scene& scene, int width, int height, in
                        std::to_string(maxSamples) + " samples for float and integer targets");
     }
     impl_->msaa = msaa;
+    if (shader) {
+        const size_t nul = shader->source.find('\0');
+        if (nul != std::string::npos)
+            core::fail(shader->name + ": not a GLSL text file (a NUL byte at offset " + std::to_string(nul) + ")");
+        impl_->userShader = shader->name;
+    }
     impl_->programs[0].init(buildProgram("#define MODE_FLAT 1\n", "surface.vert", "surface.frag", true, shader));
     impl_->programs[1].init(buildProgram("#define MODE_GOURAUD 1\n", "surface.vert", "surface.frag", true, shader));
     impl_->programs[2].init(buildProgram("#define MODE_PHONG 1\n", "surface.vert", "surface.frag", true, shader));
