@@ -101,20 +101,31 @@ std::vector<std::string> ownRenderNames() {
 }
 
 // Checks the names before anything is read or rendered (exit 2).
-void checkExternalNames(const std::vector<ExternalTest>& tests) {
+void checkExternalNames(const std::vector<ExternalTest>& tests, size_t shadersFrom) {
     const std::vector<std::string> ours = ownRenderNames();
+    // Names become file names (NAME.png, NAME-vs-AGAINST-MAP.png): compared without case, as
+    // macOS and Windows file systems do, and never holding "-vs-", which would let one test's
+    // file name be another's map.
+    auto folded = [](std::string n) {
+        for (char& c : n) c = char(std::tolower(static_cast<unsigned char>(c)));
+        return n;
+    };
     for (size_t i = 0; i < tests.size(); ++i) {
         const std::string& n = tests[i].name;
+        const std::string flag = i < shadersFrom ? "--test" : "--shader";
         const bool charsOk = !n.empty() && n.size() <= 64 && std::all_of(n.begin(), n.end(), [](char c) {
             return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
         }) && n[0] != '.';
         if (!charsOk)
-            core::fail("--test '" + n + "=" + tests[i].file.string() +
+            core::fail(flag + " '" + n + "=" + tests[i].file.string() +
                        "': the name must be 1 to 64 of A-Z a-z 0-9 - _ . (not starting with '.')");
-        if (std::find(ours.begin(), ours.end(), n) != ours.end())
-            core::fail("--test " + n + ": the name is one of diff's own images; choose another");
+        if (folded(n).find("-vs-") != std::string::npos)
+            core::fail(flag + " " + n + ": a name may not hold '-vs-' (the report's comparison files are named TEST-vs-AGAINST)");
+        for (const std::string& o : ours)
+            if (folded(n) == folded(o)) core::fail(flag + " " + n + ": the name is one of diff's own images (" + o + "); choose another");
         for (size_t k = 0; k < i; ++k)
-            if (tests[k].name == n) core::fail("--test " + n + ": the name is given twice");
+            if (folded(tests[k].name) == folded(n))
+                core::fail(flag + " " + n + ": the name is given twice (names are compared without case)");
     }
 }
 
@@ -232,7 +243,7 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
     {
         std::vector<ExternalTest> all = options.tests;
         all.insert(all.end(), options.shaders.begin(), options.shaders.end());
-        checkExternalNames(all);
+        checkExternalNames(all, options.tests.size());
     }
     bool progress = options.progress && core::Progress::enabled();
 
