@@ -298,7 +298,7 @@ TEST_F(BenchQuick, GouraudPeakLossWithinTheInterpolationBound) {
 
 TEST_F(BenchQuick, ReportHasThePlotsAndTheHeadlineTable) {
     std::string html = readFile(out_ / "report.html");
-    EXPECT_NE(html.find("Triangles needed for flip &lt; 0.05 and specular_loss &lt; 10%"), std::string::npos);
+    EXPECT_NE(html.find("Triangles needed for flip &lt; 0.05 and |specular_loss| &lt; 10%"), std::string::npos);
     EXPECT_NE(html.find("Gouraud's peak highlight loss against the worst-case prediction"), std::string::npos);
     // 5 panels (4 sphere, 1 plane) x 3 metrics x 3 modes of error plots, 4 peak-loss plots; texture:
     // 4 sweep points x (rmse, contrast) against distance, 2 sweeps x (all, far band) against frequency.

@@ -267,7 +267,9 @@ std::optional<double> trianglesNeeded(std::vector<const BenchRow*> rows) {
     for (auto it = rows.rbegin(); it != rows.rend(); ++it) {
         auto flip = (*it)->number("flip");
         auto loss = (*it)->number("specular_loss");
-        bool ok = flip && *flip < kFlipTarget && (!loss || *loss < kSpecularLossTarget);
+        // |loss|: a highlight too bright by 62% (flat's facets catching the light) misses the target
+        // as much as one too dim.
+        bool ok = flip && *flip < kFlipTarget && (!loss || std::fabs(*loss) < kSpecularLossTarget);
         if (!ok) break;
         needed = (*it)->number("triangles");
     }
@@ -461,7 +463,7 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
          "<a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>.</p>\n";
 
     // Headline table.
-    h << "<h2>Triangles needed for flip &lt; " << fmt(kFlipTarget) << " and specular_loss &lt; "
+    h << "<h2>Triangles needed for flip &lt; " << fmt(kFlipTarget) << " and |specular_loss| &lt; "
       << fmt(kSpecularLossTarget * 100) << "%</h2>\n"
       << "<p class='note'>The smallest tested triangle count from which every finer mesh of the sweep meets both "
          "targets against the exact reference; &ldquo;&gt; N&rdquo;: not met up to the finest mesh tested (N "
