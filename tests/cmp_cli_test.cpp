@@ -340,6 +340,10 @@ TEST_F(CmpCli, JsonOnStdout) {
     EXPECT_EQ(run(q(a) + " " + q(b) + " --metric mae --json " + q(dir / "r.json")).code, 0);
     EXPECT_EQ(j, nlohmann::json::parse(slurp(dir / "r.json")));
     EXPECT_GT(j["metrics"]["mae"].get<double>(), 0.0);
+    // No object.id layers: coverage was not measured, which is null, never a count of 0.
+    for (const char* key : {"coverage_mismatch", "coverage_silhouette", "coverage_interior"})
+        EXPECT_TRUE(j[key].is_null()) << key << ": " << j[key];
+    EXPECT_NE(run(q(a) + " " + q(b) + " --metric mae").out.find("coverage not measured"), std::string::npos);
 }
 
 TEST_F(CmpCli, FullStdoutIsExitThree) {

@@ -382,10 +382,13 @@ std::string toJson(const Report& report, const Judgement* judgement, int indent)
         j["largest_error"] = nullptr;
     j["nan_error_pixels"] = pe.nanPixels;
     j["identical"] = report.metrics.identical;
-    j["coverage_mismatch"] = report.coverageMismatch;
-    j["coverage_silhouette"] = report.coverage.silhouette;
-    j["coverage_interior"] = report.coverage.interior;
-    j["coverage_interior_depth"] = report.coverage.interiorDepth;
+    // Coverage needs object ids in both images: without them it was not measured (null, not 0).
+    const bool covered = report.coverage.fromObjectIds;
+    auto count = [&](size_t v) { return covered ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
+    j["coverage_mismatch"] = count(report.coverageMismatch);
+    j["coverage_silhouette"] = count(report.coverage.silhouette);
+    j["coverage_interior"] = count(report.coverage.interior);
+    j["coverage_interior_depth"] = count(report.coverage.interiorDepth);
     nlohmann::ordered_json ex = nlohmann::ordered_json::array();
     for (const CoveragePixel& p : report.coverage.examples)
         ex.push_back({{"x", p.x},
@@ -427,10 +430,13 @@ std::string summary(const Report& report, const Judgement* judgement) {
     out << "test       " << report.test << "\n";
     out << "size       " << report.width << " x " << report.height << ", layer "
         << (report.layer.empty() ? "total" : report.layer) << "\n";
-    out << "mask       " << toString(report.mask) << ": " << report.metrics.pixels << " pixels, coverage mismatch "
-        << report.coverageMismatch << " (object ids differ; " << report.coverage.silhouette
-        << " of them in the silhouette band), interior mismatch " << report.coverage.interior
-        << " (another object or a surface > 2% farther, away from any outline)\n";
+    out << "mask       " << toString(report.mask) << ": " << report.metrics.pixels << " pixels, ";
+    if (report.coverage.fromObjectIds)
+        out << "coverage mismatch " << report.coverageMismatch << " (object ids differ; " << report.coverage.silhouette
+            << " of them in the silhouette band), interior mismatch " << report.coverage.interior
+            << " (another object or a surface > 2% farther, away from any outline)\n";
+    else
+        out << "coverage not measured (it needs an object.id layer in both images)\n";
     for (const std::string& note : report.notes) out << "note       " << note << "\n";
     for (Metric metric : allMetrics()) {
         auto v = report.metrics.get(metric);

@@ -422,7 +422,8 @@ std::string diffSummary(const DiffResult& result) {
             << pad(e.report.specular ? fmt("%.4f", e.report.specular->loss) : "-", 9)
             << pad(e.report.diffuse ? fmt("%.4f", e.report.diffuse->loss) : "-", 9)
             << pad(e.report.specular ? std::to_string(e.report.specular->highlightsMissed) : "-", 6)
-            << pad(std::to_string(e.report.coverageMismatch), 12) << e.report.coverage.interior << "\n";
+            << pad(e.report.coverage.fromObjectIds ? std::to_string(e.report.coverageMismatch) : "-", 12)
+            << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverage.interior) : "-") << "\n";
     }
     for (const DiffEntry& e : result.entries)
         if (e.report.coverage.interior > 0)
@@ -573,8 +574,9 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
           << (e.report.specular ? std::to_string(e.report.specular->highlightsMissed) + " of " +
                                       std::to_string(e.report.specular->highlights.size())
                                 : "-")
-          << "</td><td>" << e.report.coverageMismatch << "</td><td"
-          << (e.report.coverage.interior ? " class=\"alarm\">" : ">") << e.report.coverage.interior << "</td><td>"
+          << "</td><td>" << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverageMismatch) : "-")
+          << "</td><td" << (e.report.coverage.interior ? " class=\"alarm\">" : ">")
+          << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverage.interior) : "-") << "</td><td>"
           << m.pixels << "</td></tr>\n";
     }
     h << "</table>\n";
