@@ -11,4 +11,4 @@ rm -rf "$work" && mkdir -p "$work"
 "$shadediff" ray "$scene" --shading phong -o "$work/ref.exr"
 "$external" "$work/scene.json" "$work/scene.obj" "$work/external.pfm"
 # Every pixel, silhouettes included (the same triangles sampled at the same pixel centres).
-"$shadediff" compare "$work/ref.exr" "$work/external.pfm" --metric max_abs,rmse --fail 1e-4
+"$shadediff" compare "$work/ref.exr" "$work/external.pfm" --fail-on 'max_abs > 1e-4' --fail-on 'rmse > 1e-4'
