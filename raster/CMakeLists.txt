@@ -32,6 +32,7 @@ add_library(raster STATIC
   src/reference_worker.cpp
   src/compare_view.cpp
   src/wireframe.cpp
+  src/gl_program.cpp
   ${shader_cpp}
 )
 target_include_directories(raster PUBLIC include PRIVATE src)

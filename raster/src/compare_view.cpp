@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "gl_program.h"
 
 namespace gl::detail {
 namespace {
@@ -46,20 +47,6 @@ void main() {
 }
 )";
 
-GLuint compile(GLenum stage, const char* src) {
-    GLuint sh = glCreateShader(stage);
-    glShaderSource(sh, 1, &src, nullptr);
-    glCompileShader(sh);
-    GLint ok = 0;
-    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[2048] = {};
-        glGetShaderInfoLog(sh, sizeof log, nullptr, log);
-        core::failEnvironment(std::string("the GL driver rejected the viewer's comparison shader: ") + log);
-    }
-    return sh;
-}
-
 void nearest(GLuint texture) {
     glBindTexture(GL_TEXTURE_2D, texture);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
@@ -72,16 +59,7 @@ void nearest(GLuint texture) {
 
 ComparePass::ComparePass(const ColorMap& colorMap) {
     SD_CHECK(colorMap != nullptr);
-    GLuint vs = compile(GL_VERTEX_SHADER, kVertex), fs = compile(GL_FRAGMENT_SHADER, kFragment);
-    program_ = glCreateProgram();
-    glAttachShader(program_, vs);
-    glAttachShader(program_, fs);
-    glLinkProgram(program_);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(program_, GL_LINK_STATUS, &ok);
-    if (!ok) core::failEnvironment("the GL driver could not link the viewer's comparison program");
+    program_ = detail::linkProgram(kVertex, kFragment, "the viewer's comparison program");
     glUseProgram(program_);
     glUniform1i(glGetUniformLocation(program_, "uReference"), 0);
     glUniform1i(glGetUniformLocation(program_, "uRaster"), 1);

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "gl_program.h"
 
 namespace gl::detail {
 namespace {
@@ -28,34 +29,11 @@ void main() {
 }
 )";
 
-GLuint compile(GLenum stage, const char* src) {
-    GLuint sh = glCreateShader(stage);
-    glShaderSource(sh, 1, &src, nullptr);
-    glCompileShader(sh);
-    GLint ok = 0;
-    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[2048] = {};
-        glGetShaderInfoLog(sh, sizeof log, nullptr, log);
-        core::failEnvironment(std::string("the GL driver rejected the viewer's HUD shader: ") + log);
-    }
-    return sh;
-}
-
 } // namespace
 
 Hud::Hud(TextDrawer drawText) : drawText_(std::move(drawText)) {
     SD_CHECK(drawText_ != nullptr);
-    GLuint vs = compile(GL_VERTEX_SHADER, kVertex), fs = compile(GL_FRAGMENT_SHADER, kFragment);
-    program_ = glCreateProgram();
-    glAttachShader(program_, vs);
-    glAttachShader(program_, fs);
-    glLinkProgram(program_);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(program_, GL_LINK_STATUS, &ok);
-    if (!ok) core::failEnvironment("the GL driver could not link the viewer's HUD program");
+    program_ = detail::linkProgram(kVertex, kFragment, "the viewer's HUD program");
     originLoc_ = glGetUniformLocation(program_, "uOrigin");
     sizeLoc_ = glGetUniformLocation(program_, "uSize");
     glUseProgram(program_);

@@ -19,6 +19,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "core/error.h"
+#include "gl_program.h"
 #include "core/image.h"
 #include "gl/renderer.h"
 #include "driver_pin.h"
@@ -76,33 +77,8 @@ void onScroll(GLFWwindow* w, double, double dy) {
 }
 
 GLuint displayProgram() {
-    auto compile = [](GLenum stage, const char* file) {
-        std::string text = "#version 330 core\n" + std::string(detail::shaderSource(file));
-        const char* src = text.c_str();
-        GLuint sh = glCreateShader(stage);
-        glShaderSource(sh, 1, &src, nullptr);
-        glCompileShader(sh);
-        GLint ok = 0;
-        glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
-        if (!ok) {
-            char log[2048] = {};
-            glGetShaderInfoLog(sh, sizeof log, nullptr, log);
-            core::failEnvironment(std::string("the GL driver rejected ") + file + ": " + log);
-        }
-        return sh;
-    };
-    GLuint vs = compile(GL_VERTEX_SHADER, "display.vert");
-    GLuint fs = compile(GL_FRAGMENT_SHADER, "display.frag");
-    GLuint p = glCreateProgram();
-    glAttachShader(p, vs);
-    glAttachShader(p, fs);
-    glLinkProgram(p);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(p, GL_LINK_STATUS, &ok);
-    if (!ok) core::failEnvironment("the GL driver could not link the viewer's display program");
-    return p;
+    auto source = [](const char* file) { return "#version 330 core\n" + std::string(detail::shaderSource(file)); };
+    return detail::linkProgram(source("display.vert"), source("display.frag"), "the viewer's display program");
 }
 
 // The window's back buffer as an 8-bit-ready image (values already display-encoded).

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "gl_program.h"
 #include "core/shading.h"
 
 namespace gl::detail {
@@ -42,20 +43,6 @@ void main() {
 }
 )";
 
-GLuint compile(GLenum stage, const char* src) {
-    GLuint sh = glCreateShader(stage);
-    glShaderSource(sh, 1, &src, nullptr);
-    glCompileShader(sh);
-    GLint ok = 0;
-    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[2048] = {};
-        glGetShaderInfoLog(sh, sizeof log, nullptr, log);
-        core::failEnvironment(std::string("the GL driver rejected the viewer's wireframe shader: ") + log);
-    }
-    return sh;
-}
-
 float encodeSrgb(float v) {
     v = std::clamp(v, 0.0f, 1.0f);
     return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
@@ -64,16 +51,7 @@ float encodeSrgb(float v) {
 } // namespace
 
 Wireframe::Wireframe(const core::Scene& scene) {
-    GLuint vs = compile(GL_VERTEX_SHADER, kVertex), fs = compile(GL_FRAGMENT_SHADER, kFragment);
-    program_ = glCreateProgram();
-    glAttachShader(program_, vs);
-    glAttachShader(program_, fs);
-    glLinkProgram(program_);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(program_, GL_LINK_STATUS, &ok);
-    if (!ok) core::failEnvironment("the GL driver could not link the viewer's wireframe program");
+    program_ = detail::linkProgram(kVertex, kFragment, "the viewer's wireframe program");
     clipLoc_ = glGetUniformLocation(program_, "uClipFromWorld");
     viewLoc_ = glGetUniformLocation(program_, "uViewFromWorld");
     glUseProgram(program_);
