@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "core/scene.h"
+#include "core/texture.h"
 #include "pipeline/scene_export.h"
 #include "rt/embree_scene.h"
 
@@ -18,16 +19,6 @@ std::string vec(const glm::vec3& v) {
     char buf[128];
     std::snprintf(buf, sizeof buf, "[%g, %g, %g]", double(v.x), double(v.y), double(v.z));
     return buf;
-}
-
-const char* wrapName(core::Wrap w) {
-    switch (w) {
-    case core::Wrap::Repeat: return "repeat";
-    case core::Wrap::MirroredRepeat: return "mirrored_repeat";
-    case core::Wrap::ClampToEdge: return "clamp_to_edge";
-    case core::Wrap::ClampToBorder: return "clamp_to_border";
-    }
-    return "?";
 }
 
 std::string materialName(const core::Scene& s, int index) {
@@ -92,8 +83,11 @@ void printScene(const core::Scene& s) {
     std::printf("textures: %zu\n", s.textures.size());
     for (size_t i = 0; i < s.textures.size(); ++i) {
         const core::Texture& t = s.textures[i];
-        std::printf("  %zu %s: %d x %d texels, wrap %s/%s, filter min %s mag %s\n", i + 1, t.name.c_str(), t.width,
-                    t.height, wrapName(t.wrapS), wrapName(t.wrapT), filterName(t.minFilter), filterName(t.magFilter));
+        // Numbered from 0, as in info --json.
+        std::printf("  %zu %s: %d x %d texels, wrap %s/%s, filter min %s mag %s, max anisotropy %g, %zu levels\n", i,
+                    t.name.c_str(), t.width, t.height, core::wrapName(t.wrapS), core::wrapName(t.wrapT),
+                    core::filterName(t.minFilter), core::filterName(t.magFilter), double(t.maxAnisotropy),
+                    1 + t.mips.size());
     }
     core::Bounds b = s.worldBounds();
     if (b.empty()) std::printf("bounds: (empty)\n");

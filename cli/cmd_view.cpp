@@ -70,7 +70,9 @@ int runView(const ViewArgs& a) {
     options.colorMap = [](float t) { return cmp::magma(t); };
     options.shotFolder = a.shotDir;
     if (!std::filesystem::is_directory(options.shotFolder))
-        core::failEnvironment("--shot-dir " + a.shotDir + ": the folder does not exist");
+        core::failEnvironment("--shot-dir " + a.shotDir + (std::filesystem::exists(options.shotFolder)
+                                                                ? ": not a folder"
+                                                                : ": the folder does not exist"));
     if (!a.screenshot.empty()) {
         options.screenshot = a.screenshot;
         std::filesystem::path folder = options.screenshot.has_parent_path() ? options.screenshot.parent_path()

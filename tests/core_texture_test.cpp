@@ -103,19 +103,6 @@ glm::dvec4 linearReference(const Texture& t, double s, double tc) {
 }
 
 const Wrap kWraps[] = {Wrap::Repeat, Wrap::MirroredRepeat, Wrap::ClampToEdge, Wrap::ClampToBorder};
-const char* wrapName(Wrap w) {
-    switch (w) {
-    case Wrap::Repeat:
-        return "repeat";
-    case Wrap::MirroredRepeat:
-        return "mirrored_repeat";
-    case Wrap::ClampToEdge:
-        return "clamp_to_edge";
-    case Wrap::ClampToBorder:
-        return "clamp_to_border";
-    }
-    return "?";
-}
 // Below 0, inside, above 1; none of them lands on a texel boundary of a 4 x 3 texture (a tie
 // there is implementation-defined).
 const double kCoords[] = {-2.2, -1.3, -0.61, -0.07, 0.13, 0.49, 0.77, 0.95, 1.01, 1.49, 1.7, 2.7};

@@ -65,15 +65,6 @@ core::Scene texturedQuad(core::Wrap wrap, core::Filter filter) {
     return s;
 }
 
-const char* wrapName(core::Wrap w) {
-    switch (w) {
-    case core::Wrap::Repeat: return "repeat";
-    case core::Wrap::MirroredRepeat: return "mirrored_repeat";
-    case core::Wrap::ClampToEdge: return "clamp_to_edge";
-    case core::Wrap::ClampToBorder: return "clamp_to_border";
-    }
-    return "?";
-}
 
 class GlTexture : public ::testing::TestWithParam<std::tuple<core::Wrap, core::Filter>> {};
 
@@ -111,7 +102,7 @@ TEST_P(GlTexture, MatchesRayCasterSampler) {
     ASSERT_GT(uMax, 1.5f);
 
     auto stats = gltest::compareRgb(ray.color, raster.color, mask);
-    SCOPED_TRACE(std::string(wrapName(wrap)) + (filter == core::Filter::Linear ? " linear: " : " nearest: ") +
+    SCOPED_TRACE(std::string(core::wrapName(wrap)) + (filter == core::Filter::Linear ? " linear: " : " nearest: ") +
                  gltest::describe(stats, w));
     ASSERT_GT(stats.pixels, size_t(s.width * s.height / 3));
     EXPECT_EQ(stats.nonFinite, 0u);

@@ -246,6 +246,16 @@ int wrapTexelIndex(int i, int size, Wrap wrap) {
 
 bool isMipmapped(Filter f) { return f != Filter::Nearest && f != Filter::Linear; }
 
+const char* wrapName(Wrap w) {
+    switch (w) {
+    case Wrap::Repeat: return "repeat";
+    case Wrap::MirroredRepeat: return "mirrored_repeat";
+    case Wrap::ClampToEdge: return "clamp_to_edge";
+    case Wrap::ClampToBorder: return "clamp_to_border";
+    }
+    return "?";
+}
+
 const char* filterName(Filter f) {
     switch (f) {
     case Filter::Nearest: return "nearest";

@@ -23,16 +23,6 @@ Json matrix(const glm::mat<N, N, float>& m) {
     return a;
 }
 
-const char* wrapName(core::Wrap w) {
-    switch (w) {
-    case core::Wrap::Repeat: return "repeat";
-    case core::Wrap::MirroredRepeat: return "mirrored_repeat";
-    case core::Wrap::ClampToEdge: return "clamp_to_edge";
-    case core::Wrap::ClampToBorder: return "clamp_to_border";
-    }
-    return "repeat";
-}
-
 const char* lightTypeName(core::LightType t) {
     switch (t) {
     case core::LightType::Ambient: return "ambient";
@@ -148,8 +138,8 @@ std::string sceneInfoJson(const core::Scene& s) {
         textures.push_back({{"name", t.name},
                             {"width", t.width},
                             {"height", t.height},
-                            {"wrap_s", wrapName(t.wrapS)},
-                            {"wrap_t", wrapName(t.wrapT)},
+                            {"wrap_s", core::wrapName(t.wrapS)},
+                            {"wrap_t", core::wrapName(t.wrapT)},
                             {"min_filter", core::filterName(t.minFilter)},
                             {"mag_filter", core::filterName(t.magFilter)},
                             {"max_anisotropy", double(t.maxAnisotropy)},

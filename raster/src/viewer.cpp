@@ -299,7 +299,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     bool referenceBusy = false; // the reference thread was rendering during this frame
     std::vector<double> quietMs, busyMs; // frame times for --stats, the first two frames left out
     auto last = std::chrono::steady_clock::now();
-    while (!glfwWindowShouldClose(window) && !state.quit) {
+    for (;;) {
         int w = 0, h = 0;
         glfwGetFramebufferSize(window, &w, &h);
         if (w > 0 && h > 0 && (w != renderer->width() || h != renderer->height())) renderer->resize(w, h);
@@ -328,7 +328,9 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
                 applyKey(state, k.key);
             }
         }
-        if (state.quit) break;
+        // Q, Esc or the window closed (by a key of the script or of the user, or by the window
+        // manager): this frame is still drawn, so that --screenshot saves the view being left.
+        const bool quitting = state.quit || glfwWindowShouldClose(window);
         if (state.version != liveVersion) {
             if (state.tessellation != liveTessellation) {
                 tessellationRefused = triangleCountAt(scene, state.tessellation) > kMaxViewerTriangles;
@@ -483,7 +485,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
 
         ++frame;
         bool scriptDone = !options.keys.empty() && step >= options.keys.size() && waitLeft == 0;
-        bool lastFrame = options.frames > 0 ? frame >= options.frames : scriptDone;
+        bool lastFrame = quitting || (options.frames > 0 ? frame >= options.frames : scriptDone);
         auto save = [&](const std::filesystem::path& file) {
             // --screenshot was checked before the window opened; key S's names are checked here
             // (the same rule). core::writeImage writes a temporary file and renames it into place.

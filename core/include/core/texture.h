@@ -60,6 +60,7 @@ Texture makeChecker(glm::ivec2 squares, glm::vec3 a, glm::vec3 b, glm::ivec2 res
 // True for the four *_MIPMAP_* filters.
 bool isMipmapped(Filter f);
 // The scene format's name of a filter ("nearest", ..., "linear_mipmap_linear").
+const char* wrapName(Wrap w); // as the scene format spells it: "repeat", "mirrored_repeat", ...
 const char* filterName(Filter f);
 
 // The number of levels of a full chain: 1 + floor(log2(max(width, height))) (GL 4.5 eq. 8.6).
