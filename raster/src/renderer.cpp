@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "core/error.h"
+#include "gl_program.h"
 #include "shader_sources.h"
 
 namespace gl {
@@ -63,29 +64,9 @@ GLint glInteger(GLenum name) {
     return v;
 }
 
-GLuint compileShader(GLenum stage, const std::string& source, const char* what) {
-    GLuint shader = glCreateShader(stage);
-    const char* text = source.c_str();
-    glShaderSource(shader, 1, &text, nullptr);
-    glCompileShader(shader);
-    GLint ok = 0;
-    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        std::string log(4096, '\0');
-        GLsizei len = 0;
-        glGetShaderInfoLog(shader, GLsizei(log.size()), &len, log.data());
-        log.resize(size_t(len));
-        std::replace(log.begin(), log.end(), '\n', ' ');
-        glDeleteShader(shader);
-        core::failEnvironment(std::string("the GL driver rejected shader ") + what + ": " + log);
-    }
-    return shader;
-}
-
-// A user shader's compile log as one line "FILE:LINE: message": its text is source string 1 (the
-// `#line 1 1` before it), which drivers print as "1:LINE(COL): error: ..." (Mesa) or "1(LINE) :
-// error ..." (others); anything else is quoted whole.
-// The user's text starts at line kUserLine + 1 of the compiled source (`#line` below), so a line
+// A user shader's compile log as one line "FILE:LINE: message", from the forms drivers print:
+// "S:LINE(COL): error: ..." (Mesa) or "S(LINE) : error ..." (others); anything else is quoted
+// whole. The user's text starts at line kUserLine + 1 of the compiled source (`#line` below), so a line
 // number past kUserLine is the user's whatever source-string number the compiler reports (Mesa
 // reports 0 for errors found after parsing, 1 for syntax errors), and the first such error is
 // named as FILE:LINE.
@@ -107,19 +88,8 @@ constexpr long kUserLine = 1000000;
 }
 
 GLuint compileUserStage(GLenum stage, const std::string& source, const UserShader& user) {
-    GLuint shader = glCreateShader(stage);
-    const char* text = source.c_str();
-    glShaderSource(shader, 1, &text, nullptr);
-    glCompileShader(shader);
-    GLint ok = 0;
-    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-    if (ok) return shader;
-    std::string log(4096, '\0');
-    GLsizei len = 0;
-    glGetShaderInfoLog(shader, GLsizei(log.size()), &len, log.data());
-    log.resize(size_t(len));
-    std::replace(log.begin(), log.end(), '\n', ' ');
-    glDeleteShader(shader);
+    std::string log;
+    if (GLuint shader = detail::tryCompile(stage, source, log)) return shader;
     failUserShader(user, log);
 }
 
@@ -141,9 +111,9 @@ GLuint buildProgram(const std::string& defines, const char* vertexFile, const ch
     const UserShader* vsUser = user && perVertex ? user : nullptr;
     const UserShader* fsUser = user && !perVertex ? user : nullptr;
     GLuint vs = vsUser ? compileUserStage(GL_VERTEX_SHADER, source(vertexFile, true), *vsUser)
-                       : compileShader(GL_VERTEX_SHADER, source(vertexFile, false), vertexFile);
+                       : detail::compileShader(GL_VERTEX_SHADER, source(vertexFile, false), std::string("shader ") + vertexFile);
     GLuint fs = fsUser ? compileUserStage(GL_FRAGMENT_SHADER, source(fragmentFile, true), *fsUser)
-                       : compileShader(GL_FRAGMENT_SHADER, source(fragmentFile, false), fragmentFile);
+                       : detail::compileShader(GL_FRAGMENT_SHADER, source(fragmentFile, false), std::string("shader ") + fragmentFile);
     GLuint program = glCreateProgram();
     glAttachShader(program, vs);
     glAttachShader(program, fs);
