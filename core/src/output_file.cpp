@@ -271,11 +271,15 @@ OutputTransaction::OutputTransaction(const fs::path& folder) : OutputTransaction
     }
     checkFolderWritable(parent);
     staging_ = parent / temporaryName(folder_);
+    // Remembered before it exists: a signal between mkdir and remembering would leave it behind.
+    const int slot = rememberTemporary(staging_, true);
     if (::mkdir(staging_.c_str(), 0755) != 0) {
+        const int err = errno;
+        forgetTemporary(slot);
         staging_.clear();
-        failEnvironment(folder.string() + ": cannot create the output folder: " + std::strerror(errno));
+        failEnvironment(folder.string() + ": cannot create the output folder: " + std::strerror(err));
     }
-    folderSlots_.push_back(rememberTemporary(staging_, true));
+    folderSlots_.push_back(slot);
 }
 
 fs::path OutputTransaction::stagedPath(const fs::path& file) {
@@ -287,8 +291,14 @@ fs::path OutputTransaction::stagedPath(const fs::path& file) {
     fs::path dir = staging_;
     for (auto it = rel.begin(); std::next(it) != rel.end(); ++it) { // subfolders (jobs/)
         dir /= *it;
-        if (::mkdir(dir.c_str(), 0755) == 0) folderSlots_.push_back(rememberTemporary(dir, true));
-        else if (errno != EEXIST) failEnvironment(dir.string() + ": cannot create the folder: " + std::strerror(errno));
+        const int slot = rememberTemporary(dir, true); // before it exists, as the staging folder
+        if (::mkdir(dir.c_str(), 0755) == 0) {
+            folderSlots_.push_back(slot);
+            continue;
+        }
+        const int err = errno;
+        forgetTemporary(slot);
+        if (err != EEXIST) failEnvironment(dir.string() + ": cannot create the folder: " + std::strerror(err));
     }
     return staging_ / rel;
 }
