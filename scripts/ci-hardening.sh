@@ -2,13 +2,15 @@
 # What CI runs for hardening (docs/hardening.md), after the normal build and tests:
 #   1. the `asan` preset (AddressSanitizer + UndefinedBehaviorSanitizer, RelWithDebInfo): build
 #      everything and run the whole CTest suite under it, with the suppressions of tests/sanitizers;
-#   2. the `fuzz` preset (clang-14): build the libFuzzer targets and run each for 60 s.
+#   2. the `fuzz` preset (clang-14): build the libFuzzer targets and run each on a fixed number of
+#      inputs from a fixed seed (scripts/fuzz.sh --ci: the same inputs on every run).
 # Each phase prints its wall time; the script fails when a test fails or a fuzzer finds anything.
 #   scripts/ci-hardening.sh [--fuzz-seconds N] [--skip-asan] [--skip-fuzz]
+# --fuzz-seconds N: fuzz for N seconds per target instead (exploring: different inputs each run).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
-fuzz_seconds=60
+fuzz_seconds=
 do_asan=1
 do_fuzz=1
 while [ $# -gt 0 ]; do
@@ -56,7 +58,9 @@ if [ $do_fuzz = 1 ]; then
   cmake --build --preset fuzz -j "$jobs"
   phase "fuzz build" "$t" "$c"
   t=$(date +%s); c=$(cpu)
-  if ! bash scripts/fuzz.sh --no-build -t "$fuzz_seconds"; then status=1; fi
+  fuzz_budget=(--ci)
+  [ -z "$fuzz_seconds" ] || fuzz_budget=(-t "$fuzz_seconds")
+  if ! bash scripts/fuzz.sh --no-build "${fuzz_budget[@]}"; then status=1; fi
   phase "fuzzing" "$t" "$c"
 fi
 

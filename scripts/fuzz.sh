@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Runs each libFuzzer target for a set time (docs/hardening.md).
-#   scripts/fuzz.sh [-t SECONDS] [-j JOBS] [--no-build] [TARGET...]
+#   scripts/fuzz.sh [-t SECONDS] [--ci] [--no-build] [TARGET...]
+# --ci: what CI runs, reproducible: a fresh corpus from the seeds, seed 1, a fixed number of inputs
+# per target (about 30 s each on 2 cores) instead of a time; the same inputs on every machine.
 # TARGET: fuzz_scene, fuzz_obj, fuzz_image, fuzz_bench (default: all four, one after the other).
 # Builds the `fuzz` preset (clang-14) into build-fuzz/ first unless --no-build. The working corpus
 # is build-fuzz/corpus/TARGET, seeded from fuzz/corpus/TARGET, the scenes in scenes/, the test inputs
@@ -12,12 +14,14 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=60
 build=1
+ci=0
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     -t) seconds=$2; shift 2 ;;
     --no-build) build=0; shift ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    --ci) ci=1; shift ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     fuzz_scene|fuzz_obj|fuzz_image|fuzz_bench) targets+=("$1"); shift ;;
     *) echo "fuzz.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
@@ -83,22 +87,32 @@ export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0}
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:suppressions=$root/tests/sanitizers/ubsan.supp}"
 found=0
+# Inputs per target in --ci mode: about 30 s each at the rates measured on CI's 2 cores.
+ci_runs() {
+  case "$1" in fuzz_scene) echo 40000 ;; fuzz_obj) echo 20000 ;; fuzz_image) echo 1000 ;; fuzz_bench) echo 15000 ;; esac
+}
 for t in "${targets[@]}"; do
   corpus="$bdir/corpus/$t"
   artifacts="$bdir/artifacts/$t"
+  budget=(-max_total_time="$seconds")
+  if [ $ci = 1 ]; then
+    corpus="$bdir/ci-corpus/$t"
+    rm -rf "$corpus"
+    budget=(-seed=1 -runs="$(ci_runs "$t")")
+  fi
   seed_corpus "$t" "$corpus"
   mkdir -p "$artifacts"
-  echo "== $t: ${seconds}s, corpus $(ls "$corpus" | wc -l) files"
+  echo "== $t: ${budget[*]}, corpus $(ls "$corpus" | wc -l) files"
   # -timeout: one input taking over 10 s is a hang. -malloc_limit_mb: one allocation past 4400 MiB
   # is a missing limit check (the largest legal image, 16384^2 RGBA float, is 4 GiB; a header may
   # claim that much before its data turn out to be missing, which is allowed).
   # OIIO and libpng print their own warnings; only the fuzzer's report matters, so keep a log.
-  if ! "$bdir/fuzz/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=6144 -malloc_limit_mb=4400 \
+  if ! "$bdir/fuzz/$t" "${budget[@]}" -timeout=10 -rss_limit_mb=6144 -malloc_limit_mb=4400 \
         -print_final_stats=1 -artifact_prefix="$artifacts/" "$corpus" > "$bdir/$t.log" 2>&1; then
     found=1
     echo "$t: FOUND A PROBLEM (log $bdir/$t.log, inputs in $artifacts):"
     grep -E "ERROR|SUMMARY|Test unit written" "$bdir/$t.log" | head -5
   fi
-  grep -E "^stat::(number_of_executed_units|average_exec_per_sec|new_units_added)" "$bdir/$t.log" | tr '\n' ' '; echo
+  grep -E "^stat::(number_of_executed_units|average_exec_per_sec|new_units_added|slowest_unit_time_sec)" "$bdir/$t.log" | tr '\n' ' '; echo
 done
 exit $found

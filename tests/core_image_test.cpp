@@ -317,6 +317,38 @@ TEST(ReadImage, MissingAndGarbageFilesAreOneLineErrors) {
     fs::remove_all(dir);
 }
 
+// The decompression-bomb check refuses only what no compression reaches: a constant 3000 x 3000
+// RGB PNG (27 MB of pixels in about 27 KB, zlib near its 1,032:1 limit) is read; the same header
+// on a file cut to 1 KB, whose claim exceeds 4,096 pixel bytes per file byte, is refused.
+TEST(ReadImage, HighlyCompressedImagesReadAndBombsAreRefused) {
+    fs::path dir = tempFolder("bomb");
+    core::Image img;
+    img.width = 3000;
+    img.height = 3000;
+    img.channels = {"R", "G", "B"};
+    img.pixels.assign(size_t(img.width) * img.height * 3, 0.5f);
+    core::writeImage(img, dir / "flat.png");
+    const auto bytes = fs::file_size(dir / "flat.png");
+    EXPECT_GT(27e6 / double(bytes), 500.0) << "the test needs a PNG compressed near zlib's limit";
+    core::Image r = core::readImage(dir / "flat.png");
+    EXPECT_EQ(r.width, 3000);
+    EXPECT_FLOAT_EQ(r.at(2999, 2999, 2), 128 / 255.0f);
+    {
+        std::ifstream full(dir / "flat.png", std::ios::binary);
+        std::string head(1024, '\0');
+        full.read(head.data(), std::streamsize(head.size()));
+        std::ofstream(dir / "cut.png", std::ios::binary) << head;
+    }
+    try {
+        core::readImage(dir / "cut.png");
+        ADD_FAILURE() << "read a 1 KB file claiming 3000 x 3000";
+    } catch (const core::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("claims 3000 x 3000 x 3 channels"), std::string::npos) << e.what();
+        EXPECT_EQ(e.exitCode(), core::kExitBadInput);
+    }
+    fs::remove_all(dir);
+}
+
 TEST(WriteImage, EightBitValuesAreWrittenAsGiven) {
     fs::path dir = tempFolder("writeimage");
     core::Image img;

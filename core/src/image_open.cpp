@@ -9,6 +9,8 @@
 
 #include <unistd.h>
 
+#include "core/scene.h"
+
 namespace core::detail {
 
 namespace {
@@ -91,14 +93,51 @@ std::string checkExrHeaders(InputFile& file) {
     }
 }
 
-} // namespace
+// A header that claims far more pixels than its file could hold under any compression its format
+// has. The densest codings read here stay under about 1,000 stored bytes per file byte (zlib's
+// limit is 1,032; a JPEG spends at least a bit per 8 x 8 block; RLE and LZW less), so 4,096
+// leaves room; OpenEXR is left to its own checks (its offset table must be in the file, and a
+// missing chunk is an error). Claims under 16 MiB of pixels cost little and are not judged.
+// "" when the size is plausible.
+std::string implausibleSize(double width, double height, int channels, double bytesPerSample, uint64_t fileBytes,
+                            const std::string& format) {
+    constexpr double kMaxExpansion = 4096, kJudgedBytes = 16 << 20;
+    // Past the largest image or texture read, the caller's refusal names that limit instead.
+    if (width > std::max(kMaxImageSize, kMaxTextureSize) || height > std::max(kMaxImageSize, kMaxTextureSize)) return "";
+    const double stored = width * height * double(std::max(0, channels)) * bytesPerSample;
+    if (stored <= kJudgedBytes || stored <= kMaxExpansion * double(fileBytes)) return "";
+    return "its header claims " + std::to_string(uint64_t(width)) + " x " + std::to_string(uint64_t(height)) + " x " +
+           std::to_string(channels) + " channels (" + std::to_string(uint64_t(stored / (1 << 20))) +
+           " MiB of pixels) in a file of " + std::to_string(fileBytes) + " bytes, more than any " + format +
+           " compression holds: a truncated file or a decompression bomb";
+}
 
-OpenedImage openImage(InputFile& file, const OIIO::ImageSpec& config, std::string& error) {
-    // One open at a time: OpenImageIO 2.4's reader creation and its fallback between formats are
-    // not safe while another thread opens a file (`compare` opens both images at once, and a
-    // mislabelled file then opened on some runs and failed on others). Decoding stays parallel.
-    static std::mutex mutex;
-    std::lock_guard<std::mutex> lock(mutex);
+// The same check for a JPEG, from its frame header, before libjpeg sees the file: opening a
+// progressive JPEG decodes all of it, and libjpeg pads a truncated one with grey without an error
+// (a 3 KB file claiming 16384 x 16384 decoded for minutes into 13 GB). "" when it is no JPEG.
+std::string implausibleJpeg(InputFile& file) {
+    unsigned char bytes[1 << 16];
+    const ssize_t got = ::pread(::fileno(file.stream()), bytes, sizeof bytes, 0);
+    if (got < 4 || bytes[0] != 0xFF || bytes[1] != 0xD8) return "";
+    for (ssize_t at = 2; at + 4 <= got;) {
+        if (bytes[at] != 0xFF) return ""; // not at a marker: let libjpeg say what is wrong
+        const unsigned char marker = bytes[at + 1];
+        if (marker == 0xFF) { ++at; continue; } // fill byte
+        if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD8)) { at += 2; continue; }
+        const int length = bytes[at + 2] << 8 | bytes[at + 3];
+        const bool frame = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+        if (frame && at + 10 <= got) {
+            const int height = bytes[at + 5] << 8 | bytes[at + 6], width = bytes[at + 7] << 8 | bytes[at + 8];
+            return implausibleSize(width, height, bytes[at + 9], 1, file.size(), "jpeg");
+        }
+        if (length < 2) return "";
+        at += 2 + length;
+    }
+    return "";
+}
+
+// The reader of the file's extension, then every other reader that takes an IOProxy.
+OpenedImage openAnyReader(InputFile& file, const OIIO::ImageSpec& config, std::string& error) {
     OpenedImage r;
     error = checkExrHeaders(file);
     if (!error.empty()) return r;
@@ -128,6 +167,34 @@ OpenedImage openImage(InputFile& file, const OIIO::ImageSpec& config, std::strin
     }
     if (error.empty()) error = "not an image file of a format shadediff reads (" + (ext.empty() ? std::string("no extension") : "." + ext) + ")";
     r.input.reset();
+    return r;
+}
+
+} // namespace
+
+OpenedImage openImage(InputFile& file, const OIIO::ImageSpec& config, std::string& error) {
+    // One open at a time: OpenImageIO 2.4's reader creation and its fallback between formats are
+    // not safe while another thread opens a file (`compare` opens both images at once, and a
+    // mislabelled file then opened on some runs and failed on others). Decoding stays parallel.
+    static std::mutex mutex;
+    std::lock_guard<std::mutex> lock(mutex);
+    OpenedImage r;
+    error = implausibleJpeg(file);
+    if (!error.empty()) return r;
+    r = openAnyReader(file, config, error);
+    if (!r.input) return r;
+    const OIIO::ImageSpec& spec = r.input->spec();
+    const std::string format = r.input->format_name();
+    const std::string implausible =
+        format == "openexr" ? std::string()
+                            : implausibleSize(spec.width, double(spec.height) * std::max(1, spec.depth), spec.nchannels,
+                                              double(spec.format.size()), file.size(), format);
+    if (!implausible.empty()) {
+        r.input->close();
+        OIIO::geterror();
+        r.input.reset();
+        error = implausible;
+    }
     return r;
 }
 
