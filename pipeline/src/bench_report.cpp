@@ -306,21 +306,26 @@ void writeTextureSection(std::ostringstream& h, const std::vector<BenchRow>& row
     // Far-band table.
     h << "<table><tr><th>sweep point</th><th>far band: texels/pixel</th>";
     for (const auto& f : filters) h << "<th>" << escapeHtml(f) << "<br>rmse (contrast)</th>";
-    h << "</tr>\n";
+    h << "<th>note</th></tr>\n";
     for (const auto& panel : panels) {
         std::string tpp;
         std::map<std::string, std::string> cells;
+        std::vector<std::string> notes; // why some numbers cannot tell the filters apart
         for (const BenchRow* r : byPanel[panel]) {
             if (r->text("band") != far) continue;
             if (auto t = r->number("texels_per_pixel")) tpp = fmt(*t, "%.3g");
             auto e = r->number("rmse");
             auto c = r->number("contrast");
+            const std::string note = r->text("note");
             cells[r->text("filter")] = (e ? fmt(*e, "%.3g") : std::string("&ndash;")) + " (" +
-                                       (c ? fmt(*c, "%.2f") : std::string("&ndash;")) + ")";
+                                       (c ? fmt(*c, "%.2f") : std::string("&ndash;")) + ")" + (note.empty() ? "" : " *");
+            if (!note.empty() && std::find(notes.begin(), notes.end(), note) == notes.end()) notes.push_back(note);
         }
         h << "<tr><td class='l'>" << escapeHtml(panel) << "</td><td>" << tpp << "</td>";
         for (const auto& f : filters) h << "<td>" << cells[f] << "</td>";
-        h << "</tr>\n";
+        std::string joined;
+        for (const auto& n : notes) joined += (joined.empty() ? "* " : "; ") + n;
+        h << "<td class='l'>" << escapeHtml(joined) << "</td></tr>\n";
     }
     h << "</table>\n";
     auto seriesOf = [&](const std::vector<const BenchRow*>& rs, const std::string& xColumn, const std::string& yColumn,

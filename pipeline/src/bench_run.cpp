@@ -210,6 +210,7 @@ std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, i
     ro.spp = 1;
     core::Frame centres = rt::render(refScene, ro); // object, depth and uv at the pixel centres
     const std::vector<float> rho = core::texelFootprint(*texture, centres.uv, scene.width, scene.height);
+    const int lastLevel = core::mipLevelCount(texture->width, texture->height) - 1; // its 1x1 level
 
     // Bands of equal width in log depth over the pixels whose 3x3 neighbourhood is all one object.
     const int w = scene.width, h = scene.height;
@@ -307,9 +308,17 @@ std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, i
                 // Above 1: more contrast than the reference (aliasing); below 1: less (blur).
                 row.set("contrast", refVar > 0 ? BenchValue(std::sqrt(std::max(0.0, testVar) / refVar))
                                                : BenchValue(std::monostate{}));
+                // Where the numbers cannot tell the filters apart, the row says why.
+                const double tpp = double(a.rho[a.rho.size() / 2]);
+                std::string note;
+                if (!(refVar > 0)) note = "reference flat: no texture detail to filter, rmse measures no filter";
+                else if (core::isMipmapped(filter) && tpp >= double(1 << lastLevel))
+                    note = "past the 1x1 mip level: every mipmapped filter returns the texture's mean";
+                row.set("note", note);
             } else {
                 for (const char* c : {"distance", "distance_min", "distance_max", "texels_per_pixel", "rmse", "contrast"})
                     row.set(c, std::monostate{});
+                row.set("note", std::string("no pixels in the band"));
             }
             row.set("ray_ms", refStats.renderSeconds * 1000);
             row.set("raster_ms", ms);

@@ -3,6 +3,7 @@
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <set>
 #include <sstream>
 #include <unistd.h>
@@ -22,7 +23,8 @@ namespace fs = std::filesystem;
 
 // Bumped whenever a job's rows change meaning, so stored results of an older build are not reused.
 constexpr const char* kBenchFormat = "shadediff-bench-2"; // 2: kappa with 1 / cos(gamma)
-// A texture job hashes its kind too (the same scene text is a different job as a texture sweep).
+// A texture job hashes its kind too (the same scene text is a different job as a texture sweep),
+// and the scene without the keys it sets itself.
 
 json parseJson(const std::string& text, const std::string& name) {
     // Nesting is bounded as in scene files (core::kMaxJsonDepth), before the parser builds it.
@@ -164,7 +166,7 @@ BenchParameter readParameter(const json& p, const std::string& file, const std::
         "triangles", "subject", "f", "delta_deg", "curvature", "predicted_peak_loss", "bound_peak_loss",
         // a texture job's (docs/bench.md "Texture suite")
         "kind", "filter", "band", "texture", "texture_size", "reference", "pixels", "distance", "distance_min",
-        "distance_max", "texels_per_pixel", "rmse", "contrast"};
+        "distance_max", "texels_per_pixel", "rmse", "contrast", "note"};
     if (kReserved.count(out.name) || out.name.rfind("mesh_", 0) == 0)
         core::fail(file + ": " + where + "/name: '" + out.name + "' is a results column; pick another name");
     std::set<std::string> seen;
@@ -256,6 +258,54 @@ BenchSweep defaultSweep(const fs::path& file, const json& scene, bool quick) {
         sweep.parameters.push_back(f);
     }
     return sweep;
+}
+
+// The texture keys a texture job sets itself (docs/bench.md "Texture suite").
+const std::vector<std::string> kTextureJobKeys = {"min_filter", "mag_filter", "max_anisotropy"};
+
+// A texture sweep's parameter must be able to change what a texture job measures: not one of the
+// keys the job overrides, not a role that only shading jobs read.
+void checkTextureParameter(const BenchParameter& par, const std::string& file, const std::string& sweep,
+                           const std::string& where) {
+    const std::string head = file + ": " + where + ": sweep '" + sweep + "', parameter '" + par.name + "': ";
+    if (par.role != "frequency" && par.role != "group")
+        core::fail(head + "role '" + par.role + "' means nothing in a texture sweep (frequency or group)");
+    for (const std::string& path : par.paths) {
+        const std::string last = path.substr(path.rfind('/') + 1);
+        if (std::find(kTextureJobKeys.begin(), kTextureJobKeys.end(), last) != kTextureJobKeys.end())
+            core::fail(head + "path '" + path + "' sets " + last +
+                       ", which a texture job sets itself (min_filter, mag_filter, max_anisotropy): it would change nothing");
+    }
+}
+
+// A texture job's scene as the job sees it: the keys it overrides taken out of every texture, so
+// two sweep points that differ only there are the same job.
+std::string textureJobScene(const json& doc) {
+    if (!doc.contains("materials") || !doc["materials"].is_object()) return doc.dump();
+    json d = doc;
+    for (auto& m : d["materials"])
+        if (m.is_object() && m.contains("texture") && m["texture"].is_object())
+            for (const std::string& k : kTextureJobKeys) m["texture"].erase(k);
+    return d.dump();
+}
+
+// A checker with more squares than texels along a side is not that checker (a square narrower than
+// a texel: texel centres sample the pattern, a flat or aliased texture): a texture sweep refuses it.
+void checkCheckerSampling(const json& doc, const std::string& where) {
+    if (!doc.contains("materials") || !doc["materials"].is_object()) return;
+    for (auto it = doc["materials"].begin(); it != doc["materials"].end(); ++it) {
+        const json& m = it.value();
+        if (!m.is_object() || !m.contains("texture") || !m["texture"].is_object() || !m["texture"].contains("checker"))
+            continue;
+        const json& c = m["texture"]["checker"];
+        const json squares = c.value("squares", json::array({8, 8})), res = c.value("resolution", json::array({256, 256}));
+        for (int k = 0; k < 2; ++k)
+            if (squares[k].get<long long>() > res[k].get<long long>())
+                core::fail(where + ": /materials/" + escapeToken(it.key()) + "/texture/checker: " + squares[0].dump() +
+                           " x " + squares[1].dump() + " squares on " + res[0].dump() + " x " + res[1].dump() +
+                           " texels: a square narrower than a texel, so the texture is not that checker (the aliasing "
+                           "limit of a texture sweep: squares <= resolution)");
+    }
 }
 
 uint64_t fnv1a(const std::string& s) {
@@ -351,6 +401,7 @@ BenchSuite loadBenchSuite(const fs::path& file, bool quick) {
                     sweep.parameters.push_back(readParameter(ps[j], name, pw, quick));
                     if (!names.insert(sweep.parameters.back().name).second)
                         core::fail(name + ": " + pw + "/name: '" + sweep.parameters.back().name + "' is used twice");
+                    if (sweep.kind == kTextureSweep) checkTextureParameter(sweep.parameters.back(), name, sweep.name, pw);
                 }
             }
             suite.sweeps.push_back(std::move(sweep));
@@ -458,14 +509,18 @@ std::vector<BenchJob> expandJobs(const BenchSuite& suite) {
             // The strict loader is the judge of every edited scene, before any job runs.
             core::Scene scene = core::loadSceneFromText(job.sceneText, display, sweep.scene.parent_path());
             core::setImageSize(scene, suite.width, suite.height);
-            if (job.kind == kTextureSweep &&
-                std::none_of(scene.materials.begin(), scene.materials.end(), [](const core::Material& m) { return m.texture >= 0; }))
-                core::fail(display + ": a texture sweep's scene has no textured material");
+            if (job.kind == kTextureSweep) {
+                if (std::none_of(scene.materials.begin(), scene.materials.end(), [](const core::Material& m) { return m.texture >= 0; }))
+                    core::fail(display + ": a texture sweep's scene has no textured material");
+                checkCheckerSampling(doc, suite.file.string() + ": " + display);
+            }
             char hash[17];
-            std::string kindLine = job.kind == kTextureSweep ? std::string("texture\n") : std::string();
+            // texture-2: rows carry a note (docs/bench.md "Texture suite").
+            std::string kindLine = job.kind == kTextureSweep ? std::string("texture-2\n") : std::string();
             std::snprintf(hash, sizeof hash, "%016" PRIx64,
                           fnv1a(std::string(kBenchFormat) + "\n" + kindLine + std::to_string(suite.width) + "x" +
-                                std::to_string(suite.height) + "\n" + job.sceneText));
+                                std::to_string(suite.height) + "\n" +
+                                (job.kind == kTextureSweep ? textureJobScene(doc) : job.sceneText)));
             job.index = jobs.size();
             job.id = sweep.name + "-" + std::string(hash).substr(0, 12);
             jobs.push_back(std::move(job));
@@ -479,11 +534,21 @@ std::vector<BenchJob> expandJobs(const BenchSuite& suite) {
             if (carry) break;
         }
     }
-    std::set<std::string> ids;
-    for (const auto& j : jobs)
-        if (!ids.insert(j.id).second)
-            core::fail("sweep '" + j.sweep + "': two jobs render the same scene (job " + j.id +
-                       "); a parameter changes nothing");
+    // Two sweep points that are one job: name the parameter(s) in which they differ.
+    std::map<std::string, const BenchJob*> ids;
+    for (const auto& j : jobs) {
+        auto [it, fresh] = ids.emplace(j.id, &j);
+        if (fresh) continue;
+        std::string which, points;
+        for (size_t p = 0; p < j.parameters.size(); ++p) {
+            const auto& [n, l] = it->second->parameters[p];
+            if (l == j.parameters[p].second) continue;
+            which += (which.empty() ? "'" : ", '") + n + "'";
+            points += (points.empty() ? "" : ", ") + n + "=" + l + " and " + j.parameters[p].second;
+        }
+        core::fail(suite.file.string() + ": sweep '" + j.sweep + "': parameter " + which + " changes nothing a " +
+                   j.kind + " job renders (" + points + " are the same job " + j.id + ")");
+    }
     return jobs;
 }
 
