@@ -21,6 +21,7 @@
 #include "core/image.h"
 #include "core/obj.h"
 #include "core/shapes.h"
+#include "texture_file.h"
 
 namespace core {
 
@@ -922,6 +923,25 @@ size_t texelCount(int width, int height, Filter minFilter) {
     return n;
 }
 
+// Texture memory of a scene: every mip level of every texture at 16 bytes a texel (float RGBA, as
+// core and GL hold them), at most 2 GiB (docs/scene-format.md "Limits"). Checked per texture before
+// its texels or its chain are allocated.
+constexpr uint64_t kMaxTextureBytes = uint64_t(2) << 30;
+constexpr uint64_t kBytesPerTexel = 4 * sizeof(float);
+
+void checkTextureMemory(const Ctx& ctx, const std::string& path, const std::string& name, glm::ivec2 size,
+                        Filter minFilter, size_t& texelsSoFar) {
+    const size_t own = texelCount(size.x, size.y, minFilter);
+    texelsSoFar += own;
+    if (double(texelsSoFar) * double(kBytesPerTexel) > double(kMaxTextureBytes))
+        ctx.error(path, "texture " + squote(name) + " (" + std::to_string(size.x) + " x " + std::to_string(size.y) +
+                            (isMipmapped(minFilter) ? " with its mip chain" : "") + ", " +
+                            mib(double(own) * double(kBytesPerTexel)) + ") takes the scene's textures to " +
+                            mib(double(texelsSoFar) * double(kBytesPerTexel)) + ", over the limit of " +
+                            mib(double(kMaxTextureBytes)) + " of texture memory (all levels of all textures, " +
+                            std::to_string(kBytesPerTexel) + " bytes a texel)");
+}
+
 // Refuses a scene whose data would not fit: checked before the allocation it guards.
 void checkMemory(const Ctx& ctx, const std::string& path, size_t triangles, size_t texels, size_t budget) {
     // GL draws take the index count as a GLsizei (int): 3 * triangles must stay below 2^31.
@@ -995,9 +1015,18 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
     // Count before allocating: generated shapes from their formulas, texels from the checker
     // sizes (files are checked against their header by the texture reader).
     const size_t budget = availableMemoryBytes();
-    size_t triangles = 0, texels = 0;
-    for (const auto& t : textureSpecs)
-        if (t && t->checker) texels += texelCount(t->resolution.x, t->resolution.y, t->minFilter);
+    size_t triangles = 0, texels = 0, textureTexels = 0;
+    for (const auto& t : textureSpecs) {
+        if (!t) continue;
+        if (t->checker) {
+            checkTextureMemory(ctx, t->path, "checker", t->resolution, t->minFilter, textureTexels);
+        } else if (auto size = detail::textureFileSize(t->file);
+                   size && size->x >= 1 && size->y >= 1 && size->x <= kMaxTextureSize && size->y <= kMaxTextureSize) {
+            // (outside the size limit: the reader's own message, below)
+            checkTextureMemory(ctx, jsonPointerChild(t->path, "file"), t->fileAsWritten, *size, t->minFilter, textureTexels);
+        }
+        if (t->checker) texels += texelCount(t->resolution.x, t->resolution.y, t->minFilter);
+    }
     for (const ObjectSpec& s : specs) {
         triangles += s.triangles;
         checkMemory(ctx, s.path, triangles, texels, budget);

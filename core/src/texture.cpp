@@ -12,6 +12,7 @@
 #include "core/input_file.h"
 #include "image_open.h"
 #include "quiet_stderr.h"
+#include "texture_file.h"
 
 namespace core {
 
@@ -43,6 +44,26 @@ std::string takeOiioError(const OIIO::ImageInput* in) {
 }
 
 } // namespace
+
+std::optional<glm::ivec2> detail::textureFileSize(const std::filesystem::path& file) {
+    try {
+        InputFile source(file, "texture file", kMaxImageFileBytes);
+        OIIO::ImageSpec config;
+        detail::QuietStderr quiet;
+        std::string openError;
+        detail::OpenedImage opened = detail::openImage(source, config, openError);
+        if (!opened.input) {
+            (void)takeOiioError(nullptr);
+            return std::nullopt;
+        }
+        const glm::ivec2 size(opened.input->spec().width, opened.input->spec().height);
+        opened.input->close();
+        (void)takeOiioError(opened.input.get());
+        return size;
+    } catch (const Error&) {
+        return std::nullopt;
+    }
+}
 
 Texture loadTextureFile(const std::filesystem::path& file, std::optional<ColorSpace> colorSpace) {
     const std::string name = file.string();
