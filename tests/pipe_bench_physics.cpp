@@ -338,9 +338,21 @@ TEST_F(BenchQuick, TrilinearBeatsLinearFarAwayOnTheChecker) {
                 EXPECT_GT(num(nearer, "pixels"), 0) << job;
             }
         }
+        // The far band lies above the texture's 1 x 1 level (where every mipmapped filter would
+        // return the mean and tie), and no band is noted as untrustworthy.
+        const std::string size = any.text("texture_size");
+        const double side = std::max(std::stod(size), std::stod(size.substr(size.find('x') + 1)));
+        EXPECT_LT(num(*byFilter.at("linear_mipmap_linear").at(far), "texels_per_pixel"), side / 2) << job;
+        for (const auto& [filter, byBand] : byFilter)
+            for (const auto& [band, r] : byBand) EXPECT_EQ(r->text("note"), "") << job << " " << filter << " " << band;
         if (any.text("sweep") != "texture-checker") continue;
         const BenchRow& lin = *byFilter.at("linear").at(far);
         const BenchRow& lml = *byFilter.at("linear_mipmap_linear").at(far);
+        // There the four mipmapped filters differ (measured: rmse 0.09 .. 0.32 at 128 x 96).
+        double lo = INFINITY, hi = 0;
+        for (const char* f : {"nearest_mipmap_nearest", "linear_mipmap_nearest", "nearest_mipmap_linear", "linear_mipmap_linear"})
+            lo = std::min(lo, num(*byFilter.at(f).at(far), "rmse")), hi = std::max(hi, num(*byFilter.at(f).at(far), "rmse"));
+        EXPECT_GT(hi - lo, 0.02) << job << ": the mipmapped filters tie in the far band";
         std::printf("%s squares=%s far band (%.3g texels/pixel): rmse linear %.4f (contrast %.2f), "
                     "linear_mipmap_linear %.4f (contrast %.2f)\n",
                     job.c_str(), any.text("squares").c_str(), num(lin, "texels_per_pixel"), num(lin, "rmse"),
