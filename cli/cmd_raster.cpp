@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/image_metadata.h"
 #include "core/input_file.h"
 #include "core/scene.h"
 #include "gl/context.h"
@@ -96,7 +97,7 @@ int runRaster(const RasterArgs& a) {
 
     gl::RenderStats stats;
     core::Frame frame = gl::render(scene, options, &stats);
-    core::writeFrame(frame, out, a.aov);
+    core::writeFrame(frame, out, a.aov, core::objectNames(scene));
     if (a.stats)
         std::fprintf(stderr,
                      "shadediff: raster: %s (%s, %s), %dx%d, %s: context %.3f s, upload %.3f s, "

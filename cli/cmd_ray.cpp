@@ -11,6 +11,7 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/image_metadata.h"
 #include "core/progress.h"
 #include "core/scene.h"
 #include "core/texture.h"
@@ -102,7 +103,7 @@ int runRay(const RayArgs& a) {
             for (int k = 0; k < 3; ++k) img.pixels[3 * i + size_t(k)] = core::linearToSrgb(frame.color[i][k]);
         core::writeImage(img, out);
     } else {
-        core::writeFrame(frame, out, a.aov);
+        core::writeFrame(frame, out, a.aov, core::objectNames(scene));
     }
     auto written = Clock::now();
 

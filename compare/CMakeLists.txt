@@ -2,6 +2,7 @@
 # No Embree, no GL: it only needs core's images.
 add_library(compare STATIC
   src/analysis.cpp
+  src/batch.cpp
   src/compare.cpp
   src/condition.cpp
   src/flip.cpp

@@ -427,3 +427,70 @@ TEST_F(CmpCli, FileSizeLimitOnStdoutIsExitThree) {
     EXPECT_NE(err.find("cannot write to standard output"), std::string::npos) << err;
     EXPECT_NE(err.find("rc=3"), std::string::npos) << err;
 }
+
+TEST_F(CmpCli, BatchJudgesEachEntryAgainstSingleRuns) {
+    fs::create_directories(dir / "imgs");
+    write("imgs/a.exr", 32, 24, 0.0f, true);
+    write("imgs/b.exr", 32, 24, 0.05f, true);
+    // Paths relative to the batch file's folder; the entries' conditions, mask and object apply to them alone.
+    {
+        std::ofstream f(dir / "batch.json");
+        f << R"([
+  {"name": "same", "reference": "imgs/a.exr", "test": "imgs/a.exr", "fail_on": ["mae > 0"]},
+  {"name": "shifted", "reference": "imgs/a.exr", "test": "imgs/b.exr", "fail_on": ["mae > 0.01"]},
+  {"name": "left", "reference": "imgs/a.exr", "test": "imgs/b.exr", "object": 1, "mask": "covered",
+   "warn_on": ["mae > 0.01"]}
+])";
+    }
+    Result r = run("--batch " + q(dir / "batch.json") + " --json " + q(dir / "b.json") + " --junit " + q(dir / "b.xml"));
+    EXPECT_EQ(r.code, 1) << r.out << r.err;
+    EXPECT_EQ(lastLine(r.out), "FAIL") << r.out;
+    auto j = nlohmann::json::parse(slurp(dir / "b.json"));
+    EXPECT_EQ(j["verdict"], "FAIL");
+    ASSERT_EQ(j["comparisons"].size(), 3u);
+    EXPECT_EQ(j["comparisons"][0]["name"], "same");
+    EXPECT_EQ(j["comparisons"][0]["verdict"], "PASS");
+    EXPECT_EQ(j["comparisons"][1]["verdict"], "FAIL");
+    EXPECT_EQ(j["comparisons"][2]["verdict"], "WARN");
+    // Each entry's figures are those of the same comparison run alone.
+    Result one = run(q(dir / "imgs/a.exr") + " " + q(dir / "imgs/b.exr") +
+                     " --object 1 --mask covered --warn-on 'mae > 0.01' --json " + q(dir / "one.json"));
+    EXPECT_EQ(one.code, 0) << one.err;
+    auto single = nlohmann::json::parse(slurp(dir / "one.json"));
+    EXPECT_EQ(single["metrics"], j["comparisons"][2]["metrics"]);
+    EXPECT_EQ(single["pixels"], j["comparisons"][2]["pixels"]);
+    EXPECT_EQ(j["comparisons"][2]["pixels"], 16 * 24); // x < 16: object 1
+    std::string xml = slurp(dir / "b.xml");
+    EXPECT_NE(xml.find("tests=\"3\" failures=\"1\""), std::string::npos) << xml;
+    EXPECT_NE(xml.find("compare: shifted"), std::string::npos) << xml;
+}
+
+TEST_F(CmpCli, BatchErrorsNameTheFileAndTheEntry) {
+    write("a.exr", 16, 16, 0.0f);
+    auto batch = [&](const std::string& text) {
+        std::ofstream(dir / "bad.json") << text;
+        return run("--batch " + q(dir / "bad.json"));
+    };
+    const std::string file = (dir / "bad.json").string();
+    struct Case {
+        const char* text;
+        const char* message;
+    } cases[] = {
+        {R"([{"name": "x", "reference": "a.exr"}])", ": entry 1 ('x'): missing key 'test'"},
+        {R"([{"name": "x", "reference": "a.exr", "test": "a.exr", "fail_on": ["mae 1"]}])", ": entry 1 ('x'): fail_on 'mae 1': no operator"},
+        {R"([{"name": "x", "reference": "a.exr", "test": "a.exr", "colour": 1}])", ": entry 1 ('x'): unknown key 'colour'"},
+        {R"([{"name": "x", "reference": "a.exr", "test": "a.exr"}, {"name": "x", "reference": "a.exr", "test": "a.exr"}])",
+         ": entry 2 ('x'): the name 'x' is used twice"},
+        {R"([{"name": "x", "reference": "a.exr", "test": "gone.exr"}])", ": entry 'x': cannot compare"},
+        {R"([{"name": "x", "reference": "a.exr", "test": "a.exr", "object": "ball"}])", ": entry 'x': "},
+        {R"({"name": "x"})", ": a batch file is an array"},
+        {R"([)", ": invalid JSON"},
+    };
+    for (const Case& c : cases) {
+        Result r = batch(c.text);
+        EXPECT_EQ(r.code, 2) << c.text << "\n" << r.err;
+        EXPECT_EQ(r.err.find(file + c.message), r.err.find("error: ") + 7) << c.text << "\n" << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_TRUE(r.out.empty()) << r.out;
+    }
+}

@@ -18,6 +18,7 @@
 
 #include "cmp/condition.h"
 #include "core/error.h"
+#include "core/image_metadata.h"
 
 namespace cmp {
 
@@ -204,6 +205,16 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
     auto refIds = objectIds(ref), testIds = objectIds(test);
     Mask mask = buildMask(refIds ? &*refIds : nullptr, testIds ? &*testIds : nullptr, a.width, a.height,
                           options.mask);
+    if (!options.objects.empty()) {
+        if (!refIds) core::fail(refName + ": --object needs an object.id layer in the reference (an EXR of ray or raster)");
+        if (mask.keep.empty()) mask.keep.assign(a.pixelCount(), 1);
+        for (size_t i = 0; i < mask.keep.size(); ++i)
+            mask.keep[i] = mask.keep[i] &&
+                           std::find(options.objects.begin(), options.objects.end(), (*refIds)[i]) != options.objects.end();
+        rep.objects = options.objects;
+        for (uint32_t id : options.objects)
+            rep.objectNames.push_back(id >= 1 && id <= options.objectNames.size() ? options.objectNames[id - 1] : "");
+    }
     if (!options.maskImage.empty()) {
         if (options.maskImageWidth != a.width || options.maskImageHeight != a.height)
             core::fail(options.maskImageName + " (" + std::to_string(options.maskImageWidth) + "x" +
@@ -288,21 +299,23 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
     return rep;
 }
 
-Report compareFiles(const std::filesystem::path& ref, const std::filesystem::path& test,
-                    const CompareOptions& options) {
+ImagePair readPair(const std::filesystem::path& ref, const std::filesystem::path& test, const CompareOptions& options) {
     // The two files are decoded at the same time: a PNG decodes on one core, so this halves the
     // read time on two cores. Each read keeps its own error; the reference's is reported first.
-    core::Image a, b;
+    ImagePair pair;
+    std::vector<std::string> testNames;
     std::exception_ptr errors[2];
     auto select = [&options](const std::vector<std::string>& names) { return channelsUsed(names, options.layer); };
-    auto read = [&select](const std::filesystem::path& file, core::Image& image, std::exception_ptr& error) {
+    auto read = [&select](const std::filesystem::path& file, core::Image& image, std::vector<std::string>& names,
+                          std::exception_ptr& error) {
         try {
-            image = core::readImage(file, select);
+            image = core::readImage(file, select, names);
         } catch (...) {
             error = std::current_exception();
         }
     };
-    tbb::parallel_invoke([&] { read(ref, a, errors[0]); }, [&] { read(test, b, errors[1]); });
+    tbb::parallel_invoke([&] { read(ref, pair.ref, pair.refObjectNames, errors[0]); },
+                         [&] { read(test, pair.test, testNames, errors[1]); });
     for (const std::exception_ptr& error : errors) {
         if (!error) continue;
         try {
@@ -312,7 +325,67 @@ Report compareFiles(const std::filesystem::path& ref, const std::filesystem::pat
                               e.exitCode());
         }
     }
-    return compareImages(a, b, ref.string(), test.string(), options);
+    return pair;
+}
+
+Report compareFiles(const std::filesystem::path& ref, const std::filesystem::path& test,
+                    const CompareOptions& options) {
+    ImagePair pair = readPair(ref, test, options);
+    CompareOptions o = options;
+    if (o.objectNames.empty()) o.objectNames = pair.refObjectNames;
+    return compareImages(pair.ref, pair.test, ref.string(), test.string(), o);
+}
+
+std::vector<uint32_t> parseObjectList(const std::string& list, const std::vector<std::string>& names,
+                                      const std::string& file) {
+    std::vector<uint32_t> ids;
+    std::string known;
+    for (size_t i = 0; i < names.size(); ++i) known += (i ? ", " : "") + std::to_string(i + 1) + " " + names[i];
+    const std::string objects = names.empty() ? " (it names no objects: give ids)" : " (objects: " + known + ")";
+    size_t start = 0;
+    while (true) {
+        size_t end = list.find(',', start);
+        std::string item = list.substr(start, end == std::string::npos ? std::string::npos : end - start);
+        item.erase(0, item.find_first_not_of(" \t"));
+        item.erase(item.find_last_not_of(" \t") + 1);
+        if (item.empty()) core::fail(file + ": --object '" + list + "': an empty item");
+        uint32_t id = 0;
+        if (item.find_first_not_of("0123456789") == std::string::npos) {
+            if (item.size() > 8 || std::stoul(item) == 0 || std::stoul(item) > 16777216)
+                core::fail(file + ": --object '" + item + "': an object id is from 1 to 16777216");
+            id = uint32_t(std::stoul(item));
+            if (!names.empty() && id > names.size())
+                core::fail(file + ": --object " + item + ": the scene has " + std::to_string(names.size()) + " objects" + objects);
+        } else {
+            auto it = std::find(names.begin(), names.end(), item);
+            if (it == names.end()) core::fail(file + ": --object '" + item + "': no object of that name" + objects);
+            id = uint32_t(it - names.begin()) + 1;
+        }
+        if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
+        if (end == std::string::npos) break;
+        start = end + 1;
+    }
+    return ids;
+}
+
+std::vector<Report> compareEachObject(const core::Image& ref, const core::Image& test, const std::string& refName,
+                                      const std::string& testName, const CompareOptions& options) {
+    auto ids = objectIds(ref);
+    if (!ids) core::fail(refName + ": --per-object needs an object.id layer in the reference (an EXR of ray or raster)");
+    std::vector<uint32_t> seen;
+    for (uint32_t id : *ids)
+        if (id != 0 && (options.objects.empty() ||
+                        std::find(options.objects.begin(), options.objects.end(), id) != options.objects.end()))
+            seen.push_back(id);
+    std::sort(seen.begin(), seen.end());
+    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+    std::vector<Report> reports;
+    for (uint32_t id : seen) {
+        CompareOptions o = options;
+        o.objects = {id};
+        reports.push_back(compareImages(ref, test, refName, testName, o));
+    }
+    return reports;
 }
 
 namespace {
@@ -347,12 +420,19 @@ std::string fmt(const char* f, double v) {
     return buf;
 }
 
-} // namespace
 
-std::string toJson(const Report& report, const Judgement* judgement, int indent) {
+nlohmann::ordered_json reportJson(const Report& report, const Judgement* judgement) {
     nlohmann::ordered_json j;
     j["reference"] = report.reference;
     j["test"] = report.test;
+    if (!report.objects.empty()) {
+        nlohmann::ordered_json os = nlohmann::ordered_json::array();
+        for (size_t i = 0; i < report.objects.size(); ++i)
+            os.push_back({{"id", report.objects[i]},
+                          {"name", report.objectNames[i].empty() ? nlohmann::ordered_json(nullptr)
+                                                                 : nlohmann::ordered_json(report.objectNames[i])}});
+        j["objects"] = os;
+    }
     j["width"] = report.width;
     j["height"] = report.height;
     j["pixels"] = report.metrics.pixels;
@@ -421,7 +501,111 @@ std::string toJson(const Report& report, const Judgement* judgement, int indent)
                           {"triggered", r.triggered}});
         j["conditions"] = cs;
     }
+    return j;
+}
+
+const char* verdictKey(Verdict v) { return v == Verdict::None ? "NOT_JUDGED" : toString(v); }
+
+std::string objectLabel(const Report& r) {
+    std::string label;
+    for (size_t i = 0; i < r.objects.size(); ++i)
+        label += (i ? ", " : "") + std::to_string(r.objects[i]) +
+                 (r.objectNames[i].empty() ? "" : " " + r.objectNames[i]);
+    return label;
+}
+
+} // namespace
+
+std::string toJson(const Report& report, const Judgement* judgement, int indent) {
+    return reportJson(report, judgement).dump(indent) + "\n";
+}
+
+Verdict worstVerdict(const std::vector<Judgement>& judgements) {
+    Verdict v = Verdict::None;
+    for (const Judgement& j : judgements) v = std::max(v, j.verdict); // None < Pass < Warn < Fail
+    return v;
+}
+
+std::string perObjectJson(const Report& whole, const std::vector<Report>& objects,
+                          const std::vector<Judgement>& judgements, int indent) {
+    nlohmann::ordered_json j = reportJson(whole, nullptr);
+    nlohmann::ordered_json per = nlohmann::ordered_json::array();
+    for (size_t i = 0; i < objects.size(); ++i) per.push_back(reportJson(objects[i], &judgements[i]));
+    j["per_object"] = per;
+    j["verdict"] = verdictKey(worstVerdict(judgements));
     return j.dump(indent) + "\n";
+}
+
+namespace {
+
+// One row of the per-object and batch tables, the conditions it triggered below it.
+void tableRow(std::ostringstream& out, std::string label, const Report& r, const Judgement& judgement) {
+    auto cell = [](std::string t, size_t width) {
+        t.resize(std::max(t.size(), width), ' ');
+        return t;
+    };
+    auto num = [&](std::optional<double> v, const char* f) {
+        return cell(v ? (std::isnan(*v) ? std::string("nan") : fmt(f, *v)) : std::string("-"), 10);
+    };
+    out << cell(std::move(label), 22) << "  " << cell(std::to_string(r.metrics.pixels), 10) << "  "
+        << num(r.metrics.get(Metric::Mae), "%.6f") << " " << num(r.metrics.get(Metric::Psnr), "%.4f") << " "
+        << num(r.metrics.get(Metric::Flip), "%.6f") << " " << num(r.pixelErrors.percentile(99), "%.6f") << " "
+        << num(r.specular ? std::optional<double>(r.specular->loss) : std::nullopt, "%.4f") << " "
+        << cell(r.specular ? std::to_string(r.specular->highlightsMissed) : "-", 6) << "  "
+        << toString(judgement.verdict) << "\n";
+    for (const ConditionResult& c : judgement.results)
+        if (c.triggered)
+            out << "  " << (c.condition.fail ? "fail-on " : "warn-on ") << c.condition.text << ": " << c.condition.name()
+                << " = " << (std::isnan(c.value) ? std::string("nan (untrusted: fails)") : fmt("%.6g", c.value))
+                << (c.condition.fail ? "  FAILED" : "  WARNED") << "\n";
+}
+
+void tableHeader(std::ostringstream& out, const char* first) {
+    std::string head = first;
+    head.resize(24, ' ');
+    out << head << "pixels      mae        psnr       flip       p99        spec_loss  missed  verdict\n";
+}
+
+void verdictLine(std::ostringstream& out, Verdict v) {
+    out << (v == Verdict::None ? "NOT JUDGED (no --fail-on/--warn-on condition)" : toString(v)) << "\n";
+}
+
+} // namespace
+
+std::string perObjectSummary(const Report& whole, const std::vector<Report>& objects,
+                             const std::vector<Judgement>& judgements) {
+    std::ostringstream out;
+    out << summary(whole, nullptr);
+    out << "per object (each judged on its own pixels; highlights relative to its own maximum):\n";
+    tableHeader(out, "object");
+    for (size_t i = 0; i < objects.size(); ++i) tableRow(out, objectLabel(objects[i]), objects[i], judgements[i]);
+    verdictLine(out, worstVerdict(judgements));
+    return out.str();
+}
+
+std::string batchJson(const std::string& batchFile, const std::vector<std::string>& names,
+                      const std::vector<Report>& reports, const std::vector<Judgement>& judgements, int indent) {
+    nlohmann::ordered_json j;
+    j["batch"] = batchFile;
+    nlohmann::ordered_json cs = nlohmann::ordered_json::array();
+    for (size_t i = 0; i < reports.size(); ++i) {
+        nlohmann::ordered_json entry;
+        entry["name"] = names[i];
+        entry.update(reportJson(reports[i], &judgements[i]));
+        cs.push_back(entry);
+    }
+    j["comparisons"] = cs;
+    j["verdict"] = verdictKey(worstVerdict(judgements));
+    return j.dump(indent) + "\n";
+}
+
+std::string batchSummary(const std::vector<std::string>& names, const std::vector<Report>& reports,
+                         const std::vector<Judgement>& judgements) {
+    std::ostringstream out;
+    tableHeader(out, "comparison");
+    for (size_t i = 0; i < reports.size(); ++i) tableRow(out, names[i], reports[i], judgements[i]);
+    verdictLine(out, worstVerdict(judgements));
+    return out.str();
 }
 
 std::string summary(const Report& report, const Judgement* judgement) {
@@ -437,6 +621,7 @@ std::string summary(const Report& report, const Judgement* judgement) {
             << " (another object or a surface > 2% farther, away from any outline)\n";
     else
         out << "coverage not measured (it needs an object.id layer in both images)\n";
+    if (!report.objects.empty()) out << "objects    " << objectLabel(report) << " (pixels of the reference's object.id)\n";
     for (const std::string& note : report.notes) out << "note       " << note << "\n";
     for (Metric metric : allMetrics()) {
         auto v = report.metrics.get(metric);

@@ -1,4 +1,5 @@
 #include "core/image.h"
+#include "core/image_metadata.h"
 
 #include <algorithm>
 #include <atomic>
@@ -14,6 +15,7 @@
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/scene.h"
@@ -189,7 +191,8 @@ struct FileHandle {
     }
 };
 
-void writeImageNow(const Image& image, const fs::path& target, const fs::path& tmp) {
+void writeImageNow(const Image& image, const fs::path& target, const fs::path& tmp,
+                   const std::vector<std::string>& objectNames) {
     const FormatInfo& fmt = requireFormat(target);
     const int nc = int(image.channels.size());
     SD_CHECK(nc > 0 && image.width > 0 && image.height > 0);
@@ -214,7 +217,10 @@ void writeImageNow(const Image& image, const fs::path& target, const fs::path& t
     spec.channelnames = image.channels;
     spec.alpha_channel = image.channelIndex("A");
     spec.z_channel = -1; // depth.Z is a layer of its own, not the deep/Z channel of the file
-    if (lowerExtension(target) == ".exr") spec.attribute("compression", "zip"); // lossless
+    if (lowerExtension(target) == ".exr") {
+        spec.attribute("compression", "zip"); // lossless
+        if (!objectNames.empty()) spec.attribute(kObjectNamesAttribute, nlohmann::json(objectNames).dump());
+    }
     if (fmt.storage == Storage::Byte) spec.attribute("oiio:ColorSpace", "sRGB");
     // Our colour is never premultiplied by alpha: keep OIIO from dividing it on the way out.
     spec.attribute("oiio:UnassociatedAlpha", 1);
@@ -314,23 +320,48 @@ Image frameAllLayers(const Frame& frame) {
 
 void checkImageOutputName(const fs::path& file) { requireFormat(file); }
 
-void writeImage(const Image& image, const fs::path& file) {
+void writeImage(const Image& image, const fs::path& file, const std::vector<std::string>& objectNames) {
     requireFormat(file); // before touching the file system
-    writeAtomically(file, [&](const fs::path& tmp) { writeImageNow(image, file, tmp); });
+    writeAtomically(file, [&](const fs::path& tmp) { writeImageNow(image, file, tmp, objectNames); });
 }
 
-void writeFrame(const Frame& frame, const fs::path& file, const std::optional<std::string>& aov) {
+void writeImage(const Image& image, const fs::path& file) { writeImage(image, file, {}); }
+
+void writeFrame(const Frame& frame, const fs::path& file, const std::optional<std::string>& aov,
+                const std::vector<std::string>& objectNames) {
     const FormatInfo& fmt = requireFormat(file);
     if (aov && !isAov(*aov))
         fail(file.string() + ": unknown AOV '" + *aov + "' (allowed: " + allowedAovs() + ")");
     if (lowerExtension(file) == ".exr") {
-        writeImage(aov ? frameLayer(frame, *aov) : frameAllLayers(frame), file);
+        writeImage(aov ? frameLayer(frame, *aov) : frameAllLayers(frame), file, objectNames);
         return;
     }
     writeImage(encodedLayer(frame, aov.value_or("color"), fmt.storage), file);
 }
 
+void writeFrame(const Frame& frame, const fs::path& file, const std::optional<std::string>& aov) {
+    writeFrame(frame, file, aov, {});
+}
+
+std::vector<std::string> objectNames(const Scene& scene) {
+    std::vector<std::string> names;
+    for (const Object& o : scene.objects)
+        names.push_back(o.shape == "mesh" && !o.source.empty() ? fs::path(o.source).stem().string() : o.shape);
+    for (size_t i = 0; i < names.size(); ++i) {
+        if (std::count(names.begin(), names.end(), names[i]) < 2) continue;
+        const std::string shared = names[i];
+        for (size_t j = i; j < names.size(); ++j)
+            if (names[j] == shared) names[j].append(1, '#').append(std::to_string(j + 1));
+    }
+    return names;
+}
+
 Image readImage(const fs::path& file, const ChannelSelector& select) {
+    std::vector<std::string> unused;
+    return readImage(file, select, unused);
+}
+
+Image readImage(const fs::path& file, const ChannelSelector& select, std::vector<std::string>& objectNames) {
     const std::string name = file.string();
     InputFile source(file, "image", kMaxImageFileBytes);
     OIIO::ImageSpec config;
@@ -428,6 +459,15 @@ Image readImage(const fs::path& file, const ChannelSelector& select) {
                          stored.basetype == OIIO::TypeDesc::HALF || stored.basetype == OIIO::TypeDesc::DOUBLE;
     img.bitsPerChannel = spec.get_int_attribute("oiio:BitsPerSample", int(stored.size() * 8));
     img.linear = isFloat || spec.get_string_attribute("oiio:ColorSpace") == "Linear";
+    objectNames.clear();
+    if (const OIIO::ParamValue* p = spec.find_attribute(kObjectNamesAttribute)) {
+        nlohmann::json j = nlohmann::json::parse(p->type() == OIIO::TypeDesc::STRING ? p->get_string() : "",
+                                                 nullptr, false);
+        bool ok = j.is_array() && j.size() <= size_t(1) << 24;
+        for (size_t i = 0; ok && i < j.size(); ++i) ok = j[i].is_string() && !j[i].get<std::string>().empty();
+        if (!ok) refuse(std::string("its '") + kObjectNamesAttribute + "' metadata is not a JSON array of object names");
+        for (const auto& n : j) objectNames.push_back(n.get<std::string>());
+    }
     bool closed = in->close();
     if (!closed || in->has_error()) {
         std::string msg = takeError(in.get());

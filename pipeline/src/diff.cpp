@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/image_metadata.h"
 #include "core/input_file.h"
 #include "core/output_file.h"
 #include "core/progress.h"
@@ -275,6 +276,7 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
     result.inputs = sceneIn.inputs;
     result.width = scene.width;
     result.height = scene.height;
+    result.objectNames = core::objectNames(scene);
     for (const core::Object& obj : scene.objects) result.referenceGeometry.push_back(rt::toString(rt::referenceGeometry(obj)));
     std::string why;
     try {
@@ -465,7 +467,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
             writeExternalImages(r, dir);
         } else {
             core::writeFrame(r.frame, dir / (r.name + ".png"));
-            core::writeFrame(r.frame, dir / (r.name + ".exr"));
+            core::writeFrame(r.frame, dir / (r.name + ".exr"), std::nullopt, result.objectNames);
         }
         renders.push_back({{"name", r.name},
                            {"renderer", r.renderer},

@@ -29,6 +29,11 @@ struct CompareOptions {
     std::vector<uint8_t> maskImage;
     int maskImageWidth = 0, maskImageHeight = 0;
     std::string maskImageName;       // for messages
+    // --object: only the pixels whose reference object.id is one of these ids (empty: no restriction).
+    std::vector<uint32_t> objects;
+    // The reference's object names (index = id - 1) for the report; compareFiles reads them from the
+    // reference file's metadata (core/image_metadata.h) when this is empty.
+    std::vector<std::string> objectNames;
 };
 
 // A mask image's keep vector: 1 where any channel is non-zero (NaN counts as zero). compareImages
@@ -69,6 +74,8 @@ struct Report {
     PixelErrors pixelErrors;
     double exposure = 0;             // stops applied before the metrics
     std::optional<HdrFlip> hdrFlip;  // HDR-FLIP of the unscaled images, when computed
+    std::vector<uint32_t> objects;   // --object / --per-object: the object ids compared (empty = no restriction)
+    std::vector<std::string> objectNames; // their names from the reference's metadata ("" when it has none)
     // Filled with keepMaps: the prepared inputs (linear unless noted), the mask and the error map.
     RgbImage refRgb, testRgb;
     bool refSrgb = false, testSrgb = false; // values still sRGB-encoded (both 8-bit: no conversion)
@@ -86,6 +93,27 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
 Report compareFiles(const std::filesystem::path& ref, const std::filesystem::path& test,
                     const CompareOptions& options);
 
+// Two files read for comparing (only the channels `options.layer` needs), with the reference's
+// object names. Errors as compareFiles.
+struct ImagePair {
+    core::Image ref, test;
+    std::vector<std::string> refObjectNames;
+};
+ImagePair readPair(const std::filesystem::path& ref, const std::filesystem::path& test, const CompareOptions& options);
+
+// --object's list, comma-separated: object ids ("2", as object.id numbers them) or names of `names`
+// ("sphere"). Exit 2 naming `file` for an empty item, an unknown name, or (when names are known) an
+// id that is no object of the scene.
+std::vector<uint32_t> parseObjectList(const std::string& list, const std::vector<std::string>& names,
+                                      const std::string& file);
+
+// --per-object: one report per object the reference's object.id shows (those of options.objects
+// only, when given), ascending id; each exactly compareImages with objects = {id}, so the highlight
+// threshold is relative to that object's own maximum. Exit 2 naming the reference when it has no
+// object.id layer.
+std::vector<Report> compareEachObject(const core::Image& ref, const core::Image& test, const std::string& refName,
+                                      const std::string& testName, const CompareOptions& options);
+
 struct Judgement; // cmp/condition.h
 
 // The --json document: reference, test, width, height, pixels, mask, metrics (psnr null with
@@ -97,6 +125,23 @@ std::string toJson(const Report& report, const Judgement* judgement = nullptr, i
 // The stable one-screen summary, ending with a judgement in one line per condition and a last line
 // "PASS", "WARN", "FAIL" or "NOT JUDGED (no --fail-on/--warn-on condition)".
 std::string summary(const Report& report, const Judgement* judgement = nullptr);
+
+// --per-object output. The JSON document: the whole image's report (not judged) with "per_object",
+// one entry per object as toJson gives it (its "objects" naming it, its verdict and conditions), and
+// "verdict", the worst of the objects' (NOT_JUDGED without conditions). The summary: the whole
+// image's summary, then one table row per object and the verdict line.
+std::string perObjectJson(const Report& whole, const std::vector<Report>& objects,
+                          const std::vector<Judgement>& judgements, int indent = 2);
+std::string perObjectSummary(const Report& whole, const std::vector<Report>& objects,
+                             const std::vector<Judgement>& judgements);
+// --batch output. The JSON document: "batch" (the file), "comparisons" (one toJson document each with
+// its "name" first), "verdict" (the worst). The summary: one row per comparison and the verdict line.
+std::string batchJson(const std::string& batchFile, const std::vector<std::string>& names,
+                      const std::vector<Report>& reports, const std::vector<Judgement>& judgements, int indent = 2);
+std::string batchSummary(const std::vector<std::string>& names, const std::vector<Report>& reports,
+                         const std::vector<Judgement>& judgements);
+// The worst verdict of several (FAIL > WARN > PASS > NOT JUDGED).
+Verdict worstVerdict(const std::vector<Judgement>& judgements);
 
 // Writes maps of a report made with keepMaps (atomically, any OpenImageIO format; 8-bit sRGB).
 void writeHeatmap(const Report& report, const std::filesystem::path& file);

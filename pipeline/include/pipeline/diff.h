@@ -71,6 +71,7 @@ struct DiffResult {
     // What the reference traces for each object (object id - 1): "analytic sphere", "analytic
     // torus", "analytic cylinder" or "mesh" (per-pixel Phong on the mesh's interpolated normals).
     std::vector<std::string> referenceGeometry;
+    std::vector<std::string> objectNames; // core::objectNames of the scene, stored in every EXR written
     std::string glDriver;            // gl::driverText of the GL driver that drew (when rasterAvailable)
     std::vector<Render> renders;     // reference first
     std::vector<DiffEntry> entries;

@@ -1,0 +1,126 @@
+// Batch files of `compare --batch`: read, checked entry by entry, paths resolved.
+#include "cmp/batch.h"
+
+#include <algorithm>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/input_file.h"
+#include "core/scene.h" // kMaxJsonDepth
+
+namespace cmp {
+
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+const char* typeName(const json& j) {
+    switch (j.type()) {
+    case json::value_t::null: return "null";
+    case json::value_t::boolean: return "a boolean";
+    case json::value_t::string: return "a string";
+    case json::value_t::array: return "an array";
+    case json::value_t::object: return "an object";
+    case json::value_t::discarded: return "nothing";
+    default: return "a number";
+    }
+}
+
+} // namespace
+
+std::vector<BatchEntry> readBatch(const fs::path& file) {
+    const std::string name = file.string();
+    const std::string text = core::readInputFile(file, "batch file");
+    json::parser_callback_t depthLimit = [&name](int depth, json::parse_event_t event, json&) {
+        if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
+            depth >= core::kMaxJsonDepth)
+            core::fail(name + ": nested deeper than " + std::to_string(core::kMaxJsonDepth) +
+                       " arrays and objects (the limit)");
+        return true;
+    };
+    json root;
+    try {
+        root = json::parse(text, depthLimit, true, /*ignore_comments=*/true);
+    } catch (const json::parse_error& e) {
+        std::string what = e.what();
+        auto pos = what.find("] ");
+        core::fail(name + ": invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
+    }
+    if (root.is_object() && root.size() == 1 && root.contains("comparisons")) root = root["comparisons"];
+    if (!root.is_array())
+        core::fail(name + ": a batch file is an array of comparisons (or {\"comparisons\": [...]}), got " + typeName(root));
+    if (root.empty()) core::fail(name + ": the batch holds no comparison");
+    const fs::path base = file.parent_path();
+    std::vector<BatchEntry> entries;
+    for (size_t i = 0; i < root.size(); ++i) {
+        const json& j = root[i];
+        std::string label = "entry " + std::to_string(i + 1);
+        auto bad = [&](const std::string& why) { core::fail(name + ": " + label + ": " + why); };
+        if (!j.is_object()) bad(std::string("expected an object, got ") + typeName(j));
+        if (j.contains("name") && j["name"].is_string()) label += " ('" + j["name"].get<std::string>() + "')";
+        static const std::vector<std::string> keys = {"name", "reference", "test", "fail_on", "warn_on",
+                                                      "mask", "layer", "object", "mask_image"};
+        for (const auto& [key, value] : j.items())
+            if (std::find(keys.begin(), keys.end(), key) == keys.end())
+                bad("unknown key '" + key + "' (keys: name, reference, test, fail_on, warn_on, mask, layer, object, mask_image)");
+        auto str = [&](const char* key, bool required) -> std::optional<std::string> {
+            if (!j.contains(key)) {
+                if (required) bad(std::string("missing key '") + key + "'");
+                return std::nullopt;
+            }
+            if (!j[key].is_string() || j[key].get<std::string>().empty())
+                bad(std::string("'") + key + "' must be a non-empty string, got " + typeName(j[key]));
+            return j[key].get<std::string>();
+        };
+        BatchEntry e;
+        e.name = *str("name", true);
+        for (const BatchEntry& other : entries)
+            if (other.name == e.name) bad("the name '" + e.name + "' is used twice");
+        e.reference = base / *str("reference", true);
+        e.test = base / *str("test", true);
+        for (const char* key : {"fail_on", "warn_on"}) {
+            if (!j.contains(key)) continue;
+            const json& list = j[key].is_string() ? json::array({j[key]}) : j[key];
+            if (!list.is_array()) bad(std::string("'") + key + "' must be an array of conditions, got " + typeName(j[key]));
+            for (const json& c : list) {
+                if (!c.is_string()) bad(std::string("'") + key + "' holds " + typeName(c) + ", not a condition string");
+                try {
+                    e.conditions.push_back(parseCondition(c.get<std::string>(), key[0] == 'f', key));
+                } catch (const core::Error& err) {
+                    bad(err.what());
+                }
+                if (!e.conditions.back().scope.empty())
+                    bad(std::string(key) + " '" + c.get<std::string>() + "': a 'NAME:' scope has no meaning in a batch entry");
+            }
+        }
+        e.mask = str("mask", false);
+        if (e.mask) try {
+                parseMaskMode(*e.mask);
+            } catch (const core::Error& err) {
+                bad(err.what());
+            }
+        e.layer = str("layer", false);
+        if (j.contains("object")) {
+            const json& o = j["object"];
+            if (o.is_number_unsigned()) e.object = std::to_string(o.get<uint64_t>());
+            else if (o.is_string()) e.object = o.get<std::string>();
+            else if (o.is_array() && !o.empty()) {
+                std::string list;
+                for (const json& item : o) {
+                    if (!(item.is_string() || item.is_number_unsigned()))
+                        bad("'object' lists " + std::string(typeName(item)) + ": give ids or names");
+                    if (!list.empty()) list.push_back(',');
+                    list.append(item.is_string() ? item.get<std::string>() : std::to_string(item.get<uint64_t>()));
+                }
+                e.object = list;
+            } else bad(std::string("'object' must be an id, a name or a list of them, got ") + typeName(o));
+        }
+        if (auto m = str("mask_image", false)) e.maskImage = base / *m;
+        entries.push_back(std::move(e));
+    }
+    return entries;
+}
+
+} // namespace cmp
