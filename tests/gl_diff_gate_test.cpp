@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/image.h"
+#include "core/image_metadata.h"
 #include "gl_test_support.h"
 
 namespace {
@@ -57,6 +59,12 @@ TEST(GlDiffGate, GouraudHighlightLossFailsAndPhongPasses) {
         }
     }
     EXPECT_EQ(judged, 1);
+    // Every EXR of the report carries the scene's object names (its one object, a plane).
+    for (const char* exr : {"reference.exr", "raster-gouraud.exr"}) {
+        std::vector<std::string> names;
+        core::readImage(dir / "fail" / exr, {}, names);
+        EXPECT_EQ(names, std::vector<std::string>{"plane"}) << exr;
+    }
     // JUnit: the three comparisons, one failed, two not judged (skipped). The structure is parsed and
     // checked against the schema by tests/validation/validate_conditions.py.
     std::ifstream xf(dir / "j.xml");
