@@ -17,6 +17,7 @@ option(SHADEDIFF_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(SHADEDIFF_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SHADEDIFF_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SHADEDIFF_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(SHADEDIFF_BUILD_PYTHON "Build the Python module (pybind11, docs/python.md)" ON)
 set(SHADEDIFF_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 
 find_program(CCACHE_PROGRAM ccache)
@@ -49,6 +50,10 @@ add_subdirectory(raster)
 add_subdirectory(compare)
 add_subdirectory(pipeline)
 add_subdirectory(cli)
+install(TARGETS shadediff RUNTIME DESTINATION bin)
+if(SHADEDIFF_BUILD_PYTHON)
+  add_subdirectory(python) # the module `shadediff`, beside the executable
+endif()
 add_subdirectory(examples/external-renderer) # uses none of the libraries above (docs/external.md)
 
 if(SHADEDIFF_BUILD_TESTS)

@@ -23,6 +23,8 @@ packages=(
   clang-14 libclang-rt-14-dev openimageio-tools embree-tools hyperfine
   # tests/cluster: a single-node Slurm (with munge) and GNU parallel run the bench recipes
   slurm-wlm slurmctld slurmd slurm-client munge parallel python3-yaml
+  # the Python module (docs/python.md), its tests and the PyOpenGL examples
+  pybind11-dev python3-dev python3-pytest python3-opengl
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -47,6 +49,7 @@ cmake_args=(-S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release)
 [ "${CI:-}" = "true" ] && cmake_args+=(-DSHADEDIFF_WERROR=ON)
 cmake "${cmake_args[@]}" >/dev/null
 cmake --build "$build" -j "$jobs"
+echo "setup: the Python module: PYTHONPATH=$(cd "$build" && pwd)/cli python3 -c 'import shadediff' (docs/python.md)" >&2
 
 case "$mode" in
   demo)

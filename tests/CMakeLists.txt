@@ -47,6 +47,9 @@ file(GLOB test_scripts CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(f IN LISTS test_scripts)
   include(${f})
 endforeach()
+if(SHADEDIFF_BUILD_PYTHON)
+  add_subdirectory(python) # pytest of the Python module and its examples (docs/python.md)
+endif()
 
 # The watertightness test splits coverage with the comparator's cmp::splitCoverage.
 target_link_libraries(gl_watertight_test PRIVATE compare)

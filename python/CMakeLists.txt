@@ -1,0 +1,20 @@
+# The Python module `shadediff` (docs/python.md), built beside the executable (build/cli) and
+# installed beside it (PREFIX/bin): PYTHONPATH=that folder makes `import shadediff` work.
+# Debian's python3 (with python3-numpy), not another one first on PATH; -DPython3_EXECUTABLE=... overrides.
+if(EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.10 CONFIG REQUIRED)
+
+# The libraries go into a shared object: position-independent code.
+set_target_properties(core raytracer raster compare pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# NO_EXTRAS: no LTO or strip step (the libraries are not LTO objects; the link stays quick).
+pybind11_add_module(shadediff_python MODULE NO_EXTRAS shadediff_module.cpp)
+set_target_properties(shadediff_python PROPERTIES
+  OUTPUT_NAME shadediff
+  CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/cli)
+target_link_libraries(shadediff_python PRIVATE shadediff_warnings pipeline core raytracer raster compare)
+install(TARGETS shadediff_python LIBRARY DESTINATION bin)
