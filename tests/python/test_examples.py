@@ -1,0 +1,92 @@
+# The PyOpenGL examples pass their own grading and their deliberately wrong variants fail where they
+# should; grade.py ranks five submissions with injected faults in the order of their faults.
+import csv
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+import shadediff
+
+
+def source(*parts):
+    return os.path.join(os.environ["SHADEDIFF_SOURCE_DIR"], *parts)
+
+
+def run(script, *args):
+    env = dict(os.environ, PYOPENGL_PLATFORM="egl", EGL_PLATFORM="surfaceless")
+    env.pop("DISPLAY", None)
+    return subprocess.run([sys.executable, script, *args], capture_output=True, text=True, timeout=120, env=env)
+
+
+def test_textured_quad_agrees_for_every_wrap_mode_and_filter():
+    r = run(source("examples", "pyopengl", "textured_quad.py"))
+    assert r.returncode == 0, r.stdout + r.stderr
+    lines = [l for l in r.stdout.splitlines() if " PASS " in l]
+    assert len(lines) == 8, r.stdout
+    assert "0 of 8 cases failed" in r.stdout
+
+
+def test_textured_quad_with_swapped_uvs_fails_every_case():
+    r = run(source("examples", "pyopengl", "textured_quad.py"), "--wrong")
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "8 of 8 cases failed" in r.stdout, r.stdout
+
+
+def test_lighting_phong_and_gouraud_agree():
+    for shading in ("phong", "gouraud"):
+        r = run(source("examples", "pyopengl", "lighting.py"), "--shading", shading)
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert ": PASS" in r.stdout
+
+
+def test_lighting_gouraud_where_phong_is_asked_fails_in_the_highlight():
+    r = run(source("examples", "pyopengl", "lighting.py"), "--wrong")
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert ": FAIL" in r.stdout and "in the highlight" in r.stdout, r.stdout
+
+
+def test_grade_ranks_submissions_as_their_faults_predict(tmp_path):
+    scene_path = source("scenes", "default.json")
+    scene = shadediff.load_scene(scene_path).resized(96, 72)
+    small = tmp_path / "scene.json"
+    # The scene at a small size: the same file with the image size the submissions have.
+    text = open(scene_path).read().replace('"width": 640, "height": 480', '"width": 96, "height": 72')
+    assert text != open(scene_path).read()
+    small.write_text(text)
+    ref = shadediff.ray(scene, shading="phong")  # the rasterizer's Phong agrees with it to ~1e-5
+    color = np.array(ref["color"])
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    rng = np.random.default_rng(1)
+    # Faults by growing severity: the rasterizer's Phong (the noise floor), noise, no highlight,
+    # half the light, nothing drawn; and one that cannot be graded (wrong size).
+    np.save(subs / "a_raster.npy", np.array(shadediff.raster(scene, shading="phong")["color"]))
+    np.save(subs / "b_noise.npy", (color + rng.normal(0, 0.003, color.shape)).astype(np.float32))
+    np.save(subs / "c_no_highlight.npy", (color - np.dstack([ref["specular"], np.zeros((72, 96))])).astype(np.float32))
+    np.save(subs / "d_half.npy", (color * 0.5).astype(np.float32))
+    np.save(subs / "e_black.npy", np.zeros_like(color))
+    np.save(subs / "f_size.npy", np.zeros((10, 10, 3), np.float32))
+    # A script submission: draws the scene it is given (here with our rasterizer) into --output.
+    (subs / "g_script.py").write_text(
+        "import argparse, numpy as np, shadediff\n"
+        "ap = argparse.ArgumentParser(); ap.add_argument('--scene'); ap.add_argument('--output')\n"
+        "a = ap.parse_args()\n"
+        "np.save(a.output, np.array(shadediff.raster(a.scene, shading='phong')['color']))\n")
+    out = tmp_path / "out"
+    # A teacher's tolerance: no pixel off by more than 0.1 (noise passes; a lost highlight fails).
+    r = run(source("examples", "grade.py"), str(small), str(subs), "--out", str(out), "--shading", "phong",
+            "--fail-on", "max_abs > 0.1")
+    assert r.returncode == 0, r.stdout + r.stderr
+    rows = list(csv.DictReader(open(out / "grades.csv")))
+    assert [row["submission"] for row in rows] == ["a_raster.npy", "g_script.py", "b_noise.npy",
+                                                   "c_no_highlight.npy", "d_half.npy", "e_black.npy",
+                                                   "f_size.npy"]
+    loss = {row["submission"]: row["highlight_loss"] for row in rows}
+    assert float(loss["a_raster.npy"]) < 0.01 and float(loss["c_no_highlight.npy"]) > 0.99
+    assert float(loss["e_black.npy"]) == 1.0
+    assert [row["verdict"] for row in rows] == ["PASS", "PASS", "PASS", "FAIL", "FAIL", "FAIL", "ERROR"]
+    assert rows[-1]["verdict"] == "ERROR" and "size" in rows[-1]["problem"]
+    page = (out / "grades.html").read_text()
+    assert page.count("<tr class=") == 7 and "c_no_highlight.npy" in page
