@@ -170,3 +170,15 @@ def test_rendering_100_times_does_not_grow_the_process(scenes):
     grown = (rss_pages() - before) * os.sysconf("SC_PAGE_SIZE")
     # One 32x32 render is ~100 kB; a leak of it per round would be ~10 MB.
     assert grown < 4 * 1024 * 1024, f"RSS grew by {grown} bytes over 100 renders"
+
+
+def test_load_scene_is_info_json(cli, scenes):
+    for name in ("default.json", "textured-quad.json", "spot.json"):
+        path = os.path.join(scenes, name)
+        r = cli("info", path, "--json")
+        assert r.returncode == 0, r.stderr
+        s = shadediff.load_scene(path)
+        assert s.info == json.loads(r.stdout)
+        assert s["lights"] == s.info["lights"] and (s.width, s.height) == (s.info["image"]["width"], s.info["image"]["height"])
+    small = s.resized(40, 30)
+    assert small["image"]["width"] == 40 and small["camera"]["aspect"] == pytest.approx(40 / 30)
