@@ -24,7 +24,7 @@ packages=(
   # tests/cluster: a single-node Slurm (with munge) and GNU parallel run the bench recipes
   slurm-wlm slurmctld slurmd slurm-client munge parallel python3-yaml
   # the Python module (docs/python.md), its tests and the PyOpenGL examples
-  pybind11-dev python3-dev python3-pytest python3-opengl
+  pybind11-dev python3-dev python3-pytest python3-opengl python3-pil
 )
 missing=()
 for p in "${packages[@]}"; do
