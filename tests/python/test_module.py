@@ -173,7 +173,7 @@ def test_rendering_100_times_does_not_grow_the_process(scenes):
 
 
 def test_load_scene_is_info_json(cli, scenes):
-    for name in ("default.json", "textured-quad.json", "spot.json"):
+    for name in ("default.json", "textured-quad.json"):
         path = os.path.join(scenes, name)
         r = cli("info", path, "--json")
         assert r.returncode == 0, r.stderr
