@@ -20,11 +20,14 @@ add_custom_command(
 # The literals are longer than the 4095 characters ISO C guarantees; GCC and Clang take them.
 set_source_files_properties(${shader_cpp} PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
 
+find_package(X11 REQUIRED) # Xlib's IO error handler (viewer_display.cpp); GLFW itself links it
+
 add_library(raster STATIC
   src/context.cpp
   src/renderer.cpp
   src/render.cpp
   src/viewer.cpp
+  src/viewer_display.cpp
   src/viewer_keys.cpp
   src/tessellation.cpp
   src/viewer_input.cpp
@@ -38,4 +41,4 @@ add_library(raster STATIC
 target_include_directories(raster PUBLIC include PRIVATE src)
 target_link_libraries(raster
   PUBLIC core
-  PRIVATE shadediff_warnings PkgConfig::EPOXY OpenGL::EGL glfw)
+  PRIVATE shadediff_warnings PkgConfig::EPOXY OpenGL::EGL glfw X11::X11) # X11: the viewer's lost-display handler

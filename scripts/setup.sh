@@ -15,7 +15,7 @@ packages=(
   g++ cmake ninja-build pkg-config git
   # libraries (find_package / pkg-config)
   libembree-dev libglm-dev libopenimageio-dev libtbb-dev libglfw3-dev libepoxy-dev
-  libegl-dev libegl-mesa0 libgl1-mesa-dri libtinyobjloader-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev
+  libegl-dev libegl-mesa0 libx11-dev libgl1-mesa-dri libtinyobjloader-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libbenchmark-dev
   # tests: headless GL under Xvfb, OBJ test models, metric validation, report check in a browser
   xvfb xauth assimp-testmodels python3 python3-numpy python3-skimage python3-jsonschema chromium

@@ -119,6 +119,8 @@ void forgetTemporary(int slot) {
     if (slot >= 0 && slot < kSlots) gSlots[slot].state.store(0);
 }
 
+void removeRememberedTemporaries() { removeTemporaries(); }
+
 void writeAllBytes(int fd, const void* data, size_t size, const fs::path& target) {
     const char* bytes = static_cast<const char*>(data);
     size_t done = 0;

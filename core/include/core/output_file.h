@@ -85,5 +85,8 @@ class OutputTransaction {
 // on errors, not on signals).
 int rememberTemporary(const std::filesystem::path& path, bool folder = false);
 void forgetTemporary(int slot);
+// Removes every remembered temporary now, touching no allocator (async-signal-safe): for a
+// handler that ends the process itself (the viewer's lost display).
+void removeRememberedTemporaries();
 
 } // namespace core
