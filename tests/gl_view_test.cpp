@@ -3,6 +3,8 @@
 // comparator's font on the CPU), the live reference (split, difference) against `ray`, the
 // wireframe and vertex dots against the mesh projected here, shininess and light keys against
 // `raster` of the changed scene, and bad scripts (exit 2, one line, naming the item).
+#include <sys/stat.h>
+
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -521,6 +523,149 @@ TEST(GlView, BadKeyScriptsAreOneLineExit2) {
               3)
         << out;
     EXPECT_NE(out.find("missing"), std::string::npos) << out;
+}
+
+// A quad-only scene: `=` (the unshifted +, also in a script) finds nothing to tessellate, and the
+// HUD keeps the count without a factor and says so; shininess below 1 is a fraction like the
+// tessellation's. An empty scene's tris line ends at its count, and --stats without a reference
+// says "none" instead of a number.
+TEST(GlView, HudStatesWhatTheKeysDidNotChange) {
+    gltest::TempDir dir("gl_view_hudtext");
+    auto quad = dir / "quad.json", empty = dir / "empty.json";
+    std::ofstream(quad) << R"({ "image": { "width": 240, "height": 160 }, "camera": { "eye": [0, 0, 3], "target": [0, 0, 0], "fovy": 40 },
+  "lights": [ { "type": "ambient", "color": [1, 1, 1] } ],
+  "objects": [ { "shape": "quad", "positions": [[-1, 1, 0], [1, 1, 0], [-1, -1, 0], [1, -1, 0]], "uvs": [[0, 1], [1, 1], [0, 0], [1, 0]] } ] })";
+    std::ofstream(empty) << R"({ "image": { "width": 240, "height": 160 } })";
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(quad) + " --keys '=,[,[,[,[,[,[,[,S' --shot-dir " +
+                                     q(dir.path),
+                                 &out),
+              0)
+        << out;
+    core::Image shot = core::readImage(dir / "shot-0001.png");
+    EXPECT_EQ(hudLineMismatches(shot, 1, "tris 2: quad 2"), 0) << out;
+    EXPECT_EQ(hudLineMismatches(shot, 2, "shininess x1/64"), 0) << out; // seven [ stop at 1/64
+    EXPECT_EQ(hudLineMismatches(shot, 4, "+/-: nothing to tessellate"), 0) << out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(empty) + " --keys 'wait 4' --stats --screenshot " +
+                                     q(dir / "empty.png"),
+                                 &out),
+              0)
+        << out;
+    EXPECT_EQ(hudLineMismatches(core::readImage(dir / "empty.png"), 1, "tris 0   "), 0) << out; // no colon after it
+    EXPECT_NE(out.find("none while the reference renders (0 frames)"), std::string::npos) << out;
+    EXPECT_EQ(out.find("nan"), std::string::npos) << out;
+}
+
+// Flicker: the HUD says which image is on screen, and it is that image: the "raster" frame is
+// `raster`'s image below the HUD, the "ref" frame 30 frames later is not.
+TEST(GlView, FlickerSaysWhichImageIsShown) {
+    gltest::TempDir dir("gl_view_flicker");
+    auto scene = writeScene(dir);
+    std::string out;
+    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys '2,C,C,sync,S,wait 30,S' --shot-dir " +
+                                     q(dir.path),
+                                 &out),
+              0)
+        << out;
+    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " --shading gouraud -o " +
+                                     q(dir / "r.png"),
+                                 &out),
+              0)
+        << out;
+    core::Image raster = core::readImage(dir / "r.png");
+    int refShots = 0;
+    for (const char* name : {"shot-0001.png", "shot-0002.png"}) {
+        core::Image shot = core::readImage(dir / name);
+        bool says = hudLineMismatches(shot, 5, "flicker: ref   ") == 0;
+        bool saysRaster = hudLineMismatches(shot, 5, "flicker: raster") == 0;
+        EXPECT_NE(says, saysRaster) << name;
+        refShots += says;
+        float worst = 0; // below the HUD's box (4 lines, the comparison's 3, the metrics' 2)
+        for (int y = kPad + 10 * kLine; y < kH; ++y)
+            for (int x = 0; x < kW; ++x)
+                for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(shot.at(x, y, c) - raster.at(x, y, c)));
+        if (saysRaster) EXPECT_LE(worst, 1.0f / 255.0f + 1e-6f) << name;
+        else EXPECT_GT(worst, 0.02f) << name; // the reference keeps the highlight Gouraud loses
+    }
+    EXPECT_EQ(refShots, 1);
+}
+
+// A key-S shot that cannot be written (here a folder in the way) is one line on stderr and a line
+// in the HUD; the session goes on (the next shot and --screenshot are saved) and the run's exit
+// code is the failed shot's (2: bad output path), with one error line at the end.
+TEST(GlView, FailedScreenshotKeepsTheSessionGoing) {
+    gltest::TempDir dir("gl_view_shotfail");
+    auto scene = writeScene(dir);
+    std::filesystem::create_directory(dir / "shot-0001.png");
+    std::filesystem::create_directory(dir / "shot-0003.png");
+    std::string out;
+    EXPECT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys 'S,S,S,wait 2' --shot-dir " +
+                                     q(dir.path) + " --screenshot " + q(dir / "last.png"),
+                                 &out),
+              2)
+        << out;
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir / "shot-0002.png")) << out;
+    EXPECT_TRUE(std::filesystem::is_directory(dir / "shot-0003.png")) << out;
+    auto count = [&](const std::string& what) {
+        size_t n = 0;
+        for (size_t at = out.find(what); at != std::string::npos; at = out.find(what, at + 1)) ++n;
+        return n;
+    };
+    EXPECT_EQ(count("shadediff: view: screenshot not saved: "), 2u) << out;
+    EXPECT_EQ(count("shot-0001.png: output is an existing folder"), 2u) << out; // its line and the last
+    EXPECT_EQ(count("shadediff: error: 2 of 3 screenshots not saved (the first: "), 1u) << out;
+    EXPECT_EQ(lineCount(out), 5u) << out; // two failures, two saved, the error
+    EXPECT_EQ(hudLineMismatches(core::readImage(dir / "last.png"), 4, "s: shot-0003.png not saved"), 0) << out;
+    EXPECT_NE(hudLineMismatches(core::readImage(dir / "shot-0002.png"), 4, "s: shot-0001.png not saved"), 0);
+}
+
+// --screenshot onto what it must not replace is refused before any window (no display needed):
+// a FIFO (left as it is), a folder, a name with no image extension.
+TEST(GlView, ScreenshotPathThatIsNotAFileIsRefused) {
+    gltest::TempDir dir("gl_view_shotpath");
+    auto scene = writeScene(dir);
+    auto fifo = dir / "f.png";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+    std::filesystem::create_directory(dir / "d.png");
+    const std::pair<std::filesystem::path, std::string> cases[] = {
+        {fifo, "f.png: is an existing FIFO"},
+        {"/dev/null", "/dev/null: is an existing device"},
+        {dir / "d.png", "d.png: is an existing folder"},
+        {dir / "out.txt", "unknown image extension '.txt'"},
+    };
+    for (const auto& [path, says] : cases) {
+        std::string out;
+        EXPECT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " view " + q(scene) + " --screenshot " + q(path), &out),
+                  2)
+            << path << ": " << out;
+        EXPECT_EQ(lineCount(out), 1u) << out;
+        EXPECT_NE(out.find(says), std::string::npos) << out;
+    }
+    EXPECT_TRUE(std::filesystem::is_fifo(fifo));
+}
+
+// The X server going away mid-run (a private Xvfb, killed once the first shot is saved) is one
+// line and exit 3, not Xlib's lines and exit 1; no temporary is left.
+TEST(GlView, LostDisplayIsOneLineExit3) {
+    gltest::TempDir dir("gl_view_lostdisplay");
+    auto scene = writeScene(dir);
+    // Xvfb started in a subshell: not a job of this shell, which would report its kill on stderr.
+    std::ofstream(dir / "run.sh") << "(Xvfb -displayfd 3 -screen 0 320x240x24 -nolisten tcp 3>'" << (dir / "display").string()
+                                  << "' >/dev/null 2>&1 & echo $! > '" << (dir / "xvfb.pid").string() << "')\n"
+                                     "for i in $(seq 100); do [ -s '" << (dir / "display").string() << "' ] && break; sleep 0.1; done\n"
+                                     "d=:$(cat '" << (dir / "display").string() << "')\n"
+                                     "DISPLAY=$d timeout 120 " << q(kExe) << " view " << q(scene)
+                                  << " --shot-dir " << q(dir.path) << " --keys 'S,wait 100000' & v=$!\n"
+                                     "for i in $(seq 600); do [ -e '" << (dir / "shot-0001.png").string() << "' ] && break; sleep 0.1; done\n"
+                                     "kill -9 $(cat '" << (dir / "xvfb.pid").string() << "')\nwait $v\n";
+    std::string out;
+    EXPECT_EQ(gltest::runCommand("bash " + q(dir / "run.sh"), &out), 3) << out;
+    ASSERT_TRUE(std::filesystem::exists(dir / "shot-0001.png")) << out;
+    EXPECT_NE(out.find("shadediff: error: view on display :"), std::string::npos) << out;
+    EXPECT_NE(out.find(": the display went away\n"), std::string::npos) << out;
+    EXPECT_EQ(lineCount(out), 2u) << out; // the saved shot, the error
+    for (const auto& e : std::filesystem::directory_iterator(dir.path))
+        EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
 } // namespace

@@ -63,6 +63,12 @@ bool caps(const core::Object& o) { return number(o, "caps") != 0; }
 
 } // namespace
 
+bool hasGeneratedShapes(const core::Scene& scene) {
+    for (const core::Object& o : scene.objects)
+        if (at(o, 0).generated) return true;
+    return false;
+}
+
 size_t triangleCountAt(const core::Scene& scene, int level) {
     size_t n = 0;
     for (const core::Object& o : scene.objects) {

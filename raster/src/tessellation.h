@@ -14,6 +14,8 @@ constexpr int kMaxTessellationLevel = 4;
 // The most triangles + may make the scene hold (a + beyond it is refused, the HUD says so).
 constexpr size_t kMaxViewerTriangles = size_t(1) << 22;
 
+// Whether `scene` holds a generated shape + and - act on (not only quads and meshes).
+bool hasGeneratedShapes(const core::Scene& scene);
 // The triangles `scene` would hold with its generated shapes at `level` (meshes and quads as they are).
 size_t triangleCountAt(const core::Scene& scene, int level);
 // Rebuilds every sphere, plane, cube, torus and cylinder of `scene` at `level` (in object space,

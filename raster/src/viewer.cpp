@@ -27,6 +27,7 @@
 #include "hud.h"
 #include "reference_worker.h"
 #include "tessellation.h"
+#include "viewer_display.h"
 #include "viewer_input.h"
 #include "wireframe.h"
 #include "shader_sources.h"
@@ -45,7 +46,13 @@ void onKey(GLFWwindow* w, int key, int, int action, int) {
 thread_local std::string viewerGlfwError;
 void onViewerGlfwError(int, const char* text) { viewerGlfwError = text ? text : "unknown"; }
 
-
+// A scale that is a power of two as the HUD shows it: x4, x1, x1/64.
+std::string powerOfTwo(double scale) {
+    char text[32];
+    if (scale >= 1) std::snprintf(text, sizeof text, "x%g", scale);
+    else std::snprintf(text, sizeof text, "x1/%g", 1.0 / scale);
+    return text;
+}
 
 void onMouseButton(GLFWwindow* w, int button, int action, int) {
     ViewState& s = stateOf(w);
@@ -160,8 +167,8 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
                     "  aov " + kAovs[s.aov].name);
     std::string tris = "tris " + std::to_string(scene.triangleCount());
     if (s.tessellation != 0) // the level + and - set: segments, rings and subdivisions times this
-        tris += std::string(" (tess x") + (s.tessellation < 0 ? "1/" : "") + std::to_string(1 << std::abs(s.tessellation)) + ")";
-    tris += ":";
+        tris += " (tess " + powerOfTwo(std::ldexp(1.0, s.tessellation)) + ")";
+    if (!scene.objects.empty()) tris += ":";
     for (size_t i = 0; i < scene.objects.size(); ++i)
         tris += (i ? ", " : " ") + scene.objects[i].shape + " " + std::to_string(scene.objects[i].mesh.triangleCount());
     lines.push_back(tris);
@@ -172,7 +179,7 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
                       double(p.z));
     }
     char shine[160];
-    std::snprintf(shine, sizeof shine, "shininess x%g%s", double(s.shininessScale), light);
+    std::snprintf(shine, sizeof shine, "shininess %s%s", powerOfTwo(double(s.shininessScale)).c_str(), light);
     lines.push_back(shine);
     char frame[64];
     std::snprintf(frame, sizeof frame, "frame %.1f ms   h: keys", frameMs);
@@ -216,6 +223,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     struct Terminate {
         ~Terminate() { glfwTerminate(); }
     } terminate;
+    detail::catchDisplayLoss(); // the X server gone mid-run: one line, exit 3
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
     glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
@@ -262,6 +270,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     int liveVersion = 0, rendererVersion = 0, wireframeTessellation = 0;
     int liveTessellation = 0;
     bool tessellationRefused = false; // the last + would have made more than kMaxViewerTriangles
+    bool nothingToTessellate = false; // the last + or - found only quads and meshes
     auto renderer = std::make_unique<SceneRenderer>(live, fbWidth, fbHeight);
     GLuint display = displayProgram();
     GLuint emptyVao = 0; // core profile: a draw needs a bound vertex array, even without attributes
@@ -293,6 +302,8 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
     core::ShadingMode metricsJobShading = core::ShadingMode::Exact;
 
     int frame = 0, screenshots = 0;
+    int failedShots = 0, firstShotExit = 0; // key S's shots that could not be written
+    std::string firstShotFailure, shotError; // the first failure's message; the HUD's line for the last
     size_t step = 0; // the next script step
     int waitLeft = 0; // frames of the current `wait` still to draw
     double titleTime = 0, frameMs = 0;
@@ -333,8 +344,9 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         const bool quitting = state.quit || glfwWindowShouldClose(window);
         if (state.version != liveVersion) {
             if (state.tessellation != liveTessellation) {
-                tessellationRefused = triangleCountAt(scene, state.tessellation) > kMaxViewerTriangles;
-                if (tessellationRefused) state.tessellation = liveTessellation;
+                nothingToTessellate = !hasGeneratedShapes(scene);
+                tessellationRefused = !nothingToTessellate && triangleCountAt(scene, state.tessellation) > kMaxViewerTriangles;
+                if (tessellationRefused || nothingToTessellate) state.tessellation = liveTessellation;
                 liveTessellation = state.tessellation;
             }
             live = liveScene(scene, state);
@@ -442,6 +454,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             }
             referenceBusy = worker->busy();
             int cw = renderer->width(), ch = renderer->height();
+            const bool flickerShowsReference = comparePass->hasImage() && (frame / kFlickerFrames) % 2 == 1;
             if (comparePass->hasImage()) {
                 if (state.compare == Compare::Split) {
                     int x = dividerColumn(state.divider, cw);
@@ -452,7 +465,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
                     glClear(GL_COLOR_BUFFER_BIT);
                     glDisable(GL_SCISSOR_TEST);
                 } else if (state.compare == Compare::Flicker) {
-                    if ((frame / kFlickerFrames) % 2 == 1) comparePass->drawReference(0, cw, cw, ch);
+                    if (flickerShowsReference) comparePass->drawReference(0, cw, cw, ch);
                 } else {
                     comparePass->drawDifference(renderer->layerTexture(Layer::Color), cw, ch);
                     comparePass->drawColorBar(cw, ch);
@@ -468,6 +481,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
                           : current                     ? "coarse, rendering"
                                                         : "old view, rendering");
             compareLines.push_back(line);
+            if (state.compare == Compare::Flicker) compareLines.push_back(flickerShowsReference ? "flicker: ref" : "flicker: raster");
             if (comparePass->hasImage()) {
                 std::snprintf(line, sizeof line, "ref %.2f s%s", shownSeconds,
                               state.compare == Compare::Difference ? "  bar: |ref - raster| 0 to 0.1" : "");
@@ -481,6 +495,9 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         }
         if (tessellationRefused)
             compareLines.insert(compareLines.begin(), "+ refused: over " + std::to_string(kMaxViewerTriangles) + " tris");
+        if (nothingToTessellate) compareLines.insert(compareLines.begin(), "+/-: nothing to tessellate");
+        if (state.screenshotRequested) shotError.clear(); // a new shot: the last failure's line goes
+        if (!shotError.empty()) compareLines.insert(compareLines.begin(), shotError);
         if (hud) hud->draw(hudLines(live, state, frameMs, compareLines), renderer->width(), renderer->height());
 
         ++frame;
@@ -494,7 +511,19 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             std::fprintf(stderr, "shadediff: view: saved %s\n", file.string().c_str());
         };
         if (state.screenshotRequested) {
-            save(options.shotFolder / screenshotName(++screenshots));
+            // A failed shot (a name that is an input or a folder, a full disk) is reported and the
+            // session goes on; the run's exit code says so at the end. Its number is not reused.
+            std::filesystem::path file = options.shotFolder / screenshotName(++screenshots);
+            try {
+                save(file);
+            } catch (const core::Error& e) {
+                std::fprintf(stderr, "shadediff: view: screenshot not saved: %s\n", e.what());
+                shotError = "s: " + file.filename().string() + " not saved";
+                if (failedShots++ == 0) {
+                    firstShotFailure = e.what();
+                    firstShotExit = e.exitCode();
+                }
+            }
             state.screenshotRequested = false;
         }
         if (lastFrame && !options.screenshot.empty()) save(options.screenshot);
@@ -518,19 +547,25 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
         if (lastFrame) break;
     }
     if (options.stats) {
-        auto median = [](std::vector<double> v) {
-            if (v.empty()) return std::nan("");
+        auto median = [](std::vector<double> v) { // "12.34 ms", or "none" for no frames
+            if (v.empty()) return std::string("none");
             std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
-            return v[v.size() / 2];
+            char text[32];
+            std::snprintf(text, sizeof text, "%.2f ms", v[v.size() / 2]);
+            return std::string(text);
         };
         std::fprintf(stderr,
-                     "shadediff: view: %d frames, %dx%d: median frame %.2f ms with no reference rendering (%zu "
-                     "frames), %.2f ms while the reference renders (%zu frames)\n",
-                     frame, renderer->width(), renderer->height(), median(quietMs), quietMs.size(), median(busyMs),
-                     busyMs.size());
+                     "shadediff: view: %d frames, %dx%d: median frame %s with no reference rendering (%zu frames), "
+                     "%s while the reference renders (%zu frames)\n",
+                     frame, renderer->width(), renderer->height(), median(quietMs).c_str(), quietMs.size(),
+                     median(busyMs).c_str(), busyMs.size());
     }
     glDeleteVertexArrays(1, &emptyVao);
     glDeleteProgram(display);
+    if (failedShots > 0)
+        throw core::Error(std::to_string(failedShots) + " of " + std::to_string(screenshots) +
+                              " screenshots not saved (the first: " + firstShotFailure + ")",
+                          firstShotExit);
 }
 
 } // namespace gl

@@ -20,7 +20,7 @@ struct KeyName {
 constexpr KeyName kKeys[] = {
     {"1", GLFW_KEY_1}, {"2", GLFW_KEY_2}, {"3", GLFW_KEY_3}, {"A", GLFW_KEY_A},      {"B", GLFW_KEY_B},
     {"H", GLFW_KEY_H}, {"S", GLFW_KEY_S}, {"C", GLFW_KEY_C}, {"E", GLFW_KEY_E},      {"W", GLFW_KEY_W}, {"V", GLFW_KEY_V},
-    {"[", GLFW_KEY_LEFT_BRACKET}, {"]", GLFW_KEY_RIGHT_BRACKET}, {"+", GLFW_KEY_KP_ADD}, {"-", GLFW_KEY_KP_SUBTRACT},
+    {"[", GLFW_KEY_LEFT_BRACKET}, {"]", GLFW_KEY_RIGHT_BRACKET}, {"+", GLFW_KEY_KP_ADD}, {"=", GLFW_KEY_EQUAL}, {"-", GLFW_KEY_KP_SUBTRACT},
     {"Tab", GLFW_KEY_TAB}, {"Q", GLFW_KEY_Q},
     {"Esc", GLFW_KEY_ESCAPE},
 };

@@ -40,7 +40,9 @@ struct ViewerOptions {
 
 // Opens a window of the scene's image size and runs until Esc/Q, the close button, options.frames
 // or the end of options.keys (when frames is 0). Throws core::Error (exit 3) when no window can be
-// opened (no display). Mouse: left drag orbits the target (or moves the split divider), wheel
+// opened (no display); a display lost mid-run ends the process with exit 3 (viewer_display.h). A
+// key-S shot that cannot be written is reported on stderr and in the HUD and the run goes on; at
+// the end (after options.screenshot is saved) core::Error counts them, with the first one's exit code. Mouse: left drag orbits the target (or moves the split divider), wheel
 // zooms. Keys: 1 flat, 2 Gouraud, 3 Phong, B Phong/Blinn-Phong specular, A cycles the AOV shown,
 // C cycles the comparison with the live reference (off, split, flicker, difference), E switches
 // the reference between exact and the raster's mode, + and - double and halve the generated
