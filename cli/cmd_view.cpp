@@ -92,12 +92,12 @@ int runView(const ViewArgs& a) {
         if (std::filesystem::exists(at) && !std::filesystem::is_regular_file(at) && !std::filesystem::is_symlink(at))
             core::fail("--screenshot " + a.screenshot + ": is an existing " + specialFileKind(at) +
                        "; the screenshot replaces only a regular file or a link");
-        core::checkImageOutputName(options.screenshot);
         std::filesystem::path folder = options.screenshot.has_parent_path() ? options.screenshot.parent_path()
                                                                             : std::filesystem::path(".");
         if (!std::filesystem::is_directory(folder))
             core::failEnvironment(a.screenshot + ": the output folder " + folder.string() + " does not exist");
         core::checkNotOverwritingInput(options.screenshot, {a.scene});
+        core::checkImageOutputName(options.screenshot); // after: naming the scene says that first
     }
     core::Scene scene = core::loadScene(a.scene);
     // Key S's names are checked against the scene's files when each is written; its folder is
