@@ -108,8 +108,7 @@ int runCompare(const CompareArgs& a) {
     if (!a.metrics.empty()) options.metrics = cmp::parseMetricList(a.metrics);
     options.mask = cmp::parseMaskMode(a.mask);
     options.layer = a.layer == "color" || a.layer == "total" ? "" : a.layer;
-    if (!(a.highlightThreshold > 0 && a.highlightThreshold <= 1))
-        core::fail("--highlight-threshold " + std::to_string(a.highlightThreshold) + ": must be in (0, 1]");
+    cmp::checkHighlightThreshold(a.highlightThreshold, "--highlight-threshold");
     options.analysis.threshold = a.highlightThreshold;
     // The judged metric and the heat map's: the first of --metric, flip when all six are computed.
     cmp::Metric chosen = a.metrics.empty() ? cmp::Metric::Flip : options.metrics.front();
@@ -126,27 +125,18 @@ int runCompare(const CompareArgs& a) {
             core::fail("--warn " + std::to_string(*a.warn) + " is beyond --fail " + std::to_string(*a.fail) + " for " +
                        cmp::toString(chosen) + (higher ? " (higher is better: warn must be >= fail)" : " (warn must be <= fail)"));
     }
-    if (!std::isfinite(a.exposure) || std::abs(a.exposure) > 64)
-        core::fail("--exposure " + std::to_string(a.exposure) + ": must be a finite number of stops from -64 to 64");
+    cmp::checkExposure(a.exposure, "--exposure");
     options.exposure = a.exposure;
     options.tonemapper = cmp::parseTonemapper(a.tonemapper);
-    if (a.hdr == "auto") options.hdr = cmp::CompareOptions::Hdr::Auto;
-    else if (a.hdr == "on") options.hdr = cmp::CompareOptions::Hdr::On;
-    else if (a.hdr == "off") options.hdr = cmp::CompareOptions::Hdr::Off;
-    else core::fail("--hdr '" + a.hdr + "': must be auto, on or off");
+    options.hdr = cmp::parseHdr(a.hdr, "--hdr");
     // The conditions: --fail-on/--warn-on, and the old --fail/--warn on the chosen metric.
     std::vector<cmp::Condition> conditions;
     for (const std::string& e : a.failOn) conditions.push_back(cmp::parseCondition(e, true, "--fail-on"));
     for (const std::string& e : a.warnOn) conditions.push_back(cmp::parseCondition(e, false, "--warn-on"));
     if (a.fail) conditions.push_back(cmp::thresholdCondition(chosen, *a.fail, true));
     if (a.warn) conditions.push_back(cmp::thresholdCondition(chosen, *a.warn, false));
-    for (const cmp::Condition& c : conditions)
-        if (!c.scope.empty())
-            core::fail(std::string(c.fail ? "--fail-on" : "--warn-on") + " '" + c.text +
-                       "': compare makes one comparison, a 'NAME:' scope is for diff and --batch");
-    for (const cmp::Condition& c : conditions)
-        if (c.metric == "hdr_flip" && options.hdr == cmp::CompareOptions::Hdr::Off)
-            core::fail(std::string(c.fail ? "--fail-on" : "--warn-on") + " '" + c.text + "': hdr_flip is off (--hdr off)");
+    // Also with --batch: the command line's conditions apply to every entry alike.
+    cmp::checkSingleComparisonConditions(conditions, options.hdr, "--fail-on", "--warn-on", "--hdr off");
     if (!a.batch.empty()) return runBatch(a, options, conditions);
     // Every output checked before the images are read; all written together at the end.
     const bool jsonToStdout = a.json == "-"; // the report on stdout instead of the summary

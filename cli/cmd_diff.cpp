@@ -56,8 +56,7 @@ int runDiffCommand(const DiffArgs& a) {
     int root = int(std::lround(std::sqrt(double(std::max(a.spp, 0)))));
     if (a.spp < 1 || a.spp > 1024 || root * root != a.spp)
         core::fail("--spp " + std::to_string(a.spp) + ": must be a perfect square from 1 to 1024 (1, 4, 9, ...)");
-    if (!(a.highlightThreshold > 0 && a.highlightThreshold <= 1))
-        core::fail("--highlight-threshold " + std::to_string(a.highlightThreshold) + ": must be in (0, 1]");
+    cmp::checkHighlightThreshold(a.highlightThreshold, "--highlight-threshold");
     o.spp = a.spp;
     o.backend = gl::parseBackend(a.backend);
     o.againstRayPhong = !a.noRayPhong;

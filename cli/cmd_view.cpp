@@ -32,14 +32,6 @@ struct ViewArgs {
     bool stats = false;
 };
 
-// What a path that is neither a file, a link nor a folder is, for the message.
-std::string specialFileKind(const std::filesystem::file_status& st) {
-    if (std::filesystem::is_fifo(st)) return "FIFO";
-    if (std::filesystem::is_block_file(st) || std::filesystem::is_character_file(st)) return "device";
-    if (std::filesystem::is_socket(st)) return "socket";
-    return "special file";
-}
-
 int runView(const ViewArgs& a) {
     gl::ViewerOptions options;
     options.shading = core::parseShadingMode(a.shading);
@@ -84,14 +76,10 @@ int runView(const ViewArgs& a) {
     if (!a.screenshot.empty()) {
         options.screenshot = a.screenshot;
         // What is at the path, before its extension: the write replaces a file or a link, never
-        // a folder or a FIFO, device or socket (it would be renamed away).
+        // a folder (a FIFO, device or socket is refused by checkNotOverwritingInput below).
         std::error_code ec;
-        const auto at = std::filesystem::symlink_status(options.screenshot, ec);
         if (std::filesystem::is_directory(options.screenshot, ec))
             core::fail("--screenshot " + a.screenshot + ": is an existing folder");
-        if (std::filesystem::exists(at) && !std::filesystem::is_regular_file(at) && !std::filesystem::is_symlink(at))
-            core::fail("--screenshot " + a.screenshot + ": is an existing " + specialFileKind(at) +
-                       "; the screenshot replaces only a regular file or a link");
         std::filesystem::path folder = options.screenshot.has_parent_path() ? options.screenshot.parent_path()
                                                                             : std::filesystem::path(".");
         if (!std::filesystem::is_directory(folder))

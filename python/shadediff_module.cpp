@@ -244,24 +244,14 @@ py::dict compare(const py::object& refObj, const py::object& testObj, const std:
     options.keepMaps = maps;
     options.exposure = exposure;
     options.tonemapper = cmp::parseTonemapper(tonemapper);
-    if (hdr == "auto") options.hdr = cmp::CompareOptions::Hdr::Auto;
-    else if (hdr == "on") options.hdr = cmp::CompareOptions::Hdr::On;
-    else if (hdr == "off") options.hdr = cmp::CompareOptions::Hdr::Off;
-    else core::fail("hdr '" + hdr + "': must be auto, on or off");
+    options.hdr = cmp::parseHdr(hdr, "hdr");
     std::vector<cmp::Condition> conditions;
     for (const std::string& e : failOn) conditions.push_back(cmp::parseCondition(e, true, "fail_on"));
     for (const std::string& e : warnOn) conditions.push_back(cmp::parseCondition(e, false, "warn_on"));
-    // The checks `compare` makes in cli/cmd_compare.cpp, with this function's argument names.
-    for (const cmp::Condition& c : conditions) {
-        const std::string what = std::string(c.fail ? "fail_on" : "warn_on") + " '" + c.text + "'";
-        if (!c.scope.empty()) core::fail(what + ": compare makes one comparison, a 'NAME:' scope is for diff and --batch");
-        if (c.metric == "hdr_flip" && options.hdr == cmp::CompareOptions::Hdr::Off)
-            core::fail(what + ": hdr_flip is off (hdr='off')");
-    }
-    if (!(highlightThreshold > 0 && highlightThreshold <= 1))
-        core::fail("highlight_threshold " + std::to_string(highlightThreshold) + ": must be in (0, 1]");
-    if (!std::isfinite(exposure) || std::abs(exposure) > 64)
-        core::fail("exposure " + std::to_string(exposure) + ": must be a finite number of stops from -64 to 64");
+    // The checks `compare` makes, with this function's argument names.
+    cmp::checkSingleComparisonConditions(conditions, options.hdr, "fail_on", "warn_on", "hdr='off'");
+    cmp::checkHighlightThreshold(highlightThreshold, "highlight_threshold");
+    cmp::checkExposure(exposure, "exposure");
     if (!maskImage.is_none()) {
         std::string name;
         auto m = imageArg(maskImage, name);

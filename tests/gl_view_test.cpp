@@ -629,7 +629,7 @@ TEST(GlView, ScreenshotPathThatIsNotAFileIsRefused) {
     std::filesystem::create_directory(dir / "d.png");
     const std::pair<std::filesystem::path, std::string> cases[] = {
         {fifo, "f.png: is an existing FIFO"},
-        {"/dev/null", "/dev/null: is an existing device"},
+        {"/dev/null", "/dev/null: is an existing character device"},
         {dir / "d.png", "d.png: is an existing folder"},
         {dir / "out.txt", "unknown image extension '.txt'"},
     };

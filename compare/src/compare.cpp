@@ -134,6 +134,22 @@ double PixelErrors::fractionOver(double t) const {
     return double(sorted.end() - first) / double(sorted.size());
 }
 
+void checkHighlightThreshold(double fraction, const std::string& name) {
+    if (!(fraction > 0 && fraction <= 1)) core::fail(name + " " + std::to_string(fraction) + ": must be in (0, 1]");
+}
+
+void checkExposure(double stops, const std::string& name) {
+    if (!std::isfinite(stops) || std::abs(stops) > 64)
+        core::fail(name + " " + std::to_string(stops) + ": must be a finite number of stops from -64 to 64");
+}
+
+CompareOptions::Hdr parseHdr(const std::string& text, const std::string& name) {
+    if (text == "auto") return CompareOptions::Hdr::Auto;
+    if (text == "on") return CompareOptions::Hdr::On;
+    if (text == "off") return CompareOptions::Hdr::Off;
+    core::fail(name + " '" + text + "': must be auto, on or off");
+}
+
 Report compareImages(const core::Image& ref, const core::Image& test, const std::string& refName,
                      const std::string& testName, const CompareOptions& options) {
     if (ref.width != test.width || ref.height != test.height)

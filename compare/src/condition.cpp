@@ -165,4 +165,14 @@ Judgement judge(const Report& report, const std::vector<Condition>& conditions, 
     return j;
 }
 
+void checkSingleComparisonConditions(const std::vector<Condition>& conditions, CompareOptions::Hdr hdr,
+                                     const std::string& failName, const std::string& warnName,
+                                     const std::string& hdrOff) {
+    for (const Condition& c : conditions) {
+        const std::string what = (c.fail ? failName : warnName) + " '" + c.text + "'";
+        if (!c.scope.empty()) core::fail(what + ": compare makes one comparison, a 'NAME:' scope is for diff and --batch");
+        if (c.metric == "hdr_flip" && hdr == CompareOptions::Hdr::Off) core::fail(what + ": hdr_flip is off (" + hdrOff + ")");
+    }
+}
+
 } // namespace cmp

@@ -90,6 +90,15 @@ std::string temporaryName(const fs::path& file) {
 
 thread_local OutputTransaction* tCurrent = nullptr;
 
+// "a FIFO", "a character device", ...: what is at an output path that is not a file.
+std::string specialKind(mode_t mode) {
+    if (S_ISFIFO(mode)) return "FIFO (named pipe)";
+    if (S_ISCHR(mode)) return "character device";
+    if (S_ISBLK(mode)) return "block device";
+    if (S_ISSOCK(mode)) return "socket";
+    return "special file";
+}
+
 bool sameIdentity(const struct stat& a, const struct stat& b) { return a.st_dev == b.st_dev && a.st_ino == b.st_ino; }
 
 void checkFolderWritable(const fs::path& folder) {
@@ -140,6 +149,14 @@ void checkNotOverwritingInput(const fs::path& output, const std::vector<fs::path
     struct stat outLink {}, outFile {};
     const bool hasLink = ::lstat(output.c_str(), &outLink) == 0;
     const bool hasFile = ::stat(output.c_str(), &outFile) == 0;
+    // The rename replaces a regular file or a link; a device, FIFO or socket there (or a link to
+    // one: /dev/stdout is a link to the terminal) would be renamed away, so it is refused.
+    if (hasLink && !S_ISREG(outLink.st_mode) && !S_ISLNK(outLink.st_mode) && !S_ISDIR(outLink.st_mode))
+        fail(output.string() + ": is an existing " + specialKind(outLink.st_mode) +
+             "; outputs replace only a regular file or a link (not replaced)");
+    if (hasLink && S_ISLNK(outLink.st_mode) && hasFile && !S_ISREG(outFile.st_mode) && !S_ISDIR(outFile.st_mode))
+        fail(output.string() + ": is a link to a " + specialKind(outFile.st_mode) +
+             "; outputs replace only a regular file or a link to one (not replaced)");
     for (const struct stat* st : {hasLink ? &outLink : nullptr, hasFile ? &outFile : nullptr}) {
         if (!st) continue;
         std::string in = inputWithIdentity(st->st_dev, st->st_ino);

@@ -36,6 +36,13 @@ struct CompareOptions {
     std::vector<std::string> objectNames;
 };
 
+// The rules on compare's settings that every front end applies (the command line, the Python
+// module), written once; `name` is the setting as that front end spells it ("--exposure",
+// "exposure"). Each throws core::Error (exit 2) naming it.
+void checkHighlightThreshold(double fraction, const std::string& name); // in (0, 1]
+void checkExposure(double stops, const std::string& name);              // finite, -64 .. 64
+CompareOptions::Hdr parseHdr(const std::string& text, const std::string& name); // auto, on, off
+
 // A mask image's keep vector: 1 where any channel is non-zero (NaN counts as zero). compareImages
 // refuses (exit 2, naming the mask file) one whose size is not the images'.
 std::vector<uint8_t> maskFromImage(const core::Image& image);

@@ -35,6 +35,13 @@ Condition thresholdCondition(Metric metric, double limit, bool fail);
 // (specular_loss without specular layers, hdr_flip not computed, ...). NaN when it cannot be trusted.
 std::optional<double> conditionValue(const Report& report, const Condition& condition);
 
+// The conditions of a single comparison (`compare` without --batch): a 'NAME:' scope, which picks
+// among many, and hdr_flip with HDR-FLIP off are refused (exit 2). `failName`/`warnName` and `hdrOff`
+// say how the front end spells the options ("--fail-on", "--hdr off").
+void checkSingleComparisonConditions(const std::vector<Condition>& conditions, CompareOptions::Hdr hdr,
+                                     const std::string& failName, const std::string& warnName,
+                                     const std::string& hdrOff);
+
 struct ConditionResult {
     Condition condition;
     double value = 0;        // NaN when untrustworthy
