@@ -77,7 +77,9 @@ void printScene(const core::Scene& s) {
         std::printf("  %s: ambient %s, diffuse %s, specular %s, shininess %g, emission %s", m.name.c_str(),
                     vec(m.ambient).c_str(), vec(m.diffuse).c_str(), vec(m.specular).c_str(), double(m.shininess),
                     vec(m.emission).c_str());
-        if (m.texture >= 0) std::printf(", texture %d", m.texture + 1);
+        // The texture's index in the list below (from 0, as in info --json), and its name.
+        if (m.texture >= 0)
+            std::printf(", texture %d (%s)", m.texture, s.textures[size_t(m.texture)].name.c_str());
         std::printf("\n");
     }
     std::printf("textures: %zu\n", s.textures.size());
