@@ -307,9 +307,55 @@ TEST_F(BenchQuick, ReportHasThePlotsAndTheHeadlineTable) {
     EXPECT_EQ(svgs, 5u * 3 * 3 + 4 + 4 * 2 + 2 * 2);
     EXPECT_NE(html.find("Texture filtering against a 256-spp reference"), std::string::npos);
     EXPECT_NE(html.find("texture-checker, squares=4: rmse"), std::string::npos);
-    EXPECT_NE(html.find("texture-photo: rmse, band 4"), std::string::npos);
+    EXPECT_NE(html.find("texture-photo: rmse, far band (band 4)"), std::string::npos);
     EXPECT_NE(html.find("gouraud: flip"), std::string::npos);
     EXPECT_NE(html.find("(log)"), std::string::npos);
+}
+
+// A suite of texture sweeps alone (its rows, reported again) gets the texture section and none of
+// the shading ones; the far-band table marks each row's least rmse and keys its columns; no plot's
+// legend is narrower than its longest filter name.
+TEST_F(BenchQuick, TextureOnlyReportHasOnlyTheTextureSection) {
+    std::vector<BenchRow> texture;
+    for (const BenchRow* r : textureRows_) texture.push_back(*r);
+    ASSERT_FALSE(texture.empty());
+    const fs::path dir = out_.parent_path() / "bench_texture_only";
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    fs::create_directories(dir);
+    pipeline::writeBenchReport(texture, dir, "texture only");
+    const std::string html = readFile(dir / "report.html");
+    EXPECT_NE(html.find("Texture filtering against a 256-spp reference"), std::string::npos);
+    for (const char* absent : {"Triangles needed", "Error against triangle count", "Gouraud's peak", "Reference geometry",
+                               "Raster images: ."})
+        EXPECT_EQ(html.find(absent), std::string::npos) << absent;
+    EXPECT_NE(html.find("Raster images: OpenGL rasterizer"), std::string::npos);
+    EXPECT_NE(html.find("<b>NML</b> <code>nearest_mipmap_linear</code>"), std::string::npos);
+    EXPECT_NE(html.find("rmse favours blur"), std::string::npos);
+    // Each job's least far-band rmse is bold in the table.
+    std::map<std::string, double> best;
+    const std::string far = std::to_string(pipeline::kTextureBands);
+    for (const BenchRow& r : texture)
+        if (r.text("band") == far) best[r.text("job")] = std::min(best.count(r.text("job")) ? best[r.text("job")] : 1e9, num(r, "rmse"));
+    ASSERT_EQ(best.size(), 4u);
+    for (const auto& [job, e] : best) {
+        char cell[48];
+        std::snprintf(cell, sizeof cell, "<td><b>%.3f</b> (", e);
+        EXPECT_NE(html.find(cell), std::string::npos) << job << ": " << cell;
+    }
+    // Legends: the longest label ends inside its SVG (at 6 px a character, the font's upper bound).
+    size_t legends = 0;
+    for (size_t at = html.find("<svg"); at != std::string::npos; at = html.find("<svg", at + 1)) {
+        const size_t end = html.find("</svg>", at);
+        const double width = std::stod(html.substr(html.find("width='", at) + 7));
+        const std::string label = ">nearest_mipmap_linear</text>";
+        const size_t t = html.rfind("<text x='", html.find(label, at));
+        if (html.find(label, at) > end) continue;
+        const double x = std::stod(html.substr(t + 9));
+        EXPECT_GE(width, x + 6 * 21) << "legend cut off in the SVG at " << at;
+        ++legends;
+    }
+    EXPECT_EQ(legends, 4u * 2 + 2 * 2);
 }
 
 } // namespace

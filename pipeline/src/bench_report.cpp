@@ -1,10 +1,12 @@
 // Bench results: results.csv, results.json and report.html with inline SVG plots written here
 // (log axes, legends), and the headline table of the triangles each mode needs.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -128,8 +130,12 @@ std::string tickLabel(double e) { // 10^e
 }
 
 std::string svgChart(const std::string& title, const Axis& x, const Axis& y, const std::vector<Series>& series) {
-    const int w = 420, h = 270, ml = 58, mr = 112, mt = 26, mb = 42;
-    const int pw = w - ml - mr, ph = h - mt - mb;
+    // The legend's margin fits its longest label (about 6 px a character at font-size 10), so a
+    // filter name such as nearest_mipmap_linear is never cut off.
+    size_t longest = 0;
+    for (const auto& se : series) longest = std::max(longest, se.label.size());
+    const int ml = 58, mr = std::max(112, 34 + 6 * int(longest)), mt = 26, mb = 42, pw = 250, h = 270;
+    const int w = ml + pw + mr, ph = h - mt - mb;
     auto px = [&](double v) { return ml + axisT(x, v) * pw; };
     auto py = [&](double v) { return mt + (1 - axisT(y, v)) * ph; };
     std::ostringstream s;
@@ -295,39 +301,72 @@ void writeTextureSection(std::ostringstream& h, const std::vector<BenchRow>& row
     }
     if (panels.empty()) return;
     const std::string far = fmt(kTextureBands, "%.0f");
+    const std::string farName = "far band (band " + far + ")"; // the one name of the table and the plots
+    // A filter's column key in the far-band table: its words' initials (nearest_mipmap_linear: NML).
+    auto abbreviation = [](const std::string& f) {
+        std::string a;
+        for (size_t i = 0; i < f.size(); ++i)
+            if (i == 0 || f[i - 1] == '_') a += char(std::toupper((unsigned char)f[i]));
+        return a;
+    };
     h << "<h2>Texture filtering against a " << kTextureReferenceSpp << "-spp reference</h2>\n"
          "<p class='note'>Reference: the ray caster at " << kTextureReferenceSpp << " samples a pixel with min and "
          "mag filter nearest on level 0 (the texture box-filtered over the pixel). Each min filter (mag linear) "
          "against it over the plane's interior pixels, in " << kTextureBands << " bands of equal width in log "
-         "distance (band 1 nearest, band " << far << " up to the horizon). rmse in linear RGB; contrast: the "
-         "standard deviation of the test's luminance over the reference's in the band, above 1 where the filter "
-         "aliases (sampling noise, moir&eacute;), below 1 where it blurs. texels/pixel: the band's median GL "
-         "footprint rho.</p>\n";
-    // Far-band table.
-    h << "<table><tr><th>sweep point</th><th>far band: texels/pixel</th>";
-    for (const auto& f : filters) h << "<th>" << escapeHtml(f) << "<br>rmse (contrast)</th>";
-    h << "<th>note</th></tr>\n";
+         "distance (band 1 nearest, band " << far << " the <em>far band</em>: the farthest pixels scored, which "
+         "stops short of the horizon, where the plane's last pixel rows border the background and the mask drops "
+         "them; see each band's distance_max in results.csv). Distance: view-space depth in scene units. rmse in "
+         "linear RGB; contrast: the standard deviation of the test's luminance over the reference's in the band, "
+         "above 1 where the filter aliases (sampling noise, moir&eacute;), below 1 where it blurs. texels/pixel: "
+         "the band's median GL footprint rho.</p>\n";
+    // Far-band table: filters by their keys (so it fits a 1280-px screen), the least rmse of each
+    // row in bold, the notes under the table.
+    h << "<h3>The " << farName << "</h3>\n<p class='note'>Each cell: rmse (contrast). <b>Bold</b>: the least rmse "
+         "of the row (ties at the digits shown all bold). Key:";
+    for (size_t k = 0; k < filters.size(); ++k)
+        h << (k ? ", " : " ") << "<b>" << escapeHtml(abbreviation(filters[k])) << "</b> <code>" << escapeHtml(filters[k])
+          << "</code>";
+    h << ". rmse favours blur: a filter that averages the band towards its mean scores a low rmse while it removes "
+         "most of the reference's contrast (contrast well below 1); where the mipmapped filters tie on rmse (the "
+         "photograph) only contrast separates them. Read the two together.</p>\n";
+    h << "<table><tr><th>sweep point</th><th>texels/pixel</th>";
+    for (const auto& f : filters) h << "<th title='" << escapeHtml(f) << "'>" << escapeHtml(abbreviation(f)) << "</th>";
+    h << "</tr>\n";
+    std::vector<std::string> notedRows;
     for (const auto& panel : panels) {
         std::string tpp;
-        std::map<std::string, std::string> cells;
+        std::map<std::string, const BenchRow*> cell;
         std::vector<std::string> notes; // why some numbers cannot tell the filters apart
+        std::optional<double> best;
         for (const BenchRow* r : byPanel[panel]) {
             if (r->text("band") != far) continue;
             if (auto t = r->number("texels_per_pixel")) tpp = fmt(*t, "%.3g");
-            auto e = r->number("rmse");
-            auto c = r->number("contrast");
+            cell[r->text("filter")] = r;
+            if (auto e = r->number("rmse"); e && (!best || *e < *best)) best = *e;
             const std::string note = r->text("note");
-            cells[r->text("filter")] = (e ? fmt(*e, "%.3g") : std::string("&ndash;")) + " (" +
-                                       (c ? fmt(*c, "%.2f") : std::string("&ndash;")) + ")" + (note.empty() ? "" : " *");
             if (!note.empty() && std::find(notes.begin(), notes.end(), note) == notes.end()) notes.push_back(note);
         }
         h << "<tr><td class='l'>" << escapeHtml(panel) << "</td><td>" << tpp << "</td>";
-        for (const auto& f : filters) h << "<td>" << cells[f] << "</td>";
+        for (const auto& f : filters) {
+            const BenchRow* r = cell.count(f) ? cell[f] : nullptr;
+            auto e = r ? r->number("rmse") : std::nullopt;
+            auto c = r ? r->number("contrast") : std::nullopt;
+            const bool winner = e && best && fmt(*e, "%.3f") == fmt(*best, "%.3f");
+            h << "<td>" << (winner ? "<b>" : "") << (e ? fmt(*e, "%.3f") : std::string("&ndash;"))
+              << (winner ? "</b>" : "") << " (" << (c ? fmt(*c, "%.2f") : std::string("&ndash;")) << ")"
+              << (r && !r->text("note").empty() ? " *" : "") << "</td>";
+        }
+        h << "</tr>\n";
         std::string joined;
-        for (const auto& n : notes) joined += (joined.empty() ? "* " : "; ") + n;
-        h << "<td class='l'>" << escapeHtml(joined) << "</td></tr>\n";
+        for (const auto& n : notes) joined += (joined.empty() ? "" : "; ") + n;
+        if (!joined.empty()) notedRows.push_back(escapeHtml(panel) + ": " + escapeHtml(joined));
     }
     h << "</table>\n";
+    if (!notedRows.empty()) {
+        h << "<p class='note'>* The row's numbers cannot tell the filters apart:</p><ul class='note'>\n";
+        for (const auto& n : notedRows) h << "<li>" << n << "</li>\n";
+        h << "</ul>\n";
+    }
     auto seriesOf = [&](const std::vector<const BenchRow*>& rs, const std::string& xColumn, const std::string& yColumn,
                         bool bandsOnly, const std::string& onlyBand) {
         std::vector<Series> list;
@@ -358,7 +397,7 @@ void writeTextureSection(std::ostringstream& h, const std::vector<BenchRow>& row
         h << "<div class='row'>\n";
         for (const char* column : {"rmse", "contrast"}) {
             std::vector<Series> list = seriesOf(byPanel[panel], "distance", column, true, "");
-            Axis ax = makeAxis(range(list, true), true, "distance", std::nullopt, std::nullopt);
+            Axis ax = makeAxis(range(list, true), true, "distance (scene units)", std::nullopt, std::nullopt);
             Axis ay = makeAxis(range(list, false), true, column, std::nullopt, std::nullopt);
             h << svgChart(panel + ": " + column, ax, ay, list);
         }
@@ -375,7 +414,7 @@ void writeTextureSection(std::ostringstream& h, const std::vector<BenchRow>& row
             std::vector<Series> list = seriesOf(bySweep[sweep], xColumn, "rmse", false, band);
             Axis ax = makeAxis(range(list, true), true, xColumn, std::nullopt, std::nullopt);
             Axis ay = makeAxis(range(list, false), true, "rmse", std::nullopt, std::nullopt);
-            h << svgChart(sweep + ": rmse, " + (band == "all" ? std::string("all bands") : "band " + band), ax, ay, list);
+            h << svgChart(sweep + ": rmse, " + (band == "all" ? std::string("all bands") : farName), ax, ay, list);
         }
         h << "</div>\n";
     }
@@ -424,11 +463,11 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
     std::map<std::string, std::vector<const BenchRow*>> byPanel;
     std::set<std::string> rasters;
     for (const auto& r : rows) {
+        if (!r.text("raster").empty()) rasters.insert(r.text("raster"));
         if (r.text("kind") == kTextureSweep) continue; // their own section, below
         std::string k = panelKey(r);
         if (!byPanel.count(k)) panels.push_back(k);
         byPanel[k].push_back(&r);
-        rasters.insert(r.text("raster"));
     }
 
     std::ostringstream h;
@@ -446,7 +485,9 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
     }
     h << "<p>" << jobs << " jobs, " << rows.size() << " rows";
     if (!rows.empty()) h << ", images " << rows[0].text("width") << "x" << rows[0].text("height");
-    h << ". Raster images: ";
+    // Only what the suite ran is described: a texture-only suite has no exact renders and no shading
+    // sections.
+    if (!rasters.empty()) h << ". Raster images: ";
     bool firstR = true;
     for (const auto& r : rasters) {
         h << (firstR ? "" : ", ")
@@ -456,16 +497,26 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
     std::set<std::string> references;
     for (const BenchRow& r : rows)
         if (!r.text("reference").empty() && r.text("kind") != kTextureSweep) references.insert(r.text("reference"));
-    h << ". Reference geometry of the <code>exact</code> renders:";
-    bool firstRef = true;
-    for (const std::string& ref : references) {
-        h << (firstRef ? " " : ", ") << escapeHtml(ref);
-        firstRef = false;
+    if (!references.empty()) {
+        h << ". Reference geometry of the <code>exact</code> renders:";
+        bool firstRef = true;
+        for (const std::string& ref : references) {
+            h << (firstRef ? " " : ", ") << escapeHtml(ref);
+            firstRef = false;
+        }
+        h << " (a mesh's <code>exact</code> is per-pixel Phong on its interpolated normals)";
     }
-    h << " (a mesh's <code>exact</code> is per-pixel Phong on its interpolated normals)";
-    h << ". Errors are against the ray caster's <code>exact</code> reference (mask <code>interior</code>) unless "
-         "marked <em>vs ray phong</em> (the same mesh, so only shading differs). Data: "
-         "<a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>.</p>\n";
+    if (!panels.empty())
+        h << ". Shading errors are against the ray caster's <code>exact</code> reference (mask <code>interior</code>) "
+             "unless marked <em>vs ray phong</em> (the same mesh, so only shading differs)";
+    h << ". Data: <a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>.</p>\n";
+    auto finish = [&] { // the texture section last, then the three files go in place together
+        writeTextureSection(h, rows);
+        h << "</body></html>\n";
+        writeText(dir / "report.html", h.str());
+        together.commit();
+    };
+    if (panels.empty()) return finish(); // no shading sweep ran: none of its sections
 
     // Headline table.
     h << "<h2>Triangles needed for flip &lt; " << fmt(kFlipTarget) << " and |specular_loss| &lt; "
@@ -627,10 +678,7 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
     }
     h << "</div>\n";
     if (!anyPeak) h << "<p>No sweep of a sphere with explicit segments and rings: nothing to predict.</p>\n";
-    writeTextureSection(h, rows);
-    h << "</body></html>\n";
-    writeText(dir / "report.html", h.str());
-    together.commit();
+    finish();
 }
 
 } // namespace pipeline
