@@ -17,6 +17,7 @@
 #include "core/image.h"
 #include "core/scene.h"
 #include "core/shading.h"
+#include "gl/viewer.h"
 #include "gl_test_support.h"
 
 namespace {
@@ -81,6 +82,14 @@ int hudLineMismatches(const core::Image& shot, int line, const std::string& text
         for (int x = kPad; x < kPad + width; ++x)
             for (int c = 0; c < 3; ++c) bad += std::abs(shot.at(x, y, c) - expected.at(x, y, c)) > 1e-6f;
     return bad;
+}
+
+// The live metrics' HUD lines: a specular loss that rounds to zero reads 0.000, never -0.000
+// (a raster a hair brighter than the reference); a real negative loss keeps its sign.
+TEST(GlView, MetricsLineNeverShowsANegativeZero) {
+    EXPECT_EQ(gl::liveMetricsLine(0.01, 0.02, -0.0001, 0, 1), "rmse 0.0100  flip 0.0200\nspec loss 0.000  missed 0 of 1");
+    EXPECT_EQ(gl::liveMetricsLine(0.01, 0.02, -0.0, 0, 0), "rmse 0.0100  flip 0.0200\nspec loss 0.000  missed 0 of 0");
+    EXPECT_EQ(gl::liveMetricsLine(0.01, 0.02, -0.0126, 1, 2), "rmse 0.0100  flip 0.0200\nspec loss -0.013  missed 1 of 2");
 }
 
 TEST(GlView, KeyScriptSavesNumberedScreenshotsWithTheHud) {

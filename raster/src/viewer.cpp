@@ -202,8 +202,11 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
 
 std::string liveMetricsLine(double rmse, double flip, double specularLoss, int highlightsMissed, size_t highlights) {
     char line[128];
-    std::snprintf(line, sizeof line, "rmse %.4f  flip %.4f\nspec loss %.3f  missed %d of %zu", rmse, flip,
-                  specularLoss, highlightsMissed, highlights);
+    // Rounded to the 3 decimals shown first, so a loss of -0.0001 reads 0.000, not -0.000.
+    double loss = std::round(specularLoss * 1000) / 1000;
+    if (loss == 0) loss = 0;
+    std::snprintf(line, sizeof line, "rmse %.4f  flip %.4f\nspec loss %.3f  missed %d of %zu", rmse, flip, loss,
+                  highlightsMissed, highlights);
     return line;
 }
 
@@ -483,7 +486,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             compareLines.push_back(line);
             if (state.compare == Compare::Flicker) compareLines.push_back(flickerShowsReference ? "flicker: ref" : "flicker: raster");
             if (comparePass->hasImage()) {
-                std::snprintf(line, sizeof line, "ref %.2f s%s", shownSeconds,
+                std::snprintf(line, sizeof line, "ref render %.2f s%s", shownSeconds,
                               state.compare == Compare::Difference ? "  bar: |ref - raster| 0 to 0.1" : "");
                 compareLines.push_back(line);
             }
