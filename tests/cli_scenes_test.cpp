@@ -179,6 +179,16 @@ std::vector<std::string> checkScene(const fs::path& scene, const fs::path& dir, 
         fails.push_back(name + ": info does not print 'triangles: " + std::to_string(loaded.triangleCount()) +
                         "':\n" + out);
     if (loaded.triangleCount() == 0) fails.push_back(name + ": the scene has no triangles");
+    // A material's texture number is the one the texture list gives it (from 0, as info --json).
+    for (const core::Material& mat : loaded.materials) {
+        if (mat.texture < 0) continue;
+        const std::string k = std::to_string(mat.texture), tex = loaded.textures[size_t(mat.texture)].name;
+        if (out.find("  " + mat.name + ": ") == std::string::npos ||
+            out.find(", texture " + k + " (" + tex + ")\n") == std::string::npos ||
+            out.find("\n  " + k + " " + tex + ": ") == std::string::npos)
+            fails.push_back(name + ": info does not number material " + mat.name + "'s texture " + k + " (" + tex +
+                            ") as its texture list does:\n" + out);
+    }
 
     auto image = [&](const std::string& what, const fs::path& file) -> std::optional<core::Image> {
         try {
