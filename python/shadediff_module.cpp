@@ -14,6 +14,11 @@
 #include <string>
 #include <thread>
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
 #include <utility>
 #include <vector>
 
@@ -138,11 +143,72 @@ PyScene makeScene(core::Scene scene) {
     return PyScene{s, jsonLoads(pipeline::sceneInfoJson(*s))};
 }
 
+// A path argument (str, bytes or os.PathLike) as the file system's bytes; TypeError naming the
+// argument for anything else (None is never taken as a file named "None").
+std::string pathArg(const py::object& path, const char* argument, const char* what) {
+    if (!py::isinstance<py::str>(path) && !py::isinstance<py::bytes>(path) &&
+        !py::hasattr(path, "__fspath__"))
+        throw py::type_error(std::string(argument) + ": expected " + what + ", not " +
+                             std::string(py::str(path.get_type().attr("__name__"))));
+    return py::module_::import("os").attr("fsencode")(path).cast<std::string>();
+}
+
 // A scene argument: a Scene, or a path to load.
 std::shared_ptr<const core::Scene> sceneArg(const py::object& scene) {
     if (py::isinstance<PyScene>(scene)) return scene.cast<const PyScene&>().scene;
-    const std::string path = py::str(scene);
+    const std::string path = pathArg(scene, "scene", "a Scene or a path (str, bytes, os.PathLike)");
     return std::make_shared<core::Scene>(core::loadScene(path));
+}
+
+// A condition or metric list: one string or a list of strings.
+std::vector<std::string> stringsArg(const py::object& value, const char* argument) {
+    if (value.is_none()) return {};
+    if (py::isinstance<py::str>(value)) return {value.cast<std::string>()};
+    try {
+        return value.cast<std::vector<std::string>>();
+    } catch (const py::cast_error&) {
+        throw py::type_error(std::string(argument) + ": expected a string or a list of strings, not " +
+                             std::string(py::str(value.get_type().attr("__name__"))));
+    }
+}
+
+// Runs `work` on a thread of its own while this thread, with the GIL, checks for signals every
+// 50 ms: Ctrl-C sets `cancel` (the work stops where it can) and raises KeyboardInterrupt.
+void interruptible(const std::function<void()>& work, std::atomic<bool>* cancel = nullptr) {
+    std::mutex m;
+    std::condition_variable cv;
+    bool done = false, interrupted = false;
+    std::exception_ptr error;
+    std::thread worker([&] {
+        try {
+            work();
+        } catch (...) {
+            error = std::current_exception();
+        }
+        std::lock_guard<std::mutex> lock(m);
+        done = true;
+        cv.notify_all();
+    });
+    {
+        py::gil_scoped_release unlocked;
+        std::unique_lock<std::mutex> lock(m);
+        while (!done) {
+            if (cv.wait_for(lock, std::chrono::milliseconds(50), [&] { return done; })) break;
+            if (interrupted) continue;
+            lock.unlock();
+            {
+                py::gil_scoped_acquire locked;
+                if (PyErr_CheckSignals() != 0) {
+                    interrupted = true;
+                    if (cancel) *cancel = true;
+                }
+            }
+            lock.lock();
+        }
+    }
+    worker.join();
+    if (interrupted) throw py::error_already_set(); // the KeyboardInterrupt (or what the handler raised)
+    if (error) std::rethrow_exception(error);
 }
 
 // An image argument: an Image, a numpy array, or a path to read.
@@ -155,8 +221,11 @@ std::shared_ptr<core::Image> imageArg(const py::object& image, std::string& name
         name = "<array>";
         return imageFromArray(image.cast<py::array>()).image;
     }
-    name = py::str(image);
-    std::filesystem::path file = name;
+    if (!py::isinstance<py::str>(image) && !py::isinstance<py::bytes>(image) && !py::hasattr(image, "__fspath__"))
+        throw py::type_error("expected an Image, a numpy array or a path (str, bytes, os.PathLike), not " +
+                             std::string(py::str(image.get_type().attr("__name__"))));
+    name = py::module_::import("os").attr("fsdecode")(image).cast<std::string>();
+    std::filesystem::path file = pathArg(image, "image", "a path");
     py::gil_scoped_release unlocked;
     return std::make_shared<core::Image>(core::readImage(file));
 }
@@ -193,8 +262,11 @@ PyImage ray(const py::object& sceneObj, const std::string& shading, int spp, std
     options.threads = threads;
     options.progress = false;
     auto scene = sized(sceneArg(sceneObj), width, height);
-    py::gil_scoped_release unlocked;
-    return frameImage(rt::render(*scene, options));
+    std::atomic<bool> cancel{false};
+    options.cancel = &cancel;
+    core::Frame frame;
+    interruptible([&] { frame = rt::render(*scene, options); }, &cancel);
+    return frameImage(frame);
 }
 
 PyImage raster(const py::object& sceneObj, const std::string& shading, std::optional<int> width,
@@ -213,28 +285,21 @@ PyImage raster(const py::object& sceneObj, const std::string& shading, std::opti
         options.shaderSource = core::readInputFile(*shader, "shader file");
     }
     auto scene = sized(sceneArg(sceneObj), width, height);
-    py::gil_scoped_release unlocked;
     // On a thread of its own: its GL context is never current on the caller's thread, so a caller
-    // drawing with PyOpenGL keeps its own context current.
+    // drawing with PyOpenGL keeps its own context current. Ctrl-C is raised when the frame is done.
     core::Frame frame;
-    std::exception_ptr error;
-    std::thread worker([&] {
-        try {
-            frame = gl::render(*scene, options);
-        } catch (...) {
-            error = std::current_exception();
-        }
-    });
-    worker.join();
-    if (error) std::rethrow_exception(error);
+    interruptible([&] { frame = gl::render(*scene, options); });
     return frameImage(frame);
 }
 
 py::dict compare(const py::object& refObj, const py::object& testObj, const std::string& mask,
-                 const std::vector<std::string>& failOn, const std::vector<std::string>& warnOn,
-                 const std::optional<std::string>& metrics, const std::string& layer,
+                 const py::object& failOnArg, const py::object& warnOnArg,
+                 const py::object& metricsArg, const std::string& layer,
                  const py::object& maskImage, double exposure, const std::string& tonemapper,
                  const std::string& hdr, double highlightThreshold, bool maps) {
+    const std::vector<std::string> failOn = stringsArg(failOnArg, "fail_on"), warnOn = stringsArg(warnOnArg, "warn_on");
+    std::optional<std::string> metrics;
+    for (const std::string& name : stringsArg(metricsArg, "metrics")) metrics = metrics ? *metrics + "," + name : name;
     cmp::CompareOptions options;
     if (metrics) options.metrics = cmp::parseMetricList(*metrics);
     options.mask = cmp::parseMaskMode(mask);
@@ -266,12 +331,11 @@ py::dict compare(const py::object& refObj, const py::object& testObj, const std:
     cmp::Report report;
     cmp::Judgement judgement;
     std::string json;
-    {
-        py::gil_scoped_release unlocked;
+    interruptible([&] {
         report = cmp::compareImages(*ref, *test, refName, testName, options);
         judgement = cmp::judge(report, conditions);
         json = cmp::toJson(report, &judgement);
-    }
+    });
     py::dict out = jsonLoads(json);
     if (maps) {
         py::dict m;
@@ -319,7 +383,12 @@ class EnvironmentError(Error):
             const py::object& cls = e.exitCode() == core::kExitBadInput      ? c.input
                                   : e.exitCode() == core::kExitEnvironment ? c.environment
                                                                            : c.base;
-            PyErr_SetString(cls.ptr(), e.what());
+            // Our messages may quote bytes that are not UTF-8 (a file's content or name): escaped,
+            // never an empty message.
+            const std::string what = e.what();
+            py::object message = py::reinterpret_steal<py::object>(
+                PyUnicode_DecodeUTF8(what.data(), py::ssize_t(what.size()), "backslashreplace"));
+            PyErr_SetObject(cls.ptr(), message.ptr());
         }
     });
 
@@ -370,11 +439,14 @@ class EnvironmentError(Error):
                    " " + layers + ">";
         });
 
-    m.def("load_scene", [](const std::string& path) { return makeScene(core::loadScene(path)); }, py::arg("path"),
+    m.def("load_scene", [](const py::object& path) {
+            return makeScene(core::loadScene(pathArg(path, "path", "a path (str, bytes, os.PathLike)")));
+        }, py::arg("path"),
           "Loads and validates a scene file (InputError with the loader's message on bad input).");
     m.def("read_image", [](const py::object& path) {
             std::string name;
-            return PyImage{imageArg(py::str(path), name)};
+            pathArg(path, "path", "a path (str, bytes, os.PathLike)");
+            return PyImage{imageArg(path, name)};
         }, py::arg("path"), "Reads any image OpenImageIO reads (an EXR keeps every layer).");
     m.def("image", &imageFromArray, py::arg("array"),
           "An Image from a numpy array (h, w[, 1|3|4]): floats are linear, uint8 sRGB codes; row 0 on top.");
@@ -387,14 +459,15 @@ class EnvironmentError(Error):
           py::arg("backend") = "egl", py::arg("device") = "", py::arg("shader") = py::none(),
           "The OpenGL rasterizer, every AOV (as `shadediff raster`; headless EGL by default).");
     m.def("compare", &compare, py::arg("ref"), py::arg("test"), py::kw_only(), py::arg("mask") = "all",
-          py::arg("fail_on") = std::vector<std::string>{}, py::arg("warn_on") = std::vector<std::string>{},
+          py::arg("fail_on") = py::none(), py::arg("warn_on") = py::none(),
           py::arg("metrics") = py::none(), py::arg("layer") = "", py::arg("mask_image") = py::none(),
           py::arg("exposure") = 0.0, py::arg("tonemapper") = "aces", py::arg("hdr") = "auto",
           py::arg("highlight_threshold") = 0.1, py::arg("maps") = true,
           "The report of `shadediff compare --json` as a dict, with the per-pixel maps under 'maps'.");
-    m.def("export", [](const py::object& scene, const std::string& path) {
+    m.def("export", [](const py::object& scene, const py::object& path) {
             auto s = sceneArg(scene);
+            const std::string file = pathArg(path, "path", "a path (str, bytes, os.PathLike)");
             py::gil_scoped_release unlocked;
-            pipeline::exportScene(*s, path);
+            pipeline::exportScene(*s, file);
         }, py::arg("scene"), py::arg("path"), "Writes the scene's triangles as .obj, .gltf or .glb (as `shadediff export`).");
 }

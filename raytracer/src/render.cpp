@@ -633,6 +633,7 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
     tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY), [&](const tbb::blocked_range<int>& range) {
         uint64_t localRays = 0, localShadow = 0;
         for (int tile = range.begin(); tile != range.end(); ++tile) {
+            if (options.cancel && options.cancel->load(std::memory_order_relaxed)) break;
             int tx = (tile % tilesX) * tilePixels, ty = (tile / tilesX) * tilePixels;
             for (int by = ty; by < std::min(ty + tilePixels, scene.height); by += kBlock)
                 for (int bx = tx; bx < std::min(tx + tilePixels, scene.width); bx += kBlock)
@@ -642,6 +643,7 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
         rays += localRays + localShadow;
         shadowRays += localShadow;
     });
+    if (options.cancel && options.cancel->load()) core::fail("ray: cancelled");
     if (progress) progress->finish();
     embree.checkErrors();
     auto t2 = Clock::now();

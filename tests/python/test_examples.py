@@ -78,7 +78,7 @@ def test_grade_ranks_submissions_as_their_faults_predict(tmp_path):
     # A teacher's tolerance: no pixel off by more than 0.1 (noise passes; a lost highlight fails).
     r = run(source("examples", "grade.py"), str(small), str(subs), "--out", str(out), "--shading", "phong",
             "--fail-on", "max_abs > 0.1")
-    assert r.returncode == 0, r.stdout + r.stderr
+    assert r.returncode == 1, r.stdout + r.stderr  # the table is written; one submission is an ERROR row
     rows = list(csv.DictReader(open(out / "grades.csv")))
     assert [row["submission"] for row in rows] == ["a_raster.npy", "g_script.py", "b_noise.npy",
                                                    "c_no_highlight.npy", "d_half.npy", "e_black.npy",
@@ -87,6 +87,94 @@ def test_grade_ranks_submissions_as_their_faults_predict(tmp_path):
     assert float(loss["a_raster.npy"]) < 0.01 and float(loss["c_no_highlight.npy"]) > 0.99
     assert float(loss["e_black.npy"]) == 1.0
     assert [row["verdict"] for row in rows] == ["PASS", "PASS", "PASS", "FAIL", "FAIL", "FAIL", "ERROR"]
-    assert rows[-1]["verdict"] == "ERROR" and "size" in rows[-1]["problem"]
+    assert rows[-1]["verdict"] == "ERROR" and "f_size.npy is 10x10, the scene's reference is 96x72" in rows[-1]["problem"]
     page = (out / "grades.html").read_text()
     assert page.count("<tr class=") == 7 and "c_no_highlight.npy" in page
+
+
+def small_scene(tmp_path):
+    """scenes/default.json at 96 x 72, as a file, and its Phong reference."""
+    scene_path = source("scenes", "default.json")
+    text = open(scene_path).read().replace('"width": 640, "height": 480', '"width": 96, "height": 72')
+    assert text != open(scene_path).read()
+    small = tmp_path / "scene.json"
+    small.write_text(text)
+    return small, shadediff.ray(shadediff.load_scene(small), shading="phong")
+
+
+def grade(*args):
+    return run(source("examples", "grade.py"), *map(str, args))
+
+
+def srgb_png(path, linear):
+    from PIL import Image
+    c = np.clip(linear[..., :3], 0, 1)
+    codes = np.where(c <= 0.0031308, c * 12.92, 1.055 * c ** (1 / 2.4) - 0.055)
+    Image.fromarray(np.round(codes * 255).astype(np.uint8)).save(path)
+
+
+def test_grade_lists_every_entry_and_survives_a_nan_submission(tmp_path):
+    small, ref = small_scene(tmp_path)
+    color = np.array(ref["color"])
+    no_highlight = color[..., :3] - ref["specular"]
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    np.save(subs / "a_good.npy", color)
+    np.save(subs / "b_nan.npy", np.full(color.shape, np.nan, np.float32))
+    np.save(subs / "c_no_highlight.npy", no_highlight.astype(np.float32))
+    srgb_png(subs / "d_no_highlight.png", no_highlight)  # the same picture, sRGB-encoded in 8 bits
+    os.mkfifo(subs / "e_fifo.png")
+    (subs / "f_dir.png").mkdir()
+    os.symlink("/dev/zero", subs / "g_zero.png")
+    os.symlink(tmp_path / "missing", subs / "h_broken.png")
+    (subs / "i_notes.txt").write_text("hello")
+    out = tmp_path / "out"
+    r = grade(small, subs, "--out", out, "--shading", "phong", "--fail-on", "max_abs > 0.1",
+              "--fail-on", "highlight_loss > 0.5")
+    assert r.returncode == 1, r.stdout + r.stderr
+    rows = {row["submission"]: row for row in csv.DictReader(open(out / "grades.csv"))}
+    assert len(rows) == 9
+    assert rows["a_good.npy"]["rank"] == "1" and rows["a_good.npy"]["verdict"] == "PASS"
+    assert rows["b_nan.npy"]["verdict"] == "FAIL" and "not finite" in rows["b_nan.npy"]["problem"]
+    # The PNG is decoded to linear: its loss is the float array's (about 1), not half of it.
+    assert float(rows["c_no_highlight.npy"]["highlight_loss"]) > 0.95
+    assert abs(float(rows["d_no_highlight.png"]["highlight_loss"]) -
+               float(rows["c_no_highlight.npy"]["highlight_loss"])) < 0.02
+    assert rows["d_no_highlight.png"]["verdict"] == "FAIL" and "highlight_loss > 0.5" in rows["d_no_highlight.png"]["problem"]
+    for name, why in (("e_fifo.png", "a FIFO"), ("f_dir.png", "a folder"), ("g_zero.png", "a device"),
+                      ("h_broken.png", "a broken link"), ("i_notes.txt", "extension '.txt'")):
+        assert rows[name]["verdict"] == "ERROR" and why in rows[name]["problem"], (name, rows[name])
+    assert [int(rows[n]["rank"]) for n in ("e_fifo.png", "i_notes.txt")] == [5, 9]
+
+
+def test_grade_refuses_bad_outputs_and_conditions_before_grading(tmp_path):
+    small, ref = small_scene(tmp_path)
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    np.save(subs / "a.npy", np.array(ref["color"]))
+    before = small.read_bytes()
+    out = tmp_path / "out"
+    out.mkdir()
+    os.symlink(small, out / "grades.csv")  # an output linking onto the scene
+    cases = [
+        (["--out", out], f"{out / 'grades.csv'}: is (or links to) an input"),
+        (["--out", subs / "a.npy"], "exists and is not a folder"),
+        (["--out", tmp_path / "o2", "--fail-on", "specular_loss > 0.2"], "(submissions have only colour)"),
+    ]
+    for extra, message in cases:
+        r = grade(small, subs, *extra)
+        assert r.returncode == 2 and message in r.stderr and len(r.stderr.splitlines()) == 1, (extra, r.stderr)
+    r = grade(small, empty, "--out", tmp_path / "o3")
+    assert r.returncode == 2 and "no submissions" in r.stderr, r.stderr
+    assert small.read_bytes() == before and not (tmp_path / "o2").exists()
+    # A link to something else is replaced by the new table, not written through.
+    other = tmp_path / "other.txt"
+    other.write_text("keep")
+    os.unlink(out / "grades.csv")
+    os.symlink(other, out / "grades.csv")
+    r = grade(small, subs, "--out", out, "--fail-on", "max_abs > 0.5")
+    assert r.returncode == 0, r.stderr
+    assert other.read_text() == "keep" and not os.path.islink(out / "grades.csv")
+    assert "a.npy" in (out / "grades.csv").read_text()

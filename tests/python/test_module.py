@@ -182,3 +182,64 @@ def test_load_scene_is_info_json(cli, scenes):
         assert s["lights"] == s.info["lights"] and (s.width, s.height) == (s.info["image"]["width"], s.info["image"]["height"])
     small = s.resized(40, 30)
     assert small["image"]["width"] == 40 and small["camera"]["aspect"] == pytest.approx(40 / 30)
+
+
+def test_bytes_that_are_not_utf8_are_escaped_in_the_message(exe, tmp_path):
+    import subprocess
+    bad = tmp_path / "bad.json"
+    bad.write_bytes(b"\xff\xfe{}")
+    with pytest.raises(shadediff.InputError) as e:
+        shadediff.load_scene(bad)
+    assert str(bad) in str(e.value) and "\\xff" in str(e.value)
+    # The CLI's line, its raw bytes escaped the same way.
+    line = subprocess.run([exe, "info", str(bad)], capture_output=True).stderr.decode("utf-8", "backslashreplace")
+    assert line.strip() == "shadediff: error: " + str(e.value)
+    # A file name that is not UTF-8 shows too.
+    name = os.fsencode(str(tmp_path)) + b"/\xff\xfe.json"
+    with pytest.raises(shadediff.InputError) as e:
+        shadediff.load_scene(name)
+    assert "\\xff\\xfe.json" in str(e.value)
+
+
+def test_arguments_of_the_wrong_type_are_type_errors_and_paths_are_path_like(scenes, tmp_path, monkeypatch):
+    import pathlib
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "None").write_text("{}")  # never loaded as the scene None
+    for call in (lambda: shadediff.ray(None), lambda: shadediff.load_scene(None), lambda: shadediff.read_image(5)):
+        with pytest.raises(TypeError, match="not (NoneType|int)"):
+            call()
+    scene = shadediff.load_scene(pathlib.Path(scenes) / "default.json").resized(16, 12)
+    img = shadediff.ray(scene)
+    with pytest.raises(TypeError, match="not list"):
+        shadediff.compare(img, np.array(img["color"]).tolist())
+    # metrics and conditions: one string or a list, alike.
+    a = shadediff.compare(img, img, metrics=["mae", "flip"], fail_on="mae > 0.1", maps=False)
+    b = shadediff.compare(img, img, metrics="mae,flip", fail_on=["mae > 0.1"], maps=False)
+    assert a == b and a["verdict"] == "PASS" and set(a["metrics"]) >= {"mae", "flip"}
+
+
+def test_ctrl_c_stops_a_long_render(scenes):
+    import signal
+    import subprocess
+    import sys
+    # A render of minutes (1024 x 1024, 1024 samples a pixel); Ctrl-C must end it, not wait for it.
+    child = subprocess.Popen([sys.executable, "-c", f"""
+import signal, sys, shadediff
+signal.signal(signal.SIGINT, signal.default_int_handler)
+scene = shadediff.load_scene({os.path.join(scenes, 'default.json')!r})
+print('rendering', flush=True)
+try:
+    shadediff.ray(scene, width=1024, height=1024, spp=1024)
+    print('finished')
+except KeyboardInterrupt:
+    print('interrupted')
+"""], stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "rendering"
+        import time
+        time.sleep(1)  # into the render
+        child.send_signal(signal.SIGINT)
+        out, _ = child.communicate(timeout=60)
+    finally:
+        child.kill()
+    assert out.strip() == "interrupted" and child.returncode == 0

@@ -1,6 +1,7 @@
 #pragma once
 // The Embree reference ray caster: one primary ray per pixel centre (or N stratified samples),
 // shading by core::shade at every hit, in the mode asked for.
+#include <atomic>
 #include <cstdint>
 
 #include "core/image.h"
@@ -22,6 +23,7 @@ struct RenderOptions {
     bool progress = true; // a bar on stderr when it is a terminal
     bool allLayers = true; // false: only Frame::color is allocated and filled (PNG output, less memory)
     Lod lod = Lod::Analytic;
+    const std::atomic<bool>* cancel = nullptr; // when it turns true the tiles left are skipped and render throws
 };
 
 struct RenderStats {
