@@ -5,10 +5,9 @@ OBJ loader reads them) and graded against shadediff's reference in the same mode
     PYTHONPATH=build/cli python3 examples/pyopengl/lighting.py [--shading phong|gouraud] [--wrong]
 
 --wrong shades per vertex where per-fragment (Phong) shading is asked: it must fail, with its
-largest error inside the reference's specular highlight. Exit 0 on a pass, 1 on a failure."""
+largest error inside the reference's specular highlight. Exit 0 on a pass, 1 on a failure, 2 on bad input, 3 without a GL context."""
 import argparse
 import os
-import sys
 import tempfile
 
 import gl_headless  # first: it selects PyOpenGL's EGL platform
@@ -194,4 +193,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    gl_headless.main(main)

@@ -7,11 +7,10 @@ The quad of scenes/textured-quad.json, unlit (the lecture's FragColor = texture(
 writes that scene with one wrap mode and filter, texture coordinates from -0.5 to 1.5 so the wrap
 shows, one ambient light of 1 and an ambient-only material, so the reference's colour is the texel
 itself. --wrong swaps s and t in the vertex data (a classic mistake): every case must then fail.
-Exit 0 when every case passes, 1 when one fails."""
+Exit 0 when every case passes, 1 when one fails, 2 on bad input, 3 without a GL context."""
 import argparse
 import json
 import os
-import sys
 import tempfile
 
 import gl_headless  # first: it selects PyOpenGL's EGL platform
@@ -146,6 +145,7 @@ def main():
     ap.add_argument("--wrong", action="store_true", help="swap s and t (must fail every case)")
     ap.add_argument("--scene", default=SCENE, help="the scene (default scenes/textured-quad.json)")
     args = ap.parse_args()
+    shadediff.load_scene(args.scene)  # bad input: the loader's one line, exit 2
     base = read_scene(args.scene)
     context = gl_headless.Context(SIZE, SIZE)
     failed = 0
@@ -169,4 +169,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    gl_headless.main(main)

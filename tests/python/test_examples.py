@@ -178,3 +178,19 @@ def test_grade_refuses_bad_outputs_and_conditions_before_grading(tmp_path):
     assert r.returncode == 0, r.stderr
     assert other.read_text() == "keep" and not os.path.islink(out / "grades.csv")
     assert "a.npy" in (out / "grades.csv").read_text()
+
+
+def test_examples_report_bad_input_and_no_gl_in_one_line(tmp_path):
+    fifo = tmp_path / "fifo.json"
+    os.mkfifo(fifo)
+    lighting = source("examples", "pyopengl", "lighting.py")
+    for scene, message in ((tmp_path / "missing.json", "scene file not found"), (fifo, "it is a FIFO")):
+        r = run(lighting, "--scene", str(scene))
+        assert r.returncode == 2 and message in r.stderr and len(r.stderr.splitlines()) == 1, r.stderr
+    r = run(source("examples", "pyopengl", "textured_quad.py"), "--scene", str(fifo))
+    assert r.returncode == 2 and "it is a FIFO" in r.stderr, r.stderr
+    # No EGL vendor library: an environment problem, exit 3 (not 1, "the shader is wrong").
+    env = dict(os.environ, PYOPENGL_PLATFORM="egl", EGL_PLATFORM="surfaceless",
+               __EGL_VENDOR_LIBRARY_FILENAMES=str(tmp_path / "none.json"))
+    r = subprocess.run([sys.executable, lighting], capture_output=True, text=True, timeout=120, env=env)
+    assert r.returncode == 3 and "no headless OpenGL 3.3 context" in r.stderr and len(r.stderr.splitlines()) == 1, r.stderr
