@@ -166,6 +166,7 @@ def test_grade_refuses_bad_outputs_and_conditions_before_grading(tmp_path):
     for extra, message in cases:
         r = grade(small, subs, *extra)
         assert r.returncode == 2 and message in r.stderr and len(r.stderr.splitlines()) == 1, (extra, r.stderr)
+    assert "Exit codes: 0" in grade("--help").stdout  # the whole description, not its first line
     r = grade(small, empty, "--out", tmp_path / "o3")
     assert r.returncode == 2 and "no submissions" in r.stderr, r.stderr
     assert small.read_bytes() == before and not (tmp_path / "o2").exists()
