@@ -232,12 +232,16 @@ def main():
         fail_on = [c for c in args.fail_on if not OWN.match(c)]
         warn_on = [c for c in args.warn_on if not OWN.match(c)]
         scene = shadediff.load_scene(args.scene)
-        ref = shadediff.ray(scene, shading=args.shading)
-        # The conditions are the same for every submission: tried once on a colour-only image.
+        # The conditions are the same for every submission: tried once, before the reference is
+        # rendered, on a tiny render against a colour-only image.
+        probe = shadediff.ray(scene.resized(8, 6), shading=args.shading)
         try:
-            shadediff.compare(ref, np.array(ref["color"]), fail_on=fail_on, warn_on=warn_on, maps=False)
+            shadediff.compare(probe, np.array(probe["color"]), fail_on=fail_on, warn_on=warn_on, maps=False)
         except shadediff.InputError as e:
-            raise BadInput(f"{e} (submissions have only colour)") from None
+            why = " (submissions have only colour)" if "layer" in str(e) else ""
+            text = str(e).replace("fail_on '", "--fail-on '").replace("warn_on '", "--warn-on '")
+            raise BadInput(f"{text}{why}") from None
+        ref = shadediff.ray(scene, shading=args.shading)
     except BadInput as e:
         print(f"grade.py: {e}", file=sys.stderr)
         return 2
