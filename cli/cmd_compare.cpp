@@ -13,6 +13,7 @@
 #include "cmp/junit.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/image_metadata.h"
 #include "core/output_file.h"
 
 namespace cli {
@@ -35,6 +36,21 @@ struct CompareArgs {
     std::string batch;             // --batch FILE.json
     bool quiet = false;
 };
+
+// The object ids the reference's object.id shows (none without the layer), ascending.
+std::vector<uint32_t> shownIds(const core::Image& ref) {
+    std::vector<uint32_t> ids;
+    if (auto all = cmp::objectIds(ref)) {
+        std::vector<uint8_t> seen;
+        for (uint32_t id : *all) {
+            if (id >= seen.size()) seen.resize(size_t(id) + 1, 0);
+            seen[id] = 1;
+        }
+        for (size_t id = 1; id < seen.size(); ++id)
+            if (seen[id]) ids.push_back(uint32_t(id));
+    }
+    return ids;
+}
 
 // --batch: every entry compared with the command line's options as defaults and judged on its own
 // conditions plus the command line's; one table row / JSON entry / JUnit case each.
@@ -68,13 +84,15 @@ int runBatch(const CompareArgs& a, const cmp::CompareOptions& defaults, const st
             }
             cmp::ImagePair pair = cmp::readPair(e.reference, e.test, o);
             o.objectNames = pair.refObjectNames;
-            if (e.object) o.objects = cmp::parseObjectList(*e.object, o.objectNames, e.reference.string());
+            if (e.object)
+                o.objects = cmp::parseObjectItems(*e.object, o.objectNames, e.reference.string(), shownIds(pair.ref),
+                                                  pair.refNamesProblem);
             reports.push_back(cmp::compareImages(pair.ref, pair.test, e.reference.string(), e.test.string(), o));
             std::vector<cmp::Condition> conditions = e.conditions;
             conditions.insert(conditions.end(), common.begin(), common.end());
             judgements.push_back(cmp::judge(reports.back(), conditions, e.name));
         } catch (const core::Error& err) {
-            throw core::Error(a.batch + ": entry '" + e.name + "': " + err.what(), err.exitCode());
+            throw core::Error(a.batch + ": entry '" + core::printableName(e.name) + "': " + err.what(), err.exitCode());
         }
     }
     const cmp::Verdict verdict = cmp::worstVerdict(judgements);
@@ -159,13 +177,16 @@ int runCompare(const CompareArgs& a) {
     }
     cmp::ImagePair pair = cmp::readPair(a.ref, a.test, options);
     options.objectNames = pair.refObjectNames;
-    if (a.objects) options.objects = cmp::parseObjectList(*a.objects, options.objectNames, a.ref);
+    if (a.objects) options.objects = cmp::parseObjectList(*a.objects, options.objectNames, a.ref, shownIds(pair.ref),
+                                                          pair.refNamesProblem);
     cmp::Report report = cmp::compareImages(pair.ref, pair.test, a.ref, a.test, options);
     // --per-object: every condition judged on each object (cmp::compareEachObject), the whole image
     // reported but not judged; the verdict is the worst object's.
     std::vector<cmp::Report> perObject;
     std::vector<cmp::Judgement> judgements;
     if (a.perObject) {
+        if (!pair.refNamesProblem.empty())
+            core::fail(a.ref + ": " + pair.refNamesProblem + " (--per-object labels each object by its name)");
         cmp::CompareOptions each = options;
         each.keepMaps = false;
         perObject = cmp::compareEachObject(pair.ref, pair.test, a.ref, a.test, each);
@@ -174,7 +195,7 @@ int runCompare(const CompareArgs& a) {
                           std::find(options.objects.begin(), options.objects.end(), uint32_t(id)) != options.objects.end();
             bool seen = std::any_of(perObject.begin(), perObject.end(), [&](const cmp::Report& r) { return r.objects[0] == id; });
             if (listed && !seen)
-                report.notes.push_back("object " + std::to_string(id) + " " + options.objectNames[id - 1] +
+                report.notes.push_back("object " + std::to_string(id) + " " + core::printableName(options.objectNames[id - 1]) +
                                        " covers no pixel of the reference: it is not compared");
         }
         for (const cmp::Report& r : perObject)

@@ -390,6 +390,7 @@ cmp::Verdict judge(const cmp::Report& rep, cmp::Metric m, std::optional<double> 
 
 TEST(CmpReport, JudgeTreatsPsnrAndSsimAsHigherIsBetter) {
     cmp::Report rep;
+    rep.metrics.pixels = 100; // an empty mask would make every metric NaN
     rep.metrics.psnr = 30;
     rep.metrics.flip = 0.2;
     EXPECT_EQ(judge(rep, cmp::Metric::Psnr, std::nullopt, std::nullopt), cmp::Verdict::None);

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -142,11 +143,10 @@ TEST_F(CmpObject, ObjectMaskKeepsOnlyThatObjectsPixels) {
     // The mean absolute error is additive over the pixels: the two objects' sums make both's.
     EXPECT_NEAR(*both.metrics.mae * double(n[1] + n[2]),
                 *sphere.metrics.mae * double(n[1]) + *plane.metrics.mae * double(n[2]), 1e-9 * double(n[1] + n[2]));
-    // The highlight threshold is relative to each object's own maximum: the floor's faint highlight
-    // is found on its own, while against the sphere's (much brighter) peak none of it would count.
+    // The highlight threshold is relative to each object's own maximum; the floor's specular here is
+    // only float noise (far below the sphere's), so it has no highlight at all (see below).
     ASSERT_TRUE(plane.specular && sphere.specular && both.specular);
     EXPECT_LT(plane.specular->refMax, 0.1 * sphere.specular->refMax);
-    EXPECT_GT(plane.specular->highlightPixels, 0u);
     EXPECT_EQ(both.specular->highlightPixels, sphere.specular->highlightPixels);
 }
 
@@ -203,4 +203,45 @@ TEST_F(CmpObject, CliPerObjectJsonMatchesObjectRunsAndJudgesEachObject) {
     EXPECT_NE(xml.find("tests=\"2\" failures=\"1\""), std::string::npos) << xml;
     EXPECT_NE(xml.find("object 1 sphere"), std::string::npos) << xml;
     EXPECT_NE(xml.find("object 2 plane"), std::string::npos) << xml;
+}
+
+TEST(CmpObjectNames, ControlCharactersAreEscapedAndDuplicatesRefused) {
+    EXPECT_EQ(core::printableName(std::string("a\nb\0c\\", 6)), "a\\x0ab\\x00c\\\\");
+    const std::vector<std::string> twice = {"sphere", "sphere"};
+    EXPECT_NE(errorOf("sphere", twice).find("several objects have that name (ids 1, 2)"), std::string::npos);
+    // An id past the names that the object.id layer shows is an object (as --per-object compares it).
+    EXPECT_EQ(cmp::parseObjectList("2", {"sphere"}, "f", {1, 2}), (std::vector<uint32_t>{2}));
+    std::vector<std::string> many;
+    for (int i = 0; i < 12000; ++i) many.push_back(std::to_string(i).insert(0, 1, 'n'));
+    EXPECT_LT(errorOf("nope", many).size(), 400u); // the list of objects is capped
+    EXPECT_NE(errorOf("a\nb", {"x"}).find("'a\\x0ab'"), std::string::npos);
+}
+
+TEST_F(CmpObject, EmptySelectionFailsEveryConditionAndNoiseIsNoHighlight) {
+    cmp::ImagePair pair = cmp::readPair(ref, test, {});
+    cmp::CompareOptions o;
+    o.objects = {7}; // no pixel of the reference
+    cmp::Report none = cmp::compareImages(pair.ref, pair.test, "r", "t", o);
+    ASSERT_EQ(none.metrics.pixels, 0u);
+    ASSERT_TRUE(none.specular);
+    EXPECT_TRUE(std::isnan(none.specular->loss));
+    std::vector<cmp::Condition> cs = {cmp::parseCondition("specular_loss > 0.5", true, "--fail-on"),
+                                      cmp::parseCondition("mae > 0.5", true, "--fail-on")};
+    cmp::Judgement j = cmp::judge(none, cs);
+    EXPECT_EQ(j.verdict, cmp::Verdict::Fail);
+    for (const cmp::ConditionResult& r : j.results) EXPECT_TRUE(std::isnan(r.value)) << r.condition.text;
+    // The floor's reference specular at this size is float noise (its highlight is off-screen):
+    // below kHighlightFloor x the whole image's maximum it is no highlight, loss 0, said in a note.
+    o.objects = {2};
+    cmp::Report plane = cmp::compareImages(pair.ref, pair.test, "r", "t", o);
+    o.objects = {};
+    cmp::Report all = cmp::compareImages(pair.ref, pair.test, "r", "t", o);
+    ASSERT_TRUE(plane.specular && all.specular);
+    ASSERT_LT(plane.specular->refMax, cmp::kHighlightFloor * all.specular->refMax);
+    EXPECT_TRUE(plane.specular->noHighlight);
+    EXPECT_EQ(plane.specular->loss, 0.0);
+    EXPECT_EQ(plane.specular->highlightPixels, 0u);
+    bool said = false;
+    for (const std::string& n : plane.notes) said |= n.find("no specular highlight") != std::string::npos;
+    EXPECT_TRUE(said);
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "core/error.h"
@@ -63,7 +64,16 @@ LayerAnalysis analyzeLayer(const RgbImage& ref, const RgbImage& test, const Mask
         if (std::isfinite(lr[i])) out.refMax = std::max(out.refMax, double(lr[i]));
         out.lostEnergy[i] = std::max(lr[i] - lt[i], 0.0f);
     }
-    if (out.refMax <= 0) return out; // no highlight at all: loss 0, nothing missed
+    if (!mask.keep.empty() && std::none_of(mask.keep.begin(), mask.keep.end(), [](uint8_t k) { return k != 0; })) {
+        out.loss = std::numeric_limits<double>::quiet_NaN(); // an empty mask: no loss is defined
+        return out;
+    }
+    // No highlight at all, or only float noise (a maximum below options.floor, an absolute floor
+    // the caller sets from the whole image): loss 0, nothing missed.
+    if (out.refMax <= 0 || out.refMax < options.floor) {
+        out.noHighlight = true;
+        return out;
+    }
 
     double cut = options.threshold * out.refMax;
     std::vector<uint8_t> on(n, 0);

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/image_metadata.h"
 #include "core/input_file.h"
 #include "core/scene.h" // kMaxJsonDepth
 
@@ -59,7 +60,7 @@ std::vector<BatchEntry> readBatch(const fs::path& file) {
         std::string label = "entry " + std::to_string(i + 1);
         auto bad = [&](const std::string& why) { core::fail(name + ": " + label + ": " + why); };
         if (!j.is_object()) bad(std::string("expected an object, got ") + typeName(j));
-        if (j.contains("name") && j["name"].is_string()) label += " ('" + j["name"].get<std::string>() + "')";
+        if (j.contains("name") && j["name"].is_string()) label += " ('" + core::printableName(j["name"].get<std::string>()) + "')";
         static const std::vector<std::string> keys = {"name", "reference", "test", "fail_on", "warn_on",
                                                       "mask", "layer", "object", "mask_image"};
         for (const auto& [key, value] : j.items())
@@ -77,7 +78,7 @@ std::vector<BatchEntry> readBatch(const fs::path& file) {
         BatchEntry e;
         e.name = *str("name", true);
         for (const BatchEntry& other : entries)
-            if (other.name == e.name) bad("the name '" + e.name + "' is used twice");
+            if (other.name == e.name) bad("the name '" + core::printableName(e.name) + "' is used twice");
         e.reference = base / *str("reference", true);
         e.test = base / *str("test", true);
         for (const char* key : {"fail_on", "warn_on"}) {
@@ -104,17 +105,29 @@ std::vector<BatchEntry> readBatch(const fs::path& file) {
         e.layer = str("layer", false);
         if (j.contains("object")) {
             const json& o = j["object"];
-            if (o.is_number_unsigned()) e.object = std::to_string(o.get<uint64_t>());
-            else if (o.is_string()) e.object = o.get<std::string>();
-            else if (o.is_array() && !o.empty()) {
-                std::string list;
-                for (const json& item : o) {
-                    if (!(item.is_string() || item.is_number_unsigned()))
-                        bad("'object' lists " + std::string(typeName(item)) + ": give ids or names");
-                    if (!list.empty()) list.push_back(',');
-                    list.append(item.is_string() ? item.get<std::string>() : std::to_string(item.get<uint64_t>()));
+            auto item = [&](const json& v) {
+                if (!(v.is_string() || v.is_number_unsigned()))
+                    bad("'object' lists " + std::string(typeName(v)) + ": give ids or names");
+                if (v.is_string() && v.get<std::string>().find_first_not_of(" \t") == std::string::npos)
+                    bad("'object' lists an empty name");
+                return v.is_string() ? v.get<std::string>() : std::to_string(v.get<uint64_t>());
+            };
+            // A string is --object's comma-separated list; an array's items are taken whole.
+            if (o.is_number_unsigned()) e.object = std::vector<std::string>{item(o)};
+            else if (o.is_string()) {
+                std::vector<std::string> items;
+                const std::string list = item(o);
+                for (size_t start = 0;;) {
+                    size_t end = list.find(',', start);
+                    items.push_back(list.substr(start, end == std::string::npos ? std::string::npos : end - start));
+                    if (end == std::string::npos) break;
+                    start = end + 1;
                 }
-                e.object = list;
+                e.object = items;
+            } else if (o.is_array() && !o.empty()) {
+                std::vector<std::string> items;
+                for (const json& v : o) items.push_back(item(v));
+                e.object = items;
             } else bad(std::string("'object' must be an id, a name or a list of them, got ") + typeName(o));
         }
         if (auto m = str("mask_image", false)) e.maskImage = base / *m;

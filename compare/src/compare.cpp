@@ -291,7 +291,21 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
         for (const char* layer : {"specular", "diffuse"}) {
             if (!hasLayer(ref, layer) || !hasLayer(test, layer)) continue;
             RgbImage lr = extractRgb(ref, layer, refName), lt = extractRgb(test, layer, testName);
-            LayerAnalysis an = analyzeLayer(lr, lt, mask, layer, options.analysis);
+            AnalysisOptions ao = options.analysis;
+            float wholeMax = 0;
+            for (float v : luminance(lr))
+                if (std::isfinite(v)) wholeMax = std::max(wholeMax, v);
+            ao.floor = std::max(ao.floor, kHighlightFloor * double(wholeMax));
+            LayerAnalysis an = analyzeLayer(lr, lt, mask, layer, ao);
+            auto g3 = [](double v) {
+                char buf[32];
+                std::snprintf(buf, sizeof buf, "%.3g", v);
+                return std::string(buf);
+            };
+            if (an.noHighlight && an.refMax > 0)
+                rep.notes.push_back(std::string("no ") + layer + " highlight: the reference's " + layer + " maximum " +
+                                    g3(an.refMax) + " is below " + g3(kHighlightFloor) +
+                                    " x the whole image's (" + g3(double(wholeMax)) + "), float noise: loss 0");
             // A NaN or inf in the layer makes its loss untrustworthy: NaN (fails any condition), said.
             size_t nonFiniteLayer = 0;
             for (const RgbImage* im : {&lr, &lt})
@@ -320,18 +334,19 @@ ImagePair readPair(const std::filesystem::path& ref, const std::filesystem::path
     // read time on two cores. Each read keeps its own error; the reference's is reported first.
     ImagePair pair;
     std::vector<std::string> testNames;
+    std::string testNamesProblem; // the test's names are never used
     std::exception_ptr errors[2];
     auto select = [&options](const std::vector<std::string>& names) { return channelsUsed(names, options.layer); };
     auto read = [&select](const std::filesystem::path& file, core::Image& image, std::vector<std::string>& names,
-                          std::exception_ptr& error) {
+                          std::string* problem, std::exception_ptr& error) {
         try {
-            image = core::readImage(file, select, names);
+            image = core::readImage(file, select, names, problem);
         } catch (...) {
             error = std::current_exception();
         }
     };
-    tbb::parallel_invoke([&] { read(ref, pair.ref, pair.refObjectNames, errors[0]); },
-                         [&] { read(test, pair.test, testNames, errors[1]); });
+    tbb::parallel_invoke([&] { read(ref, pair.ref, pair.refObjectNames, &pair.refNamesProblem, errors[0]); },
+                         [&] { read(test, pair.test, testNames, &testNamesProblem, errors[1]); });
     for (const std::exception_ptr& error : errors) {
         if (!error) continue;
         try {
@@ -352,36 +367,63 @@ Report compareFiles(const std::filesystem::path& ref, const std::filesystem::pat
     return compareImages(pair.ref, pair.test, ref.string(), test.string(), o);
 }
 
-std::vector<uint32_t> parseObjectList(const std::string& list, const std::vector<std::string>& names,
-                                      const std::string& file) {
-    std::vector<uint32_t> ids;
+std::vector<uint32_t> parseObjectItems(const std::vector<std::string>& items, const std::vector<std::string>& names,
+                                       const std::string& file, const std::vector<uint32_t>& shown,
+                                       const std::string& namesProblem) {
+    // The objects a message lists: at most kListed, then how many more (a file may name 12,000).
+    constexpr size_t kListed = 20;
     std::string known;
-    for (size_t i = 0; i < names.size(); ++i) known += (i ? ", " : "") + std::to_string(i + 1) + " " + names[i];
-    const std::string objects = names.empty() ? " (it names no objects: give ids)" : " (objects: " + known + ")";
-    size_t start = 0;
-    while (true) {
-        size_t end = list.find(',', start);
-        std::string item = list.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    for (size_t i = 0; i < names.size() && i < kListed; ++i)
+        known += (i ? ", " : "") + std::to_string(i + 1) + " " + core::printableName(names[i]);
+    if (names.size() > kListed) known += ", ... (" + std::to_string(names.size() - kListed) + " more)";
+    const std::string objects = !namesProblem.empty() ? " (the names are unreadable: " + namesProblem + "; give ids)"
+                                : names.empty()       ? " (it names no objects: give ids)"
+                                                      : " (objects: " + known + ")";
+    std::vector<uint32_t> ids;
+    for (const std::string& raw : items) {
+        std::string item = raw;
         item.erase(0, item.find_first_not_of(" \t"));
         item.erase(item.find_last_not_of(" \t") + 1);
-        if (item.empty()) core::fail(file + ": --object '" + list + "': an empty item");
-        uint32_t id = 0;
+        const std::string shownItem = core::printableName(item);
+        if (item.empty()) core::fail(file + ": --object: an empty item");
+        std::vector<uint32_t> matched;
         if (item.find_first_not_of("0123456789") == std::string::npos) {
             if (item.size() > 8 || std::stoul(item) == 0 || std::stoul(item) > 16777216)
                 core::fail(file + ": --object '" + item + "': an object id is from 1 to 16777216");
-            id = uint32_t(std::stoul(item));
-            if (!names.empty() && id > names.size())
-                core::fail(file + ": --object " + item + ": the scene has " + std::to_string(names.size()) + " objects" + objects);
+            const uint32_t id = uint32_t(std::stoul(item));
+            // The object.id layer is the truth: an id it shows is an object even past the names.
+            if (!names.empty() && id > names.size() && std::find(shown.begin(), shown.end(), id) == shown.end())
+                core::fail(file + ": --object " + item + ": the scene has " + std::to_string(names.size()) +
+                           (names.size() == 1 ? " object" : " objects") + " and its object.id shows no id " + item + objects);
+            matched.push_back(id);
         } else {
-            auto it = std::find(names.begin(), names.end(), item);
-            if (it == names.end()) core::fail(file + ": --object '" + item + "': no object of that name" + objects);
-            id = uint32_t(it - names.begin()) + 1;
+            for (size_t i = 0; i < names.size(); ++i)
+                if (names[i] == item) matched.push_back(uint32_t(i) + 1);
+            if (matched.empty()) core::fail(file + ": --object '" + shownItem + "': no object of that name" + objects);
+            if (matched.size() > 1) {
+                std::string list;
+                for (uint32_t id : matched) list += (list.empty() ? "" : ", ") + std::to_string(id);
+                core::fail(file + ": --object '" + shownItem + "': several objects have that name (ids " + list +
+                           "): give ids");
+            }
         }
-        if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
+        for (uint32_t id : matched)
+            if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
+    }
+    return ids;
+}
+
+std::vector<uint32_t> parseObjectList(const std::string& list, const std::vector<std::string>& names,
+                                      const std::string& file, const std::vector<uint32_t>& shown,
+                                      const std::string& namesProblem) {
+    std::vector<std::string> items;
+    for (size_t start = 0;;) {
+        size_t end = list.find(',', start);
+        items.push_back(list.substr(start, end == std::string::npos ? std::string::npos : end - start));
         if (end == std::string::npos) break;
         start = end + 1;
     }
-    return ids;
+    return parseObjectItems(items, names, file, shown, namesProblem);
 }
 
 std::vector<Report> compareEachObject(const core::Image& ref, const core::Image& test, const std::string& refName,
@@ -524,9 +566,11 @@ const char* verdictKey(Verdict v) { return v == Verdict::None ? "NOT_JUDGED" : t
 
 std::string objectLabel(const Report& r) {
     std::string label;
-    for (size_t i = 0; i < r.objects.size(); ++i)
-        label += (i ? ", " : "") + std::to_string(r.objects[i]) +
-                 (r.objectNames[i].empty() ? "" : " " + r.objectNames[i]);
+    for (size_t i = 0; i < r.objects.size(); ++i) {
+        if (i) label += ", ";
+        label += std::to_string(r.objects[i]);
+        if (!r.objectNames[i].empty()) label.append(" ").append(core::printableName(r.objectNames[i]));
+    }
     return label;
 }
 
@@ -619,7 +663,14 @@ std::string batchSummary(const std::vector<std::string>& names, const std::vecto
                          const std::vector<Judgement>& judgements) {
     std::ostringstream out;
     tableHeader(out, "comparison");
-    for (size_t i = 0; i < reports.size(); ++i) tableRow(out, names[i], reports[i], judgements[i]);
+    for (size_t i = 0; i < reports.size(); ++i) tableRow(out, core::printableName(names[i]), reports[i], judgements[i]);
+    // NOT JUDGED is never a pass: a batch that holds such entries says how many, so that exit 0
+    // reads as "nothing failed", not "everything passed".
+    size_t notJudged = size_t(std::count_if(judgements.begin(), judgements.end(),
+                                            [](const Judgement& j) { return j.verdict == Verdict::None; }));
+    if (notJudged > 0 && notJudged < judgements.size())
+        out << notJudged << " of " << judgements.size()
+            << " comparisons not judged (no condition): the verdict covers the others only\n";
     verdictLine(out, worstVerdict(judgements));
     return out.str();
 }

@@ -110,6 +110,14 @@ Condition thresholdCondition(Metric metric, double limit, bool fail) {
 
 std::optional<double> conditionValue(const Report& report, const Condition& c) {
     const std::string& m = c.metric;
+    // An empty mask (an object with no pixel, a mask that keeps none) defines no metric of the
+    // pixels: NaN, so the condition fails, whether or not --metric asked for it. A layer loss
+    // still needs its layer in both images.
+    if (report.metrics.pixels == 0 && m.rfind("coverage", 0) != 0) {
+        const bool layerMissing = ((m == "specular_loss" || m == "highlights_missed") && !report.specular) ||
+                                  (m == "diffuse_loss" && !report.diffuse) || (m == "hdr_flip" && !report.hdrFlip);
+        if (!layerMissing) return std::numeric_limits<double>::quiet_NaN();
+    }
     for (Metric metric : allMetrics())
         if (m == toString(metric)) return report.metrics.get(metric);
     if (m == "hdr_flip") return report.hdrFlip ? std::optional(report.hdrFlip->mean) : std::nullopt;

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
 #include <fcntl.h>
@@ -343,6 +344,23 @@ void writeFrame(const Frame& frame, const fs::path& file, const std::optional<st
     writeFrame(frame, file, aov, {});
 }
 
+std::string printableName(const std::string& name) {
+    std::string out;
+    for (char c : name) {
+        const unsigned char u = static_cast<unsigned char>(c);
+        if (u < 0x20 || u == 0x7f) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\x%02x", u);
+            out += buf;
+        } else if (c == '\\') {
+            out += "\\\\";
+        } else {
+            out.push_back(c);
+        }
+    }
+    return out;
+}
+
 std::vector<std::string> objectNames(const Scene& scene) {
     std::vector<std::string> names;
     for (const Object& o : scene.objects)
@@ -361,7 +379,9 @@ Image readImage(const fs::path& file, const ChannelSelector& select) {
     return readImage(file, select, unused);
 }
 
-Image readImage(const fs::path& file, const ChannelSelector& select, std::vector<std::string>& objectNames) {
+Image readImage(const fs::path& file, const ChannelSelector& select, std::vector<std::string>& objectNames,
+                std::string* namesProblem) {
+    if (namesProblem) namesProblem->clear();
     const std::string name = file.string();
     InputFile source(file, "image", kMaxImageFileBytes);
     OIIO::ImageSpec config;
@@ -465,8 +485,12 @@ Image readImage(const fs::path& file, const ChannelSelector& select, std::vector
                                                  nullptr, false);
         bool ok = j.is_array() && j.size() <= size_t(1) << 24;
         for (size_t i = 0; ok && i < j.size(); ++i) ok = j[i].is_string() && !j[i].get<std::string>().empty();
-        if (!ok) refuse(std::string("its '") + kObjectNamesAttribute + "' metadata is not a JSON array of object names");
-        for (const auto& n : j) objectNames.push_back(n.get<std::string>());
+        const std::string problem = std::string("its '") + kObjectNamesAttribute +
+                                    "' metadata is not a JSON array of non-empty object names";
+        if (!ok && !namesProblem) refuse(problem);
+        if (!ok) *namesProblem = problem;
+        else
+            for (const auto& n : j) objectNames.push_back(n.get<std::string>());
     }
     bool closed = in->close();
     if (!closed || in->has_error()) {

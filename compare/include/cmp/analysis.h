@@ -26,7 +26,13 @@ struct Highlight {
 struct AnalysisOptions {
     double threshold = 0.1;  // highlight pixels: reference luminance >= threshold * its maximum
     size_t minArea = 1;      // smaller components are ignored (still counted in `loss`)
+    double floor = 0;        // absolute: a maximum below it is float noise, no highlight (loss 0)
 };
+
+// compareImages sets AnalysisOptions::floor to this fraction of the layer's maximum over the whole
+// reference image, so an object whose own maximum is only float noise (a floor lit by a highlight
+// off-screen: 1e-18) has no highlight instead of a loss of -1e16.
+inline constexpr double kHighlightFloor = 1e-6;
 
 struct LayerAnalysis {
     std::string layer;              // "specular", "diffuse", ...
@@ -35,8 +41,9 @@ struct LayerAnalysis {
     size_t highlightPixels = 0;     // pixels at or over threshold * refMax (in the mask)
     double refEnergy = 0;           // sum over highlight pixels
     double testEnergy = 0;
-    double loss = 0;                // 1 - testEnergy / refEnergy over highlight pixels (0 when refEnergy == 0)
+    double loss = 0;                // 1 - testEnergy / refEnergy over highlight pixels (0 without a highlight, NaN on an empty mask)
     int highlightsMissed = 0;       // highlights whose test peak is below half the reference's
+    bool noHighlight = false;       // refMax is 0 or below AnalysisOptions::floor: nothing to lose
     std::vector<Highlight> highlights; // largest reference energy first
     std::vector<float> lostEnergy;  // width * height: max(refLum - testLum, 0) on every masked pixel
     int width = 0;

@@ -14,7 +14,8 @@ struct BatchEntry {
     std::string name;                        // unique within the file
     std::filesystem::path reference, test;   // resolved against the batch file's folder
     std::vector<Condition> conditions;       // fail_on, then warn_on
-    std::optional<std::string> mask, layer, object; // as the options --mask, --layer, --object
+    std::optional<std::string> mask, layer;  // as the options --mask, --layer
+    std::optional<std::vector<std::string>> object; // --object's items, not joined (a name may hold a comma)
     std::optional<std::filesystem::path> maskImage; // resolved as the images
 };
 

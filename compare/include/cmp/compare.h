@@ -101,18 +101,26 @@ Report compareFiles(const std::filesystem::path& ref, const std::filesystem::pat
                     const CompareOptions& options);
 
 // Two files read for comparing (only the channels `options.layer` needs), with the reference's
-// object names. Errors as compareFiles.
+// object names. Errors as compareFiles; malformed names metadata is no error here (the pixels are
+// fine): the names are empty and refNamesProblem says why, for what needs them (--object NAME).
 struct ImagePair {
     core::Image ref, test;
     std::vector<std::string> refObjectNames;
+    std::string refNamesProblem;
 };
 ImagePair readPair(const std::filesystem::path& ref, const std::filesystem::path& test, const CompareOptions& options);
 
-// --object's list, comma-separated: object ids ("2", as object.id numbers them) or names of `names`
-// ("sphere"). Exit 2 naming `file` for an empty item, an unknown name, or (when names are known) an
-// id that is no object of the scene.
+// --object's items: object ids ("2", as object.id numbers them) or names of `names` ("sphere").
+// Exit 2 naming `file` for an empty item, an unknown name, a name several objects share (the ids
+// are listed: give ids), or (when names are known) an id past them that `shown` (the ids the
+// reference's object.id holds) lacks. The objects a message lists are capped at 20.
+std::vector<uint32_t> parseObjectItems(const std::vector<std::string>& items, const std::vector<std::string>& names,
+                                       const std::string& file, const std::vector<uint32_t>& shown = {},
+                                       const std::string& namesProblem = "");
+// The same from --object's comma-separated list.
 std::vector<uint32_t> parseObjectList(const std::string& list, const std::vector<std::string>& names,
-                                      const std::string& file);
+                                      const std::string& file, const std::vector<uint32_t>& shown = {},
+                                      const std::string& namesProblem = "");
 
 // --per-object: one report per object the reference's object.id shows (those of options.objects
 // only, when given), ascending id; each exactly compareImages with objects = {id}, so the highlight

@@ -26,7 +26,14 @@ void writeFrame(const Frame& frame, const std::filesystem::path& file, const std
 void writeImage(const Image& image, const std::filesystem::path& file, const std::vector<std::string>& objectNames);
 
 // readImage that also returns the file's object names (empty when it has none). Malformed names
-// metadata is an exit-2 error naming the file.
-Image readImage(const std::filesystem::path& file, const ChannelSelector& select, std::vector<std::string>& objectNames);
+// metadata (no JSON array of non-empty strings) is an exit-2 error naming the file, unless
+// `namesProblem` is given: then the names are empty and it holds the problem (the pixels are fine;
+// only what needs the names, such as compare --object NAME, reports it).
+Image readImage(const std::filesystem::path& file, const ChannelSelector& select, std::vector<std::string>& objectNames,
+                std::string* namesProblem = nullptr);
+
+// A name as text output shows it: control characters (NUL, newline, escape, DEL, ...) written as
+// \xNN and a backslash as \\, so a name from a file can neither cut nor forge a line of a summary.
+std::string printableName(const std::string& name);
 
 } // namespace core
