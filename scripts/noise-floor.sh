@@ -1,17 +1,19 @@
 #!/usr/bin/env bash
 # The noise floor behind docs/cli.md's recommended conditions ("Recommended conditions"): scenes/default.json
-# at 160 x 120 rendered by ray and raster, compared case by case; prints one row per case.
-# Usage: scripts/noise-floor.sh [path/to/shadediff]   (default build/cli/shadediff; needs python3)
+# at 160 x 120 (or WIDTH x HEIGHT) rendered by ray and raster, compared case by case; prints one row per case.
+# Usage: scripts/noise-floor.sh [path/to/shadediff [WIDTH HEIGHT]]   (default build/cli/shadediff; needs python3)
 set -euo pipefail
 exe=$(realpath "${1:-build/cli/shadediff}")
 scene=$(realpath scenes/default.json)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work"
-size=(--width 160 --height 120)
+width=${2:-160}
+height=${3:-120}
+size=(--width "$width" --height "$height")
 # Variants of the scene: the camera moved sideways by half a pixel at the target's distance, and
 # every light 1% dimmer.
-python3 - "$scene" <<'PY'
+python3 - "$scene" "$height" <<'PY'
 import json, math, re, sys
 text = re.sub(r'^\s*//.*$', '', open(sys.argv[1]).read(), flags=re.M)
 s = json.loads(text)
@@ -22,7 +24,7 @@ d = math.sqrt(sum(x * x for x in f))
 up = c["up"]
 r = [f[1] * up[2] - f[2] * up[1], f[2] * up[0] - f[0] * up[2], f[0] * up[1] - f[1] * up[0]]
 rl = math.sqrt(sum(x * x for x in r))
-step = 0.5 * 2 * d * math.tan(math.radians(c["fovy"]) / 2) / 120  # half a pixel of a 120-row image
+step = 0.5 * 2 * d * math.tan(math.radians(c["fovy"]) / 2) / int(sys.argv[2])  # half a pixel of the image
 shifted = json.loads(json.dumps(s))
 shifted["camera"]["eye"] = [e + step * x / rl for e, x in zip(eye, r)]
 shifted["camera"]["target"] = [t + step * x / rl for t, x in zip(target, r)]

@@ -1,10 +1,11 @@
 // docs/cli.md's recommended conditions against the cases that motivate them (scenes/default.json at
-// 160 x 120, ray-traced, --mask interior): a half-pixel camera offset fails the camera condition, a
+// 160 x 120, and 640 x 480 for the camera offset, ray-traced, --mask interior): a half-pixel camera offset fails the camera condition, a
 // 1-ulp difference in every float passes the driver condition, Gouraud's highlight loss fails the
 // shading condition while Phong on the same mesh passes it.
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -20,7 +21,7 @@ namespace {
 
 // The conditions as docs/cli.md recommends them, with --mask interior.
 const std::vector<std::string> kShading = {"specular_loss > 0.2", "flip > 0.03"};
-const std::vector<std::string> kCamera = {"over(0.05) > 0.0005"};
+const std::vector<std::string> kCamera = {"over(0.05) > 0.00005"};
 const std::vector<std::string> kDriver = {"max_abs > 0.001"};
 
 core::Scene scene() {
@@ -54,17 +55,23 @@ class CmpRecommended : public ::testing::Test {
 } // namespace
 
 TEST_F(CmpRecommended, HalfPixelCameraOffsetFailsTheCameraCondition) {
-    // Eye and target moved sideways by half a pixel at the target's distance.
-    core::Scene s = scene();
-    glm::vec3 f = s.camera.target - s.camera.eye;
-    glm::vec3 right = glm::normalize(glm::cross(f, s.camera.up));
-    float step = 0.5f * 2.0f * glm::length(f) * std::tan(glm::radians(s.camera.fovy) / 2) / float(s.height);
-    s.camera.eye += step * right;
-    s.camera.target += step * right;
-    core::Image shifted = render(s, core::ShadingMode::Exact);
-    EXPECT_EQ(judged(exact, shifted, kCamera), cmp::Verdict::Fail);
-    EXPECT_EQ(judged(exact, shifted, kDriver), cmp::Verdict::Fail);
-    EXPECT_EQ(judged(exact, exact, kCamera), cmp::Verdict::Pass);
+    // Eye and target moved sideways by half a pixel at the target's distance, at the docs' two
+    // sizes: the camera limit is set by the larger one, where the shift moves the fewest pixels.
+    for (auto [w, h] : {std::pair{160, 120}, std::pair{640, 480}}) {
+        SCOPED_TRACE(std::to_string(w) + " x " + std::to_string(h));
+        core::Scene s = scene();
+        core::setImageSize(s, w, h);
+        const core::Image reference = w == 160 ? exact : render(s, core::ShadingMode::Exact);
+        glm::vec3 f = s.camera.target - s.camera.eye;
+        glm::vec3 right = glm::normalize(glm::cross(f, s.camera.up));
+        float step = 0.5f * 2.0f * glm::length(f) * std::tan(glm::radians(s.camera.fovy) / 2) / float(s.height);
+        s.camera.eye += step * right;
+        s.camera.target += step * right;
+        core::Image shifted = render(s, core::ShadingMode::Exact);
+        EXPECT_EQ(judged(reference, shifted, kCamera), cmp::Verdict::Fail);
+        EXPECT_EQ(judged(reference, shifted, kDriver), cmp::Verdict::Fail);
+        EXPECT_EQ(judged(reference, reference, kCamera), cmp::Verdict::Pass);
+    }
 }
 
 TEST_F(CmpRecommended, OneUlpPassesTheDriverCondition) {
