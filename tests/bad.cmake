@@ -16,6 +16,17 @@ file(WRITE ${bad_gen}/too_many_lights.json "{ \"lights\": [\n${lights} ] }\n")
 string(REPEAT "x" 100000 long_key)
 file(WRITE ${bad_gen}/long_key.json "{ \"image\": { \"${long_key}\": 1 } }\n")
 
+# A texture file whose header claims 16384 x 16384 texels (4096 MiB as float RGBA) and whose size
+# (70,000 bytes) is plausible for it, so that the texture-memory limit, not the decompression-bomb
+# rule, refuses it: from the header, before any texel is allocated or read.
+string(REPEAT "0" 70000 texels)
+file(WRITE ${bad_gen}/huge_header.pgm "P5\n16384 16384\n255\n${texels}")
+file(WRITE ${bad_gen}/tex_memory_file.json "{ \"image\": { \"width\": 16, \"height\": 12 },
+  \"camera\": { \"eye\": [0, 3, 5], \"target\": [0, 0, 0], \"up\": [0, 1, 0] },
+  \"materials\": { \"t\": { \"texture\": { \"file\": \"huge_header.pgm\" } } },
+  \"lights\": [ { \"type\": \"ambient\", \"color\": [1, 1, 1] } ],
+  \"objects\": [ { \"shape\": \"plane\", \"size\": [2, 2], \"material\": \"t\" } ] }\n")
+
 file(STRINGS ${bad_dir}/cases.txt bad_lines)
 foreach(line IN LISTS bad_lines)
   if(line MATCHES "^([a-z0-9_]+) *\\|")
