@@ -114,21 +114,9 @@ GLuint buildProgram(const std::string& defines, const char* vertexFile, const ch
                        : detail::compileShader(GL_VERTEX_SHADER, source(vertexFile, false), std::string("shader ") + vertexFile);
     GLuint fs = fsUser ? compileUserStage(GL_FRAGMENT_SHADER, source(fragmentFile, true), *fsUser)
                        : detail::compileShader(GL_FRAGMENT_SHADER, source(fragmentFile, false), std::string("shader ") + fragmentFile);
-    GLuint program = glCreateProgram();
-    glAttachShader(program, vs);
-    glAttachShader(program, fs);
-    glLinkProgram(program);
-    glDeleteShader(vs);
-    glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(program, GL_LINK_STATUS, &ok);
-    if (!ok) {
-        std::string log(4096, '\0');
-        GLsizei len = 0;
-        glGetProgramInfoLog(program, GLsizei(log.size()), &len, log.data());
-        log.resize(size_t(len));
-        std::replace(log.begin(), log.end(), '\n', ' ');
-        glDeleteProgram(program);
+    std::string log;
+    GLuint program = detail::tryLink(vs, fs, log);
+    if (!program) {
         if (user) core::fail(user->name + ": the shader does not link (is userShade defined as docs/external.md shows?): " + log);
         core::failEnvironment(std::string("the GL driver could not link ") + vertexFile + " + " +
                               fragmentFile + ": " + log);
