@@ -5,6 +5,7 @@ add_library(core STATIC
   src/image.cpp
   src/image_open.cpp
   src/input_file.cpp
+  src/json_text.cpp
   src/mesh.cpp
   src/obj.cpp
   src/output_file.cpp
@@ -17,5 +18,6 @@ add_library(core STATIC
 target_include_directories(core PUBLIC include)
 target_link_libraries(core
   PUBLIC glm::glm
-  PRIVATE shadediff_warnings nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader
+  PUBLIC nlohmann_json::nlohmann_json # core/json_text.h returns a json
+  PRIVATE shadediff_warnings tinyobjloader::tinyobjloader
           OpenImageIO::OpenImageIO)

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/json_text.h"
 #include "core/image_metadata.h"
 #include "core/input_file.h"
 #include "core/scene.h" // kMaxJsonDepth
@@ -34,21 +35,7 @@ const char* typeName(const json& j) {
 std::vector<BatchEntry> readBatch(const fs::path& file) {
     const std::string name = file.string();
     const std::string text = core::readInputFile(file, "batch file");
-    json::parser_callback_t depthLimit = [&name](int depth, json::parse_event_t event, json&) {
-        if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
-            depth >= core::kMaxJsonDepth)
-            core::fail(name + ": nested deeper than " + std::to_string(core::kMaxJsonDepth) +
-                       " arrays and objects (the limit)");
-        return true;
-    };
-    json root;
-    try {
-        root = json::parse(text, depthLimit, true, /*ignore_comments=*/true);
-    } catch (const json::parse_error& e) {
-        std::string what = e.what();
-        auto pos = what.find("] ");
-        core::fail(name + ": invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
-    }
+    json root = core::parseJsonText(text, name);
     if (root.is_object() && root.size() == 1 && root.contains("comparisons")) root = root["comparisons"];
     if (!root.is_array())
         core::fail(name + ": a batch file is an array of comparisons (or {\"comparisons\": [...]}), got " + typeName(root));

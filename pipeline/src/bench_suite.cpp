@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/json_text.h"
 #include "core/input_file.h"
 #include "core/scene.h"
 #include "pipeline/bench.h"
@@ -25,25 +26,6 @@ namespace fs = std::filesystem;
 constexpr const char* kBenchFormat = "shadediff-bench-2"; // 2: kappa with 1 / cos(gamma)
 // A texture job hashes its kind too (the same scene text is a different job as a texture sweep),
 // and the scene without the keys it sets itself.
-
-json parseJson(const std::string& text, const std::string& name) {
-    // Nesting is bounded as in scene files (core::kMaxJsonDepth), before the parser builds it.
-    json::parser_callback_t depthLimit = [&name](int depth, json::parse_event_t event, json&) {
-        if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
-            depth >= core::kMaxJsonDepth)
-            core::fail(name + ": nested deeper than " + std::to_string(core::kMaxJsonDepth) +
-                       " arrays and objects (the limit)");
-        return true;
-    };
-    try {
-        return json::parse(text, depthLimit, true, /*ignore_comments=*/true);
-    } catch (const json::parse_error& e) {
-        // nlohmann's message starts with "[json.exception.parse_error.101] parse error at line 3, ..."
-        std::string what = e.what();
-        auto pos = what.find("] ");
-        core::fail(name + ": invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
-    }
-}
 
 void checkKeys(const json& obj, const std::vector<std::string>& allowed, const std::string& file,
                const std::string& where) {
@@ -342,7 +324,7 @@ void setAt(json& doc, const std::string& path, const json& value, const std::str
 
 BenchSuite loadBenchSuite(const fs::path& file, bool quick) {
     std::string name = file.string();
-    json doc = parseJson(core::readInputFile(file, "bench suite"), name);
+    json doc = core::parseJsonText(core::readInputFile(file, "bench suite"), name);
     BenchSuite suite;
     suite.file = file;
     if (!doc.is_object()) core::fail(name + ": expected a JSON object (a bench suite or a scene)");
@@ -389,7 +371,7 @@ BenchSuite loadBenchSuite(const fs::path& file, bool quick) {
             std::error_code ec;
             if (!fs::exists(sweep.scene, ec))
                 core::fail(name + ": " + where + "/scene: cannot read '" + sweep.scene.string() + "': not found");
-            json base = parseJson(core::readInputFile(sweep.scene, "scene file"), sweep.scene.string());
+            json base = core::parseJsonText(core::readInputFile(sweep.scene, "scene file"), sweep.scene.string());
             if (!base.is_object()) core::fail(sweep.scene.string() + ": expected a JSON object (a scene)");
             sweep.sceneJson = base.dump();
             if (s.contains("parameters")) {
