@@ -3,7 +3,8 @@ project(shadediff VERSION 0.1.0 LANGUAGES CXX)
 
 # shadediff: an Embree reference ray caster and an OpenGL rasterizer that render the same scene
 # with the same local shading model, and a comparator that measures where they differ.
-# Dependencies point one way: cli -> pipeline -> {raytracer, raster, compare} -> core.
+# Dependencies point one way: cli -> pipeline -> {raytracer, raster, compare} -> core (cli also calls
+# raytracer, raster and compare directly for ray, raster, compare and view; docs/architecture.md).
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -31,12 +32,18 @@ include(ShadediffDeps)
 # Warnings for our own targets only (never for imported ones).
 add_library(shadediff_warnings INTERFACE)
 target_compile_options(shadediff_warnings INTERFACE -Wall -Wextra -Wpedantic -Wimplicit-fallthrough)
+# Always an error, WERROR or not: a value added to an enum (a light type, a shape) must be handled
+# by every switch over it (core/shading.h, lightTypeIndex).
+target_compile_options(shadediff_warnings INTERFACE -Werror=switch)
 if(SHADEDIFF_WERROR)
   target_compile_options(shadediff_warnings INTERFACE -Werror)
 endif()
+# Sanitizers (the asan and fuzz presets) on their own target: core links it PUBLIC, so every library,
+# executable, test and fuzzer built on core is instrumented and linked with the runtime.
+add_library(shadediff_sanitize INTERFACE)
 if(SHADEDIFF_SANITIZE)
-  target_compile_options(shadediff_warnings INTERFACE -fsanitize=${SHADEDIFF_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  target_link_options(shadediff_warnings INTERFACE -fsanitize=${SHADEDIFF_SANITIZE})
+  target_compile_options(shadediff_sanitize INTERFACE -fsanitize=${SHADEDIFF_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(shadediff_sanitize INTERFACE -fsanitize=${SHADEDIFF_SANITIZE})
 endif()
 
 if(SHADEDIFF_FUZZ)
@@ -50,7 +57,14 @@ add_subdirectory(raster)
 add_subdirectory(compare)
 add_subdirectory(pipeline)
 add_subdirectory(cli)
+# `cmake --install build --prefix P` puts P/bin/shadediff (and the Python module beside it); the
+# default bench suite and the scenes it reads go to P/share/shadediff, where `bench` looks for them
+# (pipeline/src/bench_suite.cpp, defaultSuiteFile). bench/scenes/texture-photo.json reads
+# ../../scenes/textures, so the two folders keep their places relative to each other.
 install(TARGETS shadediff RUNTIME DESTINATION bin)
+install(FILES bench/accuracy.json DESTINATION share/shadediff/bench)
+install(DIRECTORY bench/scenes DESTINATION share/shadediff/bench)
+install(DIRECTORY scenes/ DESTINATION share/shadediff/scenes PATTERN tools EXCLUDE)
 if(SHADEDIFF_BUILD_PYTHON)
   add_subdirectory(python) # the module `shadediff`, beside the executable
 endif()

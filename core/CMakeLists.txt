@@ -19,5 +19,6 @@ target_include_directories(core PUBLIC include)
 target_link_libraries(core
   PUBLIC glm::glm
   PUBLIC nlohmann_json::nlohmann_json # core/json_text.h returns a json
+  PUBLIC shadediff_sanitize # SHADEDIFF_SANITIZE reaches everything built on core
   PRIVATE shadediff_warnings tinyobjloader::tinyobjloader
           OpenImageIO::OpenImageIO)

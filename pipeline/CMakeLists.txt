@@ -1,5 +1,13 @@
 # pipeline: the jobs that drive both renderers and the comparator (diff, bench sweeps).
-file(GLOB pipeline_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(pipeline STATIC ${pipeline_sources})
+add_library(pipeline STATIC
+  src/bench_report.cpp
+  src/bench_run.cpp
+  src/bench_store.cpp
+  src/bench_suite.cpp
+  src/diff.cpp
+  src/diff_report.cpp
+  src/scene_export.cpp
+  src/scene_json.cpp
+)
 target_include_directories(pipeline PUBLIC include)
 target_link_libraries(pipeline PUBLIC core raytracer raster compare PRIVATE shadediff_warnings TBB::tbb nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)

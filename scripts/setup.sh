@@ -10,13 +10,18 @@ case "$mode" in demo|test|build) ;; *) echo "usage: bash scripts/setup.sh demo|t
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
 
+# What building shadediff and running the demo need (the tests, benchmarks and Python module are
+# not built for the demo).
 packages=(
   # toolchain
-  g++ cmake ninja-build pkg-config git
-  # libraries (find_package / pkg-config)
+  g++ cmake ninja-build pkg-config
+  # libraries (find_package / pkg-config) and the GL drivers the headless demo renders with
   libembree-dev libglm-dev libopenimageio-dev libtbb-dev libglfw3-dev libepoxy-dev
   libegl-dev libegl-mesa0 libx11-dev libgl1-mesa-dri libtinyobjloader-dev libtinygltf-dev nlohmann-json3-dev libcli11-dev
-  libgtest-dev libbenchmark-dev
+)
+# The rest, for `test` and `build` (the whole suite, the hardening checks CI runs after it).
+[ "$mode" = demo ] || packages+=(
+  git libgtest-dev libbenchmark-dev
   # tests: headless GL under Xvfb, OBJ test models, metric validation, report check in a browser
   xvfb xauth assimp-testmodels python3 python3-numpy python3-skimage python3-jsonschema chromium
   # hardening (fuzzers, sanitizers) and benchmarks against other tools
@@ -45,11 +50,15 @@ fi
 
 build=${SHADEDIFF_BUILD_DIR:-build}
 jobs=$(nproc)
-cmake_args=(-S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release)
-[ "${CI:-}" = "true" ] && cmake_args+=(-DSHADEDIFF_WERROR=ON)
+# CMakePresets.json: `release` (Release, into build/), `ci` the same with warnings as errors.
+preset=release
+[ "${CI:-}" = "true" ] && preset=ci
+cmake_args=(--preset "$preset" -B "$build")
+[ "$mode" = demo ] && cmake_args+=(-DSHADEDIFF_BUILD_TESTS=OFF -DSHADEDIFF_BUILD_BENCH=OFF -DSHADEDIFF_BUILD_PYTHON=OFF)
+[ "$mode" = demo ] || cmake_args+=(-DSHADEDIFF_BUILD_TESTS=ON -DSHADEDIFF_BUILD_BENCH=ON -DSHADEDIFF_BUILD_PYTHON=ON)
 cmake "${cmake_args[@]}" >/dev/null
 cmake --build "$build" -j "$jobs"
-echo "setup: the Python module: PYTHONPATH=$(cd "$build" && pwd)/cli python3 -c 'import shadediff' (docs/python.md)" >&2
+[ "$mode" = demo ] || echo "setup: the Python module: PYTHONPATH=$(cd "$build" && pwd)/cli python3 -c 'import shadediff' (docs/python.md)" >&2
 
 case "$mode" in
   demo)
