@@ -1,6 +1,5 @@
 // `shadediff diff SCENE --out DIR`: the main job (docs/cli.md). Parsing only; the work is
 // pipeline::runDiff.
-#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -9,6 +8,7 @@
 #include "cli/commands.h"
 #include "cmp/junit.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/output_file.h"
 #include "core/scene.h"
 #include "pipeline/diff.h"
@@ -47,15 +47,9 @@ std::vector<pipeline::ExternalTest> parseExternalTests(const std::vector<std::st
 int runDiffCommand(const DiffArgs& a) {
     pipeline::DiffOptions o;
     o.out = a.out;
-    for (const char* flag : {"--width", "--height"}) {
-        const std::optional<int>& v = flag[2] == 'w' ? a.width : a.height;
-        if (v && (*v < 1 || *v > core::kMaxImageSize))
-            core::fail(std::string(flag) + " " + std::to_string(*v) + ": must be from 1 to " +
-                       std::to_string(core::kMaxImageSize));
-    }
-    int root = int(std::lround(std::sqrt(double(std::max(a.spp, 0)))));
-    if (a.spp < 1 || a.spp > 1024 || root * root != a.spp)
-        core::fail("--spp " + std::to_string(a.spp) + ": must be a perfect square from 1 to 1024 (1, 4, 9, ...)");
+    if (a.width) core::checkImageSide(*a.width, "--width");
+    if (a.height) core::checkImageSide(*a.height, "--height");
+    core::checkSpp(a.spp);
     cmp::checkHighlightThreshold(a.highlightThreshold, "--highlight-threshold");
     o.spp = a.spp;
     o.backend = gl::parseBackend(a.backend);

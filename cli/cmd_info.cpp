@@ -33,7 +33,7 @@ void printScene(const core::Scene& s) {
     std::printf("camera: eye %s, target %s, up %s, fovy %g, near %g, far %g\n", vec(c.eye).c_str(),
                 vec(c.target).c_str(), vec(c.up).c_str(), double(c.fovy), double(c.near), double(c.far));
     std::printf("shading: specular %s, two-sided %s\n",
-                s.specularModel == core::SpecularModel::Phong ? "phong" : "blinn-phong", s.twoSided ? "yes" : "no");
+                core::specularModelName(s.specularModel), s.twoSided ? "yes" : "no");
 
     std::printf("objects: %zu\n", s.objects.size());
     for (size_t i = 0; i < s.objects.size(); ++i) {
@@ -44,11 +44,11 @@ void printScene(const core::Scene& s) {
                     rt::toString(rt::referenceGeometry(o)));
     }
 
-    size_t counts[4] = {0, 0, 0, 0};
-    for (const core::Light& l : s.lights) counts[int(l.type)]++;
+    size_t counts[core::kLightTypeCount] = {};
+    for (const core::Light& l : s.lights) counts[core::lightTypeIndex(l.type)]++;
     std::printf("lights: %zu (ambient %zu, point %zu, spot %zu, distant %zu)\n", s.lights.size(),
-                counts[int(core::LightType::Ambient)], counts[int(core::LightType::Point)],
-                counts[int(core::LightType::Spot)], counts[int(core::LightType::Distant)]);
+                counts[core::lightTypeIndex(core::LightType::Ambient)], counts[core::lightTypeIndex(core::LightType::Point)],
+                counts[core::lightTypeIndex(core::LightType::Spot)], counts[core::lightTypeIndex(core::LightType::Distant)]);
     for (size_t i = 0; i < s.lights.size(); ++i) {
         const core::Light& l = s.lights[i];
         switch (l.type) {

@@ -7,6 +7,7 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/image.h"
 #include "core/image_metadata.h"
 #include "core/input_file.h"
@@ -74,17 +75,8 @@ int runRaster(const RasterArgs& a) {
     }
     options.msaa = a.msaa;
     options.verbose = a.verbose;
-    if (a.msaa < 1 || a.msaa > 64) core::fail("--msaa " + std::to_string(a.msaa) + ": must be 1 to 64");
-    if (a.aov) {
-        const auto& names = core::aovNames();
-        bool known = false;
-        std::string list;
-        for (const auto& n : names) {
-            known = known || n == *a.aov;
-            list += (list.empty() ? "" : ", ") + n;
-        }
-        if (!known) core::fail("--aov '" + *a.aov + "': unknown layer (allowed: " + list + ")");
-    }
+    core::checkMsaa(a.msaa);
+    if (a.aov) core::checkAovName(*a.aov);
     std::filesystem::path out = a.output;
     std::filesystem::path folder = out.has_parent_path() ? out.parent_path() : std::filesystem::path(".");
     if (!std::filesystem::is_directory(folder))

@@ -1,7 +1,5 @@
 // `shadediff ray SCENE -o OUT`: the Embree reference render (docs/cli.md).
-#include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -10,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/image.h"
 #include "core/image_metadata.h"
 #include "core/progress.h"
@@ -49,9 +48,7 @@ int runRay(const RayArgs& a) {
     // Everything that can be checked before the (long) render is checked first.
     rt::RenderOptions options;
     options.shading = core::parseShadingMode(a.shading);
-    int root = int(std::lround(std::sqrt(double(std::max(a.spp, 0)))));
-    if (a.spp < 1 || a.spp > 1024 || root * root != a.spp)
-        core::fail("--spp " + std::to_string(a.spp) + ": must be a perfect square from 1 to 1024 (1, 4, 9, ...)");
+    core::checkSpp(a.spp);
     options.spp = a.spp;
     if (a.threads < 0) core::fail("--threads " + std::to_string(a.threads) + ": must be >= 0");
     options.threads = a.threads;
@@ -59,20 +56,9 @@ int runRay(const RayArgs& a) {
     if (a.lod != "analytic" && a.lod != "quad") core::fail("--lod '" + a.lod + "': must be analytic or quad");
     options.lod = a.lod == "quad" ? rt::Lod::Quad : rt::Lod::Analytic;
     options.progress = core::Progress::enabled();
-    if (a.aov) {
-        const auto& names = core::aovNames();
-        if (std::find(names.begin(), names.end(), *a.aov) == names.end()) {
-            std::string list;
-            for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-            core::fail("--aov " + *a.aov + ": unknown layer (allowed: " + list + ")");
-        }
-    }
-    for (const char* flag : {"--width", "--height"}) {
-        const std::optional<int>& v = flag[2] == 'w' ? a.width : a.height;
-        if (v && (*v < 1 || *v > core::kMaxImageSize))
-            core::fail(std::string(flag) + " " + std::to_string(*v) + ": must be from 1 to " +
-                       std::to_string(core::kMaxImageSize));
-    }
+    if (a.aov) core::checkAovName(*a.aov);
+    if (a.width) core::checkImageSide(*a.width, "--width");
+    if (a.height) core::checkImageSide(*a.height, "--height");
     fs::path folder = out.parent_path().empty() ? fs::path(".") : out.parent_path();
     std::error_code ec;
     if (!fs::is_directory(folder, ec))

@@ -6,6 +6,7 @@ add_library(core STATIC
   src/image_open.cpp
   src/input_file.cpp
   src/json_text.cpp
+  src/limits.cpp
   src/mesh.cpp
   src/obj.cpp
   src/output_file.cpp

@@ -32,9 +32,7 @@ double jobCount(const pipeline::BenchSuite& suite) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     static fuzz::Scratch scratch;
-    scratch.clear();
-    std::string_view input(reinterpret_cast<const char*>(data), size);
-    auto parts = fuzz::splitInput(input);
+    auto parts = fuzz::startInput(scratch, data, size);
     fuzz::writeNamedParts(scratch, parts);
     const std::filesystem::path suiteFile = scratch.dir() / "suite.json";
     scratch.write("suite.json", parts[0].data);

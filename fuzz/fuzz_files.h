@@ -99,4 +99,10 @@ inline void writeNamedParts(Scratch& scratch, const std::vector<Part>& parts) {
     }
 }
 
+// Every target's start: the scratch folder emptied and the input split into its parts.
+inline std::vector<Part> startInput(Scratch& scratch, const uint8_t* data, size_t size) {
+    scratch.clear();
+    return splitInput(std::string_view(reinterpret_cast<const char*>(data), size));
+}
+
 } // namespace fuzz

@@ -12,9 +12,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     static fuzz::Scratch scratch;
-    scratch.clear();
-    std::string_view input(reinterpret_cast<const char*>(data), size);
-    auto parts = fuzz::splitInput(input);
+    auto parts = fuzz::startInput(scratch, data, size);
     fuzz::writeNamedParts(scratch, parts);
     if (!scratch.write("model.obj", parts[0].data)) return 0;
     core::Scene scene;

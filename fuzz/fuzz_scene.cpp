@@ -46,9 +46,7 @@ bool asksForTooMuch(const nlohmann::json& j) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     static fuzz::Scratch scratch;
-    scratch.clear();
-    std::string_view input(reinterpret_cast<const char*>(data), size);
-    auto parts = fuzz::splitInput(input);
+    auto parts = fuzz::startInput(scratch, data, size);
     nlohmann::json parsed = nlohmann::json::parse(parts[0].data, nullptr, false, true);
     if (!parsed.is_discarded() && asksForTooMuch(parsed)) return 0;
     fuzz::writeNamedParts(scratch, parts);

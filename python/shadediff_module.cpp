@@ -27,6 +27,7 @@
 #include "cmp/compare.h"
 #include "cmp/condition.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/image.h"
 #include "core/input_file.h"
 #include "core/scene.h"
@@ -114,9 +115,7 @@ PyImage imageFromArray(const py::array& array) {
     const py::ssize_t h = array.shape(0), w = array.shape(1), c = array.ndim() == 3 ? array.shape(2) : 1;
     if (c != 1 && c != 3 && c != 4)
         core::fail("image array: " + std::to_string(c) + " channels (give 1, 3 or 4)");
-    if (h < 1 || w < 1 || h > core::kMaxImageSize || w > core::kMaxImageSize)
-        core::fail("image array: " + std::to_string(w) + "x" + std::to_string(h) + " pixels (each side 1 to " +
-                   std::to_string(core::kMaxImageSize) + ")");
+    core::checkImageSize(w, h, "image array");
     auto img = std::make_shared<core::Image>();
     img->width = int(w);
     img->height = int(h);
@@ -278,7 +277,7 @@ PyImage raster(const py::object& sceneObj, const std::string& shading, std::opti
         core::fail("shading 'exact' is ray-only; raster takes phong, gouraud or flat");
     options.backend = gl::parseBackend(backend);
     options.device = device;
-    if (msaa < 1 || msaa > 64) core::fail("msaa " + std::to_string(msaa) + ": must be 1 to 64");
+    core::checkMsaa(msaa, "msaa");
     options.msaa = msaa;
     if (shader) {
         options.shaderFile = *shader;

@@ -3,13 +3,17 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/image.h"
+#include "core/limits.h"
 #include "core/scene.h"
 #include "core/shapes.h"
+#include "core/texture.h"
 
 namespace {
 
@@ -447,3 +451,66 @@ TEST(NearestKey, WorkIsBoundedAndTheAnswerStable) {
 }
 
 } // namespace
+
+// core/limits.h: the one check of each render setting, with the message every caller prints.
+namespace {
+
+std::string limitError(const std::function<void()>& check) {
+    try {
+        check();
+    } catch (const core::Error& e) {
+        EXPECT_EQ(e.exitCode(), core::kExitBadInput);
+        return e.what();
+    }
+    return "";
+}
+
+} // namespace
+
+TEST(Limits, SppIsAPerfectSquareUpTo1024) {
+    for (long long ok : {1, 4, 9, 16, 961, 1024}) EXPECT_EQ(limitError([&] { core::checkSpp(ok); }), "") << ok;
+    for (long long bad : {0LL, -4LL, 2LL, 3LL, 1023LL, 1025LL, 1089LL, 1LL << 40}) {
+        const std::string e = limitError([&] { core::checkSpp(bad); });
+        EXPECT_EQ(e, "--spp " + std::to_string(bad) + ": must be a perfect square from 1 to 1024 (1, 4, 9, ...)");
+    }
+    EXPECT_EQ(limitError([] { core::checkSpp(2, "spp"); }).rfind("spp 2:", 0), 0u); // the caller's name first
+}
+
+TEST(Limits, ImageSizeMsaaAndAovNames) {
+    EXPECT_EQ(limitError([] { core::checkImageSize(1, core::kMaxImageSize); }), "");
+    EXPECT_EQ(limitError([] { core::checkImageSize(0, 5); }), "image size 0x5: width and height must be from 1 to 16384");
+    EXPECT_NE(limitError([] { core::checkImageSize(5, core::kMaxImageSize + 1); }), "");
+    EXPECT_EQ(limitError([] { core::checkImageSide(16385, "--width"); }), "--width 16385: must be from 1 to 16384");
+    EXPECT_EQ(limitError([] { core::checkImageSide(1, "--width"); }), "");
+    // setImageSize (the CLI's --width/--height on a loaded scene) applies the same rule.
+    core::Scene s;
+    EXPECT_EQ(limitError([&] { core::setImageSize(s, -1, 4); }), "image size -1x4: width and height must be from 1 to 16384");
+    for (long long ok : {1, 4, 64}) EXPECT_EQ(limitError([&] { core::checkMsaa(ok); }), "");
+    for (long long bad : {0, -1, 65}) EXPECT_EQ(limitError([&] { core::checkMsaa(bad); }), "--msaa " + std::to_string(bad) + ": must be 1 to 64");
+    for (const std::string& n : core::aovNames()) EXPECT_EQ(limitError([&] { core::checkAovName(n); }), "") << n;
+    EXPECT_EQ(limitError([] { core::checkAovName("bogus"); }),
+              "--aov 'bogus': unknown layer (allowed: color, ambient, diffuse, specular, emission, normal, depth, object, uv)");
+}
+
+// core/enum_names.h: one table per enum; every value has one name there and the loader reads it.
+TEST(EnumNames, EveryValueHasOneNameAndTheLoaderReadsIt) {
+    for (const auto& e : core::kWrapNames) {
+        EXPECT_EQ(core::wrapName(e.value), std::string(e.name));
+        EXPECT_EQ(*core::valueOf(core::kWrapNames, e.name), e.value);
+    }
+    ASSERT_EQ(std::size(core::kFilterNames), 6u);
+    for (size_t i = 0; i < std::size(core::kFilterNames); ++i) {
+        const auto& e = core::kFilterNames[i];
+        EXPECT_EQ(core::filterName(e.value), std::string(e.name));
+        EXPECT_EQ(core::isMipmapped(e.value), i >= core::kMagnificationFilterCount) << e.name;
+    }
+    for (const auto& e : core::kSpecularModelNames) {
+        const core::Scene s = fromText(std::string(R"({ "specular_model": ")") + e.name + "\" }");
+        EXPECT_EQ(s.specularModel, e.value);
+        EXPECT_EQ(core::specularModelName(e.value), std::string(e.name));
+    }
+    for (const auto& e : core::kShadingModeNames) EXPECT_EQ(core::parseShadingMode(e.name), e.value);
+    EXPECT_EQ(core::valueOf(core::kWrapNames, "clamp"), nullptr);
+    EXPECT_NE(errorOf(R"({ "specular_model": "cook-torrance" })").find("phong, blinn-phong"), std::string::npos)
+        << errorOf(R"({ "specular_model": "cook-torrance" })");
+}

@@ -405,3 +405,87 @@ TEST(SceneExport, EmptySceneIsValidGltf) {
     for (const Json& b : j.value("buffers", Json::array())) EXPECT_GE(b.at("byteLength").get<long>(), 1);
     EXPECT_FALSE(j.contains("buffers") && j.at("buffers").empty());
 }
+
+namespace {
+
+// One light of each type for LightTypes.EveryTypeIsHandledEverywhere, as the scene format writes
+// it, and the glTF light type export gives it ("" for ambient, which goes to the scene's extras).
+// No default: a light type added to core::LightType fails to build here until it has an example.
+struct LightExample {
+    const char* json;
+    const char* gltfType;
+};
+LightExample lightExample(core::LightType t) {
+    switch (t) {
+    case core::LightType::Ambient: return {R"({ "type": "ambient", "color": [0.3, 0.3, 0.3] })", ""};
+    case core::LightType::Point:
+        return {R"({ "type": "point", "position": [1.5, 2, 2], "attenuation": [1, 0.1, 0] })", "point"};
+    case core::LightType::Spot:
+        return {R"({ "type": "spot", "position": [0, 3, 1], "direction": [0, -1, -0.3], "inner_angle": 15,
+                     "outer_angle": 30, "exponent": 2 })",
+                "spot"};
+    case core::LightType::Distant: return {R"({ "type": "distant", "direction": [-1, -1, -1] })", "directional"};
+    }
+    return {"", ""};
+}
+
+} // namespace
+
+// The check docs/architecture.md names for a new light type: every entry of core::kLightTypeNames,
+// alone on a sphere over a plane, through each place that handles light types: the scene loader
+// (name -> type), info --json (its name), the glTF export (KHR_lights_punctual, or the ambient
+// extras), the ray caster (core::lightFactor) and the rasterizer (lightTypeCode and the GLSL
+// shading): both images lit, and the same light within 2% (a type the GLSL shades as another fails).
+TEST(LightTypes, EveryTypeIsHandledEverywhere) {
+    for (const auto& entry : core::kLightTypeNames) {
+        SCOPED_TRACE(entry.name);
+        const std::string text = std::string(R"({
+  "image": { "width": 32, "height": 24, "background": [0, 0, 0] },
+  "camera": { "eye": [0, 1.5, 4], "target": [0, 0, 0], "fovy": 45 },
+  "materials": { "m": { "ambient": [0.5, 0.5, 0.5], "diffuse": [0.7, 0.7, 0.7], "specular": [0.5, 0.5, 0.5],
+                        "shininess": 8 } },
+  "lights": [ )") + lightExample(entry.value).json + R"( ],
+  "objects": [
+    { "shape": "sphere", "center": [0, 0, 0], "radius": 1, "segments": 32, "rings": 16, "material": "m" },
+    { "shape": "plane", "size": [6, 6], "subdivisions": [4, 4], "material": "m", "transform": { "translate": [0, -1, 0] } }
+  ]
+})";
+        const fs::path dir = workDir(std::string("light-") + entry.name);
+        const core::Scene scene = core::loadSceneFromText(text, "light.json", dir);
+        ASSERT_EQ(scene.lights.size(), 1u);
+        EXPECT_EQ(scene.lights[0].type, entry.value);
+
+        const Json info = Json::parse(pipeline::sceneInfoJson(scene));
+        EXPECT_EQ(info.at("lights").at(0).at("type").get<std::string>(), entry.name);
+
+        pipeline::exportScene(scene, dir / "scene.gltf");
+        tinygltf::Model m;
+        tinygltf::TinyGLTF loader;
+        std::string err, warn;
+        ASSERT_TRUE(loader.LoadASCIIFromFile(&m, &err, &warn, (dir / "scene.gltf").string())) << err;
+        const std::string gltfType = lightExample(entry.value).gltfType;
+        if (gltfType.empty()) {
+            EXPECT_TRUE(m.lights.empty());
+            ASSERT_FALSE(m.scenes.empty());
+            EXPECT_EQ(m.scenes[0].extras.Get("ambient_lights").ArrayLen(), 1u);
+        } else {
+            ASSERT_EQ(m.lights.size(), 1u);
+            EXPECT_EQ(m.lights[0].type, gltfType);
+        }
+
+        const core::Frame ray = rt::render(scene, rayPhong());
+        gl::RenderOptions g;
+        g.shading = core::ShadingMode::Phong;
+        const core::Frame raster = gl::render(scene, g);
+        ASSERT_EQ(ray.pixelCount(), raster.pixelCount());
+        double sumRay = 0, sumRaster = 0;
+        for (size_t i = 0; i < ray.pixelCount(); ++i)
+            if (ray.object[i] != 0 && raster.object[i] == ray.object[i])
+                for (int c = 0; c < 3; ++c) {
+                    sumRay += double(ray.color[i][c]);
+                    sumRaster += double(raster.color[i][c]);
+                }
+        EXPECT_GT(sumRay, 1.0) << "the ray caster leaves the scene dark";
+        EXPECT_NEAR(sumRaster / sumRay, 1.0, 0.02) << "ray " << sumRay << ", raster " << sumRaster;
+    }
+}

@@ -18,6 +18,7 @@
 
 #include "cmp/condition.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/image_metadata.h"
 
 namespace cmp {
@@ -472,11 +473,7 @@ nlohmann::ordered_json analysisJson(const LayerAnalysis& an) {
     return j;
 }
 
-std::string fmt(const char* f, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
+using core::fmt;
 
 
 nlohmann::ordered_json reportJson(const Report& report, const Judgement* judgement) {

@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "core/texture.h"
 
 namespace cmp {
 namespace {
@@ -195,7 +196,7 @@ core::Image displayImage(const RgbImage& image, bool alreadySrgb) {
             float v = image.plane(c)[i];
             if (!std::isfinite(v)) v = 0;
             v = std::clamp(v, 0.0f, 1.0f);
-            im.pixels[i * 3 + size_t(c)] = alreadySrgb ? v : linearToSrgb(v);
+            im.pixels[i * 3 + size_t(c)] = alreadySrgb ? v : core::linearToSrgb(v);
         }
     return im;
 }

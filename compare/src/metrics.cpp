@@ -13,6 +13,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include "core/error.h"
+#include "core/texture.h"
 
 namespace cmp {
 
@@ -200,13 +201,7 @@ RgbImage extractRgb(const core::Image& image, const std::string& layer, const st
     return out;
 }
 
-float srgbToLinear(float c) {
-    return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
-
-float linearToSrgb(float c) {
-    return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-}
+float srgbToLinear(float c) { return core::srgbToLinear(c); }
 
 const SrgbCodes& srgbCodes() {
     static const SrgbCodes codes = [] {

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cctype>
 #include <cmath>
+#include <iterator>
 #include <memory>
 
 #include <cerrno>
@@ -19,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "oiio_error.h"
 #include "core/scene.h"
 #include "core/texture.h"
 #include "core/input_file.h"
@@ -47,8 +49,7 @@ void Frame::resize(int w, int h, glm::vec3 background) {
 }
 
 const std::vector<std::string>& aovNames() {
-    static const std::vector<std::string> names = {"color",  "ambient", "diffuse", "specular", "emission",
-                                                   "normal", "depth",   "object",  "uv"};
+    static const std::vector<std::string> names(std::begin(kAovNames), std::end(kAovNames));
     return names;
 }
 
@@ -172,18 +173,6 @@ const FormatInfo& requireFormat(const fs::path& file) {
     return *f;
 }
 
-// OIIO keeps errors until someone reads them and otherwise prints them on stderr when the
-// ImageInput/ImageOutput dies or the program exits; reading them here keeps failures to one line.
-template <class T> std::string takeError(const T* io) {
-    std::string msg = io ? io->geterror() : std::string();
-    std::string global = OIIO::geterror();
-    if (msg.empty()) msg = global;
-    std::replace(msg.begin(), msg.end(), '\n', ' ');
-    while (!msg.empty() && msg.back() == ' ')
-        msg.pop_back();
-    return msg.empty() ? std::string("unknown error") : msg;
-}
-
 // The file descriptor of the temporary file, closed on every path out.
 struct FileHandle {
     int fd = -1;
@@ -210,7 +199,7 @@ void writeImageNow(const Image& image, const fs::path& target, const fs::path& t
     std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(tmp.string());
     if (!out)
         failEnvironment(target.string() +
-                        ": cannot create an image writer: " + takeError<OIIO::ImageOutput>(nullptr));
+                        ": cannot create an image writer: " + takeOiioError<OIIO::ImageOutput>(nullptr));
     if (!out->supports("ioproxy") || !out->set_ioproxy(&memory))
         failEnvironment(target.string() + ": the " + out->format_name() + " writer cannot encode into memory");
     const OIIO::TypeDesc type = fmt.storage == Storage::Float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
@@ -226,7 +215,7 @@ void writeImageNow(const Image& image, const fs::path& target, const fs::path& t
     // Our colour is never premultiplied by alpha: keep OIIO from dividing it on the way out.
     spec.attribute("oiio:UnassociatedAlpha", 1);
     if (!out->open(tmp.string(), spec)) {
-        std::string msg = takeError(out.get());
+        std::string msg = takeOiioError(out.get());
         failEnvironment(target.string() + ": cannot write image: " + msg);
     }
     bool ok;
@@ -243,11 +232,11 @@ void writeImageNow(const Image& image, const fs::path& target, const fs::path& t
         ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
     }
     if (!ok) {
-        std::string msg = takeError(out.get());
+        std::string msg = takeOiioError(out.get());
         out->close();
         failEnvironment(target.string() + ": cannot write image: " + msg);
     }
-    if (!out->close()) failEnvironment(target.string() + ": cannot write image: " + takeError(out.get()));
+    if (!out->close()) failEnvironment(target.string() + ": cannot write image: " + takeOiioError(out.get()));
     out.reset();
     writeAllBytes(file.fd, encoded.data(), encoded.size(), target);
     const int fd = file.fd;
@@ -394,9 +383,9 @@ Image readImage(const fs::path& file, const ChannelSelector& select, std::vector
     // Every failure from here on closes the file and takes OIIO's pending error first, so nothing
     // is left for OIIO to print later and the message is ours alone.
     auto refuse = [&](const std::string& what) {
-        takeError(in.get());
+        takeOiioError(in.get());
         in->close();
-        takeError(in.get());
+        takeOiioError(in.get());
         fail(name + ": cannot read image: " + what);
     };
     const OIIO::ImageSpec spec = in->spec();
@@ -410,8 +399,8 @@ Image readImage(const fs::path& file, const ChannelSelector& select, std::vector
                " parts (subimages); compare reads single-part images: extract one first (oiiotool FILE "
                "--subimage 0 -o part.exr)");
     }
-    takeError(in.get()); // seek_subimage(1) of a one-part file leaves an error behind
-    if (!in->seek_subimage(0, 0)) refuse(takeError(in.get()));
+    takeOiioError(in.get()); // seek_subimage(1) of a one-part file leaves an error behind
+    if (!in->seek_subimage(0, 0)) refuse(takeOiioError(in.get()));
     // Checked from the header, before pixel memory is allocated: no render is larger than this.
     if (spec.width > kMaxImageSize || spec.height > kMaxImageSize)
         refuse("it is " + std::to_string(spec.width) + " x " + std::to_string(spec.height) + ", over the limit of " +
@@ -462,9 +451,9 @@ Image readImage(const fs::path& file, const ChannelSelector& select, std::vector
                         : in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, lo, hi, OIIO::TypeDesc::FLOAT,
                                              raw.data());
         if (!ok || in->has_error()) {
-            std::string msg = takeError(in.get());
+            std::string msg = takeOiioError(in.get());
             in->close();
-            takeError(in.get());
+            takeOiioError(in.get());
             fail(name + ": cannot read image pixels (rows " + std::to_string(y0) + " .. " + std::to_string(y1 - 1) +
                  "): " + msg);
         }
@@ -494,10 +483,10 @@ Image readImage(const fs::path& file, const ChannelSelector& select, std::vector
     }
     bool closed = in->close();
     if (!closed || in->has_error()) {
-        std::string msg = takeError(in.get());
+        std::string msg = takeOiioError(in.get());
         fail(name + ": cannot read image: " + msg);
     }
-    takeError(in.get()); // nothing may stay pending for OIIO to print later
+    takeOiioError(in.get()); // nothing may stay pending for OIIO to print later
     return img;
 }
 

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/input_file.h"
 #include "core/image.h"
 #include "core/obj.h"
@@ -50,9 +51,7 @@ Bounds Scene::worldBounds() const {
 }
 
 void setImageSize(Scene& scene, int width, int height) {
-    if (width < 1 || width > kMaxImageSize || height < 1 || height > kMaxImageSize)
-        fail("image size " + std::to_string(width) + " x " + std::to_string(height) + " outside 1 .. " +
-             std::to_string(kMaxImageSize) + " pixels per side");
+    checkImageSize(width, height);
     scene.width = width;
     scene.height = height;
 }
@@ -439,21 +438,13 @@ struct TextureSpec {
 };
 
 Wrap parseWrap(const Ctx& ctx, const Json& j, const std::string& path) {
-    std::string s = ctx.choice(j, path, {"repeat", "mirrored_repeat", "clamp_to_edge", "clamp_to_border"});
-    if (s == "repeat") return Wrap::Repeat;
-    if (s == "mirrored_repeat") return Wrap::MirroredRepeat;
-    if (s == "clamp_to_edge") return Wrap::ClampToEdge;
-    return Wrap::ClampToBorder;
+    return *valueOf(kWrapNames, ctx.choice(j, path, namesOf(kWrapNames)));
 }
 
 // Minification takes the two plain filters and the four mipmapped ones; magnification the plain two.
 Filter parseFilter(const Ctx& ctx, const Json& j, const std::string& path, bool minification) {
-    static const std::vector<std::string> names = {"nearest", "linear", "nearest_mipmap_nearest", "linear_mipmap_nearest",
-                                                   "nearest_mipmap_linear", "linear_mipmap_linear"};
-    const std::string s = ctx.choice(j, path, minification ? names : std::vector<std::string>(names.begin(), names.begin() + 2));
-    const Filter filters[] = {Filter::Nearest, Filter::Linear, Filter::NearestMipmapNearest, Filter::LinearMipmapNearest,
-                              Filter::NearestMipmapLinear, Filter::LinearMipmapLinear};
-    return filters[std::find(names.begin(), names.end(), s) - names.begin()];
+    const auto names = namesOf(kFilterNames, minification ? std::size(kFilterNames) : kMagnificationFilterCount);
+    return *valueOf(kFilterNames, ctx.choice(j, path, names));
 }
 
 fs::path resolve(const Ctx& ctx, const std::string& written) {
@@ -550,7 +541,7 @@ Material parseMaterial(const Ctx& ctx, const std::string& name, const Json& j, c
 Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
     if (!j.is_object()) ctx.error(path, std::string("expected an object, got ") + typeName(j));
     if (!j.contains("type")) ctx.error(path, "missing key 'type' (ambient, point, spot or distant)");
-    std::string type = ctx.choice(j.at("type"), jsonPointerChild(path, "type"), {"ambient", "point", "spot", "distant"});
+    std::string type = ctx.choice(j.at("type"), jsonPointerChild(path, "type"), namesOf(kLightTypeNames));
     std::vector<std::string> keys = {"type", "color", "intensity"};
     if (type != "ambient") keys.insert(keys.end(), {"diffuse", "specular"});
     if (type == "point" || type == "spot") keys.insert(keys.end(), {"position", "attenuation"});
@@ -563,7 +554,7 @@ Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
     glm::vec3 color(1);
     if (o.has("color")) color = ctx.color(o["color"], o.at("color"));
     if (type == "ambient") {
-        l.type = LightType::Ambient;
+        l.type = *valueOf(kLightTypeNames, type);
         l.color = color * intensity;
         l.diffuse = l.specular = glm::vec3(0);
         finalizeLight(l);
@@ -592,10 +583,8 @@ Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
         }
     }
     if (type == "spot" || type == "distant") l.direction = ctx.direction(o.require("direction"), o.at("direction"));
-    if (type == "point") l.type = LightType::Point;
-    if (type == "distant") l.type = LightType::Distant;
+    l.type = *valueOf(kLightTypeNames, type);
     if (type == "spot") {
-        l.type = LightType::Spot;
         l.innerAngle = ctx.real(o.require("inner_angle"), o.at("inner_angle"));
         l.outerAngle = ctx.real(o.require("outer_angle"), o.at("outer_angle"));
         if (l.innerAngle < 0 || l.innerAngle > 90)
@@ -968,9 +957,8 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
     }
     if (top.has("camera")) scene.camera = parseCamera(ctx, top["camera"], top.at("camera"));
     if (top.has("specular_model"))
-        scene.specularModel = ctx.choice(top["specular_model"], top.at("specular_model"), {"phong", "blinn-phong"}) == "phong"
-                                  ? SpecularModel::Phong
-                                  : SpecularModel::BlinnPhong;
+        scene.specularModel =
+            *valueOf(kSpecularModelNames, ctx.choice(top["specular_model"], top.at("specular_model"), namesOf(kSpecularModelNames)));
     if (top.has("two_sided")) scene.twoSided = ctx.boolean(top["two_sided"], top.at("two_sided"));
 
     // Materials, with their textures validated now and read later.

@@ -7,22 +7,11 @@
 
 namespace core {
 
-const char* toString(ShadingMode mode) {
-    switch (mode) {
-    case ShadingMode::Exact: return "exact";
-    case ShadingMode::Phong: return "phong";
-    case ShadingMode::Gouraud: return "gouraud";
-    case ShadingMode::Flat: return "flat";
-    }
-    return "?";
-}
-
 ShadingMode parseShadingMode(const std::string& name) {
-    if (name == "exact") return ShadingMode::Exact;
-    if (name == "phong") return ShadingMode::Phong;
-    if (name == "gouraud") return ShadingMode::Gouraud;
-    if (name == "flat") return ShadingMode::Flat;
-    fail("unknown shading mode '" + name + "' (allowed: exact, phong, gouraud, flat)");
+    if (const ShadingMode* m = valueOf(kShadingModeNames, name)) return *m;
+    std::string list;
+    for (const std::string& n : namesOf(kShadingModeNames)) list += (list.empty() ? "" : ", ") + n;
+    fail("unknown shading mode '" + name + "' (allowed: " + list + ")");
 }
 
 void finalizeLight(Light& light) {

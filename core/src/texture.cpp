@@ -11,6 +11,7 @@
 #include "core/scene.h"
 #include "core/input_file.h"
 #include "image_open.h"
+#include "oiio_error.h"
 #include "quiet_stderr.h"
 #include "texture_file.h"
 
@@ -28,23 +29,6 @@ float linearToSrgb(float v) {
     return 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
 }
 
-namespace {
-
-// OIIO keeps errors per thread until someone reads them and complains on stderr otherwise; read
-// them here so a failure produces exactly one line, ours.
-std::string takeOiioError(const OIIO::ImageInput* in) {
-    std::string msg = in ? in->geterror() : std::string();
-    std::string global = OIIO::geterror();
-    if (msg.empty()) msg = global;
-    // OIIO messages may span lines; the user gets one.
-    std::replace(msg.begin(), msg.end(), '\n', ' ');
-    while (!msg.empty() && msg.back() == ' ')
-        msg.pop_back();
-    return msg.empty() ? std::string("unknown error") : msg;
-}
-
-} // namespace
-
 std::optional<glm::ivec2> detail::textureFileSize(const std::filesystem::path& file) {
     try {
         InputFile source(file, "texture file", kMaxImageFileBytes);
@@ -53,7 +37,7 @@ std::optional<glm::ivec2> detail::textureFileSize(const std::filesystem::path& f
         std::string openError;
         detail::OpenedImage opened = detail::openImage(source, config, openError);
         if (!opened.input) {
-            (void)takeOiioError(nullptr);
+            (void)takeOiioError<OIIO::ImageInput>(nullptr);
             return std::nullopt;
         }
         const glm::ivec2 size(opened.input->spec().width, opened.input->spec().height);
@@ -266,28 +250,6 @@ int wrapTexelIndex(int i, int size, Wrap wrap) {
 }
 
 bool isMipmapped(Filter f) { return f != Filter::Nearest && f != Filter::Linear; }
-
-const char* wrapName(Wrap w) {
-    switch (w) {
-    case Wrap::Repeat: return "repeat";
-    case Wrap::MirroredRepeat: return "mirrored_repeat";
-    case Wrap::ClampToEdge: return "clamp_to_edge";
-    case Wrap::ClampToBorder: return "clamp_to_border";
-    }
-    return "?";
-}
-
-const char* filterName(Filter f) {
-    switch (f) {
-    case Filter::Nearest: return "nearest";
-    case Filter::Linear: return "linear";
-    case Filter::NearestMipmapNearest: return "nearest_mipmap_nearest";
-    case Filter::LinearMipmapNearest: return "linear_mipmap_nearest";
-    case Filter::NearestMipmapLinear: return "nearest_mipmap_linear";
-    case Filter::LinearMipmapLinear: return "linear_mipmap_linear";
-    }
-    return "?";
-}
 
 int mipLevelCount(int width, int height) {
     SD_CHECK(width > 0 && height > 0);

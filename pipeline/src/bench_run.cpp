@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -37,7 +38,7 @@ using nlohmann::ordered_json;
 using namespace store;
 namespace fs = std::filesystem;
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 
 // One GL context at a time: the rasterizer makes a context per render, and the drivers' context
 // creation is not something to race from several threads.

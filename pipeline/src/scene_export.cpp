@@ -290,7 +290,7 @@ void exportGltf(const core::Scene& s, const fs::path& file, bool binary) {
     Value::Object sceneExtras;
     sceneExtras["ambient_lights"] = Value(std::move(ambient));
     sceneExtras["background"] = vecValue(s.background);
-    sceneExtras["specular_model"] = Value(std::string(s.specularModel == core::SpecularModel::Phong ? "phong" : "blinn-phong"));
+    sceneExtras["specular_model"] = Value(std::string(core::specularModelName(s.specularModel)));
     sceneExtras["two_sided"] = Value(s.twoSided);
     sceneExtras["image"] = Value(Value::Array{Value(s.width), Value(s.height)});
     scene.extras = Value(std::move(sceneExtras));

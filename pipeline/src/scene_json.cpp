@@ -23,19 +23,9 @@ Json matrix(const glm::mat<N, N, float>& m) {
     return a;
 }
 
-const char* lightTypeName(core::LightType t) {
-    switch (t) {
-    case core::LightType::Ambient: return "ambient";
-    case core::LightType::Point: return "point";
-    case core::LightType::Spot: return "spot";
-    case core::LightType::Distant: return "distant";
-    }
-    return "point";
-}
-
 Json lightJson(const core::Light& l) {
     Json j;
-    j["type"] = lightTypeName(l.type);
+    j["type"] = core::nameOf(core::kLightTypeNames, l.type);
     if (l.type == core::LightType::Ambient) {
         j["color"] = vec(l.color);
         return j;
@@ -118,7 +108,7 @@ std::string sceneInfoJson(const core::Scene& s) {
                    {"forward", vec(c.forward())},
                    {"view_from_world", matrix(c.viewFromWorld())},
                    {"clip_from_view", matrix(c.clipFromView(aspect))}};
-    j["shading"] = {{"specular_model", s.specularModel == core::SpecularModel::Phong ? "phong" : "blinn-phong"},
+    j["shading"] = {{"specular_model", core::specularModelName(s.specularModel)},
                     {"two_sided", s.twoSided}};
     Json lights = Json::array();
     for (const core::Light& l : s.lights) lights.push_back(lightJson(l));

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "gl/context.h"
 #include "gl/renderer.h"
 
@@ -28,11 +29,8 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
     // Bad options are exit 2 before any context is tried (exit 3 would hide them).
     if (options.shading == core::ShadingMode::Exact)
         core::fail("shading mode 'exact' is ray-only; the rasterizer takes phong, gouraud or flat");
-    if (options.msaa < 1 || options.msaa > 64)
-        core::fail("--msaa " + std::to_string(options.msaa) + ": the sample count must be 1 to 64");
-    if (scene.width < 1 || scene.height < 1)
-        core::fail("image size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
-                   ": width and height must be at least 1");
+    core::checkMsaa(options.msaa);
+    core::checkImageSize(scene.width, scene.height);
 
     auto t0 = std::chrono::steady_clock::now();
     Context context(options.backend, options.device);

@@ -155,7 +155,6 @@ core::Scene liveScene(const core::Scene& scene, const ViewState& s) {
     return live;
 }
 
-const char* specularName(core::SpecularModel m) { return m == core::SpecularModel::Phong ? "phong" : "blinn-phong"; }
 
 // The HUD's text: the state on the first line, the tessellation (triangles of each object) on the
 // second, the shininess scale and selected light on the third, the frame time on the fourth; then
@@ -163,7 +162,7 @@ const char* specularName(core::SpecularModel m) { return m == core::SpecularMode
 std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, double frameMs,
                                   const std::vector<std::string>& compare) {
     std::vector<std::string> lines;
-    lines.push_back(std::string("mode ") + core::toString(s.shading) + "  spec " + specularName(s.specularModel) +
+    lines.push_back(std::string("mode ") + core::toString(s.shading) + "  spec " + core::specularModelName(s.specularModel) +
                     "  aov " + kAovs[s.aov].name);
     std::string tris = "tris " + std::to_string(scene.triangleCount());
     if (s.tessellation != 0) // the level + and - set: segments, rings and subdivisions times this
@@ -544,7 +543,7 @@ void runViewer(const core::Scene& scene, const ViewerOptions& options) {
             titleTime = 0;
             char title[200];
             std::snprintf(title, sizeof title, "shadediff view - %s, %s specular - %s - %.1f ms",
-                          core::toString(state.shading), specularName(state.specularModel), aov.name, frameMs);
+                          core::toString(state.shading), core::specularModelName(state.specularModel), aov.name, frameMs);
             glfwSetWindowTitle(window, title);
         }
         if (lastFrame) break;

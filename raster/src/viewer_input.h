@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/scene.h"
+#include "core/image.h"
 #include "gl/renderer.h"
 
 namespace gl::detail {
@@ -15,12 +16,16 @@ struct AovView {
     Layer layer;
     int kind; // 0 colour (sRGB-encoded), 1 normal, 2 depth, 3 object, 4 uv
 };
+// One entry per core::kAovNames entry, in its order (the names come from there).
 constexpr AovView kAovs[] = {
-    {"color", Layer::Color, 0},      {"ambient", Layer::Ambient, 0},   {"diffuse", Layer::Diffuse, 0},
-    {"specular", Layer::Specular, 0}, {"emission", Layer::Emission, 0}, {"normal", Layer::NormalDepth, 1},
-    {"depth", Layer::NormalDepth, 2}, {"object", Layer::Object, 3},     {"uv", Layer::Uv, 4},
+    {core::kAovNames[0], Layer::Color, 0},       {core::kAovNames[1], Layer::Ambient, 0},
+    {core::kAovNames[2], Layer::Diffuse, 0},     {core::kAovNames[3], Layer::Specular, 0},
+    {core::kAovNames[4], Layer::Emission, 0},    {core::kAovNames[5], Layer::NormalDepth, 1},
+    {core::kAovNames[6], Layer::NormalDepth, 2}, {core::kAovNames[7], Layer::Object, 3},
+    {core::kAovNames[8], Layer::Uv, 4},
 };
 constexpr int kAovCount = int(sizeof kAovs / sizeof kAovs[0]);
+static_assert(kAovCount == int(sizeof core::kAovNames / sizeof core::kAovNames[0]), "one view per AOV layer");
 
 // What key C shows of the live reference.
 enum class Compare { Off, Split, Flicker, Difference };

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "gl_program.h"
 #include "core/shading.h"
+#include "core/texture.h"
 
 namespace gl::detail {
 namespace {
@@ -42,11 +43,6 @@ void main() {
     oColor = vec4(vColor, 1.0);
 }
 )";
-
-float encodeSrgb(float v) {
-    v = std::clamp(v, 0.0f, 1.0f);
-    return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
-}
 
 } // namespace
 
@@ -106,7 +102,7 @@ void Wireframe::setDots(const core::Scene& scene, const core::Camera& camera, co
             p.shininess = mat.shininess;
             glm::vec3 spec = core::shade(scene.lights, model, p).specular; // what Gouraud samples here
             data.push_back(p.position);
-            data.push_back({encodeSrgb(spec.r), encodeSrgb(spec.g), encodeSrgb(spec.b)});
+            data.push_back({core::linearToSrgb(spec.r), core::linearToSrgb(spec.g), core::linearToSrgb(spec.b)});
         }
     }
     dots_ = GLsizei(data.size() / 2);

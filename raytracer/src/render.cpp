@@ -19,6 +19,7 @@
 
 #include "core/camera.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/progress.h"
 #include "core/shapes.h"
 #include "core/texture.h"
@@ -576,19 +577,11 @@ void renderBlock(const Context& ctx, core::Frame& frame, int bx, int by, uint64_
     }
 }
 
-bool isPerfectSquare(int n) {
-    int r = int(std::lround(std::sqrt(double(n))));
-    return r * r == n;
-}
-
 } // namespace
 
 core::Frame render(const core::Scene& scene, const RenderOptions& options, RenderStats* stats) {
-    if (options.spp < 1 || options.spp > 1024 || !isPerfectSquare(options.spp))
-        core::fail("--spp " + std::to_string(options.spp) + ": must be a perfect square from 1 to 1024 (1, 4, 9, ...)");
-    if (scene.width < 1 || scene.height < 1 || scene.width > core::kMaxImageSize || scene.height > core::kMaxImageSize)
-        core::fail("image size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
-                   ": width and height must be from 1 to " + std::to_string(core::kMaxImageSize));
+    core::checkSpp(options.spp);
+    core::checkImageSize(scene.width, scene.height);
     if (options.threads < 0) core::fail("--threads " + std::to_string(options.threads) + ": must be >= 0");
 
     // Limits TBB (our tiles and Embree's BVH build) to the requested number of threads.

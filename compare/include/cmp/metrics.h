@@ -48,9 +48,9 @@ std::string layerProblem(const core::Image& image, const std::string& layer);
 // and object.id, or what layerProblem needs to explain their absence (core::readImage's selector).
 std::vector<int> channelsUsed(const std::vector<std::string>& names, const std::string& layer);
 
-// The exact sRGB transfer functions (IEC 61966-2-1), per value.
+// The exact sRGB decode (IEC 61966-2-1), per value: core::srgbToLinear (core/texture.h, beside its
+// inverse core::linearToSrgb, the one encode).
 float srgbToLinear(float encoded);
-float linearToSrgb(float linear);
 void srgbToLinear(RgbImage& image); // in place, every plane
 // The 256 8-bit codes as float readers store them, k / 255 by division or k * (1 / 255) by
 // multiplication (OpenImageIO's conversion: one ulp off the quotient for about a third of the codes),

@@ -32,9 +32,11 @@ struct Frame {
     size_t pixelCount() const { return size_t(width) * size_t(height); }
 };
 
-// The AOV layer names accepted by --aov: color, ambient, diffuse, specular, emission, normal,
-// depth, object, uv.
-const std::vector<std::string>& aovNames();
+// The AOV layer names accepted by --aov, in the order the EXR writer and the viewer's A key use:
+// the one table (the viewer's kAovs takes its names from here by index).
+inline constexpr const char* kAovNames[] = {"color",  "ambient", "diffuse", "specular", "emission",
+                                            "normal", "depth",   "object",  "uv"};
+const std::vector<std::string>& aovNames(); // kAovNames as strings
 
 // A generic float image: interleaved channels with names as in an EXR file ("R", "specular.G").
 struct Image {

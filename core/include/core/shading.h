@@ -1,20 +1,50 @@
 #pragma once
 // The local shading model of docs/shading-model.md, written once in C++. The GLSL twin lives in
 // raster/src/shaders; tests hold the two renderers' images against each other.
+#include <iterator>
 #include <span>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "core/enum_names.h"
+
 namespace core {
 
 enum class LightType { Ambient, Point, Spot, Distant };
+// A light type's place in kLightTypeNames. The switch has no default: a type added to the enum and
+// not here fails the build (-Werror=switch is on for every target, CMakeLists.txt), and so does
+// every other switch over LightType. docs/architecture.md lists the files a new type touches; the
+// table-driven test LightTypes.EveryTypeIsHandledEverywhere (tests/pipe_scene_export_test.cpp)
+// runs each entry of the table through them.
+constexpr int lightTypeIndex(LightType t) {
+    switch (t) {
+    case LightType::Ambient: return 0;
+    case LightType::Point: return 1;
+    case LightType::Spot: return 2;
+    case LightType::Distant: return 3;
+    }
+    return -1;
+}
+inline constexpr EnumName<LightType> kLightTypeNames[] = {
+    {LightType::Ambient, "ambient"}, {LightType::Point, "point"}, {LightType::Spot, "spot"}, {LightType::Distant, "distant"}};
+inline constexpr int kLightTypeCount = int(std::size(kLightTypeNames));
+static_assert([] {
+    for (int i = 0; i < kLightTypeCount; ++i)
+        if (lightTypeIndex(kLightTypeNames[i].value) != i) return false;
+    return true;
+}(), "kLightTypeNames must list every LightType once, in lightTypeIndex order");
 enum class SpecularModel { Phong, BlinnPhong };
+inline constexpr EnumName<SpecularModel> kSpecularModelNames[] = {{SpecularModel::Phong, "phong"},
+                                                                  {SpecularModel::BlinnPhong, "blinn-phong"}};
+inline const char* specularModelName(SpecularModel m) { return nameOf(kSpecularModelNames, m); }
 
 // Where the model is evaluated (docs/shading-model.md, "Shading modes"). Exact is ray-only.
 enum class ShadingMode { Exact, Phong, Gouraud, Flat };
-const char* toString(ShadingMode mode);          // "exact", "phong", "gouraud", "flat"
+inline constexpr EnumName<ShadingMode> kShadingModeNames[] = {
+    {ShadingMode::Exact, "exact"}, {ShadingMode::Phong, "phong"}, {ShadingMode::Gouraud, "gouraud"}, {ShadingMode::Flat, "flat"}};
+inline const char* toString(ShadingMode mode) { return nameOf(kShadingModeNames, mode); }
 ShadingMode parseShadingMode(const std::string& name); // throws core::Error (exit 2) on other names
 
 struct Light {

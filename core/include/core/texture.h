@@ -9,6 +9,8 @@
 
 #include <glm/glm.hpp>
 
+#include "core/enum_names.h"
+
 namespace core {
 
 enum class Wrap { Repeat, MirroredRepeat, ClampToEdge, ClampToBorder };
@@ -16,6 +18,18 @@ enum class Wrap { Repeat, MirroredRepeat, ClampToEdge, ClampToBorder };
 // (GL's NEAREST_MIPMAP_NEAREST ... LINEAR_MIPMAP_LINEAR: within-level filter, then between-level
 // choice) are minification filters only.
 enum class Filter { Nearest, Linear, NearestMipmapNearest, LinearMipmapNearest, NearestMipmapLinear, LinearMipmapLinear };
+// The scene format's names (docs/scene-format.md). The two magnification filters come first.
+inline constexpr EnumName<Wrap> kWrapNames[] = {{Wrap::Repeat, "repeat"},
+                                                {Wrap::MirroredRepeat, "mirrored_repeat"},
+                                                {Wrap::ClampToEdge, "clamp_to_edge"},
+                                                {Wrap::ClampToBorder, "clamp_to_border"}};
+inline constexpr EnumName<Filter> kFilterNames[] = {{Filter::Nearest, "nearest"},
+                                                    {Filter::Linear, "linear"},
+                                                    {Filter::NearestMipmapNearest, "nearest_mipmap_nearest"},
+                                                    {Filter::LinearMipmapNearest, "linear_mipmap_nearest"},
+                                                    {Filter::NearestMipmapLinear, "nearest_mipmap_linear"},
+                                                    {Filter::LinearMipmapLinear, "linear_mipmap_linear"}};
+inline constexpr std::size_t kMagnificationFilterCount = 2; // the first two of kFilterNames
 enum class ColorSpace { Srgb, Linear };
 
 // One level of a mip chain below level 0: GL row order like Texture::texels.
@@ -44,7 +58,10 @@ struct Texture {
 
 // Exact sRGB electro-optical transfer (IEC 61966-2-1), value in [0,1] -> linear.
 float srgbToLinear(float v);
-// Inverse of srgbToLinear, for 8-bit output; input clamped to [0,1].
+// Inverse of srgbToLinear, for 8-bit output; input clamped to [0,1]. The one sRGB encode: the
+// transfer function is defined on [0,1], every caller writes display codes that must lie there, and
+// clamping here means no caller can forget it (compare had an unclamped copy whose one caller
+// clamped first; a value outside [0,1] would encode to a code outside 0 .. 255).
 float linearToSrgb(float v);
 
 // Reads an image file with OpenImageIO into a Texture (rows flipped to GL order, decoded to linear
@@ -59,9 +76,9 @@ Texture makeChecker(glm::ivec2 squares, glm::vec3 a, glm::vec3 b, glm::ivec2 res
 
 // True for the four *_MIPMAP_* filters.
 bool isMipmapped(Filter f);
-// The scene format's name of a filter ("nearest", ..., "linear_mipmap_linear").
-const char* wrapName(Wrap w); // as the scene format spells it: "repeat", "mirrored_repeat", ...
-const char* filterName(Filter f);
+// The scene format's names, from kWrapNames and kFilterNames.
+inline const char* wrapName(Wrap w) { return nameOf(kWrapNames, w); }
+inline const char* filterName(Filter f) { return nameOf(kFilterNames, f); }
 
 // The number of levels of a full chain: 1 + floor(log2(max(width, height))) (GL 4.5 eq. 8.6).
 int mipLevelCount(int width, int height);
