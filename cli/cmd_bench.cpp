@@ -63,7 +63,7 @@ Command addBenchCommand(CLI::App& root) {
         options.shard = pipeline::parseShard(args->shard);
         options.forceRayTwins = args->rayTwins;
         std::vector<std::filesystem::path> files(args->files.begin(), args->files.end());
-        if (files.empty()) files.push_back(pipeline::defaultSuiteFile(args->quick));
+        if (files.empty()) files.push_back(pipeline::defaultSuiteFile());
         pipeline::BenchSuite suite = pipeline::loadBenchSuites(files, args->quick);
         pipeline::BenchSummary s = pipeline::runBench(suite, options);
         std::printf("bench %s: %zu jobs in shard %s: %zu run now, %zu already stored; raster: %s\n",

@@ -419,8 +419,7 @@ BenchSuite loadBenchSuites(const std::vector<fs::path>& files, bool quick) {
     return all;
 }
 
-fs::path defaultSuiteFile(bool quick) {
-    (void)quick; // --quick reduces the same suite through each parameter's "quick" values
+fs::path defaultSuiteFile() {
     const char* leaf = "accuracy.json";
     std::vector<fs::path> tried;
     if (const char* dir = std::getenv("SHADEDIFF_BENCH_DIR")) tried.push_back(fs::path(dir) / leaf);

@@ -161,8 +161,9 @@ struct Context::Impl {
         bool configless = hasExtension(ext, "EGL_KHR_no_config_context") ||
                           hasExtension(ext, "EGL_MESA_configless_context");
         bool surfaceless = hasExtension(ext, "EGL_KHR_surfaceless_context");
-        // Mesa needs neither a config nor a surface: we render into our own FBO. Drivers without
-        // those extensions get an ordinary config and a 1x1 pbuffer to be current on.
+        // We render into our own FBO, so Mesa needs neither a config nor a surface. A driver without
+        // either extension gets an ordinary pbuffer-capable config; one without surfaceless contexts
+        // also a 1x1 pbuffer to be current on.
         EGLConfig config = EGL_NO_CONFIG_KHR;
         if (!configless || !surfaceless) {
             const EGLint want[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,

@@ -73,9 +73,10 @@ struct BenchJob {
 BenchSuite loadBenchSuite(const std::filesystem::path& file, bool quick);
 // Several files (suites or scenes) as one suite; sweep names must stay unique.
 BenchSuite loadBenchSuites(const std::vector<std::filesystem::path>& files, bool quick);
-// The default suite, bench/accuracy.json (--quick reduces it), looked up in
-// $SHADEDIFF_BENCH_DIR, ./bench, and beside the executable's source tree. Exit 2 when not found.
-std::filesystem::path defaultSuiteFile(bool quick);
+// The default suite, bench/accuracy.json (loadBenchSuites' `quick` reduces it), looked up in
+// $SHADEDIFF_BENCH_DIR, ./bench, beside the build tree's source and in an install tree's
+// share/shadediff/bench. Exit 2 when not found.
+std::filesystem::path defaultSuiteFile();
 
 // The cartesian product of every sweep, in suite order; every job's scene is checked by the
 // strict scene loader (exit 2 naming the sweep and the values on the first one it refuses).
