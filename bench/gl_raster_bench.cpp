@@ -32,7 +32,7 @@ const core::Scene& benchScene() {
         m.shininess = 64;
         s.materials = {m};
         core::Object o;
-        o.shape = "sphere";
+        o.shape = core::Shape::Sphere;
         o.mesh = core::makeSphere({0, 0, 0}, 1.0f, 1000, 501);
         o.mesh.materials.assign(o.mesh.triangleCount(), 0);
         o.material = 0;

@@ -64,11 +64,9 @@ struct BareEmbree {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     int64_t bvhBytes = 0;
-    std::vector<std::vector<glm::vec3>> padded;
 
     BareEmbree() {
         const core::Scene& s = benchScene();
-        padded.reserve(s.objects.size());
         device = rtcNewDevice(nullptr);
         rtcSetDeviceMemoryMonitorFunction(device, monitorBytes, nullptr);
         int64_t before = gEmbreeBytes.load();
@@ -77,14 +75,7 @@ struct BareEmbree {
         for (const core::Object& obj : s.objects) {
             const core::Mesh& m = obj.mesh;
             if (m.triangleCount() == 0) continue;
-            // The renderer's padding rule: Embree reads the last vertex with a 16-byte load, so a
-            // vector without spare capacity is copied into one with an extra vertex.
-            const void* vertices = m.positions.data();
-            if (m.positions.capacity() <= m.positions.size()) {
-                padded.emplace_back(m.positions);
-                padded.back().emplace_back(0.0f);
-                vertices = padded.back().data();
-            }
+            const void* vertices = m.positions.data(); // padded by core::Positions, as the renderer shares it
             RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
             rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices, 0,
                                        sizeof(glm::vec3), m.positions.size());

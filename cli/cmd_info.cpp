@@ -38,7 +38,7 @@ void printScene(const core::Scene& s) {
     std::printf("objects: %zu\n", s.objects.size());
     for (size_t i = 0; i < s.objects.size(); ++i) {
         const core::Object& o = s.objects[i];
-        std::string shape = o.shape + (o.source.empty() ? "" : " (" + o.source + ")");
+        std::string shape = core::toString(o.shape) + (o.source.empty() ? "" : " (" + o.source + ")");
         std::printf("  %zu %s: %zu triangles, %zu vertices, material %s, exact: %s\n", i + 1, shape.c_str(),
                     o.mesh.triangleCount(), o.mesh.vertexCount(), materialName(s, o.material).c_str(),
                     rt::toString(rt::referenceGeometry(o)));

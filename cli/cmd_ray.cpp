@@ -120,8 +120,6 @@ int runRay(const RayArgs& a) {
         std::printf("rays       %llu (%llu shadow)\n", static_cast<unsigned long long>(stats.rays),
                     static_cast<unsigned long long>(stats.shadowRays));
         std::printf("Mrays/s    %.2f\n", stats.renderSeconds > 0 ? double(stats.rays) / stats.renderSeconds * 1e-6 : 0.0);
-        if (stats.copiedVertexBuffers)
-            std::printf("note       %zu vertex arrays copied for Embree's 16-byte padding\n", stats.copiedVertexBuffers);
     }
     return core::kExitOk;
 }

@@ -21,7 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     core::ObjLoadOptions options;
     options.normals = core::NormalMode(size % 3);
     try {
-        core::Mesh mesh = core::loadObj(scratch.dir() / "model.obj", scene, options);
+        core::Mesh mesh = core::mergeObj(scene, core::loadObj(scratch.dir() / "model.obj", options), std::nullopt);
         SD_CHECK(!mesh.triangles.empty());
         SD_CHECK(mesh.normals.size() == mesh.positions.size() && mesh.uvs.size() == mesh.positions.size());
         SD_CHECK(mesh.materials.size() == mesh.triangles.size());

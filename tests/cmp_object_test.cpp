@@ -86,10 +86,10 @@ TEST(CmpObjectNames, FromTheSceneUniqueByIdWhenShared) {
     EXPECT_EQ(core::objectNames(scene), (std::vector<std::string>{"sphere", "plane"}));
     core::Scene three;
     three.objects.resize(4);
-    three.objects[0].shape = "sphere";
-    three.objects[1].shape = "plane";
-    three.objects[2].shape = "sphere";
-    three.objects[3].shape = "mesh";
+    three.objects[0].shape = core::Shape::Sphere;
+    three.objects[1].shape = core::Shape::Plane;
+    three.objects[2].shape = core::Shape::Sphere;
+    three.objects[3].shape = core::Shape::Mesh;
     three.objects[3].source = "models/bunny.obj";
     EXPECT_EQ(core::objectNames(three), (std::vector<std::string>{"sphere#1", "plane", "sphere#3", "bunny"}));
 }

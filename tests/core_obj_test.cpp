@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 const fs::path kData = fs::path(SHADEDIFF_TEST_DATA) / "obj";
 
 core::Mesh load(const std::string& name, core::Scene& scene, core::ObjLoadOptions opt = {}) {
-    return core::loadObj(kData / name, scene, opt);
+    return core::mergeObj(scene, core::loadObj(kData / name, opt), opt.useMtl ? std::nullopt : std::optional<int>(0));
 }
 
 double area(const core::Mesh& m) {
@@ -164,7 +164,7 @@ TEST(Obj, UsemtlPerFaceWithMtlValuesAndMapKd) {
     core::Scene s2;
     s2.materials.push_back(core::Material{});
     core::ObjLoadOptions opt;
-    opt.materialOverride = 0;
+    opt.useMtl = false;
     core::Mesh o = load("usemtl.obj", s2, opt);
     EXPECT_EQ(o.materials, std::vector<uint32_t>(2, 0));
     EXPECT_EQ(s2.materials.size(), 1u);
@@ -189,7 +189,7 @@ TEST(Obj, ErrorsNameTheFileTheLineAndTheProblem) {
     core::Scene scene;
     scene.materials.push_back(core::Material{});
     core::ObjLoadOptions opt;
-    opt.materialOverride = 0;
+    opt.useMtl = false;
     EXPECT_EQ(load("missing_mtl.obj", scene, opt).triangleCount(), 1u);
     // The triangle budget is checked from the pre-scan.
     core::ObjLoadOptions tight;
@@ -209,13 +209,13 @@ TEST(Obj, LinesAreCountedAcrossEveryLineEndingAndAMissingLastOne) {
     }
     core::Scene scene;
     try {
-        core::loadObj(dir / "bad.obj", scene, {});
+        core::loadObj(dir / "bad.obj", {});
         ADD_FAILURE() << "bad.obj loaded";
     } catch (const core::Error& e) {
         std::string msg = e.what();
         EXPECT_NE(msg.find("bad.obj:6: f: vertex index 9 out of range (3 defined so far)"), std::string::npos) << msg;
     }
-    EXPECT_EQ(core::loadObj(dir / "good.obj", scene, {}).triangleCount(), 1u);
+    EXPECT_EQ(core::loadObj(dir / "good.obj", {}).mesh.triangleCount(), 1u);
     fs::remove_all(dir);
 }
 
@@ -227,7 +227,7 @@ TEST(Obj, AssimpTestModelsLoadOrAreRefusedNeverCrash) {
         if (e.path().extension() != ".obj") continue;
         core::Scene scene;
         try {
-            core::Mesh m = core::loadObj(e.path(), scene, {});
+            core::Mesh m = core::mergeObj(scene, core::loadObj(e.path(), {}), std::nullopt);
             EXPECT_GT(m.triangleCount(), 0u) << e.path();
             for (const auto& t : m.triangles)
                 for (int k = 0; k < 3; ++k) ASSERT_LT(t[k], m.vertexCount()) << e.path();
@@ -258,7 +258,7 @@ TEST(Obj, AssimpInvalidModelsAreRefused) {
         if (e.path().extension() != ".obj") continue;
         ++n;
         core::Scene scene;
-        EXPECT_THROW(core::loadObj(e.path(), scene, {}), core::Error) << e.path();
+        EXPECT_THROW(core::loadObj(e.path(), {}), core::Error) << e.path();
     }
     EXPECT_EQ(n, 3u); // empty.obj, malformed.obj, malformed2.obj
 }

@@ -46,7 +46,7 @@ TEST(SceneDefaults, ImageCameraMaterialsAndObjects) {
     EXPECT_TRUE(s.twoSided);
     ASSERT_EQ(s.objects.size(), 1u);
     const core::Object& o = s.objects[0];
-    EXPECT_EQ(o.shape, "sphere");
+    EXPECT_EQ(o.shape, core::Shape::Sphere);
     EXPECT_EQ(o.mesh.triangleCount(), core::sphereTriangles(64, 32)); // default tessellation
     ASSERT_TRUE(o.sphere.has_value());
     EXPECT_EQ(o.sphere->radius, 1.0f);

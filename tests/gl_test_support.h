@@ -108,12 +108,12 @@ inline core::Scene allLightsInCode(int width = kWidth, int height = kHeight) {
     grey.shininess = 16;
     s.materials = {red, grey};
     core::Object sphere;
-    sphere.shape = "sphere";
+    sphere.shape = core::Shape::Sphere;
     sphere.mesh = core::makeSphere({0, 0.5f, 0}, 1.0f, 48, 24);
     sphere.material = 0;
     sphere.mesh.materials.assign(sphere.mesh.triangleCount(), 0);
     core::Object plane;
-    plane.shape = "plane";
+    plane.shape = core::Shape::Plane;
     plane.mesh = core::makePlane({8, 8}, {8, 8});
     core::transformMesh(plane.mesh, glm::mat4(1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -0.5f, 0, 1));
     plane.material = 1;
@@ -164,7 +164,7 @@ inline core::Scene shininessInCode(int width = kWidth, int height = kHeight) {
         m.shininess = shininess[k];
         s.materials.push_back(m);
         core::Object o;
-        o.shape = "sphere";
+        o.shape = core::Shape::Sphere;
         o.mesh = core::makeSphere({-4.4f + 2.2f * float(k), 0, 0}, 1.0f, 40, 20);
         o.material = k;
         o.mesh.materials.assign(o.mesh.triangleCount(), uint32_t(k));

@@ -56,7 +56,7 @@ core::Scene texturedQuad(core::Wrap wrap, core::Filter filter) {
     const glm::vec3 corners[4] = {{-2, 0, -6}, {2, 0, -6}, {-2, 0, 2}, {2, 0, 2}}; // tl, tr, bl, br from above
     const glm::vec2 uvs[4] = {{-1.5f, 2.5f}, {2.5f, 2.5f}, {-1.5f, -1.5f}, {2.5f, -1.5f}};
     core::Object quad;
-    quad.shape = "quad";
+    quad.shape = core::Shape::Quad;
     quad.mesh = core::makeQuad(corners, uvs);
     quad.mesh.materials.assign(quad.mesh.triangleCount(), 0);
     quad.material = 0;

@@ -184,10 +184,10 @@ TEST(Watertight, AssimpObjCorpus) {
         core::Scene probe;
         probe.materials.emplace_back();
         core::ObjLoadOptions opt;
-        opt.materialOverride = 0; // as the scene's "material" key: the MTL files are not needed
+        opt.useMtl = false; // as the scene's "material" key: the MTL files are not needed
         core::Mesh mesh;
         try {
-            mesh = core::loadObj(file, probe, opt);
+            mesh = core::mergeObj(probe, core::loadObj(file, opt), 0);
         } catch (const core::Error&) {
             continue; // refused (tests/core_obj_test.cpp checks how)
         }

@@ -25,9 +25,6 @@ const pipeline::DiffEntry* find(const pipeline::DiffResult& r, const std::string
 
 pipeline::DiffOptions options() {
     pipeline::DiffOptions o;
-    o.width = kW;
-    o.height = kH;
-    o.writeFiles = false;
     o.progress = false;
     return o;
 }
@@ -44,7 +41,7 @@ TEST(DiffExternal, AnExrOfOurOwnFrameGivesTheSameMetricsAsTheFrame) {
     core::Scene scene = core::loadScene(fs::path(SHADEDIFF_SCENES) / "spot-on-plane.json");
     core::setImageSize(scene, kW, kH);
     const fs::path dir = work();
-    const pipeline::DiffResult own = pipeline::runDiff(scene, "spot-on-plane.json", options());
+    const pipeline::DiffResult own = pipeline::computeDiff(scene, "spot-on-plane.json", options());
     ASSERT_TRUE(own.rasterAvailable) << own.fallbackReason;
     for (const auto& r : own.renders)
         if (r.name == "raster-gouraud") core::writeFrame(r.frame, dir / "gouraud.exr");
@@ -52,7 +49,7 @@ TEST(DiffExternal, AnExrOfOurOwnFrameGivesTheSameMetricsAsTheFrame) {
     pipeline::DiffOptions o = options();
     o.tests = {{"mine", dir / "gouraud.exr"}};
     o.ownTests = false;
-    const pipeline::DiffResult r = pipeline::runDiff(scene, "spot-on-plane.json", o);
+    const pipeline::DiffResult r = pipeline::computeDiff(scene, "spot-on-plane.json", o);
     ASSERT_EQ(r.renders.size(), 3u); // reference, ray-phong, mine: no raster images of ours
     EXPECT_EQ(r.renders.back().renderer, "external");
     for (const char* against : {"reference", "ray-phong"}) {
@@ -70,6 +67,7 @@ TEST(DiffExternal, AnExrOfOurOwnFrameGivesTheSameMetricsAsTheFrame) {
 
 TEST(DiffExternal, BadTestsAreRefusedBeforeRendering) {
     core::Scene scene = core::loadScene(fs::path(SHADEDIFF_SCENES) / "default.json");
+    core::setImageSize(scene, kW, kH);
     const fs::path dir = work();
     core::Scene small = scene;
     core::setImageSize(small, 8, 6);
@@ -79,7 +77,7 @@ TEST(DiffExternal, BadTestsAreRefusedBeforeRendering) {
     auto run = [&](std::vector<pipeline::ExternalTest> tests) {
         pipeline::DiffOptions o = options();
         o.tests = std::move(tests);
-        pipeline::runDiff(scene, "default.json", o);
+        pipeline::computeDiff(scene, "default.json", o);
     };
     EXPECT_THROW(run({{"reference", dir / "small.exr"}}), core::Error); // one of our names
     EXPECT_THROW(run({{"a b", dir / "small.exr"}}), core::Error);       // not a file-name word

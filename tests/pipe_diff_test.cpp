@@ -12,7 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/input_file.h"
 #include "core/scene.h"
+#include "pipeline/bench.h"
 #include "pipeline/diff.h"
 
 namespace fs = std::filesystem;
@@ -29,12 +31,10 @@ const pipeline::DiffEntry& entry(const pipeline::DiffResult& r, const std::strin
 
 pipeline::DiffResult diffScene(const std::string& name, int w, int h) {
     core::Scene scene = core::loadScene(fs::path(SHADEDIFF_SCENES) / name);
+    core::setImageSize(scene, w, h);
     pipeline::DiffOptions o;
-    o.width = w;
-    o.height = h;
-    o.writeFiles = false;
     o.progress = false;
-    pipeline::DiffResult r = pipeline::runDiff(scene, name, o);
+    pipeline::DiffResult r = pipeline::computeDiff(scene, name, o);
     EXPECT_TRUE(r.rasterAvailable) << "no OpenGL 3.3 context (Mesa llvmpipe via EGL is enough): " << r.fallbackReason;
     return r;
 }
@@ -94,8 +94,7 @@ TEST(PipeDiff, WritesTheReportFiles) {
     std::string dirName = "pipe_diff_";
     dirName += std::to_string(::getpid());
     o.out = fs::temp_directory_path() / dirName;
-    o.width = 64;
-    o.height = 48;
+    core::setImageSize(scene, 64, 48);
     o.progress = false;
     fs::remove_all(o.out);
     pipeline::DiffResult r = pipeline::runDiff(scene, "spot-on-plane.json", o);
@@ -116,8 +115,7 @@ TEST(PipeDiff, UnwritableOutputIsAnEnvironmentError) {
     core::Scene scene = core::loadScene(fs::path(SHADEDIFF_SCENES) / "spot-on-plane.json");
     pipeline::DiffOptions o;
     o.out = "/proc/shadediff-cannot-write-here";
-    o.width = 16;
-    o.height = 16;
+    core::setImageSize(scene, 16, 16);
     try {
         pipeline::runDiff(scene, "spot-on-plane.json", o);
         FAIL() << "no error";
@@ -132,13 +130,11 @@ TEST(PipeDiff, FallsBackToTheRayTwinsWithoutGl) {
     std::string saved = display ? display : "";
     ::unsetenv("DISPLAY");
     core::Scene scene = core::loadScene(fs::path(SHADEDIFF_SCENES) / "spot-on-plane.json");
+    core::setImageSize(scene, 48, 36);
     pipeline::DiffOptions o;
-    o.width = 48;
-    o.height = 36;
-    o.writeFiles = false;
     o.progress = false;
     o.backend = gl::Backend::Glfw;
-    pipeline::DiffResult r = pipeline::runDiff(scene, "spot-on-plane.json", o);
+    pipeline::DiffResult r = pipeline::computeDiff(scene, "spot-on-plane.json", o);
     if (display) ::setenv("DISPLAY", saved.c_str(), 1);
     EXPECT_FALSE(r.rasterAvailable);
     EXPECT_FALSE(r.fallbackReason.empty());
@@ -146,4 +142,58 @@ TEST(PipeDiff, FallsBackToTheRayTwinsWithoutGl) {
     ASSERT_TRUE(g.report.specular);
     EXPECT_GT(g.report.specular->loss, 0.9); // the ray caster's Gouraud twin loses the spot too
     EXPECT_NE(pipeline::diffSummary(r).find("no GL context"), std::string::npos);
+}
+
+TEST(PipeDiff, ADiffAndAOneJobBenchMeasureTheSame) {
+    // One render-and-compare core (pipeline/render_modes.h): the bench job's rows carry the very
+    // numbers diff reports for the same scene, size and renderer, mode by mode, against the exact
+    // reference and against the ray caster's phong. Run with GL and with the ray caster's twins.
+    const fs::path file = fs::path(SHADEDIFF_SCENES) / "spot-on-plane.json";
+    pipeline::BenchJob job;
+    job.id = "same-0";
+    job.sweep = "same";
+    job.sceneText = core::readInputFile(file, "scene file");
+    job.sceneFile = file;
+    job.width = 48;
+    job.height = 36;
+    for (bool raster : {true, false}) {
+        SCOPED_TRACE(raster ? "raster" : "ray twins");
+        core::Scene scene = core::loadScene(file);
+        core::setImageSize(scene, job.width, job.height);
+        pipeline::DiffOptions o;
+        o.progress = false;
+        if (!raster) o.backend = gl::Backend::Glfw;
+        const char* display = std::getenv("DISPLAY");
+        const std::string saved = display ? display : "";
+        if (!raster) ::unsetenv("DISPLAY"); // GLFW without a display: no context, the twins
+        const pipeline::DiffResult d = pipeline::computeDiff(scene, file.string(), o);
+        if (display) ::setenv("DISPLAY", saved.c_str(), 1);
+        ASSERT_EQ(d.rasterAvailable, raster) << d.fallbackReason;
+        const std::vector<pipeline::BenchRow> rows = pipeline::runBenchJob(job, raster, 2);
+        ASSERT_EQ(rows.size(), 3u);
+        for (const pipeline::BenchRow& row : rows) {
+            const std::string test = std::string(raster ? "raster-" : "ray-") + row.text("mode");
+            SCOPED_TRACE(test);
+            EXPECT_EQ(row.text("raster"), raster ? "gl" : "ray-twin");
+            const auto& exact = entry(d, test, "reference").report;
+            ASSERT_TRUE(exact.metrics.rmse && exact.metrics.flip && exact.metrics.ssim);
+            EXPECT_EQ(*row.number("rmse"), *exact.metrics.rmse);
+            EXPECT_EQ(*row.number("flip"), *exact.metrics.flip);
+            EXPECT_EQ(*row.number("ssim"), *exact.metrics.ssim);
+            EXPECT_EQ(*row.number("coverage_mismatch"), double(exact.coverageMismatch));
+            ASSERT_TRUE(exact.specular);
+            EXPECT_EQ(*row.number("specular_loss"), exact.specular->loss);
+            if (test == "ray-phong") {
+                // The twin phong is the mesh reference: compared with itself.
+                EXPECT_EQ(*row.number("mesh_rmse"), 0.0);
+                continue;
+            }
+            const auto& mesh = entry(d, test, "ray-phong").report;
+            EXPECT_EQ(*row.number("mesh_rmse"), *mesh.metrics.rmse);
+            EXPECT_EQ(*row.number("mesh_flip"), *mesh.metrics.flip);
+            EXPECT_EQ(*row.number("mesh_ssim"), *mesh.metrics.ssim);
+        }
+        // Not trivially equal: the modes differ from each other.
+        EXPECT_GT(*rows[1].number("rmse"), 2 * *rows[2].number("rmse")); // gouraud loses the spot, phong keeps it
+    }
 }

@@ -98,7 +98,7 @@ glm::mat4 cylinderTransform() {
 
 core::Object torusObject(const glm::mat4& m, int segments, int rings, float R = 1.0f, float r = 0.4f) {
     core::Object obj;
-    obj.shape = "torus";
+    obj.shape = core::Shape::Torus;
     obj.torus = core::AnalyticTorus{R, r, m};
     obj.mesh = core::makeTorus(R, r, segments, rings);
     core::transformMesh(obj.mesh, m);
@@ -110,7 +110,7 @@ core::Object torusObject(const glm::mat4& m, int segments, int rings, float R = 
 core::Object cylinderObject(const glm::mat4& m, int segments, int rings, bool caps, float radius = 0.8f,
                             float height = 1.6f) {
     core::Object obj;
-    obj.shape = "cylinder";
+    obj.shape = core::Shape::Cylinder;
     obj.cylinder = core::AnalyticCylinder{radius, height, caps, m};
     obj.mesh = core::makeCylinder(radius, height, segments, rings, caps);
     core::transformMesh(obj.mesh, m);

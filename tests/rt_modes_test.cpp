@@ -63,7 +63,7 @@ TEST(RayModes, PhongConvergesToExactWithTessellation) {
 // One triangle with three different vertex normals, big in the view.
 core::Object triangleObject() {
     core::Object obj;
-    obj.shape = "mesh";
+    obj.shape = core::Shape::Mesh;
     core::Mesh& m = obj.mesh;
     m.positions = {{-1.5f, -1.2f, 0.0f}, {1.5f, -1.0f, 0.3f}, {0.0f, 1.4f, -0.2f}};
     m.normals = {glm::normalize(glm::vec3(0.3f, 0.1f, 1)), glm::normalize(glm::vec3(-0.2f, 0.3f, 1)),

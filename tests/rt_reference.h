@@ -149,7 +149,7 @@ inline core::Scene baseScene(int w, int h) {
 // An analytic sphere object (with its tessellation, world space) using material 0.
 inline core::Object sphereObject(const glm::mat4& worldFromObject, int segments = 64, int rings = 32) {
     core::Object obj;
-    obj.shape = "sphere";
+    obj.shape = core::Shape::Sphere;
     obj.sphere = core::AnalyticSphere{glm::vec3(0), 1.0f, worldFromObject};
     obj.mesh = core::makeSphere(glm::vec3(0), 1.0f, segments, rings);
     core::transformMesh(obj.mesh, worldFromObject);

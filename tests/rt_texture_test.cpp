@@ -30,7 +30,7 @@ core::Scene quadScene(int n, core::Texture tex, float uvScale = 1, float uvOffse
     glm::vec2 uvs[4] = {{0, 1}, {1, 1}, {0, 0}, {1, 0}};
     for (auto& uv : uvs) uv = uv * uvScale + uvOffset;
     core::Object obj;
-    obj.shape = "quad";
+    obj.shape = core::Shape::Quad;
     obj.mesh = core::makeQuad(corners, uvs);
     obj.material = 0;
     s.objects.push_back(obj);

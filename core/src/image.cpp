@@ -364,7 +364,7 @@ std::string printableName(const std::string& name) {
 std::vector<std::string> objectNames(const Scene& scene) {
     std::vector<std::string> names;
     for (const Object& o : scene.objects)
-        names.push_back(o.shape == "mesh" && !o.source.empty() ? fs::path(o.source).stem().string() : o.shape);
+        names.push_back(o.shape == Shape::Mesh && !o.source.empty() ? fs::path(o.source).stem().string() : toString(o.shape));
     for (size_t i = 0; i < names.size(); ++i) {
         if (std::count(names.begin(), names.end(), names[i]) < 2) continue;
         const std::string shared = names[i];

@@ -21,6 +21,7 @@
 
 #include "core/error.h"
 #include "core/input_file.h"
+#include "core/scene.h"
 #include "core/texture.h"
 
 namespace core {
@@ -279,7 +280,8 @@ struct TextBuf : std::streambuf {
 
 } // namespace
 
-Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) {
+ObjData loadObj(const fs::path& file, const ObjLoadOptions& options) {
+    ObjData out;
     const Where w{file.string()};
     // The text lives only for the checks: tinyobjloader reads the file itself, and the two
     // together would double the loader's peak memory.
@@ -291,7 +293,7 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
         fail(w.file + ": " + std::to_string(pre.triangles) + " triangles, more than the memory available allows (" +
              std::to_string(options.maxTriangles) + ")");
 
-    const bool useMtl = !options.materialOverride.has_value();
+    const bool useMtl = options.useMtl;
     const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
     MtlReader mtlReader(dir);
     tinyobj::attrib_t attrib;
@@ -320,8 +322,8 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
         fail(w.file + ": an mtllib file was not found in " + dir.string());
     }
 
-    scene.inputs.push_back(file);
-    for (const auto& f : mtlReader.files) scene.inputs.push_back(f.path);
+    out.inputs.push_back(file);
+    for (const auto& f : mtlReader.files) out.inputs.push_back(f.path);
 
     // Materials: check that every used usemtl exists, then append those faces use.
     std::vector<int> sceneMaterial(mtls.size(), -1);
@@ -342,24 +344,31 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
             w.error(u.line, msg);
         }
     }
-    std::map<std::string, int> textureOf; // map_Kd path -> scene texture, shared within this OBJ
+    std::map<std::string, int> textureOf; // map_Kd path -> texture, shared within this OBJ
+    int defaultMaterial = -1;
     auto materialFor = [&](int id) -> uint32_t {
-        if (!useMtl) return uint32_t(*options.materialOverride);
-        if (id < 0) return uint32_t(defaultMaterialIndex(scene)); // faces before any usemtl
+        if (!useMtl) return 0u;
+        if (id < 0) { // faces before any usemtl
+            if (defaultMaterial < 0) {
+                out.materials.push_back(makeMaterial(kDefaultMaterialName, {}));
+                defaultMaterial = int(out.materials.size() - 1);
+            }
+            return uint32_t(defaultMaterial);
+        }
         if (size_t(id) >= mtls.size()) fail(w.file + ": material index out of range after parsing");
         if (sceneMaterial[size_t(id)] >= 0) return uint32_t(sceneMaterial[size_t(id)]);
         const tinyobj::material_t& t = mtls[size_t(id)];
         const MtlKeys& keys = mtlKeys[t.name];
         auto has = [&](const char* k) { return keys.keys.count(k) > 0; };
         auto rgb = [](const tinyobj::real_t* v) { return glm::vec3(float(v[0]), float(v[1]), float(v[2])); };
-        Material m;
-        m.name = file.filename().string() + ":" + t.name;
         // Absent keys take the scene defaults (ambient = diffuse), not tinyobjloader's zeros.
-        m.diffuse = has("Kd") ? rgb(t.diffuse) : glm::vec3(0.8f);
-        m.ambient = has("Ka") ? rgb(t.ambient) : m.diffuse;
-        m.specular = has("Ks") ? rgb(t.specular) : glm::vec3(0);
-        m.emission = has("Ke") ? rgb(t.emission) : glm::vec3(0);
-        m.shininess = has("Ns") ? float(t.shininess) : 32.0f;
+        MaterialKeys given;
+        if (has("Kd")) given.diffuse = rgb(t.diffuse);
+        if (has("Ka")) given.ambient = rgb(t.ambient);
+        if (has("Ks")) given.specular = rgb(t.specular);
+        if (has("Ke")) given.emission = rgb(t.emission);
+        if (has("Ns")) given.shininess = float(t.shininess);
+        Material m = makeMaterial(file.filename().string() + ":" + t.name, given);
         if (!t.diffuse_texname.empty()) {
             std::string texName = t.diffuse_texname;
             std::replace(texName.begin(), texName.end(), '\\', '/'); // MTL files written on Windows
@@ -375,24 +384,25 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
                          t.diffuse_texname + "' not found (looked for " + tp.string() + ")");
                 Texture tex = loadTextureFile(tp); // sRGB for 8-bit files, linear for deeper ones
                 tex.name = t.diffuse_texname;
-                scene.inputs.push_back(tp);
-                scene.textures.push_back(std::move(tex));
-                it = textureOf.emplace(key, int(scene.textures.size() - 1)).first;
+                out.inputs.push_back(tp);
+                out.textures.push_back(std::move(tex));
+                it = textureOf.emplace(key, int(out.textures.size() - 1)).first;
             }
             m.texture = it->second;
         }
-        scene.materials.push_back(m);
-        sceneMaterial[size_t(id)] = int(scene.materials.size() - 1);
+        out.materials.push_back(m);
+        sceneMaterial[size_t(id)] = int(out.materials.size() - 1);
         return uint32_t(sceneMaterial[size_t(id)]);
     };
 
     const size_t nv = attrib.vertices.size() / 3, nt = attrib.texcoords.size() / 2, nn = attrib.normals.size() / 3;
-    Mesh mesh;
+    Mesh& mesh = out.mesh;
     std::vector<bool> hasFileNormal;
     std::unordered_map<CornerKey, uint32_t, CornerHash> vertexOf;
     // Sizes known from the pre-scan: no reallocation, no rehash (a corner is at least one vertex).
     vertexOf.reserve(nv);
-    for (auto* v : {&mesh.positions, &mesh.normals}) v->reserve(nv);
+    mesh.positions.reserve(nv);
+    mesh.normals.reserve(nv);
     mesh.uvs.reserve(nv);
     hasFileNormal.reserve(nv);
     mesh.triangles.reserve(pre.triangles);
@@ -453,7 +463,7 @@ Mesh loadObj(const fs::path& file, Scene& scene, const ObjLoadOptions& options) 
     case NormalMode::Flat: makeFlat(mesh); break;
     }
     computeFaceNormals(mesh);
-    return mesh;
+    return out;
 }
 
 } // namespace core

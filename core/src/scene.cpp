@@ -59,11 +59,27 @@ void setImageSize(Scene& scene, int width, int height) {
 
 int defaultMaterialIndex(Scene& scene) {
     for (size_t i = 0; i < scene.materials.size(); ++i)
-        if (scene.materials[i].name == "(default)") return int(i);
-    Material m; // the spec's defaults: diffuse 0.8, ambient = diffuse, no specular
-    m.name = "(default)";
-    scene.materials.push_back(m);
+        if (scene.materials[i].name == kDefaultMaterialName) return int(i);
+    scene.materials.push_back(makeMaterial(kDefaultMaterialName, {}));
     return int(scene.materials.size() - 1);
+}
+
+Mesh mergeObj(Scene& scene, ObjData data, std::optional<int> materialOverride) {
+    const int textureBase = int(scene.textures.size());
+    for (Texture& t : data.textures) scene.textures.push_back(std::move(t));
+    scene.inputs.insert(scene.inputs.end(), data.inputs.begin(), data.inputs.end());
+    std::vector<uint32_t> index; // the OBJ's material -> the scene's
+    for (Material& m : data.materials) {
+        if (m.name == kDefaultMaterialName) {
+            index.push_back(uint32_t(defaultMaterialIndex(scene)));
+            continue;
+        }
+        if (m.texture >= 0) m.texture += textureBase;
+        scene.materials.push_back(std::move(m));
+        index.push_back(uint32_t(scene.materials.size() - 1));
+    }
+    for (uint32_t& m : data.mesh.materials) m = materialOverride ? uint32_t(*materialOverride) : index[m];
+    return std::move(data.mesh);
 }
 
 size_t availableMemoryBytes() {
@@ -536,15 +552,14 @@ TextureSpec parseTexture(const Ctx& ctx, const Json& j, const std::string& path)
 Material parseMaterial(const Ctx& ctx, const std::string& name, const Json& j, const std::string& path,
                        std::optional<TextureSpec>& texture) {
     Obj o(ctx, j, path, {"ambient", "diffuse", "specular", "shininess", "emission", "texture"});
-    Material m;
-    m.name = name;
-    m.diffuse = o.has("diffuse") ? ctx.color(o["diffuse"], o.at("diffuse")) : glm::vec3(0.8f);
-    m.ambient = o.has("ambient") ? ctx.color(o["ambient"], o.at("ambient")) : m.diffuse;
-    if (o.has("specular")) m.specular = ctx.color(o["specular"], o.at("specular"));
-    if (o.has("emission")) m.emission = ctx.color(o["emission"], o.at("emission"));
-    if (o.has("shininess")) m.shininess = ctx.nonNegative(o["shininess"], o.at("shininess"), kMaxExponent);
+    MaterialKeys k;
+    if (o.has("diffuse")) k.diffuse = ctx.color(o["diffuse"], o.at("diffuse"));
+    if (o.has("ambient")) k.ambient = ctx.color(o["ambient"], o.at("ambient"));
+    if (o.has("specular")) k.specular = ctx.color(o["specular"], o.at("specular"));
+    if (o.has("emission")) k.emission = ctx.color(o["emission"], o.at("emission"));
+    if (o.has("shininess")) k.shininess = ctx.nonNegative(o["shininess"], o.at("shininess"), kMaxExponent);
     if (o.has("texture")) texture = parseTexture(ctx, o["texture"], o.at("texture"));
-    return m;
+    return makeMaterial(name, k);
 }
 
 Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
@@ -707,47 +722,41 @@ glm::mat4 parseTransform(const Ctx& ctx, const Json& j, const std::string& path)
 // What an "objects" entry asks for, validated; meshes are built once everything is counted.
 struct ObjectSpec {
     std::string path;
-    std::string shape;
+    Shape shape = Shape::Mesh;
     int material = -1;          // -1: none named (default material, or the OBJ's own)
     glm::mat4 worldFromObject{1};
     bool transformed = false;   // a "transform" key was given
     size_t triangles = 0;       // from the documented formulas (0 for meshes until parsed)
-    // shape parameters
-    glm::vec3 center{0};
-    float radius = 1;
-    int segments = 64, rings = 32;
-    glm::vec2 size2{1, 1};
-    glm::ivec2 sub2{1, 1};
-    float size = 1;
-    int sub = 1;
-    float majorRadius = 1, minorRadius = 0.25f;
-    float height = 2;
-    bool caps = true;
-    glm::vec3 corners[4] = {{-0.5f, 0.5f, 0}, {0.5f, 0.5f, 0}, {-0.5f, -0.5f, 0}, {0.5f, -0.5f, 0}};
-    glm::vec2 uvs[4] = {{0, 1}, {1, 1}, {0, 0}, {1, 0}};
+    ShapeParams p;
     std::string fileAsWritten;
     fs::path file;
-    NormalMode normals = NormalMode::File;
 };
 
-const std::vector<std::string> kShapes = {"sphere", "plane", "cube", "torus", "cylinder", "quad", "mesh"};
+// The scene file's shape names, in enum order.
+std::vector<std::string> shapeNames() {
+    std::vector<std::string> names;
+    for (Shape k : kAllShapes) names.push_back(toString(k));
+    return names;
+}
 
 ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
                        const std::map<std::string, int>& materialIndex,
                        const std::vector<std::string>& materialNames) {
     if (!j.is_object()) ctx.error(path, std::string("expected an object, got ") + typeName(j));
+    const std::vector<std::string> kShapes = shapeNames();
     if (!j.contains("shape")) ctx.error(path, "missing key 'shape' (" + joinNames(kShapes) + ")");
     ObjectSpec s;
     s.path = path;
-    s.shape = ctx.choice(j.at("shape"), jsonPointerChild(path, "shape"), kShapes);
+    const std::string shape = ctx.choice(j.at("shape"), jsonPointerChild(path, "shape"), kShapes);
+    s.shape = kAllShapes[std::find(kShapes.begin(), kShapes.end(), shape) - kShapes.begin()];
     std::vector<std::string> keys = {"shape", "material", "transform"};
-    if (s.shape == "sphere") keys.insert(keys.end(), {"center", "radius", "segments", "rings"});
-    if (s.shape == "plane") keys.insert(keys.end(), {"size", "subdivisions"});
-    if (s.shape == "cube") keys.insert(keys.end(), {"size", "subdivisions"});
-    if (s.shape == "torus") keys.insert(keys.end(), {"major_radius", "minor_radius", "segments", "rings"});
-    if (s.shape == "cylinder") keys.insert(keys.end(), {"radius", "height", "segments", "rings", "caps"});
-    if (s.shape == "quad") keys.insert(keys.end(), {"positions", "uvs"});
-    if (s.shape == "mesh") keys.insert(keys.end(), {"file", "normals"});
+    if (s.shape == Shape::Sphere) keys.insert(keys.end(), {"center", "radius", "segments", "rings"});
+    if (s.shape == Shape::Plane) keys.insert(keys.end(), {"size", "subdivisions"});
+    if (s.shape == Shape::Cube) keys.insert(keys.end(), {"size", "subdivisions"});
+    if (s.shape == Shape::Torus) keys.insert(keys.end(), {"major_radius", "minor_radius", "segments", "rings"});
+    if (s.shape == Shape::Cylinder) keys.insert(keys.end(), {"radius", "height", "segments", "rings", "caps"});
+    if (s.shape == Shape::Quad) keys.insert(keys.end(), {"positions", "uvs"});
+    if (s.shape == Shape::Mesh) keys.insert(keys.end(), {"file", "normals"});
     Obj o(ctx, j, path, keys);
 
     if (o.has("material")) {
@@ -770,76 +779,76 @@ ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
     auto tess = [&](const char* key, int& value, long lo) {
         if (o.has(key)) value = ctx.integer(o[key], o.at(key), lo, kMaxT);
     };
-    if (s.shape == "sphere") {
-        if (o.has("center")) s.center = ctx.point(o["center"], o.at("center"));
-        if (o.has("radius")) s.radius = ctx.length(o["radius"], o.at("radius"));
-        tess("segments", s.segments, 3);
-        tess("rings", s.rings, 2);
-        s.triangles = sphereTriangles(s.segments, s.rings);
-    } else if (s.shape == "plane") {
+    if (s.shape == Shape::Sphere) {
+        if (o.has("center")) s.p.center = ctx.point(o["center"], o.at("center"));
+        if (o.has("radius")) s.p.radius = ctx.length(o["radius"], o.at("radius"));
+        tess("segments", s.p.segments, 3);
+        tess("rings", s.p.rings, 2);
+        s.triangles = sphereTriangles(s.p.segments, s.p.rings);
+    } else if (s.shape == Shape::Plane) {
         if (o.has("size")) {
             const Json& v = o["size"];
             std::string p = o.at("size");
-            if (v.is_number()) s.size2 = glm::vec2(ctx.length(v, p));
+            if (v.is_number()) s.p.planeSize = glm::vec2(ctx.length(v, p));
             else {
                 ctx.array(v, p, 2, "a number or [width, depth]");
-                s.size2 = {ctx.length(v[0], jsonPointerChild(p, 0)), ctx.length(v[1], jsonPointerChild(p, 1))};
+                s.p.planeSize = {ctx.length(v[0], jsonPointerChild(p, 0)), ctx.length(v[1], jsonPointerChild(p, 1))};
             }
         }
         if (o.has("subdivisions")) {
             const Json& v = o["subdivisions"];
             std::string p = o.at("subdivisions");
-            if (v.is_number()) s.sub2 = glm::ivec2(ctx.integer(v, p, 1, kMaxT));
+            if (v.is_number()) s.p.planeSubdivisions = glm::ivec2(ctx.integer(v, p, 1, kMaxT));
             else {
                 ctx.array(v, p, 2, "an integer or [nx, nz]");
-                s.sub2 = {ctx.integer(v[0], jsonPointerChild(p, 0), 1, kMaxT),
+                s.p.planeSubdivisions = {ctx.integer(v[0], jsonPointerChild(p, 0), 1, kMaxT),
                           ctx.integer(v[1], jsonPointerChild(p, 1), 1, kMaxT)};
             }
         }
-        s.triangles = planeTriangles(s.sub2);
-    } else if (s.shape == "cube") {
-        if (o.has("size")) s.size = ctx.length(o["size"], o.at("size"));
-        tess("subdivisions", s.sub, 1);
-        s.triangles = cubeTriangles(s.sub);
-    } else if (s.shape == "torus") {
-        if (o.has("major_radius")) s.majorRadius = ctx.length(o["major_radius"], o.at("major_radius"));
-        if (o.has("minor_radius")) s.minorRadius = ctx.length(o["minor_radius"], o.at("minor_radius"));
-        if (!(s.minorRadius < s.majorRadius))
+        s.triangles = planeTriangles(s.p.planeSubdivisions);
+    } else if (s.shape == Shape::Cube) {
+        if (o.has("size")) s.p.size = ctx.length(o["size"], o.at("size"));
+        tess("subdivisions", s.p.subdivisions, 1);
+        s.triangles = cubeTriangles(s.p.subdivisions);
+    } else if (s.shape == Shape::Torus) {
+        if (o.has("major_radius")) s.p.majorRadius = ctx.length(o["major_radius"], o.at("major_radius"));
+        if (o.has("minor_radius")) s.p.minorRadius = ctx.length(o["minor_radius"], o.at("minor_radius"));
+        if (!(s.p.minorRadius < s.p.majorRadius))
             ctx.error(o.has("minor_radius") ? o.at("minor_radius") : o.at("major_radius"),
-                      "a torus needs 0 < minor_radius < major_radius (minor " + fmtNum(s.minorRadius) +
-                          ", major " + fmtNum(s.majorRadius) + ")");
-        tess("segments", s.segments, 3);
-        tess("rings", s.rings, 3);
-        s.triangles = torusTriangles(s.segments, s.rings);
-    } else if (s.shape == "cylinder") {
-        s.rings = 1;
-        if (o.has("radius")) s.radius = ctx.length(o["radius"], o.at("radius"));
-        if (o.has("height")) s.height = ctx.length(o["height"], o.at("height"));
-        tess("segments", s.segments, 3);
-        tess("rings", s.rings, 1);
-        if (o.has("caps")) s.caps = ctx.boolean(o["caps"], o.at("caps"));
-        s.triangles = cylinderTriangles(s.segments, s.rings, s.caps);
-    } else if (s.shape == "quad") {
+                      "a torus needs 0 < minor_radius < major_radius (minor " + fmtNum(s.p.minorRadius) +
+                          ", major " + fmtNum(s.p.majorRadius) + ")");
+        tess("segments", s.p.segments, 3);
+        tess("rings", s.p.rings, 3);
+        s.triangles = torusTriangles(s.p.segments, s.p.rings);
+    } else if (s.shape == Shape::Cylinder) {
+        s.p.rings = 1;
+        if (o.has("radius")) s.p.radius = ctx.length(o["radius"], o.at("radius"));
+        if (o.has("height")) s.p.height = ctx.length(o["height"], o.at("height"));
+        tess("segments", s.p.segments, 3);
+        tess("rings", s.p.rings, 1);
+        if (o.has("caps")) s.p.caps = ctx.boolean(o["caps"], o.at("caps"));
+        s.triangles = cylinderTriangles(s.p.segments, s.p.rings, s.p.caps);
+    } else if (s.shape == Shape::Quad) {
         if (o.has("positions")) {
             const Json& v = o["positions"];
             std::string p = o.at("positions");
             ctx.array(v, p, 4, "four corners (top-left, top-right, bottom-left, bottom-right)");
-            for (size_t k = 0; k < 4; ++k) s.corners[k] = ctx.point(v[k], jsonPointerChild(p, k));
+            for (size_t k = 0; k < 4; ++k) s.p.corners[k] = ctx.point(v[k], jsonPointerChild(p, k));
         }
         if (o.has("uvs")) {
             const Json& v = o["uvs"];
             std::string p = o.at("uvs");
             ctx.array(v, p, 4, "four [s, t] pairs");
             for (size_t k = 0; k < 4; ++k) {
-                s.uvs[k] = ctx.vec2(v[k], jsonPointerChild(p, k));
+                s.p.uvs[k] = ctx.vec2(v[k], jsonPointerChild(p, k));
                 for (int c = 0; c < 2; ++c)
-                    if (std::fabs(s.uvs[k][c]) > kMaxUv)
+                    if (std::fabs(s.p.uvs[k][c]) > kMaxUv)
                         ctx.error(jsonPointerChild(jsonPointerChild(p, k), size_t(c)),
-                                  fmtNum(s.uvs[k][c]) + " is out of range: texture coordinates within +-" + fmtNum(kMaxUv));
+                                  fmtNum(s.p.uvs[k][c]) + " is out of range: texture coordinates within +-" + fmtNum(kMaxUv));
             }
         }
         glm::dvec3 c[4];
-        for (int k = 0; k < 4; ++k) c[k] = glm::dvec3(s.corners[k]);
+        for (int k = 0; k < 4; ++k) c[k] = glm::dvec3(s.p.corners[k]);
         glm::dvec3 n1 = glm::cross(c[2] - c[0], c[1] - c[0]), n2 = glm::cross(c[2] - c[1], c[3] - c[1]);
         if (!(glm::length(n1) > 0) || !(glm::length(n2) > 0))
             ctx.error(o.has("positions") ? o.at("positions") : path, "the quad's corners make a degenerate triangle");
@@ -851,64 +860,57 @@ ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
         requireFile(ctx, o.at("file"), s.fileAsWritten, s.file);
         if (o.has("normals")) {
             std::string n = ctx.choice(o["normals"], o.at("normals"), {"file", "smooth", "flat"});
-            s.normals = n == "file" ? NormalMode::File : n == "smooth" ? NormalMode::Smooth : NormalMode::Flat;
+            s.p.normals = n == "file" ? NormalMode::File : n == "smooth" ? NormalMode::Smooth : NormalMode::Flat;
         }
     }
     return s;
 }
 
-// The resolved parameters of a spec, under their scene-file keys (Object::parameters).
-std::vector<ShapeParameter> shapeParameters(const ObjectSpec& s) {
+} // namespace
+
+std::vector<ShapeParameter> shapeParameters(const Object& s) {
     std::vector<ShapeParameter> out;
     auto num = [&](const char* key, std::vector<double> v, int columns = 0) { out.push_back({key, std::move(v), columns, false, ""}); };
     auto v3 = [](glm::vec3 v) { return std::vector<double>{v.x, v.y, v.z}; };
-    if (s.shape == "sphere") {
-        num("center", v3(s.center));
-        num("radius", {s.radius});
-        num("segments", {double(s.segments)});
-        num("rings", {double(s.rings)});
-    } else if (s.shape == "plane") {
-        num("size", {s.size2.x, s.size2.y});
-        num("subdivisions", {double(s.sub2.x), double(s.sub2.y)});
-    } else if (s.shape == "cube") {
-        num("size", {s.size});
-        num("subdivisions", {double(s.sub)});
-    } else if (s.shape == "torus") {
-        num("major_radius", {s.majorRadius});
-        num("minor_radius", {s.minorRadius});
-        num("segments", {double(s.segments)});
-        num("rings", {double(s.rings)});
-    } else if (s.shape == "cylinder") {
-        num("radius", {s.radius});
-        num("height", {s.height});
-        num("segments", {double(s.segments)});
-        num("rings", {double(s.rings)});
-        out.push_back({"caps", {s.caps ? 1.0 : 0.0}, 0, true, ""});
-    } else if (s.shape == "quad") {
+    if (s.shape == Shape::Sphere) {
+        num("center", v3(s.params.center));
+        num("radius", {s.params.radius});
+        num("segments", {double(s.params.segments)});
+        num("rings", {double(s.params.rings)});
+    } else if (s.shape == Shape::Plane) {
+        num("size", {s.params.planeSize.x, s.params.planeSize.y});
+        num("subdivisions", {double(s.params.planeSubdivisions.x), double(s.params.planeSubdivisions.y)});
+    } else if (s.shape == Shape::Cube) {
+        num("size", {s.params.size});
+        num("subdivisions", {double(s.params.subdivisions)});
+    } else if (s.shape == Shape::Torus) {
+        num("major_radius", {s.params.majorRadius});
+        num("minor_radius", {s.params.minorRadius});
+        num("segments", {double(s.params.segments)});
+        num("rings", {double(s.params.rings)});
+    } else if (s.shape == Shape::Cylinder) {
+        num("radius", {s.params.radius});
+        num("height", {s.params.height});
+        num("segments", {double(s.params.segments)});
+        num("rings", {double(s.params.rings)});
+        out.push_back({"caps", {s.params.caps ? 1.0 : 0.0}, 0, true, ""});
+    } else if (s.shape == Shape::Quad) {
         std::vector<double> p, t;
         for (int k = 0; k < 4; ++k) {
-            p.insert(p.end(), {s.corners[k].x, s.corners[k].y, s.corners[k].z});
-            t.insert(t.end(), {s.uvs[k].x, s.uvs[k].y});
+            p.insert(p.end(), {s.params.corners[k].x, s.params.corners[k].y, s.params.corners[k].z});
+            t.insert(t.end(), {s.params.uvs[k].x, s.params.uvs[k].y});
         }
         num("positions", p, 3);
         num("uvs", t, 2);
     } else {
-        out.push_back({"file", {}, 0, false, s.fileAsWritten});
-        const char* n = s.normals == NormalMode::File ? "file" : s.normals == NormalMode::Smooth ? "smooth" : "flat";
+        out.push_back({"file", {}, 0, false, s.source});
+        const char* n = s.params.normals == NormalMode::File ? "file" : s.params.normals == NormalMode::Smooth ? "smooth" : "flat";
         out.push_back({"normals", {}, 0, false, n});
     }
     return out;
 }
 
-Mesh buildShape(const ObjectSpec& s) {
-    if (s.shape == "sphere") return makeSphere(s.center, s.radius, s.segments, s.rings);
-    if (s.shape == "plane") return makePlane(s.size2, s.sub2);
-    if (s.shape == "cube") return makeCube(s.size, s.sub);
-    if (s.shape == "torus") return makeTorus(s.majorRadius, s.minorRadius, s.segments, s.rings);
-    if (s.shape == "cylinder") return makeCylinder(s.radius, s.height, s.segments, s.rings, s.caps);
-    if (s.shape == "quad") return makeQuad(s.corners, s.uvs);
-    SD_CHECK(false);
-}
+namespace {
 
 std::string mib(double bytes) { return fmtNum(std::round(bytes / (1024.0 * 1024.0))) + " MiB"; }
 
@@ -1065,32 +1067,34 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
     for (const ObjectSpec& s : specs) {
         Object obj;
         obj.shape = s.shape;
-        if (s.shape == "mesh") {
+        obj.params = s.p;
+        if (s.shape == Shape::Mesh) {
             obj.source = s.fileAsWritten;
             ObjLoadOptions opt;
-            opt.normals = s.normals;
-            if (s.material >= 0) opt.materialOverride = s.material;
+            opt.normals = s.p.normals;
+            opt.useMtl = s.material < 0;
             size_t perTriangle = kBytesPerTriangle;
             double free = double(budget) - double(triangles) * double(perTriangle) - double(texels) * 32.0;
             opt.maxTriangles = free > 0 ? size_t(free / double(perTriangle)) : 0;
             try {
-                obj.mesh = loadObj(s.file, scene, opt);
+                obj.mesh = mergeObj(scene, loadObj(s.file, opt),
+                                    s.material >= 0 ? std::optional<int>(s.material) : std::nullopt);
             } catch (const Error& e) {
                 ctx.error(jsonPointerChild(s.path, "file"), e.what());
             }
             triangles += obj.mesh.triangleCount();
             checkMemory(ctx, s.path, triangles, texels, budget);
         } else {
-            obj.mesh = buildShape(s);
+            obj.mesh = makeShape(s.shape, s.p);
             int material = s.material >= 0 ? s.material : defaultMaterialIndex(scene);
             obj.mesh.materials.assign(obj.mesh.triangleCount(), uint32_t(material));
-            if (s.shape == "sphere") obj.sphere = AnalyticSphere{s.center, s.radius, s.worldFromObject};
-            if (s.shape == "torus") obj.torus = AnalyticTorus{s.majorRadius, s.minorRadius, s.worldFromObject};
-            if (s.shape == "cylinder") obj.cylinder = AnalyticCylinder{s.radius, s.height, s.caps, s.worldFromObject};
+            if (s.shape == Shape::Sphere) obj.sphere = AnalyticSphere{s.p.center, s.p.radius, s.worldFromObject};
+            if (s.shape == Shape::Torus) obj.torus = AnalyticTorus{s.p.majorRadius, s.p.minorRadius, s.worldFromObject};
+            if (s.shape == Shape::Cylinder)
+                obj.cylinder = AnalyticCylinder{s.p.radius, s.p.height, s.p.caps, s.worldFromObject};
         }
         transformMesh(obj.mesh, s.worldFromObject);
         obj.worldFromObject = s.worldFromObject;
-        obj.parameters = shapeParameters(s);
         // Wherever its numbers came from (sizes, scales, a matrix, an OBJ's vertices), the object
         // must lie inside the world both renderers handle.
         Bounds wb = meshBounds(obj.mesh);

@@ -261,4 +261,43 @@ Mesh makeQuad(const glm::vec3 corners[4], const glm::vec2 uvs[4]) {
     return m;
 }
 
+const char* toString(Shape shape) {
+    switch (shape) {
+    case Shape::Sphere: return "sphere";
+    case Shape::Plane: return "plane";
+    case Shape::Cube: return "cube";
+    case Shape::Torus: return "torus";
+    case Shape::Cylinder: return "cylinder";
+    case Shape::Quad: return "quad";
+    case Shape::Mesh: return "mesh";
+    }
+    return "?";
+}
+
+Mesh makeShape(Shape shape, const ShapeParams& p) {
+    switch (shape) {
+    case Shape::Sphere: return makeSphere(p.center, p.radius, p.segments, p.rings);
+    case Shape::Plane: return makePlane(p.planeSize, p.planeSubdivisions);
+    case Shape::Cube: return makeCube(p.size, p.subdivisions);
+    case Shape::Torus: return makeTorus(p.majorRadius, p.minorRadius, p.segments, p.rings);
+    case Shape::Cylinder: return makeCylinder(p.radius, p.height, p.segments, p.rings, p.caps);
+    case Shape::Quad: return makeQuad(p.corners, p.uvs);
+    case Shape::Mesh: break;
+    }
+    SD_CHECK(false);
+}
+
+size_t shapeTriangles(Shape shape, const ShapeParams& p) {
+    switch (shape) {
+    case Shape::Sphere: return sphereTriangles(p.segments, p.rings);
+    case Shape::Plane: return planeTriangles(p.planeSubdivisions);
+    case Shape::Cube: return cubeTriangles(p.subdivisions);
+    case Shape::Torus: return torusTriangles(p.segments, p.rings);
+    case Shape::Cylinder: return cylinderTriangles(p.segments, p.rings, p.caps);
+    case Shape::Quad: return 2;
+    case Shape::Mesh: return 0;
+    }
+    return 0;
+}
+
 } // namespace core

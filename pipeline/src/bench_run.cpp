@@ -27,6 +27,7 @@
 #include "gl/render.h"
 #include "bench_store.h"
 #include "pipeline/bench.h"
+#include "pipeline/render_modes.h"
 #include "rt/embree_scene.h"
 #include "rt/render.h"
 
@@ -38,10 +39,6 @@ using namespace store;
 namespace fs = std::filesystem;
 
 constexpr double kPi = 3.14159265358979323846;
-
-// One GL context at a time: the rasterizer makes a context per render, and the drivers' context
-// creation is not something to race from several threads.
-std::mutex gGlMutex;
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -75,7 +72,7 @@ struct Subject {
     double curvature = 1;       // kappa: how much faster N turns away from H than N turns (docs/bench.md)
 };
 
-Subject findSubject(const core::Scene& scene, const core::Frame& ref, const std::string& sceneText) {
+Subject findSubject(const core::Scene& scene, const core::Frame& ref) {
     Subject s;
     long long peak = specularPeakPixel(ref);
     if (peak < 0 || ref.object[size_t(peak)] == 0) return s;
@@ -84,16 +81,11 @@ Subject findSubject(const core::Scene& scene, const core::Frame& ref, const std:
     int mat = obj.material;
     if (mat < 0 && !obj.mesh.materials.empty()) mat = int(obj.mesh.materials[0]);
     if (mat >= 0) s.shininess = scene.materials[size_t(mat)].shininess;
-    if (obj.shape != "sphere" || !obj.sphere) return s;
+    if (obj.shape != core::Shape::Sphere || !obj.sphere) return s;
     // A UV sphere: `segments` steps of 2 pi / segments around (at the equator, the widest),
-    // `rings` steps of pi / rings from pole to pole. Read from the scene text (both are required
-    // for the model; a sphere leaving them at their defaults gets no prediction).
-    auto doc = nlohmann::json::parse(sceneText);
-    const auto& o = doc["objects"][size_t(s.object)];
-    if (!o.contains("segments") || !o.contains("rings")) return s;
-    double segments = o["segments"].get<double>(), rings = o["rings"].get<double>();
-    s.du = 2 * kPi / segments;
-    s.dv = kPi / rings;
+    // `rings` steps of pi / rings from pole to pole, as the loader kept them.
+    s.du = 2 * kPi / obj.params.segments;
+    s.dv = kPi / obj.params.rings;
     // Moving an arc alpha over the sphere turns N by alpha; the directions to the eye and to a
     // point light turn the other way by at most r alpha / D (D the nearest the surface gets to
     // them), and H, their bisector, by at most the mean of the two over cos(gamma), gamma the
@@ -251,7 +243,7 @@ std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, i
             gl::RenderOptions go;
             go.shading = core::ShadingMode::Phong;
             gl::RenderStats gs;
-            std::lock_guard<std::mutex> lock(gGlMutex);
+            std::lock_guard<std::mutex> lock(glMutex());
             test = gl::render(t, go, &gs);
             ms = gs.drawSeconds * 1000;
         } else {
@@ -391,56 +383,43 @@ std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int
     core::Scene scene = core::loadSceneFromText(job.sceneText, display, job.sceneFile.parent_path());
     core::setImageSize(scene, job.width, job.height);
 
-    rt::RenderOptions ro;
-    ro.threads = threads;
-    ro.progress = false;
-    ro.shading = core::ShadingMode::Exact;
-    rt::RenderStats refStats, phongStats;
-    core::Frame ref = rt::render(scene, ro, &refStats);
-    ro.shading = core::ShadingMode::Phong;
-    core::Frame rayPhong = rt::render(scene, ro, &phongStats);
-    core::Image refImage = core::frameAllLayers(ref);
-    core::Image rayPhongImage = core::frameAllLayers(rayPhong);
+    // The diff job's renders and comparisons (pipeline/render_modes.h), the modes in row order.
+    ModesOptions modes;
+    modes.raster = rasterAvailable;
+    modes.threads = threads;
+    modes.modes = {core::ShadingMode::Flat, core::ShadingMode::Gouraud, core::ShadingMode::Phong};
+    const std::vector<Render> renders = renderModes(scene, modes);
+    const cmp::CompareOptions co = modeCompareOptions(cmp::AnalysisOptions{}.threshold, false);
+    std::vector<ModeComparison> comparisons = compareModes(renders, co);
+    const Render& ref = renders.front();
+    size_t rayPhong = 0;
+    for (size_t i = 0; i < renders.size(); ++i)
+        if (renders[i].name == "ray-phong") rayPhong = i;
+    auto comparison = [&](size_t test, size_t against) {
+        for (const ModeComparison& c : comparisons)
+            if (c.test == test && c.against == against) return c.report;
+        // With the twins the mode `phong` is the mesh reference itself: compared with itself.
+        return compareRenders(renders[against], renders[test], co);
+    };
 
-    Subject subject = findSubject(scene, ref, job.sceneText);
+    Subject subject = findSubject(scene, ref.frame);
     // What the exact reference traced, per object: "analytic torus", "mesh", ... ("; " between).
     std::string referenceGeometry;
     for (const core::Object& obj : scene.objects)
         referenceGeometry += (referenceGeometry.empty() ? "" : "; ") + std::string(rt::toString(rt::referenceGeometry(obj)));
     int angleFactor = scene.specularModel == core::SpecularModel::BlinnPhong ? 1 : 2;
-    cmp::CompareOptions co;
-    co.metrics = {cmp::Metric::Rmse, cmp::Metric::Ssim, cmp::Metric::Flip};
-    co.mask = cmp::MaskMode::Interior;
-    co.analyzeLayers = true;
-    co.keepMaps = false;
 
-    auto mrays = [](const rt::RenderStats& s) -> BenchValue {
-        if (s.renderSeconds <= 0) return std::monostate{};
-        return double(s.rays) / s.renderSeconds / 1e6;
+    auto mrays = [](const Render& r) -> BenchValue {
+        if (r.renderSeconds <= 0) return std::monostate{};
+        return double(r.rays) / r.renderSeconds / 1e6;
     };
 
     std::vector<BenchRow> rows;
-    for (core::ShadingMode mode : {core::ShadingMode::Flat, core::ShadingMode::Gouraud, core::ShadingMode::Phong}) {
-        core::Frame test;
-        double ms = 0;
-        if (rasterAvailable) {
-            gl::RenderOptions go;
-            go.shading = mode;
-            gl::RenderStats gs;
-            std::lock_guard<std::mutex> lock(gGlMutex);
-            test = gl::render(scene, go, &gs);
-            ms = gs.drawSeconds * 1000;
-        } else {
-            rt::RenderOptions to = ro;
-            to.shading = mode;
-            rt::RenderStats ts;
-            test = rt::render(scene, to, &ts);
-            ms = ts.renderSeconds * 1000;
-        }
-        core::Image testImage = core::frameAllLayers(test);
-        std::string name = std::string(rasterAvailable ? "raster-" : "ray-") + core::toString(mode);
-        cmp::Report vsExact = cmp::compareImages(refImage, testImage, "ray-exact", name, co);
-        cmp::Report vsMesh = cmp::compareImages(rayPhongImage, testImage, "ray-phong", name, co);
+    for (size_t i = renders.size() - modes.modes.size(); i < renders.size(); ++i) {
+        const core::ShadingMode mode = renders[i].shading;
+        const double ms = renders[i].renderSeconds * 1000;
+        cmp::Report vsExact = comparison(i, 0);
+        cmp::Report vsMesh = comparison(i, rayPhong);
 
         BenchRow row;
         setJobCells(row, job);
@@ -470,9 +449,9 @@ std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int
         }
         addComparison(row, "", vsExact);
         addComparison(row, "mesh_", vsMesh);
-        row.set("ray_mrays_s", mrays(refStats));
-        row.set("ray_phong_mrays_s", mrays(phongStats));
-        row.set("ray_ms", refStats.renderSeconds * 1000);
+        row.set("ray_mrays_s", mrays(ref));
+        row.set("ray_phong_mrays_s", mrays(renders[rayPhong]));
+        row.set("ray_ms", ref.renderSeconds * 1000);
         row.set("raster_ms", ms);
         rows.push_back(std::move(row));
     }
@@ -504,10 +483,10 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
     }
 
     bool raster = false;
-    if (!options.forceRayTwins && !todo.empty()) {
-        std::string why;
-        raster = gl::available(gl::Backend::Auto, &why);
-        if (!raster) summary.fallbackReason = why;
+    if (!todo.empty()) {
+        const RasterChoice choice = chooseRaster(gl::Backend::Auto, options.forceRayTwins, "bench");
+        raster = choice.available;
+        summary.fallbackReason = choice.fallbackReason;
     } else if (options.forceRayTwins) {
         summary.fallbackReason = "ray twins asked for";
     }
@@ -515,9 +494,6 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
     if (summary.alreadyDone > 0)
         std::fprintf(stderr, "bench: resuming: %zu of %zu jobs already stored in %s\n", summary.alreadyDone,
                      summary.total, (options.out / "jobs").string().c_str());
-    if (!todo.empty() && !raster)
-        std::fprintf(stderr, "bench: no GL context (%s); using the ray caster's flat/gouraud/phong twins\n",
-                     summary.fallbackReason.c_str());
 
     int workers = std::max(1, std::min<int>(options.jobs, int(todo.size())));
     unsigned hw = std::max(1u, std::thread::hardware_concurrency());

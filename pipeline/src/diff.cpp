@@ -25,41 +25,6 @@
 namespace pipeline {
 namespace fs = std::filesystem;
 
-Render renderOne(const core::Scene& scene, const std::string& renderer, core::ShadingMode shading, int spp,
-                 gl::Backend backend, bool progress) {
-    Render r;
-    r.renderer = renderer;
-    r.shading = shading;
-    r.name = renderer + "-" + core::toString(shading);
-    auto start = std::chrono::steady_clock::now();
-    if (renderer == "ray") {
-        rt::RenderOptions o;
-        o.shading = shading;
-        o.spp = spp;
-        o.progress = progress;
-        r.frame = rt::render(scene, o);
-    } else if (renderer == "raster") {
-        gl::RenderOptions o;
-        o.shading = shading;
-        o.backend = backend;
-        r.frame = gl::render(scene, o);
-    } else {
-        core::fail("diff: unknown renderer '" + renderer + "' (allowed: ray, raster)");
-    }
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return r;
-}
-
-cmp::Report compareFrames(const core::Frame& ref, const core::Frame& test, const std::string& refName,
-                          const std::string& testName, double highlightThreshold) {
-    cmp::CompareOptions o;
-    o.mask = cmp::MaskMode::Interior; // silhouette aliasing is coverage, not shading error
-    o.keepMaps = true;
-    o.heatmapMetric = cmp::Metric::Flip;
-    o.analysis.threshold = highlightThreshold;
-    return cmp::compareImages(core::frameAllLayers(ref), core::frameAllLayers(test), refName, testName, o);
-}
-
 namespace {
 
 // A note on stderr, only on a terminal (progress), so pipes and logs stay clean.
@@ -74,7 +39,7 @@ std::vector<std::string> ownRenderNames() {
     std::vector<std::string> names = {"reference", "ray-phong"};
     for (const char* renderer : {"raster", "ray"})
         for (core::ShadingMode m : {core::ShadingMode::Phong, core::ShadingMode::Gouraud, core::ShadingMode::Flat})
-            names.push_back(std::string(renderer) + "-" + core::toString(m));
+            names.push_back(renderName(renderer, m));
     return names;
 }
 
@@ -140,19 +105,6 @@ Render renderWithShader(const core::Scene& scene, const ExternalTest& t, gl::Bac
     return r;
 }
 
-// What the comparator reads of a render: the external file as it is, or all of our layers.
-core::Image comparable(const Render& r) { return r.image ? *r.image : core::frameAllLayers(r.frame); }
-
-cmp::Report compareRenders(const Render& ref, const Render& test, double highlightThreshold) {
-    if (!ref.image && !test.image) return compareFrames(ref.frame, test.frame, ref.name, test.name, highlightThreshold);
-    cmp::CompareOptions o;
-    o.mask = cmp::MaskMode::Interior;
-    o.keepMaps = true;
-    o.heatmapMetric = cmp::Metric::Flip;
-    o.analysis.threshold = highlightThreshold;
-    return cmp::compareImages(comparable(ref), comparable(test), ref.name, test.name, o);
-}
-
 // Each entry judged by the conditions whose scope names it; a scope that names no comparison is an
 // error (exit 2), before any file is written.
 void judgeEntries(DiffResult& result, const std::vector<cmp::Condition>& conditions) {
@@ -179,88 +131,44 @@ void judgeEntries(DiffResult& result, const std::vector<cmp::Condition>& conditi
         }
 }
 
-} // namespace
+// The external tests' names (exit 2), before anything is read or rendered.
+void checkExternalNames(const DiffOptions& options) {
+    std::vector<ExternalTest> all = options.tests;
+    all.insert(all.end(), options.shaders.begin(), options.shaders.end());
+    checkExternalNames(all, options.tests.size());
+}
 
-DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, const DiffOptions& options) {
-    core::Scene scene = sceneIn;
-    if (options.width > 0 || options.height > 0)
-        core::setImageSize(scene, options.width > 0 ? options.width : scene.width,
-                           options.height > 0 ? options.height : scene.height);
-    if (options.writeFiles) checkWritableFolder(options.out);
-    {
-        std::vector<ExternalTest> all = options.tests;
-        all.insert(all.end(), options.shaders.begin(), options.shaders.end());
-        checkExternalNames(all, options.tests.size());
-    }
+// computeDiff after its checks.
+DiffResult renderAndCompare(const core::Scene& scene, const std::string& sceneName, const DiffOptions& options) {
     bool progress = options.progress && core::Progress::enabled();
-
-    if (options.writeFiles) {
-        // Before anything else: no file the report may hold (with the rasterizer's images or the
-        // ray caster's twins) may replace a file the scene was read from (a texture called
-        // reference.png in the output folder), directly or through a link.
-        std::vector<std::string> renderNames = {"reference", "ray-phong"}, comparisons = {"ray-phong-vs-reference"};
-        for (const char* renderer : {"raster", "ray"})
-            for (core::ShadingMode m : {core::ShadingMode::Phong, core::ShadingMode::Gouraud, core::ShadingMode::Flat}) {
-                std::string t = std::string(renderer) + "-" + core::toString(m);
-                renderNames.push_back(t);
-                comparisons.push_back(t + "-vs-reference");
-                comparisons.push_back(t + "-vs-ray-phong");
-            }
-        std::vector<fs::path> inputs = sceneIn.inputs;
-        std::vector<ExternalTest> named = options.tests;
-        named.insert(named.end(), options.shaders.begin(), options.shaders.end());
-        for (const ExternalTest& t : named) {
-            renderNames.push_back(t.name);
-            comparisons.insert(comparisons.end(), {t.name + "-vs-reference", t.name + "-vs-ray-phong"});
-            inputs.push_back(t.file);
-        }
-        for (const fs::path& f : reportFiles(options.out, renderNames, comparisons))
-            core::checkNotOverwritingInput(f, inputs);
-    }
     DiffResult result;
     result.scene = sceneName;
-    result.inputs = sceneIn.inputs;
+    result.inputs = scene.inputs;
     result.width = scene.width;
     result.height = scene.height;
     result.objectNames = core::objectNames(scene);
     for (const core::Object& obj : scene.objects) result.referenceGeometry.push_back(rt::toString(rt::referenceGeometry(obj)));
-    std::string why;
-    try {
-        result.rasterAvailable = gl::available(options.backend, &why, &result.glDriver);
-    } catch (const core::Error& e) {
-        result.rasterAvailable = false;
-        why = e.what();
-    }
-    if (!result.rasterAvailable) {
-        result.fallbackReason = why.empty() ? "no OpenGL 3.3 context could be made" : why;
-        std::fprintf(stderr, "diff: no OpenGL context (%s): using the ray caster's phong/gouraud/flat twins\n",
-                     result.fallbackReason.c_str());
-    }
+    const RasterChoice raster = chooseRaster(options.backend, false, "diff");
+    result.rasterAvailable = raster.available;
+    result.fallbackReason = raster.fallbackReason;
+    result.glDriver = raster.glDriver;
 
     // External images are read before any rendering, so that a bad one costs nothing.
     std::vector<Render> external;
     for (const ExternalTest& t : options.tests) external.push_back(readExternal(t, scene.width, scene.height));
-    const std::string testRenderer = result.rasterAvailable ? "raster" : "ray";
-    const core::ShadingMode modes[] = {core::ShadingMode::Phong, core::ShadingMode::Gouraud, core::ShadingMode::Flat};
-    bool rayPhongExtra = options.againstRayPhong && result.rasterAvailable;
-    size_t steps = 1 + (options.ownTests ? 3 : 0) + (rayPhongExtra ? 1 : 0);
+    ModesOptions modes;
+    modes.spp = options.spp;
+    modes.backend = options.backend;
+    modes.raster = result.rasterAvailable;
+    modes.againstRayPhong = options.againstRayPhong;
+    if (!options.ownTests) modes.modes.clear();
+    size_t steps = 1 + modes.modes.size() + (options.againstRayPhong && result.rasterAvailable ? 1 : 0);
     std::unique_ptr<core::Progress> bar;
     if (progress) bar = std::make_unique<core::Progress>("diff: rendering", steps);
+    modes.bar = bar.get();
 
     say(progress, "reference: ray exact, " + std::to_string(options.spp) + " spp");
-    Render ref = renderOne(scene, "ray", core::ShadingMode::Exact, options.spp, options.backend, false);
-    ref.name = "reference";
-    result.renders.push_back(std::move(ref));
-    if (bar) bar->advance();
-    if (rayPhongExtra) {
-        result.renders.push_back(renderOne(scene, "ray", core::ShadingMode::Phong, 1, options.backend, false));
-        if (bar) bar->advance();
-    }
-    for (core::ShadingMode m : modes) {
-        if (!options.ownTests) break;
-        result.renders.push_back(renderOne(scene, testRenderer, m, 1, options.backend, false));
-        if (bar) bar->advance();
-    }
+    result.renders = renderModes(scene, modes);
     for (const ExternalTest& t : options.shaders) {
         if (!result.rasterAvailable)
             core::failEnvironment("--shader " + t.name + ": a user shader needs an OpenGL 3.3 context (" +
@@ -271,35 +179,62 @@ DiffResult runDiff(const core::Scene& sceneIn, const std::string& sceneName, con
     if (bar) bar->finish();
     bar.reset();
 
-    const Render& reference = result.renders.front();
-    const Render* rayPhong = nullptr;
-    for (const Render& r : result.renders)
-        if (r.name == "ray-phong") rayPhong = &r;
+    const bool rayPhong = std::any_of(result.renders.begin(), result.renders.end(),
+                                      [](const Render& r) { return r.name == "ray-phong"; });
     size_t compareSteps = 0;
     for (size_t i = 1; i < result.renders.size(); ++i)
-        compareSteps += 1 + (rayPhong && &result.renders[i] != rayPhong ? 1 : 0);
+        compareSteps += 1 + (rayPhong && result.renders[i].name != "ray-phong" ? 1 : 0);
     if (progress) bar = std::make_unique<core::Progress>("diff: comparing", compareSteps);
-    for (size_t i = 1; i < result.renders.size(); ++i) {
-        const Render& t = result.renders[i];
-        for (const Render* against : {&reference, rayPhong}) {
-            if (!against || against == &t) continue;
-            DiffEntry e;
-            e.test = t.name;
-            e.against = against->name;
-            e.report = compareRenders(*against, t, options.highlightThreshold);
-            result.entries.push_back(std::move(e));
-            if (bar) bar->advance();
-        }
+    for (ModeComparison& c : compareModes(result.renders, modeCompareOptions(options.highlightThreshold, true), bar.get())) {
+        DiffEntry e;
+        e.test = result.renders[c.test].name;
+        e.against = result.renders[c.against].name;
+        e.report = std::move(c.report);
+        result.entries.push_back(std::move(e));
     }
     if (bar) bar->finish();
     bar.reset();
     judgeEntries(result, options.conditions);
+    return result;
+}
 
-    if (options.writeFiles) {
-        writeDiffReport(result, options);
-        result.html = options.out / "report.html";
-        result.json = options.out / "report.json";
+} // namespace
+
+DiffResult computeDiff(const core::Scene& scene, const std::string& sceneName, const DiffOptions& options) {
+    checkExternalNames(options);
+    return renderAndCompare(scene, sceneName, options);
+}
+
+DiffResult runDiff(const core::Scene& scene, const std::string& sceneName, const DiffOptions& options) {
+    checkWritableFolder(options.out);
+    checkExternalNames(options);
+    {
+        // Before anything else: no file the report may hold (with the rasterizer's images or the
+        // ray caster's twins) may replace a file the scene was read from (a texture called
+        // reference.png in the output folder), directly or through a link.
+        std::vector<std::string> renderNames = {"reference", "ray-phong"}, comparisons = {"ray-phong-vs-reference"};
+        for (const char* renderer : {"raster", "ray"})
+            for (core::ShadingMode m : {core::ShadingMode::Phong, core::ShadingMode::Gouraud, core::ShadingMode::Flat}) {
+                std::string t = renderName(renderer, m);
+                renderNames.push_back(t);
+                comparisons.push_back(t + "-vs-reference");
+                comparisons.push_back(t + "-vs-ray-phong");
+            }
+        std::vector<fs::path> inputs = scene.inputs;
+        std::vector<ExternalTest> named = options.tests;
+        named.insert(named.end(), options.shaders.begin(), options.shaders.end());
+        for (const ExternalTest& t : named) {
+            renderNames.push_back(t.name);
+            comparisons.insert(comparisons.end(), {t.name + "-vs-reference", t.name + "-vs-ray-phong"});
+            inputs.push_back(t.file);
+        }
+        for (const fs::path& f : reportFiles(options.out, renderNames, comparisons))
+            core::checkNotOverwritingInput(f, inputs);
     }
+    DiffResult result = renderAndCompare(scene, sceneName, options);
+    writeDiffReport(result, options);
+    result.html = options.out / "report.html";
+    result.json = options.out / "report.json";
     return result;
 }
 

@@ -63,7 +63,7 @@ void exportObj(const core::Scene& s, const fs::path& file) {
     size_t base = 1;
     for (size_t i = 0; i < s.objects.size(); ++i) {
         const core::Mesh& m = s.objects[i].mesh;
-        obj += "o object" + std::to_string(i + 1) + "_" + s.objects[i].shape + "\n";
+        obj += "o object" + std::to_string(i + 1) + "_" + core::toString(s.objects[i].shape) + "\n";
         for (const glm::vec3& p : m.positions) obj += "v " + triple(p) + "\n";
         for (const glm::vec2& t : m.uvs) obj += "vt " + num(t.x) + " " + num(t.y) + "\n";
         for (const glm::vec3& n : m.normals) obj += "vn " + triple(n) + "\n";
@@ -189,7 +189,7 @@ void exportGltf(const core::Scene& s, const fs::path& file, bool binary) {
     for (size_t i = 0; i < s.objects.size(); ++i) {
         const core::Mesh& m = s.objects[i].mesh;
         tinygltf::Mesh gmesh;
-        gmesh.name = "object" + std::to_string(i + 1) + "_" + s.objects[i].shape;
+        gmesh.name = "object" + std::to_string(i + 1) + "_" + core::toString(s.objects[i].shape);
         const core::Bounds b = core::meshBounds(m);
         const int pos = g.add(m.positions.data(), m.positions.size() * sizeof(glm::vec3), m.positions.size(),
                               TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER,

@@ -75,9 +75,9 @@ Json parameterValue(const core::ShapeParameter& p) {
 Json objectJson(const core::Object& o, size_t index) {
     Json j;
     j["id"] = index + 1;
-    j["shape"] = o.shape;
+    j["shape"] = core::toString(o.shape);
     Json params = Json::object();
-    for (const core::ShapeParameter& p : o.parameters) params[p.key] = parameterValue(p);
+    for (const core::ShapeParameter& p : core::shapeParameters(o)) params[p.key] = parameterValue(p);
     j["parameters"] = params;
     j["world_from_object"] = matrix(o.worldFromObject);
     // The normals' matrix: the inverse transpose of the transform's upper 3x3 (renormalize after).

@@ -170,7 +170,7 @@ std::vector<std::string> hudLines(const core::Scene& scene, const ViewState& s, 
         tris += " (tess " + powerOfTwo(std::ldexp(1.0, s.tessellation)) + ")";
     if (!scene.objects.empty()) tris += ":";
     for (size_t i = 0; i < scene.objects.size(); ++i)
-        tris += (i ? ", " : " ") + scene.objects[i].shape + " " + std::to_string(scene.objects[i].mesh.triangleCount());
+        tris += (i ? ", " : " ") + std::string(core::toString(scene.objects[i].shape)) + " " + std::to_string(scene.objects[i].mesh.triangleCount());
     lines.push_back(tris);
     char light[96] = "";
     if (s.light >= 0) {

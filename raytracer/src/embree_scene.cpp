@@ -231,10 +231,6 @@ EmbreeScene::EmbreeScene(const core::Scene& scene, bool analytic, int threads) {
     for (const core::Object& obj : scene.objects)
         if ((analytic && referenceGeometry(obj) != GeometryKind::Mesh) || obj.mesh.triangleCount() > 0) ++count;
     geometries_.reserve(count);
-    size_t padCount = 0;
-    for (const core::Object& obj : scene.objects)
-        if (obj.mesh.positions.capacity() <= obj.mesh.positions.size()) ++padCount;
-    padded_.reserve(padCount);
 
     for (size_t i = 0; i < scene.objects.size(); ++i) {
         const core::Object& obj = scene.objects[i];
@@ -276,16 +272,8 @@ EmbreeScene::EmbreeScene(const core::Scene& scene, bool analytic, int threads) {
             const core::Mesh& m = obj.mesh;
             geometries_.push_back(info);
             geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-            // Embree reads vertices with 16-byte loads, so 4 bytes past the last vertex must be
-            // readable. A vector with spare capacity provides them; otherwise (and only then) the
-            // positions are copied into a buffer with one extra vertex.
-            const void* vertices = m.positions.data();
-            if (m.positions.capacity() <= m.positions.size()) {
-                padded_.emplace_back(m.positions.size() + 1, glm::vec3(0));
-                std::copy(m.positions.begin(), m.positions.end(), padded_.back().begin());
-                vertices = padded_.back().data();
-            }
-            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices, 0,
+            // Shared, not copied: core::Positions keeps the padding Embree's 16-byte loads need.
+            rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m.positions.data(), 0,
                                        sizeof(glm::vec3), m.positions.size());
             rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, m.triangles.data(), 0,
                                        sizeof(glm::uvec3), m.triangles.size());

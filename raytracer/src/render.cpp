@@ -652,7 +652,6 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
         stats->renderSeconds = std::chrono::duration<double>(t2 - t1).count();
         stats->rays = rays.load();
         stats->shadowRays = shadowRays.load();
-        stats->copiedVertexBuffers = embree.copiedVertexBuffers();
     }
     return frame;
 }

@@ -10,21 +10,15 @@
 #include <glm/glm.hpp>
 
 #include "core/camera.h"
+#include "core/material.h"
 #include "core/mesh.h"
+#include "core/obj.h"
 #include "core/shading.h"
+#include "core/shapes.h"
 #include "core/texture.h"
 
 namespace core {
 
-struct Material {
-    std::string name;
-    glm::vec3 ambient{0.8f};  // ka (default: = diffuse)
-    glm::vec3 diffuse{0.8f};  // kd
-    glm::vec3 specular{0};    // ks
-    glm::vec3 emission{0};    // ke
-    float shininess = 32;     // f >= 0
-    int texture = -1;         // index into Scene::textures, -1 for none (diffuse texture T(uv))
-};
 
 // An analytic sphere for the `exact` mode: the object-space sphere |p - center| = radius seen
 // through worldFromObject (so a non-uniform scale gives an ellipsoid).
@@ -53,7 +47,8 @@ struct AnalyticCylinder {
 
 // One parameter of a generated shape or mesh as the loader resolved it (defaults filled in), under
 // its scene-file key: numbers (`columns` > 0: rows of that many, e.g. a quad's four corners), a
-// boolean (cylinder caps) or text (a mesh's file and normal mode). For `info --json`.
+// boolean (cylinder caps) or text (a mesh's file and normal mode). For `info --json`
+// (shapeParameters).
 struct ShapeParameter {
     std::string key;
     std::vector<double> numbers;
@@ -63,7 +58,8 @@ struct ShapeParameter {
 };
 
 struct Object {
-    std::string shape;           // "sphere", "plane", "cube", "torus", "cylinder", "quad", "mesh"
+    Shape shape = Shape::Mesh;
+    ShapeParams params;          // the shape's parameters as read (defaults filled in)
     std::string source;          // for meshes: the OBJ path as written in the scene; else empty
     Mesh mesh;                   // world space
     std::optional<AnalyticSphere> sphere; // set for shape "sphere"
@@ -71,8 +67,11 @@ struct Object {
     std::optional<AnalyticCylinder> cylinder; // set for shape "cylinder"
     int material = -1;           // the object's material when it has one for all triangles, else -1
     glm::mat4 worldFromObject{1}; // the scene's transform (identity without one), baked into mesh
-    std::vector<ShapeParameter> parameters; // the shape's resolved parameters, in scene-file order
 };
+
+// An object's parameters under their scene-file keys, in scene-file order (the shape's own keys;
+// a mesh's file and normal mode).
+std::vector<ShapeParameter> shapeParameters(const Object& object);
 
 struct Scene {
     std::filesystem::path file;  // the scene file it was loaded from (empty when built in code)
@@ -136,6 +135,11 @@ std::string nearestKey(std::string_view word, const std::vector<std::string>& ca
 // The material objects get when they name none: the spec's defaults, named "(default)";
 // appended to scene.materials on first use. Returns its index.
 int defaultMaterialIndex(Scene& scene);
+
+// Merges what core::loadObj read into the scene: its materials (the default one shared) and
+// textures appended, its files added to the inputs; returns its mesh with scene material
+// indices, all `materialOverride` when given.
+Mesh mergeObj(Scene& scene, ObjData data, std::optional<int> materialOverride);
 
 // Bytes a scene may count on per triangle: the scene's mesh data plus the renderers' copies
 // (Embree BVH, GL buffers), an upper estimate used to refuse scenes before allocating.

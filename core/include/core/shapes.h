@@ -15,6 +15,36 @@
 
 namespace core {
 
+// What a scene object is (scene key "shape"); every generated shape keeps its parameters
+// (ShapeParams) beside its mesh, so a renderer or a sweep can read or tessellate them again.
+enum class Shape { Sphere, Plane, Cube, Torus, Cylinder, Quad, Mesh };
+inline constexpr Shape kAllShapes[] = {Shape::Sphere, Shape::Plane, Shape::Cube, Shape::Torus,
+                                       Shape::Cylinder, Shape::Quad, Shape::Mesh};
+const char* toString(Shape shape); // the scene file's name: "sphere", "plane", ..., "mesh"
+
+// The parameters of a shape as the loader resolved them (scene keys, defaults filled in;
+// docs/scene-format.md). Only the shape's own fields are meaningful.
+struct ShapeParams {
+    glm::vec3 center{0};                 // sphere
+    float radius = 1;                    // sphere, cylinder
+    int segments = 64, rings = 32;       // sphere, torus, cylinder (whose rings default to 1)
+    glm::vec2 planeSize{1, 1};           // plane: width (x), depth (z)
+    glm::ivec2 planeSubdivisions{1, 1};  // plane
+    float size = 1;                      // cube: edge
+    int subdivisions = 1;                // cube: per face edge
+    float majorRadius = 1, minorRadius = 0.25f; // torus
+    float height = 2;                    // cylinder
+    bool caps = true;                    // cylinder
+    glm::vec3 corners[4] = {{-0.5f, 0.5f, 0}, {0.5f, 0.5f, 0}, {-0.5f, -0.5f, 0}, {0.5f, -0.5f, 0}}; // quad
+    glm::vec2 uvs[4] = {{0, 1}, {1, 1}, {0, 0}, {1, 0}}; // quad
+    NormalMode normals = NormalMode::File; // mesh
+};
+
+// The object-space mesh of a generated shape (not Shape::Mesh), and its triangle count from the
+// formulas above (0 for Shape::Mesh, whose count comes from its file).
+Mesh makeShape(Shape shape, const ShapeParams& params);
+size_t shapeTriangles(Shape shape, const ShapeParams& params);
+
 // Unit sphere direction -> texture coordinates, the same formula the tessellated sphere uses at
 // its vertices: s = atan2(-z, x) / (2 pi) wrapped to [0, 1), t = 1 - acos(y) / pi (t = 1 at +Y).
 glm::vec2 sphereUv(const glm::vec3& unitDir);

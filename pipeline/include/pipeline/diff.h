@@ -12,6 +12,7 @@
 #include "core/image.h"
 #include "core/scene.h"
 #include "gl/render.h"
+#include "pipeline/render_modes.h"
 
 namespace pipeline {
 
@@ -23,14 +24,11 @@ struct ExternalTest {
 
 struct DiffOptions {
     std::filesystem::path out;       // output folder (created); must be writable (exit 3)
-    int width = 0;                   // 0: the scene's size
-    int height = 0;
     int spp = 1;                     // reference samples per pixel (a square)
     gl::Backend backend = gl::Backend::Auto;
     bool againstRayPhong = true;     // also compare each raster image against ray `phong`
     bool progress = true;            // bars on stderr when it is a terminal
-    bool writeFiles = true;          // false: compute only (for sweeps)
-    double highlightThreshold = 0.1; // fraction of the reference's max specular luminance
+    double highlightThreshold = cmp::AnalysisOptions{}.threshold; // fraction of the reference's max specular luminance
     std::vector<ExternalTest> tests; // external images, compared after our own tests
     // `diff --shader NAME=FILE.glsl`: the rasterizer's phong with the user's lighting function
     // (docs/external.md), one test each; needs a GL context (exit 3 without one).
@@ -39,18 +37,6 @@ struct DiffOptions {
     // --fail-on / --warn-on: each judges the comparisons its scope names (a test, "raster-gouraud",
     // or one comparison, "raster-gouraud-vs-reference"; none = every comparison).
     std::vector<cmp::Condition> conditions;
-};
-
-// One rendered image: which renderer and mode made it, and the frame.
-struct Render {
-    std::string name;                // "reference", "raster-phong", "ray-gouraud", ...
-    std::string renderer;            // "ray" or "raster"
-    core::ShadingMode shading = core::ShadingMode::Exact;
-    core::Frame frame;
-    double seconds = 0;              // wall-clock render time
-    // External tests (renderer "external"): the file as read, instead of `frame`.
-    std::optional<core::Image> image;
-    std::filesystem::path file;
 };
 
 // One comparison: test `test` against reference `against`.
@@ -76,20 +62,17 @@ struct DiffResult {
     std::vector<Render> renders;     // reference first
     std::vector<DiffEntry> entries;
     cmp::Verdict verdict = cmp::Verdict::None; // the worst of the entries' verdicts
-    std::filesystem::path html, json; // written files (empty when writeFiles is false)
+    std::filesystem::path html, json; // written files (empty from computeDiff)
     std::vector<std::filesystem::path> inputs; // the scene's files (core::Scene::inputs): never overwritten
 };
 
-// Renders a frame with the ray caster or rasterizer (renderer "ray" or "raster").
-Render renderOne(const core::Scene& scene, const std::string& renderer, core::ShadingMode shading,
-                 int spp, gl::Backend backend, bool progress);
-
-// Compares two frames as `compare --mask interior` does, keeping the maps.
-cmp::Report compareFrames(const core::Frame& ref, const core::Frame& test, const std::string& refName,
-                          const std::string& testName, double highlightThreshold = 0.1);
-
-// The whole job. Throws core::Error (exit 2 bad scene/options, 3 output folder not writable).
+// The whole job: computeDiff, then the report written to options.out. Throws core::Error (exit 2
+// bad scene/options, 3 output folder not writable).
 DiffResult runDiff(const core::Scene& scene, const std::string& sceneName, const DiffOptions& options);
+
+// The job without its files (options.out unused): the checks, renders (the render-modes core,
+// pipeline/render_modes.h), comparisons and judgement.
+DiffResult computeDiff(const core::Scene& scene, const std::string& sceneName, const DiffOptions& options);
 
 // The stdout summary table (one row per entry).
 std::string diffSummary(const DiffResult& result);

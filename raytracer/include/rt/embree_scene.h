@@ -68,9 +68,6 @@ class EmbreeScene {
     // Geometry id (as in RTCHit::geomID) -> what it is; RTC_INVALID_GEOMETRY_ID is not a key.
     const GeometryInfo& geometry(unsigned geomID) const { return geometries_[geomID]; }
     size_t geometryCount() const { return geometries_.size(); }
-    // Vertex arrays that had to be copied because the mesh's vector had no 16-byte slack after
-    // its last vertex (Embree reads the last vertex with a 16-byte load).
-    size_t copiedVertexBuffers() const { return padded_.size(); }
     // Throws core::Error (exit 3) if Embree reported an error since the last call.
     void checkErrors() const;
 
@@ -78,7 +75,6 @@ class EmbreeScene {
     RTCDevice device_ = nullptr;
     RTCScene scene_ = nullptr;
     std::vector<GeometryInfo> geometries_;
-    std::vector<std::vector<glm::vec3>> padded_; // padded copies of vertex arrays (see above)
     std::string firstError_;                      // set by Embree's error callback
     friend void embreeErrorCallback(void* user, RTCError code, const char* message);
 };

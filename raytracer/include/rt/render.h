@@ -31,7 +31,6 @@ struct RenderStats {
     double renderSeconds = 0;  // tracing and shading
     uint64_t rays = 0;         // primary + shadow rays cast
     uint64_t shadowRays = 0;   // of which shadow rays
-    size_t copiedVertexBuffers = 0; // meshes whose positions had to be copied for Embree's padding
 };
 
 // Renders every AOV of `scene` at scene.width x scene.height. Throws core::Error on bad options
