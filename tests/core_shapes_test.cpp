@@ -5,6 +5,7 @@
 #include <map>
 #include <numbers>
 #include <tuple>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -232,3 +233,23 @@ TEST(Shapes, QuadIsTheCoursesQuadWithConsistentWinding) {
 }
 
 } // namespace
+
+TEST(Shapes, MeshPositionsKeepEmbreesPaddingThroughCopies) {
+    // core::Positions keeps one zero vertex readable past the last (Embree's 16-byte loads), so a
+    // renderer can share the array; a copied or moved mesh keeps it, whatever its capacity.
+    core::Mesh m = core::makeSphere(glm::vec3(0), 1, 8, 4);
+    core::Mesh copy = m;
+    std::vector<core::Mesh> moved;
+    moved.push_back(core::Mesh(m));
+    for (const core::Mesh* x : {&m, &copy, &moved[0]}) {
+        ASSERT_EQ(x->positions.size(), m.positions.size());
+        EXPECT_TRUE(x->positions == m.positions.toVector());
+        EXPECT_EQ(x->positions.data()[x->positions.size()], glm::vec3(0));
+    }
+    copy.positions.push_back(glm::vec3(5));
+    EXPECT_EQ(copy.positions[copy.positions.size() - 1], glm::vec3(5));
+    EXPECT_EQ(copy.positions.data()[copy.positions.size()], glm::vec3(0));
+    copy.positions.resize(2, glm::vec3(7));
+    EXPECT_EQ(copy.positions.size(), 2u);
+    EXPECT_EQ(copy.positions.data()[2], glm::vec3(0));
+}

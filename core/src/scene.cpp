@@ -78,7 +78,10 @@ Mesh mergeObj(Scene& scene, ObjData data, std::optional<int> materialOverride) {
         scene.materials.push_back(std::move(m));
         index.push_back(uint32_t(scene.materials.size() - 1));
     }
-    for (uint32_t& m : data.mesh.materials) m = materialOverride ? uint32_t(*materialOverride) : index[m];
+    for (uint32_t& m : data.mesh.materials) {
+        SD_CHECK(materialOverride || m < index.size()); // loadObj without the MTL needs an override
+        m = materialOverride ? uint32_t(*materialOverride) : index[m];
+    }
     return std::move(data.mesh);
 }
 

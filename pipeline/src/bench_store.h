@@ -32,4 +32,11 @@ std::vector<StoredJob> readStoredJobs(const std::filesystem::path& dir);
 // The job ids listed in dir/manifest.json (none when there is no manifest), and its suite name.
 std::vector<std::string> manifestJobs(const std::filesystem::path& dir, std::string* suite);
 
+// The results folder (bench_folder.cpp): files written whole or not at all; the folder created
+// (exit 2 when a file stands in its place, 3 when it cannot be made); the manifest of `all`.
+void writeTextAtomically(const std::filesystem::path& file, const std::string& text);
+void ensureFolder(const std::filesystem::path& dir);
+void writeManifest(const std::filesystem::path& out, const std::string& suite, const std::vector<BenchJob>& all,
+                   Shard shard);
+
 } // namespace pipeline::store
