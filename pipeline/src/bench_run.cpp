@@ -28,6 +28,7 @@
 #include "gl/render.h"
 #include "bench_store.h"
 #include "pipeline/bench.h"
+#include "pipeline/render_modes.h"
 #include "rt/embree_scene.h"
 #include "rt/render.h"
 
@@ -39,10 +40,6 @@ using namespace store;
 namespace fs = std::filesystem;
 
 constexpr double kPi = std::numbers::pi;
-
-// One GL context at a time: the rasterizer makes a context per render, and the drivers' context
-// creation is not something to race from several threads.
-std::mutex gGlMutex;
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -76,7 +73,7 @@ struct Subject {
     double curvature = 1;       // kappa: how much faster N turns away from H than N turns (docs/bench.md)
 };
 
-Subject findSubject(const core::Scene& scene, const core::Frame& ref, const std::string& sceneText) {
+Subject findSubject(const core::Scene& scene, const core::Frame& ref) {
     Subject s;
     long long peak = specularPeakPixel(ref);
     if (peak < 0 || ref.object[size_t(peak)] == 0) return s;
@@ -85,16 +82,11 @@ Subject findSubject(const core::Scene& scene, const core::Frame& ref, const std:
     int mat = obj.material;
     if (mat < 0 && !obj.mesh.materials.empty()) mat = int(obj.mesh.materials[0]);
     if (mat >= 0) s.shininess = scene.materials[size_t(mat)].shininess;
-    if (obj.shape != "sphere" || !obj.sphere) return s;
+    if (obj.shape != core::Shape::Sphere || !obj.sphere) return s;
     // A UV sphere: `segments` steps of 2 pi / segments around (at the equator, the widest),
-    // `rings` steps of pi / rings from pole to pole. Read from the scene text (both are required
-    // for the model; a sphere leaving them at their defaults gets no prediction).
-    auto doc = nlohmann::json::parse(sceneText);
-    const auto& o = doc["objects"][size_t(s.object)];
-    if (!o.contains("segments") || !o.contains("rings")) return s;
-    double segments = o["segments"].get<double>(), rings = o["rings"].get<double>();
-    s.du = 2 * kPi / segments;
-    s.dv = kPi / rings;
+    // `rings` steps of pi / rings from pole to pole, as the loader kept them.
+    s.du = 2 * kPi / obj.params.segments;
+    s.dv = kPi / obj.params.rings;
     // Moving an arc alpha over the sphere turns N by alpha; the directions to the eye and to a
     // point light turn the other way by at most r alpha / D (D the nearest the surface gets to
     // them), and H, their bisector, by at most the mean of the two over cos(gamma), gamma the
@@ -142,29 +134,6 @@ void addComparison(BenchRow& row, const std::string& prefix, const cmp::Report& 
         row.set(prefix + "peak_loss", std::monostate{});
     }
     row.set(prefix + "coverage_mismatch", double(rep.coverageMismatch));
-}
-
-void writeTextAtomically(const fs::path& file, const std::string& text) { core::writeTextFile(file, text); }
-
-void ensureFolder(const fs::path& dir) {
-    std::error_code ec;
-    // A file where the folder should be is a usage error (exit 2), as `diff --out` says.
-    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
-        core::fail(dir.string() + ": an existing file where the output folder should be");
-    fs::create_directories(dir, ec);
-    if (ec || !fs::is_directory(dir)) core::failEnvironment(dir.string() + ": cannot create the output folder");
-}
-
-void writeManifest(const fs::path& out, const std::string& suite, const std::vector<BenchJob>& all, Shard shard) {
-    ordered_json doc;
-    doc["format"] = "shadediff-bench-manifest-1";
-    doc["suite"] = suite;
-    doc["shard"] = std::to_string(shard.k) + "/" + std::to_string(shard.n);
-    doc["width"] = all.empty() ? 0 : all[0].width;
-    doc["height"] = all.empty() ? 0 : all[0].height;
-    doc["jobs"] = ordered_json::array();
-    for (const auto& j : all) doc["jobs"].push_back(j.id);
-    writeTextAtomically(out / "manifest.json", doc.dump(1) + "\n");
 }
 
 // The columns every row of a job starts with: which job, which sweep point.
@@ -252,7 +221,7 @@ std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, i
             gl::RenderOptions go;
             go.shading = core::ShadingMode::Phong;
             gl::RenderStats gs;
-            std::lock_guard<std::mutex> lock(gGlMutex);
+            std::lock_guard<std::mutex> lock(glMutex());
             test = gl::render(t, go, &gs);
             ms = gs.drawSeconds * 1000;
         } else {
@@ -333,58 +302,6 @@ std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, i
 
 } // namespace
 
-const BenchValue* BenchRow::find(const std::string& column) const {
-    for (const auto& [k, v] : cells)
-        if (k == column) return &v;
-    return nullptr;
-}
-
-std::optional<double> BenchRow::number(const std::string& column) const {
-    const BenchValue* v = find(column);
-    if (v && std::holds_alternative<double>(*v)) return std::get<double>(*v);
-    if (v && std::holds_alternative<std::string>(*v)) {
-        const std::string& s = std::get<std::string>(*v);
-        char* end = nullptr;
-        double d = std::strtod(s.c_str(), &end);
-        if (!s.empty() && end && *end == '\0') return d;
-    }
-    return std::nullopt;
-}
-
-std::string BenchRow::text(const std::string& column) const {
-    const BenchValue* v = find(column);
-    if (!v || std::holds_alternative<std::monostate>(*v)) return "";
-    if (std::holds_alternative<std::string>(*v)) return std::get<std::string>(*v);
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.10g", std::get<double>(*v));
-    return buf;
-}
-
-void BenchRow::set(const std::string& column, BenchValue value) {
-    for (auto& [k, v] : cells)
-        if (k == column) {
-            v = std::move(value);
-            return;
-        }
-    cells.emplace_back(column, std::move(value));
-}
-
-bool isTimingColumn(const std::string& column) {
-    static const std::set<std::string> kTiming = {"ray_mrays_s", "ray_phong_mrays_s", "ray_ms", "raster_ms", "job_s"};
-    return kTiming.count(column) != 0;
-}
-
-double predictedPeakLoss(double shininess, double deltaRadians, int angleFactor) {
-    double c = std::cos(angleFactor * deltaRadians / 2);
-    return c <= 0 ? 1.0 : 1 - std::pow(c, shininess);
-}
-
-double boundPeakLoss(double shininess, double du, double dv, int angleFactor) {
-    double rho = std::sqrt(du * du + dv * dv) / 2;
-    double c = std::cos(angleFactor * rho);
-    return c <= 0 ? 1.0 : 1 - std::pow(c, shininess);
-}
-
 std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int threads) {
     if (job.kind == kTextureSweep) return runTextureJob(job, rasterAvailable, threads);
     auto t0 = std::chrono::steady_clock::now();
@@ -392,56 +309,43 @@ std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int
     core::Scene scene = core::loadSceneFromText(job.sceneText, display, job.sceneFile.parent_path());
     core::setImageSize(scene, job.width, job.height);
 
-    rt::RenderOptions ro;
-    ro.threads = threads;
-    ro.progress = false;
-    ro.shading = core::ShadingMode::Exact;
-    rt::RenderStats refStats, phongStats;
-    core::Frame ref = rt::render(scene, ro, &refStats);
-    ro.shading = core::ShadingMode::Phong;
-    core::Frame rayPhong = rt::render(scene, ro, &phongStats);
-    core::Image refImage = core::frameAllLayers(ref);
-    core::Image rayPhongImage = core::frameAllLayers(rayPhong);
+    // The diff job's renders and comparisons (pipeline/render_modes.h), the modes in row order.
+    ModesOptions modes;
+    modes.raster = rasterAvailable;
+    modes.threads = threads;
+    modes.modes = {core::ShadingMode::Flat, core::ShadingMode::Gouraud, core::ShadingMode::Phong};
+    const std::vector<Render> renders = renderModes(scene, modes);
+    const cmp::CompareOptions co = modeCompareOptions(cmp::AnalysisOptions{}.threshold, false);
+    std::vector<ModeComparison> comparisons = compareModes(renders, co);
+    const Render& ref = renders.front();
+    size_t rayPhong = 0;
+    for (size_t i = 0; i < renders.size(); ++i)
+        if (renders[i].name == "ray-phong") rayPhong = i;
+    auto comparison = [&](size_t test, size_t against) {
+        for (const ModeComparison& c : comparisons)
+            if (c.test == test && c.against == against) return c.report;
+        // With the twins the mode `phong` is the mesh reference itself: compared with itself.
+        return compareRenders(renders[against], renders[test], co);
+    };
 
-    Subject subject = findSubject(scene, ref, job.sceneText);
+    Subject subject = findSubject(scene, ref.frame);
     // What the exact reference traced, per object: "analytic torus", "mesh", ... ("; " between).
     std::string referenceGeometry;
     for (const core::Object& obj : scene.objects)
         referenceGeometry += (referenceGeometry.empty() ? "" : "; ") + std::string(rt::toString(rt::referenceGeometry(obj)));
     int angleFactor = scene.specularModel == core::SpecularModel::BlinnPhong ? 1 : 2;
-    cmp::CompareOptions co;
-    co.metrics = {cmp::Metric::Rmse, cmp::Metric::Ssim, cmp::Metric::Flip};
-    co.mask = cmp::MaskMode::Interior;
-    co.analyzeLayers = true;
-    co.keepMaps = false;
 
-    auto mrays = [](const rt::RenderStats& s) -> BenchValue {
-        if (s.renderSeconds <= 0) return std::monostate{};
-        return double(s.rays) / s.renderSeconds / 1e6;
+    auto mrays = [](const Render& r) -> BenchValue {
+        if (r.renderSeconds <= 0) return std::monostate{};
+        return double(r.rays) / r.renderSeconds / 1e6;
     };
 
     std::vector<BenchRow> rows;
-    for (core::ShadingMode mode : {core::ShadingMode::Flat, core::ShadingMode::Gouraud, core::ShadingMode::Phong}) {
-        core::Frame test;
-        double ms = 0;
-        if (rasterAvailable) {
-            gl::RenderOptions go;
-            go.shading = mode;
-            gl::RenderStats gs;
-            std::lock_guard<std::mutex> lock(gGlMutex);
-            test = gl::render(scene, go, &gs);
-            ms = gs.drawSeconds * 1000;
-        } else {
-            rt::RenderOptions to = ro;
-            to.shading = mode;
-            rt::RenderStats ts;
-            test = rt::render(scene, to, &ts);
-            ms = ts.renderSeconds * 1000;
-        }
-        core::Image testImage = core::frameAllLayers(test);
-        std::string name = std::string(rasterAvailable ? "raster-" : "ray-") + core::toString(mode);
-        cmp::Report vsExact = cmp::compareImages(refImage, testImage, "ray-exact", name, co);
-        cmp::Report vsMesh = cmp::compareImages(rayPhongImage, testImage, "ray-phong", name, co);
+    for (size_t i = renders.size() - modes.modes.size(); i < renders.size(); ++i) {
+        const core::ShadingMode mode = renders[i].shading;
+        const double ms = renders[i].renderSeconds * 1000;
+        cmp::Report vsExact = comparison(i, 0);
+        cmp::Report vsMesh = comparison(i, rayPhong);
 
         BenchRow row;
         setJobCells(row, job);
@@ -471,9 +375,9 @@ std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int
         }
         addComparison(row, "", vsExact);
         addComparison(row, "mesh_", vsMesh);
-        row.set("ray_mrays_s", mrays(refStats));
-        row.set("ray_phong_mrays_s", mrays(phongStats));
-        row.set("ray_ms", refStats.renderSeconds * 1000);
+        row.set("ray_mrays_s", mrays(ref));
+        row.set("ray_phong_mrays_s", mrays(renders[rayPhong]));
+        row.set("ray_ms", ref.renderSeconds * 1000);
         row.set("raster_ms", ms);
         rows.push_back(std::move(row));
     }
@@ -505,10 +409,10 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
     }
 
     bool raster = false;
-    if (!options.forceRayTwins && !todo.empty()) {
-        std::string why;
-        raster = gl::available(gl::Backend::Auto, &why);
-        if (!raster) summary.fallbackReason = why;
+    if (!todo.empty()) {
+        const RasterChoice choice = chooseRaster(gl::Backend::Auto, options.forceRayTwins, "bench");
+        raster = choice.available;
+        summary.fallbackReason = choice.fallbackReason;
     } else if (options.forceRayTwins) {
         summary.fallbackReason = "ray twins asked for";
     }
@@ -516,9 +420,6 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
     if (summary.alreadyDone > 0)
         std::fprintf(stderr, "bench: resuming: %zu of %zu jobs already stored in %s\n", summary.alreadyDone,
                      summary.total, (options.out / "jobs").string().c_str());
-    if (!todo.empty() && !raster)
-        std::fprintf(stderr, "bench: no GL context (%s); using the ray caster's flat/gouraud/phong twins\n",
-                     summary.fallbackReason.c_str());
 
     int workers = std::max(1, std::min<int>(options.jobs, int(todo.size())));
     unsigned hw = std::max(1u, std::thread::hardware_concurrency());
@@ -565,62 +466,6 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
             for (auto& r : s.rows) rows.push_back(std::move(r));
     writeBenchReport(rows, options.out, suite.name);
     return summary;
-}
-
-std::vector<BenchRow> readBenchRows(const fs::path& dir) {
-    std::vector<BenchRow> rows;
-    for (auto& s : readStoredJobs(dir))
-        for (auto& r : s.rows) rows.push_back(std::move(r));
-    return rows;
-}
-
-size_t mergeBench(const std::vector<fs::path>& dirs, const fs::path& out) {
-    if (dirs.empty()) core::fail("bench merge: no result folders given");
-    std::map<std::string, StoredJob> byId;
-    std::set<std::string> expected;
-    std::string suite;
-    std::error_code ec;
-    for (const auto& d : dirs) {
-        if (fs::exists(out, ec) && fs::equivalent(out, d, ec))
-            core::fail(out.string() + ": --out is one of the folders merged (" + d.string() +
-                       "); merge into a new folder");
-        std::vector<StoredJob> jobs = readStoredJobs(d);
-        if (jobs.empty()) core::fail(d.string() + ": no bench results (no jobs/*.json)");
-        for (auto& j : jobs) byId[j.id] = std::move(j);
-        for (auto& id : manifestJobs(d, &suite)) expected.insert(id);
-    }
-    core::checkOutputFolder(out);
-    // A new folder appears complete or not at all (staged beside it, renamed in one step); in an
-    // existing one every file is put in place together at the end.
-    core::OutputTransaction together(out);
-    if (fs::is_directory(out, ec)) ensureFolder(out / "jobs");
-    std::vector<StoredJob> merged;
-    for (auto& [id, j] : byId) merged.push_back(std::move(j));
-    std::sort(merged.begin(), merged.end(), [](const StoredJob& a, const StoredJob& b) {
-        return a.index != b.index ? a.index < b.index : a.id < b.id;
-    });
-    std::vector<BenchRow> rows;
-    ordered_json manifest;
-    manifest["format"] = "shadediff-bench-manifest-1";
-    manifest["suite"] = suite;
-    manifest["merged_from"] = ordered_json::array();
-    for (const auto& d : dirs) manifest["merged_from"].push_back(d.string());
-    manifest["jobs"] = ordered_json::array();
-    for (const auto& id : expected) manifest["jobs"].push_back(id);
-    for (auto& j : merged) {
-        writeTextAtomically(out / "jobs" / j.file.filename(), core::readInputFile(j.file, "bench job file"));
-        for (auto& r : j.rows) rows.push_back(std::move(r));
-    }
-    writeTextAtomically(out / "manifest.json", manifest.dump(1) + "\n");
-    size_t missing = 0;
-    for (const auto& id : expected)
-        if (!byId.count(id)) ++missing;
-    if (missing)
-        std::fprintf(stderr, "bench merge: %zu of %zu jobs of the suite are in no folder (shards not run yet?)\n",
-                     missing, expected.size());
-    writeBenchReport(rows, out, suite.empty() ? "bench" : suite);
-    together.commit();
-    return merged.size();
 }
 
 } // namespace pipeline
