@@ -17,3 +17,7 @@ foreach(file IN LISTS bench_sources)
   target_link_libraries(${name} PRIVATE shadediff_warnings ${libs} benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE SHADEDIFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# compare's phases on two files, in one process (bench/cmp_phases.sh; docs/performance.md).
+add_executable(cmp_phases cmp_phases.cpp)
+target_link_libraries(cmp_phases PRIVATE shadediff_warnings compare core)

@@ -1,30 +1,29 @@
 #!/usr/bin/env bash
-# Whole-process speed of `shadediff compare` against OpenImageIO's `idiff` on the same 1920x1080
-# pair, timed in one hyperfine run per format so the ratios share the machine's state.
+# Whole-process speed of `shadediff compare` against OpenImageIO's `idiff` on the same pair: the
+# programs alternated run by run over ROUNDS rounds, and per pair the median of the per-round
+# ratios with their range (docs/performance.md, "Comparator": the protocol).
 #
 #   bench/cmp_vs_idiff.sh [BUILD_DIR]        (default BUILD_DIR: build)
 #
 # Environment: WORK (folder for the images and results, default /tmp/shadediff-cmp-bench),
-# ROUNDS (default 3), RUNS (timed runs per command per round, default 4), WARMUP (default 1),
-# FORMATS (default "png exr"). hyperfine times one command's runs back to back; on a shared
-# machine the load drifts, so the three commands are timed in several rounds and the figures are
-# the medians over every run of every round.
+# ROUNDS (default 8), PAIRS (default "1920x1080.png 3840x2160.exr": WIDTHxHEIGHT.FORMAT each).
 #
-# The pair: scenes/default.json ray cast at 1920x1080 with --shading phong (reference) and
-# --shading gouraud (test), once as 8-bit sRGB PNG (RGB) and once as EXR (float, every AOV as a
-# layer: 23 channels). Rendered once into WORK and reused (delete WORK to render again).
+# The pair: scenes/default.json ray cast at the pair's size with --shading phong (reference) and
+# --shading gouraud (test), as 8-bit sRGB PNG (RGB) or as EXR (float, every AOV as a layer: 23
+# channels). Rendered once into WORK and reused (delete WORK to render again).
 #
-# Timed, per format:
-#   idiff -fail 1 -warn 1 A B                                  (thresholds of 1 so it exits 0; the
-#                                                               work is the same at any threshold)
-#   shadediff compare A B --metric mae,rmse,psnr,max_abs       ("compare-4")
-#   shadediff compare A B                                      ("compare-6": all six metrics; on the
-#                                                               EXR pair also the specular and
-#                                                               diffuse highlight analyses)
-# Targets (issue 5): compare-4 no slower than idiff; compare-6 within 1.5x idiff's time.
-# Prints a table with the mean wall times, the ratios to idiff and whether each target is met (and
-# the CPU times, user + system over every thread, with their ratios), and
-# writes it to WORK/results.md with hyperfine's JSON beside it (WORK/hyperfine-<format>-<round>.json).
+# Timed in each round, in this order on odd rounds and reversed on even ones (so a drift of the
+# machine's speed within a round favours neither):
+#   idiff -fail 1 -warn 1 A B                              (thresholds of 1 so it exits 0; the work is
+#                                                           the same at any threshold)
+#   shadediff compare A B --metric mae,rmse,psnr,max_abs   ("compare-4")
+#   shadediff compare A B                                  ("compare-6": all six metrics; on the EXR
+#                                                           pair also hdr_flip and the specular and
+#                                                           diffuse highlight analyses)
+# Targets (issue 19): 1920x1080 PNG: compare-6 <= 1.0 x idiff, compare-4 <= 0.7 x; 3840x2160 EXR:
+# compare-6 <= 0.8 x. Printed, and written to WORK/results.md: per pair the median wall time of
+# each program, the median of the per-round ratios to idiff with the lowest and highest ratio, the
+# same for the CPU time (user + system, every thread), and the load average before and after.
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -32,71 +31,71 @@ build=${1:-build}
 case $build in /*) ;; *) build=$here/$build ;; esac
 shadediff=$build/cli/shadediff
 work=${WORK:-/tmp/shadediff-cmp-bench}
-rounds=${ROUNDS:-3}
-runs=${RUNS:-4}
-warmup=${WARMUP:-1}
-formats=${FORMATS:-png exr}
+rounds=${ROUNDS:-8}
+pairs=${PAIRS:-1920x1080.png 3840x2160.exr}
 
 die() { echo "cmp_vs_idiff.sh: error: $*" >&2; exit 2; }
 [[ -x $shadediff ]] || die "$shadediff: not built (ninja -C $build shadediff)"
 command -v idiff >/dev/null || die "idiff not found (Debian package openimageio-tools)"
-command -v hyperfine >/dev/null || die "hyperfine not found (Debian package hyperfine)"
 command -v python3 >/dev/null || die "python3 not found"
+(( rounds >= 2 )) || die "ROUNDS=$rounds: at least 2 (the protocol asks for 8)"
 mkdir -p "$work"
 
-# Render the pair (the ray caster needs no GPU and no display).
-for shading in phong gouraud; do
-  for ext in $formats; do
-    out=$work/$shading.$ext
-    if [[ ! -s $out ]]; then
-      "$shadediff" ray "$here/scenes/default.json" -o "$out" --shading "$shading" --width 1920 --height 1080
-    fi
+for pair in $pairs; do
+  size=${pair%.*}
+  ext=${pair##*.}
+  [[ $size =~ ^([0-9]+)x([0-9]+)$ && ($ext == png || $ext == exr) ]] || die "PAIRS item '$pair': WIDTHxHEIGHT.png or .exr"
+  for shading in phong gouraud; do
+    out=$work/$shading-$size.$ext
+    [[ -s $out ]] || "$shadediff" ray "$here/scenes/default.json" -o "$out" --shading "$shading" \
+      --width "${BASH_REMATCH[1]}" --height "${BASH_REMATCH[2]}"
   done
 done
 
-for ext in $formats; do
-  a=$work/phong.$ext
-  b=$work/gouraud.$ext
-  for round in $(seq "$rounds"); do
-    hyperfine --warmup "$warmup" --runs "$runs" --shell=none --style basic \
-      --export-json "$work/hyperfine-$ext-$round.json" \
-      -n "idiff" "idiff -fail 1 -warn 1 $a $b" \
-      -n "compare-4" "$shadediff compare $a $b --metric mae,rmse,psnr,max_abs" \
-      -n "compare-6" "$shadediff compare $a $b"
-  done
-done
+python3 - "$shadediff" "$work" "$rounds" $pairs <<'EOF'
+import os, resource, statistics, subprocess, sys, time
+shadediff, work, rounds, pairs = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4:]
 
-python3 - "$work" "$rounds" $formats <<'EOF'
-import json, os, platform, statistics, sys
-work, rounds, formats = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
-lines = [f"machine: {os.cpu_count()} logical cores, {platform.processor() or platform.machine()}, "
-         f"load average {os.getloadavg()[0]:.1f} at the end", "",
-         f"medians over {rounds} rounds; ± half the interquartile range", "",
-         "| pair | idiff (s) | compare-4 (s) | compare-6 (s) | compare-4 / idiff (target <= 1) "
-         "| compare-6 / idiff (target <= 1.5) |",
-         "|---|---|---|---|---|---|"]
-for ext in formats:
-    names = ("idiff", "compare-4", "compare-6")
-    times = {k: [] for k in names}
-    cpu = {k: [] for k in names}
-    for round in range(1, rounds + 1):
-        for r in json.load(open(os.path.join(work, f"hyperfine-{ext}-{round}.json")))["results"]:
-            times[r["command"]] += r["times"]
-            cpu[r["command"]].append(r["user"] + r["system"])  # hyperfine gives the round's mean
-    # wall: median and half the interquartile range over every run of every round; CPU: the
-    # median of the rounds' means
-    t = {k: (statistics.median(v), (statistics.quantiles(v, n=4)[2] - statistics.quantiles(v, n=4)[0]) / 2 if len(v) > 1 else 0.0)
-         for k, v in times.items()}
-    cpu = {k: statistics.median(v) for k, v in cpu.items()}
-    r4, r6 = t["compare-4"][0] / t["idiff"][0], t["compare-6"][0] / t["idiff"][0]
-    cell = lambda k: f"{t[k][0]:.3f} ± {t[k][1]:.3f}"
-    lines.append(f"| 1920x1080 {ext}, wall | {cell('idiff')} | {cell('compare-4')} | {cell('compare-6')} "
-                 f"| {r4:.2f} ({'met' if r4 <= 1 else 'missed'}) | {r6:.2f} ({'met' if r6 <= 1.5 else 'missed'}) |")
-    # CPU time (user + system over all threads) says how much work each does, which stays
-    # comparable when other jobs share the cores; the targets are on wall time.
-    c4, c6 = cpu["compare-4"] / cpu["idiff"], cpu["compare-6"] / cpu["idiff"]
-    lines.append(f"| 1920x1080 {ext}, CPU | {cpu['idiff']:.3f} | {cpu['compare-4']:.3f} | {cpu['compare-6']:.3f} "
-                 f"| {c4:.2f} | {c6:.2f} |")
+def timed(cmd):
+    """Wall and CPU (user + system of the child, every thread) seconds of one run."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run(cmd, stdout=subprocess.DEVNULL, check=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+load0 = os.getloadavg()[0]
+lines = [f"machine: {os.cpu_count()} logical cores; load average {load0:.1f} at the start", "",
+         f"{rounds} rounds, the three commands alternated in each; ratio = the median of the per-round "
+         "ratios to idiff [lowest, highest]", "",
+         "| pair | idiff wall (s) | compare-4 wall (s) | compare-6 wall (s) | compare-4 / idiff | compare-6 / idiff "
+         "| CPU compare-4 / idiff | CPU compare-6 / idiff |",
+         "|---|---|---|---|---|---|---|---|"]
+for pair in pairs:
+    size, ext = pair.rsplit(".", 1)
+    a, b = os.path.join(work, f"phong-{size}.{ext}"), os.path.join(work, f"gouraud-{size}.{ext}")
+    cmds = {"idiff": ["idiff", "-fail", "1", "-warn", "1", a, b],
+            "compare-4": [shadediff, "compare", a, b, "--metric", "mae,rmse,psnr,max_abs"],
+            "compare-6": [shadediff, "compare", a, b]}
+    for cmd in cmds.values():  # one untimed run each: the files in the page cache
+        timed(cmd)
+    wall = {k: [] for k in cmds}
+    cpu = {k: [] for k in cmds}
+    order = list(cmds)
+    for r in range(rounds):
+        for k in (order if r % 2 == 0 else order[::-1]):
+            w, c = timed(cmds[k])
+            wall[k].append(w)
+            cpu[k].append(c)
+    def ratio(times, k):
+        rs = [x / y for x, y in zip(times[k], times["idiff"])]
+        return f"{statistics.median(rs):.2f} [{min(rs):.2f}, {max(rs):.2f}]"
+    med = {k: statistics.median(v) for k, v in wall.items()}
+    lines.append(f"| {size} {ext} | {med['idiff']:.3f} | {med['compare-4']:.3f} | {med['compare-6']:.3f} "
+                 f"| {ratio(wall, 'compare-4')} | {ratio(wall, 'compare-6')} "
+                 f"| {ratio(cpu, 'compare-4')} | {ratio(cpu, 'compare-6')} |")
+lines += ["", f"load average {os.getloadavg()[0]:.1f} at the end"]
 text = "\n".join(lines) + "\n"
 open(os.path.join(work, "results.md"), "w").write(text)
 print(text, end="")

@@ -9,6 +9,7 @@ add_executable(shadediff
   cmd_diff.cpp
   cmd_bench.cpp
   cmd_export.cpp
+  large_pages.cpp
 )
 target_include_directories(shadediff PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(shadediff PRIVATE shadediff_warnings pipeline core raytracer raster compare CLI11::CLI11 TBB::tbb)

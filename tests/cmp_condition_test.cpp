@@ -1,6 +1,9 @@
 // Verdict conditions (cmp/condition.h): every form parsed, both directions judged, NaN fails, the
 // empty mask and no condition; the pixel-error statistics in closed form.
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -135,6 +138,27 @@ TEST(CmpCondition, NanFailsAndEmptyMaskIsNan) {
     EXPECT_EQ(verdict(empty, {"p999 > 10"}), cmp::Verdict::Fail);
     EXPECT_EQ(verdict(empty, {"coverage_mismatch > 1000"}), cmp::Verdict::Pass);
     EXPECT_EQ(verdict(empty, {"coverage_mismatch > 255"}), cmp::Verdict::Fail);
+}
+
+TEST(CmpCondition, SortedErrorsOfALargeImageAreTheStdSortOfTheErrors) {
+    // 128 x 64 pixels (the radix sort's size, over 4,096): errors in a scrambled order over many
+    // binades (1e-9 .. 0.6), exact zeros and repeats among them; the sorted list must be the
+    // std::sort of the errors computed the same way.
+    const int w = 128, h = 64;
+    auto err = [](size_t i) {
+        const uint32_t k = uint32_t(i) * 2654435761u;
+        return (k % 7 == 0) ? 0.0f : float(k % 1000) / 1000.0f * std::pow(10.0f, -float(k % 9)) * 0.6f;
+    };
+    core::Image a = image(w, h, [](size_t, int) { return 0.25f; });
+    core::Image b = image(w, h, [&](size_t i, int c) { return c == 2 ? 0.25f + err(i) : 0.25f; });
+    std::vector<float> expected;
+    for (size_t i = 0; i < size_t(w) * size_t(h); ++i) expected.push_back(std::abs((0.25f + err(i)) - 0.25f));
+    std::sort(expected.begin(), expected.end());
+    cmp::Report rep = cmp::compareImages(a, b, "a", "b", {});
+    ASSERT_EQ(rep.pixelErrors.sorted.size(), expected.size());
+    for (size_t i = 0; i < expected.size(); ++i)
+        ASSERT_EQ(std::bit_cast<uint32_t>(rep.pixelErrors.sorted[i]), std::bit_cast<uint32_t>(expected[i])) << "at " << i;
+    EXPECT_GT(std::count(expected.begin(), expected.end(), 0.0f), 1000); // the zeros are there
 }
 
 TEST(CmpCondition, PercentilesOverAndLargestErrorInClosedForm) {

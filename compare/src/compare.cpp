@@ -3,13 +3,16 @@
 #include "cmp/compare.h"
 
 #include <algorithm>
-
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <limits>
 #include <sstream>
 #include <tuple>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 #include <tbb/blocked_range.h>
@@ -65,6 +68,29 @@ double maskedMean(const std::vector<float>& map, const Mask& mask) {
     return a.n ? a.sum / double(a.n) : std::nan("");
 }
 
+// Sorts values that are all >= +0 and finite (no -0, no NaN): their bit patterns, read as unsigned
+// integers, order as the values do, so a radix sort on 11-bit digits (three passes) sorts them, in
+// linear time (std::sort took ~0.1 s of compare's CPU on a 1920x1080 pair). The same order as
+// std::sort: equal values have equal bits.
+void sortNonNegative(std::vector<float>& values) {
+    const size_t n = values.size();
+    if (n < (size_t(1) << 12)) {
+        std::sort(values.begin(), values.end());
+        return;
+    }
+    std::vector<uint32_t> keys(n), other(n);
+    for (size_t i = 0; i < n; ++i) keys[i] = std::bit_cast<uint32_t>(values[i]);
+    for (int shift = 0; shift < 32; shift += 11) {
+        std::array<size_t, 2048> start{};
+        for (uint32_t k : keys) ++start[(k >> shift) & 2047];
+        size_t at = 0;
+        for (size_t& s : start) at += std::exchange(s, at);
+        for (uint32_t k : keys) other[start[(k >> shift) & 2047]++] = k;
+        keys.swap(other);
+    }
+    for (size_t i = 0; i < n; ++i) values[i] = std::bit_cast<float>(keys[i]);
+}
+
 // The largest channel error at each mask pixel, sorted, and where the largest lies.
 PixelErrors pixelErrors(const RgbImage& a, const RgbImage& b, const Mask& mask) {
     PixelErrors pe;
@@ -93,7 +119,7 @@ PixelErrors pixelErrors(const RgbImage& a, const RgbImage& b, const Mask& mask) 
             }
         }
     }
-    std::sort(pe.sorted.begin(), pe.sorted.end());
+    sortNonNegative(pe.sorted); // each e is max(+0, |d|): >= +0, finite
     return pe;
 }
 

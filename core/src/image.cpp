@@ -452,15 +452,23 @@ Image readImage(const fs::path& file, const ChannelSelector& select, std::vector
     // unused channels never take a full-size buffer. Every read is checked for its return value
     // and for an error left pending: TIFF, JPEG and TGA readers report a truncated file only that
     // way, and would otherwise hand out black pixels.
+    // The first band goes through a band buffer and only then is the whole image allocated (the
+    // file has shown itself an image). When the kept channels are lo .. hi - 1 without a gap (the
+    // RGB of a PNG, most selections), every later band is read straight into the image.
     const bool tiled = spec.tile_width > 0;
+    const bool direct = span == nk;
     const int band = tiled ? spec.height : std::max(1, int((size_t(1) << 22) / (size_t(spec.width) * span)));
     std::vector<float> raw;
     for (int y0 = 0; y0 < spec.height; y0 += band) {
         const int y1 = std::min(spec.height, y0 + band);
-        raw.resize(size_t(y1 - y0) * size_t(spec.width) * span);
-        bool ok = tiled ? in->read_image(0, 0, lo, hi, OIIO::TypeDesc::FLOAT, raw.data())
+        const size_t n = size_t(y1 - y0) * size_t(spec.width);
+        const bool buffered = !direct || y0 == 0;
+        if (buffered) raw.resize(n * span);
+        else img.pixels.resize(size_t(y1) * size_t(spec.width) * nk); // within the capacity reserved
+        float* into = buffered ? raw.data() : img.pixels.data() + size_t(y0) * size_t(spec.width) * nk;
+        bool ok = tiled ? in->read_image(0, 0, lo, hi, OIIO::TypeDesc::FLOAT, into)
                         : in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, lo, hi, OIIO::TypeDesc::FLOAT,
-                                             raw.data());
+                                             into);
         if (!ok || in->has_error()) {
             std::string msg = takeError(in.get());
             in->close();
@@ -469,7 +477,12 @@ Image readImage(const fs::path& file, const ChannelSelector& select, std::vector
                  "): " + msg);
         }
         if (y0 == 0) img.pixels.reserve(pixels * nk); // the first band read: the file is an image
-        const size_t n = size_t(y1 - y0) * size_t(spec.width);
+        if (!buffered) continue;
+        if (direct) {
+            img.pixels.insert(img.pixels.end(), raw.begin(), raw.end());
+            raw = std::vector<float>(); // later bands need no buffer
+            continue;
+        }
         for (size_t i = 0; i < n; ++i)
             for (int c : keep) img.pixels.push_back(raw[i * span + size_t(c - lo)]);
     }

@@ -28,7 +28,7 @@ namespace {
 constexpr int kSlots = 512;
 struct Slot {
     std::atomic<int> state{0};
-    char path[PATH_MAX];
+    char path[PATH_MAX]{}; // initialized: the table is constant-initialized (no start-up pass over its 2 MiB)
 };
 Slot gSlots[kSlots];
 
