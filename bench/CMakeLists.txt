@@ -19,5 +19,6 @@ foreach(file IN LISTS bench_sources)
 endforeach()
 
 # compare's phases on two files, in one process (bench/cmp_phases.sh; docs/performance.md).
-add_executable(cmp_phases cmp_phases.cpp)
+# With the executable's allocator (cli/large_pages.cpp), so that its memory behaves as compare's.
+add_executable(cmp_phases cmp_phases.cpp ${PROJECT_SOURCE_DIR}/cli/large_pages.cpp)
 target_link_libraries(cmp_phases PRIVATE shadediff_warnings compare core)

@@ -464,7 +464,7 @@ Image readImage(const fs::path& file, const ChannelSelector& select, std::vector
         const size_t n = size_t(y1 - y0) * size_t(spec.width);
         const bool buffered = !direct || y0 == 0;
         if (buffered) raw.resize(n * span);
-        else img.pixels.resize(size_t(y1) * size_t(spec.width) * nk); // within the capacity reserved
+        if (y0 > 0) img.pixels.resize(size_t(y1) * size_t(spec.width) * nk); // within the capacity reserved
         float* into = buffered ? raw.data() : img.pixels.data() + size_t(y0) * size_t(spec.width) * nk;
         bool ok = tiled ? in->read_image(0, 0, lo, hi, OIIO::TypeDesc::FLOAT, into)
                         : in->read_scanlines(0, 0, spec.y + y0, spec.y + y1, 0, lo, hi, OIIO::TypeDesc::FLOAT,
@@ -476,15 +476,19 @@ Image readImage(const fs::path& file, const ChannelSelector& select, std::vector
             fail(name + ": cannot read image pixels (rows " + std::to_string(y0) + " .. " + std::to_string(y1 - 1) +
                  "): " + msg);
         }
-        if (y0 == 0) img.pixels.reserve(pixels * nk); // the first band read: the file is an image
+        if (y0 == 0) { // the first band read: the file is an image
+            img.pixels.reserve(pixels * nk);
+            img.pixels.resize(n * nk);
+        }
         if (!buffered) continue;
         if (direct) {
-            img.pixels.insert(img.pixels.end(), raw.begin(), raw.end());
+            std::copy(raw.begin(), raw.end(), img.pixels.begin());
             raw = std::vector<float>(); // later bands need no buffer
             continue;
         }
+        float* out = img.pixels.data() + size_t(y0) * size_t(spec.width) * nk;
         for (size_t i = 0; i < n; ++i)
-            for (int c : keep) img.pixels.push_back(raw[i * span + size_t(c - lo)]);
+            for (size_t k = 0; k < nk; ++k) out[i * nk + k] = raw[i * span + size_t(keep[k] - lo)];
     }
     img.format = in->format_name();
     const OIIO::TypeDesc stored = spec.format;
