@@ -12,7 +12,15 @@
 
 #include <sys/mman.h>
 
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SHADEDIFF_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define SHADEDIFF_SANITIZED 1
+#endif
+#endif
+
+#ifndef SHADEDIFF_SANITIZED
 
 void* operator new(std::size_t size) {
     constexpr std::size_t kLarge = std::size_t(4) << 20, kHuge = std::size_t(2) << 20;

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "core/error.h"
 
 namespace cmp {
@@ -87,26 +90,57 @@ HdrFlip hdrFlip(const RgbImage& ref, const RgbImage& test, Tonemapper tonemapper
     out.map.assign(n, 0.0f);
     out.exposureMap.assign(n, 0.0f);
     const double step = (out.range.stop - out.range.start) / double(out.range.count - 1);
-    RgbImage a = ref, b = test;
+    RgbImage a, b; // each exposure's tone-mapped images, overwritten in full every time
+    for (RgbImage* im : {&a, &b}) {
+        im->width = ref.width;
+        im->height = ref.height;
+        for (int c = 0; c < 3; ++c) im->plane(c).resize(n);
+    }
+    const tbb::blocked_range<size_t> pixels(0, n, 1 << 14);
     for (int i = 0; i < out.range.count; ++i) {
         const float scale = float(std::exp2(out.range.start + double(i) * step));
-        // ACES and Hable map each channel; Reinhard scales the colour by 1 / (1 + its luminance).
-        for (auto [src, dst] : {std::pair{&ref, &a}, std::pair{&test, &b}})
-            for (size_t p = 0; p < n; ++p) {
-                float rgb[3] = {src->r[p] * scale, src->g[p] * scale, src->b[p] * scale};
-                float k = tonemapper == Tonemapper::Reinhard ? 1.0f / (1.0f + luminanceY(rgb[0], rgb[1], rgb[2])) : 0.0f;
-                for (int c = 0; c < 3; ++c) {
-                    float v = tonemapper == Tonemapper::Reinhard ? rgb[c] * k : float(tonemap(tonemapper, rgb[c]));
-                    dst->plane(c)[p] = std::isnan(v) ? v : std::clamp(v, 0.0f, 1.0f);
-                }
-            }
+        // Each pixel on its own (the same values whatever the split); the tone mapper is chosen
+        // outside the loop so that each loop is one curve, which the compiler vectorizes.
+        auto mapAll = [&](auto curve) {
+            tbb::parallel_for(pixels, [&](const tbb::blocked_range<size_t>& r) {
+                for (auto [src, dst] : {std::pair{&ref, &a}, std::pair{&test, &b}})
+                    for (int c = 0; c < 3; ++c) {
+                        const float* in = src->plane(c).data();
+                        float* to = dst->plane(c).data();
+                        for (size_t p = r.begin(); p < r.end(); ++p) {
+                            const float v = curve(in[p] * scale);
+                            to[p] = std::isnan(v) ? v : std::clamp(v, 0.0f, 1.0f);
+                        }
+                    }
+            });
+        };
+        switch (tonemapper) {
+        case Tonemapper::Aces: mapAll([](float x) { return float(tonemap(Tonemapper::Aces, x)); }); break;
+        case Tonemapper::Hable: mapAll([](float x) { return float(tonemap(Tonemapper::Hable, x)); }); break;
+        case Tonemapper::Reinhard:
+            // Reinhard scales the colour by 1 / (1 + its luminance): the three channels together.
+            tbb::parallel_for(pixels, [&](const tbb::blocked_range<size_t>& r) {
+                for (auto [src, dst] : {std::pair{&ref, &a}, std::pair{&test, &b}})
+                    for (size_t p = r.begin(); p < r.end(); ++p) {
+                        const float rgb[3] = {src->r[p] * scale, src->g[p] * scale, src->b[p] * scale};
+                        const float k = 1.0f / (1.0f + luminanceY(rgb[0], rgb[1], rgb[2]));
+                        for (int c = 0; c < 3; ++c) {
+                            const float v = rgb[c] * k;
+                            dst->plane(c)[p] = std::isnan(v) ? v : std::clamp(v, 0.0f, 1.0f);
+                        }
+                    }
+            });
+            break;
+        }
         std::vector<float> e = flipMap(a, b, pixelsPerDegree, false, false);
         const float level = float(i) / float(out.range.count - 1);
-        for (size_t p = 0; p < n; ++p)
-            if (e[p] > out.map[p]) {
-                out.map[p] = e[p];
-                out.exposureMap[p] = level;
-            }
+        tbb::parallel_for(pixels, [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t p = r.begin(); p < r.end(); ++p)
+                if (e[p] > out.map[p]) {
+                    out.map[p] = e[p];
+                    out.exposureMap[p] = level;
+                }
+        });
     }
     return out;
 }
