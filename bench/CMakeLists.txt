@@ -17,3 +17,8 @@ foreach(file IN LISTS bench_sources)
   target_link_libraries(${name} PRIVATE shadediff_warnings ${libs} benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE SHADEDIFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# compare's phases on two files, in one process (bench/cmp_phases.sh; docs/performance.md).
+# With the executable's allocator (cli/large_pages.cpp), so that its memory behaves as compare's.
+add_executable(cmp_phases cmp_phases.cpp ${PROJECT_SOURCE_DIR}/cli/large_pages.cpp)
+target_link_libraries(cmp_phases PRIVATE shadediff_warnings compare core)
