@@ -19,6 +19,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   # tests: headless GL under Xvfb, OBJ test models, metric validation, report check in a browser
   xvfb xauth assimp-testmodels python3 python3-numpy python3-skimage python3-jsonschema chromium
+  chromium-driver python3-selenium zlib1g-dev
   # hardening (fuzzers, sanitizers) and benchmarks against other tools
   clang-14 libclang-rt-14-dev openimageio-tools embree-tools hyperfine
   # tests/cluster: a single-node Slurm (with munge) and GNU parallel run the bench recipes

@@ -1,19 +1,24 @@
 // The diff job's report: the stdout summary, report.json, report.html and the images and maps.
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "cmp/maps.h"
 #include "core/error.h"
 #include "core/image_metadata.h"
 #include "core/output_file.h"
 #include "diff_files.h"
 #include "pipeline/diff.h"
+#include "report_text.h"
 
 namespace pipeline {
 namespace fs = std::filesystem;
+using report::fmt;
+using report::htmlEscape;
 
 std::string entryBase(const DiffEntry& e) { return e.test + "-vs-" + e.against; }
 
@@ -34,9 +39,10 @@ std::vector<fs::path> reportFiles(const fs::path& dir, const std::vector<std::st
     for (const std::string& r : renders) {
         files.push_back(dir / (r + ".png"));
         files.push_back(dir / (r + ".exr"));
+        files.push_back(dir / (r + ".data.js"));
     }
     for (const std::string& c : comparisons)
-        for (const char* suffix : {"-flip.png", "-signed.png", "-specular-lost.png", "-diffuse-lost.png"})
+        for (const char* suffix : {"-flip.png", "-signed.png", "-specular-lost.png", "-diffuse-lost.png", ".data.js"})
             files.push_back(dir / (c + suffix));
     return files;
 }
@@ -69,12 +75,6 @@ void writeExternalImages(const Render& r, const fs::path& dir) {
 }
 
 
-std::string fmt(const char* f, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
-
 std::string metricText(const std::optional<double>& v, const char* f, bool psnr = false) {
     if (!v) return "-";
     if (psnr && std::isinf(*v)) return "inf";
@@ -96,20 +96,6 @@ std::string interiorMeaning(const DiffResult& result, const DiffEntry& e) {
         return "the mesh and the analytic surface differ there (a coarse tessellation), or a hole; against "
                "ray-phong, the same mesh, this count must be 0";
     return "both images trace the same geometry, so this is a hole";
-}
-
-std::string htmlEscape(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        switch (c) {
-        case '<': out += "&lt;"; break;
-        case '>': out += "&gt;"; break;
-        case '&': out += "&amp;"; break;
-        case '"': out += "&quot;"; break;
-        default: out += c;
-        }
-    }
-    return out;
 }
 
 void writeText(const fs::path& file, const std::string& text) { core::writeTextFile(file, text); }
@@ -157,6 +143,131 @@ std::string diffSummary(const DiffResult& result) {
     return out.str();
 }
 
+namespace {
+
+// The planes the inspector shows for one render: colour and the four component layers (RGB),
+// depth and object id; an external image has its colour only (linear).
+std::vector<report::Plane> renderPlanes(const Render& r) {
+    std::vector<report::Plane> planes;
+    const char* rgb[3] = {"R", "G", "B"};
+    if (r.image) {
+        const core::Image& src = *r.image;
+        for (int c = 0; c < 3; ++c) {
+            int ch = src.channelIndex(rgb[c]);
+            if (ch < 0) ch = src.channels.empty() ? -1 : 0;
+            report::Plane p{std::string("color.") + rgb[c], std::vector<float>(size_t(src.width) * size_t(src.height)), false};
+            for (int y = 0; y < src.height; ++y)
+                for (int x = 0; x < src.width; ++x) {
+                    float v = ch < 0 ? 0.0f : src.at(x, y, ch);
+                    p.values[size_t(y) * size_t(src.width) + size_t(x)] = src.linear ? v : core::srgbToLinear(v);
+                }
+            planes.push_back(std::move(p));
+        }
+        return planes;
+    }
+    const core::Frame& f = r.frame;
+    const size_t n = f.pixelCount();
+    for (int c = 0; c < 3; ++c) {
+        report::Plane p{std::string("color.") + rgb[c], std::vector<float>(n), false};
+        for (size_t i = 0; i < n; ++i) p.values[i] = f.color[i][c];
+        planes.push_back(std::move(p));
+    }
+    const std::pair<const char*, const std::vector<glm::vec3>*> layers[] = {
+        {"ambient", &f.ambient}, {"diffuse", &f.diffuse}, {"specular", &f.specular}, {"emission", &f.emission}};
+    for (const auto& [name, layer] : layers) {
+        if (layer->size() != n) continue;
+        for (int c = 0; c < 3; ++c) {
+            report::Plane p{std::string(name) + "." + rgb[c], std::vector<float>(n), false};
+            for (size_t i = 0; i < n; ++i) p.values[i] = (*layer)[i][c];
+            planes.push_back(std::move(p));
+        }
+    }
+    if (f.depth.size() == n) planes.push_back({"depth", f.depth, false});
+    if (f.object.size() == n) {
+        report::Plane p{"object", std::vector<float>(n), true};
+        for (size_t i = 0; i < n; ++i) p.values[i] = float(f.object[i]);
+        planes.push_back(std::move(p));
+    }
+    return planes;
+}
+
+float luminance(const cmp::RgbImage& im, size_t i) {
+    return 0.2126f * im.r[i] + 0.7152f * im.g[i] + 0.0722f * im.b[i];
+}
+
+// Signed luminance difference test - reference, as cmp::signedMap draws it.
+std::vector<float> signedDifference(const cmp::Report& r) {
+    std::vector<float> d(r.refRgb.pixelCount());
+    for (size_t i = 0; i < d.size(); ++i) d[i] = luminance(r.testRgb, i) - luminance(r.refRgb, i);
+    return d;
+}
+
+float maxAbs(const std::vector<float>& v) {
+    float m = 0;
+    for (float x : v)
+        if (std::isfinite(x)) m = std::max(m, std::fabs(x));
+    return m;
+}
+
+// Pairs by interest: against the reference before against ray-phong; Gouraud, flat, Phong, then the rest.
+int interest(const DiffEntry& e) {
+    int mode = e.test.find("gouraud") != std::string::npos ? 0
+             : e.test.find("flat") != std::string::npos    ? 1
+             : e.test.find("phong") != std::string::npos   ? 2
+                                                           : 3;
+    return (e.against == "reference" ? 0 : 10) + mode;
+}
+
+std::string percent(double v) { return std::isfinite(v) ? fmt("%.1f%%", 100 * v) : "an untrusted (NaN) share"; }
+
+// One sentence from the numbers of one comparison.
+std::string sentence(const DiffEntry& e) {
+    const cmp::Report& r = e.report;
+    std::string s = "<b>" + htmlEscape(e.test) + "</b> against " + htmlEscape(e.against) + ": ";
+    if (!r.specular) s += "no specular layer to compare";
+    else if (r.specular->noHighlight) s += "the reference has no specular highlight";
+    else {
+        const double loss = r.specular->loss;
+        s += (loss >= 0 ? "loses " + percent(loss) : "adds " + percent(-loss)) + " of the specular energy over the reference's " +
+             std::to_string(r.specular->highlights.size()) + " highlight" + (r.specular->highlights.size() == 1 ? "" : "s");
+        s += r.specular->highlightsMissed ? " and misses " + std::to_string(r.specular->highlightsMissed) + " of them"
+                                          : " and finds every one";
+    }
+    if (r.diffuse && !r.diffuse->noHighlight && std::isfinite(r.diffuse->loss) && std::fabs(r.diffuse->loss) >= 0.001)
+        s += "; diffuse " + std::string(r.diffuse->loss >= 0 ? "loss " : "gain ") + percent(std::fabs(r.diffuse->loss));
+    if (r.metrics.flip) s += "; FLIP " + fmt("%.4f", *r.metrics.flip);
+    if (r.metrics.psnr) s += ", PSNR " + (std::isinf(*r.metrics.psnr) ? std::string("inf") : fmt("%.1f", *r.metrics.psnr)) + " dB";
+    if (r.coverage.interior) s += "; <span class=\"note\">" + std::to_string(r.coverage.interior) + " interior coverage pixels</span>";
+    return s + ".";
+}
+
+std::string anchor(const std::string& base) {
+    std::string a = "pair-";
+    for (char c : base) a += std::isalnum(static_cast<unsigned char>(c)) ? c : '-';
+    return a;
+}
+
+const char* kGlossary =
+    "<dl class=\"glossary\">\n"
+    "<dt>mae, rmse (lower is better)</dt><dd>Mean absolute and root-mean-square difference of linear RGB over the "
+    "mask; 0 is identical.</dd>\n"
+    "<dt>psnr, dB (higher is better)</dt><dd>Peak signal-to-noise ratio, 10 log10(1 / mse); inf is identical.</dd>\n"
+    "<dt>max_abs (lower is better)</dt><dd>The largest absolute difference of one channel at one pixel.</dd>\n"
+    "<dt>ssim (higher is better, 1 = identical)</dt><dd>Structural similarity of luminance, 11x11 Gaussian windows.</dd>\n"
+    "<dt>flip (lower is better, 0..1)</dt><dd>NVIDIA's perceptual FLIP error, mean over the mask; the FLIP map shows "
+    "it per pixel.</dd>\n"
+    "<dt>specular loss, diffuse loss (0 is best; positive: energy lost, negative: added)</dt><dd>1 - test energy / "
+    "reference energy of that layer's luminance, summed over the reference's highlight pixels.</dd>\n"
+    "<dt>highlights missed (lower is better)</dt><dd>Connected highlights of the reference whose test peak is below half "
+    "the reference's peak. In the pictures a green ring is a highlight found, a red ring one missed.</dd>\n"
+    "<dt>coverage mismatch, interior (interior must be 0)</dt><dd>Pixels where the two images see different objects; "
+    "interior counts those away from any outline (a hole, or another surface).</dd>\n"
+    "<dt>mask</dt><dd>Every metric is taken over the interior mask: pixels where both images see the same object, minus "
+    "a 1-pixel band around every change of object, so silhouettes a pixel apart do not count as shading error.</dd>\n"
+    "</dl>\n";
+
+} // namespace
+
 void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     const fs::path& dir = options.out;
     checkWritableFolder(dir);
@@ -171,6 +282,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     for (const DiffEntry& e : resultIn.entries) entryNames.push_back(entryBase(e));
     for (const fs::path& p : reportFiles(dir, renderNames, entryNames)) core::checkNotOverwritingInput(p, resultIn.inputs);
     DiffResult result = resultIn; // entries get their file names
+    const int w = result.width, hh = result.height;
     nlohmann::ordered_json renders = nlohmann::ordered_json::array();
     for (const Render& r : result.renders) {
         if (r.image) {
@@ -179,6 +291,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
             core::writeFrame(r.frame, dir / (r.name + ".png"));
             core::writeFrame(r.frame, dir / (r.name + ".exr"), std::nullopt, result.objectNames);
         }
+        report::writePlanes(dir / (r.name + ".data.js"), r.name, w, hh, renderPlanes(r));
         renders.push_back({{"name", r.name},
                            {"renderer", r.renderer},
                            {"shading", core::toString(r.shading)},
@@ -188,21 +301,43 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         if (r.image) renders.back()["shading"] = nullptr; // unknown: made elsewhere
         if (!r.file.empty()) renders.back()["file"] = r.file.string(); // the image or the shader
     }
+    // One scale per kind of map across every pair, so a colour means the same value on every map.
+    std::vector<std::vector<float>> signedMaps;
+    float signedScale = 0, specularScale = 0, diffuseScale = 0;
+    for (const DiffEntry& e : result.entries) {
+        signedMaps.push_back(signedDifference(e.report));
+        signedScale = std::max(signedScale, maxAbs(signedMaps.back()));
+        if (e.report.specular) specularScale = std::max(specularScale, maxAbs(e.report.specular->lostEnergy));
+        if (e.report.diffuse) diffuseScale = std::max(diffuseScale, maxAbs(e.report.diffuse->lostEnergy));
+    }
+    // A map of zeros keeps a scale of 1 (a positive one: the map's own maximum would be 0).
+    for (float* s : {&signedScale, &specularScale, &diffuseScale})
+        if (!(*s > 0)) *s = 1;
     nlohmann::ordered_json comparisons = nlohmann::ordered_json::array();
-    for (DiffEntry& e : result.entries) {
+    for (size_t k = 0; k < result.entries.size(); ++k) {
+        DiffEntry& e = result.entries[k];
         std::string base = entryBase(e);
         e.heatmapFile = base + "-flip.png";
         e.signedFile = base + "-signed.png";
         cmp::writeHeatmap(e.report, dir / e.heatmapFile);
-        cmp::writeSignedMap(e.report, dir / e.signedFile);
+        core::writeImage(cmp::signedMap(e.report.refRgb, e.report.testRgb, signedScale), dir / e.signedFile);
+        std::vector<report::Plane> planes = {{"flip", e.report.errorMap, false}, {"signed", signedMaps[k], false}};
         if (e.report.specular) {
             e.specularLossFile = base + "-specular-lost.png";
-            cmp::writeLostEnergyMap(*e.report.specular, dir / e.specularLossFile);
+            core::writeImage(cmp::heatmap(e.report.specular->lostEnergy, w, hh, specularScale, "specular lost"),
+                             dir / e.specularLossFile);
+            planes.push_back({"specular_lost", e.report.specular->lostEnergy, false});
         }
         if (e.report.diffuse) {
             e.diffuseLossFile = base + "-diffuse-lost.png";
-            cmp::writeLostEnergyMap(*e.report.diffuse, dir / e.diffuseLossFile);
+            core::writeImage(cmp::heatmap(e.report.diffuse->lostEnergy, w, hh, diffuseScale, "diffuse lost"),
+                             dir / e.diffuseLossFile);
+            planes.push_back({"diffuse_lost", e.report.diffuse->lostEnergy, false});
         }
+        planes.erase(std::remove_if(planes.begin(), planes.end(),
+                                    [&](const report::Plane& p) { return p.values.size() != size_t(w) * size_t(hh); }),
+                     planes.end());
+        report::writePlanes(dir / (base + ".data.js"), base, w, hh, planes);
         nlohmann::ordered_json j = nlohmann::ordered_json::parse(cmp::toJson(e.report, &e.judgement));
         j["files"] = {{"heatmap", e.heatmapFile}, {"signed", e.signedFile},
                       {"specular_lost", e.specularLossFile}, {"diffuse_lost", e.diffuseLossFile}};
@@ -220,31 +355,59 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
                           {"verdict", result.verdict == cmp::Verdict::None ? "NOT_JUDGED" : cmp::toString(result.verdict)}};
     writeText(dir / "report.json", doc.dump(2) + "\n");
 
-    // The HTML report: plain HTML and CSS, images beside it, readable offline.
+    std::vector<const DiffEntry*> ordered;
+    for (const DiffEntry& e : result.entries) ordered.push_back(&e);
+    std::stable_sort(ordered.begin(), ordered.end(), [](const DiffEntry* a, const DiffEntry* b) { return interest(*a) < interest(*b); });
+
+    // The inspector's views: every render, then every map of every pair, in the page's order.
+    nlohmann::ordered_json sources = nlohmann::ordered_json::object(), views = nlohmann::ordered_json::array();
+    for (const Render& r : result.renders) {
+        sources[r.name] = r.name + ".data.js";
+        views.push_back({{"id", r.name}, {"label", r.name}, {"kind", "render"}, {"source", r.name}, {"layer", "color"}});
+    }
+    for (const DiffEntry* e : ordered) {
+        const std::string base = entryBase(*e);
+        sources[base] = base + ".data.js";
+        views.push_back({{"id", base + ":flip"}, {"label", base + ": FLIP"}, {"kind", "map"}, {"source", base},
+                         {"plane", "flip"}, {"colormap", "magma"}, {"scale", 1.0}});
+        views.push_back({{"id", base + ":signed"}, {"label", base + ": signed luminance"}, {"kind", "map"}, {"source", base},
+                         {"plane", "signed"}, {"colormap", "signed"}, {"scale", signedScale}});
+        if (e->report.specular)
+            views.push_back({{"id", base + ":specular_lost"}, {"label", base + ": specular lost"}, {"kind", "map"},
+                             {"source", base}, {"plane", "specular_lost"}, {"colormap", "magma"}, {"scale", specularScale}});
+        if (e->report.diffuse)
+            views.push_back({{"id", base + ":diffuse_lost"}, {"label", base + ": diffuse lost"}, {"kind", "map"},
+                             {"source", base}, {"plane", "diffuse_lost"}, {"colormap", "magma"}, {"scale", diffuseScale}});
+    }
+    nlohmann::ordered_json meta = {{"width", w}, {"height", hh}, {"objects", result.objectNames},
+                                   {"sources", sources}, {"views", views},
+                                   {"initial", ordered.empty() ? std::string("reference") : ordered.front()->test}};
+
+    // The HTML report: plain HTML, CSS and JavaScript, images and data scripts beside it, offline.
     std::ostringstream h;
-    auto img = [&](const std::string& file, int w, int hgt, const std::string& caption) {
-        h << "<figure><img src=\"" << htmlEscape(file) << "\"";
-        if (w > 0) h << " width=\"" << w << "\" height=\"" << hgt << "\"";
-        h << " alt=\"" << htmlEscape(caption) << "\"><figcaption>" << htmlEscape(caption) << "</figcaption></figure>\n";
+    auto img = [&](const std::string& file, const std::string& caption, const std::string& inspect,
+                   const std::string& inspectA = "", const std::string& extra = "") {
+        h << "<figure";
+        if (!inspect.empty()) h << " data-inspect=\"" << htmlEscape(inspect) << "\"";
+        if (!inspectA.empty()) h << " data-inspect-a=\"" << htmlEscape(inspectA) << "\"";
+        h << "><img src=\"" << htmlEscape(file) << "\" alt=\"" << htmlEscape(caption) << "\">"
+          << extra << "<figcaption>" << htmlEscape(caption) << "</figcaption></figure>\n";
     };
-    int w = result.width, hh = result.height;
-    int shown = std::min(w, 400);
-    int shownH = int(double(hh) * shown / std::max(w, 1));
+    auto bar = [&](const char* ramp, const std::string& lo, const std::string& hi, const std::string& unit) {
+        h << "<div class=\"bar\">" << htmlEscape(lo) << " <span class=\"ramp " << ramp << "\"></span> " << htmlEscape(hi)
+          << " " << htmlEscape(unit) << "</div>\n";
+    };
     h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>shadediff diff: "
-      << htmlEscape(result.scene) << "</title>\n<style>body{font-family:sans-serif;background:#181818;color:#ddd;"
-      << "margin:2em}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #555;padding:3px 8px;"
-      << "text-align:right}th{background:#303030}td:first-child,td:nth-child(2){text-align:left}figure{display:"
-      << "inline-block;margin:4px;vertical-align:top}figcaption{font-size:12px;text-align:center}"
-      << "img{image-rendering:pixelated;background:#000}.note{color:#fc6}.alarm{background:#700;color:#fff;"
-      << "padding:8px;font-weight:bold}</style></head><body>\n";
+      << htmlEscape(result.scene) << "</title>\n" << report::themeStyle() << "</head><body>\n";
     h << "<h1>shadediff diff</h1>\n<p>Scene <code>" << htmlEscape(result.scene) << "</code>, " << w << " x " << hh
       << " pixels. Reference: the ray caster, <code>exact</code> shading. Tests: "
       << (result.rasterAvailable ? "the OpenGL rasterizer." : "the ray caster's twins of the raster modes.") << "</p>\n";
-    if (result.rasterAvailable) h << "<p>GL driver: <code>" << htmlEscape(result.glDriver) << "</code></p>\n";
-    h << "<p>Reference geometry:";
-    for (size_t i = 0; i < result.referenceGeometry.size(); ++i)
-        h << (i ? ", " : " ") << "object " << i + 1 << " " << htmlEscape(result.referenceGeometry[i]);
-    h << " (a mesh's <code>exact</code> is per-pixel Phong on its interpolated normals).</p>\n";
+    h << "<section id=\"summary\" class=\"summary\"><h2>Summary</h2>\n<ul>\n";
+    for (const DiffEntry* e : ordered)
+        if (e->against == "reference") h << "<li>" << sentence(*e) << "</li>\n";
+    h << "</ul>\n<p>Verdict: <b>"
+      << (result.verdict == cmp::Verdict::None ? "not judged (no --fail-on/--warn-on condition)" : cmp::toString(result.verdict))
+      << "</b>.</p></section>\n";
     for (const DiffEntry& e : result.entries) {
         const cmp::CoverageSplit& c = e.report.coverage;
         if (c.interior == 0) continue;
@@ -260,24 +423,22 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     if (!result.rasterAvailable)
         h << "<p class=\"note\">No OpenGL context could be made (" << htmlEscape(result.fallbackReason)
           << "): the phong, gouraud and flat images come from the ray caster.</p>\n";
-    h << "<p>Metrics over the interior mask (pixels where both images see the same object, minus a 1-pixel band "
-         "around every change of object); <code>coverage mismatch</code> counts the pixels whose object differs, "
-         "<code>interior</code> the mismatched pixels (another object, or the same one more than 2% farther) away "
-         "from the silhouette band, which should be 0. "
-         "Specular/diffuse loss: 1 - (test energy / reference energy) over the reference's highlight pixels "
-         "(luminance &ge; "
-      << options.highlightThreshold << " of its maximum).</p>\n";
-    h << "<h2>Images</h2>\n";
-    for (const Render& r : result.renders)
-        img(r.name + ".png", shown, shownH,
-            r.image ? r.name + " (external: " + r.file.string() + ")"
-                    : r.name + " (" + r.renderer + " " + core::toString(r.shading) + ", " + fmt("%.2f s", r.seconds) + ")");
-    h << "<h2>Metrics</h2>\n<table><tr><th>test</th><th>against</th><th>mae</th><th>rmse</th><th>psnr (dB)</th>"
-         "<th>max_abs</th><th>ssim</th><th>flip</th><th>specular loss</th><th>diffuse loss</th>"
-         "<th>highlights missed</th><th>coverage mismatch</th><th>interior</th><th>pixels</th></tr>\n";
-    for (const DiffEntry& e : result.entries) {
+    h << "<nav class=\"toc\" id=\"toc\"><b>Contents</b><ol><li><a href=\"#summary\">Summary</a></li>"
+         "<li><a href=\"#metrics\">Metrics</a></li><li><a href=\"#glossary\">What the metrics mean</a></li>"
+         "<li><a href=\"#inspector\">Inspector</a></li>";
+    for (const DiffEntry* e : ordered)
+        h << "<li><a href=\"#" << anchor(entryBase(*e)) << "\">" << htmlEscape(e->test) << " against "
+          << htmlEscape(e->against) << "</a></li>";
+    h << "<li><a href=\"#images\">All images</a></li></ol></nav>\n";
+
+    h << "<h2 id=\"metrics\">Metrics</h2>\n<table><tr><th>test</th><th>against</th><th>mae &darr;</th><th>rmse &darr;</th>"
+         "<th>psnr (dB) &uarr;</th><th>max_abs &darr;</th><th>ssim &uarr;</th><th>flip &darr;</th><th>specular loss</th>"
+         "<th>diffuse loss</th><th>highlights missed &darr;</th><th>coverage mismatch</th><th>interior (0)</th><th>pixels</th></tr>\n";
+    for (const DiffEntry* ep : ordered) {
+        const DiffEntry& e = *ep;
         const cmp::Metrics& m = e.report.metrics;
-        h << "<tr><td>" << htmlEscape(e.test) << "</td><td>" << htmlEscape(e.against) << "</td><td>"
+        h << "<tr><td><a href=\"#" << anchor(entryBase(e)) << "\">" << htmlEscape(e.test) << "</a></td><td class=\"l\">"
+          << htmlEscape(e.against) << "</td><td>"
           << metricText(m.mae, "%.5f") << "</td><td>" << metricText(m.rmse, "%.5f") << "</td><td>"
           << metricText(m.psnr, "%.2f", true) << "</td><td>" << metricText(m.maxAbs, "%.4f") << "</td><td>"
           << metricText(m.ssim, "%.4f") << "</td><td>" << metricText(m.flip, "%.4f") << "</td><td>"
@@ -291,13 +452,73 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
           << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverage.interior) : "-") << "</td><td>"
           << m.pixels << "</td></tr>\n";
     }
-    h << "</table>\n";
-    for (const DiffEntry& e : result.entries) {
-        h << "<h2>" << htmlEscape(e.test) << " against " << htmlEscape(e.against) << "</h2>\n";
-        img(e.heatmapFile, 0, 0, "FLIP error");
-        img(e.signedFile, 0, 0, "signed luminance difference (blue: test darker, orange: brighter)");
-        if (!e.specularLossFile.empty()) img(e.specularLossFile, 0, 0, "lost specular energy");
-        if (!e.diffuseLossFile.empty()) img(e.diffuseLossFile, 0, 0, "lost diffuse energy");
+    h << "</table>\n<p class=\"dim\">&darr; lower is better, &uarr; higher is better. Highlights: reference luminance "
+         "&ge; " << options.highlightThreshold << " of its maximum in that layer.</p>\n";
+    h << "<h3 id=\"glossary\">What the metrics mean</h3>\n" << kGlossary;
+    h << "<p>Reference geometry:";
+    for (size_t i = 0; i < result.referenceGeometry.size(); ++i)
+        h << (i ? ", " : " ") << "object " << i + 1 << " "
+          << htmlEscape(i < result.objectNames.size() && !result.objectNames[i].empty() ? result.objectNames[i] + " " : "")
+          << "(" << htmlEscape(result.referenceGeometry[i]) << ")";
+    h << " (a mesh's <code>exact</code> is per-pixel Phong on its interpolated normals).</p>\n";
+    if (result.rasterAvailable) h << "<p class=\"dim\">GL driver: <code>" << htmlEscape(result.glDriver) << "</code></p>\n";
+
+    h << "<h2 id=\"inspector\">Inspector</h2>\n<div id=\"inspector\"><div class=\"controls\">"
+         "<label>A <select id=\"sd-a\"></select></label><label>B <select id=\"sd-b\"></select></label>"
+         "<span><button data-mode=\"flicker\">flicker</button><button data-mode=\"swipe\">swipe</button>"
+         "<button data-mode=\"side\">side by side</button></span>"
+         "<button id=\"sd-flip\" title=\"key f or space\">A/B (f)</button>"
+         "<label><input type=\"checkbox\" id=\"sd-timed\"> timed (0.5 s)</label>"
+         "<input type=\"range\" id=\"sd-swipe\" min=\"0\" max=\"1000\" value=\"500\" class=\"hidden\" title=\"swipe\">"
+         "<label>exposure <input type=\"range\" id=\"sd-exposure\" min=\"-8\" max=\"8\" step=\"0.5\" value=\"0\"> "
+         "<span id=\"sd-exposure-label\">+0 EV</span></label>"
+         "<span><button id=\"sd-zoom-out\">&minus;</button><button id=\"sd-zoom-in\">+</button>"
+         "<button id=\"sd-one\">1:1</button><button id=\"sd-fit\">fit</button></span> <span id=\"sd-zoom\" class=\"dim\"></span>"
+         "</div>\n<div class=\"stage\" id=\"sd-stage\"><canvas id=\"sd-cv-a\" width=\"800\" height=\"600\"></canvas>"
+         "<canvas id=\"sd-cv-b\" width=\"400\" height=\"300\" class=\"hidden\"></canvas></div>\n"
+         "<p class=\"dim\"><span id=\"sd-shown\"></span>. Wheel: zoom at the cursor; drag: pan; hover: values. "
+         "<span id=\"sd-coord\"></span></p><table id=\"sd-readout\"></table>\n"
+         "<p class=\"dim\">Values are linear, as in the EXR files, stored here as half floats (relative error "
+         "&le; 0.05%); maps use the fixed scales of the colour bars below. Clicking any picture opens it here.</p></div>\n";
+
+    for (const DiffEntry* ep : ordered) {
+        const DiffEntry& e = *ep;
+        const std::string base = entryBase(e);
+        h << "<h2 id=\"" << anchor(base) << "\">" << htmlEscape(e.test) << " against " << htmlEscape(e.against) << "</h2>\n";
+        h << "<p>" << sentence(e) << "</p>\n<div class=\"row\">\n";
+        // The test image with the reference's highlights ringed: green found, red missed.
+        std::string marks;
+        if (e.report.specular && !e.report.specular->highlights.empty()) {
+            marks = "<svg viewBox=\"0 0 " + std::to_string(w) + " " + std::to_string(hh) + "\" preserveAspectRatio=\"none\">";
+            size_t k = 0;
+            for (const cmp::Highlight& hl : e.report.specular->highlights) {
+                if (++k > 20) break;
+                const double r = std::max(3.0, std::sqrt(double(hl.area) / 3.14159265358979) + 2);
+                marks += "<circle cx=\"" + fmt("%.1f", hl.centroidX + 0.5) + "\" cy=\"" + fmt("%.1f", hl.centroidY + 0.5) +
+                         "\" r=\"" + fmt("%.1f", r) + "\" fill=\"none\" stroke-width=\"" + fmt("%.2f", std::max(1.0, w / 400.0)) +
+                         "\" class=\"" + (hl.missed ? "missed" : "found") + "\"><title>highlight " + std::to_string(k) +
+                         (hl.missed ? ": missed" : ": found") + ", " + fmt("%.1f%%", 100 * hl.energyLost) +
+                         " energy lost</title></circle>";
+            }
+            marks += "</svg>";
+        }
+        for (const Render& r : result.renders) {
+            if (r.name != e.against && r.name != e.test) continue;
+            h << "<figure data-inspect=\"" << htmlEscape(r.name) << "\"><div class=\"marked\"><img src=\""
+              << htmlEscape(r.name + ".png") << "\" alt=\"" << htmlEscape(r.name) << "\" width=\"" << std::min(w, 400)
+              << "\">" << marks << "</div><figcaption>" << htmlEscape(r.name)
+              << (marks.empty() ? "" : ": rings mark the reference's highlights, green found, red missed") << "</figcaption></figure>\n";
+        }
+        h << "</div>\n<div class=\"row\">\n";
+        img(e.heatmapFile, "FLIP error (0..1)", base + ":flip", e.against);
+        img(e.signedFile, "signed luminance difference (blue: test darker, orange: brighter)", base + ":signed", e.against);
+        if (!e.specularLossFile.empty()) img(e.specularLossFile, "lost specular energy", base + ":specular_lost", e.against);
+        if (!e.diffuseLossFile.empty()) img(e.diffuseLossFile, "lost diffuse energy", base + ":diffuse_lost", e.against);
+        h << "</div>\n";
+        bar("magma", "0", "1", "FLIP (unitless, perceptual)");
+        bar("signed", fmt("%.3g", -signedScale), fmt("+%.3g", signedScale), "linear luminance, test - reference (same scale on every pair)");
+        if (e.report.specular) bar("magma", "0", fmt("%.3g", specularScale), "linear specular luminance lost (same scale on every pair)");
+        if (e.report.diffuse) bar("magma", "0", fmt("%.3g", diffuseScale), "linear diffuse luminance lost (same scale on every pair)");
         if (e.report.specular && !e.report.specular->highlights.empty()) {
             h << "<table><tr><th>highlight</th><th>centroid x</th><th>centroid y</th><th>area (px)</th>"
                  "<th>reference peak</th><th>test peak</th><th>energy lost</th><th>missed</th></tr>\n";
@@ -313,8 +534,17 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         }
         for (const std::string& note : e.report.notes) h << "<p class=\"note\">" << htmlEscape(note) << "</p>\n";
     }
-    h << "<p>Machine-readable: <a href=\"report.json\">report.json</a>. Every image has an EXR with all AOV "
-         "layers beside it.</p>\n</body></html>\n";
+    h << "<h2 id=\"images\">All images</h2>\n<div class=\"row\">\n";
+    for (const Render& r : result.renders)
+        img(r.name + ".png",
+            r.image ? r.name + " (external: " + r.file.string() + ")"
+                    : r.name + " (" + r.renderer + " " + core::toString(r.shading) + ", " + fmt("%.2f s", r.seconds) + ")",
+            r.name);
+    h << "</div>\n<p>Machine-readable: <a href=\"report.json\">report.json</a>. Every image has an EXR with all AOV "
+         "layers beside it.</p>\n";
+    std::string metaText = meta.dump();
+    for (size_t at = metaText.find("</"); at != std::string::npos; at = metaText.find("</", at + 2)) metaText.replace(at, 2, "<\\/");
+    h << report::inspectorScript() << "<script>SD.init(" << metaText << ");</script>\n</body></html>\n";
     writeText(dir / "report.html", h.str());
     report.commit();
 }

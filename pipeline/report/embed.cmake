@@ -1,0 +1,16 @@
+# Writes OUT, a header holding the files CSS and JS as raw string literals kReportCss and kReportJs.
+# A delimiter that appeared in a file would end its literal early: refused here.
+set(delim "SDASSET")
+set(body "#pragma once\n// Generated from pipeline/report/ by embed.cmake: do not edit.\n")
+foreach(pair "kReportCss;${CSS}" "kReportJs;${JS}")
+  list(GET pair 0 name)
+  list(GET pair 1 file)
+  file(READ ${file} text)
+  string(FIND "${text}" ")${delim}\"" clash)
+  if(NOT clash EQUAL -1)
+    message(FATAL_ERROR "${file} contains )${delim}\" and cannot be embedded")
+  endif()
+  string(APPEND body "inline constexpr const char ${name}[] = R\"${delim}(${text})${delim}\";\n")
+endforeach()
+file(WRITE ${OUT}.tmp "${body}")
+file(RENAME ${OUT}.tmp ${OUT})

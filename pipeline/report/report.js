@@ -1,0 +1,239 @@
+// shadediff reports: the inspector (pick two images, flicker / swipe / side by side, zoom and pan to
+// single pixels, exposure, per-pixel values of every layer). Plain JavaScript, no network: image
+// data arrives as <script src> files calling SD.put (file:// refuses fetch()). Embedded at build time.
+"use strict";
+const SD = (() => {
+  const raw = {}, decoded = {}, bitmaps = {};
+  let meta = null;
+  // Half-float bit pattern -> value, for all 65536 patterns.
+  const half = new Float32Array(65536);
+  for (let h = 0; h < 65536; ++h) {
+    const s = h & 0x8000 ? -1 : 1, e = (h >> 10) & 31, m = h & 1023;
+    half[h] = e === 0 ? s * m * 2 ** -24 : e === 31 ? (m ? NaN : s * Infinity) : s * (1 + m / 1024) * 2 ** (e - 15);
+  }
+  const MAGMA = [[0, 0, 4], [28, 16, 68], [79, 18, 123], [129, 37, 129], [181, 54, 122], [229, 80, 100],
+                 [251, 135, 97], [254, 194, 135], [252, 253, 191]];
+  function magma(t) {
+    t = Math.min(Math.max(t, 0), 1) * 8;
+    const i = Math.min(Math.floor(t), 7), f = t - i, a = MAGMA[i], b = MAGMA[i + 1];
+    return [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2])];
+  }
+  function signed(t) {
+    t = Math.min(Math.max(t, -1), 1);
+    return t < 0 ? [50 * -t, 120 * -t, 255 * -t] : [255 * t, 150 * t, 30 * t];
+  }
+  const srgb = v => 255 * (v <= 0.0031308 ? 12.92 * v : 1.055 * Math.pow(v, 1 / 2.4) - 0.055);
+
+  function put(id, w, h, names, ints, b64) { raw[id] = {w, h, names, ints, b64}; }
+  function script(file) {
+    return new Promise((resolve, reject) => {
+      const s = document.createElement("script");
+      s.src = file;
+      s.onload = resolve;
+      s.onerror = () => reject(new Error(file + " did not load"));
+      document.head.appendChild(s);
+    });
+  }
+  async function inflate(b64) {
+    const bin = atob(b64), bytes = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
+    const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate"));
+    return new Uint8Array(await new Response(stream).arrayBuffer());
+  }
+  // The planes of one data file: {w, h, planes: {name: Uint16Array}, ints: {name: bool}}.
+  function source(id) {
+    if (!decoded[id]) decoded[id] = (async () => {
+      if (!raw[id]) await script(meta.sources[id]);
+      const d = raw[id], bytes = await inflate(d.b64), n = d.w * d.h, planes = {}, ints = {};
+      d.b64 = null;
+      d.names.forEach((name, p) => {
+        const out = new Uint16Array(n), hi = p * 2 * n, lo = hi + n;
+        for (let y = 0; y < d.h; ++y) {
+          let prev = 0;
+          for (let i = y * d.w, end = i + d.w; i < end; ++i) {
+            prev = (prev + ((bytes[hi + i] << 8) | bytes[lo + i])) & 0xffff;
+            out[i] = prev;
+          }
+        }
+        planes[name] = out;
+        ints[name] = !!d.ints[p];
+      });
+      return {w: d.w, h: d.h, planes, ints};
+    })();
+    return decoded[id];
+  }
+  const value = (src, name, i) => src.ints[name] ? src.planes[name][i] : half[src.planes[name][i]];
+
+  // A view drawn into its own canvas at native size (renders through exposure, maps through their colour map).
+  async function bitmap(view, exposure) {
+    const key = view.id + (view.kind === "render" ? "@" + exposure : "");
+    if (bitmaps[key]) return bitmaps[key];
+    const src = await source(view.source), n = src.w * src.h;
+    const c = document.createElement("canvas");
+    c.width = src.w; c.height = src.h;
+    const ctx = c.getContext("2d"), img = ctx.createImageData(src.w, src.h), px = img.data;
+    if (view.kind === "render") {
+      const k = 2 ** exposure, lut = new Uint8ClampedArray(65536);
+      for (let h = 0; h < 65536; ++h) lut[h] = srgb(Math.max(half[h] * k, 0) || 0);
+      const [r, g, b] = ["R", "G", "B"].map(ch => src.planes[view.layer + "." + ch]);
+      for (let i = 0; i < n; ++i) {
+        px[4 * i] = lut[r[i]]; px[4 * i + 1] = lut[g[i]]; px[4 * i + 2] = lut[b[i]]; px[4 * i + 3] = 255;
+      }
+    } else {
+      const lut = new Uint8ClampedArray(65536 * 3), map = view.colormap === "signed" ? signed : magma;
+      for (let h = 0; h < 65536; ++h) {
+        const v = half[h], rgb = map(Number.isFinite(v) ? v / view.scale : 0);
+        lut[3 * h] = rgb[0]; lut[3 * h + 1] = rgb[1]; lut[3 * h + 2] = rgb[2];
+      }
+      const p = src.planes[view.plane];
+      for (let i = 0; i < n; ++i) {
+        const h = 3 * p[i];
+        px[4 * i] = lut[h]; px[4 * i + 1] = lut[h + 1]; px[4 * i + 2] = lut[h + 2]; px[4 * i + 3] = 255;
+      }
+    }
+    ctx.putImageData(img, 0, 0);
+    bitmaps[key] = c;
+    return c;
+  }
+
+  // The inspector: state, drawing, events.
+  const st = {a: null, b: null, mode: "flicker", shown: "a", swipe: 0.5, exposure: 0, s: 1, ox: 0, oy: 0,
+              timer: null, hover: null};
+  let el = {};
+  const view = id => meta.views.find(v => v.id === id);
+  const fmt = v => Number.isFinite(v) ? (Math.abs(v) >= 1e4 || (v !== 0 && Math.abs(v) < 1e-4) ? v.toExponential(4) : v.toFixed(5)) : String(v);
+
+  function fit() {
+    const c = el.cvA;
+    st.s = c.width / meta.width;
+    st.ox = 0; st.oy = (c.height - meta.height * st.s) / 2;
+  }
+  function layout() {
+    const side = st.mode === "side", total = el.stage.clientWidth || 800;
+    const fitHeight = Math.floor((window.innerHeight || 800) * 0.7 * meta.width / meta.height);
+    const w = Math.min(Math.floor(side ? (total - 4) / 2 : total), fitHeight);
+    const h = Math.round(w * meta.height / meta.width);
+    for (const c of [el.cvA, el.cvB]) if (c.width !== w || c.height !== h) { c.width = w; c.height = h; }
+    el.cvB.classList.toggle("hidden", !side);
+  }
+  function paint(ctx, bmp) {
+    ctx.setTransform(st.s, 0, 0, st.s, st.ox, st.oy);
+    ctx.imageSmoothingEnabled = false;
+    ctx.drawImage(bmp, 0, 0);
+  }
+  async function draw() {
+    const [ba, bb] = await Promise.all([bitmap(st.a, st.exposure), bitmap(st.b, st.exposure)]);
+    const ca = el.cvA.getContext("2d"), cb = el.cvB.getContext("2d");
+    for (const ctx of [ca, cb]) { ctx.setTransform(1, 0, 0, 1, 0, 0); ctx.fillStyle = "#000"; ctx.fillRect(0, 0, el.cvA.width, el.cvA.height); }
+    if (st.mode === "side") { paint(ca, ba); paint(cb, bb); }
+    else if (st.mode === "flicker") paint(ca, st.shown === "a" ? ba : bb);
+    else {
+      paint(ca, ba);
+      const x = Math.round(st.swipe * el.cvA.width);
+      ca.save(); ca.setTransform(1, 0, 0, 1, 0, 0);
+      ca.beginPath(); ca.rect(x, 0, el.cvA.width - x, el.cvA.height); ca.clip();
+      paint(ca, bb); ca.restore();
+      ca.setTransform(1, 0, 0, 1, 0, 0); ca.fillStyle = "#fff"; ca.fillRect(x, 0, 1, el.cvA.height);
+    }
+    el.shownLabel.textContent = st.mode === "flicker" ? "showing " + (st.shown === "a" ? st.a.label : st.b.label)
+      : st.mode === "swipe" ? "left: " + st.a.label + ", right: " + st.b.label : "left: " + st.a.label + ", right: " + st.b.label;
+    el.zoomLabel.textContent = st.s.toFixed(st.s < 10 ? 2 : 0) + " screen px per image pixel";
+    if (st.hover) readout(st.hover[0], st.hover[1]);
+  }
+  function zoomAt(factor, cx, cy) {
+    const s = Math.min(Math.max(st.s * factor, 0.05), 256);
+    st.ox = cx - (cx - st.ox) * s / st.s; st.oy = cy - (cy - st.oy) * s / st.s; st.s = s;
+    draw();
+  }
+  function pixelAt(ev) {
+    const r = ev.target.getBoundingClientRect();
+    const cx = (ev.clientX - r.left) * ev.target.width / r.width, cy = (ev.clientY - r.top) * ev.target.height / r.height;
+    return [cx, cy, Math.floor((cx - st.ox) / st.s), Math.floor((cy - st.oy) / st.s)];
+  }
+  async function values(v, i) {
+    const src = await source(v.source), out = {};
+    if (v.kind === "render") {
+      for (const layer of ["color", "ambient", "diffuse", "specular", "emission"])
+        if (src.planes[layer + ".R"]) out[layer] = ["R", "G", "B"].map(c => value(src, layer + "." + c, i));
+      if (src.planes.depth) out.depth = [value(src, "depth", i)];
+      if (src.planes.object) out.object = [value(src, "object", i)];
+    } else out[v.plane] = [value(src, v.plane, i)];
+    return out;
+  }
+  async function readout(x, y) {
+    if (x < 0 || y < 0 || x >= meta.width || y >= meta.height) { el.coord.textContent = "outside the image"; return; }
+    st.hover = [x, y];
+    const i = y * meta.width + x, [va, vb] = await Promise.all([values(st.a, i), values(st.b, i)]);
+    el.coord.textContent = "pixel x " + x + ", y " + y;
+    const keys = [...new Set([...Object.keys(va), ...Object.keys(vb)])];
+    const name = id => id === 0 ? "background" : (meta.objects[id - 1] || "object " + id) + " (id " + id + ")";
+    const cell = (vals, k) => !vals ? "" : k === "object" ? name(vals[0]) : vals.map(fmt).join(" ");
+    let html = "<tr><th>x " + x + ", y " + y + "</th><th>A: " + st.a.label + "</th><th>B: " + st.b.label + "</th><th>B - A</th></tr>";
+    for (const k of keys) {
+      const a = va[k], b = vb[k];
+      const d = a && b && k !== "object" && a.length === b.length ? b.map((v, j) => v - a[j]) : null;
+      html += "<tr><td>" + k + "</td><td id='ro-a-" + k + "'>" + cell(a, k) + "</td><td id='ro-b-" + k + "'>" + cell(b, k) +
+              "</td><td id='ro-d-" + k + "'>" + (d ? d.map(fmt).join(" ") : k === "object" && a && b ? (a[0] === b[0] ? "same" : "differs") : "") + "</td></tr>";
+    }
+    el.readout.innerHTML = html;
+  }
+  function setMode(mode) {
+    st.mode = mode;
+    for (const b of el.modes) b.classList.toggle("on", b.dataset.mode === mode);
+    el.swipe.classList.toggle("hidden", mode !== "swipe");
+    layout(); fit(); draw();
+  }
+  function setTimer(on) {
+    clearInterval(st.timer); st.timer = null;
+    if (on) st.timer = setInterval(() => { st.shown = st.shown === "a" ? "b" : "a"; if (st.mode === "flicker") draw(); }, 500);
+  }
+  function choose(a, b) {
+    if (a) { st.a = view(a); el.selA.value = a; }
+    if (b) { st.b = view(b); el.selB.value = b; }
+    return draw();
+  }
+  async function init(m) {
+    meta = m;
+    const $ = id => document.getElementById(id);
+    el = {stage: $("sd-stage"), cvA: $("sd-cv-a"), cvB: $("sd-cv-b"), selA: $("sd-a"), selB: $("sd-b"), swipe: $("sd-swipe"),
+          exposure: $("sd-exposure"), expLabel: $("sd-exposure-label"), readout: $("sd-readout"), coord: $("sd-coord"),
+          shownLabel: $("sd-shown"), zoomLabel: $("sd-zoom"), modes: [...document.querySelectorAll("#inspector [data-mode]")]};
+    for (const sel of [el.selA, el.selB])
+      for (const v of meta.views) sel.add(new Option(v.label, v.id));
+    el.selA.onchange = () => choose(el.selA.value, null);
+    el.selB.onchange = () => choose(null, el.selB.value);
+    for (const b of el.modes) b.onclick = () => setMode(b.dataset.mode);
+    el.swipe.oninput = () => { st.swipe = el.swipe.value / 1000; draw(); };
+    el.exposure.oninput = () => { st.exposure = Number(el.exposure.value); el.expLabel.textContent = (st.exposure >= 0 ? "+" : "") + st.exposure + " EV"; draw(); };
+    $("sd-flip").onclick = () => { st.shown = st.shown === "a" ? "b" : "a"; draw(); };
+    $("sd-timed").onchange = ev => setTimer(ev.target.checked);
+    $("sd-zoom-in").onclick = () => zoomAt(2, el.cvA.width / 2, el.cvA.height / 2);
+    $("sd-zoom-out").onclick = () => zoomAt(0.5, el.cvA.width / 2, el.cvA.height / 2);
+    $("sd-fit").onclick = () => { fit(); draw(); };
+    $("sd-one").onclick = () => zoomAt(1 / st.s, el.cvA.width / 2, el.cvA.height / 2);
+    document.addEventListener("keydown", ev => {
+      if (ev.target.tagName === "INPUT" || ev.target.tagName === "SELECT") return;
+      if (ev.key === "f" || ev.key === " ") { if (st.mode === "flicker") { st.shown = st.shown === "a" ? "b" : "a"; draw(); ev.preventDefault(); } }
+    });
+    let drag = null;
+    for (const c of [el.cvA, el.cvB]) {
+      c.addEventListener("wheel", ev => { ev.preventDefault(); const [cx, cy] = pixelAt(ev); zoomAt(ev.deltaY < 0 ? 1.25 : 0.8, cx, cy); }, {passive: false});
+      c.addEventListener("mousedown", ev => { drag = [ev.clientX, ev.clientY, st.ox, st.oy]; });
+      c.addEventListener("mousemove", ev => {
+        if (drag && ev.buttons) { st.ox = drag[2] + ev.clientX - drag[0]; st.oy = drag[3] + ev.clientY - drag[1]; draw(); return; }
+        const [, , x, y] = pixelAt(ev); readout(x, y);
+      });
+    }
+    document.addEventListener("mouseup", () => { drag = null; });
+    for (const f of document.querySelectorAll("[data-inspect]"))
+      f.addEventListener("click", () => { choose(f.dataset.inspectA || null, f.dataset.inspect); document.getElementById("inspector").scrollIntoView(); });
+    window.addEventListener("resize", () => { layout(); fit(); draw(); });
+    st.a = meta.views[0]; st.b = view(meta.initial || meta.views[Math.min(1, meta.views.length - 1)].id);
+    el.selA.value = st.a.id; el.selB.value = st.b.id;
+    layout(); fit(); setMode("flicker");
+    await draw();
+    document.body.dataset.inspector = "ready";
+  }
+  // What tests and benchmarks read: the view transform, and the page's state.
+  return {put, init, state: st, choose, half, source};
+})();

@@ -1,0 +1,133 @@
+// The reports' shared text: escaping, number formatting, the embedded theme and inspector, and the
+// inspector's compact image data (half floats, row-differenced, byte-split, deflated, base64).
+#include "report_text.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+
+#include <glm/gtc/packing.hpp>
+#include <zlib.h>
+
+#include "core/error.h"
+#include "core/output_file.h"
+#include "report_assets.h" // generated from pipeline/report/ (pipeline/CMakeLists.txt)
+
+namespace pipeline::report {
+
+std::string htmlEscape(const std::string& s) {
+    std::string out;
+    out.reserve(s.size());
+    for (char c : s) {
+        switch (c) {
+        case '<': out += "&lt;"; break;
+        case '>': out += "&gt;"; break;
+        case '&': out += "&amp;"; break;
+        case '"': out += "&quot;"; break;
+        case '\'': out += "&#39;"; break;
+        default: out += c;
+        }
+    }
+    return out;
+}
+
+std::string fmt(const char* format, double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, format, v);
+    return buf;
+}
+
+std::string jsString(const std::string& s) {
+    std::string out(1, '"');
+    for (size_t i = 0; i < s.size(); ++i) {
+        unsigned char c = static_cast<unsigned char>(s[i]);
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += char(c);
+        } else if (c == '/' && i > 0 && s[i - 1] == '<') {
+            out += "\\/";
+        } else if (c < 0x20) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", c);
+            out += buf;
+        } else {
+            out += char(c);
+        }
+    }
+    out += '"';
+    return out;
+}
+
+std::string themeStyle() { return std::string("<style>\n") + kReportCss + "</style>\n"; }
+std::string inspectorScript() { return std::string("<script>\n") + kReportJs + "</script>\n"; }
+
+namespace {
+
+std::string base64(const unsigned char* data, size_t n) {
+    static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    out.reserve((n + 2) / 3 * 4);
+    for (size_t i = 0; i < n; i += 3) {
+        uint32_t v = uint32_t(data[i]) << 16;
+        if (i + 1 < n) v |= uint32_t(data[i + 1]) << 8;
+        if (i + 2 < n) v |= data[i + 2];
+        out += table[(v >> 18) & 63];
+        out += table[(v >> 12) & 63];
+        out += i + 1 < n ? table[(v >> 6) & 63] : '=';
+        out += i + 2 < n ? table[v & 63] : '=';
+    }
+    return out;
+}
+
+uint16_t encodeValue(float v, bool integer) {
+    if (integer) return uint16_t(std::clamp(v, 0.0f, 65535.0f));
+    return glm::packHalf1x16(v); // NaN stays NaN, beyond 65504 becomes infinity
+}
+
+} // namespace
+
+void writePlanes(const std::filesystem::path& file, const std::string& id, int width, int height,
+                 const std::vector<Plane>& planes) {
+    const size_t n = size_t(width) * size_t(height);
+    std::vector<unsigned char> raw(planes.size() * n * 2);
+    for (size_t p = 0; p < planes.size(); ++p) {
+        unsigned char* hi = raw.data() + p * 2 * n;
+        unsigned char* lo = hi + n;
+        uint16_t prev = 0;
+        for (size_t i = 0; i < n; ++i) {
+            if (i % size_t(width) == 0) prev = 0; // each row starts from 0: rows decode alike
+            const uint16_t v = encodeValue(planes[p].values[i], planes[p].integer);
+            const uint16_t d = uint16_t(v - prev);
+            prev = v;
+            hi[i] = static_cast<unsigned char>(d >> 8);
+            lo[i] = static_cast<unsigned char>(d & 0xff);
+        }
+    }
+    uLongf packedSize = compressBound(uLong(raw.size()));
+    std::vector<unsigned char> packed(packedSize);
+    if (compress2(packed.data(), &packedSize, raw.data(), uLong(raw.size()), 6) != Z_OK)
+        core::failEnvironment(file.string() + ": could not compress the inspector's data (out of memory?)");
+    std::string js = "SD.put(";
+    js += jsString(id);
+    js += ",";
+    js += std::to_string(width);
+    js += ",";
+    js += std::to_string(height);
+    js += ",[";
+    for (size_t p = 0; p < planes.size(); ++p) {
+        if (p) js += ",";
+        js += jsString(planes[p].name);
+    }
+    js += "],[";
+    for (size_t p = 0; p < planes.size(); ++p) {
+        if (p) js += ",";
+        js += planes[p].integer ? "1" : "0";
+    }
+    js += "],\"";
+    js += base64(packed.data(), packedSize);
+    js += "\");\n";
+    core::writeTextFile(file, js);
+}
+
+} // namespace pipeline::report

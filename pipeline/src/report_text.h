@@ -1,0 +1,35 @@
+#pragma once
+// What the diff and bench reports share: HTML escaping, number formatting, the report's theme and
+// inspector (pipeline/report/*, embedded at build time) and the inspector's compact image data.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace pipeline::report {
+
+// &, <, >, " and ' as entities: safe in text and in single- or double-quoted attributes.
+std::string htmlEscape(const std::string& s);
+// printf of one number ("%.4f").
+std::string fmt(const char* format, double v);
+// A string as a JSON/JavaScript string literal (quotes included; "</" written as "<\/").
+std::string jsString(const std::string& s);
+
+// The shared style sheet and the inspector script, as <style> and <script> elements.
+std::string themeStyle();
+std::string inspectorScript();
+
+// One float plane of an image (width * height values, row 0 = top) for the inspector.
+struct Plane {
+    std::string name;                // "color.R", "specular.G", "depth", "object", "flip", ...
+    std::vector<float> values;
+    bool integer = false;            // object ids: stored exactly as 16-bit integers (clamped)
+};
+
+// Writes FILE (a .js the page loads with <script src>, which file:// allows where fetch() is
+// refused): `SD.put(id, width, height, [names], "base64")`. Each plane is stored as IEEE half
+// floats (integers: uint16), differenced along the row, split into high and low byte planes and
+// deflated (zlib); the page inflates it with DecompressionStream. Errors: exit 3 as writeTextFile.
+void writePlanes(const std::filesystem::path& file, const std::string& id, int width, int height,
+                 const std::vector<Plane>& planes);
+
+} // namespace pipeline::report

@@ -1,0 +1,251 @@
+#!/usr/bin/python3
+"""The diff report in a real browser (Debian's chromium, headless, through chromium-driver and
+Selenium): one browser session opens report.html from file:// and checks that it loads cleanly,
+that hovering shows the EXR's values, and that flicker, swipe, zoom and exposure change the
+pixels shown. Screenshots go to OUT/screenshots. Usage: report_browser_test.py EXE SCENES OUT
+(with the shadediff module on PYTHONPATH)."""
+import io
+import math
+import pathlib
+import subprocess
+import sys
+import time
+
+import numpy as np
+from PIL import Image
+from selenium import webdriver
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.action_chains import ActionChains
+from selenium.webdriver.common.by import By
+
+import shadediff
+
+failures = []
+
+
+START = time.time()
+
+
+def check(ok, what):
+    print(f"{time.time() - START:6.2f} " + ("ok   " if ok else "FAIL ") + what, flush=True)
+    if not ok:
+        failures.append(what)
+
+
+def browser():
+    options = webdriver.ChromeOptions()
+    options.binary_location = "/usr/bin/chromium"
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1400,1000",
+                 "--force-device-scale-factor=1", "--allow-file-access-from-files=false"):
+        options.add_argument(flag)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
+
+
+def open_report(driver, html, shots, name):
+    driver.get(html.as_uri())
+    deadline = time.time() + 30
+    while time.time() < deadline and driver.execute_script("return document.body.dataset.inspector") != "ready":
+        time.sleep(0.05)
+    check(driver.execute_script("return document.body.dataset.inspector") == "ready", name + ": inspector ready")
+    errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
+    check(not errors, name + ": no console errors or failed requests " + repr(errors[:3]))
+    broken = driver.execute_script(
+        "return [...document.images].filter(i => !i.complete || i.naturalWidth === 0).map(i => i.src)")
+    images = driver.execute_script("return document.images.length")
+    check(images > 0 and not broken, f"{name}: all {images} images load (broken: {broken[:3]})")
+    missing = driver.execute_script(
+        "return [...document.querySelectorAll('nav.toc a')].map(a => a.getAttribute('href'))"
+        ".filter(h => !h.startsWith('#') || !document.getElementById(h.slice(1)))")
+    toc = driver.execute_script("return document.querySelectorAll('nav.toc a').length")
+    check(toc > 3 and not missing, f"{name}: {toc} contents links resolve (missing: {missing})")
+    driver.save_screenshot(str(shots / (name + "-page.png")))
+
+
+def canvas_shot(driver, canvas, shots, name):
+    png = canvas.screenshot_as_png
+    (shots / (name + ".png")).write_bytes(png)
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+
+
+def screen_of(driver, x, y, which="a"):
+    """Canvas pixel (in canvas units) of the centre of image pixel (x, y), from the page's view."""
+    s = driver.execute_script("return [SD.state.s, SD.state.ox, SD.state.oy]")
+    return s[1] + s[0] * (x + 0.5), s[2] + s[0] * (y + 0.5)
+
+
+def hover(driver, canvas, x, y):
+    cx, cy = screen_of(driver, x, y)
+    w, h = canvas.size["width"], canvas.size["height"]
+    ActionChains(driver).move_to_element_with_offset(canvas, int(cx - w / 2), int(cy - h / 2)).perform()
+    deadline = time.time() + 5
+    while time.time() < deadline:
+        coord = driver.find_element(By.ID, "sd-coord").text
+        if coord == f"pixel x {x}, y {y}":
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def readout(driver):
+    """Every cell of the hover readout, by id (ro-a-color, ro-b-depth, ro-d-specular, ...)."""
+    return driver.execute_script(
+        "const r = {}; for (const c of document.querySelectorAll('#sd-readout td[id]')) r[c.id] = c.textContent; return r")
+
+
+def close(shown, expected, tol=1e-3):
+    return all(abs(a - b) <= tol * max(1.0, abs(b)) for a, b in zip(shown, expected)) and len(shown) == len(expected)
+
+
+def srgb8(v):
+    v = min(max(v, 0.0), 1.0)
+    return 255 * (12.92 * v if v <= 0.0031308 else 1.055 * v ** (1 / 2.4) - 0.055)
+
+
+def diff_report_checks(driver, report, shots):
+    open_report(driver, report / "report.html", shots, "diff")
+    ref = shadediff.read_image(str(report / "reference.exr"))
+    test = shadediff.read_image(str(report / "raster-gouraud.exr"))
+    height, width = ref["color"].shape[:2]
+    canvas = driver.find_element(By.ID, "sd-cv-a")
+    driver.execute_script("document.getElementById('inspector').scrollIntoView()")
+    check(driver.execute_script("return [SD.state.a.id, SD.state.b.id]") == ["reference", "raster-gouraud"],
+          "diff: the inspector opens on reference against raster-gouraud")
+    # Pixels to probe: the brightest specular pixel, a background corner, and a few others.
+    spec = ref["specular"].sum(axis=2)
+    sy, sx = np.unravel_index(np.argmax(spec), spec.shape)
+    obj = ref["object"].reshape(height, width)
+    probes = [(int(sx), int(sy)), (0, 0), (width // 3, 2 * height // 3)]
+    for x, y in probes:
+        ok = hover(driver, canvas, x, y)
+        check(ok, f"diff: hovering shows pixel ({x}, {y})")
+        if not ok:
+            continue
+        cells = readout(driver)
+        for layer in ("color", "ambient", "diffuse", "specular", "emission"):
+            want = [float(v) for v in ref[layer][y, x, :3]]
+            shown = [float(v) for v in cells["ro-a-" + layer].split()]
+            check(close(shown, want), f"diff: ({x}, {y}) reference {layer} shown {shown} = EXR {want}")
+            want_b = [float(v) for v in test[layer][y, x, :3]]
+            shown_b = [float(v) for v in cells["ro-b-" + layer].split()]
+            check(close(shown_b, want_b), f"diff: ({x}, {y}) raster-gouraud {layer} shown {shown_b} = EXR {want_b}")
+            shown_d = [float(v) for v in cells["ro-d-" + layer].split()]
+            check(close(shown_d, [b - a for a, b in zip(want, want_b)], 2e-3),
+                  f"diff: ({x}, {y}) {layer} difference shown {shown_d}")
+        depth = float(ref["depth"][y, x].reshape(-1)[0])
+        check(close([float(cells["ro-a-depth"])], [depth]), f"diff: ({x}, {y}) depth {depth}")
+        object_id = int(obj[y, x])
+        check(cells["ro-a-object"].endswith(f"(id {object_id})") if object_id else
+              cells["ro-a-object"] == "background", f"diff: ({x}, {y}) object {object_id}")
+
+    # What is drawn: image pixel (x, y) of A, at its screen position, is reference.png's pixel.
+    ref_png = np.asarray(Image.open(report / "reference.png").convert("RGB")).astype(int)
+    gou_png = np.asarray(Image.open(report / "raster-gouraud.png").convert("RGB")).astype(int)
+    differing = np.argwhere(np.abs(ref_png - gou_png).sum(axis=2) > 30)
+    check(len(differing) > 0, "diff: reference and raster-gouraud differ somewhere (a pixel to watch)")
+    py, px = (int(v) for v in differing[len(differing) // 2])
+
+    def drawn(shot, x, y):
+        cx, cy = screen_of(driver, x, y)
+        return shot[int(cy), int(cx)]
+
+    def matches(shot, png, x, y):
+        return int(np.abs(drawn(shot, x, y) - png[y, x]).max()) <= 2
+
+    a = canvas_shot(driver, canvas, shots, "diff-flicker-a")
+    check(matches(a, ref_png, px, py), f"diff: flicker shows A = reference at ({px}, {py})")
+    ActionChains(driver).send_keys("f").perform()
+    b = canvas_shot(driver, canvas, shots, "diff-flicker-b")
+    check(matches(b, gou_png, px, py) and not matches(b, ref_png, px, py),
+          f"diff: key f flickers to B = raster-gouraud at ({px}, {py})")
+    driver.find_element(By.ID, "sd-flip").click()
+    c = canvas_shot(driver, canvas, shots, "diff-flicker-back")
+    check(matches(c, ref_png, px, py), "diff: the A/B button flickers back to the reference")
+    driver.find_element(By.ID, "sd-timed").click()
+    seen = set()
+    for _ in range(12):
+        seen.add(driver.execute_script("return SD.state.shown"))
+        time.sleep(0.1)
+    driver.find_element(By.ID, "sd-timed").click()
+    check(seen == {"a", "b"}, f"diff: timed flicker alternates ({seen})")
+
+    # Swipe: left of the line A, right of it B.
+    driver.find_element(By.CSS_SELECTOR, "[data-mode=swipe]").click()
+    for pos, want in ((990, ref_png), (10, gou_png)):
+        driver.execute_script("const s = document.getElementById('sd-swipe'); s.value = arguments[0];"
+                              "s.dispatchEvent(new Event('input'));", pos)
+        shot = canvas_shot(driver, canvas, shots, f"diff-swipe-{pos}")
+        check(matches(shot, want, px, py), f"diff: swipe at {pos / 10}% shows {'A' if pos > 500 else 'B'} at ({px}, {py})")
+
+    # Zoom: after three zoom-ins about the centre, one image pixel covers a block of equal screen pixels.
+    driver.find_element(By.CSS_SELECTOR, "[data-mode=flicker]").click()
+    before = canvas_shot(driver, canvas, shots, "diff-zoom-fit")
+    for _ in range(3):
+        driver.find_element(By.ID, "sd-zoom-in").click()
+    s = driver.execute_script("return SD.state.s")
+    zoomed = canvas_shot(driver, canvas, shots, "diff-zoom-8x")
+    check(abs(s - 8 * before.shape[1] / width) < 1e-6, f"diff: three zoom-ins give 8x ({s} screen px per pixel)")
+    check(np.abs(zoomed - before).max() > 30, "diff: zoom changes what is shown")
+    x0, y0 = width // 2, height // 2
+    cx, cy = screen_of(driver, x0, y0)
+    block = zoomed[int(cy - s / 2) + 1:int(cy + s / 2) - 1, int(cx - s / 2) + 1:int(cx + s / 2) - 1]
+    check(block.size > 0 and np.abs(block - block[0, 0]).max() == 0 and int(np.abs(block[0, 0] - ref_png[y0, x0]).max()) <= 2,
+          f"diff: zoomed pixel ({x0}, {y0}) is one flat {block.shape[:2]} block of its colour (nearest neighbour)")
+    check(hover(driver, canvas, x0, y0) and close([float(v) for v in readout(driver)["ro-a-color"].split()],
+                                                  [float(v) for v in ref["color"][y0, x0, :3]]),
+          "diff: hovering the zoomed pixel shows its values")
+
+    # Side by side: both canvases show the same region, A left and B right.
+    driver.find_element(By.CSS_SELECTOR, "[data-mode=side]").click()
+    driver.find_element(By.ID, "sd-fit").click()
+    left = canvas_shot(driver, canvas, shots, "diff-side-a")
+    right = canvas_shot(driver, driver.find_element(By.ID, "sd-cv-b"), shots, "diff-side-b")
+    check(matches(left, ref_png, px, py) and matches(right, gou_png, px, py),
+          f"diff: side by side shows A left and B right at ({px}, {py})")
+    for _ in range(2):
+        driver.find_element(By.ID, "sd-zoom-in").click()
+    left = canvas_shot(driver, canvas, shots, "diff-side-a-zoom")
+    right = canvas_shot(driver, driver.find_element(By.ID, "sd-cv-b"), shots, "diff-side-b-zoom")
+    check(matches(left, ref_png, x0, y0) and matches(right, gou_png, x0, y0),
+          "diff: zoom is synchronized in side by side")
+
+    # Exposure: +2 EV multiplies the linear value by 4 before the sRGB encoding.
+    driver.find_element(By.CSS_SELECTOR, "[data-mode=flicker]").click()
+    driver.execute_script("const e = document.getElementById('sd-exposure'); e.value = 2;"
+                          "e.dispatchEvent(new Event('input'));")
+    bright = canvas_shot(driver, canvas, shots, "diff-exposure-plus2")
+    mid = np.argwhere((ref["color"][..., :3].max(axis=2) > 0.05) & (ref["color"][..., :3].max(axis=2) < 0.2))
+    check(len(mid) > 0, "diff: a pixel between 0.05 and 0.2 to expose")
+    py, px = (int(v) for v in mid[len(mid) // 2])
+    lin = [float(v) for v in ref["color"][py, px, :3]]
+    want = [srgb8(4 * v) for v in lin]
+    check(np.abs(drawn(bright, px, py) - np.array(want)).max() <= 2,
+          f"diff: +2 EV draws pixel ({px}, {py}) as {want} ({drawn(bright, px, py)})")
+
+    # A map: picking B = a FLIP map shows its values.
+    driver.execute_script("SD.choose(null, 'raster-gouraud-vs-reference:flip')")
+    check(hover(driver, canvas, px, py) and readout(driver).get("ro-b-flip", "") != "", "diff: a map's value shows on hover")
+    errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
+    check(not errors, "diff: no console errors after the interactions " + repr(errors[:3]))
+
+
+def main():
+    exe, scenes, out = sys.argv[1], pathlib.Path(sys.argv[2]), pathlib.Path(sys.argv[3])
+    shots = out / "screenshots"
+    shots.mkdir(parents=True, exist_ok=True)
+    report = out / "diff"
+    subprocess.run([exe, "diff", str(scenes / "default.json"), "--width", "160", "--height", "120",
+                    "--out", str(report)], check=True, stdout=subprocess.DEVNULL)
+    driver = browser()
+    try:
+        diff_report_checks(driver, report, shots)
+    finally:
+        driver.quit()
+    print(f"screenshots in {shots}")
+    if failures:
+        print(f"{len(failures)} checks failed", file=sys.stderr)
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
