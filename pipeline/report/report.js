@@ -46,16 +46,22 @@ const SD = (() => {
       if (!raw[id]) await script(meta.sources[id]);
       const d = raw[id], bytes = await inflate(d.b64), n = d.w * d.h, planes = {}, ints = {};
       d.b64 = null;
+      // Each plane is undone on first use: drawing needs the colour, hovering the rest.
       d.names.forEach((name, p) => {
-        const out = new Uint16Array(n), hi = p * 2 * n, lo = hi + n;
-        for (let y = 0; y < d.h; ++y) {
-          let prev = 0;
-          for (let i = y * d.w, end = i + d.w; i < end; ++i) {
-            prev = (prev + ((bytes[hi + i] << 8) | bytes[lo + i])) & 0xffff;
-            out[i] = prev;
+        let out = null;
+        Object.defineProperty(planes, name, {enumerable: true, get() {
+          if (out) return out;
+          out = new Uint16Array(n);
+          const hi = p * 2 * n, lo = hi + n;
+          for (let y = 0; y < d.h; ++y) {
+            let prev = 0;
+            for (let i = y * d.w, end = i + d.w; i < end; ++i) {
+              prev = (prev + ((bytes[hi + i] << 8) | bytes[lo + i])) & 0xffff;
+              out[i] = prev;
+            }
           }
-        }
-        planes[name] = out;
+          return out;
+        }});
         ints[name] = !!d.ints[p];
       });
       return {w: d.w, h: d.h, planes, ints};
@@ -233,6 +239,7 @@ const SD = (() => {
     layout(); fit(); setMode("flicker");
     await draw();
     document.body.dataset.inspector = "ready";
+    document.body.dataset.readyMs = performance.now().toFixed(0); // since navigation start (bench/report_load.py)
   }
   // What tests and benchmarks read: the view transform, and the page's state.
   return {put, init, state: st, choose, half, source};

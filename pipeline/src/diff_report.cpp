@@ -390,7 +390,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         h << "<figure";
         if (!inspect.empty()) h << " data-inspect=\"" << htmlEscape(inspect) << "\"";
         if (!inspectA.empty()) h << " data-inspect-a=\"" << htmlEscape(inspectA) << "\"";
-        h << "><img src=\"" << htmlEscape(file) << "\" alt=\"" << htmlEscape(caption) << "\">"
+        h << "><img src=\"" << htmlEscape(file) << "\" alt=\"" << htmlEscape(caption) << "\" loading=\"lazy\" decoding=\"async\">"
           << extra << "<figcaption>" << htmlEscape(caption) << "</figcaption></figure>\n";
     };
     auto bar = [&](const char* ramp, const std::string& lo, const std::string& hi, const std::string& unit) {
@@ -506,7 +506,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
             if (r.name != e.against && r.name != e.test) continue;
             h << "<figure data-inspect=\"" << htmlEscape(r.name) << "\"><div class=\"marked\"><img src=\""
               << htmlEscape(r.name + ".png") << "\" alt=\"" << htmlEscape(r.name) << "\" width=\"" << std::min(w, 400)
-              << "\">" << marks << "</div><figcaption>" << htmlEscape(r.name)
+              << "\" loading=\"lazy\" decoding=\"async\">" << marks << "</div><figcaption>" << htmlEscape(r.name)
               << (marks.empty() ? "" : ": rings mark the reference's highlights, green found, red missed") << "</figcaption></figure>\n";
         }
         h << "</div>\n<div class=\"row\">\n";

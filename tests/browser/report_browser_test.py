@@ -50,6 +50,11 @@ def open_report(driver, html, shots, name):
     check(driver.execute_script("return document.body.dataset.inspector") == "ready", name + ": inspector ready")
     errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
     check(not errors, name + ": no console errors or failed requests " + repr(errors[:3]))
+    for i in range(driver.execute_script("return document.images.length")):  # lazy images load when seen
+        driver.execute_script("document.images[arguments[0]].scrollIntoView()", i)
+    deadline = time.time() + 10
+    while time.time() < deadline and not driver.execute_script("return [...document.images].every(i => i.complete)"):
+        time.sleep(0.05)
     broken = driver.execute_script(
         "return [...document.images].filter(i => !i.complete || i.naturalWidth === 0).map(i => i.src)")
     images = driver.execute_script("return document.images.length")
