@@ -40,35 +40,32 @@ const SD = (() => {
     const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate"));
     return new Uint8Array(await new Response(stream).arrayBuffer());
   }
-  // The planes of one data file: {w, h, planes: {name: Uint16Array}, ints: {name: bool}}.
+  // One data file: {w, h, names, ints: {name: bool}, plane(name) -> Promise<Uint16Array>}; a plane
+  // is inflated and undifferenced on first use (drawing needs the colour, hovering the rest).
   function source(id) {
     if (!decoded[id]) decoded[id] = (async () => {
       if (!raw[id]) await script(meta.sources[id]);
-      const d = raw[id], bytes = await inflate(d.b64), n = d.w * d.h, planes = {}, ints = {};
-      d.b64 = null;
-      // Each plane is undone on first use: drawing needs the colour, hovering the rest.
-      d.names.forEach((name, p) => {
-        let out = null;
-        Object.defineProperty(planes, name, {enumerable: true, get() {
-          if (out) return out;
-          out = new Uint16Array(n);
-          const hi = p * 2 * n, lo = hi + n;
-          for (let y = 0; y < d.h; ++y) {
-            let prev = 0;
-            for (let i = y * d.w, end = i + d.w; i < end; ++i) {
-              prev = (prev + ((bytes[hi + i] << 8) | bytes[lo + i])) & 0xffff;
-              out[i] = prev;
-            }
+      const d = raw[id], n = d.w * d.h, ints = {}, done = {}, pending = {};
+      d.names.forEach((name, p) => { ints[name] = !!d.ints[p]; });
+      const plane = name => pending[name] || (pending[name] = (async () => {
+        const p = d.names.indexOf(name);
+        if (p < 0) return null;
+        const bytes = await inflate(d.b64[p]), out = new Uint16Array(n);
+        d.b64[p] = null;
+        for (let y = 0; y < d.h; ++y) {
+          let prev = 0;
+          for (let i = y * d.w, end = i + d.w; i < end; ++i) {
+            prev = (prev + ((bytes[i] << 8) | bytes[n + i])) & 0xffff;
+            out[i] = prev;
           }
-          return out;
-        }});
-        ints[name] = !!d.ints[p];
-      });
-      return {w: d.w, h: d.h, planes, ints};
+        }
+        return (done[name] = out);
+      })());
+      return {w: d.w, h: d.h, names: d.names, ints, plane, done};
     })();
     return decoded[id];
   }
-  const value = (src, name, i) => src.ints[name] ? src.planes[name][i] : half[src.planes[name][i]];
+  const value = (src, name, i) => src.ints[name] ? src.done[name][i] : half[src.done[name][i]];
 
   // A view drawn into its own canvas at native size (renders through exposure, maps through their colour map).
   async function bitmap(view, exposure) {
@@ -81,7 +78,7 @@ const SD = (() => {
     if (view.kind === "render") {
       const k = 2 ** exposure, lut = new Uint8ClampedArray(65536);
       for (let h = 0; h < 65536; ++h) lut[h] = srgb(Math.max(half[h] * k, 0) || 0);
-      const [r, g, b] = ["R", "G", "B"].map(ch => src.planes[view.layer + "." + ch]);
+      const [r, g, b] = await Promise.all(["R", "G", "B"].map(ch => src.plane(view.layer + "." + ch)));
       for (let i = 0; i < n; ++i) {
         px[4 * i] = lut[r[i]]; px[4 * i + 1] = lut[g[i]]; px[4 * i + 2] = lut[b[i]]; px[4 * i + 3] = 255;
       }
@@ -91,7 +88,7 @@ const SD = (() => {
         const v = half[h], rgb = map(Number.isFinite(v) ? v / view.scale : 0);
         lut[3 * h] = rgb[0]; lut[3 * h + 1] = rgb[1]; lut[3 * h + 2] = rgb[2];
       }
-      const p = src.planes[view.plane];
+      const p = await src.plane(view.plane);
       for (let i = 0; i < n; ++i) {
         const h = 3 * p[i];
         px[4 * i] = lut[h]; px[4 * i + 1] = lut[h + 1]; px[4 * i + 2] = lut[h + 2]; px[4 * i + 3] = 255;
@@ -158,12 +155,17 @@ const SD = (() => {
   }
   async function values(v, i) {
     const src = await source(v.source), out = {};
+    const has = name => src.names.includes(name);
     if (v.kind === "render") {
+      await Promise.all(src.names.map(src.plane));
       for (const layer of ["color", "ambient", "diffuse", "specular", "emission"])
-        if (src.planes[layer + ".R"]) out[layer] = ["R", "G", "B"].map(c => value(src, layer + "." + c, i));
-      if (src.planes.depth) out.depth = [value(src, "depth", i)];
-      if (src.planes.object) out.object = [value(src, "object", i)];
-    } else out[v.plane] = [value(src, v.plane, i)];
+        if (has(layer + ".R")) out[layer] = ["R", "G", "B"].map(c => value(src, layer + "." + c, i));
+      if (has("depth")) out.depth = [value(src, "depth", i)];
+      if (has("object")) out.object = [value(src, "object", i)];
+    } else {
+      await src.plane(v.plane);
+      out[v.plane] = [value(src, v.plane, i)];
+    }
     return out;
   }
   async function readout(x, y) {

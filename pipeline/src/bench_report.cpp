@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "pipeline/bench.h"
+#include "report_text.h"
 
 namespace pipeline {
 namespace {
@@ -32,29 +33,11 @@ constexpr double kLogFloor = 1e-6;
 const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                           "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 
-std::string fmt(double v, const char* f = "%.4g") {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return buf;
-}
 
-std::string escapeHtml(const std::string& s) {
-    std::string out;
-    for (char c : s) {
-        switch (c) {
-        case '&': out += "&amp;"; break;
-        case '<': out += "&lt;"; break;
-        case '>': out += "&gt;"; break;
-        case '"': out += "&quot;"; break;
-        default: out += c;
-        }
-    }
-    return out;
-}
 
 std::string csvCell(const BenchValue& v) {
     if (std::holds_alternative<std::monostate>(v)) return "";
-    if (std::holds_alternative<double>(v)) return fmt(std::get<double>(v), "%.10g");
+    if (std::holds_alternative<double>(v)) return report::fmt("%.10g", std::get<double>(v));
     const std::string& s = std::get<std::string>(v);
     if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
     std::string q = "\"";
@@ -124,9 +107,9 @@ double axisT(const Axis& a, double v) {
 }
 
 std::string tickLabel(double e) { // 10^e
-    if (e >= 0 && e <= 4) return fmt(std::pow(10.0, e), "%.0f");
-    if (e < 0 && e >= -3) return fmt(std::pow(10.0, e), "%g");
-    return "1e" + fmt(e, "%.0f");
+    if (e >= 0 && e <= 4) return report::fmt("%.0f", std::pow(10.0, e));
+    if (e < 0 && e >= -3) return report::fmt("%g", std::pow(10.0, e));
+    return "1e" + report::fmt("%.0f", e);
 }
 
 std::string svgChart(const std::string& title, const Axis& x, const Axis& y, const std::vector<Series>& series) {
@@ -143,7 +126,7 @@ std::string svgChart(const std::string& title, const Axis& x, const Axis& y, con
       << h << "' font-family='sans-serif' font-size='10'>\n";
     s << "<rect x='0' y='0' width='" << w << "' height='" << h << "' fill='white'/>\n";
     s << "<text x='" << ml + pw / 2 << "' y='15' text-anchor='middle' font-size='12' font-weight='bold'>"
-      << escapeHtml(title) << "</text>\n";
+      << report::htmlEscape(title) << "</text>\n";
     // Grid and ticks.
     auto ticks = [&](const Axis& a, bool isX) {
         std::vector<std::pair<double, bool>> t; // value in data units, major?
@@ -170,14 +153,14 @@ std::string svgChart(const std::string& title, const Axis& x, const Axis& y, con
                   << (major ? "#ccc" : "#eee") << "'/>\n";
                 if (major)
                     s << "<text x='" << xx << "' y='" << mt + ph + 13 << "' text-anchor='middle'>"
-                      << (a.log ? tickLabel(std::round(std::log10(v))) : fmt(v, "%g")) << "</text>\n";
+                      << (a.log ? tickLabel(std::round(std::log10(v))) : report::fmt("%g", v)) << "</text>\n";
             } else {
                 double yy = py(v);
                 s << "<line x1='" << ml << "' y1='" << yy << "' x2='" << ml + pw << "' y2='" << yy << "' stroke='"
                   << (major ? "#ccc" : "#eee") << "'/>\n";
                 if (major)
                     s << "<text x='" << ml - 4 << "' y='" << yy + 3 << "' text-anchor='end'>"
-                      << (a.log ? tickLabel(std::round(std::log10(v))) : fmt(v, "%g")) << "</text>\n";
+                      << (a.log ? tickLabel(std::round(std::log10(v))) : report::fmt("%g", v)) << "</text>\n";
             }
         }
     };
@@ -185,10 +168,10 @@ std::string svgChart(const std::string& title, const Axis& x, const Axis& y, con
     ticks(y, false);
     s << "<rect x='" << ml << "' y='" << mt << "' width='" << pw << "' height='" << ph
       << "' fill='none' stroke='#333'/>\n";
-    s << "<text x='" << ml + pw / 2 << "' y='" << h - 6 << "' text-anchor='middle'>" << escapeHtml(x.label)
+    s << "<text x='" << ml + pw / 2 << "' y='" << h - 6 << "' text-anchor='middle'>" << report::htmlEscape(x.label)
       << (x.log ? " (log)" : "") << "</text>\n";
     s << "<text transform='translate(12," << mt + ph / 2 << ") rotate(-90)' text-anchor='middle'>"
-      << escapeHtml(y.label) << (y.log ? " (log)" : "") << "</text>\n";
+      << report::htmlEscape(y.label) << (y.log ? " (log)" : "") << "</text>\n";
     // Data, clipped to the plot.
     static int clipId = 0;
     int id = ++clipId;
@@ -203,15 +186,15 @@ std::string svgChart(const std::string& title, const Axis& x, const Axis& y, con
         if (se.line && pts.size() > 1) {
             s << "<polyline fill='none' stroke='" << se.color << "' stroke-width='1.6'"
               << (se.dashed ? " stroke-dasharray='5,3'" : "") << " points='";
-            for (auto [a, b] : pts) s << fmt(px(a), "%.1f") << "," << fmt(py(at(b)), "%.1f") << " ";
+            for (auto [a, b] : pts) s << report::fmt("%.1f", px(a)) << "," << report::fmt("%.1f", py(at(b))) << " ";
             s << "'/>\n";
         }
         if (se.markers)
             for (auto [a, b] : pts) {
                 bool hollow = y.log && b < 0;
-                s << "<circle cx='" << fmt(px(a), "%.1f") << "' cy='" << fmt(py(at(b)), "%.1f") << "' r='"
+                s << "<circle cx='" << report::fmt("%.1f", px(a)) << "' cy='" << report::fmt("%.1f", py(at(b))) << "' r='"
                   << (hollow ? "3" : "2.6") << "' fill='" << (hollow ? "white" : se.color) << "' stroke='" << se.color
-                  << "'><title>" << escapeHtml(se.label) << ": " << fmt(a) << ", " << fmt(b) << "</title></circle>\n";
+                  << "'><title>" << report::htmlEscape(se.label) << ": " << report::fmt("%.4g", a) << ", " << report::fmt("%.4g", b) << "</title></circle>\n";
             }
     }
     s << "</g>\n";
@@ -223,7 +206,7 @@ std::string svgChart(const std::string& title, const Axis& x, const Axis& y, con
           << "' stroke-width='2'" << (se.dashed ? " stroke-dasharray='4,2'" : "")
           << (se.line ? "" : " stroke-opacity='0'") << "/>";
         if (se.markers) s << "<circle cx='" << lx + 8 << "' cy='" << ly << "' r='2.6' fill='" << se.color << "'/>";
-        s << "<text x='" << lx + 20 << "' y='" << ly + 3 << "'>" << escapeHtml(se.label) << "</text>\n";
+        s << "<text x='" << lx + 20 << "' y='" << ly + 3 << "'>" << report::htmlEscape(se.label) << "</text>\n";
         ly += 13;
         if (ly > h - mb) break;
     }
@@ -300,7 +283,7 @@ void writeTextureSection(std::ostringstream& h, const std::vector<BenchRow>& row
         if (std::find(filters.begin(), filters.end(), r.text("filter")) == filters.end()) filters.push_back(r.text("filter"));
     }
     if (panels.empty()) return;
-    const std::string far = fmt(kTextureBands, "%.0f");
+    const std::string far = report::fmt("%.0f", kTextureBands);
     const std::string farName = "far band (band " + far + ")"; // the one name of the table and the plots
     // A filter's column key in the far-band table: its words' initials (nearest_mipmap_linear: NML).
     auto abbreviation = [](const std::string& f) {
@@ -324,13 +307,13 @@ void writeTextureSection(std::ostringstream& h, const std::vector<BenchRow>& row
     h << "<h3>The " << farName << "</h3>\n<p class='note'>Each cell: rmse (contrast). <b>Bold</b>: the least rmse "
          "of the row (ties at the digits shown all bold). Key:";
     for (size_t k = 0; k < filters.size(); ++k)
-        h << (k ? ", " : " ") << "<b>" << escapeHtml(abbreviation(filters[k])) << "</b> <code>" << escapeHtml(filters[k])
+        h << (k ? ", " : " ") << "<b>" << report::htmlEscape(abbreviation(filters[k])) << "</b> <code>" << report::htmlEscape(filters[k])
           << "</code>";
     h << ". rmse favours blur: a filter that averages the band towards its mean scores a low rmse while it removes "
          "most of the reference's contrast (contrast well below 1); where the mipmapped filters tie on rmse (the "
          "photograph) only contrast separates them. Read the two together.</p>\n";
     h << "<table><tr><th>sweep point</th><th>texels/pixel</th>";
-    for (const auto& f : filters) h << "<th title='" << escapeHtml(f) << "'>" << escapeHtml(abbreviation(f)) << "</th>";
+    for (const auto& f : filters) h << "<th title='" << report::htmlEscape(f) << "'>" << report::htmlEscape(abbreviation(f)) << "</th>";
     h << "</tr>\n";
     std::vector<std::string> notedRows;
     for (const auto& panel : panels) {
@@ -340,26 +323,26 @@ void writeTextureSection(std::ostringstream& h, const std::vector<BenchRow>& row
         std::optional<double> best;
         for (const BenchRow* r : byPanel[panel]) {
             if (r->text("band") != far) continue;
-            if (auto t = r->number("texels_per_pixel")) tpp = fmt(*t, "%.3g");
+            if (auto t = r->number("texels_per_pixel")) tpp = report::fmt("%.3g", *t);
             cell[r->text("filter")] = r;
             if (auto e = r->number("rmse"); e && (!best || *e < *best)) best = *e;
             const std::string note = r->text("note");
             if (!note.empty() && std::find(notes.begin(), notes.end(), note) == notes.end()) notes.push_back(note);
         }
-        h << "<tr><td class='l'>" << escapeHtml(panel) << "</td><td>" << tpp << "</td>";
+        h << "<tr><td class='l'>" << report::htmlEscape(panel) << "</td><td>" << tpp << "</td>";
         for (const auto& f : filters) {
             const BenchRow* r = cell.count(f) ? cell[f] : nullptr;
             auto e = r ? r->number("rmse") : std::nullopt;
             auto c = r ? r->number("contrast") : std::nullopt;
-            const bool winner = e && best && fmt(*e, "%.3f") == fmt(*best, "%.3f");
-            h << "<td>" << (winner ? "<b>" : "") << (e ? fmt(*e, "%.3f") : std::string("&ndash;"))
-              << (winner ? "</b>" : "") << " (" << (c ? fmt(*c, "%.2f") : std::string("&ndash;")) << ")"
+            const bool winner = e && best && report::fmt("%.3f", *e) == report::fmt("%.3f", *best);
+            h << "<td>" << (winner ? "<b>" : "") << (e ? report::fmt("%.3f", *e) : std::string("&ndash;"))
+              << (winner ? "</b>" : "") << " (" << (c ? report::fmt("%.2f", *c) : std::string("&ndash;")) << ")"
               << (r && !r->text("note").empty() ? " *" : "") << "</td>";
         }
         h << "</tr>\n";
         std::string joined;
         for (const auto& n : notes) joined += (joined.empty() ? "" : "; ") + n;
-        if (!joined.empty()) notedRows.push_back(escapeHtml(panel) + ": " + escapeHtml(joined));
+        if (!joined.empty()) notedRows.push_back(report::htmlEscape(panel) + ": " + report::htmlEscape(joined));
     }
     h << "</table>\n";
     if (!notedRows.empty()) {
@@ -471,12 +454,10 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
     }
 
     std::ostringstream h;
-    h << "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>shadediff bench: " << escapeHtml(title)
-      << "</title>\n<style>body{font-family:sans-serif;margin:20px;max-width:1400px}"
-         "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}"
-         "th{background:#eee}td.l{text-align:left}.row{display:flex;flex-wrap:wrap;gap:6px}"
-         "h3{margin-top:22px}.note{color:#555;font-size:90%}</style></head><body>\n";
-    h << "<h1>shadediff bench: " << escapeHtml(title) << "</h1>\n";
+    h << "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>shadediff bench: " << report::htmlEscape(title)
+      << "</title>\n" << report::themeStyle()
+      << "<style>.note{color:var(--dim);font-size:90%}svg{border-radius:3px}</style></head><body>\n";
+    h << "<h1>shadediff bench: " << report::htmlEscape(title) << "</h1>\n";
     size_t jobs = 0;
     {
         std::set<std::string> ids;
@@ -501,7 +482,7 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
         h << ". Reference geometry of the <code>exact</code> renders:";
         bool firstRef = true;
         for (const std::string& ref : references) {
-            h << (firstRef ? " " : ", ") << escapeHtml(ref);
+            h << (firstRef ? " " : ", ") << report::htmlEscape(ref);
             firstRef = false;
         }
         h << " (a mesh's <code>exact</code> is per-pixel Phong on its interpolated normals)";
@@ -519,8 +500,8 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
     if (panels.empty()) return finish(); // no shading sweep ran: none of its sections
 
     // Headline table.
-    h << "<h2>Triangles needed for flip &lt; " << fmt(kFlipTarget) << " and |specular_loss| &lt; "
-      << fmt(kSpecularLossTarget * 100) << "%</h2>\n"
+    h << "<h2>Triangles needed for flip &lt; " << report::fmt("%.4g", kFlipTarget) << " and |specular_loss| &lt; "
+      << report::fmt("%.4g", kSpecularLossTarget * 100) << "%</h2>\n"
       << "<p class='note'>The smallest tested triangle count from which every finer mesh of the sweep meets both "
          "targets against the exact reference; &ldquo;&gt; N&rdquo;: not met up to the finest mesh tested (N "
          "triangles).</p>\n<table><tr><th>sweep / group</th><th>shininess</th><th>Gouraud needs</th>"
@@ -542,14 +523,14 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
                 for (const BenchRow* r : rs) maxTri = std::max(maxTri, r->number("triangles").value_or(0));
             auto cell = [&](const std::string& mode) -> std::pair<std::string, std::optional<double>> {
                 auto n = trianglesNeeded(bySeries[sk][mode]);
-                if (n) return {fmt(*n, "%.0f"), n};
-                return {"&gt; " + fmt(maxTri, "%.0f"), std::nullopt};
+                if (n) return {report::fmt("%.0f", *n), n};
+                return {"&gt; " + report::fmt("%.0f", maxTri), std::nullopt};
             };
             auto g = cell("gouraud"), p = cell("phong"), f = cell("flat");
             std::string ratio;
-            if (g.second && p.second && *p.second > 0) ratio = fmt(*g.second / *p.second, "%.1f");
-            else if (!g.second && p.second && *p.second > 0) ratio = "&gt; " + fmt(maxTri / *p.second, "%.1f");
-            h << "<tr><td class='l'>" << escapeHtml(panel) << "</td><td>" << escapeHtml(sk.substr(2)) << "</td><td>"
+            if (g.second && p.second && *p.second > 0) ratio = report::fmt("%.1f", *g.second / *p.second);
+            else if (!g.second && p.second && *p.second > 0) ratio = "&gt; " + report::fmt("%.1f", maxTri / *p.second);
+            h << "<tr><td class='l'>" << report::htmlEscape(panel) << "</td><td>" << report::htmlEscape(sk.substr(2)) << "</td><td>"
               << g.first << "</td><td>" << p.first << "</td><td>" << f.first << "</td><td>" << ratio << "</td></tr>\n";
         }
     }
@@ -563,12 +544,12 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
                                      {"mesh_flip", "flip vs ray phong"}};
     h << "<h2>Error against triangle count</h2>\n<p class='note'>Log axes; one line per shininess. Values at or "
          "below "
-      << fmt(kLogFloor) << " (an exact match) sit on the floor of the axis; a hollow marker is a negative "
+      << report::fmt("%.4g", kLogFloor) << " (an exact match) sit on the floor of the axis; a hollow marker is a negative "
                            "specular_loss (the test brighter than the reference over the highlight, as Gouraud is "
                            "when a vertex inside a narrow highlight spreads it over its whole fan), drawn at its "
                            "magnitude.</p>\n";
     for (const auto& panel : panels) {
-        h << "<h3>" << escapeHtml(panel) << "</h3>\n";
+        h << "<h3>" << report::htmlEscape(panel) << "</h3>\n";
         for (const auto& plot : plots) {
             // One y range per metric across the three modes so they compare at a glance.
             std::vector<double> xs, ys;

@@ -90,24 +90,6 @@ uint16_t encodeValue(float v, bool integer) {
 void writePlanes(const std::filesystem::path& file, const std::string& id, int width, int height,
                  const std::vector<Plane>& planes) {
     const size_t n = size_t(width) * size_t(height);
-    std::vector<unsigned char> raw(planes.size() * n * 2);
-    for (size_t p = 0; p < planes.size(); ++p) {
-        unsigned char* hi = raw.data() + p * 2 * n;
-        unsigned char* lo = hi + n;
-        uint16_t prev = 0;
-        for (size_t i = 0; i < n; ++i) {
-            if (i % size_t(width) == 0) prev = 0; // each row starts from 0: rows decode alike
-            const uint16_t v = encodeValue(planes[p].values[i], planes[p].integer);
-            const uint16_t d = uint16_t(v - prev);
-            prev = v;
-            hi[i] = static_cast<unsigned char>(d >> 8);
-            lo[i] = static_cast<unsigned char>(d & 0xff);
-        }
-    }
-    uLongf packedSize = compressBound(uLong(raw.size()));
-    std::vector<unsigned char> packed(packedSize);
-    if (compress2(packed.data(), &packedSize, raw.data(), uLong(raw.size()), 6) != Z_OK)
-        core::failEnvironment(file.string() + ": could not compress the inspector's data (out of memory?)");
     std::string js = "SD.put(";
     js += jsString(id);
     js += ",";
@@ -124,9 +106,31 @@ void writePlanes(const std::filesystem::path& file, const std::string& id, int w
         if (p) js += ",";
         js += planes[p].integer ? "1" : "0";
     }
-    js += "],\"";
-    js += base64(packed.data(), packedSize);
-    js += "\");\n";
+    js += "],[";
+    // Each plane deflated on its own: the page inflates only the planes it shows.
+    std::vector<unsigned char> raw(n * 2);
+    for (size_t p = 0; p < planes.size(); ++p) {
+        unsigned char* hi = raw.data();
+        unsigned char* lo = hi + n;
+        uint16_t prev = 0;
+        for (size_t i = 0; i < n; ++i) {
+            if (i % size_t(width) == 0) prev = 0; // each row starts from 0: rows decode alike
+            const uint16_t v = encodeValue(planes[p].values[i], planes[p].integer);
+            const uint16_t d = uint16_t(v - prev);
+            prev = v;
+            hi[i] = static_cast<unsigned char>(d >> 8);
+            lo[i] = static_cast<unsigned char>(d & 0xff);
+        }
+        uLongf packedSize = compressBound(uLong(raw.size()));
+        std::vector<unsigned char> packed(packedSize);
+        if (compress2(packed.data(), &packedSize, raw.data(), uLong(raw.size()), 6) != Z_OK)
+            core::failEnvironment(file.string() + ": could not compress the inspector's data (out of memory?)");
+        if (p) js += ",";
+        js += '"';
+        js += base64(packed.data(), packedSize);
+        js += '"';
+    }
+    js += "]);\n";
     core::writeTextFile(file, js);
 }
 

@@ -26,9 +26,10 @@ struct Plane {
 };
 
 // Writes FILE (a .js the page loads with <script src>, which file:// allows where fetch() is
-// refused): `SD.put(id, width, height, [names], "base64")`. Each plane is stored as IEEE half
-// floats (integers: uint16), differenced along the row, split into high and low byte planes and
-// deflated (zlib); the page inflates it with DecompressionStream. Errors: exit 3 as writeTextFile.
+// refused): `SD.put(id, width, height, [names], [integer flags], ["base64", ...])`. Each plane is
+// stored as IEEE half floats (integers: uint16), differenced along the row, split into high and
+// low byte halves and deflated (zlib) on its own; the page inflates a plane with
+// DecompressionStream when it first needs it. Errors: exit 3 as writeTextFile.
 void writePlanes(const std::filesystem::path& file, const std::string& id, int width, int height,
                  const std::vector<Plane>& planes);
 
