@@ -1,5 +1,5 @@
 # The reports in a real browser (label "browser"): Debian's chromium headless through
-# chromium-driver and python3-selenium, on a diff report made here; screenshots stay in
+# chromium-driver and python3-selenium, on a diff report and a two-job bench report made here; screenshots stay in
 # the build tree (tests/browser-artifacts/screenshots). Needs the Python module to read the EXRs.
 if(SHADEDIFF_BUILD_PYTHON)
   add_test(NAME browser_report

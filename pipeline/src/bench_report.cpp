@@ -494,7 +494,7 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
     auto finish = [&] { // the texture section last, then the three files go in place together
         writeTextureSection(h, rows);
         h << "</body></html>\n";
-        writeText(dir / "report.html", h.str());
+        writeText(dir / "report.html", report::withContents(h.str()));
         together.commit();
     };
     if (panels.empty()) return finish(); // no shading sweep ran: none of its sections

@@ -59,6 +59,25 @@ std::string jsString(const std::string& s) {
     return out;
 }
 
+std::string withContents(const std::string& html) {
+    std::string body, links;
+    size_t from = 0, first = std::string::npos;
+    int n = 0;
+    for (size_t at = html.find("<h2>"); at != std::string::npos; at = html.find("<h2>", at + 4)) {
+        const size_t end = html.find("</h2>", at);
+        if (end == std::string::npos) break;
+        const std::string id = "s-" + std::to_string(++n);
+        if (first == std::string::npos) first = body.size() + (at - from);
+        body += html.substr(from, at - from) + "<h2 id=\"" + id + "\">";
+        from = at + 4;
+        links += "<li><a href=\"#" + id + "\">" + html.substr(at + 4, end - at - 4) + "</a></li>";
+    }
+    body += html.substr(from);
+    if (first == std::string::npos) return html;
+    return body.substr(0, first) + "<nav class=\"toc\" id=\"toc\"><b>Contents</b><ol>" + links + "</ol></nav>\n" +
+           body.substr(first);
+}
+
 std::string themeStyle() { return std::string("<style>\n") + kReportCss + "</style>\n"; }
 std::string inspectorScript() { return std::string("<script>\n") + kReportJs + "</script>\n"; }
 

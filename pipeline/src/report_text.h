@@ -14,6 +14,10 @@ std::string fmt(const char* format, double v);
 // A string as a JSON/JavaScript string literal (quotes included; "</" written as "<\/").
 std::string jsString(const std::string& s);
 
+// The page with a contents list before its first <h2>: every plain "<h2>" gets id "s-N" and a
+// link (the bench report; the diff report writes its own, with its own anchors).
+std::string withContents(const std::string& html);
+
 // The shared style sheet and the inspector script, as <style> and <script> elements.
 std::string themeStyle();
 std::string inspectorScript();

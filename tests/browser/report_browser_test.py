@@ -3,10 +3,12 @@
 Selenium): one browser session opens report.html from file:// and checks that it loads cleanly,
 that hovering shows the EXR's values, and that flicker, swipe, zoom and exposure change the
 pixels shown. Screenshots go to OUT/screenshots. Usage: report_browser_test.py EXE SCENES OUT
-(with the shadediff module on PYTHONPATH)."""
+(with the shadediff module on PYTHONPATH). The bench report (tiny-bench.json, two jobs) is checked
+for a clean load, its contents links, its plots and the shared theme."""
 import io
 import math
 import pathlib
+import shutil
 import subprocess
 import sys
 import time
@@ -42,12 +44,13 @@ def browser():
     return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
 
 
-def open_report(driver, html, shots, name):
+def open_report(driver, html, shots, name, inspector=True):
     driver.get(html.as_uri())
     deadline = time.time() + 30
-    while time.time() < deadline and driver.execute_script("return document.body.dataset.inspector") != "ready":
+    while inspector and time.time() < deadline and driver.execute_script("return document.body.dataset.inspector") != "ready":
         time.sleep(0.05)
-    check(driver.execute_script("return document.body.dataset.inspector") == "ready", name + ": inspector ready")
+    if inspector:
+        check(driver.execute_script("return document.body.dataset.inspector") == "ready", name + ": inspector ready")
     errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
     check(not errors, name + ": no console errors or failed requests " + repr(errors[:3]))
     for i in range(driver.execute_script("return document.images.length")):  # lazy images load when seen
@@ -58,12 +61,12 @@ def open_report(driver, html, shots, name):
     broken = driver.execute_script(
         "return [...document.images].filter(i => !i.complete || i.naturalWidth === 0).map(i => i.src)")
     images = driver.execute_script("return document.images.length")
-    check(images > 0 and not broken, f"{name}: all {images} images load (broken: {broken[:3]})")
+    check((images > 0 or not inspector) and not broken, f"{name}: all {images} images load (broken: {broken[:3]})")
     missing = driver.execute_script(
         "return [...document.querySelectorAll('nav.toc a')].map(a => a.getAttribute('href'))"
         ".filter(h => !h.startsWith('#') || !document.getElementById(h.slice(1)))")
     toc = driver.execute_script("return document.querySelectorAll('nav.toc a').length")
-    check(toc > 3 and not missing, f"{name}: {toc} contents links resolve (missing: {missing})")
+    check(toc >= 3 and not missing, f"{name}: {toc} contents links resolve (missing: {missing})")
     driver.save_screenshot(str(shots / (name + "-page.png")))
 
 
@@ -234,16 +237,32 @@ def diff_report_checks(driver, report, shots):
     check(not errors, "diff: no console errors after the interactions " + repr(errors[:3]))
 
 
+def bench_report_checks(driver, report, shots):
+    """The bench report: shared theme, contents, plots; it has no pictures or inspector yet."""
+    open_report(driver, report / "report.html", shots, "bench", inspector=False)
+    svgs = driver.execute_script("return document.querySelectorAll('svg').length")
+    check(svgs >= 2, f"bench: {svgs} plots drawn")
+    background = driver.execute_script("return getComputedStyle(document.body).backgroundColor")
+    diff_background = "rgb(22, 24, 28)"  # the theme's --bg, as in the diff report
+    check(background == diff_background, f"bench: the diff report's theme ({background})")
+
+
 def main():
     exe, scenes, out = sys.argv[1], pathlib.Path(sys.argv[2]), pathlib.Path(sys.argv[3])
     shots = out / "screenshots"
     shots.mkdir(parents=True, exist_ok=True)
     report = out / "diff"
+    for folder in (report, out / "bench"):  # bench keeps stored jobs: start from nothing
+        shutil.rmtree(folder, ignore_errors=True)
     subprocess.run([exe, "diff", str(scenes / "default.json"), "--width", "160", "--height", "120",
                     "--out", str(report)], check=True, stdout=subprocess.DEVNULL)
+    bench = out / "bench"
+    subprocess.run([exe, "bench", str(pathlib.Path(__file__).parent / "tiny-bench.json"), "--out", str(bench)],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     driver = browser()
     try:
         diff_report_checks(driver, report, shots)
+        bench_report_checks(driver, bench, shots)
     finally:
         driver.quit()
     print(f"screenshots in {shots}")
