@@ -1,11 +1,15 @@
 # pipeline: the jobs that drive both renderers and the comparator (diff, bench sweeps).
 add_library(pipeline STATIC
+  src/bench_folder.cpp
+  src/bench_model.cpp
   src/bench_report.cpp
   src/bench_run.cpp
   src/bench_store.cpp
   src/bench_suite.cpp
   src/diff.cpp
   src/diff_report.cpp
+  src/render_modes.cpp
+  src/report_text.cpp
   src/scene_export.cpp
   src/scene_json.cpp
 )
