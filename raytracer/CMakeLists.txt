@@ -3,7 +3,12 @@
 add_library(raytracer STATIC
   src/analytic.cpp
   src/embree_scene.cpp
+  src/packet_shade.cpp
   src/render.cpp
 )
 target_include_directories(raytracer PUBLIC include)
 target_link_libraries(raytracer PUBLIC core embree PRIVATE shadediff_warnings TBB::tbb)
+# packet_shade.cpp's generic vectors (16 floats) pass between functions inlined into one another
+# (GCC's -Wpsabi note concerns calls that never happen), and its lane-by-lane square roots
+# vectorize only without errno.
+set_source_files_properties(src/packet_shade.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")

@@ -1,5 +1,7 @@
 // The ray caster's integrator: coherent 16-wide primary packets over 4x4 pixel blocks in TBB
-// tiles, then the shading mode asked for at every hit (docs/shading-model.md).
+// tiles, then the shading mode asked for at every hit (docs/shading-model.md): the common hits
+// (untextured triangles and analytic spheres at phong, flat and exact) shaded as one float packet
+// (packet_shade.h), the others one by one.
 #include "rt/render.h"
 
 #include <algorithm>
@@ -24,6 +26,9 @@
 #include "core/texture.h"
 #include "rt/analytic.h"
 #include "rt/embree_scene.h"
+#include "rt/ray_tables.h"
+
+#include "packet_shade.h"
 
 namespace rt {
 
@@ -31,72 +36,6 @@ namespace {
 
 constexpr int kBlock = 4;      // a 4x4 pixel block is one 16-wide packet
 constexpr int kTileBlocks = 4; // a tile is 4x4 blocks (16x16 pixels), the unit of TBB work
-
-// core::cameraRay with the view basis computed once per render: the same double operations in the
-// same order, so the same rays bit for bit, without a tan() and two normalizations per ray.
-struct PixelCamera {
-    glm::vec3 eyeF{0};
-    glm::dvec3 f{0}, s{0}, u{0};
-    double tanHalf = 0, aspect = 1, near = 0, far = 0;
-    int width = 1, height = 1;
-
-    PixelCamera(const core::Camera& camera, int w, int h) : width(w), height(h) {
-        glm::dvec3 eye(camera.eye);
-        eyeF = camera.eye;
-        f = glm::normalize(glm::dvec3(camera.target) - eye);
-        s = glm::normalize(glm::cross(f, glm::dvec3(camera.up)));
-        u = glm::cross(s, f);
-        tanHalf = std::tan(glm::radians(double(camera.fovy)) * 0.5);
-        aspect = double(w) / double(h);
-        near = double(camera.near);
-        far = double(camera.far);
-    }
-
-    // The direction f + s * (ndcX ...) + u * (ndcY ...) splits into a term per pixel column and one
-    // per row, added in the same order: tabulated once per render (RayTables), they leave two
-    // divisions and the length per ray, with the same result bit for bit.
-    glm::dvec3 columnTerm(float px) const { // continuous pixel position x
-        double ndcX = 2.0 * double(px) / double(width) - 1.0;
-        return f + s * (ndcX * tanHalf * aspect);
-    }
-    glm::dvec3 rowTerm(float py) const { // continuous pixel position y, downwards
-        double ndcY = 1.0 - 2.0 * double(py) / double(height);
-        return u * (ndcY * tanHalf);
-    }
-    core::Ray ray(float px, float py) const { return fromTerms(columnTerm(px), rowTerm(py)); }
-    core::Ray fromTerms(const glm::dvec3& column, const glm::dvec3& row) const {
-        glm::dvec3 d = column + row;
-        double len = glm::length(d);
-        core::Ray r;
-        r.origin = eyeF;
-        r.dir = glm::vec3(d / len);
-        r.tNear = float(near * len);
-        r.tFar = float(far * len);
-        return r;
-    }
-};
-
-// columnTerm/rowTerm of every pixel column and row at each sub-pixel offset of the strata, and at
-// the pixel centre (offset index `strata`, used for the centre packet of an even grid).
-struct RayTables {
-    int width = 0, height = 0;
-    std::vector<glm::dvec3> columns; // [offset * width + x]
-    std::vector<glm::dvec3> rows;    // [offset * height + y]
-
-    RayTables(const PixelCamera& camera, int strata) : width(camera.width), height(camera.height) {
-        columns.resize(size_t(strata + 1) * size_t(width));
-        rows.resize(size_t(strata + 1) * size_t(height));
-        for (int i = 0; i <= strata; ++i) {
-            float o = offset(i, strata);
-            for (int x = 0; x < width; ++x) columns[size_t(i) * size_t(width) + size_t(x)] = camera.columnTerm(float(x) + o);
-            for (int y = 0; y < height; ++y) rows[size_t(i) * size_t(height) + size_t(y)] = camera.rowTerm(float(y) + o);
-        }
-    }
-    // The sub-pixel offset of stratum i of `strata` (i == strata: the centre).
-    static float offset(int i, int strata) { return i == strata ? 0.5f : (float(i) + 0.5f) / float(strata); }
-    const glm::dvec3* column(int i) const { return columns.data() + size_t(i) * size_t(width); }
-    const glm::dvec3* row(int i) const { return rows.data() + size_t(i) * size_t(height); }
-};
 
 // One shaded sample (a ray's worth of every AOV).
 struct Sample {
@@ -261,318 +200,508 @@ glm::vec4 textureAt(const Context& ctx, const core::Texture& tex, glm::vec2 uv, 
     return core::sampleTextureGrad(tex, uv, dx, dy);
 }
 
-// Shades one hit. tEmbree: Embree's hit distance; (px, py): the continuous pixel position of the ray.
-Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, unsigned geomID, unsigned primID,
-                float u, float v, float tEmbree, uint64_t& shadowRays) {
-    Sample out;
-    out.hit = true;
-    const GeometryInfo& g = ctx.embree.geometry(geomID);
-    const core::Object& obj = ctx.scene.objects[size_t(g.object)];
-    out.object = uint32_t(g.object) + 1;
-    const core::ShadingMode mode = ctx.options.shading;
-    const bool twoSided = ctx.scene.twoSided;
-    glm::dvec3 o(ray.origin), d(ray.dir);
+// The analytic surface the ray org + t dir hit (Embree's user geometry found it at tEmbree): the
+// double-precision root nearest Embree's float t, its object-space point, normal and part.
+AnalyticHit analyticSurface(const GeometryInfo& g, const glm::dvec3& o, const glm::dvec3& d, const core::Ray& ray,
+                            float tEmbree) {
+    AnalyticHit h;
+    if (intersectAnalytic(g, o, d, double(ray.tNear), double(ray.tFar) * (1 + 1e-6), h)) return h;
+    h.t = double(tEmbree); // not expected: Embree's callback found this root
+    h.pObject = glm::dvec3(g.objectFromWorld * glm::dvec4(o + h.t * d, 1.0)) - g.center;
+    const glm::dvec3& q = h.pObject;
+    h.nObject = q;
+    if (g.kind == GeometryKind::Torus) h.nObject = torusNormal(g.majorRadius, q);
+    if (g.kind == GeometryKind::Cylinder) {
+        bool onCap = g.caps && std::abs(q.y) >= g.halfHeight * (1 - 1e-6) &&
+                     q.x * q.x + q.z * q.z < g.radius * g.radius * (1 - 1e-6);
+        h.part = int(!onCap ? CylinderPart::Side : q.y > 0 ? CylinderPart::Top : CylinderPart::Bottom);
+        h.nObject = cylinderNormal(CylinderPart(h.part), q);
+    }
+    return h;
+}
+
+// The material at P with the texture colour T applied to ka and kd (the spec's ka', kd').
+core::SurfacePoint surfacePoint(const core::Material& mat, const glm::vec3& P, const glm::vec3& N, const glm::vec3& V,
+                                const glm::vec3& T) {
+    core::SurfacePoint sp;
+    sp.position = P;
+    sp.normal = N;
+    sp.toEye = V;
+    sp.ka = mat.ambient * T;
+    sp.kd = mat.diffuse * T;
+    sp.ks = mat.specular;
+    sp.ke = mat.emission;
+    sp.shininess = mat.shininess;
+    return sp;
+}
+
+// The per-pixel model at one surface point, with its shadow rays when asked for.
+core::Components shadePoint(const Context& ctx, const core::SurfacePoint& sp, const glm::dvec3& P, const glm::vec3& ng,
+                            uint64_t& shadowRays) {
     uint8_t* visible = nullptr;
     if (ctx.options.shadows) {
         thread_local std::vector<uint8_t> visibleBuffer; // sized once per thread, not per pixel
         visibleBuffer.resize(ctx.scene.lights.size());
         visible = visibleBuffer.data();
+        traceShadows(ctx, P, ng, sp.normal, false, visible, shadowRays);
     }
+    return shadeLights(ctx, sp, visible);
+}
 
-    if (g.analytic()) {
-        // Exact mode on an analytic shape: the double-precision root nearest Embree's float t.
-        AnalyticHit h;
-        if (!intersectAnalytic(g, o, d, double(ray.tNear), double(ray.tFar) * (1 + 1e-6), h)) {
-            h.t = double(tEmbree); // not expected: Embree's callback found this root
-            h.pObject = glm::dvec3(g.objectFromWorld * glm::dvec4(o + h.t * d, 1.0)) - g.center;
-            const glm::dvec3& q = h.pObject;
-            h.nObject = q;
-            if (g.kind == GeometryKind::Torus) h.nObject = torusNormal(g.majorRadius, q);
-            if (g.kind == GeometryKind::Cylinder) {
-                bool onCap = g.caps && std::abs(q.y) >= g.halfHeight * (1 - 1e-6) &&
-                             q.x * q.x + q.z * q.z < g.radius * g.radius * (1 - 1e-6);
-                h.part = int(!onCap ? CylinderPart::Side : q.y > 0 ? CylinderPart::Top : CylinderPart::Bottom);
-                h.nObject = cylinderNormal(CylinderPart(h.part), q);
-            }
-        }
-        glm::dvec3 P = o + h.t * d;
-        glm::vec3 nTrue(worldNormal(g, h.nObject)); // world space, outward
-        glm::vec3 V(glm::normalize(ctx.eye - P));
-        glm::vec3 N = core::orientNormal(nTrue, nTrue, V, twoSided);
-        const core::Material& mat = materialOf(ctx, obj, primID);
-        // uv (atan2 and the like) feeds the texture and the uv layer only.
-        glm::vec2 uv(0);
-        if (mat.texture >= 0 || ctx.options.allLayers) uv = analyticUv(g, h.pObject, h.part);
-        glm::vec3 T(1);
-        if (mat.texture >= 0) {
-            const core::Texture& tex = ctx.scene.textures[size_t(mat.texture)];
-            // A tangent-plane point mapped back to the surface's parameterization (a periodic
-            // coordinate unwrapped to the nearer side of its seam).
-            const bool periodicT = g.kind == GeometryKind::Torus;
-            const bool periodicS = periodicT || g.kind == GeometryKind::Sphere ||
-                                   (g.kind == GeometryKind::Cylinder && h.part == int(CylinderPart::Side));
-            auto unwrap = [](float w, float ref) {
-                if (w - ref > 0.5f) return w - 1.0f;
-                if (w - ref < -0.5f) return w + 1.0f;
-                return w;
-            };
-            auto uvOfPoint = [&](const glm::dvec3& Q) {
-                glm::dvec3 q = glm::dvec3(g.objectFromWorld * glm::dvec4(Q, 1.0)) - g.center;
-                glm::vec2 w = analyticUv(g, q, h.part);
-                if (periodicS) w.x = unwrap(w.x, uv.x);
-                if (periodicT) w.y = unwrap(w.y, uv.y);
-                return w;
-            };
-            T = glm::vec3(textureAt(ctx, tex, uv, px, py, P, glm::dvec3(nTrue), uvOfPoint));
-        }
-        core::SurfacePoint sp;
-        sp.position = glm::vec3(P);
-        sp.normal = N;
-        sp.toEye = V;
-        sp.ka = mat.ambient * T;
-        sp.kd = mat.diffuse * T;
-        sp.ks = mat.specular;
-        sp.ke = mat.emission;
-        sp.shininess = mat.shininess;
-        if (visible) traceShadows(ctx, P, nTrue, N, false, visible, shadowRays);
-        out.c = shadeLights(ctx, sp, visible);
-        out.normal = N;
-        if (ctx.options.allLayers) out.depth = float(glm::dot(P - ctx.eye, ctx.forward));
-        out.uv = uv;
-        return out;
+// The texture colour of an analytic shape's hit: its footprint maps tangent-plane points back to
+// the shape's parameterization (a periodic coordinate unwrapped to the nearer side of its seam).
+glm::vec3 analyticTexture(const Context& ctx, const GeometryInfo& g, const AnalyticHit& h, const core::Texture& tex,
+                          glm::vec2 uv, float px, float py, const glm::dvec3& P, const glm::vec3& nTrue) {
+    const bool periodicT = g.kind == GeometryKind::Torus;
+    const bool periodicS = periodicT || g.kind == GeometryKind::Sphere ||
+                           (g.kind == GeometryKind::Cylinder && h.part == int(CylinderPart::Side));
+    auto unwrap = [](float w, float ref) {
+        if (w - ref > 0.5f) return w - 1.0f;
+        if (w - ref < -0.5f) return w + 1.0f;
+        return w;
+    };
+    auto uvOfPoint = [&](const glm::dvec3& Q) {
+        glm::dvec3 q = glm::dvec3(g.objectFromWorld * glm::dvec4(Q, 1.0)) - g.center;
+        glm::vec2 w = analyticUv(g, q, h.part);
+        if (periodicS) w.x = unwrap(w.x, uv.x);
+        if (periodicT) w.y = unwrap(w.y, uv.y);
+        return w;
+    };
+    return glm::vec3(textureAt(ctx, tex, uv, px, py, P, glm::dvec3(nTrue), uvOfPoint));
+}
+
+// Exact mode on an analytic shape (one hit).
+Sample shadeAnalytic(const Context& ctx, const GeometryInfo& g, const core::Object& obj, const core::Ray& ray,
+                     float px, float py, unsigned primID, float tEmbree, uint64_t& shadowRays) {
+    const glm::dvec3 o(ray.origin), d(ray.dir);
+    const AnalyticHit h = analyticSurface(g, o, d, ray, tEmbree);
+    const glm::dvec3 P = o + h.t * d;
+    const glm::vec3 nTrue(worldNormal(g, h.nObject)); // world space, outward
+    const glm::vec3 V(glm::normalize(ctx.eye - P));
+    const glm::vec3 N = core::orientNormal(nTrue, nTrue, V, ctx.scene.twoSided);
+    const core::Material& mat = materialOf(ctx, obj, primID);
+    Sample out;
+    // uv (atan2 and the like) feeds the texture and the uv layer only.
+    if (mat.texture >= 0 || ctx.options.allLayers) out.uv = analyticUv(g, h.pObject, h.part);
+    glm::vec3 T(1);
+    if (mat.texture >= 0)
+        T = analyticTexture(ctx, g, h, ctx.scene.textures[size_t(mat.texture)], out.uv, px, py, P, nTrue);
+    out.c = shadePoint(ctx, surfacePoint(mat, glm::vec3(P), N, V, T), P, nTrue, shadowRays);
+    out.normal = N;
+    out.depth = float(glm::dot(P - ctx.eye, ctx.forward));
+    return out;
+}
+
+// The CPU twin of a GL Gouraud shader: the model at the three vertices of the triangle (with the
+// normal flipped for a back-facing hit: the "back" result of two-sided lighting), interpolated.
+core::Components shadeGouraud(const Context& ctx, const core::Mesh& m, const glm::uvec3& tri, const glm::dvec3& b,
+                              const core::Material& mat, bool back, const glm::vec3& T, const glm::dvec3& P,
+                              const glm::vec3& ng, const glm::vec3& N, uint64_t& shadowRays) {
+    uint8_t* visible = nullptr;
+    if (ctx.options.shadows) {
+        thread_local std::vector<uint8_t> visibleBuffer;
+        visibleBuffer.resize(ctx.scene.lights.size());
+        visible = visibleBuffer.data();
+        traceShadows(ctx, P, ng, N, true, visible, shadowRays);
     }
+    core::Components vc[3];
+    const unsigned idx[3] = {tri.x, tri.y, tri.z};
+    for (int k = 0; k < 3; ++k) {
+        const glm::vec3 pk = m.positions[idx[k]];
+        const glm::vec3 nk = m.normals.empty() ? glm::normalize(ng) : m.normals[idx[k]];
+        const glm::vec3 vk(glm::normalize(ctx.eye - glm::dvec3(pk)));
+        vc[k] = shadeLights(ctx, surfacePoint(mat, pk, back ? -nk : nk, vk, glm::vec3(1)), visible);
+    }
+    auto lerp3 = [&](const glm::vec3& a, const glm::vec3& bb, const glm::vec3& c) {
+        return glm::vec3(b.x * glm::dvec3(a) + b.y * glm::dvec3(bb) + b.z * glm::dvec3(c));
+    };
+    core::Components out;
+    out.ambient = lerp3(vc[0].ambient, vc[1].ambient, vc[2].ambient) * T;
+    out.diffuse = lerp3(vc[0].diffuse, vc[1].diffuse, vc[2].diffuse) * T;
+    out.specular = lerp3(vc[0].specular, vc[1].specular, vc[2].specular);
+    out.emission = lerp3(vc[0].emission, vc[1].emission, vc[2].emission);
+    return out;
+}
 
-    // A triangle of the object's world-space mesh.
+// A triangle of the object's world-space mesh, one hit: every mode, textures included. Barycentrics
+// in double from the same ray (Embree's are float), for the texture footprint and Gouraud's sums.
+Sample shadeTriangle(const Context& ctx, const core::Object& obj, const core::Ray& ray, float px, float py,
+                     unsigned primID, float u, float v, float tEmbree, uint64_t& shadowRays) {
+    const glm::dvec3 o(ray.origin), d(ray.dir);
     const core::Mesh& m = obj.mesh;
     const glm::uvec3 tri = m.triangles[primID];
-    glm::dvec3 p0(m.positions[tri.x]), p1(m.positions[tri.y]), p2(m.positions[tri.z]);
-    // Barycentrics in double from the same ray (Embree's are float): GL interpolates varyings with
-    // more care than float u, v allow, and uv/normal agreement with GL depends on it.
+    const glm::dvec3 p0(m.positions[tri.x]), p1(m.positions[tri.y]), p2(m.positions[tri.z]);
     double t, b1, b2;
     if (!planeHit(o, d, p0, p1, p2, t, b1, b2)) {
         t = double(tEmbree);
         b1 = double(u);
         b2 = double(v);
     }
-    double b0 = 1.0 - b1 - b2;
-    glm::dvec3 P = b0 * p0 + b1 * p1 + b2 * p2;
-    glm::vec3 ng = m.faceNormals.size() > primID ? m.faceNormals[primID]
-                                                  : glm::vec3(glm::cross(p1 - p0, p2 - p0)); // the spec's Ng
-    glm::vec3 V(glm::normalize(ctx.eye - P));
-    const bool back = twoSided && glm::dot(ng, V) < 0.0f;
+    const double b0 = 1.0 - b1 - b2;
+    const glm::dvec3 P = b0 * p0 + b1 * p1 + b2 * p2;
+    const glm::vec3 ng = m.faceNormals.size() > primID ? m.faceNormals[primID]
+                                                        : glm::vec3(glm::cross(p1 - p0, p2 - p0)); // the spec's Ng
+    const glm::vec3 V(glm::normalize(ctx.eye - P));
+    const bool back = ctx.scene.twoSided && glm::dot(ng, V) < 0.0f;
     const core::Material& mat = materialOf(ctx, obj, primID);
-    auto interpolateNormal = [&]() {
-        if (m.normals.empty()) return glm::vec3(glm::normalize(glm::dvec3(ng)));
-        glm::dvec3 n = b0 * glm::dvec3(m.normals[tri.x]) + b1 * glm::dvec3(m.normals[tri.y]) +
-                       b2 * glm::dvec3(m.normals[tri.z]);
-        return glm::vec3(glm::normalize(n));
-    };
     auto uvAtBary = [&](double c1, double c2) {
         glm::dvec2 w = (1.0 - c1 - c2) * glm::dvec2(m.uvs[tri.x]) + c1 * glm::dvec2(m.uvs[tri.y]) +
                        c2 * glm::dvec2(m.uvs[tri.z]);
         return glm::vec2(w);
     };
-    glm::vec2 uv(0);
+    Sample out;
     // uv feeds the texture and the uv layer; a colour-only render of an untextured material needs neither.
-    if (!m.uvs.empty() && (mat.texture >= 0 || ctx.options.allLayers)) uv = uvAtBary(b1, b2);
+    if (!m.uvs.empty() && (mat.texture >= 0 || ctx.options.allLayers)) out.uv = uvAtBary(b1, b2);
     glm::vec3 T(1);
     if (mat.texture >= 0 && !m.uvs.empty()) {
-        const core::Texture& tex = ctx.scene.textures[size_t(mat.texture)];
         // A point of the triangle's plane: its barycentrics from the edge Gram matrix, then uv.
         const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
         const double a11 = glm::dot(e1, e1), a12 = glm::dot(e1, e2), a22 = glm::dot(e2, e2);
         const double det = a11 * a22 - a12 * a12;
+        const glm::vec2 uv = out.uv;
         auto uvOfPoint = [&](const glm::dvec3& Q) {
             if (!(det > 0.0)) return uv; // a degenerate triangle: no footprint (magnification)
             const glm::dvec3 r = Q - p0;
             const double r1 = glm::dot(r, e1), r2 = glm::dot(r, e2);
             return uvAtBary((a22 * r1 - a12 * r2) / det, (a11 * r2 - a12 * r1) / det);
         };
-        const glm::dvec3 nPlane = glm::cross(e1, e2);
-        T = glm::vec3(textureAt(ctx, tex, uv, px, py, P, nPlane, uvOfPoint));
+        const core::Texture& tex = ctx.scene.textures[size_t(mat.texture)];
+        T = glm::vec3(textureAt(ctx, tex, uv, px, py, P, glm::cross(e1, e2), uvOfPoint));
     }
-
     glm::vec3 N;
-    if (mode == core::ShadingMode::Flat) {
-        N = glm::normalize(ng);
+    if (ctx.options.shading == core::ShadingMode::Flat || m.normals.empty()) {
+        N = glm::vec3(glm::normalize(glm::dvec3(ng)));
     } else {
-        N = interpolateNormal();
+        N = glm::vec3(glm::normalize(b0 * glm::dvec3(m.normals[tri.x]) + b1 * glm::dvec3(m.normals[tri.y]) +
+                                     b2 * glm::dvec3(m.normals[tri.z])));
     }
     N = back ? -N : N; // the two-sided rule with the triangle's winding (core::orientNormal)
-
-    if (mode == core::ShadingMode::Gouraud) {
-        // The CPU twin of a GL Gouraud shader: the model at the three vertices (with the normal
-        // flipped for a back-facing hit: the "back" result of two-sided lighting), interpolated.
-        if (visible) traceShadows(ctx, P, ng, N, true, visible, shadowRays);
-        core::Components vc[3];
-        const unsigned idx[3] = {tri.x, tri.y, tri.z};
-        for (int k = 0; k < 3; ++k) {
-            glm::vec3 pk = m.positions[idx[k]];
-            glm::vec3 nk = m.normals.empty() ? glm::normalize(ng) : m.normals[idx[k]];
-            core::SurfacePoint sp;
-            sp.position = pk;
-            sp.normal = back ? -nk : nk;
-            sp.toEye = glm::vec3(glm::normalize(ctx.eye - glm::dvec3(pk)));
-            sp.ka = mat.ambient;
-            sp.kd = mat.diffuse;
-            sp.ks = mat.specular;
-            sp.ke = mat.emission;
-            sp.shininess = mat.shininess;
-            vc[k] = shadeLights(ctx, sp, visible);
-        }
-        auto lerp3 = [&](const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
-            return glm::vec3(b0 * glm::dvec3(a) + b1 * glm::dvec3(b) + b2 * glm::dvec3(c));
-        };
-        out.c.ambient = lerp3(vc[0].ambient, vc[1].ambient, vc[2].ambient) * T;
-        out.c.diffuse = lerp3(vc[0].diffuse, vc[1].diffuse, vc[2].diffuse) * T;
-        out.c.specular = lerp3(vc[0].specular, vc[1].specular, vc[2].specular);
-        out.c.emission = lerp3(vc[0].emission, vc[1].emission, vc[2].emission);
-    } else {
-        core::SurfacePoint sp;
-        sp.position = glm::vec3(P);
-        sp.normal = N;
-        sp.toEye = V;
-        sp.ka = mat.ambient * T;
-        sp.kd = mat.diffuse * T;
-        sp.ks = mat.specular;
-        sp.ke = mat.emission;
-        sp.shininess = mat.shininess;
-        if (visible) traceShadows(ctx, P, ng, N, false, visible, shadowRays);
-        out.c = shadeLights(ctx, sp, visible);
-    }
+    if (ctx.options.shading == core::ShadingMode::Gouraud)
+        out.c = shadeGouraud(ctx, m, tri, {b0, b1, b2}, mat, back, T, P, ng, N, shadowRays);
+    else
+        out.c = shadePoint(ctx, surfacePoint(mat, glm::vec3(P), N, V, T), P, ng, shadowRays);
     out.normal = N;
-    if (ctx.options.allLayers) out.depth = float(glm::dot(P - ctx.eye, ctx.forward));
-    out.uv = uv;
+    out.depth = float(glm::dot(P - ctx.eye, ctx.forward));
     return out;
+}
+
+// Shades one hit. tEmbree: Embree's hit distance; (px, py): the continuous pixel position of the ray.
+Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, unsigned geomID, unsigned primID,
+                float u, float v, float tEmbree, uint64_t& shadowRays) {
+    const GeometryInfo& g = ctx.embree.geometry(geomID);
+    const core::Object& obj = ctx.scene.objects[size_t(g.object)];
+    Sample out = g.analytic() ? shadeAnalytic(ctx, g, obj, ray, px, py, primID, tEmbree, shadowRays)
+                              : shadeTriangle(ctx, obj, ray, px, py, primID, u, v, tEmbree, shadowRays);
+    out.hit = true;
+    out.object = uint32_t(g.object) + 1;
+    return out;
+}
+
+// A packet's shaded lanes, structure of arrays (Sample's fields over 16 lanes).
+struct PacketSamples {
+    PacketComponents c;
+    Lanes3 normal;
+    alignas(64) float depth[kLanes];
+    alignas(64) float u[kLanes], v[kLanes];
+    alignas(64) uint32_t object[kLanes];
+    alignas(64) int32_t hit[kLanes];
+
+    void set(int k, const Sample& s) {
+        c.ambient.set(k, s.c.ambient);
+        c.diffuse.set(k, s.c.diffuse);
+        c.specular.set(k, s.c.specular);
+        c.emission.set(k, s.c.emission);
+        normal.set(k, s.normal);
+        depth[k] = s.depth;
+        u[k] = s.uv.x;
+        v[k] = s.uv.y;
+        object[k] = s.object;
+        hit[k] = s.hit ? -1 : 0;
+    }
+    glm::vec3 total(int k) const { // core::Components::total, in its order
+        return c.emission.get(k) + c.ambient.get(k) + c.diffuse.get(k) + c.specular.get(k);
+    }
+};
+
+// Whether a hit goes through the packet path: the per-pixel modes on an untextured triangle mesh
+// or analytic sphere (Gouraud, textures, tori and cylinders are shaded one by one).
+bool packetShaded(const Context& ctx, const GeometryInfo& g, const core::Material& mat) {
+    return ctx.options.shading != core::ShadingMode::Gouraud && mat.texture < 0 &&
+           (g.kind == GeometryKind::Mesh || g.kind == GeometryKind::Sphere);
+}
+
+// Shadow rays for the packet's lanes in `lanes`, one rtcOccluded16 per non-ambient light:
+// visible[i * kLanes + k] as traceShadows (lanes a light cannot reach stay 0 without a ray).
+void tracePacketShadows(const Context& ctx, const PacketPoints& p, const Lanes3& ngUnit, const int32_t* lanes,
+                        int32_t* visible, uint64_t& shadowRays) {
+    const std::vector<core::Light>& lights = ctx.scene.lights;
+    RTCIntersectContext ictx;
+    rtcInitIntersectContext(&ictx);
+    const float eps = ctx.shadowEpsilon;
+    for (size_t i = 0; i < lights.size(); ++i) {
+        int32_t* seen = visible + i * kLanes;
+        std::fill(seen, seen + kLanes, 0);
+        if (lights[i].type == core::LightType::Ambient) continue;
+        Lanes3 L;
+        alignas(64) float factor[kLanes], dist[kLanes];
+        lightPacket(lights[i], p.position, L, factor, dist);
+        alignas(64) RTCRay16 ray;
+        alignas(64) int valid[kLanes];
+        bool any = false;
+        for (int k = 0; k < kLanes; ++k) {
+            const glm::vec3 l = L.get(k), n = p.normal.get(k), ng = ngUnit.get(k);
+            valid[k] = 0;
+            if (!lanes[k] || factor[k] == 0.0f || glm::dot(n, l) <= 0.0f) continue; // contributes 0 anyway
+            ++shadowRays;
+            const float tFar = lights[i].type == core::LightType::Distant ? dist[k] : dist[k] - eps;
+            if (!(tFar > 0.0f)) {
+                seen[k] = tFar >= 0.0f ? -1 : 0;
+                continue;
+            }
+            // Start off the surface on the light's side, so the ray does not find its own triangle.
+            const glm::vec3 o = p.position.get(k) + ng * (glm::dot(ng, l) >= 0.0f ? eps : -eps);
+            ray.org_x[k] = o.x, ray.org_y[k] = o.y, ray.org_z[k] = o.z;
+            ray.dir_x[k] = l.x, ray.dir_y[k] = l.y, ray.dir_z[k] = l.z;
+            ray.tnear[k] = 0.0f;
+            ray.tfar[k] = tFar;
+            ray.time[k] = 0.0f;
+            ray.mask[k] = ~0u;
+            ray.id[k] = unsigned(k);
+            ray.flags[k] = 0;
+            valid[k] = -1;
+            any = true;
+        }
+        if (!any) continue;
+        rtcOccluded16(valid, ctx.embree.handle(), &ictx, &ray);
+        for (int k = 0; k < kLanes; ++k)
+            if (valid[k]) seen[k] = ray.tfar[k] >= 0.0f ? -1 : 0; // rtcOccluded16 sets tfar = -inf on a hit
+    }
 }
 
 // Traces the 16 rays of block (bx, by) at sub-pixel offsets (RayTables::offset) si, sj as one
 // coherent packet and shades every lane. Lanes outside the image are masked off.
-void tracePacket(const Context& ctx, int bx, int by, int si, int sj, Sample (&samples)[16], uint64_t& rays,
+void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSamples& out, uint64_t& rays,
                  uint64_t& shadowRays) {
-    const int strata = int(std::lround(std::sqrt(double(ctx.options.spp))));
-    const float ox = RayTables::offset(si, strata), oy = RayTables::offset(sj, strata);
-    const glm::dvec3* columns = ctx.rays.column(si);
-    const glm::dvec3* rowTerms = ctx.rays.row(sj);
+    const glm::vec3* columns = ctx.rays.column(si) + bx;
+    const glm::vec3* rowTerms = ctx.rays.row(sj) + by;
+    const float ox = RayTables::offset(si, ctx.rays.strata), oy = RayTables::offset(sj, ctx.rays.strata);
     alignas(64) RTCRayHit16 rh;
-    alignas(64) int valid[16];
-    core::Ray primary[16];
-    float pxs[16], pys[16];
+    alignas(64) int valid[kLanes];
+    alignas(64) float tNear[kLanes], tFar[kLanes];
     const int w = ctx.scene.width, h = ctx.scene.height;
-    for (int k = 0; k < 16; ++k) {
-        int x = bx + k % kBlock, y = by + k / kBlock;
-        valid[k] = (x < w && y < h) ? -1 : 0;
-        pxs[k] = float(x) + ox;
-        pys[k] = float(y) + oy;
-        core::Ray r = valid[k] ? ctx.camera.fromTerms(columns[x], rowTerms[y]) : core::Ray{};
-        primary[k] = r;
-        rh.ray.org_x[k] = r.origin.x;
-        rh.ray.org_y[k] = r.origin.y;
-        rh.ray.org_z[k] = r.origin.z;
+    const glm::vec3 eye = ctx.rays.eye;
+    for (int k = 0; k < kLanes; ++k) {
+        const int cx = k % kBlock, ry = k / kBlock;
+        valid[k] = (bx + cx < w && by + ry < h) ? -1 : 0;
+        const core::Ray r = ctx.rays.fromTerms(columns[cx], rowTerms[ry]);
+        rh.ray.org_x[k] = eye.x;
+        rh.ray.org_y[k] = eye.y;
+        rh.ray.org_z[k] = eye.z;
         rh.ray.dir_x[k] = r.dir.x;
         rh.ray.dir_y[k] = r.dir.y;
         rh.ray.dir_z[k] = r.dir.z;
-        rh.ray.tnear[k] = r.tNear;
-        rh.ray.tfar[k] = r.tFar;
+        rh.ray.tnear[k] = tNear[k] = r.tNear;
+        rh.ray.tfar[k] = tFar[k] = r.tFar;
         rh.ray.time[k] = 0.0f;
         rh.ray.mask[k] = ~0u;
         rh.ray.id[k] = unsigned(k);
         rh.ray.flags[k] = 0;
         rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-        if (valid[k]) ++rays;
+        rays += valid[k] ? 1 : 0;
     }
     RTCIntersectContext ictx;
     rtcInitIntersectContext(&ictx);
     ictx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT; // primary rays of a 4x4 block are coherent
     rtcIntersect16(valid, ctx.embree.handle(), &ictx, &rh);
-    for (int k = 0; k < 16; ++k) {
-        if (!valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
-            samples[k] = Sample{};
+
+    // Hit reconstruction of the packet's lanes, in float (analytic spheres: the double root).
+    PacketPoints p;
+    Lanes3 ngUnit;
+    alignas(64) int32_t packet[kLanes];
+    int packetLanes = 0;
+    const bool twoSided = ctx.scene.twoSided, flat = ctx.options.shading == core::ShadingMode::Flat;
+    const glm::vec3 forward(ctx.forward);
+    for (int k = 0; k < kLanes; ++k) {
+        packet[k] = 0;
+        const unsigned geomID = rh.hit.geomID[k];
+        if (!valid[k] || geomID == RTC_INVALID_GEOMETRY_ID) {
+            out.set(k, Sample{});
             continue;
         }
-        samples[k] = shadeHit(ctx, primary[k], pxs[k], pys[k], rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k],
-                              rh.hit.v[k], rh.ray.tfar[k], shadowRays);
+        const GeometryInfo& g = ctx.embree.geometry(geomID);
+        const core::Object& obj = ctx.scene.objects[size_t(g.object)];
+        const unsigned prim = rh.hit.primID[k];
+        const core::Material& mat = materialOf(ctx, obj, prim);
+        const glm::vec3 d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
+        if (!packetShaded(ctx, g, mat)) {
+            core::Ray ray;
+            ray.origin = eye;
+            ray.dir = d;
+            ray.tNear = tNear[k];
+            ray.tFar = tFar[k];
+            out.set(k, shadeHit(ctx, ray, float(bx + k % kBlock) + ox, float(by + k / kBlock) + oy, geomID, prim,
+                                rh.hit.u[k], rh.hit.v[k], rh.ray.tfar[k], shadowRays));
+            continue;
+        }
+        packet[k] = -1;
+        ++packetLanes;
+        glm::vec3 P, ng, N;
+        glm::vec2 uv(0);
+        if (g.kind == GeometryKind::Sphere) {
+            core::Ray ray;
+            ray.origin = eye;
+            ray.dir = d;
+            ray.tNear = tNear[k];
+            ray.tFar = tFar[k];
+            const glm::dvec3 o(eye), dd(d);
+            const AnalyticHit hit = analyticSurface(g, o, dd, ray, rh.ray.tfar[k]);
+            P = glm::vec3(o + hit.t * dd);
+            ng = glm::vec3(worldNormal(g, hit.nObject));
+            N = ng;
+            if (ctx.options.allLayers) uv = analyticUv(g, hit.pObject, hit.part);
+        } else {
+            const core::Mesh& m = obj.mesh;
+            const glm::uvec3 tri = m.triangles[prim];
+            const glm::vec3 p0 = m.positions[tri.x], p1 = m.positions[tri.y], p2 = m.positions[tri.z];
+            const float b1 = rh.hit.u[k], b2 = rh.hit.v[k], b0 = 1.0f - b1 - b2;
+            P = b0 * p0 + b1 * p1 + b2 * p2;
+            ng = m.faceNormals.size() > prim ? m.faceNormals[prim] : glm::cross(p1 - p0, p2 - p0);
+            ng = glm::normalize(ng);
+            N = flat || m.normals.empty()
+                    ? ng
+                    : glm::normalize(b0 * m.normals[tri.x] + b1 * m.normals[tri.y] + b2 * m.normals[tri.z]);
+            if (ctx.options.allLayers && !m.uvs.empty()) uv = b0 * m.uvs[tri.x] + b1 * m.uvs[tri.y] + b2 * m.uvs[tri.z];
+        }
+        const glm::vec3 V = glm::normalize(eye - P);
+        if (twoSided && glm::dot(ng, V) < 0.0f) N = -N; // core::orientNormal
+        p.position.set(k, P);
+        p.normal.set(k, N);
+        p.toEye.set(k, V);
+        p.ka.set(k, mat.ambient);
+        p.kd.set(k, mat.diffuse);
+        p.ks.set(k, mat.specular);
+        p.ke.set(k, mat.emission);
+        p.shininess[k] = mat.shininess;
+        ngUnit.set(k, ng);
+        out.normal.set(k, N);
+        out.depth[k] = glm::dot(P - eye, forward);
+        out.u[k] = uv.x;
+        out.v[k] = uv.y;
+        out.object[k] = uint32_t(g.object) + 1;
+        out.hit[k] = -1;
+    }
+    if (packetLanes == 0) return;
+    for (int k = 0; k < kLanes; ++k) {
+        if (packet[k]) continue; // lanes shaded above or missed: finite inputs, results not kept
+        for (Lanes3* l : {&p.position, &p.normal, &p.toEye, &p.ka, &p.kd, &p.ks, &p.ke}) l->set(k, glm::vec3(0));
+        p.shininess[k] = 0;
+    }
+    const int32_t* visible = nullptr;
+    if (ctx.options.shadows) {
+        thread_local std::vector<int32_t> visibleRows; // sized once per thread, not per packet
+        visibleRows.resize(ctx.scene.lights.size() * kLanes);
+        tracePacketShadows(ctx, p, ngUnit, packet, visibleRows.data(), shadowRays);
+        visible = visibleRows.data();
+    }
+    PacketComponents c;
+    shadePacket(ctx.scene.lights, ctx.scene.specularModel, p, visible, c);
+    for (int k = 0; k < kLanes; ++k) {
+        if (!packet[k]) continue;
+        out.c.ambient.set(k, c.ambient.get(k));
+        out.c.diffuse.set(k, c.diffuse.get(k));
+        out.c.specular.set(k, c.specular.get(k));
+        out.c.emission.set(k, c.emission.get(k));
     }
 }
 
 void renderBlock(const Context& ctx, core::Frame& frame, int bx, int by, uint64_t& rays, uint64_t& shadowRays) {
-    const int strata = int(std::lround(std::sqrt(double(ctx.options.spp))));
+    const int strata = ctx.rays.strata;
     const bool all = ctx.options.allLayers;
     const glm::vec3 bg = ctx.scene.background;
     const int w = ctx.scene.width, h = ctx.scene.height;
-    Sample samples[16];
-    if (strata == 1) {
-        // One sample per pixel: written straight from the packet (the sums below with one term and
-        // inv = 1 give exactly these values); only the colour unless every layer is wanted.
-        tracePacket(ctx, bx, by, 0, 0, samples, rays, shadowRays);
-        for (int k = 0; k < 16; ++k) {
-            int x = bx + k % kBlock, y = by + k / kBlock;
-            if (x >= w || y >= h) continue;
-            size_t i = size_t(y) * size_t(w) + size_t(x);
-            const Sample& s = samples[k];
-            frame.color[i] = s.hit ? glm::vec4(s.c.total(), 1.0f) : glm::vec4(bg, 0.0f);
-            if (!all) continue;
-            frame.ambient[i] = s.c.ambient;
-            frame.diffuse[i] = s.c.diffuse;
-            frame.specular[i] = s.c.specular;
-            frame.emission[i] = s.c.emission;
-            frame.normal[i] = s.normal;
-            frame.depth[i] = s.depth;
-            frame.object[i] = s.object;
-            frame.uv[i] = s.uv;
+    const int rowsIn = std::min(kBlock, h - by), columnsIn = std::min(kBlock, w - bx);
+    PacketSamples s;
+    // The layers kept from one packet (the pixel-centre one): normal, depth, object, uv.
+    auto writeCentre = [&](const PacketSamples& c) {
+        for (int r = 0; r < rowsIn; ++r) {
+            const size_t row = size_t(by + r) * size_t(w) + size_t(bx);
+            for (int q = 0; q < columnsIn; ++q) {
+                const int k = r * kBlock + q;
+                frame.normal[row + size_t(q)] = c.normal.get(k);
+                frame.depth[row + size_t(q)] = c.depth[k];
+                frame.object[row + size_t(q)] = c.object[k];
+                frame.uv[row + size_t(q)] = glm::vec2(c.u[k], c.v[k]);
+            }
         }
+    };
+    if (strata == 1) {
+        // One sample per pixel: written straight from the packet, a row of the block at a time (the
+        // sums below with one term and inv = 1 give exactly these values); only the colour unless
+        // every layer is wanted.
+        tracePacket(ctx, bx, by, 0, 0, s, rays, shadowRays);
+        for (int r = 0; r < rowsIn; ++r) {
+            const size_t row = size_t(by + r) * size_t(w) + size_t(bx);
+            glm::vec4* color = frame.color.data() + row;
+            for (int q = 0; q < columnsIn; ++q) {
+                const int k = r * kBlock + q;
+                color[q] = s.hit[k] ? glm::vec4(s.total(k), 1.0f) : glm::vec4(bg, 0.0f);
+            }
+            if (!all) continue;
+            for (int q = 0; q < columnsIn; ++q) {
+                const int k = r * kBlock + q;
+                frame.ambient[row + size_t(q)] = s.c.ambient.get(k);
+                frame.diffuse[row + size_t(q)] = s.c.diffuse.get(k);
+                frame.specular[row + size_t(q)] = s.c.specular.get(k);
+                frame.emission[row + size_t(q)] = s.c.emission.get(k);
+            }
+        }
+        if (all) writeCentre(s);
         return;
     }
-    Sample centre[16];
-    glm::vec3 color[16], ambient[16], diffuse[16], specular[16], emission[16];
-    float coverage[16];
-    for (int k = 0; k < 16; ++k) {
-        color[k] = ambient[k] = diffuse[k] = specular[k] = emission[k] = glm::vec3(0);
-        coverage[k] = 0;
-    }
+    PacketComponents sum{};
+    Lanes3 color{};
+    alignas(64) float coverage[kLanes] = {};
     bool haveCentre = false;
     for (int sj = 0; sj < strata; ++sj) {
         for (int si = 0; si < strata; ++si) {
-            tracePacket(ctx, bx, by, si, sj, samples, rays, shadowRays);
-            for (int k = 0; k < 16; ++k) {
-                const Sample& s = samples[k];
-                if (s.hit) {
-                    color[k] += s.c.total();
-                    ambient[k] += s.c.ambient;
-                    diffuse[k] += s.c.diffuse;
-                    specular[k] += s.c.specular;
-                    emission[k] += s.c.emission;
+            tracePacket(ctx, bx, by, si, sj, s, rays, shadowRays);
+            for (int k = 0; k < kLanes; ++k) {
+                if (s.hit[k]) {
+                    color.set(k, color.get(k) + s.total(k));
+                    sum.ambient.set(k, sum.ambient.get(k) + s.c.ambient.get(k));
+                    sum.diffuse.set(k, sum.diffuse.get(k) + s.c.diffuse.get(k));
+                    sum.specular.set(k, sum.specular.get(k) + s.c.specular.get(k));
+                    sum.emission.set(k, sum.emission.get(k) + s.c.emission.get(k));
                     coverage[k] += 1.0f;
                 } else {
-                    color[k] += bg;
+                    color.set(k, color.get(k) + bg);
                 }
             }
-            if (strata % 2 == 1 && si == strata / 2 && sj == strata / 2) {
-                std::copy(std::begin(samples), std::end(samples), std::begin(centre));
+            if (all && strata % 2 == 1 && si == strata / 2 && sj == strata / 2) {
+                writeCentre(s);
                 haveCentre = true;
             }
         }
     }
     // The object, depth, normal and uv layers keep the pixel-centre sample (an even grid has none
     // among its strata: one more packet through the centres).
-    if (all && !haveCentre) tracePacket(ctx, bx, by, strata, strata, centre, rays, shadowRays);
+    if (all && !haveCentre) {
+        tracePacket(ctx, bx, by, strata, strata, s, rays, shadowRays);
+        writeCentre(s);
+    }
     const float inv = 1.0f / float(strata * strata);
-    for (int k = 0; k < 16; ++k) {
-        int x = bx + k % kBlock, y = by + k / kBlock;
-        if (x >= w || y >= h) continue;
-        size_t i = size_t(y) * size_t(w) + size_t(x);
-        frame.color[i] = glm::vec4(color[k] * inv, coverage[k] * inv);
-        if (!all) continue;
-        frame.ambient[i] = ambient[k] * inv;
-        frame.diffuse[i] = diffuse[k] * inv;
-        frame.specular[i] = specular[k] * inv;
-        frame.emission[i] = emission[k] * inv;
-        const Sample& c = centre[k];
-        frame.normal[i] = c.normal;
-        frame.depth[i] = c.depth;
-        frame.object[i] = c.object;
-        frame.uv[i] = c.uv;
+    for (int r = 0; r < rowsIn; ++r) {
+        const size_t row = size_t(by + r) * size_t(w) + size_t(bx);
+        for (int q = 0; q < columnsIn; ++q) {
+            const int k = r * kBlock + q;
+            frame.color[row + size_t(q)] = glm::vec4(color.get(k) * inv, coverage[k] * inv);
+            if (!all) continue;
+            frame.ambient[row + size_t(q)] = sum.ambient.get(k) * inv;
+            frame.diffuse[row + size_t(q)] = sum.diffuse.get(k) * inv;
+            frame.specular[row + size_t(q)] = sum.specular.get(k) * inv;
+            frame.emission[row + size_t(q)] = sum.emission.get(k) * inv;
+        }
     }
 }
 

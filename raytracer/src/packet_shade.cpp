@@ -1,0 +1,184 @@
+// core::shade over a 16-lane packet in float generic vectors: one AVX-512 register per quantity,
+// two AVX2 or four SSE2 ones (built for all three, the loader picking one for the CPU).
+#include "packet_shade.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace rt {
+
+namespace {
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define SD_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define SD_VECTOR_CLONES
+#endif
+using F16 = float __attribute__((vector_size(64)));
+using I16 = int32_t __attribute__((vector_size(64)));
+static_assert(sizeof(F16) == kLanes * sizeof(float));
+
+[[gnu::always_inline]] inline F16 load(const float* p) {
+    F16 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+[[gnu::always_inline]] inline void store(float* p, F16 v) { std::memcpy(p, &v, sizeof v); }
+[[gnu::always_inline]] inline F16 splat(float s) { return F16{} + s; }
+[[gnu::always_inline]] inline F16 sqrtv(F16 v) { // lane by lane: the vectorizer makes it one sqrtps
+    F16 r;
+    for (int i = 0; i < kLanes; ++i) r[i] = std::sqrt(v[i]);
+    return r;
+}
+template <class To, class From>
+[[gnu::always_inline]] inline To bits(From v) {
+    To r;
+    std::memcpy(&r, &v, sizeof r);
+    return r;
+}
+
+struct V3 {
+    F16 x, y, z;
+};
+[[gnu::always_inline]] inline V3 load3(const Lanes3& l) { return {load(l.x), load(l.y), load(l.z)}; }
+[[gnu::always_inline]] inline void store3(Lanes3& l, const V3& v) {
+    store(l.x, v.x);
+    store(l.y, v.y);
+    store(l.z, v.z);
+}
+[[gnu::always_inline]] inline F16 dot(const V3& a, const V3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+// log2 of x > 0 (normal): the exponent, and the mantissa m in [sqrt(1/2), sqrt(2)) by the series
+// ln m = 2 atanh(s), s = (m - 1) / (m + 1), |s| < 0.172, to s^11 (error < 1e-9).
+[[gnu::always_inline]] inline F16 log2v(F16 x) {
+    const I16 b = bits<I16>(x);
+    I16 e = ((b >> 23) & 0xff) - 127;
+    F16 m = bits<F16>((b & 0x7fffff) | 0x3f800000); // [1, 2)
+    const I16 big = m > splat(1.41421356f);
+    m = big ? m * 0.5f : m;
+    e = e - big; // big is -1 where true
+    const F16 s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
+    const F16 ln = s * (2.0f + s2 * (2.0f / 3.0f + s2 * (2.0f / 5.0f + s2 * (2.0f / 7.0f + s2 * (2.0f / 9.0f + s2 * (2.0f / 11.0f))))));
+    return __builtin_convertvector(e, F16) + ln * 1.44269504088896341f;
+}
+
+// 2^y for y in [-126, 127] (clamped there): 2^floor(y) from the exponent bits times
+// 2^(f - 1/2) sqrt(2), f the fraction, by its Taylor series to degree 7 (error < 1e-8).
+[[gnu::always_inline]] inline F16 exp2v(F16 y) {
+    y = y < splat(-126.0f) ? splat(-126.0f) : y;
+    y = y > splat(127.0f) ? splat(127.0f) : y;
+    I16 i = __builtin_convertvector(y, I16); // towards zero
+    i = i + (__builtin_convertvector(i, F16) > y); // -1 where that rounded up: floor
+    const F16 g = (y - __builtin_convertvector(i, F16) - 0.5f) * 0.693147180559945309f;
+    const F16 p = 1.0f + g * (1.0f + g * (1.0f / 2 + g * (1.0f / 6 + g * (1.0f / 24 + g * (1.0f / 120 + g * (1.0f / 720 + g * (1.0f / 5040)))))));
+    return p * 1.41421356237309505f * bits<F16>((i + 127) << 23);
+}
+
+// pow(base, e) for base >= 0: 0 where base == 0 and e > 0, 1 where e == 0.
+[[gnu::always_inline]] inline F16 powv(F16 base, F16 e) {
+    const F16 r = exp2v(e * log2v(base > splat(1e-30f) ? base : splat(1e-30f)));
+    return e == splat(0.0f) ? splat(1.0f) : (base > splat(0.0f) ? r : splat(0.0f));
+}
+
+// core::lightFactor for a point, spot or distant light.
+[[gnu::always_inline]] inline F16 lightv(const core::Light& light, const V3& P, V3& L, F16& dist) {
+    if (light.type == core::LightType::Distant) {
+        L = {splat(-light.direction.x), splat(-light.direction.y), splat(-light.direction.z)};
+        dist = splat(std::numeric_limits<float>::infinity());
+        return splat(1.0f);
+    }
+    const V3 d{light.position.x - P.x, light.position.y - P.y, light.position.z - P.z};
+    dist = sqrtv(dot(d, d));
+    const I16 away = dist > splat(0.0f);
+    const F16 inv = 1.0f / (away ? dist : splat(1.0f));
+    L = {away ? d.x * inv : splat(0.0f), away ? d.y * inv : splat(0.0f), away ? d.z * inv : splat(0.0f)};
+    const glm::vec3& k = light.attenuation;
+    F16 att = 1.0f / (k.x + k.y * dist + k.z * dist * dist);
+    if (light.type == core::LightType::Point) return att;
+    // core::spotFactor: zero outside the cone, linear in the cosine between the angles, pow(c, e).
+    const F16 c = -(L.x * light.direction.x + L.y * light.direction.y + L.z * light.direction.z);
+    const float span = light.cosInner - light.cosOuter;
+    F16 spot = c >= splat(light.cosInner) ? splat(1.0f) : (c - light.cosOuter) / (span != 0.0f ? span : 1.0f);
+    spot = c < splat(light.cosOuter) ? splat(0.0f) : spot;
+    if (light.exponent > 0) spot *= powv(c > splat(0.0f) ? c : splat(0.0f), splat(light.exponent));
+    return att * spot;
+}
+
+SD_VECTOR_CLONES void shadeLanes(std::span<const core::Light> lights, core::SpecularModel model,
+                                 const PacketPoints& p, const int32_t* visible, PacketComponents& out) {
+    const V3 P = load3(p.position), N = load3(p.normal), V = load3(p.toEye);
+    const V3 ka = load3(p.ka), kd = load3(p.kd), ks = load3(p.ks);
+    const F16 shininess = load(p.shininess);
+    V3 ambient{}, diffuse{}, specular{};
+    for (size_t i = 0; i < lights.size(); ++i) {
+        const core::Light& light = lights[i];
+        if (light.type == core::LightType::Ambient) {
+            ambient.x += ka.x * light.color.x;
+            ambient.y += ka.y * light.color.y;
+            ambient.z += ka.z * light.color.z;
+            continue;
+        }
+        V3 L;
+        F16 dist;
+        F16 factor = lightv(light, P, L, dist);
+        if (visible) {
+            I16 seen;
+            std::memcpy(&seen, visible + i * kLanes, sizeof seen);
+            factor = seen != 0 ? factor : splat(0.0f);
+        }
+        const F16 nDotL = dot(N, L);
+        const F16 lit = nDotL > splat(0.0f) ? nDotL : splat(0.0f);
+        F16 base;
+        if (model == core::SpecularModel::Phong) {
+            const F16 twice = 2.0f * nDotL;
+            const V3 r{twice * N.x - L.x, twice * N.y - L.y, twice * N.z - L.z};
+            base = dot(r, V);
+        } else {
+            const V3 h{L.x + V.x, L.y + V.y, L.z + V.z};
+            base = dot(N, h) / sqrtv(dot(h, h));
+        }
+        // Never pow(0, 0) and never pow(negative, f): no highlight on the unlit side.
+        const I16 highlight = (nDotL > splat(0.0f)) & (base > splat(0.0f));
+        const F16 s = highlight ? powv(highlight ? base : splat(1.0f), shininess) : splat(0.0f);
+        const F16 fd = factor * lit, fs = factor * s;
+        diffuse.x += kd.x * light.diffuse.x * fd;
+        diffuse.y += kd.y * light.diffuse.y * fd;
+        diffuse.z += kd.z * light.diffuse.z * fd;
+        specular.x += ks.x * light.specular.x * fs;
+        specular.y += ks.y * light.specular.y * fs;
+        specular.z += ks.z * light.specular.z * fs;
+    }
+    store3(out.ambient, ambient);
+    store3(out.diffuse, diffuse);
+    store3(out.specular, specular);
+    store3(out.emission, load3(p.ke));
+}
+
+SD_VECTOR_CLONES void lightLanes(const core::Light& light, const Lanes3& position, Lanes3& toLight, float* factor,
+                                 float* distance) {
+    V3 L;
+    F16 dist;
+    store(factor, lightv(light, load3(position), L, dist));
+    store3(toLight, L);
+    store(distance, dist);
+}
+
+SD_VECTOR_CLONES void powLanes(const float* base, const float* exponent, float* out) {
+    store(out, powv(load(base), load(exponent)));
+}
+
+} // namespace
+
+void shadePacket(std::span<const core::Light> lights, core::SpecularModel model, const PacketPoints& p,
+                 const int32_t* visible, PacketComponents& out) {
+    shadeLanes(lights, model, p, visible, out);
+}
+
+void lightPacket(const core::Light& light, const Lanes3& position, Lanes3& toLight, float* factor, float* distance) {
+    lightLanes(light, position, toLight, factor, distance);
+}
+
+void powPacket(const float* base, const float* exponent, float* out) { powLanes(base, exponent, out); }
+
+} // namespace rt

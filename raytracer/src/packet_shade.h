@@ -1,0 +1,47 @@
+#pragma once
+// The local model of core::shade over a packet of 16 surface points at once, in float, as
+// structure of arrays (the ray caster's hot path; core::shade stays the one-point form and the
+// tests' double-precision closed form the oracle both answer to).
+#include <cstdint>
+#include <span>
+
+#include "core/shading.h"
+
+namespace rt {
+
+constexpr int kLanes = 16; // one RTCRayHit16 packet: a 4x4 pixel block
+
+// Three float components over the lanes of a packet.
+struct alignas(64) Lanes3 {
+    float x[kLanes], y[kLanes], z[kLanes];
+    void set(int k, const glm::vec3& v) { x[k] = v.x, y[k] = v.y, z[k] = v.z; }
+    glm::vec3 get(int k) const { return {x[k], y[k], z[k]}; }
+};
+
+// core::SurfacePoint over a packet. Lanes that are not shaded hold any finite values.
+struct PacketPoints {
+    Lanes3 position, normal, toEye; // P, N (unit, after the two-sided flip), V
+    Lanes3 ka, kd, ks, ke;
+    alignas(64) float shininess[kLanes];
+};
+
+// core::Components over a packet.
+struct PacketComponents {
+    Lanes3 ambient, diffuse, specular, emission;
+};
+
+// core::shade at every lane. visible: nullptr (every light reaches every lane), or one row of
+// kLanes per light (0: light i is hidden from lane k; ambient rows are not read).
+void shadePacket(std::span<const core::Light> lights, core::SpecularModel model, const PacketPoints& p,
+                 const int32_t* visible, PacketComponents& out);
+
+// core::lightFactor at every lane: the factor (attenuation times cone, 1 for distant lights) and
+// the unit direction towards the light (zero when P is the light's position); distance: from P to
+// a point or spot light's position (infinity for a distant light).
+void lightPacket(const core::Light& light, const Lanes3& position, Lanes3& toLight, float* factor, float* distance);
+
+// pow(base, e) lane by lane for base >= 0 (0 where base == 0 and e > 0), relative error below 1e-6
+// for |e log2(base)| <= 64: the polynomial form the packet uses where core::shade calls std::pow.
+void powPacket(const float* base, const float* exponent, float* out);
+
+} // namespace rt
