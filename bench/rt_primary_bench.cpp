@@ -5,6 +5,8 @@
 //                         RTC_INTERSECT_CONTEXT_FLAG_COHERENT), no shading
 //   (c) BM_RenderPhong    rt::render at --shading phong, render phase only (BVH build excluded),
 //                         /0 colour only (as for a PNG), /1 every AOV (as for an EXR)
+//   (e) BM_RenderExactAnalytic  rt::render at --shading exact on bench/tools/primary_scene.json
+//                         (core's `sphere`, which `exact` traces as the analytic sphere), colour only
 // (a) and (b) run over the renderer's TBB tiles (16x16 pixels) and build their BVH once, on their
 // own device, with the renderer's settings (robust scene flag, default build quality, buffers shared
 // with core's mesh); a memory monitor on that device gives the BVH's bytes. Every figure is
@@ -230,8 +232,10 @@ void BM_Intersect16(benchmark::State& state) {
     setCounters(state, double(sc.width) * double(sc.height), hits);
 }
 
-// (c) The renderer at phong; the iteration time is its render phase (stats.renderSeconds), so the
-// BVH build that rt::render does on every call is not counted.
+// (c) The renderer at phong; the iteration time is its render phase without the frame's allocation
+// (stats.renderSeconds - stats.frameSeconds: tracing, shading and writing the pixels), so neither
+// the BVH build that rt::render does on every call nor the first touch of the fresh frame's pages
+// (reported as frame_s) is counted.
 void BM_RenderPhong(benchmark::State& state) {
     const core::Scene& sc = benchScene();
     rt::RenderOptions options;
@@ -239,18 +243,43 @@ void BM_RenderPhong(benchmark::State& state) {
     options.progress = false;
     options.allLayers = state.range(0) != 0;
     uint64_t rays = 0, hits = 0;
-    double build = 0;
+    double build = 0, frameAlloc = 0, whole = 0;
     for (auto _ : state) {
         rt::RenderStats stats;
         core::Frame frame = rt::render(sc, options, &stats);
-        state.SetIterationTime(stats.renderSeconds);
+        state.SetIterationTime(stats.renderSeconds - stats.frameSeconds);
         rays = stats.rays;
         build = stats.buildSeconds;
+        frameAlloc = stats.frameSeconds;
+        whole += stats.renderSeconds;
         hits = uint64_t(std::count_if(frame.color.begin(), frame.color.end(), [](const glm::vec4& c) { return c.a > 0; }));
         benchmark::DoNotOptimize(frame.color.data());
     }
     setCounters(state, double(rays), hits);
     state.counters["build_s"] = build;
+    state.counters["frame_s"] = frameAlloc;
+    // Mrays over the whole render phase, the frame's allocation included (what renderSeconds was
+    // before it was split out: the figure to hold against builds of earlier commits).
+    state.counters["Mrays_whole"] = double(rays) * double(state.iterations()) / whole * 1e-6;
+}
+
+// (e) The analytic sphere of the procedural scene at `exact`, colour only, render phase.
+void BM_RenderExactAnalytic(benchmark::State& state) {
+    static const core::Scene sc = core::loadScene(std::string(SHADEDIFF_SOURCE_DIR) + "/bench/tools/primary_scene.json");
+    rt::RenderOptions options;
+    options.shading = core::ShadingMode::Exact;
+    options.progress = false;
+    options.allLayers = false;
+    uint64_t rays = 0, hits = 0;
+    for (auto _ : state) {
+        rt::RenderStats stats;
+        core::Frame frame = rt::render(sc, options, &stats);
+        state.SetIterationTime(stats.renderSeconds - stats.frameSeconds);
+        rays = stats.rays;
+        hits = uint64_t(std::count_if(frame.color.begin(), frame.color.end(), [](const glm::vec4& c) { return c.a > 0; }));
+        benchmark::DoNotOptimize(frame.color.data());
+    }
+    setCounters(state, double(rays), hits);
 }
 
 // Sizes for docs/performance.md's memory bound: mesh vertex and index bytes, and the BVH.
@@ -274,9 +303,10 @@ void BM_SceneBytes(benchmark::State& state) {
 }
 
 BENCHMARK(BM_SceneBytes)->Iterations(1);
-BENCHMARK(BM_Intersect1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
-BENCHMARK(BM_Intersect16)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
-BENCHMARK(BM_RenderPhong)->ArgName("aovs")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseManualTime()->MinTime(2.0);
+BENCHMARK(BM_Intersect1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_Intersect16)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_RenderPhong)->ArgName("aovs")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseManualTime()->MinTime(1.0);
+BENCHMARK(BM_RenderExactAnalytic)->Unit(benchmark::kMillisecond)->UseManualTime()->MinTime(1.0);
 
 } // namespace
 

@@ -3,7 +3,11 @@
 # docs/performance.md, "Ray caster". Needs python3, hyperfine, GNU time (/usr/bin/time) and, for
 # (d), Embree's `viewer` (Debian embree-tools; run under xvfb-run when it wants a display).
 #
-#   bench/rt_whole_process.sh [BUILD_DIR [ROUNDS]]     (default: build, 3 rounds)
+#   bench/rt_whole_process.sh [BUILD_DIR [ROUNDS]]     (default: build, 5 rounds)
+#
+# Environment: RT_BENCH_ROUNDS_ONLY=1 skips steps 2-4 (only the interleaved rounds of step 5);
+# RT_BENCH_BASELINE=path/to/another/rt_primary_bench (say, built from an earlier commit) runs in
+# every round too, right after this build's, and its render phase is reported against this one's.
 #
 # 1. bench/tools/make_bench_scene.py writes the scene into a temporary folder: a 1,000,000-triangle
 #    sphere OBJ, bench_scene.json (1920x1080, four light types), camera.txt (the same camera as
@@ -16,16 +20,18 @@
 # 5. ROUNDS rounds, each: rt_primary_bench once ((a) rtcIntersect1 loop, (b) coherent
 #    rtcIntersect16 loop, (c) rt::render phong render phase, colour / every AOV) and then (d)
 #    Embree's viewer --benchmark on the same OBJ, camera and size. The machine may be shared, so
-#    the ratios are taken within each round (measured back to back) and the median over rounds
-#    is reported, beside the median of each figure.
+#    every ratio is taken within each round (measured back to back) and reported as the median of
+#    the per-round ratios with their spread (lowest and highest), beside the median of each figure;
+#    one round's ratio is not a result.
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$(cd "${1:-$root/build}" && pwd)
-rounds=${2:-3}
+rounds=${2:-5}
 shadediff=$build/cli/shadediff
 bench=$build/bench/rt_primary_bench
-for f in "$shadediff" "$bench"; do
+baseline=${RT_BENCH_BASELINE:-}
+for f in "$shadediff" "$bench" ${baseline:+"$baseline"}; do
     [[ -x $f ]] || { echo "rt_whole_process.sh: error: $f: not built (ninja -C $build shadediff rt_primary_bench)" >&2; exit 2; }
 done
 for tool in python3 hyperfine /usr/bin/time; do
@@ -43,6 +49,8 @@ ray_exr=("$shadediff" ray bench_scene.json -o x.exr --shading phong)
 echo "== machine"
 echo "$(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), $(free -g | awk '/Mem:/ {print $2}') GB"
 
+png_kb=0 exr_kb=0
+if [[ -z ${RT_BENCH_ROUNDS_ONLY:-} ]]; then
 echo "== shadediff ray --stats, colour only (PNG)"
 "${ray_png[@]}" --stats
 echo "== shadediff ray --stats, every AOV (EXR)"
@@ -60,6 +68,7 @@ png_kb=$(peak "${ray_png[@]}")
 exr_kb=$(peak "${ray_exr[@]}")
 echo "shadediff ray -o x.png: $((png_kb / 1024)) MiB"
 echo "shadediff ray -o x.exr: $((exr_kb / 1024)) MiB"
+fi
 
 # Embree's viewer: --benchmark SKIP FRAMES renders without a window and prints
 # BENCHMARK_RENDER_MRAYPS_AVG; -o writes the last frame (a check that it saw the sphere).
@@ -69,20 +78,26 @@ if [[ -n $viewer ]]; then
     if ! "${viewer_cmd[@]}" >viewer.txt 2>&1; then
         command -v xvfb-run >/dev/null && viewer_cmd=(xvfb-run -a "${viewer_cmd[@]}")
     fi
-    viewer_kb=$(peak "${viewer_cmd[@]}")
-    echo "viewer:                 $((viewer_kb / 1024)) MiB"
+    if [[ -z ${RT_BENCH_ROUNDS_ONLY:-} ]]; then
+        viewer_kb=$(peak "${viewer_cmd[@]}")
+        echo "viewer:                 $((viewer_kb / 1024)) MiB"
+    fi
 else
     echo "viewer: not installed (apt-get install embree-tools), (d) skipped"
 fi
 
-echo "== $rounds rounds: rt_primary_bench, then viewer"
+echo "== $rounds rounds: rt_primary_bench${baseline:+, the baseline}, then viewer (load: $(cut -d' ' -f1-3 /proc/loadavg))"
 for ((r = 1; r <= rounds; ++r)); do
     SHADEDIFF_BENCH_SCENE=$tmp/bench_scene.json "$bench" --benchmark_format=json \
         --benchmark_out="bench_$r.json" --benchmark_out_format=json >/dev/null 2>bench_$r.err
+    if [[ -n $baseline ]]; then
+        SHADEDIFF_BENCH_SCENE=$tmp/bench_scene.json "$baseline" --benchmark_filter='BM_RenderPhong' \
+            --benchmark_format=json --benchmark_out="base_$r.json" --benchmark_out_format=json >/dev/null 2>base_$r.err
+    fi
     if ((${#viewer_cmd[@]})); then
         "${viewer_cmd[@]}" >"viewer_$r.txt" 2>&1
     fi
-    echo "round $r done"
+    echo "round $r done (load: $(cut -d' ' -f1-3 /proc/loadavg))"
 done
 
 ROUNDS=$rounds PNG_KB=$png_kb EXR_KB=$exr_kb python3 - <<'EOF'
@@ -92,7 +107,7 @@ rounds = int(os.environ["ROUNDS"])
 def med(xs):
     return statistics.median(xs) if xs else float("nan")
 
-rows = {"a": [], "b": [], "c": [], "c_aov": [], "d": []}
+rows = {"a": [], "b": [], "c": [], "c_aov": [], "e": [], "d": [], "whole": [], "base": []}
 sizes = {}
 for r in range(1, rounds + 1):
     data = json.load(open("bench_%d.json" % r))
@@ -102,6 +117,13 @@ for r in range(1, rounds + 1):
     rows["b"].append(find("BM_Intersect16/")["Mrays"])
     rows["c"].append(find("BM_RenderPhong/aovs:0/")["Mrays"])
     rows["c_aov"].append(find("BM_RenderPhong/aovs:1/")["Mrays"])
+    rows["whole"].append(find("BM_RenderPhong/aovs:0/").get("Mrays_whole", float("nan")))
+    exact = [b for b in data["benchmarks"] if b["name"].startswith("BM_RenderExactAnalytic")]
+    if exact:
+        rows["e"].append(exact[0]["Mrays"])
+    if os.path.exists("base_%d.json" % r):
+        base = json.load(open("base_%d.json" % r))
+        rows["base"].append(next(b for b in base["benchmarks"] if b["name"].startswith("BM_RenderPhong/aovs:0/"))["Mrays"])
     sizes = find("BM_SceneBytes")
     if os.path.exists("viewer_%d.txt" % r):
         m = re.search(r"BENCHMARK_RENDER_MRAYPS_AVG ([0-9.]+)", open("viewer_%d.txt" % r).read())
@@ -111,19 +133,32 @@ for r in range(1, rounds + 1):
 print("== throughput, Mrays/s (median of %d rounds; per-round figures in brackets)" % rounds)
 names = {"a": "(a) rtcIntersect1 loop", "b": "(b) rtcIntersect16 coherent loop",
          "c": "(c) rt::render phong, colour", "c_aov": "(c) rt::render phong, every AOV",
-         "d": "(d) Embree viewer --benchmark"}
+         "e": "(e) rt::render exact, analytic sphere", "d": "(d) Embree viewer --benchmark",
+         "whole": "(c) colour, frame allocation included", "base": "baseline (c) colour, as it counts"}
 for k, label in names.items():
+    if not rows[k]:
+        continue
     print("%-34s %7.2f   [%s]" % (label, med(rows[k]), ", ".join("%.2f" % v for v in rows[k])))
 
-def ratio(num, den):
-    return med([n / d for n, d in zip(rows[num], rows[den])])
-if rows["d"]:
-    q = ratio("c", "d")
-    print("target (c) colour >= 2 x (d):   %.2f x  %s" % (q, "met" if q >= 2 else "MISSED"))
-q = ratio("c", "b")
-print("target (c) colour >= 0.7 x (b): %.2f x  %s" % (q, "met" if q >= 0.7 else "MISSED"))
-print("(c) every AOV / (c) colour:     %.2f x" % ratio("c_aov", "c"))
-print("(b) / (a):                      %.2f x" % ratio("b", "a"))
+def ratio(num, den, invert=False):
+    """The median of the per-round ratios num/den, with the lowest and the highest."""
+    q = [(d / n if invert else n / d) for n, d in zip(rows[num], rows[den])]
+    return med(q), min(q), max(q)
+def report(label, num, den, target=None, invert=False):
+    if not rows[num] or not rows[den]:
+        return
+    m, lo, hi = ratio(num, den, invert)
+    verdict = "" if target is None else ("  met" if m >= target else "  MISSED")
+    print("%-40s %5.2f x  [%.2f .. %.2f over %d rounds]%s" % (label, m, lo, hi, len(rows[num]), verdict))
+print("== ratios: median of the per-round ratios [lowest .. highest]")
+report("target (c) colour >= 2.5 x (d) viewer:", "c", "d", 2.5)
+report("target (c) colour >= 0.8 x (b):", "c", "b", 0.8)
+report("target (c) every AOV >= 0.6 x (c) colour:", "c_aov", "c", 0.6)
+report("(e) exact / (c) phong, time per ray (<= 1.5):", "c", "e")
+report("(c) colour / baseline, both whole:", "whole", "base")
+report("(b) / (a):", "b", "a")
+if not sizes or not int(os.environ["PNG_KB"]):
+    raise SystemExit(0)
 
 mesh = sizes["vertex_MB"] + sizes["index_MB"]
 bvh = sizes["bvh_MB"]

@@ -1,12 +1,18 @@
 // `exact` on analytic spheres against the closed form computed here in double precision:
-// ray-ellipsoid intersection and the shading model written again from the spec.
+// ray-ellipsoid intersection and the shading model written again from the spec; the float packet
+// model (rt/packet_shade.h) against the same closed form point by point; the ray caster's camera
+// rays against core::cameraRay.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "core/camera.h"
+#include "rt/packet_shade.h"
+#include "rt/ray_tables.h"
 #include "rt/render.h"
 #include "rt_reference.h"
 
@@ -137,6 +143,127 @@ TEST(ExactSphere, NearPlaneCutShowsInside) {
     EXPECT_NEAR(f.depth[centre], t * glm::dot(r.d, glm::dvec3(0, 0, -1)), 1e-5);
     EXPECT_GT(f.depth[centre], 2.0f); // the back of the sphere, beyond the cut
     EXPECT_GT(f.normal[centre].z, 0.99f); // flipped to face the viewer (two-sided)
+}
+
+// The packet model against the double closed form at random points, every light type (a spot with
+// and without its exponent), both specular models, shininess from 1 to 200, and shadow masks that
+// hide lights lane by lane.
+TEST(PacketShade, MatchesTheDoubleClosedFormLaneByLane) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f), colour(0.0f, 1.0f), shin(1.0f, 200.0f);
+    std::vector<core::Light> lights = {rtref::ambientLight({0.1f, 0.2f, 0.05f}), rtref::pointLight({2, 3, 4}),
+                                       rtref::spotLight({0.5f, 0.5f, 4}, {0, 0, 0}, 20, 40, 2),
+                                       rtref::spotLight({-1, 2, 3}, {0, 0, 0}, 25, 25, 0),
+                                       rtref::distantLight({-1, -1, -1})};
+    int compared = 0, highlights = 0;
+    for (core::SpecularModel model : {core::SpecularModel::Phong, core::SpecularModel::BlinnPhong}) {
+        for (int round = 0; round < 64; ++round) {
+            rt::PacketPoints p;
+            std::vector<int32_t> visible(lights.size() * rt::kLanes);
+            for (int k = 0; k < rt::kLanes; ++k) {
+                const glm::vec3 P(unit(rng), unit(rng), unit(rng));
+                p.position.set(k, P);
+                p.normal.set(k, glm::normalize(glm::vec3(unit(rng), unit(rng), 0.5f + colour(rng))));
+                p.toEye.set(k, glm::normalize(glm::vec3(0, 0, 5) - P));
+                for (rt::Lanes3* c : {&p.ka, &p.kd, &p.ks, &p.ke}) c->set(k, {colour(rng), colour(rng), colour(rng)});
+                p.shininess[k] = shin(rng);
+                for (size_t i = 0; i < lights.size(); ++i) visible[i * rt::kLanes + size_t(k)] = (round + k + int(i)) % 5 ? -1 : 0;
+            }
+            for (bool masked : {false, true}) {
+                rt::PacketComponents c;
+                rt::shadePacket(lights, model, p, masked ? visible.data() : nullptr, c);
+                for (int k = 0; k < rt::kLanes; ++k) {
+                    std::vector<core::Light> seen;
+                    for (size_t i = 0; i < lights.size(); ++i)
+                        if (!masked || lights[i].type == core::LightType::Ambient || visible[i * rt::kLanes + size_t(k)])
+                            seen.push_back(lights[i]);
+                    const rtref::DComponents r = rtref::shadeRef(
+                        seen, model, p.position.get(k), p.normal.get(k), p.toEye.get(k), p.ka.get(k), p.kd.get(k),
+                        p.ks.get(k), p.ke.get(k), double(p.shininess[k]));
+                    const glm::dvec3 got[4] = {c.ambient.get(k), c.diffuse.get(k), c.specular.get(k), c.emission.get(k)};
+                    const glm::dvec3 want[4] = {r.ambient, r.diffuse, r.specular, r.emission};
+                    for (int j = 0; j < 4; ++j)
+                        for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(got[j][ch], want[j][ch], 1e-4) << "component " << j;
+                    highlights += r.specular.x > 1e-3;
+                    ++compared;
+                }
+            }
+        }
+    }
+    EXPECT_EQ(compared, 2 * 64 * 2 * rt::kLanes);
+    EXPECT_GT(highlights, compared / 20); // the specular term is exercised, not only its zero
+}
+
+// pow's polynomial form against std::pow in double over bases 0..1 and exponents 0..225: relative
+// error below 2e-7 (1 + |e log2(base)|), the float rounding of e log2(base) included.
+TEST(PacketShade, PowWithinItsBound) {
+    alignas(64) float base[rt::kLanes], exponent[rt::kLanes], out[rt::kLanes];
+    double worst = 0;
+    for (int i = 0; i <= 4000; ++i) {
+        for (int k = 0; k < rt::kLanes; ++k) {
+            base[k] = float(i) / 4000.0f * (1.0f - 0.01f * float(k)) + (k == 15 ? 1e-20f : 0.0f);
+            exponent[k] = k == 0 ? 0.0f : float(k * k) + 0.37f * float(i % 7);
+        }
+        rt::powPacket(base, exponent, out);
+        for (int k = 0; k < rt::kLanes; ++k) {
+            const double want = std::pow(double(base[k]), double(exponent[k]));
+            if (base[k] == 0.0f && exponent[k] > 0) {
+                ASSERT_EQ(out[k], 0.0f);
+                continue;
+            }
+            const double y = std::abs(double(exponent[k]) * std::log2(double(base[k])));
+            if (y > 64) continue; // below 2^-64
+            worst = std::max(worst, std::abs(double(out[k]) / want - 1.0) / (1.0 + y));
+        }
+    }
+    EXPECT_LE(worst, 2e-7);
+}
+
+// PixelCamera is core::cameraRay bit for bit; RayTables (float column and row terms) is within
+// 1e-6 of it in each direction component and relatively in tNear and tFar, at every pixel of odd
+// and even sizes and at the strata's sub-pixel offsets.
+TEST(PrimaryRays, PixelCameraIsCameraRayAndTablesAreWithinTheirBound) {
+    core::Camera cams[2];
+    cams[0].eye = {0, 0, 2.8f};
+    cams[0].target = {0, 0, 0};
+    cams[0].up = {0, 1, 0};
+    cams[0].fovy = 45;
+    cams[1].eye = {3.1f, -2.2f, 7.5f};
+    cams[1].target = {0.3f, 0.4f, -1};
+    cams[1].up = {0.2f, 1, 0.1f};
+    cams[1].fovy = 70;
+    cams[1].near = 0.01f;
+    cams[1].far = 1000;
+    double worstDir = 0, worstT = 0;
+    for (const core::Camera& cam : cams) {
+        for (glm::ivec2 size : {glm::ivec2(37, 23), glm::ivec2(64, 48)}) {
+            const rt::PixelCamera pc(cam, size.x, size.y);
+            for (int strata : {1, 2, 3}) {
+                const rt::RayTables tables(pc, strata);
+                for (int sj = 0; sj <= strata; ++sj)
+                    for (int si = 0; si <= strata; ++si)
+                        for (int y = 0; y < size.y; ++y)
+                            for (int x = 0; x < size.x; ++x) {
+                                const glm::vec2 px(float(x) + rt::RayTables::offset(si, strata),
+                                                   float(y) + rt::RayTables::offset(sj, strata));
+                                const core::Ray want = core::cameraRay(cam, size.x, size.y, px);
+                                const core::Ray exact = pc.ray(px.x, px.y);
+                                ASSERT_EQ(exact.dir, want.dir);
+                                ASSERT_EQ(exact.tNear, want.tNear);
+                                ASSERT_EQ(exact.tFar, want.tFar);
+                                const core::Ray got = tables.ray(x, y, si, sj);
+                                ASSERT_EQ(got.origin, want.origin);
+                                for (int c = 0; c < 3; ++c)
+                                    worstDir = std::max(worstDir, double(std::abs(got.dir[c] - want.dir[c])));
+                                worstT = std::max(worstT, std::abs(double(got.tNear) / double(want.tNear) - 1.0));
+                                worstT = std::max(worstT, std::abs(double(got.tFar) / double(want.tFar) - 1.0));
+                            }
+            }
+        }
+    }
+    EXPECT_LE(worstDir, 1e-6);
+    EXPECT_LE(worstT, 1e-6);
+    EXPECT_GT(worstDir, 0.0); // float terms are not the double path (else this bound says nothing)
 }
 
 } // namespace

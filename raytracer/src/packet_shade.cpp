@@ -1,6 +1,6 @@
 // core::shade over a 16-lane packet in float generic vectors: one AVX-512 register per quantity,
 // two AVX2 or four SSE2 ones (built for all three, the loader picking one for the CPU).
-#include "packet_shade.h"
+#include "rt/packet_shade.h"
 
 #include <cmath>
 #include <cstring>

@@ -1,7 +1,7 @@
 // The ray caster's integrator: coherent 16-wide primary packets over 4x4 pixel blocks in TBB
 // tiles, then the shading mode asked for at every hit (docs/shading-model.md): the common hits
 // (untextured triangles and analytic spheres at phong, flat and exact) shaded as one float packet
-// (packet_shade.h), the others one by one.
+// (rt/packet_shade.h), the others one by one.
 #include "rt/render.h"
 
 #include <algorithm>
@@ -26,9 +26,8 @@
 #include "core/texture.h"
 #include "rt/analytic.h"
 #include "rt/embree_scene.h"
+#include "rt/packet_shade.h"
 #include "rt/ray_tables.h"
-
-#include "packet_shade.h"
 
 namespace rt {
 
@@ -753,6 +752,7 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
         frame.color.assign(frame.pixelCount(), glm::vec4(scene.background, 0.0f));
     }
 
+    const auto tFrame = Clock::now();
     const int tilePixels = kBlock * kTileBlocks;
     const int tilesX = (scene.width + tilePixels - 1) / tilePixels;
     const int tilesY = (scene.height + tilePixels - 1) / tilePixels;
@@ -779,6 +779,7 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
     if (stats) {
         stats->buildSeconds = std::chrono::duration<double>(t1 - t0).count();
         stats->renderSeconds = std::chrono::duration<double>(t2 - t1).count();
+        stats->frameSeconds = std::chrono::duration<double>(tFrame - t1).count();
         stats->rays = rays.load();
         stats->shadowRays = shadowRays.load();
         stats->copiedVertexBuffers = embree.copiedVertexBuffers();

@@ -5,7 +5,7 @@
 // into a term per pixel column and one per pixel row, computed in double once per render and kept
 // in float, so a ray's set-up is an add, a length and a division in float: within 1e-6 of
 // core::cameraRay in every direction component and relatively in tNear and tFar
-// (tests/rt_camera_test.cpp holds both claims).
+// (tests/rt_exact_test.cpp holds both claims).
 #include <cmath>
 #include <cstddef>
 #include <vector>

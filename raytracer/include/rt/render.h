@@ -28,7 +28,8 @@ struct RenderOptions {
 
 struct RenderStats {
     double buildSeconds = 0;   // Embree scene construction (BVH build)
-    double renderSeconds = 0;  // tracing and shading
+    double renderSeconds = 0;  // tracing and shading, frameSeconds included
+    double frameSeconds = 0;   // of renderSeconds: allocating and clearing the frame's layers (fresh pages)
     uint64_t rays = 0;         // primary + shadow rays cast
     uint64_t shadowRays = 0;   // of which shadow rays
     size_t copiedVertexBuffers = 0; // meshes whose positions had to be copied for Embree's padding

@@ -40,8 +40,9 @@ void shadePacket(std::span<const core::Light> lights, core::SpecularModel model,
 // a point or spot light's position (infinity for a distant light).
 void lightPacket(const core::Light& light, const Lanes3& position, Lanes3& toLight, float* factor, float* distance);
 
-// pow(base, e) lane by lane for base >= 0 (0 where base == 0 and e > 0), relative error below 1e-6
-// for |e log2(base)| <= 64: the polynomial form the packet uses where core::shade calls std::pow.
+// pow(base, e) lane by lane for base >= 0 (0 where base == 0 and e > 0, 1 where e == 0), relative
+// error below 2e-7 (1 + |e log2(base)|) for |e log2(base)| <= 64: the polynomial form the packet
+// uses where core::shade calls std::pow.
 void powPacket(const float* base, const float* exponent, float* out);
 
 } // namespace rt
