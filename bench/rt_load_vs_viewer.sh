@@ -23,7 +23,7 @@ python3 "$root/bench/tools/make_bench_scene.py" "$tmp" >/dev/null
 cd "$tmp"
 echo "load: $(cut -d' ' -f1-3 /proc/loadavg) (1, 5, 15 min) before the rounds"
 for ((r = 1; r <= rounds; ++r)); do
-    "$shadediff" ray bench_scene.json -o x.png --shading phong --stats 2>"ray_$r.txt" >/dev/null
+    "$shadediff" ray bench_scene.json -o x.png --shading phong --stats >"ray_$r.txt" 2>&1
     /usr/bin/time -f %e -o "viewer_$r.time" "$viewer" -i sphere_1m.obj -c camera.txt --benchmark 0 1 >"viewer_$r.txt" 2>&1
 done
 ROUNDS=$rounds python3 - <<'PY'
