@@ -1,6 +1,7 @@
 #pragma once
 // The Embree reference ray caster: one primary ray per pixel centre (or N stratified samples),
-// shading by core::shade at every hit, in the mode asked for.
+// shading by the model of core::shade at every hit (16 hits at once in float where it can,
+// rt/packet_shade.h), in the mode asked for.
 #include <atomic>
 #include <cstdint>
 
