@@ -1,6 +1,7 @@
 #pragma once
 // The Embree reference ray caster: one primary ray per pixel centre (or N stratified samples),
-// shading by core::shade at every hit, in the mode asked for.
+// shading by the model of core::shade at every hit (16 hits at once in float where it can,
+// rt/packet_shade.h), in the mode asked for.
 #include <atomic>
 #include <cstdint>
 
@@ -28,7 +29,8 @@ struct RenderOptions {
 
 struct RenderStats {
     double buildSeconds = 0;   // Embree scene construction (BVH build)
-    double renderSeconds = 0;  // tracing and shading
+    double renderSeconds = 0;  // tracing and shading, frameSeconds included
+    double frameSeconds = 0;   // of renderSeconds: allocating and clearing the frame's layers (fresh pages)
     uint64_t rays = 0;         // primary + shadow rays cast
     uint64_t shadowRays = 0;   // of which shadow rays
 };
