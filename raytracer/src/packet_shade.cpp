@@ -81,12 +81,21 @@ struct V3 {
     return e == splat(0.0f) ? splat(1.0f) : (base > splat(0.0f) ? r : splat(0.0f));
 }
 
-// core::lightFactor for a point, spot or distant light.
+// core::lightFactor for a point, spot or distant light. A switch without default, so that a light
+// type added to the enum fails the build here too (-Werror=switch) instead of being shaded as a spot.
 [[gnu::always_inline]] inline F16 lightv(const core::Light& light, const V3& P, V3& L, F16& dist) {
-    if (light.type == core::LightType::Distant) {
+    switch (light.type) {
+    case core::LightType::Ambient: // no direction: shadeLanes adds it before calling here
+        L = {splat(0.0f), splat(0.0f), splat(0.0f)};
+        dist = splat(0.0f);
+        return splat(0.0f);
+    case core::LightType::Distant:
         L = {splat(-light.direction.x), splat(-light.direction.y), splat(-light.direction.z)};
         dist = splat(std::numeric_limits<float>::infinity());
         return splat(1.0f);
+    case core::LightType::Point:
+    case core::LightType::Spot:
+        break;
     }
     const V3 d{light.position.x - P.x, light.position.y - P.y, light.position.z - P.z};
     dist = sqrtv(dot(d, d));
