@@ -197,3 +197,46 @@ TEST(PipeDiff, ADiffAndAOneJobBenchMeasureTheSame) {
         EXPECT_GT(*rows[1].number("rmse"), 2 * *rows[2].number("rmse")); // gouraud loses the spot, phong keeps it
     }
 }
+
+// An OBJ's file name is an object's name in the report: inside the page's scripts no '<' of it may
+// stay ("</script>" would end the script, "<!--<script" make the parser swallow the rest of the
+// page), and the inspector escapes it where it shows it (pipeline/report/report.js, readout).
+TEST(PipeDiff, MarkupInAnObjectNameCannotEndOrBendTheReportsScripts) {
+    const fs::path dir = fs::temp_directory_path() / ("pipe_diff_markup_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string objName = "a<!--<script><img src=x onerror=alert(1)>"; // a file name has no /
+    std::ofstream(dir / (objName + ".obj")) << "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nf 1 2 3 4\n";
+    std::ofstream(dir / "scene.json")
+        << R"({"image": {"width": 24, "height": 16}, "camera": {"eye": [0, 0, 3], "target": [0, 0, 0]},
+              "lights": [{"type": "ambient", "color": [0.2, 0.2, 0.2]}, {"type": "point", "position": [0, 0, 3], "color": [1, 1, 1]}],
+              "objects": [{"shape": "mesh", "file": ")"
+        << objName << R"(.obj"}]})";
+    core::Scene scene = core::loadScene(dir / "scene.json");
+    pipeline::DiffOptions o;
+    o.out = dir / "report";
+    o.progress = false;
+    pipeline::runDiff(scene, "scene.json", o);
+    const std::string html = core::readInputFile(o.out / "report.html", "report");
+    // Every script element's text, and every data script, holds no '<' at all.
+    size_t scripts = 0;
+    for (size_t at = html.find("<script>"); at != std::string::npos; at = html.find("<script>", at + 1)) {
+        const size_t end = html.find("</script>", at);
+        ASSERT_NE(end, std::string::npos);
+        const std::string body = html.substr(at + 8, end - at - 8);
+        if (body.find("SD.init(") != std::string::npos) {
+            ++scripts;
+            EXPECT_EQ(body.find('<'), std::string::npos) << body.substr(0, 400);
+            EXPECT_NE(body.find("\\u003cscript"), std::string::npos) << "the name is not in the page's data";
+        }
+    }
+    EXPECT_EQ(scripts, 1u);
+    for (const auto& e : fs::directory_iterator(o.out)) {
+        if (e.path().string().ends_with(".data.js")) {
+            EXPECT_EQ(core::readInputFile(e.path(), "data script").find('<'), std::string::npos) << e.path();
+        }
+    }
+    // Outside the scripts the name is HTML-escaped text.
+    EXPECT_EQ(html.find("<img src=x"), std::string::npos);
+    fs::remove_all(dir);
+}

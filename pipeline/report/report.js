@@ -174,13 +174,15 @@ const SD = (() => {
     const i = y * meta.width + x, [va, vb] = await Promise.all([values(st.a, i), values(st.b, i)]);
     el.coord.textContent = "pixel x " + x + ", y " + y;
     const keys = [...new Set([...Object.keys(va), ...Object.keys(vb)])];
-    const name = id => id === 0 ? "background" : (meta.objects[id - 1] || "object " + id) + " (id " + id + ")";
+    // Names and labels come from the scene (OBJ file names): text, never markup.
+    const esc = t => String(t).replace(/[&<>"']/g, c => "&#" + c.charCodeAt(0) + ";");
+    const name = id => id === 0 ? "background" : esc(meta.objects[id - 1] || "object " + id) + " (id " + id + ")";
     const cell = (vals, k) => !vals ? "" : k === "object" ? name(vals[0]) : vals.map(fmt).join(" ");
-    let html = "<tr><th>x " + x + ", y " + y + "</th><th>A: " + st.a.label + "</th><th>B: " + st.b.label + "</th><th>B - A</th></tr>";
+    let html = "<tr><th>x " + x + ", y " + y + "</th><th>A: " + esc(st.a.label) + "</th><th>B: " + esc(st.b.label) + "</th><th>B - A</th></tr>";
     for (const k of keys) {
       const a = va[k], b = vb[k];
       const d = a && b && k !== "object" && a.length === b.length ? b.map((v, j) => v - a[j]) : null;
-      html += "<tr><td>" + k + "</td><td id='ro-a-" + k + "'>" + cell(a, k) + "</td><td id='ro-b-" + k + "'>" + cell(b, k) +
+      html += "<tr><td>" + esc(k) + "</td><td id='ro-a-" + k + "'>" + cell(a, k) + "</td><td id='ro-b-" + k + "'>" + cell(b, k) +
               "</td><td id='ro-d-" + k + "'>" + (d ? d.map(fmt).join(" ") : k === "object" && a && b ? (a[0] === b[0] ? "same" : "differs") : "") + "</td></tr>";
     }
     el.readout.innerHTML = html;

@@ -45,8 +45,8 @@ std::string jsString(const std::string& s) {
         if (c == '"' || c == '\\') {
             out += '\\';
             out += char(c);
-        } else if (c == '/' && i > 0 && s[i - 1] == '<') {
-            out += "\\/";
+        } else if (c == '<' || c == '>') {
+            out += c == '<' ? "\\u003c" : "\\u003e"; // no "</script>" or "<!--" can end or bend a script
         } else if (c < 0x20) {
             char buf[8];
             std::snprintf(buf, sizeof buf, "\\u%04x", c);

@@ -11,7 +11,8 @@ namespace pipeline::report {
 std::string htmlEscape(const std::string& s);
 // printf of one number ("%.4f").
 std::string fmt(const char* format, double v);
-// A string as a JSON/JavaScript string literal (quotes included; "</" written as "<\/").
+// A string as a JSON/JavaScript string literal (quotes included; '<' and '>' written as \u003c and
+// \u003e, so no "</script>" or "<!--" in it can end or bend the script that holds it).
 std::string jsString(const std::string& s);
 
 // The page with a contents list before its first <h2>: every plain "<h2>" gets id "s-N" and a
