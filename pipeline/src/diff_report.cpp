@@ -89,10 +89,14 @@ std::string pad(std::string s, size_t n) {
 // What interior coverage pixels mean for one comparison: against the analytic reference a coarse
 // mesh differs from the true surface by more than the 2% depth gap, so only a comparison of two
 // renders of the same geometry (against ray-phong, or a reference of meshes only) proves a hole.
-std::string interiorMeaning(const DiffResult& result, const DiffEntry& e) {
+bool meshAgainstAnalytic(const DiffResult& result, const DiffEntry& e) {
     bool analytic = false;
     for (const std::string& g : result.referenceGeometry) analytic = analytic || g.rfind("analytic", 0) == 0;
-    if (e.against == "reference" && analytic)
+    return e.against == "reference" && analytic;
+}
+
+std::string interiorMeaning(const DiffResult& result, const DiffEntry& e) {
+    if (meshAgainstAnalytic(result, e))
         return "the mesh and the analytic surface differ there (a coarse tessellation), or a hole; against "
                "ray-phong, the same mesh, this count must be 0";
     return "both images trace the same geometry, so this is a hole";
@@ -221,7 +225,8 @@ int interest(const DiffEntry& e) {
 std::string percent(double v) { return std::isfinite(v) ? fmt("%.1f%%", 100 * v) : "an untrusted (NaN) share"; }
 
 // One sentence from the numbers of one comparison.
-std::string sentence(const DiffEntry& e) {
+// `expected`: its interior coverage pixels may be a coarse mesh against the analytic reference.
+std::string sentence(const DiffEntry& e, bool expected) {
     const cmp::Report& r = e.report;
     std::string s = "<b>" + htmlEscape(e.test) + "</b> against " + htmlEscape(e.against) + ": ";
     if (!r.specular) s += "no specular layer to compare";
@@ -237,7 +242,9 @@ std::string sentence(const DiffEntry& e) {
         s += "; diffuse " + std::string(r.diffuse->loss >= 0 ? "loss " : "gain ") + percent(std::fabs(r.diffuse->loss));
     if (r.metrics.flip) s += "; FLIP " + fmt("%.4f", *r.metrics.flip);
     if (r.metrics.psnr) s += ", PSNR " + (std::isinf(*r.metrics.psnr) ? std::string("inf") : fmt("%.1f", *r.metrics.psnr)) + " dB";
-    if (r.coverage.interior) s += "; <span class=\"note\">" + std::to_string(r.coverage.interior) + " interior coverage pixels</span>";
+    if (r.coverage.interior)
+        s += "; <span class=\"note\">" + std::to_string(r.coverage.interior) + " interior coverage pixels" +
+             (expected ? " (expected of a coarse mesh against the analytic surface)" : "") + "</span>";
     return s + ".";
 }
 
@@ -404,18 +411,33 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
       << (result.rasterAvailable ? "the OpenGL rasterizer." : "the ray caster's twins of the raster modes.") << "</p>\n";
     h << "<section id=\"summary\" class=\"summary\"><h2>Summary</h2>\n<ul>\n";
     for (const DiffEntry* e : ordered)
-        if (e->against == "reference") h << "<li>" << sentence(*e) << "</li>\n";
+        if (e->against == "reference") h << "<li>" << sentence(*e, meshAgainstAnalytic(result, *e)) << "</li>\n";
     h << "</ul>\n<p>Verdict: <b>"
       << (result.verdict == cmp::Verdict::None ? "not judged (no --fail-on/--warn-on condition)" : cmp::toString(result.verdict))
       << "</b>.</p></section>\n";
     for (const DiffEntry& e : result.entries) {
         const cmp::CoverageSplit& c = e.report.coverage;
         if (c.interior == 0) continue;
-        h << "<p class=\"alarm\">" << htmlEscape(e.test) << " against " << htmlEscape(e.against) << ": "
-          << c.interior << " interior coverage pixels";
+        // Against the analytic reference a coarse mesh gives them by design: a note pointing to the
+        // comparison of the same mesh, where they must be 0. Two renders of one geometry: an alarm.
+        const bool expected = meshAgainstAnalytic(result, e);
+        h << "<p class=\"" << (expected ? "note interior" : "alarm interior") << "\">" << htmlEscape(e.test) << " against "
+          << htmlEscape(e.against) << ": " << c.interior << " interior coverage pixels";
         if (c.interiorDepth) h << " (" << c.interiorDepth << " of them a farther surface of the same object)";
         h << ": one image sees another object or a farther surface where the other shows no outline nearby; "
-             "silhouette sampling cannot explain them: " << htmlEscape(interiorMeaning(result, e)) << ". First at";
+             "silhouette sampling cannot explain them: ";
+        if (expected) {
+            h << "expected of a coarse mesh against the analytic reference (the mesh and the true surface differ "
+                 "there by more than the 2% depth gap); the comparison against ray-phong, which traces the same mesh, "
+                 "is where this count must be 0";
+            for (const DiffEntry& other : result.entries)
+                if (other.test == e.test && other.against == "ray-phong")
+                    h << " (<a href=\"#" << anchor(entryBase(other)) << "\">" << htmlEscape(other.test)
+                      << " against ray-phong</a>: " << other.report.coverage.interior << ")";
+        } else {
+            h << htmlEscape(interiorMeaning(result, e));
+        }
+        h << ". First at";
         for (size_t k = 0; k < c.examples.size() && k < 3; ++k)
             h << (k ? "; " : " ") << "(" << c.examples[k].x << ", " << c.examples[k].y << ")";
         h << ".</p>\n";
@@ -448,7 +470,10 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
                                       std::to_string(e.report.specular->highlights.size())
                                 : "-")
           << "</td><td>" << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverageMismatch) : "-")
-          << "</td><td" << (e.report.coverage.interior ? " class=\"alarm\">" : ">")
+          << "</td><td"
+          << (!e.report.coverage.interior        ? ">"
+              : meshAgainstAnalytic(result, e) ? " class=\"note\" title=\"expected of a coarse mesh against the analytic surface\">"
+                                               : " class=\"alarm\" title=\"a hole: both images trace the same geometry\">")
           << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverage.interior) : "-") << "</td><td>"
           << m.pixels << "</td></tr>\n";
     }
@@ -485,7 +510,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         const DiffEntry& e = *ep;
         const std::string base = entryBase(e);
         h << "<h2 id=\"" << anchor(base) << "\">" << htmlEscape(e.test) << " against " << htmlEscape(e.against) << "</h2>\n";
-        h << "<p>" << sentence(e) << "</p>\n<div class=\"row\">\n";
+        h << "<p>" << sentence(e, meshAgainstAnalytic(result, e)) << "</p>\n<div class=\"row\">\n";
         // The test image with the reference's highlights ringed: green found, red missed.
         std::string marks;
         if (e.report.specular && !e.report.specular->highlights.empty()) {
