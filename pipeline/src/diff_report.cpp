@@ -267,8 +267,11 @@ const char* kGlossary =
     "reference energy of that layer's luminance, summed over the reference's highlight pixels.</dd>\n"
     "<dt>highlights missed (lower is better)</dt><dd>Connected highlights of the reference whose test peak is below half "
     "the reference's peak. In the pictures a green ring is a highlight found, a red ring one missed.</dd>\n"
-    "<dt>coverage mismatch, interior (interior must be 0)</dt><dd>Pixels where the two images see different objects; "
-    "interior counts those away from any outline (a hole, or another surface).</dd>\n"
+    "<dt>coverage mismatch, interior (0 is best)</dt><dd>Pixels where the two images see different objects; "
+    "interior counts those away from any outline (a hole, or another surface). Interior must be 0 where both images "
+    "trace the same geometry; against an analytic reference a coarse mesh gives some by design.</dd>\n"
+    "<dt>pixels (a count, not a score)</dt><dd>How many pixels the mask holds: the metrics above are taken over "
+    "these.</dd>\n"
     "<dt>mask</dt><dd>Every metric is taken over the interior mask: pixels where both images see the same object, minus "
     "a 1-pixel band around every change of object, so silhouettes a pixel apart do not count as shading error.</dd>\n"
     "</dl>\n";
@@ -454,8 +457,9 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     h << "<li><a href=\"#images\">All images</a></li></ol></nav>\n";
 
     h << "<h2 id=\"metrics\">Metrics</h2>\n<table><tr><th>test</th><th>against</th><th>mae &darr;</th><th>rmse &darr;</th>"
-         "<th>psnr (dB) &uarr;</th><th>max_abs &darr;</th><th>ssim &uarr;</th><th>flip &darr;</th><th>specular loss</th>"
-         "<th>diffuse loss</th><th>highlights missed &darr;</th><th>coverage mismatch</th><th>interior (0)</th><th>pixels</th></tr>\n";
+         "<th>psnr (dB) &uarr;</th><th>max_abs &darr;</th><th>ssim &uarr;</th><th>flip &darr;</th><th>specular loss &rarr;0</th>"
+         "<th>diffuse loss &rarr;0</th><th>highlights missed &darr;</th><th>coverage mismatch &rarr;0</th><th>interior &rarr;0</th>"
+         "<th>pixels (count)</th></tr>\n";
     for (const DiffEntry* ep : ordered) {
         const DiffEntry& e = *ep;
         const cmp::Metrics& m = e.report.metrics;
@@ -477,7 +481,8 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
           << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverage.interior) : "-") << "</td><td>"
           << m.pixels << "</td></tr>\n";
     }
-    h << "</table>\n<p class=\"dim\">&darr; lower is better, &uarr; higher is better. Highlights: reference luminance "
+    h << "</table>\n<p class=\"dim\">&darr; lower is better, &uarr; higher is better, &rarr;0: 0 is best (a loss below 0 is "
+         "energy added); pixels is a count, not a score. Highlights: reference luminance "
          "&ge; " << options.highlightThreshold << " of its maximum in that layer.</p>\n";
     h << "<h3 id=\"glossary\">What the metrics mean</h3>\n" << kGlossary;
     h << "<p>Reference geometry:";
