@@ -508,8 +508,10 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
          "<canvas id=\"sd-cv-b\" width=\"400\" height=\"300\" class=\"hidden\"></canvas></div>\n"
          "<p class=\"dim\"><span id=\"sd-shown\"></span>. Wheel: zoom at the cursor; drag: pan; hover: values. "
          "<span id=\"sd-coord\"></span></p><table id=\"sd-readout\"></table>\n"
-         "<p class=\"dim\">Values are linear, as in the EXR files, stored here as half floats (relative error "
-         "&le; 0.05%); maps use the fixed scales of the colour bars below. Clicking any picture opens it here.</p></div>\n";
+         "<p class=\"dim\">Values are linear, as in the EXR files, stored here as half floats rounded to nearest: "
+         "off by at most 0.05% (2<sup>&minus;11</sup>) of the value, or 3&times;10<sup>&minus;8</sup> (2<sup>&minus;25</sup>), "
+         "whichever is larger (below 6.1&times;10<sup>&minus;5</sup> halves are subnormal, 6&times;10<sup>&minus;8</sup> "
+         "apart); from 65520 on they read inf (the largest half is 65504). Maps use the fixed scales of the colour bars below. Clicking any picture opens it here.</p></div>\n";
 
     for (const DiffEntry* ep : ordered) {
         const DiffEntry& e = *ep;
