@@ -205,7 +205,7 @@ const SD = (() => {
     const $ = id => document.getElementById(id);
     el = {stage: $("sd-stage"), cvA: $("sd-cv-a"), cvB: $("sd-cv-b"), selA: $("sd-a"), selB: $("sd-b"), swipe: $("sd-swipe"),
           exposure: $("sd-exposure"), expLabel: $("sd-exposure-label"), readout: $("sd-readout"), coord: $("sd-coord"),
-          shownLabel: $("sd-shown"), zoomLabel: $("sd-zoom"), modes: [...document.querySelectorAll("#inspector [data-mode]")]};
+          shownLabel: $("sd-shown"), zoomLabel: $("sd-zoom"), modes: [...document.querySelectorAll("#sd-inspector [data-mode]")]};
     for (const sel of [el.selA, el.selB])
       for (const v of meta.views) sel.add(new Option(v.label, v.id));
     el.selA.onchange = () => choose(el.selA.value, null);

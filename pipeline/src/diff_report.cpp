@@ -493,7 +493,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     h << " (a mesh's <code>exact</code> is per-pixel Phong on its interpolated normals).</p>\n";
     if (result.rasterAvailable) h << "<p class=\"dim\">GL driver: <code>" << htmlEscape(result.glDriver) << "</code></p>\n";
 
-    h << "<h2 id=\"inspector\">Inspector</h2>\n<div id=\"inspector\"><div class=\"controls\">"
+    h << "<h2 id=\"inspector\">Inspector</h2>\n<div id=\"sd-inspector\"><div class=\"controls\">"
          "<label>A <select id=\"sd-a\"></select></label><label>B <select id=\"sd-b\"></select></label>"
          "<span><button data-mode=\"flicker\">flicker</button><button data-mode=\"swipe\">swipe</button>"
          "<button data-mode=\"side\">side by side</button></span>"
