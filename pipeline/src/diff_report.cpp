@@ -456,7 +456,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
           << htmlEscape(e->against) << "</a></li>";
     h << "<li><a href=\"#images\">All images</a></li></ol></nav>\n";
 
-    h << "<h2 id=\"metrics\">Metrics</h2>\n<table><tr><th>test</th><th>against</th><th>mae &darr;</th><th>rmse &darr;</th>"
+    h << "<h2 id=\"metrics\">Metrics</h2>\n<div class=\"scroll\"><table><tr><th>test</th><th>against</th><th>mae &darr;</th><th>rmse &darr;</th>"
          "<th>psnr (dB) &uarr;</th><th>max_abs &darr;</th><th>ssim &uarr;</th><th>flip &darr;</th><th>specular loss &rarr;0</th>"
          "<th>diffuse loss &rarr;0</th><th>highlights missed &darr;</th><th>coverage mismatch &rarr;0</th><th>interior &rarr;0</th>"
          "<th>pixels (count)</th></tr>\n";
@@ -481,7 +481,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
           << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverage.interior) : "-") << "</td><td>"
           << m.pixels << "</td></tr>\n";
     }
-    h << "</table>\n<p class=\"dim\">&darr; lower is better, &uarr; higher is better, &rarr;0: 0 is best (a loss below 0 is "
+    h << "</table></div>\n<p class=\"dim\">&darr; lower is better, &uarr; higher is better, &rarr;0: 0 is best (a loss below 0 is "
          "energy added); pixels is a count, not a score. Highlights: reference luminance "
          "&ge; " << options.highlightThreshold << " of its maximum in that layer.</p>\n";
     h << "<h3 id=\"glossary\">What the metrics mean</h3>\n" << kGlossary;
