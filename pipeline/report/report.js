@@ -188,7 +188,7 @@ const SD = (() => {
   function setMode(mode) {
     st.mode = mode;
     for (const b of el.modes) b.classList.toggle("on", b.dataset.mode === mode);
-    el.swipe.classList.toggle("hidden", mode !== "swipe");
+    el.swipeLabel.classList.toggle("hidden", mode !== "swipe");
     layout(); fit(); draw();
   }
   function setTimer(on) {
@@ -204,7 +204,7 @@ const SD = (() => {
     meta = m;
     const $ = id => document.getElementById(id);
     el = {stage: $("sd-stage"), cvA: $("sd-cv-a"), cvB: $("sd-cv-b"), selA: $("sd-a"), selB: $("sd-b"), swipe: $("sd-swipe"),
-          exposure: $("sd-exposure"), expLabel: $("sd-exposure-label"), readout: $("sd-readout"), coord: $("sd-coord"),
+          swipeLabel: $("sd-swipe-label"), exposure: $("sd-exposure"), expLabel: $("sd-exposure-label"), readout: $("sd-readout"), coord: $("sd-coord"),
           shownLabel: $("sd-shown"), zoomLabel: $("sd-zoom"), modes: [...document.querySelectorAll("#sd-inspector [data-mode]")]};
     for (const sel of [el.selA, el.selB])
       for (const v of meta.views) sel.add(new Option(v.label, v.id));
