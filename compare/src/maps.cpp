@@ -69,10 +69,11 @@ void blit(core::Image& dst, const core::Image& src, int x0, int y0) {
 }
 
 // A vertical colour bar at (x0, y0) of size w x h, colour(t) with t = 1 at the top, and labels
-// (value strings at t = 1, 0.5, 0) to its right; `title` above it.
+// (value strings at t = 1, 0.5, 0) to its right; `title` above it and `unit` (if any) above that.
 template <class ColorOf>
 void drawBar(core::Image& im, int x0, int y0, int w, int h, ColorOf colorOf,
-             const std::array<std::string, 3>& labels, const std::string& title) {
+             const std::array<std::string, 3>& labels, const std::string& title, const std::string& unit) {
+    drawText(im, x0, y0 - 19, unit, kWhite);
     drawText(im, x0, y0 - 11, title, kWhite);
     for (int y = 0; y < h; ++y) {
         float t = h > 1 ? 1.0f - float(y) / float(h - 1) : 1.0f;
@@ -133,7 +134,7 @@ core::Image makeCanvas(int width, int height, glm::vec3 color) {
 }
 
 core::Image heatmap(const std::vector<float>& error, int width, int height, float maxValue,
-                    const std::string& label) {
+                    const std::string& label, const std::string& unit) {
     SD_CHECK(error.size() == size_t(width) * size_t(height));
     if (!(maxValue > 0)) {
         maxValue = 0;
@@ -142,17 +143,17 @@ core::Image heatmap(const std::vector<float>& error, int width, int height, floa
         if (maxValue <= 0) maxValue = 1; // an all-zero map: show the scale 0..1
     }
     std::array<std::string, 3> labels = {formatValue(maxValue), formatValue(maxValue / 2), "0"};
-    int labelW = std::max({textWidth(labels[0]), textWidth(labels[1]), textWidth(label) - 18});
+    int labelW = std::max({textWidth(labels[0]), textWidth(labels[1]), textWidth(label) - 18, textWidth(unit) - 18});
     int panelW = 10 + 14 + 4 + labelW + 8;
     int canvasH = std::max(height, kBarMinHeight);
     core::Image im = makeCanvas(width + panelW, canvasH, kPanel);
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x) setPixel(im, x, y, magma(error[size_t(y) * width + x] / maxValue));
-    drawBar(im, width + 10, 20, 14, canvasH - 30, [](float t) { return magma(t); }, labels, label);
+    drawBar(im, width + 10, 20, 14, canvasH - 30, [](float t) { return magma(t); }, labels, label, unit);
     return im;
 }
 
-core::Image signedMap(const RgbImage& ref, const RgbImage& test, float scale) {
+core::Image signedMap(const RgbImage& ref, const RgbImage& test, float scale, const std::string& unit) {
     size_t n = ref.pixelCount();
     std::vector<float> d(n);
     float maxAbs = 0;
@@ -172,7 +173,7 @@ core::Image signedMap(const RgbImage& ref, const RgbImage& test, float scale) {
     plus += formatValue(scale);
     minus += formatValue(scale);
     std::array<std::string, 3> labels = {plus, "0", minus};
-    int labelW = std::max({textWidth(labels[0]), textWidth(labels[2]), textWidth("brighter") - 18});
+    int labelW = std::max({textWidth(labels[0]), textWidth(labels[2]), textWidth("brighter") - 18, textWidth(unit) - 18});
     int panelW = 10 + 14 + 4 + labelW + 8;
     int canvasH = std::max(ref.height, kBarMinHeight);
     core::Image im = makeCanvas(ref.width + panelW, canvasH, kPanel);
@@ -183,7 +184,7 @@ core::Image signedMap(const RgbImage& ref, const RgbImage& test, float scale) {
         }
     // t in [0, 1] from the bottom: -scale (darker) .. 0 .. +scale (brighter)
     drawBar(im, ref.width + 10, 20, 14, canvasH - 40, [&](float t) { return colorOf(2.0f * t - 1.0f); }, labels,
-            "brighter");
+            "brighter", unit);
     drawText(im, ref.width + 10, canvasH - 11, "darker", kDarker);
     return im;
 }

@@ -330,17 +330,17 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         e.heatmapFile = base + "-flip.png";
         e.signedFile = base + "-signed.png";
         cmp::writeHeatmap(e.report, dir / e.heatmapFile);
-        core::writeImage(cmp::signedMap(e.report.refRgb, e.report.testRgb, signedScale), dir / e.signedFile);
+        core::writeImage(cmp::signedMap(e.report.refRgb, e.report.testRgb, signedScale, "linear lum."), dir / e.signedFile);
         std::vector<report::Plane> planes = {{"flip", e.report.errorMap, false}, {"signed", signedMaps[k], false}};
         if (e.report.specular) {
             e.specularLossFile = base + "-specular-lost.png";
-            core::writeImage(cmp::heatmap(e.report.specular->lostEnergy, w, hh, specularScale, "specular lost"),
+            core::writeImage(cmp::heatmap(e.report.specular->lostEnergy, w, hh, specularScale, "specular lost", "linear lum."),
                              dir / e.specularLossFile);
             planes.push_back({"specular_lost", e.report.specular->lostEnergy, false});
         }
         if (e.report.diffuse) {
             e.diffuseLossFile = base + "-diffuse-lost.png";
-            core::writeImage(cmp::heatmap(e.report.diffuse->lostEnergy, w, hh, diffuseScale, "diffuse lost"),
+            core::writeImage(cmp::heatmap(e.report.diffuse->lostEnergy, w, hh, diffuseScale, "diffuse lost", "linear lum."),
                              dir / e.diffuseLossFile);
             planes.push_back({"diffuse_lost", e.report.diffuse->lostEnergy, false});
         }

@@ -24,13 +24,15 @@ int textWidth(const std::string& text, int scale = 1);
 core::Image makeCanvas(int width, int height, glm::vec3 color);
 
 // The error map through magma, values / maxValue (maxValue <= 0: the map's maximum), with a colour
-// bar on the right labelled 0, maxValue/2, maxValue and `label` (e.g. "flip", "abs error").
+// bar on the right labelled 0, maxValue/2, maxValue and `label` (e.g. "flip", "abs error"), and
+// `unit` (e.g. "linear lum.") above the label when given; the map's pixels do not depend on it.
 core::Image heatmap(const std::vector<float>& error, int width, int height, float maxValue,
-                    const std::string& label);
+                    const std::string& label, const std::string& unit = "");
 
 // Signed difference of luminance (test - ref): blue where the test is darker, orange where it is
-// brighter, black where equal, full saturation at |d| >= scale (scale <= 0: the max |d|); with a bar.
-core::Image signedMap(const RgbImage& ref, const RgbImage& test, float scale = 0);
+// brighter, black where equal, full saturation at |d| >= scale (scale <= 0: the max |d|); with a bar,
+// and `unit` above it when given.
+core::Image signedMap(const RgbImage& ref, const RgbImage& test, float scale = 0, const std::string& unit = "");
 
 // Linear RGB -> sRGB-encoded display image (clamped), for montages and reports.
 core::Image displayImage(const RgbImage& image, bool alreadySrgb);
