@@ -2,10 +2,13 @@
 """The diff report in a real browser (Debian's chromium, headless, through chromium-driver and
 Selenium): one browser session opens report.html from file:// and checks that it loads cleanly,
 that hovering shows the EXR's values, and that flicker, swipe, zoom and exposure change the
-pixels shown. Screenshots go to OUT/screenshots. Usage: report_browser_test.py EXE SCENES OUT
+pixels shown, and that the page's structure holds (unique ids, a direction on every metrics heading,
+interior coverage red only where both images trace the same geometry, a labelled swipe slider, no
+sideways scrolling at 1200 px). Screenshots go to OUT/screenshots. Usage: report_browser_test.py EXE SCENES OUT
 (with the shadediff module on PYTHONPATH). The bench report (tiny-bench.json, two jobs) is checked
 for a clean load, its contents links, its plots and the shared theme."""
 import io
+import json
 import math
 import pathlib
 import shutil
@@ -110,8 +113,50 @@ def srgb8(v):
     return 255 * (12.92 * v if v <= 0.0031308 else 1.055 * v ** (1 / 2.4) - 0.055)
 
 
+def page_structure_checks(driver, report):
+    """Ids are unique, every metrics heading says which way is better, and interior coverage
+    pixels are a red alarm only where both images trace the same geometry (report.json's numbers)."""
+    ids = driver.execute_script("return [...document.querySelectorAll('[id]')].map(e => e.id)")
+    dups = sorted({i for i in ids if ids.count(i) > 1})
+    check(not dups, f"diff: every id is unique (duplicates: {dups})")
+    check(driver.execute_script("return document.getElementById('inspector').tagName") == "H2",
+          "diff: the contents link #inspector goes to the inspector's heading")
+    heads = driver.execute_script(
+        "return [...document.querySelectorAll('#metrics + .scroll table tr:first-child th')].map(t => t.textContent)")
+    undirected = [t for t in heads[2:] if not any(m in t for m in ("\u2193", "\u2191", "\u21920", "(count)"))]
+    check(len(heads) == 14 and heads[:2] == ["test", "against"] and not undirected,
+          f"diff: every metrics heading says which direction is better (without: {undirected}, {len(heads)} headings)")
+    doc = json.loads((report / "report.json").read_text())
+    analytic = any(g.startswith("analytic") for g in doc["reference_geometry"])
+    want = {"note": [], "alarm": []}
+    for c in doc["comparisons"]:
+        if c["coverage_interior"]:
+            test, against = c["files"]["heatmap"][: -len("-flip.png")].split("-vs-")
+            want["note" if against == "reference" and analytic else "alarm"].append(f"{test} against {against}")
+    shown = driver.execute_script(
+        "const r = {note: [], alarm: []}; for (const p of document.querySelectorAll('p.interior'))"
+        " r[p.classList.contains('alarm') ? 'alarm' : 'note'].push(p.textContent.split(':')[0]); return r")
+    check(analytic and want["note"] and shown == want,
+          f"diff: interior coverage of the mesh against the analytic reference is a note, of one geometry an alarm "
+          f"(shown {shown}, from report.json {want})")
+    cells = driver.execute_script(
+        "return [...document.querySelectorAll('#metrics + .scroll td:nth-child(13)')].map(t => t.className)")
+    check(cells.count("alarm") == len(want["alarm"]) and cells.count("note") == len(want["note"]),
+          f"diff: the interior cells are red only where the geometry is the same ({cells})")
+
+
+def no_sideways_scroll_checks(driver):
+    """At a 1200 px window the page does not scroll sideways (the metrics table scrolls in its box)."""
+    driver.set_window_size(1200, 900)
+    time.sleep(0.2)
+    widths = driver.execute_script("return [document.documentElement.scrollWidth, document.documentElement.clientWidth]")
+    check(widths[0] <= widths[1], f"diff: no sideways scrolling at a 1200 px window (scroll {widths[0]}, client {widths[1]})")
+    driver.set_window_size(1400, 1000)
+
+
 def diff_report_checks(driver, report, shots):
     open_report(driver, report / "report.html", shots, "diff")
+    page_structure_checks(driver, report)
     ref = shadediff.read_image(str(report / "reference.exr"))
     test = shadediff.read_image(str(report / "raster-gouraud.exr"))
     height, width = ref["color"].shape[:2]
@@ -179,6 +224,10 @@ def diff_report_checks(driver, report, shots):
 
     # Swipe: left of the line A, right of it B.
     driver.find_element(By.CSS_SELECTOR, "[data-mode=swipe]").click()
+    label = driver.find_element(By.ID, "sd-swipe-label")
+    check(label.is_displayed() and "swipe" in label.text
+          and driver.find_element(By.ID, "sd-swipe").get_attribute("aria-label"),
+          f"diff: the swipe slider has a visible label ({label.text!r}) and an aria-label")
     for pos, want in ((990, ref_png), (10, gou_png)):
         driver.execute_script("const s = document.getElementById('sd-swipe'); s.value = arguments[0];"
                               "s.dispatchEvent(new Event('input'));", pos)
@@ -235,6 +284,7 @@ def diff_report_checks(driver, report, shots):
     check(hover(driver, canvas, px, py) and readout(driver).get("ro-b-flip", "") != "", "diff: a map's value shows on hover")
     errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
     check(not errors, "diff: no console errors after the interactions " + repr(errors[:3]))
+    no_sideways_scroll_checks(driver)
 
 
 def bench_report_checks(driver, report, shots):
