@@ -89,10 +89,14 @@ std::string pad(std::string s, size_t n) {
 // What interior coverage pixels mean for one comparison: against the analytic reference a coarse
 // mesh differs from the true surface by more than the 2% depth gap, so only a comparison of two
 // renders of the same geometry (against ray-phong, or a reference of meshes only) proves a hole.
-std::string interiorMeaning(const DiffResult& result, const DiffEntry& e) {
+bool meshAgainstAnalytic(const DiffResult& result, const DiffEntry& e) {
     bool analytic = false;
     for (const std::string& g : result.referenceGeometry) analytic = analytic || g.rfind("analytic", 0) == 0;
-    if (e.against == "reference" && analytic)
+    return e.against == "reference" && analytic;
+}
+
+std::string interiorMeaning(const DiffResult& result, const DiffEntry& e) {
+    if (meshAgainstAnalytic(result, e))
         return "the mesh and the analytic surface differ there (a coarse tessellation), or a hole; against "
                "ray-phong, the same mesh, this count must be 0";
     return "both images trace the same geometry, so this is a hole";
@@ -221,7 +225,8 @@ int interest(const DiffEntry& e) {
 std::string percent(double v) { return std::isfinite(v) ? fmt("%.1f%%", 100 * v) : "an untrusted (NaN) share"; }
 
 // One sentence from the numbers of one comparison.
-std::string sentence(const DiffEntry& e) {
+// `expected`: its interior coverage pixels may be a coarse mesh against the analytic reference.
+std::string sentence(const DiffEntry& e, bool expected) {
     const cmp::Report& r = e.report;
     std::string s = "<b>" + htmlEscape(e.test) + "</b> against " + htmlEscape(e.against) + ": ";
     if (!r.specular) s += "no specular layer to compare";
@@ -237,7 +242,9 @@ std::string sentence(const DiffEntry& e) {
         s += "; diffuse " + std::string(r.diffuse->loss >= 0 ? "loss " : "gain ") + percent(std::fabs(r.diffuse->loss));
     if (r.metrics.flip) s += "; FLIP " + fmt("%.4f", *r.metrics.flip);
     if (r.metrics.psnr) s += ", PSNR " + (std::isinf(*r.metrics.psnr) ? std::string("inf") : fmt("%.1f", *r.metrics.psnr)) + " dB";
-    if (r.coverage.interior) s += "; <span class=\"note\">" + std::to_string(r.coverage.interior) + " interior coverage pixels</span>";
+    if (r.coverage.interior)
+        s += "; <span class=\"note\">" + std::to_string(r.coverage.interior) + " interior coverage pixels" +
+             (expected ? " (expected of a coarse mesh against the analytic surface)" : "") + "</span>";
     return s + ".";
 }
 
@@ -260,8 +267,11 @@ const char* kGlossary =
     "reference energy of that layer's luminance, summed over the reference's highlight pixels.</dd>\n"
     "<dt>highlights missed (lower is better)</dt><dd>Connected highlights of the reference whose test peak is below half "
     "the reference's peak. In the pictures a green ring is a highlight found, a red ring one missed.</dd>\n"
-    "<dt>coverage mismatch, interior (interior must be 0)</dt><dd>Pixels where the two images see different objects; "
-    "interior counts those away from any outline (a hole, or another surface).</dd>\n"
+    "<dt>coverage mismatch, interior (0 is best)</dt><dd>Pixels where the two images see different objects; "
+    "interior counts those away from any outline (a hole, or another surface). Interior must be 0 where both images "
+    "trace the same geometry; against an analytic reference a coarse mesh gives some by design.</dd>\n"
+    "<dt>pixels (a count, not a score)</dt><dd>How many pixels the mask holds: the metrics above are taken over "
+    "these.</dd>\n"
     "<dt>mask</dt><dd>Every metric is taken over the interior mask: pixels where both images see the same object, minus "
     "a 1-pixel band around every change of object, so silhouettes a pixel apart do not count as shading error.</dd>\n"
     "</dl>\n";
@@ -320,17 +330,17 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         e.heatmapFile = base + "-flip.png";
         e.signedFile = base + "-signed.png";
         cmp::writeHeatmap(e.report, dir / e.heatmapFile);
-        core::writeImage(cmp::signedMap(e.report.refRgb, e.report.testRgb, signedScale), dir / e.signedFile);
+        core::writeImage(cmp::signedMap(e.report.refRgb, e.report.testRgb, signedScale, "linear lum."), dir / e.signedFile);
         std::vector<report::Plane> planes = {{"flip", e.report.errorMap, false}, {"signed", signedMaps[k], false}};
         if (e.report.specular) {
             e.specularLossFile = base + "-specular-lost.png";
-            core::writeImage(cmp::heatmap(e.report.specular->lostEnergy, w, hh, specularScale, "specular lost"),
+            core::writeImage(cmp::heatmap(e.report.specular->lostEnergy, w, hh, specularScale, "specular lost", "linear lum."),
                              dir / e.specularLossFile);
             planes.push_back({"specular_lost", e.report.specular->lostEnergy, false});
         }
         if (e.report.diffuse) {
             e.diffuseLossFile = base + "-diffuse-lost.png";
-            core::writeImage(cmp::heatmap(e.report.diffuse->lostEnergy, w, hh, diffuseScale, "diffuse lost"),
+            core::writeImage(cmp::heatmap(e.report.diffuse->lostEnergy, w, hh, diffuseScale, "diffuse lost", "linear lum."),
                              dir / e.diffuseLossFile);
             planes.push_back({"diffuse_lost", e.report.diffuse->lostEnergy, false});
         }
@@ -404,18 +414,33 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
       << (result.rasterAvailable ? "the OpenGL rasterizer." : "the ray caster's twins of the raster modes.") << "</p>\n";
     h << "<section id=\"summary\" class=\"summary\"><h2>Summary</h2>\n<ul>\n";
     for (const DiffEntry* e : ordered)
-        if (e->against == "reference") h << "<li>" << sentence(*e) << "</li>\n";
+        if (e->against == "reference") h << "<li>" << sentence(*e, meshAgainstAnalytic(result, *e)) << "</li>\n";
     h << "</ul>\n<p>Verdict: <b>"
       << (result.verdict == cmp::Verdict::None ? "not judged (no --fail-on/--warn-on condition)" : cmp::toString(result.verdict))
       << "</b>.</p></section>\n";
     for (const DiffEntry& e : result.entries) {
         const cmp::CoverageSplit& c = e.report.coverage;
         if (c.interior == 0) continue;
-        h << "<p class=\"alarm\">" << htmlEscape(e.test) << " against " << htmlEscape(e.against) << ": "
-          << c.interior << " interior coverage pixels";
+        // Against the analytic reference a coarse mesh gives them by design: a note pointing to the
+        // comparison of the same mesh, where they must be 0. Two renders of one geometry: an alarm.
+        const bool expected = meshAgainstAnalytic(result, e);
+        h << "<p class=\"" << (expected ? "note interior" : "alarm interior") << "\">" << htmlEscape(e.test) << " against "
+          << htmlEscape(e.against) << ": " << c.interior << " interior coverage pixels";
         if (c.interiorDepth) h << " (" << c.interiorDepth << " of them a farther surface of the same object)";
         h << ": one image sees another object or a farther surface where the other shows no outline nearby; "
-             "silhouette sampling cannot explain them: " << htmlEscape(interiorMeaning(result, e)) << ". First at";
+             "silhouette sampling cannot explain them: ";
+        if (expected) {
+            h << "expected of a coarse mesh against the analytic reference (the mesh and the true surface differ "
+                 "there by more than the 2% depth gap); the comparison against ray-phong, which traces the same mesh, "
+                 "is where this count must be 0";
+            for (const DiffEntry& other : result.entries)
+                if (other.test == e.test && other.against == "ray-phong")
+                    h << " (<a href=\"#" << anchor(entryBase(other)) << "\">" << htmlEscape(other.test)
+                      << " against ray-phong</a>: " << other.report.coverage.interior << ")";
+        } else {
+            h << htmlEscape(interiorMeaning(result, e));
+        }
+        h << ". First at";
         for (size_t k = 0; k < c.examples.size() && k < 3; ++k)
             h << (k ? "; " : " ") << "(" << c.examples[k].x << ", " << c.examples[k].y << ")";
         h << ".</p>\n";
@@ -431,9 +456,10 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
           << htmlEscape(e->against) << "</a></li>";
     h << "<li><a href=\"#images\">All images</a></li></ol></nav>\n";
 
-    h << "<h2 id=\"metrics\">Metrics</h2>\n<table><tr><th>test</th><th>against</th><th>mae &darr;</th><th>rmse &darr;</th>"
-         "<th>psnr (dB) &uarr;</th><th>max_abs &darr;</th><th>ssim &uarr;</th><th>flip &darr;</th><th>specular loss</th>"
-         "<th>diffuse loss</th><th>highlights missed &darr;</th><th>coverage mismatch</th><th>interior (0)</th><th>pixels</th></tr>\n";
+    h << "<h2 id=\"metrics\">Metrics</h2>\n<div class=\"scroll\"><table><tr><th>test</th><th>against</th><th>mae &darr;</th><th>rmse &darr;</th>"
+         "<th>psnr (dB) &uarr;</th><th>max_abs &darr;</th><th>ssim &uarr;</th><th>flip &darr;</th><th>specular loss &rarr;0</th>"
+         "<th>diffuse loss &rarr;0</th><th>highlights missed &darr;</th><th>coverage mismatch &rarr;0</th><th>interior &rarr;0</th>"
+         "<th>pixels (count)</th></tr>\n";
     for (const DiffEntry* ep : ordered) {
         const DiffEntry& e = *ep;
         const cmp::Metrics& m = e.report.metrics;
@@ -448,11 +474,15 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
                                       std::to_string(e.report.specular->highlights.size())
                                 : "-")
           << "</td><td>" << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverageMismatch) : "-")
-          << "</td><td" << (e.report.coverage.interior ? " class=\"alarm\">" : ">")
+          << "</td><td"
+          << (!e.report.coverage.interior        ? ">"
+              : meshAgainstAnalytic(result, e) ? " class=\"note\" title=\"expected of a coarse mesh against the analytic surface\">"
+                                               : " class=\"alarm\" title=\"a hole: both images trace the same geometry\">")
           << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverage.interior) : "-") << "</td><td>"
           << m.pixels << "</td></tr>\n";
     }
-    h << "</table>\n<p class=\"dim\">&darr; lower is better, &uarr; higher is better. Highlights: reference luminance "
+    h << "</table></div>\n<p class=\"dim\">&darr; lower is better, &uarr; higher is better, &rarr;0: 0 is best (a loss below 0 is "
+         "energy added); pixels is a count, not a score. Highlights: reference luminance "
          "&ge; " << options.highlightThreshold << " of its maximum in that layer.</p>\n";
     h << "<h3 id=\"glossary\">What the metrics mean</h3>\n" << kGlossary;
     h << "<p>Reference geometry:";
@@ -463,13 +493,14 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     h << " (a mesh's <code>exact</code> is per-pixel Phong on its interpolated normals).</p>\n";
     if (result.rasterAvailable) h << "<p class=\"dim\">GL driver: <code>" << htmlEscape(result.glDriver) << "</code></p>\n";
 
-    h << "<h2 id=\"inspector\">Inspector</h2>\n<div id=\"inspector\"><div class=\"controls\">"
+    h << "<h2 id=\"inspector\">Inspector</h2>\n<div id=\"sd-inspector\"><div class=\"controls\">"
          "<label>A <select id=\"sd-a\"></select></label><label>B <select id=\"sd-b\"></select></label>"
          "<span><button data-mode=\"flicker\">flicker</button><button data-mode=\"swipe\">swipe</button>"
          "<button data-mode=\"side\">side by side</button></span>"
          "<button id=\"sd-flip\" title=\"key f or space\">A/B (f)</button>"
          "<label><input type=\"checkbox\" id=\"sd-timed\"> timed (0.5 s)</label>"
-         "<input type=\"range\" id=\"sd-swipe\" min=\"0\" max=\"1000\" value=\"500\" class=\"hidden\" title=\"swipe\">"
+         "<label id=\"sd-swipe-label\" class=\"hidden\">swipe line (A left, B right) <input type=\"range\" id=\"sd-swipe\" "
+         "min=\"0\" max=\"1000\" value=\"500\" aria-label=\"swipe line position: A left of it, B right of it\"></label>"
          "<label>exposure <input type=\"range\" id=\"sd-exposure\" min=\"-8\" max=\"8\" step=\"0.5\" value=\"0\"> "
          "<span id=\"sd-exposure-label\">+0 EV</span></label>"
          "<span><button id=\"sd-zoom-out\">&minus;</button><button id=\"sd-zoom-in\">+</button>"
@@ -478,14 +509,16 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
          "<canvas id=\"sd-cv-b\" width=\"400\" height=\"300\" class=\"hidden\"></canvas></div>\n"
          "<p class=\"dim\"><span id=\"sd-shown\"></span>. Wheel: zoom at the cursor; drag: pan; hover: values. "
          "<span id=\"sd-coord\"></span></p><table id=\"sd-readout\"></table>\n"
-         "<p class=\"dim\">Values are linear, as in the EXR files, stored here as half floats (relative error "
-         "&le; 0.05%); maps use the fixed scales of the colour bars below. Clicking any picture opens it here.</p></div>\n";
+         "<p class=\"dim\">Values are linear, as in the EXR files, stored here as half floats rounded to nearest: "
+         "off by at most 0.05% (2<sup>&minus;11</sup>) of the value, or 3&times;10<sup>&minus;8</sup> (2<sup>&minus;25</sup>), "
+         "whichever is larger (below 6.1&times;10<sup>&minus;5</sup> halves are subnormal, 6&times;10<sup>&minus;8</sup> "
+         "apart); from 65520 on they read inf (the largest half is 65504). Maps use the fixed scales of the colour bars below. Clicking any picture opens it here.</p></div>\n";
 
     for (const DiffEntry* ep : ordered) {
         const DiffEntry& e = *ep;
         const std::string base = entryBase(e);
         h << "<h2 id=\"" << anchor(base) << "\">" << htmlEscape(e.test) << " against " << htmlEscape(e.against) << "</h2>\n";
-        h << "<p>" << sentence(e) << "</p>\n<div class=\"row\">\n";
+        h << "<p>" << sentence(e, meshAgainstAnalytic(result, e)) << "</p>\n<div class=\"row\">\n";
         // The test image with the reference's highlights ringed: green found, red missed.
         std::string marks;
         if (e.report.specular && !e.report.specular->highlights.empty()) {
