@@ -20,7 +20,7 @@
 #   shadediff compare A B                                  ("compare-6": all six metrics; on the EXR
 #                                                           pair also hdr_flip and the specular and
 #                                                           diffuse highlight analyses)
-# Targets (issue 19): 1920x1080 PNG: compare-6 <= 1.0 x idiff, compare-4 <= 0.7 x; 3840x2160 EXR:
+# Targets: 1920x1080 PNG: compare-6 <= 1.0 x idiff, compare-4 <= 0.7 x; 3840x2160 EXR:
 # compare-6 <= 0.8 x. Printed, and written to WORK/results.md: per pair the median wall time of
 # each program, the median of the per-round ratios to idiff with the lowest and highest ratio, the
 # same for the CPU time (user + system, every thread), and the load average before and after.
