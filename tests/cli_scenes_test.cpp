@@ -158,6 +158,12 @@ std::vector<float> channel(const core::Image& im, const std::string& name) {
     return out;
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 // Everything this test checks on one scene; failures collected as text (workers run in threads).
 std::vector<std::string> checkScene(const fs::path& scene, const fs::path& dir, const std::string& display) {
     std::vector<std::string> fails;
@@ -215,6 +221,10 @@ std::vector<std::string> checkScene(const fs::path& scene, const fs::path& dir, 
         for (const char* backend : {"egl", "glfw"}) {
             const bool isEgl = std::string(backend) == "egl";
             if (!isEgl && display.empty()) continue; // no X server: reported once by the caller
+            // Under the sanitizers (the CI's second pass of this suite) GLFW draws phong only: what
+            // they check is our memory, which the EGL runs cover in every mode; the Release pass
+            // compares EGL and GLFW in every mode.
+            if (!isEgl && kSanitized && std::string(mode) != "phong") continue;
             const fs::path file = dir / (std::string(mode) + "-" + backend + ".exr");
             std::string env = isEgl ? "env -u DISPLAY " : "env DISPLAY=" + display + " ";
             std::string cmd = env + q(kExe) + " raster " + q(scene) + " -o " + q(file) + " --shading " +
@@ -281,7 +291,8 @@ TEST(CliScenes, EverySceneLoadsRaysAndRastersInEveryModeAndBackend) {
 
     for (const std::string& f : fails)
         ADD_FAILURE() << f;
-    std::cout << "checked " << scenes.size() << " scenes: info, ray, raster flat/gouraud/phong x egl/glfw\n";
+    std::cout << "checked " << scenes.size() << " scenes: info, ray, raster flat/gouraud/phong x egl/glfw"
+              << (kSanitized ? " (glfw: phong only, under the sanitizers)" : "") << "\n";
 }
 
 } // namespace
