@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/obj.h"
+#include "core/scene.h"
 #include "fuzz_files.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
