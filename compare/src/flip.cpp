@@ -25,6 +25,7 @@
 
 #include "cmp/metrics.h"
 #include "core/error.h"
+#include "core/vector_clones.h"
 
 namespace cmp {
 namespace {
@@ -120,12 +121,7 @@ inline float hyab(const float a[3], const float b[3]) {
 // the file is compiled without floating-point contraction (compare/CMakeLists.txt), so the bits
 // are the same on every x86-64 CPU (tests/cmp_vector_paths_test.cpp holds the clone the CPU
 // picks against this file built for the baseline alone).
-// SHADEDIFF_NO_VECTOR_CLONES builds the baseline alone (the test that the paths agree).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(SHADEDIFF_NO_VECTOR_CLONES)
-#define SD_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define SD_VECTOR_CLONES
-#endif
+// SD_VECTOR_CLONES (core/vector_clones.h) makes the clones; SHADEDIFF_NO_VECTOR_CLONES the baseline alone.
 using F8 = float __attribute__((vector_size(32)));
 using D8 = double __attribute__((vector_size(64)));
 using U8 = uint32_t __attribute__((vector_size(32)));

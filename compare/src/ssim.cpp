@@ -19,6 +19,7 @@
 
 #include "cmp/metrics.h"
 #include "core/error.h"
+#include "core/vector_clones.h"
 
 namespace cmp {
 namespace {
@@ -62,12 +63,7 @@ struct StripSums {
 // same order, and the file is compiled without floating-point contraction (compare/CMakeLists.txt):
 // the bits do not depend on the CPU (tests/cmp_vector_paths_test.cpp). The Gaussian window is even, w[kRadius - d] = w[kRadius + d],
 // so each pass adds the pairs at distance d = kRadius .. 1, weighted once, then the centre.
-// SHADEDIFF_NO_VECTOR_CLONES builds the baseline alone (the test that the paths agree).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(SHADEDIFF_NO_VECTOR_CLONES)
-#define SD_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define SD_VECTOR_CLONES
-#endif
+// SD_VECTOR_CLONES (core/vector_clones.h) makes the clones; SHADEDIFF_NO_VECTOR_CLONES the baseline alone.
 using D8 = double __attribute__((vector_size(64)));
 constexpr int kLanes = 8;
 

@@ -5,16 +5,12 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include "core/vector_clones.h"
 
 namespace rt {
 
 namespace {
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define SD_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define SD_VECTOR_CLONES
-#endif
 using F16 = float __attribute__((vector_size(64)));
 using I16 = int32_t __attribute__((vector_size(64)));
 static_assert(sizeof(F16) == kLanes * sizeof(float));
