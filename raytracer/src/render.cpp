@@ -564,7 +564,18 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
             const core::Mesh& m = obj.mesh;
             const glm::uvec3 tri = m.triangles[prim];
             const glm::vec3 p0 = m.positions[tri.x], p1 = m.positions[tri.y], p2 = m.positions[tri.z];
-            const float b1 = rh.hit.u[k], b2 = rh.hit.v[k], b0 = 1.0f - b1 - b2;
+            float b1 = rh.hit.u[k], b2 = rh.hit.v[k];
+            // Embree's watertight intersector returns u = v = 0 (a hit at p0) when its barycentric
+            // denominator, an area in world units squared, is below 1e-18: tiny triangles (scenes
+            // near 1e-8) and grazing hits. Such a lane (or a true hit at p0) takes the double
+            // barycentrics of the one-by-one path.
+            double t, c1, c2;
+            if (b1 == 0.0f && b2 == 0.0f &&
+                planeHit(glm::dvec3(eye), glm::dvec3(d), glm::dvec3(p0), glm::dvec3(p1), glm::dvec3(p2), t, c1, c2)) {
+                b1 = float(c1);
+                b2 = float(c2);
+            }
+            const float b0 = 1.0f - b1 - b2;
             P = b0 * p0 + b1 * p1 + b2 * p2;
             ng = m.faceNormals.size() > prim ? m.faceNormals[prim] : glm::cross(p1 - p0, p2 - p0);
             ng = glm::normalize(ng);
