@@ -1,9 +1,11 @@
 // `exact` on analytic spheres against the closed form computed here in double precision:
 // ray-ellipsoid intersection and the shading model written again from the spec; the float packet
-// model (rt/packet_shade.h) against the same closed form point by point; the ray caster's camera
-// rays against core::cameraRay.
+// model (rt/packet_shade.h) against the same closed form point by point, and the packet path
+// against the double one-by-one path at scene scales 1 .. 1e-9; the ray caster's camera rays
+// against core::cameraRay.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -192,6 +194,46 @@ TEST(PacketShade, MatchesTheDoubleClosedFormLaneByLane) {
     }
     EXPECT_EQ(compared, 2 * 64 * 2 * rt::kLanes);
     EXPECT_GT(highlights, compared / 20); // the specular term is exercised, not only its zero
+}
+
+// The float packet path (untextured material) against the double one-by-one path (the same
+// material with a white texture: T = 1 exactly) on a sphere of radius r seen from 3r, at every
+// scale the scene loader accepts: Embree's barycentrics vanish on triangles this small (an area
+// below 1e-18), and the packet must not shade such a hit as if it were at a vertex.
+TEST(PacketShade, AgreesWithTheDoublePathAtEveryScale) {
+    for (float r : {1.0f, 1e-4f, 1e-8f, 1e-9f}) {
+        core::Scene plain = rtref::baseScene(19, 11);
+        plain.camera.eye = {0, 0, 3 * r};
+        plain.camera.near = std::max(1e-9f, 0.1f * r);
+        plain.camera.far = 100 * r;
+        plain.lights.push_back(rtref::ambientLight({0.1f, 0.1f, 0.1f}));
+        plain.lights.push_back(rtref::pointLight({r, r, 3 * r}, {1, 0, 0}));
+        plain.objects.push_back(rtref::sphereObject(glm::scale(glm::mat4(1), glm::vec3(r))));
+        core::Scene textured = plain;
+        core::Texture white;
+        white.name = "white";
+        white.width = white.height = 2;
+        white.texels.assign(4, glm::vec4(1));
+        white.minFilter = white.magFilter = core::Filter::Nearest;
+        textured.textures.push_back(white);
+        textured.materials[0].texture = 0;
+        for (core::ShadingMode m : {core::ShadingMode::Phong, core::ShadingMode::Flat, core::ShadingMode::Exact}) {
+            rt::RenderOptions opt;
+            opt.shading = m;
+            opt.progress = false;
+            const core::Frame packet = rt::render(plain, opt), one = rt::render(textured, opt);
+            double worst = 0;
+            int covered = 0;
+            for (size_t i = 0; i < packet.color.size(); ++i) {
+                ASSERT_EQ(packet.color[i].a, one.color[i].a) << "pixel " << i << " at r = " << r;
+                covered += packet.color[i].a > 0;
+                for (int c = 0; c < 3; ++c)
+                    worst = std::max(worst, double(std::abs(packet.color[i][c] - one.color[i][c])));
+            }
+            EXPECT_GT(covered, 60) << "r = " << r;
+            EXPECT_LE(worst, 1e-4) << "r = " << r << ", mode " << core::toString(m);
+        }
+    }
 }
 
 // pow's polynomial form against std::pow in double over bases 0..1 and exponents 0..225: relative
