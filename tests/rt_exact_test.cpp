@@ -199,7 +199,8 @@ TEST(PacketShade, MatchesTheDoubleClosedFormLaneByLane) {
 // The float packet path (untextured material) against the double one-by-one path (the same
 // material with a white texture: T = 1 exactly) on a sphere of radius r seen from 3r, at every
 // scale the scene loader accepts: Embree's barycentrics vanish on triangles this small (an area
-// below 1e-18), and the packet must not shade such a hit as if it were at a vertex.
+// below 1e-18), and the packet must not shade such a hit as if it were at a vertex; nor may a
+// shadow ray's offset outgrow the scene.
 TEST(PacketShade, AgreesWithTheDoublePathAtEveryScale) {
     for (float r : {1.0f, 1e-4f, 1e-8f, 1e-9f}) {
         core::Scene plain = rtref::baseScene(19, 11);
@@ -232,6 +233,17 @@ TEST(PacketShade, AgreesWithTheDoublePathAtEveryScale) {
             }
             EXPECT_GT(covered, 60) << "r = " << r;
             EXPECT_LE(worst, 1e-4) << "r = " << r << ", mode " << core::toString(m);
+            if (m != core::ShadingMode::Phong) continue;
+            // Nothing stands between the convex sphere's lit side and the light, so shadow rays
+            // (their offset relative to the scene, in both paths) change nothing at any scale.
+            opt.shadows = true;
+            const core::Frame packetShadowed = rt::render(plain, opt), oneShadowed = rt::render(textured, opt);
+            double change = 0;
+            for (size_t i = 0; i < packet.color.size(); ++i)
+                for (int c = 0; c < 3; ++c)
+                    change = std::max({change, double(std::abs(packetShadowed.color[i][c] - packet.color[i][c])),
+                                       double(std::abs(oneShadowed.color[i][c] - one.color[i][c]))});
+            EXPECT_LE(change, 1e-5) << "shadow rays at r = " << r;
         }
     }
 }

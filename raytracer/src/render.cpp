@@ -743,8 +743,11 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
         glm::vec3 ext(b.upper_x - b.lower_x, b.upper_y - b.lower_y, b.upper_z - b.lower_z);
         glm::vec3 far(std::max(std::abs(b.lower_x), std::abs(b.upper_x)), std::max(std::abs(b.lower_y), std::abs(b.upper_y)),
                       std::max(std::abs(b.lower_z), std::abs(b.upper_z)));
-        // Large enough to step over float rounding of the hit point, small against the scene.
-        ctx.shadowEpsilon = std::max(1e-5f * glm::length(ext), 1e-6f * glm::length(far)) + 1e-7f;
+        // Large enough to step over float rounding of the hit point (16 ulps of the farthest
+        // coordinate), small against the scene: relative only, since an absolute floor would be
+        // larger than a scene near 1e-8 and hide every light (FLT_MIN keeps it positive).
+        ctx.shadowEpsilon =
+            std::max({1e-5f * glm::length(ext), 1e-6f * glm::length(far), std::numeric_limits<float>::min()});
     }
 
     core::Frame frame;
