@@ -1,6 +1,7 @@
 // shadediff reports: the inspector (pick two images, flicker / swipe / side by side, zoom and pan to
 // single pixels, exposure, per-pixel values of every layer). Plain JavaScript, no network: image
-// data arrives as <script src> files calling SD.put (file:// refuses fetch()). Embedded at build time.
+// data arrives as <script src> files calling SD.put (file:// refuses fetch()); renders at exposure 0
+// are their PNGs. Embedded at build time.
 "use strict";
 const SD = (() => {
   const raw = {}, decoded = {}, bitmaps = {};
@@ -24,24 +25,25 @@ const SD = (() => {
   }
   const srgb = v => 255 * (v <= 0.0031308 ? 12.92 * v : 1.055 * Math.pow(v, 1 / 2.4) - 0.055);
 
-  function put(id, w, h, names, ints, b64) { raw[id] = {w, h, names, ints, b64}; }
+  function put(id, w, h, names, ints, bins) { raw[id] = {w, h, names, ints, bins}; }
   function script(file) {
     return new Promise((resolve, reject) => {
       const s = document.createElement("script");
+      s.charset = "x-user-defined"; // byte b reads as code point b or 0xF700 + b: the low byte is b
       s.src = file;
       s.onload = resolve;
       s.onerror = () => reject(new Error(file + " did not load"));
       document.head.appendChild(s);
     });
   }
-  async function inflate(b64) {
-    const bin = atob(b64), bytes = new Uint8Array(bin.length);
-    for (let i = 0; i < bin.length; ++i) bytes[i] = bin.charCodeAt(i);
+  async function inflate(text) {
+    const bytes = new Uint8Array(text.length);
+    for (let i = 0; i < text.length; ++i) bytes[i] = text.charCodeAt(i);
     const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate"));
     return new Uint8Array(await new Response(stream).arrayBuffer());
   }
   // One data file: {w, h, names, ints: {name: bool}, plane(name) -> Promise<Uint16Array>}; a plane
-  // is inflated and undifferenced on first use (drawing needs the colour, hovering the rest).
+  // is inflated and undifferenced on first use.
   function source(id) {
     if (!decoded[id]) decoded[id] = (async () => {
       if (!raw[id]) await script(meta.sources[id]);
@@ -50,8 +52,8 @@ const SD = (() => {
       const plane = name => pending[name] || (pending[name] = (async () => {
         const p = d.names.indexOf(name);
         if (p < 0) return null;
-        const bytes = await inflate(d.b64[p]), out = new Uint16Array(n);
-        d.b64[p] = null;
+        const bytes = await inflate(d.bins[p]), out = new Uint16Array(n);
+        d.bins[p] = null;
         for (let y = 0; y < d.h; ++y) {
           let prev = 0;
           for (let i = y * d.w, end = i + d.w; i < end; ++i) {
@@ -61,37 +63,108 @@ const SD = (() => {
         }
         return (done[name] = out);
       })());
-      return {w: d.w, h: d.h, names: d.names, ints, plane, done};
+      return {id, w: d.w, h: d.h, names: d.names, ints, plane, done, cache: {}};
     })();
     return decoded[id];
   }
   const value = (src, name, i) => src.ints[name] ? src.done[name][i] : half[src.done[name][i]];
+  const LAYERS = ["ambient", "diffuse", "specular", "emission"], RGB = ["R", "G", "B"];
+  // A render's colour as three Float32Arrays: stored, or (where the report found it to hold at every
+  // pixel) ambient + diffuse + specular + emission on objects and the one background colour elsewhere.
+  function colour(src) {
+    return src.cache.color || (src.cache.color = (async () => {
+      const n = src.w * src.h, out = RGB.map(() => new Float32Array(n));
+      if (src.names.includes("color.R")) {
+        const p = await Promise.all(RGB.map(c => src.plane("color." + c)));
+        for (let c = 0; c < 3; ++c) for (let i = 0; i < n; ++i) out[c][i] = half[p[c][i]];
+        return out;
+      }
+      const bg = view(src.id).background, object = await src.plane("object");
+      const layers = await Promise.all(LAYERS.map(l => Promise.all(RGB.map(c => src.plane(l + "." + c)))));
+      for (let c = 0; c < 3; ++c) {
+        const [a, d, s, e] = layers.map(l => l[c]), o = out[c];
+        for (let i = 0; i < n; ++i) o[i] = object[i] === 0 ? bg[c] : half[a[i]] + half[d[i]] + half[s[i]] + half[e[i]];
+      }
+      return out;
+    })());
+  }
+  const lum = (r, g, b, i) => 0.2126 * r[i] + 0.7152 * g[i] + 0.0722 * b[i];
+  // A map's values (Float32Array): FLIP as stored; the signed luminance difference test - reference
+  // (cmp::signedMap); the lost energy of a layer, max(reference - test luminance, 0) inside the mask
+  // (cmp::analyzeLayer), from the two renders' data.
+  function mapValues(v) {
+    return mapCache[v.id] || (mapCache[v.id] = (async () => {
+      const pair = await source(v.source), n = pair.w * pair.h, out = new Float32Array(n);
+      if (v.plane === "flip") {
+        const p = await pair.plane("flip");
+        for (let i = 0; i < n; ++i) out[i] = half[p[i]];
+        return out;
+      }
+      const [test, ref] = await Promise.all([source(v.test), source(v.against)]);
+      if (v.plane === "signed") {
+        const [t, r] = await Promise.all([colour(test), colour(ref)]);
+        for (let i = 0; i < n; ++i) out[i] = lum(t[0], t[1], t[2], i) - lum(r[0], r[1], r[2], i);
+        return out;
+      }
+      const layer = v.plane.replace("_lost", ""), mask = await pair.plane("mask");
+      const planes = s => Promise.all(RGB.map(c => s.plane(layer + "." + c)));
+      const [t, r] = await Promise.all([planes(test), planes(ref)]);
+      for (let i = 0; i < n; ++i) {
+        if (mask && !mask[i]) continue;
+        const d = 0.2126 * half[r[0][i]] + 0.7152 * half[r[1][i]] + 0.0722 * half[r[2][i]]
+                - (0.2126 * half[t[0][i]] + 0.7152 * half[t[1][i]] + 0.0722 * half[t[2][i]]);
+        out[i] = d > 0 ? d : 0;
+      }
+      return out;
+    })());
+  }
+  const mapCache = {};
+  // sRGB bytes of linear values by their float's top 16 bits (sign, exponent, 7 mantissa bits; the
+  // bucket's middle): within one 8-bit step of the exact encoding.
+  const f32 = new Float32Array(1), u32 = new Uint32Array(f32.buffer);
+  function srgbLut(k) {
+    const lut = new Uint8ClampedArray(65536);
+    for (let h = 0; h < 65536; ++h) {
+      u32[0] = (h << 16 | 0x8000) >>> 0;
+      const v = f32[0] * k;
+      lut[h] = v > 0 ? srgb(v) : 0;
+    }
+    return lut;
+  }
 
-  // A view drawn into its own canvas at native size (renders through exposure, maps through their colour map).
+  // A view drawn into its own canvas at native size (renders through exposure, maps through their
+  // colour map); a render at exposure 0 is its PNG, so the first picture needs no data at all.
   async function bitmap(view, exposure) {
     const key = view.id + (view.kind === "render" ? "@" + exposure : "");
     if (bitmaps[key]) return bitmaps[key];
-    const src = await source(view.source), n = src.w * src.h;
+    if (view.kind === "render" && exposure === 0 && view.png) {
+      const img = new Image();
+      img.src = view.png;
+      await img.decode();
+      return (bitmaps[key] = img);
+    }
+    const w = meta.width, h = meta.height, n = w * h;
     const c = document.createElement("canvas");
-    c.width = src.w; c.height = src.h;
-    const ctx = c.getContext("2d"), img = ctx.createImageData(src.w, src.h), px = img.data;
+    c.width = w; c.height = h;
+    const ctx = c.getContext("2d"), img = ctx.createImageData(w, h), px = img.data;
     if (view.kind === "render") {
-      const k = 2 ** exposure, lut = new Uint8ClampedArray(65536);
-      for (let h = 0; h < 65536; ++h) lut[h] = srgb(Math.max(half[h] * k, 0) || 0);
-      const [r, g, b] = await Promise.all(["R", "G", "B"].map(ch => src.plane(view.layer + "." + ch)));
+      const lut = srgbLut(2 ** exposure), [r, g, b] = await colour(await source(view.source));
+      const bits = a => new Uint32Array(a.buffer);
+      const [rb, gb, bb] = [bits(r), bits(g), bits(b)];
       for (let i = 0; i < n; ++i) {
-        px[4 * i] = lut[r[i]]; px[4 * i + 1] = lut[g[i]]; px[4 * i + 2] = lut[b[i]]; px[4 * i + 3] = 255;
+        px[4 * i] = lut[rb[i] >>> 16]; px[4 * i + 1] = lut[gb[i] >>> 16]; px[4 * i + 2] = lut[bb[i] >>> 16]; px[4 * i + 3] = 255;
       }
     } else {
-      const lut = new Uint8ClampedArray(65536 * 3), map = view.colormap === "signed" ? signed : magma;
-      for (let h = 0; h < 65536; ++h) {
-        const v = half[h], rgb = map(Number.isFinite(v) ? v / view.scale : 0);
-        lut[3 * h] = rgb[0]; lut[3 * h + 1] = rgb[1]; lut[3 * h + 2] = rgb[2];
+      const steps = 1024, lut = new Uint8ClampedArray(3 * (steps + 1)), signedMap = view.colormap === "signed";
+      for (let j = 0; j <= steps; ++j) {
+        const rgb = signedMap ? signed(2 * j / steps - 1) : magma(j / steps);
+        lut[3 * j] = rgb[0]; lut[3 * j + 1] = rgb[1]; lut[3 * j + 2] = rgb[2];
       }
-      const p = await src.plane(view.plane);
+      const vals = await mapValues(view), lo = signedMap ? -1 : 0, span = signedMap ? 2 : 1;
       for (let i = 0; i < n; ++i) {
-        const h = 3 * p[i];
-        px[4 * i] = lut[h]; px[4 * i + 1] = lut[h + 1]; px[4 * i + 2] = lut[h + 2]; px[4 * i + 3] = 255;
+        const t = Number.isFinite(vals[i]) ? vals[i] / view.scale : 0;
+        const j = 3 * Math.round((Math.min(Math.max(t, lo), 1) - lo) / span * steps);
+        px[4 * i] = lut[j]; px[4 * i + 1] = lut[j + 1]; px[4 * i + 2] = lut[j + 2]; px[4 * i + 3] = 255;
       }
     }
     ctx.putImageData(img, 0, 0);
@@ -154,17 +227,17 @@ const SD = (() => {
     return [cx, cy, Math.floor((cx - st.ox) / st.s), Math.floor((cy - st.oy) / st.s)];
   }
   async function values(v, i) {
-    const src = await source(v.source), out = {};
-    const has = name => src.names.includes(name);
+    const out = {};
     if (v.kind === "render") {
-      await Promise.all(src.names.map(src.plane));
-      for (const layer of ["color", "ambient", "diffuse", "specular", "emission"])
-        if (has(layer + ".R")) out[layer] = ["R", "G", "B"].map(c => value(src, layer + "." + c, i));
+      const src = await source(v.source), has = name => src.names.includes(name);
+      const [c] = await Promise.all([colour(src), ...src.names.map(src.plane)]);
+      out.color = c.map(p => p[i]);
+      for (const layer of LAYERS)
+        if (has(layer + ".R")) out[layer] = RGB.map(ch => value(src, layer + "." + ch, i));
       if (has("depth")) out.depth = [value(src, "depth", i)];
       if (has("object")) out.object = [value(src, "object", i)];
     } else {
-      await src.plane(v.plane);
-      out[v.plane] = [value(src, v.plane, i)];
+      out[v.plane] = [(await mapValues(v))[i]];
     }
     return out;
   }
@@ -244,6 +317,8 @@ const SD = (() => {
     await draw();
     document.body.dataset.inspector = "ready";
     document.body.dataset.readyMs = performance.now().toFixed(0); // since navigation start (bench/report_load.py)
+    // Then, while the reader looks, the two renders' data for the first hover.
+    setTimeout(() => Promise.all([values(st.a, 0), values(st.b, 0)]).catch(() => {}), 0);
   }
   // What tests and benchmarks read: the view transform, and the page's state.
   return {put, init, state: st, choose, half, source};

@@ -3,8 +3,10 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <sstream>
 
+#include <glm/gtc/packing.hpp>
 #include <nlohmann/json.hpp>
 
 #include "cmp/maps.h"
@@ -149,9 +151,37 @@ std::string diffSummary(const DiffResult& result) {
 
 namespace {
 
-// The planes the inspector shows for one render: colour and the four component layers (RGB),
-// depth and object id; an external image has its colour only (linear).
-std::vector<report::Plane> renderPlanes(const Render& r) {
+// Whether a frame's colour is what the inspector derives from the half-float layers it stores:
+// ambient + diffuse + specular + emission on every object pixel, one background colour on every
+// background pixel, to 2^-11 of the value plus 2^-25 (a stored half's rounding) at every pixel.
+// Then the colour planes are left out of the data (they were 40% of it); `background` gets the colour.
+bool colourFromLayers(const core::Frame& f, glm::vec3& background) {
+    const size_t n = f.pixelCount();
+    for (const auto* layer : {&f.ambient, &f.diffuse, &f.specular, &f.emission})
+        if (layer->size() != n) return false;
+    if (f.object.size() != n || f.color.size() != n) return false;
+    bool seen = false;
+    const auto half = [](float v) { return double(glm::unpackHalf1x16(glm::packHalf1x16(v))); };
+    for (size_t i = 0; i < n; ++i) {
+        const glm::vec3 c(f.color[i]);
+        if (f.object[i] == 0) {
+            if (!seen) background = c;
+            seen = true;
+            if (c != background) return false;
+            continue;
+        }
+        for (int k = 0; k < 3; ++k) {
+            const double sum = half(f.ambient[i][k]) + half(f.diffuse[i][k]) + half(f.specular[i][k]) + half(f.emission[i][k]);
+            if (!(std::fabs(sum - double(c[k])) <= std::ldexp(std::fabs(double(c[k])), -11) + std::ldexp(1.0, -25))) return false;
+        }
+    }
+    if (!seen) background = glm::vec3(0);
+    return true;
+}
+
+// The planes the inspector shows for one render: colour (unless `derived`: colourFromLayers) and
+// the four component layers (RGB), depth and object id; an external image has its colour only (linear).
+std::vector<report::Plane> renderPlanes(const Render& r, bool derived) {
     std::vector<report::Plane> planes;
     const char* rgb[3] = {"R", "G", "B"};
     if (r.image) {
@@ -171,7 +201,7 @@ std::vector<report::Plane> renderPlanes(const Render& r) {
     }
     const core::Frame& f = r.frame;
     const size_t n = f.pixelCount();
-    for (int c = 0; c < 3; ++c) {
+    for (int c = 0; c < 3 && !derived; ++c) {
         report::Plane p{std::string("color.") + rgb[c], std::vector<float>(n), false};
         for (size_t i = 0; i < n; ++i) p.values[i] = f.color[i][c];
         planes.push_back(std::move(p));
@@ -294,6 +324,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     DiffResult result = resultIn; // entries get their file names
     const int w = result.width, hh = result.height;
     nlohmann::ordered_json renders = nlohmann::ordered_json::array();
+    std::map<std::string, glm::vec3> derivedColour; // renders whose colour the page sums from the layers: their background
     for (const Render& r : result.renders) {
         if (r.image) {
             writeExternalImages(r, dir);
@@ -301,7 +332,10 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
             core::writeFrame(r.frame, dir / (r.name + ".png"));
             core::writeFrame(r.frame, dir / (r.name + ".exr"), std::nullopt, result.objectNames);
         }
-        report::writePlanes(dir / (r.name + ".data.js"), r.name, w, hh, renderPlanes(r));
+        glm::vec3 background(0);
+        const bool derived = !r.image && colourFromLayers(r.frame, background);
+        if (derived) derivedColour[r.name] = background;
+        report::writePlanes(dir / (r.name + ".data.js"), r.name, w, hh, renderPlanes(r, derived));
         renders.push_back({{"name", r.name},
                            {"renderer", r.renderer},
                            {"shading", core::toString(r.shading)},
@@ -312,11 +346,9 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         if (!r.file.empty()) renders.back()["file"] = r.file.string(); // the image or the shader
     }
     // One scale per kind of map across every pair, so a colour means the same value on every map.
-    std::vector<std::vector<float>> signedMaps;
     float signedScale = 0, specularScale = 0, diffuseScale = 0;
     for (const DiffEntry& e : result.entries) {
-        signedMaps.push_back(signedDifference(e.report));
-        signedScale = std::max(signedScale, maxAbs(signedMaps.back()));
+        signedScale = std::max(signedScale, maxAbs(signedDifference(e.report)));
         if (e.report.specular) specularScale = std::max(specularScale, maxAbs(e.report.specular->lostEnergy));
         if (e.report.diffuse) diffuseScale = std::max(diffuseScale, maxAbs(e.report.diffuse->lostEnergy));
     }
@@ -331,18 +363,20 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         e.signedFile = base + "-signed.png";
         cmp::writeHeatmap(e.report, dir / e.heatmapFile);
         core::writeImage(cmp::signedMap(e.report.refRgb, e.report.testRgb, signedScale, "linear lum."), dir / e.signedFile);
-        std::vector<report::Plane> planes = {{"flip", e.report.errorMap, false}, {"signed", signedMaps[k], false}};
+        // The page's data for the pair: the FLIP map and the mask; the signed and lost-energy maps it
+        // computes from the two renders' layers it already holds (as cmp::signedMap and analyzeLayer do).
+        std::vector<report::Plane> planes = {{"flip", e.report.errorMap, false}};
+        if (e.report.maskUsed.keep.size() == size_t(w) * size_t(hh))
+            planes.push_back({"mask", std::vector<float>(e.report.maskUsed.keep.begin(), e.report.maskUsed.keep.end()), true});
         if (e.report.specular) {
             e.specularLossFile = base + "-specular-lost.png";
             core::writeImage(cmp::heatmap(e.report.specular->lostEnergy, w, hh, specularScale, "specular lost", "linear lum."),
                              dir / e.specularLossFile);
-            planes.push_back({"specular_lost", e.report.specular->lostEnergy, false});
         }
         if (e.report.diffuse) {
             e.diffuseLossFile = base + "-diffuse-lost.png";
             core::writeImage(cmp::heatmap(e.report.diffuse->lostEnergy, w, hh, diffuseScale, "diffuse lost", "linear lum."),
                              dir / e.diffuseLossFile);
-            planes.push_back({"diffuse_lost", e.report.diffuse->lostEnergy, false});
         }
         planes.erase(std::remove_if(planes.begin(), planes.end(),
                                     [&](const report::Plane& p) { return p.values.size() != size_t(w) * size_t(hh); }),
@@ -369,25 +403,28 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     for (const DiffEntry& e : result.entries) ordered.push_back(&e);
     std::stable_sort(ordered.begin(), ordered.end(), [](const DiffEntry* a, const DiffEntry* b) { return interest(*a) < interest(*b); });
 
-    // The inspector's views: every render, then every map of every pair, in the page's order.
+    // The inspector's views: every render, then every map of every pair, in the page's order. A
+    // render is drawn from its PNG until the exposure changes; the signed and lost-energy maps are
+    // computed in the page from the two renders ("test", "against") and the pair's mask.
     nlohmann::ordered_json sources = nlohmann::ordered_json::object(), views = nlohmann::ordered_json::array();
     for (const Render& r : result.renders) {
         sources[r.name] = r.name + ".data.js";
-        views.push_back({{"id", r.name}, {"label", r.name}, {"kind", "render"}, {"source", r.name}, {"layer", "color"}});
+        views.push_back({{"id", r.name}, {"label", r.name}, {"kind", "render"}, {"source", r.name}, {"png", r.name + ".png"}});
+        if (auto d = derivedColour.find(r.name); d != derivedColour.end())
+            views.back()["background"] = {d->second.x, d->second.y, d->second.z};
     }
     for (const DiffEntry* e : ordered) {
         const std::string base = entryBase(*e);
         sources[base] = base + ".data.js";
-        views.push_back({{"id", base + ":flip"}, {"label", base + ": FLIP"}, {"kind", "map"}, {"source", base},
-                         {"plane", "flip"}, {"colormap", "magma"}, {"scale", 1.0}});
-        views.push_back({{"id", base + ":signed"}, {"label", base + ": signed luminance"}, {"kind", "map"}, {"source", base},
-                         {"plane", "signed"}, {"colormap", "signed"}, {"scale", signedScale}});
-        if (e->report.specular)
-            views.push_back({{"id", base + ":specular_lost"}, {"label", base + ": specular lost"}, {"kind", "map"},
-                             {"source", base}, {"plane", "specular_lost"}, {"colormap", "magma"}, {"scale", specularScale}});
-        if (e->report.diffuse)
-            views.push_back({{"id", base + ":diffuse_lost"}, {"label", base + ": diffuse lost"}, {"kind", "map"},
-                             {"source", base}, {"plane", "diffuse_lost"}, {"colormap", "magma"}, {"scale", diffuseScale}});
+        auto mapView = [&](const char* plane, const std::string& label, const char* colormap, double scale) {
+            views.push_back({{"id", base + ":" + plane}, {"label", base + ": " + label}, {"kind", "map"}, {"source", base},
+                             {"test", e->test}, {"against", e->against}, {"plane", plane}, {"colormap", colormap},
+                             {"scale", scale}});
+        };
+        mapView("flip", "FLIP", "magma", 1.0);
+        mapView("signed", "signed luminance", "signed", signedScale);
+        if (e->report.specular) mapView("specular_lost", "specular lost", "magma", specularScale);
+        if (e->report.diffuse) mapView("diffuse_lost", "diffuse lost", "magma", diffuseScale);
     }
     nlohmann::ordered_json meta = {{"width", w}, {"height", hh}, {"objects", result.objectNames},
                                    {"sources", sources}, {"views", views},

@@ -1,5 +1,5 @@
 // The reports' shared text: escaping, number formatting, the embedded theme and inspector, and the
-// inspector's compact image data (half floats, row-differenced, byte-split, deflated, base64).
+// inspector's compact image data (half floats, row-differenced, byte-split, deflated, raw bytes).
 #include "report_text.h"
 
 #include <algorithm>
@@ -83,20 +83,21 @@ std::string inspectorScript() { return std::string("<script>\n") + kReportJs + "
 
 namespace {
 
-std::string base64(const unsigned char* data, size_t n) {
-    static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    out.reserve((n + 2) / 3 * 4);
-    for (size_t i = 0; i < n; i += 3) {
-        uint32_t v = uint32_t(data[i]) << 16;
-        if (i + 1 < n) v |= uint32_t(data[i + 1]) << 8;
-        if (i + 2 < n) v |= data[i + 2];
-        out += table[(v >> 18) & 63];
-        out += table[(v >> 12) & 63];
-        out += i + 1 < n ? table[(v >> 6) & 63] : '=';
-        out += i + 2 < n ? table[v & 63] : '=';
+// Bytes as the text of a JavaScript string literal in a file the page loads with charset
+// x-user-defined, which maps byte b to code point b (below 0x80) or 0xF700 + b: only '"', '\\',
+// line ends and '<' (none may stay in a data script, as in the page's own scripts) are escaped.
+void appendBytes(std::string& js, const unsigned char* data, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+        const char c = char(data[i]);
+        switch (c) {
+        case '"': js += "\\\""; break;
+        case '\\': js += "\\\\"; break;
+        case '\n': js += "\\n"; break;
+        case '\r': js += "\\r"; break;
+        case '<': js += "\\x3c"; break;
+        default: js += c;
+        }
     }
-    return out;
 }
 
 uint16_t encodeValue(float v, bool integer) {
@@ -146,7 +147,7 @@ void writePlanes(const std::filesystem::path& file, const std::string& id, int w
             core::failEnvironment(file.string() + ": could not compress the inspector's data (out of memory?)");
         if (p) js += ",";
         js += '"';
-        js += base64(packed.data(), packedSize);
+        appendBytes(js, packed.data(), packedSize);
         js += '"';
     }
     js += "]);\n";

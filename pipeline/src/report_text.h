@@ -30,11 +30,13 @@ struct Plane {
     bool integer = false;            // object ids: stored exactly as 16-bit integers (clamped)
 };
 
-// Writes FILE (a .js the page loads with <script src>, which file:// allows where fetch() is
-// refused): `SD.put(id, width, height, [names], [integer flags], ["base64", ...])`. Each plane is
-// stored as IEEE half floats (integers: uint16), differenced along the row, split into high and
-// low byte halves and deflated (zlib) on its own; the page inflates a plane with
-// DecompressionStream when it first needs it. Errors: exit 3 as writeTextFile.
+// Writes FILE (a .js the page loads with <script src charset="x-user-defined">, which file://
+// allows where fetch() is refused): `SD.put(id, width, height, [names], [integer flags], ["bytes",
+// ...])`. Each plane is stored as IEEE half floats (integers: uint16), differenced along the row,
+// split into high and low byte halves and deflated (zlib) on its own; its bytes are the string's
+// characters (x-user-defined gives byte b back as code point b or 0xF700 + b; only '"', '\\', line
+// ends and '<' are escaped). The page inflates a plane with DecompressionStream when it first needs
+// it. Errors: exit 3 as writeTextFile.
 void writePlanes(const std::filesystem::path& file, const std::string& id, int width, int height,
                  const std::vector<Plane>& planes);
 

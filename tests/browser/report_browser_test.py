@@ -164,6 +164,11 @@ def diff_report_checks(driver, report, shots):
     driver.execute_script("document.getElementById('inspector').scrollIntoView()")
     check(driver.execute_script("return [SD.state.a.id, SD.state.b.id]") == ["reference", "raster-gouraud"],
           "diff: the inspector opens on reference against raster-gouraud")
+    # The default scene's colour is ambient + diffuse + specular + emission: the data leaves it out and
+    # the page sums it (the hover checks below compare that sum with the EXR's stored colour).
+    check(driver.execute_script("return Array.isArray(SD.state.a.background)")
+          and b"color.R" not in (report / "reference.data.js").read_bytes(),
+          "diff: the reference's colour is derived from its layers, not stored")
     # Pixels to probe: the brightest specular pixel, a background corner, and a few others.
     spec = ref["specular"].sum(axis=2)
     sy, sx = np.unravel_index(np.argmax(spec), spec.shape)
@@ -282,6 +287,22 @@ def diff_report_checks(driver, report, shots):
     # A map: picking B = a FLIP map shows its values.
     driver.execute_script("SD.choose(null, 'raster-gouraud-vs-reference:flip')")
     check(hover(driver, canvas, px, py) and readout(driver).get("ro-b-flip", "") != "", "diff: a map's value shows on hover")
+    # The signed and lost-energy maps the page computes from the two renders' layers: their values
+    # are those of the EXRs (test - reference luminance; reference - test specular luminance, >= 0).
+    lum = lambda v: 0.2126 * float(v[0]) + 0.7152 * float(v[1]) + 0.0722 * float(v[2])
+    driver.execute_script("SD.choose(null, 'raster-gouraud-vs-reference:signed')")
+    want = lum(test["color"][py, px]) - lum(ref["color"][py, px])
+    shown = readout(driver).get("ro-b-signed", "") if hover(driver, canvas, px, py) else ""
+    check(shown != "" and close([float(shown)], [want]), f"diff: ({px}, {py}) signed map shows {shown} = EXR {want}")
+    driver.execute_script("SD.state.shown = 'b'; return SD.choose(null, 'raster-gouraud-vs-reference:specular_lost')")
+    sx, sy = probes[0]
+    want = max(lum(ref["specular"][sy, sx]) - lum(test["specular"][sy, sx]), 0.0)
+    shown = readout(driver).get("ro-b-specular_lost", "") if hover(driver, canvas, sx, sy) else ""
+    check(shown != "" and want > 0 and close([float(shown)], [want]),
+          f"diff: ({sx}, {sy}) specular-lost map shows {shown} = EXR {want}")
+    shot = canvas_shot(driver, canvas, shots, "diff-map-specular-lost")
+    check(int(drawn(shot, sx, sy).sum()) > int(drawn(shot, 0, 0).sum()) + 30,
+          f"diff: the lost-energy map is brighter at the highlight ({sx}, {sy}) than in the background")
     errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
     check(not errors, "diff: no console errors after the interactions " + repr(errors[:3]))
     no_sideways_scroll_checks(driver)
