@@ -318,7 +318,8 @@ const SD = (() => {
     document.body.dataset.inspector = "ready";
     document.body.dataset.readyMs = performance.now().toFixed(0); // since navigation start (bench/report_load.py)
     // Then, while the reader looks, the two renders' data for the first hover.
-    setTimeout(() => Promise.all([values(st.a, 0), values(st.b, 0)]).catch(() => {}), 0);
+    setTimeout(() => Promise.all([values(st.a, 0), values(st.b, 0)])
+      .then(() => { document.body.dataset.hoverMs = performance.now().toFixed(0); }, () => {}), 0);
   }
   // What tests and benchmarks read: the view transform, and the page's state.
   return {put, init, state: st, choose, half, source};

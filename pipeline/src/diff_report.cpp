@@ -365,7 +365,8 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         core::writeImage(cmp::signedMap(e.report.refRgb, e.report.testRgb, signedScale, "linear lum."), dir / e.signedFile);
         // The page's data for the pair: the FLIP map and the mask; the signed and lost-energy maps it
         // computes from the two renders' layers it already holds (as cmp::signedMap and analyzeLayer do).
-        std::vector<report::Plane> planes = {{"flip", e.report.errorMap, false}};
+        // FLIP with 7 mantissa bits (to 0.4% of its value, a perceptual score): a third smaller.
+        std::vector<report::Plane> planes = {{"flip", e.report.errorMap, false, 7}};
         if (e.report.maskUsed.keep.size() == size_t(w) * size_t(hh))
             planes.push_back({"mask", std::vector<float>(e.report.maskUsed.keep.begin(), e.report.maskUsed.keep.end()), true});
         if (e.report.specular) {

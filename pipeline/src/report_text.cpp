@@ -100,9 +100,14 @@ void appendBytes(std::string& js, const unsigned char* data, size_t n) {
     }
 }
 
-uint16_t encodeValue(float v, bool integer) {
-    if (integer) return uint16_t(std::clamp(v, 0.0f, 65535.0f));
-    return glm::packHalf1x16(v); // NaN stays NaN, beyond 65504 becomes infinity
+uint16_t encodeValue(float v, const Plane& plane) {
+    if (plane.integer) return uint16_t(std::clamp(v, 0.0f, 65535.0f));
+    const uint16_t h = glm::packHalf1x16(v); // NaN stays NaN, beyond 65504 becomes infinity
+    const int drop = 10 - std::clamp(plane.mantissaBits, 0, 10);
+    if (drop == 0 || (h & 0x7c00) == 0x7c00) return h;
+    // Rounded to nearest on the bit pattern: a carry into the exponent is the next power of two.
+    const uint32_t magnitude = ((uint32_t(h & 0x7fff) + (1u << (drop - 1))) >> drop) << drop;
+    return uint16_t((h & 0x8000) | std::min<uint32_t>(magnitude, 0x7c00));
 }
 
 } // namespace
@@ -135,7 +140,7 @@ void writePlanes(const std::filesystem::path& file, const std::string& id, int w
         uint16_t prev = 0;
         for (size_t i = 0; i < n; ++i) {
             if (i % size_t(width) == 0) prev = 0; // each row starts from 0: rows decode alike
-            const uint16_t v = encodeValue(planes[p].values[i], planes[p].integer);
+            const uint16_t v = encodeValue(planes[p].values[i], planes[p]);
             const uint16_t d = uint16_t(v - prev);
             prev = v;
             hi[i] = static_cast<unsigned char>(d >> 8);

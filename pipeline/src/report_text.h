@@ -28,6 +28,7 @@ struct Plane {
     std::string name;                // "color.R", "specular.G", "depth", "object", "flip", ...
     std::vector<float> values;
     bool integer = false;            // object ids: stored exactly as 16-bit integers (clamped)
+    int mantissaBits = 10;           // a half's 10, or fewer: rounded to nearest, 2^-(bits+1) of the value
 };
 
 // Writes FILE (a .js the page loads with <script src charset="x-user-defined">, which file://
