@@ -25,7 +25,7 @@ const SD = (() => {
   }
   const srgb = v => 255 * (v <= 0.0031308 ? 12.92 * v : 1.055 * Math.pow(v, 1 / 2.4) - 0.055);
 
-  function put(id, w, h, names, ints, bins) { raw[id] = {w, h, names, ints, bins}; }
+  function put(id, w, h, band, names, ints, bins) { raw[id] = {w, h, band, names, ints, bins}; }
   function script(file) {
     return new Promise((resolve, reject) => {
       const s = document.createElement("script");
@@ -42,32 +42,43 @@ const SD = (() => {
     const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate"));
     return new Uint8Array(await new Response(stream).arrayBuffer());
   }
-  // One data file: {w, h, names, ints: {name: bool}, plane(name) -> Promise<Uint16Array>}; a plane
-  // is inflated and undifferenced on first use.
+  // One data file: {w, h, names, ints: {name: bool}, plane(name) -> Promise<Uint16Array>, at(name, x,
+  // y) -> Promise<number>}; a band of a plane is inflated and undifferenced on first use, a whole
+  // plane (every band) when it is drawn, one band when a pixel in it is hovered.
   function source(id) {
     if (!decoded[id]) decoded[id] = (async () => {
       if (!raw[id]) await script(meta.sources[id]);
-      const d = raw[id], n = d.w * d.h, ints = {}, done = {}, pending = {};
+      const d = raw[id], ints = {}, bands = {}, pending = {};
       d.names.forEach((name, p) => { ints[name] = !!d.ints[p]; });
-      const plane = name => pending[name] || (pending[name] = (async () => {
-        const p = d.names.indexOf(name);
-        if (p < 0) return null;
-        const bytes = await inflate(d.bins[p]), out = new Uint16Array(n);
-        d.bins[p] = null;
-        for (let y = 0; y < d.h; ++y) {
+      const band = (name, b) => bands[name + "#" + b] || (bands[name + "#" + b] = (async () => {
+        const p = d.names.indexOf(name), rows = Math.min(d.band, d.h - b * d.band), n = rows * d.w;
+        const bytes = await inflate(d.bins[p][b]), out = new Uint16Array(n);
+        d.bins[p][b] = null;
+        for (let y = 0; y < rows; ++y) {
           let prev = 0;
           for (let i = y * d.w, end = i + d.w; i < end; ++i) {
             prev = (prev + ((bytes[i] << 8) | bytes[n + i])) & 0xffff;
             out[i] = prev;
           }
         }
-        return (done[name] = out);
+        return out;
       })());
-      return {id, w: d.w, h: d.h, names: d.names, ints, plane, done, cache: {}};
+      const plane = name => pending[name] || (pending[name] = (async () => {
+        if (!d.names.includes(name)) return null;
+        const parts = await Promise.all(d.bins[d.names.indexOf(name)].map((_, b) => band(name, b)));
+        const out = new Uint16Array(d.w * d.h);
+        parts.forEach((part, b) => out.set(part, b * d.band * d.w));
+        return out;
+      })());
+      // The value at (x, y) from its band alone (a half's value, or the integer).
+      const at = async (name, x, y) => {
+        const v = (await band(name, Math.floor(y / d.band)))[(y % d.band) * d.w + x];
+        return ints[name] ? v : half[v];
+      };
+      return {id, w: d.w, h: d.h, names: d.names, ints, plane, at, cache: {}};
     })();
     return decoded[id];
   }
-  const value = (src, name, i) => src.ints[name] ? src.done[name][i] : half[src.done[name][i]];
   const LAYERS = ["ambient", "diffuse", "specular", "emission"], RGB = ["R", "G", "B"];
   // A render's colour as three Float32Arrays: stored, or (where the report found it to hold at every
   // pixel) ambient + diffuse + specular + emission on objects and the one background colour elsewhere.
@@ -226,25 +237,32 @@ const SD = (() => {
     const cx = (ev.clientX - r.left) * ev.target.width / r.width, cy = (ev.clientY - r.top) * ev.target.height / r.height;
     return [cx, cy, Math.floor((cx - st.ox) / st.s), Math.floor((cy - st.oy) / st.s)];
   }
-  async function values(v, i) {
+  // What the readout shows at (x, y): a render's every layer (only the bands there are inflated;
+  // a colour left out of the data is summed as colour() does), or a map's value.
+  async function values(v, x, y) {
     const out = {};
     if (v.kind === "render") {
       const src = await source(v.source), has = name => src.names.includes(name);
-      const [c] = await Promise.all([colour(src), ...src.names.map(src.plane)]);
-      out.color = c.map(p => p[i]);
-      for (const layer of LAYERS)
-        if (has(layer + ".R")) out[layer] = RGB.map(ch => value(src, layer + "." + ch, i));
-      if (has("depth")) out.depth = [value(src, "depth", i)];
-      if (has("object")) out.object = [value(src, "object", i)];
+      const rgb = layer => Promise.all(RGB.map(c => src.at(layer + "." + c, x, y)));
+      const layers = {};
+      for (const layer of LAYERS) if (has(layer + ".R")) layers[layer] = await rgb(layer);
+      if (has("color.R")) out.color = await rgb("color");
+      else {
+        const bg = view(src.id).background, object = await src.at("object", x, y);
+        out.color = RGB.map((_, c) => object === 0 ? bg[c] : Math.fround(LAYERS.reduce((sum, l) => sum + layers[l][c], 0)));
+      }
+      Object.assign(out, layers);
+      if (has("depth")) out.depth = [await src.at("depth", x, y)];
+      if (has("object")) out.object = [await src.at("object", x, y)];
     } else {
-      out[v.plane] = [(await mapValues(v))[i]];
+      out[v.plane] = [(await mapValues(v))[y * meta.width + x]];
     }
     return out;
   }
   async function readout(x, y) {
     if (x < 0 || y < 0 || x >= meta.width || y >= meta.height) { el.coord.textContent = "outside the image"; return; }
     st.hover = [x, y];
-    const i = y * meta.width + x, [va, vb] = await Promise.all([values(st.a, i), values(st.b, i)]);
+    const [va, vb] = await Promise.all([values(st.a, x, y), values(st.b, x, y)]);
     el.coord.textContent = "pixel x " + x + ", y " + y;
     const keys = [...new Set([...Object.keys(va), ...Object.keys(vb)])];
     // Names and labels come from the scene (OBJ file names): text, never markup.
@@ -317,8 +335,9 @@ const SD = (() => {
     await draw();
     document.body.dataset.inspector = "ready";
     document.body.dataset.readyMs = performance.now().toFixed(0); // since navigation start (bench/report_load.py)
-    // Then, while the reader looks, the two renders' data for the first hover.
-    setTimeout(() => Promise.all([values(st.a, 0), values(st.b, 0)])
+    // Then, while the reader looks, the bands under the image's centre for the first hover.
+    const cx = meta.width >> 1, cy = meta.height >> 1;
+    setTimeout(() => Promise.all([values(st.a, cx, cy), values(st.b, cx, cy)])
       .then(() => { document.body.dataset.hoverMs = performance.now().toFixed(0); }, () => {}), 0);
   }
   // What tests and benchmarks read: the view transform, and the page's state.

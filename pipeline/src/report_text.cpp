@@ -114,13 +114,14 @@ uint16_t encodeValue(float v, const Plane& plane) {
 
 void writePlanes(const std::filesystem::path& file, const std::string& id, int width, int height,
                  const std::vector<Plane>& planes) {
-    const size_t n = size_t(width) * size_t(height);
     std::string js = "SD.put(";
     js += jsString(id);
     js += ",";
     js += std::to_string(width);
     js += ",";
     js += std::to_string(height);
+    js += ",";
+    js += std::to_string(kBandRows);
     js += ",[";
     for (size_t p = 0; p < planes.size(); ++p) {
         if (p) js += ",";
@@ -132,28 +133,34 @@ void writePlanes(const std::filesystem::path& file, const std::string& id, int w
         js += planes[p].integer ? "1" : "0";
     }
     js += "],[";
-    // Each plane deflated on its own: the page inflates only the planes it shows.
-    std::vector<unsigned char> raw(n * 2);
+    // Each band of kBandRows rows of each plane deflated on its own: the page inflates only the
+    // planes it draws, and for a hover only the band under the cursor.
     for (size_t p = 0; p < planes.size(); ++p) {
-        unsigned char* hi = raw.data();
-        unsigned char* lo = hi + n;
-        uint16_t prev = 0;
-        for (size_t i = 0; i < n; ++i) {
-            if (i % size_t(width) == 0) prev = 0; // each row starts from 0: rows decode alike
-            const uint16_t v = encodeValue(planes[p].values[i], planes[p]);
-            const uint16_t d = uint16_t(v - prev);
-            prev = v;
-            hi[i] = static_cast<unsigned char>(d >> 8);
-            lo[i] = static_cast<unsigned char>(d & 0xff);
+        js += p ? ",[" : "[";
+        for (int y0 = 0; y0 < height; y0 += kBandRows) {
+            const size_t first = size_t(y0) * size_t(width);
+            const size_t count = size_t(std::min(kBandRows, height - y0)) * size_t(width);
+            std::vector<unsigned char> raw(count * 2);
+            unsigned char* hi = raw.data();
+            unsigned char* lo = hi + count;
+            uint16_t prev = 0;
+            for (size_t i = 0; i < count; ++i) {
+                if (i % size_t(width) == 0) prev = 0; // each row starts from 0: rows decode alike
+                const uint16_t v = encodeValue(planes[p].values[first + i], planes[p]);
+                const uint16_t d = uint16_t(v - prev);
+                prev = v;
+                hi[i] = static_cast<unsigned char>(d >> 8);
+                lo[i] = static_cast<unsigned char>(d & 0xff);
+            }
+            uLongf packedSize = compressBound(uLong(raw.size()));
+            std::vector<unsigned char> packed(packedSize);
+            if (compress2(packed.data(), &packedSize, raw.data(), uLong(raw.size()), 6) != Z_OK)
+                core::failEnvironment(file.string() + ": could not compress the inspector's data (out of memory?)");
+            js += y0 ? ",\"" : "\"";
+            appendBytes(js, packed.data(), packedSize);
+            js += '"';
         }
-        uLongf packedSize = compressBound(uLong(raw.size()));
-        std::vector<unsigned char> packed(packedSize);
-        if (compress2(packed.data(), &packedSize, raw.data(), uLong(raw.size()), 6) != Z_OK)
-            core::failEnvironment(file.string() + ": could not compress the inspector's data (out of memory?)");
-        if (p) js += ",";
-        js += '"';
-        appendBytes(js, packed.data(), packedSize);
-        js += '"';
+        js += "]";
     }
     js += "]);\n";
     core::writeTextFile(file, js);

@@ -31,13 +31,17 @@ struct Plane {
     int mantissaBits = 10;           // a half's 10, or fewer: rounded to nearest, 2^-(bits+1) of the value
 };
 
+// Rows per separately deflated band of a plane.
+inline constexpr int kBandRows = 64;
+
 // Writes FILE (a .js the page loads with <script src charset="x-user-defined">, which file://
-// allows where fetch() is refused): `SD.put(id, width, height, [names], [integer flags], ["bytes",
-// ...])`. Each plane is stored as IEEE half floats (integers: uint16), differenced along the row,
-// split into high and low byte halves and deflated (zlib) on its own; its bytes are the string's
-// characters (x-user-defined gives byte b back as code point b or 0xF700 + b; only '"', '\\', line
-// ends and '<' are escaped). The page inflates a plane with DecompressionStream when it first needs
-// it. Errors: exit 3 as writeTextFile.
+// allows where fetch() is refused): `SD.put(id, width, height, bandRows, [names], [integer flags],
+// [["bytes", ...], ...])`. Each plane is stored as IEEE half floats (integers: uint16), differenced
+// along the row, and cut into bands of bandRows rows; each band is split into high and low byte
+// halves and deflated (zlib) on its own; its bytes are the string's characters (x-user-defined
+// gives byte b back as code point b or 0xF700 + b; only '"', '\\', line ends and '<' are escaped).
+// The page inflates a plane with DecompressionStream when it draws it, and for a hover only the
+// band under the cursor. Errors: exit 3 as writeTextFile.
 void writePlanes(const std::filesystem::path& file, const std::string& id, int width, int height,
                  const std::vector<Plane>& planes);
 
