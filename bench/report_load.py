@@ -40,7 +40,8 @@ def main():
                 sys.exit("report_load: the inspector did not become ready within 60 s")
             times.append(float(ready) / 1000)
             hover = None
-            while time.time() < deadline and hover is None:
+            marks = driver.execute_script("return SD.init.toString().includes('hoverMs')")  # older reports: nan
+            while marks and time.time() < deadline and hover is None:
                 hover = driver.execute_script("return document.body.dataset.hoverMs || null")
                 time.sleep(0.02)
             hovers.append(float(hover) / 1000 if hover else math.nan)
