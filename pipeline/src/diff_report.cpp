@@ -15,6 +15,7 @@
 #include "core/output_file.h"
 #include "diff_files.h"
 #include "pipeline/diff.h"
+#include "pipeline/render_modes.h"
 #include "report_text.h"
 
 namespace pipeline {
@@ -404,6 +405,27 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     for (const DiffEntry& e : result.entries) ordered.push_back(&e);
     std::stable_sort(ordered.begin(), ordered.end(), [](const DiffEntry* a, const DiffEntry* b) { return interest(*a) < interest(*b); });
 
+    // Per object, where the scene has several: each test against the reference compared on each
+    // object's pixels alone (cmp::compareEachObject, as `compare --per-object`: the highlights are
+    // relative to that object's own maximum), without SSIM and FLIP (a whole-image pass each).
+    std::vector<std::pair<const DiffEntry*, cmp::Report>> objectRows;
+    const Render* referenceRender = nullptr;
+    for (const Render& r : result.renders)
+        if (r.name == "reference" && !r.image) referenceRender = &r;
+    if (result.objectNames.size() > 1 && referenceRender) {
+        cmp::CompareOptions o = modeCompareOptions(options.highlightThreshold, false);
+        o.metrics = {cmp::Metric::Mae, cmp::Metric::Rmse, cmp::Metric::Psnr, cmp::Metric::MaxAbs};
+        o.objectNames = result.objectNames;
+        const core::Image refImage = core::frameAllLayers(referenceRender->frame);
+        for (const DiffEntry* e : ordered) {
+            if (e->against != "reference") continue;
+            for (const Render& t : result.renders)
+                if (t.name == e->test && !t.image)
+                    for (cmp::Report& r : cmp::compareEachObject(refImage, core::frameAllLayers(t.frame), "reference", t.name, o))
+                        objectRows.emplace_back(e, std::move(r));
+        }
+    }
+
     // The inspector's views: every render, then every map of every pair, in the page's order. A
     // render is drawn from its PNG until the exposure changes; the signed and lost-energy maps are
     // computed in the page from the two renders ("test", "against") and the pair's mask.
@@ -487,8 +509,9 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         h << "<p class=\"note\">No OpenGL context could be made (" << htmlEscape(result.fallbackReason)
           << "): the phong, gouraud and flat images come from the ray caster.</p>\n";
     h << "<nav class=\"toc\" id=\"toc\"><b>Contents</b><ol><li><a href=\"#summary\">Summary</a></li>"
-         "<li><a href=\"#metrics\">Metrics</a></li><li><a href=\"#glossary\">What the metrics mean</a></li>"
-         "<li><a href=\"#inspector\">Inspector</a></li>";
+         "<li><a href=\"#metrics\">Metrics</a></li><li><a href=\"#glossary\">What the metrics mean</a></li>";
+    if (!objectRows.empty()) h << "<li><a href=\"#objects\">Per object</a></li>";
+    h << "<li><a href=\"#inspector\">Inspector</a></li>";
     for (const DiffEntry* e : ordered)
         h << "<li><a href=\"#" << anchor(entryBase(*e)) << "\">" << htmlEscape(e->test) << " against "
           << htmlEscape(e->against) << "</a></li>";
@@ -531,6 +554,30 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     h << " (a mesh's <code>exact</code> is per-pixel Phong on its interpolated normals).</p>\n";
     if (result.rasterAvailable) h << "<p class=\"dim\">GL driver: <code>" << htmlEscape(result.glDriver) << "</code></p>\n";
 
+    if (!objectRows.empty()) {
+        h << "<h2 id=\"objects\">Per object</h2>\n<p class=\"dim\">Each test against the reference on one object's "
+             "pixels of the interior mask (as <code>shadediff compare --per-object</code>); its highlights are those of "
+             "that object, relative to its own maximum.</p>\n<div class=\"scroll\"><table><tr><th>test</th><th>object</th>"
+             "<th>mae &darr;</th><th>rmse &darr;</th><th>psnr (dB) &uarr;</th><th>max_abs &darr;</th>"
+             "<th>specular loss &rarr;0</th><th>diffuse loss &rarr;0</th><th>highlights missed &darr;</th>"
+             "<th>pixels (count)</th></tr>\n";
+        for (const auto& [e, r] : objectRows) {
+            const uint32_t id = r.objects.empty() ? 0 : r.objects[0];
+            const std::string name = id >= 1 && id <= result.objectNames.size() && !result.objectNames[id - 1].empty()
+                                         ? result.objectNames[id - 1] + " (id " + std::to_string(id) + ")"
+                                         : "object " + std::to_string(id);
+            const cmp::Metrics& m = r.metrics;
+            h << "<tr><td><a href=\"#" << anchor(entryBase(*e)) << "\">" << htmlEscape(e->test) << "</a></td><td class=\"l\">"
+              << htmlEscape(name) << "</td><td>" << metricText(m.mae, "%.5f") << "</td><td>" << metricText(m.rmse, "%.5f")
+              << "</td><td>" << metricText(m.psnr, "%.2f", true) << "</td><td>" << metricText(m.maxAbs, "%.4f") << "</td><td>"
+              << (r.specular ? fmt("%.4f", r.specular->loss) : "-") << "</td><td>"
+              << (r.diffuse ? fmt("%.4f", r.diffuse->loss) : "-") << "</td><td>"
+              << (r.specular ? std::to_string(r.specular->highlightsMissed) + " of " + std::to_string(r.specular->highlights.size())
+                             : "-")
+              << "</td><td>" << m.pixels << "</td></tr>\n";
+        }
+        h << "</table></div>\n";
+    }
     h << "<h2 id=\"inspector\">Inspector</h2>\n<div id=\"sd-inspector\"><div class=\"controls\">"
          "<label>A <select id=\"sd-a\"></select></label><label>B <select id=\"sd-b\"></select></label>"
          "<span><button data-mode=\"flicker\">flicker</button><button data-mode=\"swipe\">swipe</button>"

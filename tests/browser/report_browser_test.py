@@ -139,6 +139,19 @@ def page_structure_checks(driver, report):
     check(analytic and want["note"] and shown == want,
           f"diff: interior coverage of the mesh against the analytic reference is a note, of one geometry an alarm "
           f"(shown {shown}, from report.json {want})")
+    # Per object (the default scene has a sphere and a plane): a row per test against the reference and
+    # object, whose masks split the whole comparison's (their pixels add up to at most its count).
+    rows = driver.execute_script(
+        "return [...document.querySelectorAll('#objects + p + .scroll tr')].slice(1)"
+        ".map(r => [...r.cells].map(c => c.textContent))")
+    whole = {c["files"]["heatmap"][: -len("-flip.png")].split("-vs-")[0]: c["pixels"]
+             for c in doc["comparisons"] if c["files"]["heatmap"].endswith("-vs-reference-flip.png")}
+    per = {}
+    for r in rows:
+        per.setdefault(r[0], []).append(int(r[-1]))
+    check(set(per) == set(whole) and all(len(v) == 2 and 0 < sum(v) <= whole[t] for t, v in per.items()),
+          f"diff: per-object rows for every test against the reference, two objects each, pixels within the whole "
+          f"mask ({per} of {whole})")
     cells = driver.execute_script(
         "return [...document.querySelectorAll('#metrics + .scroll td:nth-child(13)')].map(t => t.className)")
     check(cells.count("alarm") == len(want["alarm"]) and cells.count("note") == len(want["note"]),
