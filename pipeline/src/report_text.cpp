@@ -1,5 +1,5 @@
 // The reports' shared text: escaping, number formatting, the embedded theme and inspector, and the
-// inspector's compact image data (half floats, row-differenced, byte-split, deflated, base64).
+// inspector's compact image data (half floats, row-differenced, byte-split, deflated, raw bytes).
 #include "report_text.h"
 
 #include <algorithm>
@@ -83,38 +83,45 @@ std::string inspectorScript() { return std::string("<script>\n") + kReportJs + "
 
 namespace {
 
-std::string base64(const unsigned char* data, size_t n) {
-    static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    out.reserve((n + 2) / 3 * 4);
-    for (size_t i = 0; i < n; i += 3) {
-        uint32_t v = uint32_t(data[i]) << 16;
-        if (i + 1 < n) v |= uint32_t(data[i + 1]) << 8;
-        if (i + 2 < n) v |= data[i + 2];
-        out += table[(v >> 18) & 63];
-        out += table[(v >> 12) & 63];
-        out += i + 1 < n ? table[(v >> 6) & 63] : '=';
-        out += i + 2 < n ? table[v & 63] : '=';
+// Bytes as the text of a JavaScript string literal in a file the page loads with charset
+// x-user-defined, which maps byte b to code point b (below 0x80) or 0xF700 + b: only '"', '\\',
+// line ends and '<' (none may stay in a data script, as in the page's own scripts) are escaped.
+void appendBytes(std::string& js, const unsigned char* data, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+        const char c = char(data[i]);
+        switch (c) {
+        case '"': js += "\\\""; break;
+        case '\\': js += "\\\\"; break;
+        case '\n': js += "\\n"; break;
+        case '\r': js += "\\r"; break;
+        case '<': js += "\\x3c"; break;
+        default: js += c;
+        }
     }
-    return out;
 }
 
-uint16_t encodeValue(float v, bool integer) {
-    if (integer) return uint16_t(std::clamp(v, 0.0f, 65535.0f));
-    return glm::packHalf1x16(v); // NaN stays NaN, beyond 65504 becomes infinity
+uint16_t encodeValue(float v, const Plane& plane) {
+    if (plane.integer) return uint16_t(std::clamp(v, 0.0f, 65535.0f));
+    const uint16_t h = glm::packHalf1x16(v); // NaN stays NaN, beyond 65504 becomes infinity
+    const int drop = 10 - std::clamp(plane.mantissaBits, 0, 10);
+    if (drop == 0 || (h & 0x7c00) == 0x7c00) return h;
+    // Rounded to nearest on the bit pattern: a carry into the exponent is the next power of two.
+    const uint32_t magnitude = ((uint32_t(h & 0x7fff) + (1u << (drop - 1))) >> drop) << drop;
+    return uint16_t((h & 0x8000) | std::min<uint32_t>(magnitude, 0x7c00));
 }
 
 } // namespace
 
 void writePlanes(const std::filesystem::path& file, const std::string& id, int width, int height,
                  const std::vector<Plane>& planes) {
-    const size_t n = size_t(width) * size_t(height);
     std::string js = "SD.put(";
     js += jsString(id);
     js += ",";
     js += std::to_string(width);
     js += ",";
     js += std::to_string(height);
+    js += ",";
+    js += std::to_string(kBandRows);
     js += ",[";
     for (size_t p = 0; p < planes.size(); ++p) {
         if (p) js += ",";
@@ -126,28 +133,34 @@ void writePlanes(const std::filesystem::path& file, const std::string& id, int w
         js += planes[p].integer ? "1" : "0";
     }
     js += "],[";
-    // Each plane deflated on its own: the page inflates only the planes it shows.
-    std::vector<unsigned char> raw(n * 2);
+    // Each band of kBandRows rows of each plane deflated on its own: the page inflates only the
+    // planes it draws, and for a hover only the band under the cursor.
     for (size_t p = 0; p < planes.size(); ++p) {
-        unsigned char* hi = raw.data();
-        unsigned char* lo = hi + n;
-        uint16_t prev = 0;
-        for (size_t i = 0; i < n; ++i) {
-            if (i % size_t(width) == 0) prev = 0; // each row starts from 0: rows decode alike
-            const uint16_t v = encodeValue(planes[p].values[i], planes[p].integer);
-            const uint16_t d = uint16_t(v - prev);
-            prev = v;
-            hi[i] = static_cast<unsigned char>(d >> 8);
-            lo[i] = static_cast<unsigned char>(d & 0xff);
+        js += p ? ",[" : "[";
+        for (int y0 = 0; y0 < height; y0 += kBandRows) {
+            const size_t first = size_t(y0) * size_t(width);
+            const size_t count = size_t(std::min(kBandRows, height - y0)) * size_t(width);
+            std::vector<unsigned char> raw(count * 2);
+            unsigned char* hi = raw.data();
+            unsigned char* lo = hi + count;
+            uint16_t prev = 0;
+            for (size_t i = 0; i < count; ++i) {
+                if (i % size_t(width) == 0) prev = 0; // each row starts from 0: rows decode alike
+                const uint16_t v = encodeValue(planes[p].values[first + i], planes[p]);
+                const uint16_t d = uint16_t(v - prev);
+                prev = v;
+                hi[i] = static_cast<unsigned char>(d >> 8);
+                lo[i] = static_cast<unsigned char>(d & 0xff);
+            }
+            uLongf packedSize = compressBound(uLong(raw.size()));
+            std::vector<unsigned char> packed(packedSize);
+            if (compress2(packed.data(), &packedSize, raw.data(), uLong(raw.size()), 6) != Z_OK)
+                core::failEnvironment(file.string() + ": could not compress the inspector's data (out of memory?)");
+            js += y0 ? ",\"" : "\"";
+            appendBytes(js, packed.data(), packedSize);
+            js += '"';
         }
-        uLongf packedSize = compressBound(uLong(raw.size()));
-        std::vector<unsigned char> packed(packedSize);
-        if (compress2(packed.data(), &packedSize, raw.data(), uLong(raw.size()), 6) != Z_OK)
-            core::failEnvironment(file.string() + ": could not compress the inspector's data (out of memory?)");
-        if (p) js += ",";
-        js += '"';
-        js += base64(packed.data(), packedSize);
-        js += '"';
+        js += "]";
     }
     js += "]);\n";
     core::writeTextFile(file, js);

@@ -139,6 +139,19 @@ def page_structure_checks(driver, report):
     check(analytic and want["note"] and shown == want,
           f"diff: interior coverage of the mesh against the analytic reference is a note, of one geometry an alarm "
           f"(shown {shown}, from report.json {want})")
+    # Per object (the default scene has a sphere and a plane): a row per test against the reference and
+    # object, whose masks split the whole comparison's (their pixels add up to at most its count).
+    rows = driver.execute_script(
+        "return [...document.querySelectorAll('#objects + p + .scroll tr')].slice(1)"
+        ".map(r => [...r.cells].map(c => c.textContent))")
+    whole = {c["files"]["heatmap"][: -len("-flip.png")].split("-vs-")[0]: c["pixels"]
+             for c in doc["comparisons"] if c["files"]["heatmap"].endswith("-vs-reference-flip.png")}
+    per = {}
+    for r in rows:
+        per.setdefault(r[0], []).append(int(r[-1]))
+    check(set(per) == set(whole) and all(len(v) == 2 and 0 < sum(v) <= whole[t] for t, v in per.items()),
+          f"diff: per-object rows for every test against the reference, two objects each, pixels within the whole "
+          f"mask ({per} of {whole})")
     cells = driver.execute_script(
         "return [...document.querySelectorAll('#metrics + .scroll td:nth-child(13)')].map(t => t.className)")
     check(cells.count("alarm") == len(want["alarm"]) and cells.count("note") == len(want["note"]),
@@ -164,6 +177,11 @@ def diff_report_checks(driver, report, shots):
     driver.execute_script("document.getElementById('inspector').scrollIntoView()")
     check(driver.execute_script("return [SD.state.a.id, SD.state.b.id]") == ["reference", "raster-gouraud"],
           "diff: the inspector opens on reference against raster-gouraud")
+    # The default scene's colour is ambient + diffuse + specular + emission: the data leaves it out and
+    # the page sums it (the hover checks below compare that sum with the EXR's stored colour).
+    check(driver.execute_script("return Array.isArray(SD.state.a.background)")
+          and b"color.R" not in (report / "reference.data.js").read_bytes(),
+          "diff: the reference's colour is derived from its layers, not stored")
     # Pixels to probe: the brightest specular pixel, a background corner, and a few others.
     spec = ref["specular"].sum(axis=2)
     sy, sx = np.unravel_index(np.argmax(spec), spec.shape)
@@ -282,6 +300,22 @@ def diff_report_checks(driver, report, shots):
     # A map: picking B = a FLIP map shows its values.
     driver.execute_script("SD.choose(null, 'raster-gouraud-vs-reference:flip')")
     check(hover(driver, canvas, px, py) and readout(driver).get("ro-b-flip", "") != "", "diff: a map's value shows on hover")
+    # The signed and lost-energy maps the page computes from the two renders' layers: their values
+    # are those of the EXRs (test - reference luminance; reference - test specular luminance, >= 0).
+    lum = lambda v: 0.2126 * float(v[0]) + 0.7152 * float(v[1]) + 0.0722 * float(v[2])
+    driver.execute_script("SD.choose(null, 'raster-gouraud-vs-reference:signed')")
+    want = lum(test["color"][py, px]) - lum(ref["color"][py, px])
+    shown = readout(driver).get("ro-b-signed", "") if hover(driver, canvas, px, py) else ""
+    check(shown != "" and close([float(shown)], [want]), f"diff: ({px}, {py}) signed map shows {shown} = EXR {want}")
+    driver.execute_script("SD.state.shown = 'b'; return SD.choose(null, 'raster-gouraud-vs-reference:specular_lost')")
+    sx, sy = probes[0]
+    want = max(lum(ref["specular"][sy, sx]) - lum(test["specular"][sy, sx]), 0.0)
+    shown = readout(driver).get("ro-b-specular_lost", "") if hover(driver, canvas, sx, sy) else ""
+    check(shown != "" and want > 0 and close([float(shown)], [want]),
+          f"diff: ({sx}, {sy}) specular-lost map shows {shown} = EXR {want}")
+    shot = canvas_shot(driver, canvas, shots, "diff-map-specular-lost")
+    check(int(drawn(shot, sx, sy).sum()) > int(drawn(shot, 0, 0).sum()) + 30,
+          f"diff: the lost-energy map is brighter at the highlight ({sx}, {sy}) than in the background")
     errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
     check(not errors, "diff: no console errors after the interactions " + repr(errors[:3]))
     no_sideways_scroll_checks(driver)
