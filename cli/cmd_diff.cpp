@@ -49,7 +49,7 @@ int runDiffCommand(const DiffArgs& a) {
     o.out = a.out;
     if (a.width) core::checkImageSide(*a.width, "--width");
     if (a.height) core::checkImageSide(*a.height, "--height");
-    core::checkSpp(a.spp);
+    core::checkSpp(a.spp, "--spp");
     cmp::checkHighlightThreshold(a.highlightThreshold, "--highlight-threshold");
     o.spp = a.spp;
     o.backend = gl::parseBackend(a.backend);

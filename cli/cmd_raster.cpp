@@ -75,8 +75,10 @@ int runRaster(const RasterArgs& a) {
     }
     options.msaa = a.msaa;
     options.verbose = a.verbose;
-    core::checkMsaa(a.msaa);
-    if (a.aov) core::checkAovName(*a.aov);
+    core::checkMsaa(a.msaa, "--msaa");
+    if (a.aov) core::checkAovName(*a.aov, "--aov");
+    if (a.width) core::checkImageSide(*a.width, "--width");
+    if (a.height) core::checkImageSide(*a.height, "--height");
     std::filesystem::path out = a.output;
     std::filesystem::path folder = out.has_parent_path() ? out.parent_path() : std::filesystem::path(".");
     if (!std::filesystem::is_directory(folder))

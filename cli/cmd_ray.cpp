@@ -48,15 +48,15 @@ int runRay(const RayArgs& a) {
     // Everything that can be checked before the (long) render is checked first.
     rt::RenderOptions options;
     options.shading = core::parseShadingMode(a.shading);
-    core::checkSpp(a.spp);
+    core::checkSpp(a.spp, "--spp");
     options.spp = a.spp;
-    if (a.threads < 0) core::fail("--threads " + std::to_string(a.threads) + ": must be >= 0");
+    core::checkThreads(a.threads, "--threads");
     options.threads = a.threads;
     options.shadows = a.shadows;
     if (a.lod != "analytic" && a.lod != "quad") core::fail("--lod '" + a.lod + "': must be analytic or quad");
     options.lod = a.lod == "quad" ? rt::Lod::Quad : rt::Lod::Analytic;
     options.progress = core::Progress::enabled();
-    if (a.aov) core::checkAovName(*a.aov);
+    if (a.aov) core::checkAovName(*a.aov, "--aov");
     if (a.width) core::checkImageSide(*a.width, "--width");
     if (a.height) core::checkImageSide(*a.height, "--height");
     fs::path folder = out.parent_path().empty() ? fs::path(".") : out.parent_path();

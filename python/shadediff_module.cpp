@@ -5,6 +5,7 @@
 #include <pybind11/eval.h>
 #include <pybind11/stl.h>
 
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <exception>
@@ -159,6 +160,30 @@ std::shared_ptr<const core::Scene> sceneArg(const py::object& scene) {
     return std::make_shared<core::Scene>(core::loadScene(path));
 }
 
+// An integer argument (int, or anything with __index__ such as numpy's integers); TypeError naming
+// the argument for anything else, bool included (True is not 1 sample). The value's range is the
+// caller's check (core/limits.h); one too big for 64 bits is kept at the 64-bit limit, which every
+// check refuses with the argument's name.
+long long intArg(const py::handle& value, const char* argument) {
+    if (PyBool_Check(value.ptr()) || !PyIndex_Check(value.ptr()) ||
+        py::isinstance(value, py::module_::import("numpy").attr("bool_")))
+        throw py::type_error(std::string(argument) + ": expected an int, not " +
+                             std::string(py::str(value.get_type().attr("__name__"))));
+    py::int_ i = py::reinterpret_steal<py::int_>(PyNumber_Index(value.ptr()));
+    if (!i) throw py::error_already_set();
+    int overflow = 0;
+    const long long v = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
+    return overflow > 0 ? LLONG_MAX : overflow < 0 ? LLONG_MIN : v;
+}
+
+// An optional image side (None: the scene's), checked as `--width`/`--height` are.
+std::optional<int> sideArg(const py::object& value, const char* argument) {
+    if (value.is_none()) return std::nullopt;
+    const long long v = intArg(value, argument);
+    core::checkImageSide(v, argument);
+    return int(v);
+}
+
 // A condition or metric list: one string or a list of strings.
 std::vector<std::string> stringsArg(const py::object& value, const char* argument) {
     if (value.is_none()) return {};
@@ -230,8 +255,9 @@ std::shared_ptr<core::Image> imageArg(const py::object& image, std::string& name
 }
 
 // The scene at the size asked for (a copy only when the size changes).
-std::shared_ptr<const core::Scene> sized(std::shared_ptr<const core::Scene> s, std::optional<int> width,
-                                         std::optional<int> height) {
+std::shared_ptr<const core::Scene> sized(std::shared_ptr<const core::Scene> s, const py::object& widthArg,
+                                         const py::object& heightArg) {
+    const std::optional<int> width = sideArg(widthArg, "width"), height = sideArg(heightArg, "height");
     if (!width && !height) return s;
     auto copy = std::make_shared<core::Scene>(*s);
     core::setImageSize(*copy, width.value_or(s->width), height.value_or(s->height));
@@ -249,16 +275,20 @@ py::array_t<float> matrixArray(const glm::mat4& m) {
     return a;
 }
 
-PyImage ray(const py::object& sceneObj, const std::string& shading, int spp, std::optional<int> width,
-            std::optional<int> height, bool shadows, const std::string& lod, int threads) {
+PyImage ray(const py::object& sceneObj, const std::string& shading, const py::object& sppArg,
+            const py::object& width, const py::object& height, bool shadows, const std::string& lod,
+            const py::object& threadsArg) {
     rt::RenderOptions options;
     options.shading = core::parseShadingMode(shading);
-    options.spp = spp;
+    const long long spp = intArg(sppArg, "spp");
+    core::checkSpp(spp, "spp");
+    options.spp = int(spp);
     options.shadows = shadows;
     if (lod != "analytic" && lod != "quad") core::fail("lod '" + lod + "': must be analytic or quad");
     options.lod = lod == "quad" ? rt::Lod::Quad : rt::Lod::Analytic;
-    if (threads < 0) core::fail("threads " + std::to_string(threads) + ": must be >= 0");
-    options.threads = threads;
+    const long long threads = intArg(threadsArg, "threads");
+    core::checkThreads(threads, "threads");
+    options.threads = int(std::min<long long>(threads, INT_MAX)); // more than the machine has: all
     options.progress = false;
     auto scene = sized(sceneArg(sceneObj), width, height);
     std::atomic<bool> cancel{false};
@@ -268,8 +298,8 @@ PyImage ray(const py::object& sceneObj, const std::string& shading, int spp, std
     return frameImage(frame);
 }
 
-PyImage raster(const py::object& sceneObj, const std::string& shading, std::optional<int> width,
-               std::optional<int> height, int msaa, const std::string& backend, const std::string& device,
+PyImage raster(const py::object& sceneObj, const std::string& shading, const py::object& width,
+               const py::object& height, const py::object& msaaArg, const std::string& backend, const std::string& device,
                const std::optional<std::string>& shader) {
     gl::RenderOptions options;
     options.shading = core::parseShadingMode(shading);
@@ -277,8 +307,9 @@ PyImage raster(const py::object& sceneObj, const std::string& shading, std::opti
         core::fail("shading 'exact' is ray-only; raster takes phong, gouraud or flat");
     options.backend = gl::parseBackend(backend);
     options.device = device;
+    const long long msaa = intArg(msaaArg, "msaa");
     core::checkMsaa(msaa, "msaa");
-    options.msaa = msaa;
+    options.msaa = int(msaa);
     if (shader) {
         options.shaderFile = *shader;
         options.shaderSource = core::readInputFile(*shader, "shader file");
@@ -404,9 +435,12 @@ class EnvironmentError(Error):
         .def_property_readonly("projection", [](const PyScene& s) {
                 return matrixArray(s.scene->camera.clipFromView(float(s.scene->width) / float(s.scene->height)));
             }, "clip_from_view (GL's perspective) at the scene's aspect, indexed [row, column]")
-        .def("resized", [](const PyScene& s, int width, int height) {
+        .def("resized", [](const PyScene& s, const py::object& width, const py::object& height) {
                 core::Scene copy = *s.scene;
-                core::setImageSize(copy, width, height);
+                const long long w = intArg(width, "width"), h = intArg(height, "height");
+                core::checkImageSide(w, "width");
+                core::checkImageSide(h, "height");
+                core::setImageSize(copy, int(w), int(h));
                 return makeScene(std::move(copy));
             }, py::arg("width"), py::arg("height"), "the same scene at another image size")
         .def("__repr__", [](const PyScene& s) {

@@ -470,10 +470,11 @@ std::string limitError(const std::function<void()>& check) {
 TEST(Limits, SppIsAPerfectSquareUpTo1024) {
     for (long long ok : {1, 4, 9, 16, 961, 1024}) EXPECT_EQ(limitError([&] { core::checkSpp(ok); }), "") << ok;
     for (long long bad : {0LL, -4LL, 2LL, 3LL, 1023LL, 1025LL, 1089LL, 1LL << 40}) {
-        const std::string e = limitError([&] { core::checkSpp(bad); });
+        const std::string e = limitError([&] { core::checkSpp(bad, "--spp"); });
         EXPECT_EQ(e, "--spp " + std::to_string(bad) + ": must be a perfect square from 1 to 1024 (1, 4, 9, ...)");
     }
-    EXPECT_EQ(limitError([] { core::checkSpp(2, "spp"); }).rfind("spp 2:", 0), 0u); // the caller's name first
+    // The caller's spelling first (Python's keyword), the same words after it.
+    EXPECT_EQ(limitError([] { core::checkSpp(2, "spp"); }), "spp 2: must be a perfect square from 1 to 1024 (1, 4, 9, ...)");
 }
 
 TEST(Limits, ImageSizeMsaaAndAovNames) {
@@ -486,9 +487,13 @@ TEST(Limits, ImageSizeMsaaAndAovNames) {
     core::Scene s;
     EXPECT_EQ(limitError([&] { core::setImageSize(s, -1, 4); }), "image size -1x4: width and height must be from 1 to 16384");
     for (long long ok : {1, 4, 64}) EXPECT_EQ(limitError([&] { core::checkMsaa(ok); }), "");
-    for (long long bad : {0, -1, 65}) EXPECT_EQ(limitError([&] { core::checkMsaa(bad); }), "--msaa " + std::to_string(bad) + ": must be 1 to 64");
-    for (const std::string& n : core::aovNames()) EXPECT_EQ(limitError([&] { core::checkAovName(n); }), "") << n;
-    EXPECT_EQ(limitError([] { core::checkAovName("bogus"); }),
+    for (long long bad : {0, -1, 65})
+        EXPECT_EQ(limitError([&] { core::checkMsaa(bad, "--msaa"); }), "--msaa " + std::to_string(bad) + ": must be from 1 to 64");
+    EXPECT_EQ(limitError([] { core::checkMsaa(0, "msaa"); }), "msaa 0: must be from 1 to 64");
+    for (long long ok : {0, 1, 1000}) EXPECT_EQ(limitError([&] { core::checkThreads(ok, "--threads"); }), "");
+    EXPECT_EQ(limitError([] { core::checkThreads(-1, "threads"); }), "threads -1: must be >= 0 (0: all hardware threads)");
+    for (const std::string& n : core::aovNames()) EXPECT_EQ(limitError([&] { core::checkAovName(n, "--aov"); }), "") << n;
+    EXPECT_EQ(limitError([] { core::checkAovName("bogus", "--aov"); }),
               "--aov 'bogus': unknown layer (allowed: color, ambient, diffuse, specular, emission, normal, depth, object, uv)");
 }
 

@@ -30,7 +30,11 @@ void checkImageSize(long long width, long long height, std::string_view what) {
 
 void checkMsaa(long long msaa, std::string_view what) {
     if (msaa < 1 || msaa > kMaxMsaa)
-        fail(std::string(what) + " " + std::to_string(msaa) + ": must be 1 to " + std::to_string(kMaxMsaa));
+        fail(std::string(what) + " " + std::to_string(msaa) + ": must be from 1 to " + std::to_string(kMaxMsaa));
+}
+
+void checkThreads(long long threads, std::string_view what) {
+    if (threads < 0) fail(std::string(what) + " " + std::to_string(threads) + ": must be >= 0 (0: all hardware threads)");
 }
 
 void checkAovName(const std::string& name, std::string_view what) {

@@ -132,6 +132,31 @@ def test_errors_raise_the_cli_message_and_class(cli, scenes, tmp_path):
         shadediff.image(np.zeros((4, 4, 3), np.float32))["specular"]
 
 
+def test_render_settings_name_the_keyword_in_the_cli_words(cli, scenes, tmp_path):
+    """One check per rule (core/limits.h): the message is the command line's with the keyword for
+    the option; ints only (True is not one sample)."""
+    scene = os.path.join(scenes, "default.json")
+    for kw, value, command in [("spp", 3, "ray"), ("width", 0, "ray"), ("height", 16385, "ray"),
+                               ("threads", -1, "ray"), ("msaa", 0, "raster"), ("width", 0, "raster")]:
+        r = cli(command, scene, "-o", tmp_path / "o.png", "--" + kw, value)
+        assert r.returncode == 2, r.stderr
+        with pytest.raises(shadediff.InputError) as e:
+            getattr(shadediff, command)(scene, **{kw: value})
+        assert "--" + str(e.value) == cli_message(r) and str(e.value).startswith(f"{kw} {value}: must be "), kw
+    s = shadediff.load_scene(scene)
+    with pytest.raises(shadediff.InputError, match="^height 0: must be from 1 to 16384$"):
+        s.resized(W, 0)
+    for command, kw, value in [("ray", "spp", True), ("ray", "width", False), ("ray", "height", np.bool_(True)),
+                               ("ray", "threads", True), ("raster", "msaa", True), ("ray", "spp", 4.0),
+                               ("raster", "msaa", "4")]:
+        with pytest.raises(TypeError, match=f"^{kw}: expected an int, not {type(value).__name__}$"):
+            getattr(shadediff, command)(scene, **{kw: value})
+    with pytest.raises(TypeError, match="^width: expected an int, not NoneType$"):
+        s.resized(None, H)
+    img = shadediff.ray(s, spp=np.int64(1), width=np.int32(W), height=H, threads=np.uint8(1))  # numpy ints are ints
+    assert (img.width, img.height) == (W, H)
+
+
 def test_camera_matrices_are_the_info_json_ones(scenes):
     s = shadediff.load_scene(os.path.join(scenes, "default.json"))
     cam = s["camera"]
