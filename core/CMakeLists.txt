@@ -5,6 +5,7 @@ add_library(core STATIC
   src/image.cpp
   src/image_open.cpp
   src/input_file.cpp
+  src/json_reader.cpp
   src/json_text.cpp
   src/limits.cpp
   src/mesh.cpp

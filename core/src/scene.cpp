@@ -22,12 +22,13 @@
 #include "core/image.h"
 #include "core/obj.h"
 #include "core/shapes.h"
+#include "json_reader.h"
 #include "texture_file.h"
 
 namespace core {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::ordered_json; // keeps the file's order for materials (and for `info`)
+using json_reader::Json;
 
 // ---------------------------------------------------------------------------------------------
 // Scene queries
@@ -158,285 +159,15 @@ std::string nearestKey(std::string_view word, const std::vector<std::string>& ca
 
 namespace {
 
-// ---------------------------------------------------------------------------------------------
-// JSON access with paths
-
-std::string fmtNum(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.9g", v);
-    return buf;
-}
-
-std::string jsonPointerChild(const std::string& path, std::string_view key) {
-    std::string out = path + "/";
-    for (char c : key) {
-        if (c == '~') out += "~0";
-        else if (c == '/') out += "~1";
-        else out += c;
-    }
-    return out;
-}
-std::string jsonPointerChild(const std::string& path, size_t index) { return path + "/" + std::to_string(index); }
-
-const char* typeName(const Json& j) {
-    switch (j.type()) {
-    case Json::value_t::null: return "null";
-    case Json::value_t::boolean: return "a boolean";
-    case Json::value_t::string: return "a string";
-    case Json::value_t::array: return "an array";
-    case Json::value_t::object: return "an object";
-    case Json::value_t::number_integer:
-    case Json::value_t::number_unsigned:
-    case Json::value_t::number_float: return "a number";
-    default: return "an unsupported value";
-    }
-}
-
-// Quoted, and cut to 80 characters: a message quotes what the file says, within one line.
-std::string squote(std::string_view s) {
-    std::string out(1, '\'');
-    if (s.size() > 80) out.append(s.substr(0, 80)).append("...");
-    else out.append(s);
-    out.push_back('\'');
-    return out;
-}
-
-// At most 20 names: a message stays one readable line however many a scene defines.
-std::string joinNames(const std::vector<std::string>& names) {
-    const size_t shown = std::min<size_t>(names.size(), 20);
-    std::string out;
-    for (size_t i = 0; i < shown; ++i) out += (i ? ", " : "") + names[i];
-    if (shown < names.size()) out += ", ... (" + std::to_string(names.size() - shown) + " more)";
-    return out;
-}
-
-struct Ctx {
-    std::string file; // as shown in messages
-    fs::path baseDir; // relative paths resolve here
-
-    [[noreturn]] void error(const std::string& path, const std::string& what) const {
-        // A pointer holds the file's own keys, which may be of any length: cut, as squote cuts
-        // quoted text, so the message stays one readable line.
-        std::string where = path.empty() ? std::string("/") : path;
-        if (where.size() > 160) where = where.substr(0, 80) + "..." + where.substr(where.size() - 60);
-        fail(file + ": " + where + ": " + what);
-    }
-
-    // ---- scalars
-    double number(const Json& j, const std::string& path) const {
-        if (!j.is_number()) error(path, std::string("expected a number, got ") + typeName(j));
-        double v = j.get<double>();
-        if (!std::isfinite(v)) error(path, "the number must be finite");
-        return v;
-    }
-    float toFloat(double v, const std::string& path) const {
-        if (std::fabs(v) > double(FLT_MAX)) error(path, fmtNum(v) + " does not fit a 32-bit float");
-        return float(v);
-    }
-    float real(const Json& j, const std::string& path) const { return toFloat(number(j, path), path); }
-    int integer(const Json& j, const std::string& path, long lo, long hi) const {
-        if (!j.is_number()) error(path, std::string("expected an integer, got ") + typeName(j));
-        double v = j.get<double>();
-        if (!std::isfinite(v) || v != std::floor(v)) error(path, "expected an integer, got " + fmtNum(v));
-        if (v < double(lo) || v > double(hi))
-            error(path, fmtNum(v) + " is out of range: allowed " + std::to_string(lo) + " .. " + std::to_string(hi));
-        return int(v);
-    }
-    bool boolean(const Json& j, const std::string& path) const {
-        if (!j.is_boolean()) error(path, std::string("expected true or false, got ") + typeName(j));
-        return j.get<bool>();
-    }
-    std::string string(const Json& j, const std::string& path) const {
-        if (!j.is_string()) error(path, std::string("expected a string, got ") + typeName(j));
-        return j.get<std::string>();
-    }
-    std::string choice(const Json& j, const std::string& path, const std::vector<std::string>& allowed) const {
-        std::string s = string(j, path);
-        if (std::find(allowed.begin(), allowed.end(), s) != allowed.end()) return s;
-        std::string msg = "unknown value " + squote(s) + " (allowed: " + joinNames(allowed) + ")";
-        std::string near = nearestKey(s, allowed);
-        if (!near.empty()) msg += "; did you mean " + squote(near) + "?";
-        error(path, msg);
-    }
-
-    // ---- vectors
-    const Json& array(const Json& j, const std::string& path, size_t n, const char* what) const {
-        if (!j.is_array() || j.size() != n)
-            error(path, std::string("expected ") + what + ", got " +
-                            (j.is_array() ? "an array of " + std::to_string(j.size()) : std::string(typeName(j))));
-        return j;
-    }
-    glm::vec3 vec3(const Json& j, const std::string& path) const {
-        array(j, path, 3, "[x, y, z]");
-        return {real(j[0], jsonPointerChild(path, 0)), real(j[1], jsonPointerChild(path, 1)),
-                real(j[2], jsonPointerChild(path, 2))};
-    }
-    glm::vec2 vec2(const Json& j, const std::string& path) const {
-        array(j, path, 2, "two numbers");
-        return {real(j[0], jsonPointerChild(path, 0)), real(j[1], jsonPointerChild(path, 1))};
-    }
-    glm::vec3 color(const Json& j, const std::string& path) const {
-        array(j, path, 3, "a colour [r, g, b]");
-        glm::vec3 c;
-        for (int k = 0; k < 3; ++k) {
-            std::string p = jsonPointerChild(path, size_t(k));
-            c[k] = real(j[size_t(k)], p);
-            if (c[k] < 0) error(p, "colour components must be >= 0, got " + fmtNum(c[k]));
-            if (c[k] > kMaxColor) error(p, fmtNum(c[k]) + " is over the limit of " + fmtNum(kMaxColor) + " for a colour");
-        }
-        return c;
-    }
-    // A point of the world (or of an object): every coordinate within kMaxCoordinate.
-    glm::vec3 point(const Json& j, const std::string& path) const {
-        glm::vec3 v = vec3(j, path);
-        for (int k = 0; k < 3; ++k)
-            if (std::fabs(v[k]) > kMaxCoordinate)
-                error(jsonPointerChild(path, size_t(k)), fmtNum(v[k]) + " is out of range: coordinates within +-" +
-                                                             fmtNum(kMaxCoordinate));
-        return v;
-    }
-    // A direction: its length between kMinLength and kMaxCoordinate, so it normalizes in float.
-    glm::vec3 direction(const Json& j, const std::string& path) const {
-        glm::vec3 d = vec3(j, path);
-        double len = glm::length(glm::dvec3(d));
-        if (!(len > 0)) error(path, "a direction must not be zero");
-        if (len < double(float(kMinLength)) || len > kMaxCoordinate)
-            error(path, "a direction's length must be within " + fmtNum(kMinLength) + " .. " + fmtNum(kMaxCoordinate) +
-                            ", got " + fmtNum(len));
-        return d;
-    }
-    // A length (radius, size, near plane): kMinLength .. kMaxCoordinate.
-    float length(const Json& j, const std::string& path) const {
-        float v = real(j, path);
-        if (!(v > 0)) error(path, "must be > 0, got " + fmtNum(v));
-        if (v < float(kMinLength) || v > kMaxCoordinate)
-            error(path, fmtNum(v) + " is out of range: lengths within " + fmtNum(kMinLength) + " .. " +
-                            fmtNum(kMaxCoordinate));
-        return v;
-    }
-    float nonNegative(const Json& j, const std::string& path, double hi) const {
-        float v = real(j, path);
-        if (!(v >= 0)) error(path, "must be >= 0, got " + fmtNum(v));
-        if (v > hi) error(path, fmtNum(v) + " is out of range: allowed 0 .. " + fmtNum(hi));
-        return v;
-    }
-};
-
-// One JSON object with its allowed keys checked on construction.
-struct Obj {
-    const Ctx& ctx;
-    const Json& j;
-    std::string path;
-
-    Obj(const Ctx& c, const Json& json, std::string p, const std::vector<std::string>& allowed)
-        : ctx(c), j(json), path(std::move(p)) {
-        if (!j.is_object()) ctx.error(path, std::string("expected an object, got ") + typeName(j));
-        for (auto it = j.begin(); it != j.end(); ++it) {
-            if (std::find(allowed.begin(), allowed.end(), it.key()) != allowed.end()) continue;
-            std::string msg = "unknown key " + squote(it.key());
-            std::string near = nearestKey(it.key(), allowed);
-            if (!near.empty()) msg += "; did you mean " + squote(near) + "?";
-            else msg += " (allowed: " + joinNames(allowed) + ")";
-            ctx.error(at(it.key()), msg);
-        }
-    }
-    bool has(const char* key) const { return j.contains(key); }
-    const Json& operator[](const char* key) const { return j.at(key); }
-    std::string at(std::string_view key) const { return jsonPointerChild(path, key); }
-    const Json& require(const char* key) const {
-        if (!j.contains(key)) ctx.error(path, std::string("missing key ") + squote(key));
-        return j.at(key);
-    }
-};
-
-// ---------------------------------------------------------------------------------------------
-// Parsing the text: comments allowed, duplicate keys refused, syntax errors with line:column.
-
-void lineColumn(std::string_view text, size_t byte, size_t& line, size_t& col) {
-    line = 1;
-    col = 1;
-    for (size_t i = 0; i < byte && i < text.size(); ++i) {
-        if (text[i] == '\n') {
-            ++line;
-            col = 1;
-        } else {
-            ++col;
-        }
-    }
-}
-
-Json parseText(std::string_view text, const Ctx& ctx) {
-    // Duplicate keys: nlohmann keeps one silently; the callback sees every key with its object.
-    struct Frame {
-        bool isArray = false;
-        std::string path;
-        size_t index = 0;
-        std::string key;
-        std::set<std::string> keys;
-    };
-    std::vector<Frame> stack;
-    auto childPath = [&]() -> std::string {
-        if (stack.empty()) return "";
-        Frame& f = stack.back();
-        if (f.isArray) return jsonPointerChild(f.path, f.index++);
-        return jsonPointerChild(f.path, f.key);
-    };
-    Json::parser_callback_t cb = [&](int depth, Json::parse_event_t event, Json& parsed) -> bool {
-        switch (event) {
-        case Json::parse_event_t::object_start:
-        case Json::parse_event_t::array_start: {
-            // Bounded before the frame (and its pointer, as long as the depth) is made: 100,000
-            // nested arrays would otherwise keep 100,000 growing pointers alive at once.
-            if (depth >= kMaxJsonDepth)
-                ctx.error(childPath(), "nested deeper than " + std::to_string(kMaxJsonDepth) +
-                                           " arrays and objects (the limit; a scene needs 6)");
-            Frame f;
-            f.isArray = event == Json::parse_event_t::array_start;
-            f.path = childPath();
-            stack.push_back(std::move(f));
-            break;
-        }
-        case Json::parse_event_t::object_end:
-        case Json::parse_event_t::array_end:
-            if (!stack.empty()) stack.pop_back();
-            break;
-        case Json::parse_event_t::key: {
-            Frame& f = stack.back();
-            f.key = parsed.get<std::string>();
-            if (!f.keys.insert(f.key).second)
-                ctx.error(jsonPointerChild(f.path, f.key), "duplicate key " + squote(f.key));
-            break;
-        }
-        case Json::parse_event_t::value:
-            if (!stack.empty() && stack.back().isArray) stack.back().index++;
-            break;
-        }
-        return true;
-    };
-    try {
-        return Json::parse(text.begin(), text.end(), cb, /*allow_exceptions=*/true, /*ignore_comments=*/true);
-    } catch (const Json::parse_error& e) {
-        size_t line, col;
-        lineColumn(text, e.byte > 0 ? e.byte - 1 : 0, line, col);
-        std::string what = e.what();
-        // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..."
-        size_t p = what.find(": ", what.find("parse error"));
-        std::string detail = p == std::string::npos ? what : what.substr(p + 2);
-        fail(ctx.file + ":" + std::to_string(line) + ":" + std::to_string(col) + ": invalid JSON: " + detail);
-    } catch (const Json::exception& e) {
-        // e.g. "[json.exception.out_of_range.406] number overflow parsing '1e999'": no position
-        // from nlohmann, but the callback's stack knows where the number was going.
-        std::string where;
-        if (!stack.empty()) {
-            const Frame& f = stack.back();
-            where = (f.isArray ? jsonPointerChild(f.path, f.index) : jsonPointerChild(f.path, f.key)) + ": ";
-        }
-        std::string what = e.what();
-        size_t p = what.find("] ");
-        fail(ctx.file + ": " + where + "invalid JSON: " + (p == std::string::npos ? what : what.substr(p + 2)) +
-             " (numbers must be finite)");
-    }
-}
+// The strict JSON reader (json_reader.h): the file's values read with their JSON pointers.
+using json_reader::Ctx;
+using json_reader::fmtNum;
+using json_reader::joinNames;
+using json_reader::JsonObject;
+using json_reader::jsonPointerChild;
+using json_reader::parseText;
+using json_reader::squote;
+using json_reader::typeName;
 
 // ---------------------------------------------------------------------------------------------
 // The parts of a scene
@@ -479,7 +210,7 @@ void requireFile(const Ctx& ctx, const std::string& path, const std::string& wri
 }
 
 TextureSpec parseTexture(const Ctx& ctx, const Json& j, const std::string& path) {
-    Obj o(ctx, j, path,
+    JsonObject o(ctx, j, path,
           {"file", "checker", "wrap_s", "wrap_t", "min_filter", "mag_filter", "max_anisotropy", "border_color", "colorspace"});
     TextureSpec t;
     t.path = path;
@@ -500,7 +231,7 @@ TextureSpec parseTexture(const Ctx& ctx, const Json& j, const std::string& path)
         if (o.has("colorspace"))
             ctx.error(o.at("colorspace"), "'colorspace' applies to texture files; checker colours are linear");
         std::string cp = o.at("checker");
-        Obj c(ctx, o["checker"], cp, {"squares", "colors", "resolution"});
+        JsonObject c(ctx, o["checker"], cp, {"squares", "colors", "resolution"});
         auto ivec2 = [&](const char* key, long hi) {
             const Json& v = c[key];
             std::string p = c.at(key);
@@ -545,7 +276,7 @@ TextureSpec parseTexture(const Ctx& ctx, const Json& j, const std::string& path)
 
 Material parseMaterial(const Ctx& ctx, const std::string& name, const Json& j, const std::string& path,
                        std::optional<TextureSpec>& texture) {
-    Obj o(ctx, j, path, {"ambient", "diffuse", "specular", "shininess", "emission", "texture"});
+    JsonObject o(ctx, j, path, {"ambient", "diffuse", "specular", "shininess", "emission", "texture"});
     MaterialKeys k;
     if (o.has("diffuse")) k.diffuse = ctx.color(o["diffuse"], o.at("diffuse"));
     if (o.has("ambient")) k.ambient = ctx.color(o["ambient"], o.at("ambient"));
@@ -565,7 +296,7 @@ Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
     if (type == "point" || type == "spot") keys.insert(keys.end(), {"position", "attenuation"});
     if (type == "spot" || type == "distant") keys.push_back("direction");
     if (type == "spot") keys.insert(keys.end(), {"inner_angle", "outer_angle", "exponent"});
-    Obj o(ctx, j, path, keys);
+    JsonObject o(ctx, j, path, keys);
 
     Light l;
     float intensity = o.has("intensity") ? ctx.nonNegative(o["intensity"], o.at("intensity"), kMaxColor) : 1.0f;
@@ -616,7 +347,7 @@ Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
 }
 
 Camera parseCamera(const Ctx& ctx, const Json& j, const std::string& path) {
-    Obj o(ctx, j, path, {"eye", "target", "up", "fovy", "near", "far"});
+    JsonObject o(ctx, j, path, {"eye", "target", "up", "fovy", "near", "far"});
     Camera c;
     if (o.has("eye")) c.eye = ctx.point(o["eye"], o.at("eye"));
     if (o.has("target")) c.target = ctx.point(o["target"], o.at("target"));
@@ -646,7 +377,7 @@ Camera parseCamera(const Ctx& ctx, const Json& j, const std::string& path) {
 
 // The model matrix of a "transform" object: T * R * S, or the row-major "matrix".
 glm::mat4 parseTransform(const Ctx& ctx, const Json& j, const std::string& path) {
-    Obj o(ctx, j, path, {"scale", "rotate", "translate", "matrix"});
+    JsonObject o(ctx, j, path, {"scale", "rotate", "translate", "matrix"});
     glm::dmat4 m(1.0);
     if (o.has("matrix")) {
         for (const char* k : {"scale", "rotate", "translate"})
@@ -749,7 +480,7 @@ ObjectSpec parseObject(const Ctx& ctx, const Json& j, const std::string& path,
     if (s.shape == Shape::Cylinder) keys.insert(keys.end(), {"radius", "height", "segments", "rings", "caps"});
     if (s.shape == Shape::Quad) keys.insert(keys.end(), {"positions", "uvs"});
     if (s.shape == Shape::Mesh) keys.insert(keys.end(), {"file", "normals"});
-    Obj o(ctx, j, path, keys);
+    JsonObject o(ctx, j, path, keys);
 
     if (o.has("material")) {
         std::string name = ctx.string(o["material"], o.at("material"));
@@ -952,10 +683,10 @@ void checkMemory(const Ctx& ctx, const std::string& path, size_t triangles, size
 
 Scene buildScene(const Json& root, const Ctx& ctx) {
     Scene scene;
-    Obj top(ctx, root, "", {"image", "camera", "specular_model", "two_sided", "materials", "lights", "objects"});
+    JsonObject top(ctx, root, "", {"image", "camera", "specular_model", "two_sided", "materials", "lights", "objects"});
 
     if (top.has("image")) {
-        Obj im(ctx, top["image"], top.at("image"), {"width", "height", "background"});
+        JsonObject im(ctx, top["image"], top.at("image"), {"width", "height", "background"});
         if (im.has("width")) scene.width = ctx.integer(im["width"], im.at("width"), 1, kMaxImageSize);
         if (im.has("height")) scene.height = ctx.integer(im["height"], im.at("height"), 1, kMaxImageSize);
         if (im.has("background")) scene.background = ctx.color(im["background"], im.at("background"));
