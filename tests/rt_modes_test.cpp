@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "rt/render.h"
@@ -130,6 +131,55 @@ TEST(RayModes, GouraudBackFaceUsesTheBackResult) {
     checkTriangle(s, core::ShadingMode::Gouraud, Expect::Gouraud);
     s.twoSided = false; // then back faces keep their normals
     checkTriangle(s, core::ShadingMode::Gouraud, Expect::Gouraud);
+}
+
+// The two-sided rule is written in both of the ray caster's triangle paths: the packet path
+// (untextured phong and flat) and the one-by-one path (a textured material; white, so the shading
+// is the untextured one). From behind, each must flip N (and keep it when one-sided).
+TEST(RayModes, BackFacesFlipInThePacketAndTheOneByOnePath) {
+    core::Scene s = litScene(80, 64);
+    s.camera.eye = {0.3f, 0.2f, -5};
+    s.lights.push_back(rtref::pointLight({0, 1, -4}));
+    s.objects.push_back(triangleObject());
+    for (bool textured : {false, true}) {
+        s.textures.clear();
+        s.materials[0].texture = -1;
+        if (textured) {
+            s.textures.push_back(core::makeChecker({2, 2}, glm::vec3(1), glm::vec3(1), {4, 4}));
+            s.materials[0].texture = 0;
+        }
+        for (bool twoSided : {true, false}) {
+            SCOPED_TRACE(std::string(textured ? "one by one" : "packet") + (twoSided ? ", two-sided" : ", one-sided"));
+            s.twoSided = twoSided;
+            checkTriangle(s, core::ShadingMode::Phong, Expect::Phong);
+            checkTriangle(s, core::ShadingMode::Flat, Expect::Flat);
+        }
+    }
+}
+
+// The analytic one-by-one path (a textured sphere: core::orientNormal) and the packet path (an
+// untextured one) on a sphere cut by the near plane: its inside faces the viewer when two-sided.
+TEST(RayModes, AnInsideSeenThroughTheNearPlaneFlipsInBothSpherePaths) {
+    core::Scene s = rtref::baseScene(32, 32);
+    s.lights.push_back(rtref::ambientLight({1, 1, 1}));
+    s.camera.eye = {0, 0, 1.5f};
+    s.camera.near = 1.0f; // the plane z = 0.5 cuts the unit sphere
+    s.objects.push_back(rtref::sphereObject(glm::mat4(1)));
+    const size_t centre = size_t(16) * 32 + 16;
+    for (bool textured : {false, true}) {
+        s.textures.clear();
+        s.materials[0].texture = -1;
+        if (textured) {
+            s.textures.push_back(core::makeChecker({2, 2}, glm::vec3(1), glm::vec3(1), {4, 4}));
+            s.materials[0].texture = 0;
+        }
+        for (bool twoSided : {true, false}) {
+            s.twoSided = twoSided;
+            const core::Frame f = rt::render(s, mode(core::ShadingMode::Exact));
+            EXPECT_GT(f.depth[centre], 2.0f) << textured; // the back of the sphere, beyond the cut
+            EXPECT_NEAR(f.normal[centre].z, twoSided ? 1.0f : -1.0f, 0.01f) << (textured ? "textured" : "untextured");
+        }
+    }
 }
 
 TEST(RayModes, PhongAndFlatEvaluatePerPixel) {
