@@ -57,7 +57,7 @@ add_subdirectory(raster)
 add_subdirectory(compare)
 add_subdirectory(pipeline)
 add_subdirectory(cli)
-# `cmake --install build --prefix P` puts P/bin/shadediff (and the Python module beside it); the
+# `cmake --install build --prefix P` puts P/bin/shadediff (the Python module: python/CMakeLists.txt); the
 # default bench suite and the scenes it reads go to P/share/shadediff, where `bench` looks for them
 # (pipeline/src/bench_suite.cpp, defaultSuiteFile). bench/scenes/texture-photo.json reads
 # ../../scenes/textures, so the two folders keep their places relative to each other.

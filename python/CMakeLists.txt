@@ -1,5 +1,5 @@
 # The Python module `shadediff` (docs/python.md), built beside the executable (build/cli) and
-# installed beside it (PREFIX/bin): PYTHONPATH=that folder makes `import shadediff` work.
+# installed where that Python looks for modules under the prefix (SHADEDIFF_PYTHON_INSTALL_DIR).
 # Debian's python3 (with python3-numpy), not another one first on PATH; -DPython3_EXECUTABLE=... overrides.
 if(EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
@@ -17,4 +17,13 @@ set_target_properties(shadediff_python PROPERTIES
   CXX_VISIBILITY_PRESET hidden
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/cli)
 target_link_libraries(shadediff_python PRIVATE shadediff_warnings pipeline core raytracer raster compare)
-install(TARGETS shadediff_python LIBRARY DESTINATION bin)
+# Debian's python3 reads PREFIX/lib/python3.N/dist-packages for PREFIX /usr/local (and /usr); other
+# builds of Python read site-packages. Relative to the install prefix unless given absolute.
+if(Python3_SITEARCH MATCHES "dist-packages")
+  set(_sd_site dist-packages)
+else()
+  set(_sd_site site-packages)
+endif()
+set(SHADEDIFF_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/${_sd_site}"
+  CACHE STRING "Where `cmake --install` puts the Python module (relative: under the prefix)")
+install(TARGETS shadediff_python LIBRARY DESTINATION ${SHADEDIFF_PYTHON_INSTALL_DIR})
