@@ -194,6 +194,33 @@ TEST(SceneMeshes, ObjWithOverrideAndWithItsMtl) {
     EXPECT_EQ(s.materials.size(), 3u);    // m, usemtl.obj:red, usemtl.obj:textured
 }
 
+// A SceneFileCache (bench's: every job's scene is loaded twice) reads each texture and OBJ file
+// once, and the scenes it gives are those of an uncached load.
+TEST(SceneMeshes, AFileCacheReadsEachFileOnceAndLoadsTheSameScene) {
+    const std::string text = R"({ "materials": { "f": { "texture": { "file": "obj/two_by_two.png" } } },
+      "objects": [ { "shape": "mesh", "file": "obj/usemtl.obj" }, { "shape": "plane", "material": "f" } ] })";
+    const core::Scene plain = fromText(text);
+    core::SceneFileCache cache;
+    for (int round = 0; round < 3; ++round) {
+        const core::Scene s = core::loadSceneFromText(text, "test.json", kData, &cache);
+        EXPECT_EQ(cache.reads(), 2u) << "the OBJ (with its MTL and map_Kd) and the texture file, once";
+        ASSERT_EQ(s.textures.size(), plain.textures.size());
+        for (size_t t = 0; t < s.textures.size(); ++t) {
+            EXPECT_EQ(s.textures[t].name, plain.textures[t].name);
+            EXPECT_EQ(s.textures[t].width, plain.textures[t].width);
+        }
+        ASSERT_EQ(s.objects.size(), plain.objects.size());
+        EXPECT_EQ(s.objects[0].mesh.triangles, plain.objects[0].mesh.triangles);
+        EXPECT_EQ(s.objects[0].mesh.materials, plain.objects[0].mesh.materials);
+        EXPECT_EQ(s.materials.size(), plain.materials.size());
+        EXPECT_EQ(s.inputs, plain.inputs);
+    }
+    // Another colour space is another decode of the same file.
+    core::loadSceneFromText(R"({ "materials": { "f": { "texture": { "file": "obj/two_by_two.png", "colorspace": "linear" } } },
+      "objects": [ { "shape": "plane", "material": "f" } ] })", "test.json", kData, &cache);
+    EXPECT_EQ(cache.reads(), 3u);
+}
+
 struct BadCase {
     const char* name;
     std::string text;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/scene.h"
 #include "pipeline/bench.h"
 
 namespace {
@@ -40,6 +41,21 @@ TEST(BenchTorus, GouraudAndPhongAreMeasuredAgainstTheAnalyticTorus) {
     // 4x the segments and rings: about 16x less error in Phong (second order), at least 8x here.
     EXPECT_GT(phongRmse[0] / phongRmse[1], 8.0);
     fs::remove_all(dir);
+}
+
+// expandJobs checks every job's scene with the loader and keeps the files they read for the runs:
+// the default suite's four photo jobs read gravel.png once (the checker texture is generated).
+TEST(BenchFiles, ExpandingTheSuiteReadsEachFileOnceForEveryJob) {
+    std::vector<pipeline::BenchJob> jobs =
+        pipeline::expandJobs(pipeline::loadBenchSuite(fs::path(SHADEDIFF_SOURCE_DIR) / "bench/accuracy.json", true));
+    ASSERT_GT(jobs.size(), 4u);
+    ASSERT_TRUE(jobs.front().files);
+    for (const pipeline::BenchJob& j : jobs) EXPECT_EQ(j.files, jobs.front().files) << j.id;
+    EXPECT_EQ(jobs.front().files->reads(), 1u);
+    for (const pipeline::BenchJob& j : jobs) // what runBenchJob loads
+        if (j.sweep == "texture-photo")
+            core::loadSceneFromText(j.sceneText, "job", j.sceneFile.parent_path(), j.files.get());
+    EXPECT_EQ(jobs.front().files->reads(), 1u);
 }
 
 } // namespace

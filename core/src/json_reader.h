@@ -38,6 +38,7 @@ std::string joinNames(const std::vector<std::string>& names);
 struct Ctx {
     std::string file; // as shown in messages
     std::filesystem::path baseDir; // relative paths resolve here
+    SceneFileCache* cache = nullptr; // where the files it names are read from, when set
 
     [[noreturn]] void error(const std::string& path, const std::string& what) const {
         // A pointer holds the file's own keys, which may be of any length: cut, as squote cuts

@@ -765,7 +765,7 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
             tex = makeChecker(t.squares, t.colorA, t.colorB, t.resolution);
         } else {
             try {
-                tex = loadTextureFile(t.file, t.colorSpace);
+                tex = ctx.cache ? ctx.cache->texture(t.file, t.colorSpace) : loadTextureFile(t.file, t.colorSpace);
             } catch (const Error& e) {
                 ctx.error(jsonPointerChild(t.path, "file"), e.what());
             }
@@ -799,7 +799,7 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
             double free = double(budget) - double(triangles) * double(perTriangle) - double(texels) * 32.0;
             opt.maxTriangles = free > 0 ? size_t(free / double(perTriangle)) : 0;
             try {
-                obj.mesh = mergeObj(scene, loadObj(s.file, opt),
+                obj.mesh = mergeObj(scene, ctx.cache ? ctx.cache->obj(s.file, opt) : loadObj(s.file, opt),
                                     s.material >= 0 ? std::optional<int>(s.material) : std::nullopt);
             } catch (const Error& e) {
                 ctx.error(jsonPointerChild(s.path, "file"), e.what());
@@ -839,8 +839,40 @@ Scene buildScene(const Json& root, const Ctx& ctx) {
 
 } // namespace
 
-Scene loadSceneFromText(std::string_view text, const fs::path& displayName, const fs::path& baseDir) {
-    Ctx ctx{displayName.string(), baseDir};
+Texture SceneFileCache::texture(const fs::path& file, std::optional<ColorSpace> colorSpace) {
+    const auto key = std::make_pair(file, colorSpace ? int(*colorSpace) : -1);
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (auto it = textures_.find(key); it != textures_.end()) return it->second;
+    }
+    Texture t = loadTextureFile(file, colorSpace); // outside the lock: jobs read other files meanwhile
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++reads_;
+    return textures_.emplace(key, std::move(t)).first->second;
+}
+
+ObjData SceneFileCache::obj(const fs::path& file, const ObjLoadOptions& options) {
+    const auto key = std::make_tuple(file, int(options.normals), options.useMtl);
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        // Over this load's triangle limit: read again, for the reader's own message.
+        if (auto it = objs_.find(key); it != objs_.end() && it->second.mesh.triangleCount() <= options.maxTriangles)
+            return it->second;
+    }
+    ObjData d = loadObj(file, options);
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++reads_;
+    return objs_.insert_or_assign(key, std::move(d)).first->second;
+}
+
+size_t SceneFileCache::reads() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return reads_;
+}
+
+Scene loadSceneFromText(std::string_view text, const fs::path& displayName, const fs::path& baseDir,
+                        SceneFileCache* files) {
+    Ctx ctx{displayName.string(), baseDir, files};
     Json root = parseText(text, ctx);
     Scene scene = buildScene(root, ctx);
     scene.file = displayName;

@@ -157,7 +157,7 @@ double luminance(const glm::vec4& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.07
 std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, int threads) {
     auto t0 = std::chrono::steady_clock::now();
     std::string display = job.sceneFile.string() + " [job " + job.id + "]";
-    core::Scene scene = core::loadSceneFromText(job.sceneText, display, job.sceneFile.parent_path());
+    core::Scene scene = core::loadSceneFromText(job.sceneText, display, job.sceneFile.parent_path(), job.files.get());
     core::setImageSize(scene, job.width, job.height);
     const core::Texture* texture = nullptr; // the first textured material's: its size gives the footprint
     for (const core::Material& m : scene.materials)
@@ -306,7 +306,7 @@ std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int
     if (job.kind == kTextureSweep) return runTextureJob(job, rasterAvailable, threads);
     auto t0 = std::chrono::steady_clock::now();
     std::string display = job.sceneFile.string() + " [job " + job.id + "]";
-    core::Scene scene = core::loadSceneFromText(job.sceneText, display, job.sceneFile.parent_path());
+    core::Scene scene = core::loadSceneFromText(job.sceneText, display, job.sceneFile.parent_path(), job.files.get());
     core::setImageSize(scene, job.width, job.height);
 
     // The diff job's renders and comparisons (pipeline/render_modes.h), the modes in row order.

@@ -460,6 +460,7 @@ std::vector<BenchJob> expandJobs(const BenchSuite& suite) {
                        " jobs; split it into several suites");
     }
     std::vector<BenchJob> jobs;
+    auto files = std::make_shared<core::SceneFileCache>();
     for (const BenchSweep& sweep : suite.sweeps) {
         json base = json::parse(sweep.sceneJson);
         std::vector<size_t> counter(sweep.parameters.size(), 0);
@@ -488,7 +489,7 @@ std::vector<BenchJob> expandJobs(const BenchSuite& suite) {
             for (const auto& [n, l] : job.parameters) display += ", " + n + "=" + l;
             display += "]";
             // The strict loader is the judge of every edited scene, before any job runs.
-            core::Scene scene = core::loadSceneFromText(job.sceneText, display, sweep.scene.parent_path());
+            core::Scene scene = core::loadSceneFromText(job.sceneText, display, sweep.scene.parent_path(), files.get());
             core::setImageSize(scene, suite.width, suite.height);
             if (job.kind == kTextureSweep) {
                 if (std::none_of(scene.materials.begin(), scene.materials.end(), [](const core::Material& m) { return m.texture >= 0; }))
@@ -503,6 +504,7 @@ std::vector<BenchJob> expandJobs(const BenchSuite& suite) {
                                 std::to_string(suite.height) + "\n" +
                                 (job.kind == kTextureSweep ? textureJobScene(doc) : job.sceneText)));
             job.index = jobs.size();
+            job.files = files;
             job.id = sweep.name + "-" + std::string(hash).substr(0, 12);
             jobs.push_back(std::move(job));
             // Odometer over the parameters, the last one fastest.

@@ -2,9 +2,12 @@
 // The scene model: plain data that both renderers consume without re-reading or re-tessellating.
 // Everything is in world space; transforms are baked into the meshes by the loader.
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -121,10 +124,28 @@ inline constexpr size_t kMaxSuggestWork = size_t(1) << 22;
 // types, out-of-range values, dangling names and missing files throw core::Error with
 // "FILE: /json/path: what" and, for unknown keys, the nearest valid key.
 Scene loadScene(const std::filesystem::path& file);
+// The files scenes read (texture images, OBJ files with their MTL and maps), each read once and
+// handed to every load given this cache: bench loads each job's scene twice (every one checked
+// before any job runs, then the one a job renders) and the jobs of a sweep read the same files.
+// Keeps what it read until destroyed; safe to share between threads. A file is read again only
+// when a load asks for it with other options (colour space, normals, MTL) or a lower triangle limit.
+class SceneFileCache {
+public:
+    Texture texture(const std::filesystem::path& file, std::optional<ColorSpace> colorSpace);
+    ObjData obj(const std::filesystem::path& file, const ObjLoadOptions& options);
+    size_t reads() const; // files read (not found in the cache) so far
+
+private:
+    mutable std::mutex mutex_;
+    std::map<std::pair<std::filesystem::path, int>, Texture> textures_;
+    std::map<std::tuple<std::filesystem::path, int, bool>, ObjData> objs_;
+    size_t reads_ = 0;
+};
+
 // The same from text already in memory; relative paths resolve against baseDir and messages name
-// `displayName`.
+// `displayName`. With `files`, texture and OBJ files come from (and go into) that cache.
 Scene loadSceneFromText(std::string_view text, const std::filesystem::path& displayName,
-                        const std::filesystem::path& baseDir);
+                        const std::filesystem::path& baseDir, SceneFileCache* files = nullptr);
 
 // Overrides the image size (the CLI's --width/--height); checks the limits.
 void setImageSize(Scene& scene, int width, int height);

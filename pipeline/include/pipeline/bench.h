@@ -6,11 +6,16 @@
 // Format and recipes: docs/bench.md.
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
 #include <variant>
 #include <vector>
+
+namespace core {
+class SceneFileCache; // core/scene.h
+}
 
 namespace pipeline {
 
@@ -63,6 +68,9 @@ struct BenchJob {
     std::filesystem::path sceneFile;   // the base scene (for messages and relative paths)
     int width = 0;
     int height = 0;
+    // The texture and OBJ files of the suite's scenes, read once for every job expandJobs made
+    // (null: each load reads its own).
+    std::shared_ptr<core::SceneFileCache> files;
 };
 
 // Reads a suite file. A file without a "sweeps" key is taken as a base scene with the default
@@ -79,7 +87,8 @@ BenchSuite loadBenchSuites(const std::vector<std::filesystem::path>& files, bool
 std::filesystem::path defaultSuiteFile();
 
 // The cartesian product of every sweep, in suite order; every job's scene is checked by the
-// strict scene loader (exit 2 naming the sweep and the values on the first one it refuses).
+// strict scene loader (exit 2 naming the sweep and the values on the first one it refuses). The
+// files those scenes read stay in the jobs' shared cache, so running them reads none again.
 std::vector<BenchJob> expandJobs(const BenchSuite& suite);
 
 // "K/N" with 1 <= K <= N: the shard that runs jobs with index % N == K - 1. Exit 2 otherwise.
