@@ -721,7 +721,7 @@ void renderBlock(const Context& ctx, core::Frame& frame, int bx, int by, uint64_
 core::Frame render(const core::Scene& scene, const RenderOptions& options, RenderStats* stats) {
     core::checkSpp(options.spp);
     core::checkImageSize(scene.width, scene.height);
-    if (options.threads < 0) core::fail("--threads " + std::to_string(options.threads) + ": must be >= 0");
+    core::checkThreads(options.threads);
 
     // Limits TBB (our tiles and Embree's BVH build) to the requested number of threads.
     std::optional<tbb::global_control> limit;
