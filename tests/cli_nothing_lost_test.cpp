@@ -27,10 +27,13 @@
 
 #include "core/image.h"
 #include "process_support.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 
 namespace {
+
+using testutil::readFile;
 
 constexpr int kSize = 1024; // pixels per side: long enough to render and to encode
 constexpr const char* kOldBytes = "the previous output, which must survive\n";
@@ -43,13 +46,6 @@ const char* kScene = R"({
               { "type": "point", "position": [2, 2, 3], "color": [1, 1, 1] } ],
   "objects": [ { "shape": "sphere", "radius": 1.2, "segments": 256, "rings": 128, "material": "m" } ]
 })";
-
-std::string readFile(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 void writeFile(const fs::path& file, const std::string& text) {
     std::ofstream out(file, std::ios::binary | std::ios::trunc);

@@ -31,8 +31,12 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/scene.h"
+#include "test_support.h"
 
 namespace {
+
+using testutil::q;
+using testutil::readFile;
 
 namespace fs = std::filesystem;
 
@@ -40,24 +44,10 @@ const std::string kExe = SHADEDIFF_EXE;
 constexpr int kWidth = 160; // small: the whole test stays well under a minute on 2 cores
 constexpr int kHeight = 120;
 
-std::string q(const fs::path& p) {
-    std::string s = "'";
-    s.append(p.string());
-    s.push_back('\'');
-    return s;
-}
-
-std::string readText(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
 // Runs a shell command with stdout+stderr into `log`; returns the exit status.
 int run(const std::string& command, const fs::path& log, std::string* output) {
     int status = std::system((command + " > " + q(log) + " 2>&1").c_str());
-    *output = readText(log);
+    *output = readFile(log);
     if (status == -1) return -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }

@@ -15,29 +15,19 @@
 #include <nlohmann/json.hpp>
 
 #include "core/image.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
+using testutil::q;
+using testutil::readFile;
+
 struct Result {
     int code = -1;
     std::string out, err;
 };
-
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
-
-std::string q(const fs::path& p) { // shell-quoted (appends only: GCC 12 warns on "x" + string)
-    std::string s(1, '\'');
-    s += p.string();
-    s += '\'';
-    return s;
-}
 
 class CmpCli : public ::testing::Test {
   protected:
@@ -61,8 +51,8 @@ class CmpCli : public ::testing::Test {
         cmd += " >" + q(dir / "stdout") + " 2>" + q(dir / "stderr");
         int status = std::system(cmd.c_str());
         r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-        r.out = slurp(dir / "stdout");
-        r.err = slurp(dir / "stderr");
+        r.out = readFile(dir / "stdout");
+        r.err = readFile(dir / "stderr");
         return r;
     }
 
@@ -112,7 +102,7 @@ TEST_F(CmpCli, IdenticalFilesPassWithNullPsnr) {
     EXPECT_EQ(lastLine(r.out), "NOT JUDGED (no --fail-on/--warn-on condition)");
     EXPECT_EQ(lastLine(run(q(a) + " " + q(a) + " --quiet").out), "NOT JUDGED");
     EXPECT_EQ(lastLine(run(q(a) + " " + q(a) + " --fail-on 'mae > 0'").out), "PASS");
-    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    auto j = nlohmann::json::parse(readFile(dir / "r.json"));
     EXPECT_TRUE(j["metrics"]["psnr"].is_null());
     EXPECT_EQ(j["identical"], true);
     EXPECT_EQ(j["metrics"]["mae"], 0.0);
@@ -143,7 +133,7 @@ TEST_F(CmpCli, ConditionsJudgeEitherWayAndAreReported) {
     EXPECT_EQ(fail.code, 1) << fail.out << fail.err;
     EXPECT_EQ(lastLine(fail.out), "FAIL");
     EXPECT_NE(fail.out.find("fail-on    mae > 0.05: mae = 0.0644"), std::string::npos) << fail.out;
-    auto j = nlohmann::json::parse(slurp(dir / "f.json"));
+    auto j = nlohmann::json::parse(readFile(dir / "f.json"));
     EXPECT_EQ(j["verdict"], "FAIL");
     ASSERT_EQ(j["conditions"].size(), 2u);
     EXPECT_EQ(j["conditions"][0]["triggered"], true);
@@ -201,7 +191,7 @@ TEST_F(CmpCli, EightBitAgainstFloatIsDecodedAndSaysSo) {
     core::writeImage(png, dir / "a.png");
     Result r = run(q(a) + " " + q(dir / "a.png") + " --json " + q(dir / "r.json"));
     EXPECT_EQ(r.code, 0) << r.err;
-    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    auto j = nlohmann::json::parse(readFile(dir / "r.json"));
     ASSERT_FALSE(j["notes"].empty());
     EXPECT_NE(j["notes"][0].get<std::string>().find("decoded to linear"), std::string::npos);
     // 8-bit quantization in sRGB: at most half a code step in the encoded value, so the linear
@@ -214,7 +204,7 @@ TEST_F(CmpCli, MasksAndSpecularAnalysisFromLayers) {
     fs::path a = write("a.exr", 40, 30, 0.0f, true, 0), b = write("b.exr", 40, 30, 0.1f, true, 2);
     Result r = run(q(a) + " " + q(b) + " --mask interior --json " + q(dir / "r.json"));
     EXPECT_EQ(r.code, 0) << r.err;
-    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    auto j = nlohmann::json::parse(readFile(dir / "r.json"));
     EXPECT_EQ(j["mask"], "interior");
     EXPECT_EQ(j["coverage_mismatch"], 2 * 30);
     // interior drops the mismatching columns 20, 21 and one column either side of both boundaries
@@ -265,7 +255,7 @@ Result runTo(const fs::path& dir, const std::string& args, const std::string& ou
     cmd += " " + args + " >" + out + " 2>" + q(dir / "stderr");
     int status = std::system(cmd.c_str());
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.err = slurp(dir / "stderr");
+    r.err = readFile(dir / "stderr");
     return r;
 }
 
@@ -282,7 +272,7 @@ TEST_F(CmpCli, AllNanImageFailsEveryMetricAndIsCounted) {
     EXPECT_EQ(lastLine(r.out), "FAIL");
     EXPECT_NE(r.out.find("max_abs    nan"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("256 NaN and 0 infinite pixels"), std::string::npos) << r.out;
-    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    auto j = nlohmann::json::parse(readFile(dir / "r.json"));
     EXPECT_TRUE(j["metrics"]["max_abs"].is_null());
     EXPECT_EQ(j["non_finite"]["test_nan"], 256);
     EXPECT_EQ(j["non_finite"]["reference_nan"], 0);
@@ -299,7 +289,7 @@ TEST_F(CmpCli, OneInfinitePixelIsCountedAndFails) {
     fs::path a = writeConstant(dir / "a.exr", 16, 16, 0.5f, 0.5f), b = writeConstant(dir / "b.exr", 16, 16, 0.5f, inf);
     Result r = run(q(a) + " " + q(b) + " --metric mae --fail 1e30 --json " + q(dir / "r.json"));
     EXPECT_EQ(r.code, 1) << r.out << r.err;
-    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    auto j = nlohmann::json::parse(readFile(dir / "r.json"));
     EXPECT_EQ(j["non_finite"]["test_inf"], 1);
     EXPECT_EQ(j["non_finite"]["test_nan"], 0);
     EXPECT_TRUE(j["metrics"]["mae"].is_null());
@@ -338,7 +328,7 @@ TEST_F(CmpCli, JsonOnStdout) {
     EXPECT_FALSE(fs::exists(dir / "-"));
     // The same report as --json FILE writes.
     EXPECT_EQ(run(q(a) + " " + q(b) + " --metric mae --json " + q(dir / "r.json")).code, 0);
-    EXPECT_EQ(j, nlohmann::json::parse(slurp(dir / "r.json")));
+    EXPECT_EQ(j, nlohmann::json::parse(readFile(dir / "r.json")));
     EXPECT_GT(j["metrics"]["mae"].get<double>(), 0.0);
     // No object.id layers: coverage was not measured, which is null, never a count of 0.
     for (const char* key : {"coverage_mismatch", "coverage_silhouette", "coverage_interior"})
@@ -401,7 +391,7 @@ TEST_F(CmpCli, NanInTheSpecularLayerMakesItsLossNaN) {
     fs::path b = writeLayered(dir / "b.exr", 0.5f, "specular.R", std::nanf(""));
     Result r = run(q(a) + " " + q(b) + " --json " + q(dir / "r.json"));
     EXPECT_NE(r.out.find("the specular layers hold 1 NaN or infinite values"), std::string::npos) << r.out << r.err;
-    auto j = nlohmann::json::parse(slurp(dir / "r.json"));
+    auto j = nlohmann::json::parse(readFile(dir / "r.json"));
     EXPECT_TRUE(j["specular"]["loss"].is_null()) << j.dump();
 }
 
@@ -423,7 +413,7 @@ TEST_F(CmpCli, FileSizeLimitOnStdoutIsExitThree) {
     std::string cmd = "(ulimit -f 0; " + q(SHADEDIFF_EXE) + " compare " + q(a) + " " + q(a) + " >" +
                       q(dir / "out.txt") + "; echo \"rc=$?\" >&2) 2>&1 | cat >" + q(dir / "err.txt");
     ASSERT_EQ(std::system(cmd.c_str()), 0);
-    std::string err = slurp(dir / "err.txt");
+    std::string err = readFile(dir / "err.txt");
     EXPECT_NE(err.find("cannot write to standard output"), std::string::npos) << err;
     EXPECT_NE(err.find("rc=3"), std::string::npos) << err;
 }
@@ -445,7 +435,7 @@ TEST_F(CmpCli, BatchJudgesEachEntryAgainstSingleRuns) {
     Result r = run("--batch " + q(dir / "batch.json") + " --json " + q(dir / "b.json") + " --junit " + q(dir / "b.xml"));
     EXPECT_EQ(r.code, 1) << r.out << r.err;
     EXPECT_EQ(lastLine(r.out), "FAIL") << r.out;
-    auto j = nlohmann::json::parse(slurp(dir / "b.json"));
+    auto j = nlohmann::json::parse(readFile(dir / "b.json"));
     EXPECT_EQ(j["verdict"], "FAIL");
     ASSERT_EQ(j["comparisons"].size(), 3u);
     EXPECT_EQ(j["comparisons"][0]["name"], "same");
@@ -456,11 +446,11 @@ TEST_F(CmpCli, BatchJudgesEachEntryAgainstSingleRuns) {
     Result one = run(q(dir / "imgs/a.exr") + " " + q(dir / "imgs/b.exr") +
                      " --object 1 --mask covered --warn-on 'mae > 0.01' --json " + q(dir / "one.json"));
     EXPECT_EQ(one.code, 0) << one.err;
-    auto single = nlohmann::json::parse(slurp(dir / "one.json"));
+    auto single = nlohmann::json::parse(readFile(dir / "one.json"));
     EXPECT_EQ(single["metrics"], j["comparisons"][2]["metrics"]);
     EXPECT_EQ(single["pixels"], j["comparisons"][2]["pixels"]);
     EXPECT_EQ(j["comparisons"][2]["pixels"], 16 * 24); // x < 16: object 1
-    std::string xml = slurp(dir / "b.xml");
+    std::string xml = readFile(dir / "b.xml");
     EXPECT_NE(xml.find("tests=\"3\" failures=\"1\""), std::string::npos) << xml;
     EXPECT_NE(xml.find("compare: shifted"), std::string::npos) << xml;
 }

@@ -13,6 +13,7 @@
 #include "cmp/compare.h"
 #include "cmp/condition.h"
 #include "core/error.h"
+#include "test_support.h"
 
 namespace {
 
@@ -36,13 +37,7 @@ cmp::Verdict verdict(const cmp::Report& rep, const std::vector<std::string>& fai
 }
 
 std::string errorOf(const std::string& text) {
-    try {
-        cmp::parseCondition(text, true, "--fail-on");
-    } catch (const core::Error& e) {
-        EXPECT_EQ(e.exitCode(), 2);
-        return e.what();
-    }
-    return "";
+    return testutil::usageErrorOf([&] { cmp::parseCondition(text, true, "--fail-on"); });
 }
 
 } // namespace

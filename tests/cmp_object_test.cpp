@@ -21,24 +21,14 @@
 #include "core/image_metadata.h"
 #include "core/scene.h"
 #include "rt/render.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string q(const fs::path& p) {
-    std::string s(1, '\'');
-    s += p.string();
-    s += '\'';
-    return s;
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-}
+using testutil::q;
+using testutil::readFile;
 
 // scenes/default.json (a sphere over a floor, both specular) at 64 x 48: the reference traced
 // exactly, the test flat-shaded on the meshes; both written as EXR with the scene's object names.
@@ -64,19 +54,13 @@ class CmpObject : public ::testing::Test {
     int run(const std::string& args, std::string* out) {
         std::string cmd = q(SHADEDIFF_EXE) + " compare " + args + " >" + q(dir / "stdout") + " 2>" + q(dir / "stderr");
         int status = std::system(cmd.c_str());
-        *out = slurp(dir / "stdout") + slurp(dir / "stderr");
+        *out = readFile(dir / "stdout") + readFile(dir / "stderr");
         return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     }
 };
 
 std::string errorOf(const std::string& list, const std::vector<std::string>& names) {
-    try {
-        cmp::parseObjectList(list, names, "ref.exr");
-    } catch (const core::Error& e) {
-        EXPECT_EQ(e.exitCode(), 2);
-        return e.what();
-    }
-    return "";
+    return testutil::usageErrorOf([&] { cmp::parseObjectList(list, names, "ref.exr"); });
 }
 
 } // namespace
@@ -178,7 +162,7 @@ TEST_F(CmpObject, CliPerObjectJsonMatchesObjectRunsAndJudgesEachObject) {
         << out;
     EXPECT_NE(out.find("sphere"), std::string::npos) << out;
     EXPECT_NE(out.find("FAIL"), std::string::npos) << out;
-    auto per = nlohmann::json::parse(slurp(dir / "per.json"));
+    auto per = nlohmann::json::parse(readFile(dir / "per.json"));
     EXPECT_EQ(per["verdict"], "FAIL");
     EXPECT_FALSE(per.contains("conditions")); // the whole image is not judged
     ASSERT_EQ(per["per_object"].size(), 2u);
@@ -193,13 +177,13 @@ TEST_F(CmpObject, CliPerObjectJsonMatchesObjectRunsAndJudgesEachObject) {
         int code = run(q(ref) + " " + q(test) + " --object " + name + " --fail-on 'specular_loss > 0.3' --json " +
                            q(dir / "one.json"),
                        &out);
-        auto one = nlohmann::json::parse(slurp(dir / "one.json"));
+        auto one = nlohmann::json::parse(readFile(dir / "one.json"));
         EXPECT_EQ(one, entry) << name;
         EXPECT_EQ(code, one["verdict"] == "FAIL" ? 1 : 0) << out;
     }
     EXPECT_EQ(verdicts, (std::vector<std::string>{"FAIL", "PASS"}));
     // JUnit: one case per object, the sphere's failed.
-    std::string xml = slurp(dir / "per.xml");
+    std::string xml = readFile(dir / "per.xml");
     EXPECT_NE(xml.find("tests=\"2\" failures=\"1\""), std::string::npos) << xml;
     EXPECT_NE(xml.find("object 1 sphere"), std::string::npos) << xml;
     EXPECT_NE(xml.find("object 2 plane"), std::string::npos) << xml;

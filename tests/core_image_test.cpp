@@ -4,23 +4,16 @@
 #include <fstream>
 #include <set>
 #include <string>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
 #include "core/image.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path tempFolder(const std::string& tag) {
-    fs::path dir = fs::temp_directory_path() / ("shadediff-image-" + tag + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
 
 std::set<std::string> listFolder(const fs::path& dir) {
     std::set<std::string> names;
@@ -91,7 +84,7 @@ TEST(Frame, LayerNamesAsSpecified) {
 }
 
 TEST(WriteFrame, ExrRoundTripEveryChannelAsFloat32) {
-    fs::path dir = tempFolder("exr");
+    testutil::TempDir dir("image-exr");
     core::Frame f = makeFrame();
     core::writeFrame(f, dir / "all.exr");
     EXPECT_EQ(listFolder(dir), std::set<std::string>{"all.exr"}); // no temporary left behind
@@ -121,11 +114,10 @@ TEST(WriteFrame, ExrRoundTripEveryChannelAsFloat32) {
     core::Image s = core::readImage(dir / "spec.exr");
     EXPECT_EQ(s.channels, (std::vector<std::string>{"specular.R", "specular.G", "specular.B"}));
     EXPECT_EQ(s.at(0, 1, 1), f.specular[3].g);
-    fs::remove_all(dir);
 }
 
 TEST(WriteFrame, PngIsClampedAndSrgbEncoded) {
-    fs::path dir = tempFolder("png");
+    testutil::TempDir dir("image-png");
     core::Frame f;
     f.resize(3, 2, glm::vec3(0));
     const float values[6][3] = {{0.0f, 0.001f, 0.0031308f}, {0.01f, 0.2158605f, 0.5f}, {0.75f, 1.0f, 2.0f},
@@ -147,11 +139,10 @@ TEST(WriteFrame, PngIsClampedAndSrgbEncoded) {
     EXPECT_FLOAT_EQ(img.at(1, 0, 2), 188 / 255.0f);
     EXPECT_FLOAT_EQ(img.at(2, 0, 2), 1.0f);
     EXPECT_FLOAT_EQ(img.at(0, 1, 0), 0.0f);
-    fs::remove_all(dir);
 }
 
 TEST(WriteFrame, PngDataLayers) {
-    fs::path dir = tempFolder("pnglayers");
+    testutil::TempDir dir("image-pnglayers");
     core::Frame f;
     f.resize(2, 1, glm::vec3(0));
     f.normal[0] = glm::vec3(0, 0, 1);
@@ -184,11 +175,10 @@ TEST(WriteFrame, PngDataLayers) {
     core::writeFrame(f, dir / "s.png", std::string("specular"));
     core::Image s = core::readImage(dir / "s.png");
     EXPECT_FLOAT_EQ(s.at(0, 0, 0), 188 / 255.0f); // colour layers are sRGB-encoded
-    fs::remove_all(dir);
 }
 
 TEST(WriteFrame, FloatTiffHoldsLinearTotal) {
-    fs::path dir = tempFolder("tif");
+    testutil::TempDir dir("image-tif");
     core::Frame f = makeFrame();
     core::writeFrame(f, dir / "t.tif");
     core::Image t = core::readImage(dir / "t.tif");
@@ -196,11 +186,10 @@ TEST(WriteFrame, FloatTiffHoldsLinearTotal) {
     EXPECT_EQ(t.bitsPerChannel, 32);
     ASSERT_EQ(t.channels.size(), 3u);
     EXPECT_EQ(t.at(2, 0, 1), f.color[2].g); // not clamped, not encoded
-    fs::remove_all(dir);
 }
 
 TEST(WriteFrame, BadNamesAreExit2AndCreateNothing) {
-    fs::path dir = tempFolder("bad");
+    testutil::TempDir dir("image-bad");
     core::Frame f = makeFrame();
     try {
         core::writeFrame(f, dir / "out.xyz");
@@ -219,11 +208,10 @@ TEST(WriteFrame, BadNamesAreExit2AndCreateNothing) {
         EXPECT_NE(what.find("albedo"), std::string::npos) << what;
     }
     EXPECT_TRUE(listFolder(dir).empty());
-    fs::remove_all(dir);
 }
 
 TEST(WriteFrame, MissingFolderIsExit3NamingIt) {
-    fs::path dir = tempFolder("missing");
+    testutil::TempDir dir("image-missing");
     fs::path folder = dir / "no" / "such";
     try {
         core::writeFrame(makeFrame(), folder / "out.exr");
@@ -236,11 +224,10 @@ TEST(WriteFrame, MissingFolderIsExit3NamingIt) {
     }
     EXPECT_FALSE(fs::exists(dir / "no"));
     EXPECT_TRUE(listFolder(dir).empty());
-    fs::remove_all(dir);
 }
 
 TEST(WriteAtomically, FailureLeavesTargetAndNoTemporary) {
-    fs::path dir = tempFolder("atomic");
+    testutil::TempDir dir("image-atomic");
     fs::path target = dir / "out.png";
     { std::ofstream(target) << "old"; }
     fs::path seenTmp;
@@ -267,11 +254,10 @@ TEST(WriteAtomically, FailureLeavesTargetAndNoTemporary) {
     // A writer that produces nothing is an error, and the target stays.
     EXPECT_THROW(core::writeAtomically(target, [](const fs::path&) {}), core::Error);
     EXPECT_EQ(listFolder(dir), std::set<std::string>{"out.png"});
-    fs::remove_all(dir);
 }
 
 TEST(CheckNotOverwritingInput, SameFileBySeveralNames) {
-    fs::path dir = tempFolder("overwrite");
+    testutil::TempDir dir("image-overwrite");
     fs::path a = dir / "a.exr";
     { std::ofstream(a) << "x"; }
     EXPECT_THROW(core::checkNotOverwritingInput(dir / "." / "a.exr", {dir / "b.exr", a}), core::Error);
@@ -286,11 +272,10 @@ TEST(CheckNotOverwritingInput, SameFileBySeveralNames) {
         EXPECT_EQ(e.exitCode(), core::kExitBadInput);
         EXPECT_NE(std::string(e.what()).find(a.string()), std::string::npos);
     }
-    fs::remove_all(dir);
 }
 
 TEST(ReadImage, MissingAndGarbageFilesAreOneLineErrors) {
-    fs::path dir = tempFolder("read");
+    testutil::TempDir dir("image-read");
     fs::path missing = dir / "missing.exr";
     fs::path garbage = dir / "garbage.png";
     fs::path truncated = dir / "truncated.exr";
@@ -314,19 +299,14 @@ TEST(ReadImage, MissingAndGarbageFilesAreOneLineErrors) {
         }
         EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << p; // only our one line reaches the user
     }
-    fs::remove_all(dir);
 }
 
 // The decompression-bomb check refuses only what no compression reaches: a constant 3000 x 3000
 // RGB PNG (27 MB of pixels in about 27 KB, zlib near its 1,032:1 limit) is read; the same header
 // on a file cut to 1 KB, whose claim exceeds 4,096 pixel bytes per file byte, is refused.
 TEST(ReadImage, HighlyCompressedImagesReadAndBombsAreRefused) {
-    fs::path dir = tempFolder("bomb");
-    core::Image img;
-    img.width = 3000;
-    img.height = 3000;
-    img.channels = {"R", "G", "B"};
-    img.pixels.assign(size_t(img.width) * img.height * 3, 0.5f);
+    testutil::TempDir dir("image-bomb");
+    core::Image img = testutil::image(3000, 3000, {"R", "G", "B"}, {}, 0.5f);
     core::writeImage(img, dir / "flat.png");
     const auto bytes = fs::file_size(dir / "flat.png");
     EXPECT_GT(27e6 / double(bytes), 500.0) << "the test needs a PNG compressed near zlib's limit";
@@ -346,16 +326,11 @@ TEST(ReadImage, HighlyCompressedImagesReadAndBombsAreRefused) {
         EXPECT_NE(std::string(e.what()).find("claims 3000 x 3000 x 3 channels"), std::string::npos) << e.what();
         EXPECT_EQ(e.exitCode(), core::kExitBadInput);
     }
-    fs::remove_all(dir);
 }
 
 TEST(WriteImage, EightBitValuesAreWrittenAsGiven) {
-    fs::path dir = tempFolder("writeimage");
-    core::Image img;
-    img.width = 2;
-    img.height = 1;
-    img.channels = {"R", "G", "B", "A"};
-    img.pixels = {0.5f, 1.5f, -0.5f, 0.25f, 1.0f, 0.0f, 100 / 255.0f, 0.0f};
+    testutil::TempDir dir("image-writeimage");
+    core::Image img = testutil::image(2, 1, {"R", "G", "B", "A"}, {0.5f, 1.5f, -0.5f, 0.25f, 1.0f, 0.0f, 100 / 255.0f, 0.0f});
     core::writeImage(img, dir / "w.png");
     core::Image r = core::readImage(dir / "w.png");
     ASSERT_EQ(r.channels.size(), 4u);
@@ -366,11 +341,10 @@ TEST(WriteImage, EightBitValuesAreWrittenAsGiven) {
     EXPECT_FLOAT_EQ(r.at(1, 0, 0), 1.0f); // colour kept where alpha is 0 (never premultiplied)
     EXPECT_FLOAT_EQ(r.at(1, 0, 2), 100 / 255.0f);
     EXPECT_THROW(core::writeImage(img, dir / "w.gif2"), core::Error);
-    fs::remove_all(dir);
 }
 
 TEST(WriteFrame, EveryListedExtensionWritesAReadableFile) {
-    fs::path dir = tempFolder("formats");
+    testutil::TempDir dir("image-formats");
     core::Frame f = makeFrame();
     for (const char* ext :
          {".exr", ".tif", ".tiff", ".hdr", ".png", ".jpg", ".jpeg", ".bmp", ".tga", ".ppm", ".PNG"}) {
@@ -391,13 +365,12 @@ TEST(WriteFrame, EveryListedExtensionWritesAReadableFile) {
             EXPECT_EQ(r.at(2, 0, 1), 1.0f) << ext;
         }
     }
-    fs::remove_all(dir);
 }
 
 // ---- issue 12: only the channels asked for are read (a 64-channel EXR needs no 64-channel buffer),
 // with every value where it belongs.
 TEST(ReadImage, SelectorReadsOnlyTheChosenChannels) {
-    fs::path dir = tempFolder("select");
+    testutil::TempDir dir("image-select");
     core::Image im;
     im.width = 5;
     im.height = 3;
@@ -426,5 +399,4 @@ TEST(ReadImage, SelectorReadsOnlyTheChosenChannels) {
             for (int x = 0; x < 5; ++x)
                 EXPECT_EQ(rgb.at(x, y, int(k)), float(1000 * source + 10 * y + x)) << rgb.channels[k];
     }
-    fs::remove_all(dir);
 }

@@ -10,17 +10,13 @@
 #include "core/image.h"
 #include "core/image_metadata.h"
 #include "gl_test_support.h"
+#include "test_support.h"
 
 namespace {
 
-const std::string kExe = SHADEDIFF_EXE;
+using testutil::q;
 
-std::string q(const std::filesystem::path& p) {
-    std::string s = "'";
-    s.append(p.string());
-    s.push_back('\'');
-    return s;
-}
+const std::string kExe = SHADEDIFF_EXE;
 
 std::string diff(const gltest::TempDir& dir, const std::string& name, const std::string& conditions, int* code) {
     std::string out;

@@ -31,6 +31,7 @@
 #include "core/scene.h"
 #include "core/shapes.h"
 #include "gl/render.h"
+#include "test_support.h"
 
 namespace gltest {
 
@@ -80,12 +81,7 @@ inline core::Scene loadAt(const std::string& name, int width = kWidth, int heigh
     return s;
 }
 
-inline core::Light ambientLight(glm::vec3 c) {
-    core::Light l;
-    l.type = core::LightType::Ambient;
-    l.color = c;
-    return l;
-}
+using testutil::ambientLight;
 
 // A tessellated sphere over a plane lit by all four light types (a spot cone that falls on both),
 // used when scenes/all-lights.json is missing. Shininess 80, as the platform notes' experiment.
@@ -248,27 +244,12 @@ inline int runCommand(const std::string& command, std::string* output = nullptr)
     std::filesystem::path log = std::filesystem::temp_directory_path() /
                                 ("gl_test_" + std::to_string(::getpid()) + "_" + std::to_string(std::rand()) + ".log");
     int status = std::system((command + " > '" + log.string() + "' 2>&1").c_str());
-    if (output) {
-        std::ifstream in(log);
-        std::stringstream ss;
-        ss << in.rdbuf();
-        *output = ss.str();
-    }
+    if (output) *output = testutil::readFile(log);
     std::filesystem::remove(log);
     if (status == -1) return -1;
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-// A fresh empty folder under the system temp folder, removed by the destructor.
-struct TempDir {
-    std::filesystem::path path;
-    explicit TempDir(const std::string& name) {
-        path = std::filesystem::temp_directory_path() / ("shadediff_" + name + "_" + std::to_string(::getpid()));
-        std::filesystem::remove_all(path);
-        std::filesystem::create_directories(path);
-    }
-    ~TempDir() { std::filesystem::remove_all(path); }
-    std::filesystem::path operator/(const std::string& f) const { return path / f; }
-};
+using testutil::TempDir;
 
 } // namespace gltest

@@ -19,22 +19,18 @@
 #include <gtest/gtest.h>
 
 #include "pipeline/bench.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 using pipeline::BenchRow;
 
 namespace {
 
+using testutil::readFile;
+
 constexpr double kPi = 3.14159265358979323846;
 
 std::string q(const std::string& s) { return "'" + s + "'"; }
-
-std::string readFile(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 // A series: one sweep, one light and specular model, one shininess; rows in triangle order.
 struct Key {

@@ -26,19 +26,15 @@
 
 #include "pipeline/bench.h"
 #include "process_support.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr size_t kJobs = 10;
+using testutil::readFile;
 
-std::string readFile(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
+constexpr size_t kJobs = 10;
 
 std::string suiteText() {
     const std::string scenes = std::string(SHADEDIFF_SOURCE_DIR) + "/bench/scenes/";

@@ -11,6 +11,7 @@
 
 #include "core/scene.h"
 #include "core/shapes.h"
+#include "test_support.h"
 
 namespace rtref {
 
@@ -157,12 +158,7 @@ inline core::Object sphereObject(const glm::mat4& worldFromObject, int segments 
     return obj;
 }
 
-inline core::Light ambientLight(glm::vec3 c) {
-    core::Light l;
-    l.type = core::LightType::Ambient;
-    l.color = c;
-    return l;
-}
+using testutil::ambientLight;
 inline core::Light pointLight(glm::vec3 p, glm::vec3 att = {1, 0.05f, 0.01f}) {
     core::Light l;
     l.type = core::LightType::Point;
