@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <limits>
 #include <string>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -13,6 +12,7 @@
 #include "core/image.h"
 #include "core/scene.h"
 #include "core/texture.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 using core::Filter;
@@ -58,10 +58,14 @@ int wrapReference(long i, int size, Wrap wrap) {
     return -1;
 }
 
-glm::dvec4 texelReference(const Texture& t, long i, long j) {
-    int a = wrapReference(i, t.width, t.wrapS), b = wrapReference(j, t.height, t.wrapT);
+// Texel (a, b) of level 0, the border colour where either index is -1 (a border texel).
+glm::dvec4 texelOrBorder(const Texture& t, int a, int b) {
     if (a < 0 || b < 0) return glm::dvec4(t.borderColor);
     return glm::dvec4(t.texels[size_t(b) * size_t(t.width) + size_t(a)]);
+}
+
+glm::dvec4 texelReference(const Texture& t, long i, long j) {
+    return texelOrBorder(t, wrapReference(i, t.width, t.wrapS), wrapReference(j, t.height, t.wrapT));
 }
 
 // Nearest in texture-coordinate form (GL 3.x wording): repeat uses frac(s), mirrored repeat
@@ -88,9 +92,7 @@ int nearestIndexReference(double s, int size, Wrap wrap) {
 }
 
 glm::dvec4 nearestReference(const Texture& t, double s, double tc) {
-    int i = nearestIndexReference(s, t.width, t.wrapS), j = nearestIndexReference(tc, t.height, t.wrapT);
-    if (i < 0 || j < 0) return glm::dvec4(t.borderColor);
-    return glm::dvec4(t.texels[size_t(j) * size_t(t.width) + size_t(i)]);
+    return texelOrBorder(t, nearestIndexReference(s, t.width, t.wrapS), nearestIndexReference(tc, t.height, t.wrapT));
 }
 
 // GL 4.5 eq. 8.11: the bilinear sum with weights (1-a)(1-b), a(1-b), (1-a)b, ab.
@@ -110,14 +112,6 @@ const double kCoords[] = {-2.2, -1.3, -0.61, -0.07, 0.13, 0.49, 0.77, 0.95, 1.01
 void expectNear(const glm::vec4& got, const glm::dvec4& want, double tol, const std::string& what) {
     for (int c = 0; c < 4; ++c)
         EXPECT_NEAR(got[c], want[c], tol) << what << " channel " << c;
-}
-
-fs::path tempFolder(const std::string& tag) {
-    fs::path dir =
-        fs::temp_directory_path() / ("shadediff-texture-" + tag + "-" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
 }
 
 } // namespace
@@ -154,7 +148,9 @@ TEST(WrapTexelIndex, TableOfGlSpec) {
     EXPECT_EQ(core::wrapTexelIndex(-1, 4, Wrap::ClampToBorder), -1);
 }
 
-TEST(SampleFilter, NearestEveryWrapCombination) {
+// sampleFilter(filter) on the numbered 4 x 3 texture against reference(t, s, tc) within `tolerance`, for
+// every pair of wrap modes and every pair of kCoords.
+template <class Reference> void expectEveryWrapCombination(Filter filter, Reference reference, double tolerance) {
     Texture t = makeNumbered(4, 3);
     for (Wrap ws : kWraps)
         for (Wrap wt : kWraps) {
@@ -162,29 +158,24 @@ TEST(SampleFilter, NearestEveryWrapCombination) {
             t.wrapT = wt;
             for (double s : kCoords)
                 for (double tc : kCoords) {
-                    glm::vec4 got = core::sampleFilter(t, glm::vec2(float(s), float(tc)), Filter::Nearest);
-                    expectNear(got, nearestReference(t, s, tc), 0.0,
+                    glm::vec4 got = core::sampleFilter(t, glm::vec2(float(s), float(tc)), filter);
+                    expectNear(got, reference(t, s, tc), tolerance,
                                std::string(wrapName(ws)) + "/" + wrapName(wt) + " at " + std::to_string(s) +
                                    "," + std::to_string(tc));
                 }
         }
 }
 
+TEST(SampleFilter, NearestEveryWrapCombination) {
+    expectEveryWrapCombination(Filter::Nearest, nearestReference, 0.0);
+}
+
 TEST(SampleFilter, LinearEveryWrapCombination) {
-    Texture t = makeNumbered(4, 3);
-    for (Wrap ws : kWraps)
-        for (Wrap wt : kWraps) {
-            t.wrapS = ws;
-            t.wrapT = wt;
-            for (double s : kCoords)
-                for (double tc : kCoords) {
-                    glm::vec4 got = core::sampleFilter(t, glm::vec2(float(s), float(tc)), Filter::Linear);
-                    // float32 coordinates and lerps against a double bilinear sum.
-                    expectNear(got, linearReference(t, double(float(s)), double(float(tc))), 2e-6,
-                               std::string(wrapName(ws)) + "/" + wrapName(wt) + " at " + std::to_string(s) +
-                                   "," + std::to_string(tc));
-                }
-        }
+    // float32 coordinates and lerps against a double bilinear sum.
+    expectEveryWrapCombination(
+        Filter::Linear,
+        [](const Texture& t, double s, double tc) { return linearReference(t, double(float(s)), double(float(tc))); },
+        2e-6);
 }
 
 TEST(SampleFilter, HandCheckedValues) {
@@ -272,14 +263,11 @@ TEST(MakeChecker, SquaresAndOrientation) {
 }
 
 TEST(LoadTextureFile, RowsFlippedAndSrgbDecoded) {
-    fs::path dir = tempFolder("load");
+    testutil::TempDir dir("texture-load");
     // A 2 x 2 RGBA PNG as stored: top row (file row 0) then bottom row.
-    core::Image img;
-    img.width = 2;
-    img.height = 2;
-    img.channels = {"R", "G", "B", "A"};
-    img.pixels = {128 / 255.f, 0, 0, 1, 0, 128 / 255.f, 0, 128 / 255.f, // top: red-ish, green-ish
-                  0,           0, 1, 1, 1, 1,           1, 0};          // bottom: blue, white
+    core::Image img = testutil::image(2, 2, {"R", "G", "B", "A"},
+                                      {128 / 255.f, 0, 0, 1, 0, 128 / 255.f, 0, 128 / 255.f, // top: red-ish, green-ish
+                                       0,           0, 1, 1, 1, 1,           1, 0});         // bottom: blue, white
     core::writeImage(img, dir / "t.png");
     Texture s = core::loadTextureFile(dir / "t.png", core::ColorSpace::Srgb);
     ASSERT_EQ(s.width, 2);
@@ -293,16 +281,11 @@ TEST(LoadTextureFile, RowsFlippedAndSrgbDecoded) {
     EXPECT_NEAR(l.texel(0, 1).r, 128 / 255.0, 1e-6);
     // uv (0.25, 0.75) is the top-left texel as a person sees the picture.
     EXPECT_NEAR(core::sampleFilter(s, {0.25f, 0.75f}, Filter::Nearest).r, 0.2158605, 1e-6);
-    fs::remove_all(dir);
 }
 
 TEST(LoadTextureFile, GreyAndGreyAlphaChannels) {
-    fs::path dir = tempFolder("grey");
-    core::Image g;
-    g.width = 1;
-    g.height = 1;
-    g.channels = {"Y"};
-    g.pixels = {128 / 255.f};
+    testutil::TempDir dir("texture-grey");
+    core::Image g = testutil::image(1, 1, {"Y"}, {128 / 255.f});
     core::writeImage(g, dir / "g.png");
     Texture t = core::loadTextureFile(dir / "g.png", core::ColorSpace::Srgb);
     EXPECT_NEAR(t.texel(0, 0).r, 0.2158605, 1e-6);
@@ -316,15 +299,10 @@ TEST(LoadTextureFile, GreyAndGreyAlphaChannels) {
     EXPECT_NEAR(t.texel(0, 0).g, 1.0, 1e-6);
     EXPECT_NEAR(t.texel(0, 0).a, 64 / 255.0, 1e-6);
     // A float EXR with colorspace linear is taken as stored.
-    core::Image e;
-    e.width = 1;
-    e.height = 1;
-    e.channels = {"R", "G", "B"};
-    e.pixels = {2.5f, -0.25f, 0.125f};
+    core::Image e = testutil::image(1, 1, {"R", "G", "B"}, {2.5f, -0.25f, 0.125f});
     core::writeImage(e, dir / "e.exr");
     t = core::loadTextureFile(dir / "e.exr", core::ColorSpace::Linear);
     EXPECT_EQ(t.texel(0, 0), glm::vec4(2.5f, -0.25f, 0.125f, 1.0f));
-    fs::remove_all(dir);
 }
 
 // A one-pixel binary PGM (P5), written byte by byte: maxval 255 stores 8 bits, 65535 stores 16 bits
@@ -346,13 +324,9 @@ void writePgm(const fs::path& file, unsigned maxval, unsigned value) {
 // images): 8-bit files are sRGB-decoded, 16-bit and float files taken as stored, whatever their
 // extension (a float TIFF was decoded as sRGB when the extension decided).
 TEST(LoadTextureFile, DefaultColorSpaceFollowsThePixelFormat) {
-    fs::path dir = tempFolder("colorspace");
+    testutil::TempDir dir("texture-colorspace");
     const double kMidSrgb = 0.2158605; // srgbToLinear(128 / 255)
-    core::Image grey;
-    grey.width = 1;
-    grey.height = 1;
-    grey.channels = {"Y"};
-    grey.pixels = {128 / 255.f};
+    core::Image grey = testutil::image(1, 1, {"Y"}, {128 / 255.f});
     core::writeImage(grey, dir / "g8.png"); // 8 bits per channel
     grey.pixels = {0.5f};
     core::writeImage(grey, dir / "f32.tif"); // float32 (writeImage's TIFFs are float)
@@ -402,11 +376,10 @@ TEST(LoadTextureFile, DefaultColorSpaceFollowsThePixelFormat) {
     EXPECT_TRUE(listed(dir / "f32.tif"));
     EXPECT_TRUE(listed(dir / "g8.png"));
     EXPECT_TRUE(listed(dir / "g16.pgm"));
-    fs::remove_all(dir);
 }
 
 TEST(LoadTextureFile, ErrorsNameTheFile) {
-    fs::path dir = tempFolder("err");
+    testutil::TempDir dir("texture-err");
     fs::path missing = dir / "missing.png";
     try {
         core::loadTextureFile(missing, core::ColorSpace::Srgb);
@@ -432,11 +405,7 @@ TEST(LoadTextureFile, ErrorsNameTheFile) {
     }
     EXPECT_EQ(testing::internal::GetCapturedStderr(), ""); // OIIO must not print on its own
     // Over the size limit: refused from the header (a 16385 x 1 PNG is tiny on disk).
-    core::Image wide;
-    wide.width = core::kMaxTextureSize + 1;
-    wide.height = 1;
-    wide.channels = {"Y"};
-    wide.pixels.assign(size_t(wide.width), 0.5f);
+    core::Image wide = testutil::image(core::kMaxTextureSize + 1, 1, {"Y"}, {}, 0.5f);
     core::writeImage(wide, dir / "wide.png");
     try {
         core::loadTextureFile(dir / "wide.png", core::ColorSpace::Srgb);
@@ -446,13 +415,12 @@ TEST(LoadTextureFile, ErrorsNameTheFile) {
         EXPECT_NE(what.find("wide.png"), std::string::npos) << what;
         EXPECT_NE(what.find(std::to_string(core::kMaxTextureSize)), std::string::npos) << what;
     }
-    fs::remove_all(dir);
 }
 
 TEST(LoadTextureFile, LargeImageReadInBandsKeepsEveryRow) {
     // 1024 x 1100 RGBA floats is more than one read band (4M floats): rows must still land in
     // their flipped place.
-    fs::path dir = tempFolder("bands");
+    testutil::TempDir dir("texture-bands");
     core::Image img;
     img.width = 1024;
     img.height = 1100;
@@ -475,7 +443,6 @@ TEST(LoadTextureFile, LargeImageReadInBandsKeepsEveryRow) {
             EXPECT_EQ(t.texel(i, j).r, float(1099 - j)) << i << "," << j;
             EXPECT_EQ(t.texel(i, j).g, float(i)) << i << "," << j;
         }
-    fs::remove_all(dir);
 }
 
 TEST(SampleFilter, NonFiniteAndHugeCoordinatesStayInRange) {
