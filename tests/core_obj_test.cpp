@@ -32,6 +32,16 @@ double area(const core::Mesh& m) {
     return a;
 }
 
+// `file` reads as the same mesh as quad.obj: positions, uvs, normals and triangles.
+void expectSameMeshAsQuad(const std::string& file) {
+    core::Scene s1, s2;
+    core::Mesh a = load("quad.obj", s1), b = load(file, s2);
+    EXPECT_EQ(a.positions, b.positions);
+    EXPECT_EQ(a.uvs, b.uvs);
+    EXPECT_EQ(a.normals, b.normals);
+    EXPECT_EQ(a.triangles, b.triangles);
+}
+
 std::string errorOf(const std::string& name, core::ObjLoadOptions opt = {}) {
     core::Scene scene;
     try {
@@ -71,12 +81,7 @@ TEST(Obj, NGonsAreTriangulatedPreservingArea) {
 }
 
 TEST(Obj, NegativeIndicesEqualPositiveOnes) {
-    core::Scene s1, s2;
-    core::Mesh a = load("quad.obj", s1), b = load("negative.obj", s2);
-    EXPECT_EQ(a.positions, b.positions);
-    EXPECT_EQ(a.uvs, b.uvs);
-    EXPECT_EQ(a.normals, b.normals);
-    EXPECT_EQ(a.triangles, b.triangles);
+    expectSameMeshAsQuad("negative.obj");
 }
 
 TEST(Obj, CrlfLineEndingsReadLikeLf) {
@@ -84,12 +89,7 @@ TEST(Obj, CrlfLineEndingsReadLikeLf) {
     std::stringstream ss;
     ss << in.rdbuf();
     ASSERT_NE(ss.str().find("\r\n"), std::string::npos) << "the test file lost its CRLF endings";
-    core::Scene s1, s2;
-    core::Mesh a = load("quad.obj", s1), b = load("crlf.obj", s2);
-    EXPECT_EQ(a.positions, b.positions);
-    EXPECT_EQ(a.uvs, b.uvs);
-    EXPECT_EQ(a.normals, b.normals);
-    EXPECT_EQ(a.triangles, b.triangles);
+    expectSameMeshAsQuad("crlf.obj");
 }
 
 TEST(Obj, MissingNormalsAreTheNormalizedSumOfUnitFaceNormals) {

@@ -55,6 +55,18 @@ struct PtyStderr {
     }
 };
 
+// Four threads each advance `p` `steps` times at once (Progress is shared by a renderer's threads).
+void advanceFromFourThreads(core::Progress& p, int steps) {
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t)
+        threads.emplace_back([&p, steps] {
+            for (int i = 0; i < steps; ++i)
+                p.advance();
+        });
+    for (auto& t : threads)
+        t.join();
+}
+
 } // namespace
 
 TEST(Progress, SilentWhenStderrIsNotATerminal) {
@@ -62,14 +74,7 @@ TEST(Progress, SilentWhenStderrIsNotATerminal) {
     EXPECT_FALSE(core::Progress::enabled());
     {
         core::Progress p("render", 1000);
-        std::vector<std::thread> threads;
-        for (int t = 0; t < 4; ++t)
-            threads.emplace_back([&p] {
-                for (int i = 0; i < 250; ++i)
-                    p.advance();
-            });
-        for (auto& t : threads)
-            t.join();
+        advanceFromFourThreads(p, 250);
         p.finish();
     }
     EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
@@ -82,14 +87,7 @@ TEST(Progress, DrawsAndFinishesOnATerminal) {
     EXPECT_TRUE(core::Progress::enabled());
     {
         core::Progress p("tiles", 200);
-        std::vector<std::thread> threads;
-        for (int t = 0; t < 4; ++t)
-            threads.emplace_back([&p] {
-                for (int i = 0; i < 50; ++i)
-                    p.advance();
-            });
-        for (auto& t : threads)
-            t.join();
+        advanceFromFourThreads(p, 50);
         p.finish();
         p.finish(); // idempotent: one "done" line
     }

@@ -7,8 +7,12 @@
 
 #include "core/image.h"
 #include "gl_test_support.h"
+#include "test_support.h"
 
 namespace {
+
+using testutil::lineCount;
+using testutil::q;
 
 const std::string kExe = SHADEDIFF_EXE;
 
@@ -27,29 +31,17 @@ std::filesystem::path writeScene(const gltest::TempDir& dir) {
     return file;
 }
 
-// Single-quoted for the shell (built with append: GCC 12 -Wrestrict misfires on "'" + s + "'").
-std::string q(const std::filesystem::path& p) {
-    std::string s = "'";
-    s.append(p.string());
-    s.push_back('\'');
-    return s;
-}
-
-size_t lineCount(const std::string& s) {
-    size_t n = 0;
-    for (char c : s) n += c == '\n';
-    return n;
+// `ENV shadediff raster SCENE ARGS`, ENV a command prefix such as "env -u DISPLAY " (EGL) or
+// "xvfb-run -a " (a display, GLFW); returns the exit status, the output in `out`.
+int raster(const std::string& env, const std::filesystem::path& scene, const std::string& args, std::string* out) {
+    return gltest::runCommand(env + q(kExe) + " raster " + q(scene) + " " + args, out);
 }
 
 TEST(GlCli, RasterWritesExrAndPngWithEgl) {
     gltest::TempDir dir("gl_cli_out");
     auto scene = writeScene(dir);
     std::string out;
-    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "a.exr") +
-                                     " --verbose --stats",
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(raster("env -u DISPLAY ", scene, "-o " + q(dir / "a.exr") + " --verbose --stats", &out), 0) << out;
     EXPECT_NE(out.find("egl"), std::string::npos) << out;
     EXPECT_NE(out.find("GL_RENDERER"), std::string::npos) << out;
     EXPECT_NE(out.find("readback"), std::string::npos) << out;
@@ -58,10 +50,9 @@ TEST(GlCli, RasterWritesExrAndPngWithEgl) {
     EXPECT_EQ(exr.height, 48);
     for (const char* ch : {"R", "A", "specular.G", "normal.Z", "depth.Z", "object.id", "uv.U"})
         EXPECT_GE(exr.channelIndex(ch), 0) << ch;
-    ASSERT_EQ(gltest::runCommand(q(kExe) + " raster " + q(scene) + " -o " + q(dir / "g.png") +
-                                     " --backend egl --shading gouraud --width 32 --height 24",
-                                 &out),
-              0)
+    ASSERT_EQ(
+        raster("", scene, "-o " + q(dir / "g.png") + " --backend egl --shading gouraud --width 32 --height 24", &out),
+        0)
         << out;
     core::Image png = core::readImage(dir / "g.png");
     EXPECT_EQ(png.width, 32);
@@ -73,24 +64,12 @@ TEST(GlCli, GlfwUnderXvfbMatchesEgl) {
     auto scene = writeScene(dir);
     std::string out;
     // auto with a DISPLAY: GLFW.
-    ASSERT_EQ(gltest::runCommand("xvfb-run -a " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "auto.exr") +
-                                     " --verbose",
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(raster("xvfb-run -a ", scene, "-o " + q(dir / "auto.exr") + " --verbose", &out), 0) << out;
     EXPECT_NE(out.find("raster: glfw"), std::string::npos) << out;
-    ASSERT_EQ(gltest::runCommand("xvfb-run -a " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "glfw.exr") +
-                                     " --backend glfw --verbose",
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(raster("xvfb-run -a ", scene, "-o " + q(dir / "glfw.exr") + " --backend glfw --verbose", &out), 0) << out;
     EXPECT_NE(out.find("raster: glfw"), std::string::npos) << out;
     // auto without a DISPLAY: EGL.
-    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "egl.exr") +
-                                     " --verbose",
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(raster("env -u DISPLAY ", scene, "-o " + q(dir / "egl.exr") + " --verbose", &out), 0) << out;
     EXPECT_NE(out.find("raster: egl"), std::string::npos) << out;
     // The same llvmpipe behind both: the same pixels.
     core::Image a = core::readImage(dir / "glfw.exr"), b = core::readImage(dir / "egl.exr");
@@ -146,18 +125,15 @@ TEST(GlCli, BadInputIsOneLineAndLeavesNoFile) {
     };
     for (const Case& c : cases) {
         std::string out;
-        int rc = gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "x.exr") +
-                                        " " + c.args,
-                                    &out);
+        int rc = raster("env -u DISPLAY ", scene, "-o " + q(dir / "x.exr") + " " + c.args, &out);
         EXPECT_EQ(rc, c.exit) << c.args << ": " << out;
         EXPECT_EQ(lineCount(out), 1u) << c.args << ": " << out;
         EXPECT_EQ(out.rfind("shadediff: error: ", 0), 0u) << c.args << ": " << out;
         EXPECT_FALSE(std::filesystem::exists(dir / "x.exr")) << c.args;
     }
     std::string out;
-    EXPECT_EQ(gltest::runCommand(q(kExe) + " raster " + q(dir / "missing.json") + " -o " + q(dir / "x.exr"), &out), 2)
-        << out;
-    EXPECT_EQ(gltest::runCommand(q(kExe) + " raster " + q(scene) + " -o " + q(dir / "no/such/x.exr"), &out), 3) << out;
+    EXPECT_EQ(raster("", dir / "missing.json", "-o " + q(dir / "x.exr"), &out), 2) << out;
+    EXPECT_EQ(raster("", scene, "-o " + q(dir / "no/such/x.exr"), &out), 3) << out;
     EXPECT_EQ(lineCount(out), 1u) << out;
     size_t files = 0;
     for (auto& e : std::filesystem::directory_iterator(dir.path)) files += e.path().filename() != "scene.json";
@@ -176,9 +152,7 @@ TEST(GlCli, EglDevicesAreListedAndPicked) {
     EXPECT_NE(out.find("0  software  -  GL_VENDOR "), std::string::npos) << out;
     EXPECT_NE(out.find("GL_RENDERER llvmpipe"), std::string::npos) << out;
     for (const char* pick : {"0", "LLVMpipe"}) { // an index, a name in any case
-        ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "d.exr") +
-                                         " --device " + pick + " --verbose",
-                                     &out),
+        ASSERT_EQ(raster("env -u DISPLAY ", scene, "-o " + q(dir / "d.exr") + " --device " + pick + " --verbose", &out),
                   0)
             << pick << ": " << out;
         EXPECT_NE(out.find("raster: egl via EGL device 0 (software): GL_VENDOR "), std::string::npos) << out;
@@ -198,9 +172,7 @@ TEST(GlCli, EglDevicesAreListedAndPicked) {
         {"--device 0 --backend glfw", "needs --backend egl"},
     };
     for (const Case& c : cases) {
-        int rc = gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "x.exr") +
-                                        " " + c.args,
-                                    &out);
+        int rc = raster("env -u DISPLAY ", scene, "-o " + q(dir / "x.exr") + " " + c.args, &out);
         EXPECT_EQ(rc, 2) << c.args << ": " << out;
         EXPECT_EQ(lineCount(out), 1u) << c.args << ": " << out;
         EXPECT_NE(out.find(c.says), std::string::npos) << c.args << ": " << out;
@@ -214,10 +186,7 @@ TEST(GlCli, RenderTargetsTooLargeAreOutOfMemoryNotIncomplete) {
     gltest::TempDir dir("gl_cli_oom");
     auto scene = writeScene(dir);
     std::string out;
-    EXPECT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "big.exr") +
-                                     " --width 16384 --height 16384",
-                                 &out),
-              3)
+    EXPECT_EQ(raster("env -u DISPLAY ", scene, "-o " + q(dir / "big.exr") + " --width 16384 --height 16384", &out), 3)
         << out;
     EXPECT_EQ(lineCount(out), 1u) << out;
     EXPECT_NE(out.find("16384x16384 render targets"), std::string::npos) << out;

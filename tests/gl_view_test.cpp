@@ -19,8 +19,12 @@
 #include "core/shading.h"
 #include "gl/viewer.h"
 #include "gl_test_support.h"
+#include "test_support.h"
 
 namespace {
+
+using testutil::lineCount;
+using testutil::q;
 
 const std::string kExe = SHADEDIFF_EXE;
 const std::string kXvfb = "xvfb-run -a -s '-screen 0 640x480x24' ";
@@ -45,6 +49,16 @@ std::filesystem::path writeScene(const gltest::TempDir& dir, const std::string& 
     return file;
 }
 
+// `shadediff view SCENE ARGS` under its own Xvfb; returns the exit status, the output in `out`.
+int view(const std::filesystem::path& scene, const std::string& args, std::string* out) {
+    return gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " " + args, out);
+}
+
+// `shadediff raster SCENE ARGS` on EGL (no DISPLAY), to compare the viewer's screenshots with.
+int raster(const std::filesystem::path& scene, const std::string& args, std::string* out) {
+    return gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " " + args, out);
+}
+
 // The largest difference of two images' values (same size asserted by the caller).
 float worstDifference(const core::Image& a, const core::Image& b, int x0 = 0, int x1 = 1 << 30) {
     float worst = 0;
@@ -52,19 +66,6 @@ float worstDifference(const core::Image& a, const core::Image& b, int x0 = 0, in
         for (int x = std::max(x0, 0); x < std::min(x1, a.width); ++x)
             for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(a.at(x, y, c) - b.at(x, y, c)));
     return worst;
-}
-
-std::string q(const std::filesystem::path& p) {
-    std::string s = "'";
-    s.append(p.string());
-    s.push_back('\'');
-    return s;
-}
-
-size_t lineCount(const std::string& s) {
-    size_t n = 0;
-    for (char c : s) n += c == '\n';
-    return n;
 }
 
 // How many pixels of HUD line `line` in `shot` differ from `text` drawn in white on black by the
@@ -96,11 +97,7 @@ TEST(GlView, KeyScriptSavesNumberedScreenshotsWithTheHud) {
     gltest::TempDir dir("gl_view_script");
     auto scene = writeScene(dir);
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys '2,wait 3,S,A,H,S' --shot-dir " +
-                                     q(dir.path),
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(view(scene, "--keys '2,wait 3,S,A,H,S' --shot-dir " + q(dir.path), &out), 0) << out;
     ASSERT_TRUE(std::filesystem::exists(dir / "shot-0001.png")) << out;
     ASSERT_TRUE(std::filesystem::exists(dir / "shot-0002.png")) << out;
     EXPECT_FALSE(std::filesystem::exists(dir / "shot-0003.png")) << out;
@@ -134,19 +131,14 @@ TEST(GlView, NoHudScreenshotIsTheRasterImage) {
     gltest::TempDir dir("gl_view_nohud");
     auto scene = writeScene(dir);
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys 'wait 2,S' --no-hud --shot-dir " +
-                                     q(dir.path) + " --screenshot " + q(dir / "hud-off-last.png"),
-                                 &out),
-              0)
+    ASSERT_EQ(
+        view(scene,
+             "--keys 'wait 2,S' --no-hud --shot-dir " + q(dir.path) + " --screenshot " + q(dir / "hud-off-last.png"),
+             &out),
+        0)
         << out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys 'wait 2' --screenshot " +
-                                     q(dir / "hud.png"),
-                                 &out),
-              0)
-        << out;
-    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "r.png"), &out),
-              0)
-        << out;
+    ASSERT_EQ(view(scene, "--keys 'wait 2' --screenshot " + q(dir / "hud.png"), &out), 0) << out;
+    ASSERT_EQ(raster(scene, "-o " + q(dir / "r.png"), &out), 0) << out;
     core::Image shot = core::readImage(dir / "shot-0001.png"), last = core::readImage(dir / "hud-off-last.png");
     core::Image hud = core::readImage(dir / "hud.png"), ras = core::readImage(dir / "r.png");
     ASSERT_EQ(shot.pixels.size(), ras.pixels.size());
@@ -174,14 +166,8 @@ TEST(GlView, SplitShowsRasterLeftAndTheConvergedReferenceRight) {
     gltest::TempDir dir("gl_view_split");
     auto scene = writeScene(dir);
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) +
-                                     " --keys 'C,drag 120 80 60 80,sync,S' --no-hud --shot-dir " + q(dir.path),
-                                 &out),
-              0)
-        << out;
-    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "r.png"), &out),
-              0)
-        << out;
+    ASSERT_EQ(view(scene, "--keys 'C,drag 120 80 60 80,sync,S' --no-hud --shot-dir " + q(dir.path), &out), 0) << out;
+    ASSERT_EQ(raster(scene, "-o " + q(dir / "r.png"), &out), 0) << out;
     ASSERT_EQ(gltest::runCommand(q(kExe) + " ray " + q(scene) + " -o " + q(dir / "ray.png"), &out), 0) << out;
     core::Image shot = core::readImage(dir / "shot-0001.png"), ras = core::readImage(dir / "r.png"),
                 ray = core::readImage(dir / "ray.png");
@@ -219,15 +205,8 @@ TEST(GlView, LiveMetricsAreTheComparatorsOnRayAndRaster) {
     gltest::TempDir dir("gl_view_metrics");
     auto scene = writeScene(dir);
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys '2,C,sync,S' --shot-dir " + q(dir.path),
-                                 &out),
-              0)
-        << out;
-    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " --shading gouraud -o " +
-                                     q(dir / "r.exr"),
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(view(scene, "--keys '2,C,sync,S' --shot-dir " + q(dir.path), &out), 0) << out;
+    ASSERT_EQ(raster(scene, "--shading gouraud -o " + q(dir / "r.exr"), &out), 0) << out;
     ASSERT_EQ(gltest::runCommand(q(kExe) + " ray " + q(scene) + " -o " + q(dir / "ray.exr"), &out), 0) << out;
     cmp::CompareOptions o;
     o.metrics = {cmp::Metric::Rmse, cmp::Metric::Flip};
@@ -255,11 +234,7 @@ TEST(GlView, DifferenceViewIsZeroWhereTheModesAgree) {
     gltest::TempDir dir("gl_view_diff");
     auto scene = writeScene(dir);
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) +
-                                     " --keys 'E,C,C,C,sync,S,E,2,sync,S' --no-hud --shot-dir " + q(dir.path),
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(view(scene, "--keys 'E,C,C,C,sync,S,E,2,sync,S' --no-hud --shot-dir " + q(dir.path), &out), 0) << out;
     core::Image twin = core::readImage(dir / "shot-0001.png"), gouraud = core::readImage(dir / "shot-0002.png");
     ASSERT_EQ(twin.width, kW);
     // The sphere (radius 1 at distance 4, fovy 40) covers a disc of about 57 pixels; 45 is inside.
@@ -298,11 +273,7 @@ TEST(GlView, WireframePixelsLieOnTriangleEdges) {
   "objects": [ { "shape": "quad", "material": "m" } ]
 })";
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys 'S,W,S' --no-hud --shot-dir " +
-                                     q(dir.path),
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(view(scene, "--keys 'S,W,S' --no-hud --shot-dir " + q(dir.path), &out), 0) << out;
     core::Image plain = core::readImage(dir / "shot-0001.png"), wire = core::readImage(dir / "shot-0002.png");
     ASSERT_EQ(wire.width, kW);
     core::Scene sc = core::loadScene(scene);
@@ -350,14 +321,9 @@ TEST(GlView, BracketsScaleTheShininessOfRasterAndReference) {
     gltest::TempDir dir("gl_view_shine");
     auto scene = writeScene(dir), sharp = writeScene(dir, "sharp.json", "64"), broad = writeScene(dir, "broad.json", "8");
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) +
-                                     " --keys '],C,sync,S,C,C,C,[,[,[,S' --no-hud --shot-dir " + q(dir.path),
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(view(scene, "--keys '],C,sync,S,C,C,C,[,[,[,S' --no-hud --shot-dir " + q(dir.path), &out), 0) << out;
     for (auto [file, args] : {std::pair{"r64.png", sharp}, std::pair{"r8.png", broad}})
-        ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(args) + " -o " + q(dir / file), &out), 0)
-            << out;
+        ASSERT_EQ(raster(args, "-o " + q(dir / file), &out), 0) << out;
     ASSERT_EQ(gltest::runCommand(q(kExe) + " ray " + q(sharp) + " -o " + q(dir / "ray64.png"), &out), 0) << out;
     core::Image split = core::readImage(dir / "shot-0001.png"), quarter = core::readImage(dir / "shot-0002.png");
     core::Image r64 = core::readImage(dir / "r64.png"), r8 = core::readImage(dir / "r8.png");
@@ -384,10 +350,7 @@ TEST(GlView, PlusAndMinusRetessellateTheShapes) {
     };
     auto scene = sphere("scene.json", 8, 4), fine = sphere("fine.json", 16, 8), coarse = sphere("coarse.json", 4, 2);
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys '+,S,-,-,S' --shot-dir " + q(dir.path),
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(view(scene, "--keys '+,S,-,-,S' --shot-dir " + q(dir.path), &out), 0) << out;
     core::Image doubled = core::readImage(dir / "shot-0001.png"), halved = core::readImage(dir / "shot-0002.png");
     for (auto [shot, file, tess, tris] : {std::tuple{&doubled, fine, "x2", 224}, std::tuple{&halved, coarse, "x1/2", 8}}) {
         ASSERT_EQ(gltest::runCommand(q(kExe) + " info " + q(file), &out), 0) << out;
@@ -395,8 +358,7 @@ TEST(GlView, PlusAndMinusRetessellateTheShapes) {
         std::string n = std::to_string(tris);
         EXPECT_EQ(hudLineMismatches(*shot, 1, "tris " + n + " (tess " + tess + "): sphere " + n), 0) << tess;
     }
-    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(fine) + " -o " + q(dir / "fine.png"), &out), 0)
-        << out;
+    ASSERT_EQ(raster(fine, "-o " + q(dir / "fine.png"), &out), 0) << out;
     core::Image expected = core::readImage(dir / "fine.png");
     ASSERT_EQ(expected.width, kW);
     float worst = 0, changed = 0; // rows below the HUD's box (4 lines)
@@ -418,15 +380,9 @@ TEST(GlView, RightDragMovesTheLight) {
     auto scene = writeScene(dir);
     auto moved = writeScene(dir, "moved.json", "32", "2.136486");
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) +
-                                     " --keys 'Tab,rdrag 100 50 130 50,S' --no-hud --shot-dir " + q(dir.path),
-                                 &out),
-              0)
-        << out;
-    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(moved) + " -o " + q(dir / "m.png"), &out), 0)
-        << out;
-    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " -o " + q(dir / "o.png"), &out), 0)
-        << out;
+    ASSERT_EQ(view(scene, "--keys 'Tab,rdrag 100 50 130 50,S' --no-hud --shot-dir " + q(dir.path), &out), 0) << out;
+    ASSERT_EQ(raster(moved, "-o " + q(dir / "m.png"), &out), 0) << out;
+    ASSERT_EQ(raster(scene, "-o " + q(dir / "o.png"), &out), 0) << out;
     core::Image shot = core::readImage(dir / "shot-0001.png"), expected = core::readImage(dir / "m.png"),
                 original = core::readImage(dir / "o.png");
     EXPECT_LE(worstDifference(shot, expected), 1.0f / 255.0f + 1e-6f);
@@ -441,11 +397,7 @@ TEST(GlView, VertexDotsShowTheGouraudSpecular) {
     gltest::TempDir dir("gl_view_dots");
     auto scene = writeScene(dir);
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys '2,S,V,S' --no-hud --shot-dir " +
-                                     q(dir.path),
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(view(scene, "--keys '2,S,V,S' --no-hud --shot-dir " + q(dir.path), &out), 0) << out;
     core::Image plain = core::readImage(dir / "shot-0001.png"), dots = core::readImage(dir / "shot-0002.png");
     core::Scene sc = core::loadScene(scene);
     glm::mat4 clipFromWorld = sc.camera.clipFromView(float(kW) / float(kH)) * sc.camera.viewFromWorld();
@@ -546,20 +498,12 @@ TEST(GlView, HudStatesWhatTheKeysDidNotChange) {
   "objects": [ { "shape": "quad", "positions": [[-1, 1, 0], [1, 1, 0], [-1, -1, 0], [1, -1, 0]], "uvs": [[0, 1], [1, 1], [0, 0], [1, 0]] } ] })";
     std::ofstream(empty) << R"({ "image": { "width": 240, "height": 160 } })";
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(quad) + " --keys '=,[,[,[,[,[,[,[,S' --shot-dir " +
-                                     q(dir.path),
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(view(quad, "--keys '=,[,[,[,[,[,[,[,S' --shot-dir " + q(dir.path), &out), 0) << out;
     core::Image shot = core::readImage(dir / "shot-0001.png");
     EXPECT_EQ(hudLineMismatches(shot, 1, "tris 2: quad 2"), 0) << out;
     EXPECT_EQ(hudLineMismatches(shot, 2, "shininess x1/64"), 0) << out; // seven [ stop at 1/64
     EXPECT_EQ(hudLineMismatches(shot, 4, "+/-: nothing to tessellate"), 0) << out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(empty) + " --keys 'wait 4' --stats --screenshot " +
-                                     q(dir / "empty.png"),
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(view(empty, "--keys 'wait 4' --stats --screenshot " + q(dir / "empty.png"), &out), 0) << out;
     EXPECT_EQ(hudLineMismatches(core::readImage(dir / "empty.png"), 1, "tris 0   "), 0) << out; // no colon after it
     EXPECT_NE(out.find("none while the reference renders (0 frames)"), std::string::npos) << out;
     EXPECT_EQ(out.find("nan"), std::string::npos) << out;
@@ -571,16 +515,8 @@ TEST(GlView, FlickerSaysWhichImageIsShown) {
     gltest::TempDir dir("gl_view_flicker");
     auto scene = writeScene(dir);
     std::string out;
-    ASSERT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys '2,C,C,sync,S,wait 30,S' --shot-dir " +
-                                     q(dir.path),
-                                 &out),
-              0)
-        << out;
-    ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster " + q(scene) + " --shading gouraud -o " +
-                                     q(dir / "r.png"),
-                                 &out),
-              0)
-        << out;
+    ASSERT_EQ(view(scene, "--keys '2,C,C,sync,S,wait 30,S' --shot-dir " + q(dir.path), &out), 0) << out;
+    ASSERT_EQ(raster(scene, "--shading gouraud -o " + q(dir / "r.png"), &out), 0) << out;
     core::Image raster = core::readImage(dir / "r.png");
     int refShots = 0;
     for (const char* name : {"shot-0001.png", "shot-0002.png"}) {
@@ -608,10 +544,9 @@ TEST(GlView, FailedScreenshotKeepsTheSessionGoing) {
     std::filesystem::create_directory(dir / "shot-0001.png");
     std::filesystem::create_directory(dir / "shot-0003.png");
     std::string out;
-    EXPECT_EQ(gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " --keys 'S,S,S,wait 2' --shot-dir " +
-                                     q(dir.path) + " --screenshot " + q(dir / "last.png"),
-                                 &out),
-              2)
+    EXPECT_EQ(
+        view(scene, "--keys 'S,S,S,wait 2' --shot-dir " + q(dir.path) + " --screenshot " + q(dir / "last.png"), &out),
+        2)
         << out;
     EXPECT_TRUE(std::filesystem::is_regular_file(dir / "shot-0002.png")) << out;
     EXPECT_TRUE(std::filesystem::is_directory(dir / "shot-0003.png")) << out;

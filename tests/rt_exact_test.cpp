@@ -69,34 +69,31 @@ double maxError(const core::Scene& s, const core::Frame& f, int& counted) {
     return worst;
 }
 
-class ExactSphere : public ::testing::TestWithParam<ExactCase> {};
-
-TEST_P(ExactSphere, MatchesClosedFormAwayFromSilhouettes) {
-    core::Scene s = caseScene(GetParam(), glm::mat4(1));
+// Renders `s` in exact mode and checks every counted interior pixel against the closed form to
+// 1e-4, over more than `minCounted` pixels; the worst error is recorded in the test's XML.
+void expectExactWithin1e4(const core::Scene& s, int minCounted) {
     rt::RenderOptions opt;
     opt.shading = core::ShadingMode::Exact;
     opt.progress = false;
     core::Frame f = rt::render(s, opt);
     int counted = 0;
     double err = maxError(s, f, counted);
-    EXPECT_GT(counted, 1200);
+    EXPECT_GT(counted, minCounted);
     EXPECT_LE(err, 1e-4) << "over " << counted << " interior pixels";
-    RecordProperty("max_abs_error", std::to_string(err));
+    ::testing::Test::RecordProperty("max_abs_error", std::to_string(err));
+}
+
+class ExactSphere : public ::testing::TestWithParam<ExactCase> {};
+
+TEST_P(ExactSphere, MatchesClosedFormAwayFromSilhouettes) {
+    expectExactWithin1e4(caseScene(GetParam(), glm::mat4(1)), 1200);
 }
 
 TEST_P(ExactSphere, EllipsoidThroughWorldFromObject) {
     glm::mat4 m = glm::translate(glm::mat4(1), glm::vec3(0.2f, -0.1f, 0.3f)) *
                   glm::rotate(glm::mat4(1), glm::radians(35.0f), glm::normalize(glm::vec3(1, 2, 0.5f))) *
                   glm::scale(glm::mat4(1), glm::vec3(1.3f, 0.7f, 0.9f));
-    core::Scene s = caseScene(GetParam(), m);
-    rt::RenderOptions opt;
-    opt.progress = false;
-    core::Frame f = rt::render(s, opt);
-    int counted = 0;
-    double err = maxError(s, f, counted);
-    EXPECT_GT(counted, 800);
-    EXPECT_LE(err, 1e-4) << "over " << counted << " interior pixels";
-    RecordProperty("max_abs_error", std::to_string(err));
+    expectExactWithin1e4(caseScene(GetParam(), m), 800);
 }
 
 INSTANTIATE_TEST_SUITE_P(
