@@ -85,6 +85,18 @@ void tokens(std::string_view line, std::vector<std::string_view>& out) {
     }
 }
 
+// OBJ and MTL are both made of statements, a keyword and its words on one line: calls
+// visit(line number, line, its words, the keyword = words[0]) for every line with a word.
+using Words = std::vector<std::string_view>;
+template <class Visit>
+void forEachStatement(std::string_view text, Visit&& visit) {
+    Words t;
+    forEachLine(text, [&](size_t line, std::string_view l) {
+        tokens(l, t);
+        if (!t.empty()) visit(line, l, t, std::string(t[0]));
+    });
+}
+
 std::string trimRight(std::string s) {
     while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.pop_back();
     return s;
@@ -163,11 +175,7 @@ void checkCorner(const Where& w, size_t line, std::string_view word, const Presc
 Prescan prescanObj(std::string_view text, const Where& w) {
     Prescan p;
     Usemtl* current = nullptr;
-    std::vector<std::string_view> t;
-    forEachLine(text, [&](size_t line, std::string_view l) {
-        tokens(l, t);
-        if (t.empty()) return;
-        const std::string k(t[0]);
+    forEachStatement(text, [&](size_t line, std::string_view l, const Words& t, const std::string& k) {
         if (k == "v" || k == "vn" || k == "vt") {
             size_t need = k == "vt" ? 1 : 3;
             if (t.size() - 1 < need)
@@ -203,11 +211,7 @@ struct MtlKeys {
 std::map<std::string, MtlKeys> scanMtl(std::string_view text, const Where& w) {
     std::map<std::string, MtlKeys> out;
     MtlKeys* cur = nullptr;
-    std::vector<std::string_view> t;
-    forEachLine(text, [&](size_t line, std::string_view l) {
-        tokens(l, t);
-        if (t.empty()) return;
-        const std::string k(t[0]);
+    forEachStatement(text, [&](size_t line, std::string_view l, const Words& t, const std::string& k) {
         if (k == "newmtl") {
             std::string name = restOfLine(l, "newmtl");
             cur = &out[name];

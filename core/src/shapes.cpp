@@ -38,6 +38,18 @@ void addGrid(Mesh& m, glm::dvec3 origin, glm::dvec3 u, glm::dvec3 v, int nu, int
     }
 }
 
+// The triangles of the torus's and cylinder's side: vertices 0 .. (rings + 1)(segments + 1) - 1
+// laid out ring by ring (i), segments + 1 to a ring (j, the seam duplicated); two triangles a cell.
+void addRingTriangles(Mesh& m, int segments, int rings) {
+    auto at = [&](int i, int j) { return uint32_t(i * (segments + 1) + j); };
+    for (int i = 0; i < rings; ++i) {
+        for (int j = 0; j < segments; ++j) {
+            m.triangles.push_back({at(i, j), at(i, j + 1), at(i + 1, j + 1)});
+            m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i + 1, j)});
+        }
+    }
+}
+
 void finish(Mesh& m, uint32_t material = 0) {
     m.materials.assign(m.triangles.size(), material);
     computeFaceNormals(m);
@@ -181,13 +193,7 @@ Mesh makeTorus(float majorRadius, float minorRadius, int segments, int rings) {
             m.uvs.push_back({float(double(j) / segments), float(double(i) / rings)});
         }
     }
-    auto at = [&](int i, int j) { return uint32_t(i * (segments + 1) + j); };
-    for (int i = 0; i < rings; ++i) {
-        for (int j = 0; j < segments; ++j) {
-            m.triangles.push_back({at(i, j), at(i, j + 1), at(i + 1, j + 1)});
-            m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i + 1, j)});
-        }
-    }
+    addRingTriangles(m, segments, rings);
     finish(m);
     return m;
 }
@@ -206,13 +212,7 @@ Mesh makeCylinder(float radius, float height, int segments, int rings, bool caps
             m.uvs.push_back({float(double(j) / segments), float(double(i) / rings)});
         }
     }
-    auto at = [&](int i, int j) { return uint32_t(i * (segments + 1) + j); };
-    for (int i = 0; i < rings; ++i) {
-        for (int j = 0; j < segments; ++j) {
-            m.triangles.push_back({at(i, j), at(i, j + 1), at(i + 1, j + 1)});
-            m.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i + 1, j)});
-        }
-    }
+    addRingTriangles(m, segments, rings);
     if (caps) {
         // Fans around a centre vertex; planar uvs, upright seen from outside (-z up from above,
         // +z up from below).

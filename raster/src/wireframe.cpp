@@ -44,6 +44,13 @@ void main() {
 }
 )";
 
+// Binds `vao` and `vbo` and fills the buffer with `data` (the caller sets the attributes).
+void bindAndFill(GLuint vao, GLuint vbo, const std::vector<glm::vec3>& data, GLenum usage) {
+    glBindVertexArray(vao);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size() * sizeof(glm::vec3)), data.data(), usage);
+}
+
 } // namespace
 
 Wireframe::Wireframe(const core::Scene& scene) {
@@ -67,9 +74,7 @@ Wireframe::Wireframe(const core::Scene& scene) {
     vertices_ = GLsizei(lines.size());
     glGenVertexArrays(1, &vao_);
     glGenBuffers(1, &vbo_);
-    glBindVertexArray(vao_);
-    glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(lines.size() * sizeof(glm::vec3)), lines.data(), GL_STATIC_DRAW);
+    bindAndFill(vao_, vbo_, lines, GL_STATIC_DRAW);
     glEnableVertexAttribArray(0);
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
     glBindVertexArray(0);
@@ -110,9 +115,7 @@ void Wireframe::setDots(const core::Scene& scene, const core::Camera& camera, co
         glGenVertexArrays(1, &dotVao_);
         glGenBuffers(1, &dotVbo_);
     }
-    glBindVertexArray(dotVao_);
-    glBindBuffer(GL_ARRAY_BUFFER, dotVbo_);
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size() * sizeof(glm::vec3)), data.data(), GL_DYNAMIC_DRAW);
+    bindAndFill(dotVao_, dotVbo_, data, GL_DYNAMIC_DRAW);
     glEnableVertexAttribArray(0);
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 2 * sizeof(glm::vec3), nullptr);
     glEnableVertexAttribArray(1);

@@ -78,6 +78,13 @@ void analyticBounds(const RTCBoundsFunctionArguments* args) {
     writeBounds(args->bounds_o, lo, hi);
 }
 
+// Ray i of an N-ray packet against the analytic shape, within the ray's [tnear, tfar].
+bool intersectLane(const GeometryInfo& g, RTCRayN* ray, unsigned n, unsigned i, AnalyticHit& h) {
+    glm::dvec3 o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
+    glm::dvec3 d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
+    return intersectAnalytic(g, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), h);
+}
+
 // Packet-capable (any N) intersection callback, so analytic shapes work with rtcIntersect16.
 void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
     const auto& g = *static_cast<const GeometryInfo*>(args->geometryUserPtr);
@@ -86,10 +93,8 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
     const unsigned n = args->N;
     for (unsigned i = 0; i < n; ++i) {
         if (args->valid[i] != -1) continue;
-        glm::dvec3 o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
-        glm::dvec3 d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
         AnalyticHit h;
-        if (!intersectAnalytic(g, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), h)) continue;
+        if (!intersectLane(g, ray, n, i, h)) continue;
         glm::dvec3 ng = g.normalFromObject * h.nObject; // world space, outward, unnormalized
         RTCRayN_tfar(ray, n, i) = float(h.t);
         RTCHitN_Ng_x(hit, n, i) = float(ng.x);
@@ -109,10 +114,8 @@ void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
     const unsigned n = args->N;
     for (unsigned i = 0; i < n; ++i) {
         if (args->valid[i] != -1) continue;
-        glm::dvec3 o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
-        glm::dvec3 d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
         AnalyticHit h;
-        if (intersectAnalytic(g, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), h))
+        if (intersectLane(g, ray, n, i, h))
             RTCRayN_tfar(ray, n, i) = -std::numeric_limits<float>::infinity(); // Embree's "occluded"
     }
 }
