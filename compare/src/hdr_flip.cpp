@@ -8,23 +8,22 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "core/enum_parse.h"
 #include "core/error.h"
 
 namespace cmp {
 
-const char* toString(Tonemapper tonemapper) {
-    switch (tonemapper) {
-    case Tonemapper::Aces: return "aces";
-    case Tonemapper::Hable: return "hable";
-    case Tonemapper::Reinhard: return "reinhard";
-    }
-    return "?";
-}
+namespace {
+
+constexpr core::EnumName<Tonemapper> kTonemapperNames[] = {
+    {Tonemapper::Aces, "aces"}, {Tonemapper::Hable, "hable"}, {Tonemapper::Reinhard, "reinhard"}};
+
+} // namespace
+
+const char* toString(Tonemapper tonemapper) { return core::nameOf(kTonemapperNames, tonemapper); }
 
 Tonemapper parseTonemapper(const std::string& name) {
-    for (Tonemapper t : {Tonemapper::Aces, Tonemapper::Hable, Tonemapper::Reinhard})
-        if (name == toString(t)) return t;
-    core::fail("--tonemapper '" + name + "': unknown tone mapper (allowed: aces, hable, reinhard)");
+    return core::valueOrFail(kTonemapperNames, name, "--tonemapper '" + name + "': unknown tone mapper");
 }
 
 namespace {

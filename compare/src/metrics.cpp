@@ -12,27 +12,27 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#include "core/enum_parse.h"
 #include "core/error.h"
 #include "core/texture.h"
 
 namespace cmp {
 
-const char* toString(Metric metric) {
-    switch (metric) {
-    case Metric::Mae: return "mae";
-    case Metric::Rmse: return "rmse";
-    case Metric::Psnr: return "psnr";
-    case Metric::MaxAbs: return "max_abs";
-    case Metric::Ssim: return "ssim";
-    case Metric::Flip: return "flip";
-    }
-    return "?";
-}
+namespace {
+
+// The option and report names, in the order docs/cli.md lists them (allMetrics' order).
+constexpr core::EnumName<Metric> kMetricNames[] = {{Metric::Mae, "mae"},   {Metric::Rmse, "rmse"},
+                                                   {Metric::Psnr, "psnr"}, {Metric::MaxAbs, "max_abs"},
+                                                   {Metric::Ssim, "ssim"}, {Metric::Flip, "flip"}};
+constexpr core::EnumName<MaskMode> kMaskModeNames[] = {
+    {MaskMode::All, "all"}, {MaskMode::Covered, "covered"}, {MaskMode::Interior, "interior"}};
+
+} // namespace
+
+const char* toString(Metric metric) { return core::nameOf(kMetricNames, metric); }
 
 Metric parseMetric(const std::string& name) {
-    for (Metric m : allMetrics())
-        if (name == toString(m)) return m;
-    core::fail("unknown metric '" + name + "' (allowed: mae, rmse, psnr, max_abs, ssim, flip)");
+    return core::valueOrFail(kMetricNames, name, "unknown metric '" + name + "'");
 }
 
 std::vector<Metric> parseMetricList(const std::string& list) {
@@ -51,27 +51,20 @@ std::vector<Metric> parseMetricList(const std::string& list) {
 }
 
 const std::vector<Metric>& allMetrics() {
-    static const std::vector<Metric> all = {Metric::Mae, Metric::Rmse, Metric::Psnr,
-                                            Metric::MaxAbs, Metric::Ssim, Metric::Flip};
+    static const std::vector<Metric> all = [] {
+        std::vector<Metric> metrics;
+        for (const auto& e : kMetricNames) metrics.push_back(e.value);
+        return metrics;
+    }();
     return all;
 }
 
 bool higherIsBetter(Metric metric) { return metric == Metric::Psnr || metric == Metric::Ssim; }
 
-const char* toString(MaskMode mode) {
-    switch (mode) {
-    case MaskMode::All: return "all";
-    case MaskMode::Covered: return "covered";
-    case MaskMode::Interior: return "interior";
-    }
-    return "?";
-}
+const char* toString(MaskMode mode) { return core::nameOf(kMaskModeNames, mode); }
 
 MaskMode parseMaskMode(const std::string& name) {
-    if (name == "all") return MaskMode::All;
-    if (name == "covered") return MaskMode::Covered;
-    if (name == "interior") return MaskMode::Interior;
-    core::fail("unknown mask '" + name + "' (allowed: all, covered, interior)");
+    return core::valueOrFail(kMaskModeNames, name, "unknown mask '" + name + "'");
 }
 
 namespace {

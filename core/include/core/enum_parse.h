@@ -1,0 +1,27 @@
+#pragma once
+// An option's enum value from its name in the enum's table (core/enum_names.h): the value, or exit 2
+// with the message the caller gives and the allowed names, in table order.
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+#include "core/enum_names.h"
+#include "core/error.h"
+
+namespace core {
+
+// The names in table order joined by ", ".
+template <class E, std::size_t N> std::string joinedNames(const EnumName<E> (&table)[N]) {
+    std::string out;
+    for (const EnumName<E>& e : table) out += (out.empty() ? "" : ", ") + std::string(e.name);
+    return out;
+}
+
+// The value named `name`; otherwise fails (exit 2) with "<unknown> (allowed: a, b, c)".
+template <class E, std::size_t N>
+E valueOrFail(const EnumName<E> (&table)[N], std::string_view name, const std::string& unknown) {
+    if (const E* value = valueOf(table, name)) return *value;
+    fail(unknown + " (allowed: " + joinedNames(table) + ")");
+}
+
+} // namespace core
