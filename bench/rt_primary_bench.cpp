@@ -149,8 +149,10 @@ void setCounters(benchmark::State& state, double rays, uint64_t hits) {
     state.counters["hit%"] = 100.0 * double(hits) / rays;
 }
 
-// (a) One rtcIntersect1 per pixel centre.
-void BM_Intersect1(benchmark::State& state) {
+// Times trace(scene, cam, ctx, x0, y0, x1, y1, hits) over every tile of the bench scene's pixels, on
+// Embree's scene without the renderer's data; ctx is fresh for each tile (flagged coherent when asked).
+template <class Trace>
+void benchPrimaryRays(benchmark::State& state, bool coherent, Trace&& trace) {
     const core::Scene& sc = benchScene();
     RTCScene scene = bare().scene;
     const Pinhole cam(sc);
@@ -159,68 +161,67 @@ void BM_Intersect1(benchmark::State& state) {
         hits = forEachTile(cam, [&](int x0, int y0, int x1, int y1, uint64_t& local) {
             RTCIntersectContext ctx;
             rtcInitIntersectContext(&ctx);
-            for (int y = y0; y < y1; ++y)
-                for (int x = x0; x < x1; ++x) {
-                    float scale;
-                    glm::vec3 d = cam.dir(x, y, scale);
-                    RTCRayHit rh;
-                    rh.ray.org_x = cam.eye.x, rh.ray.org_y = cam.eye.y, rh.ray.org_z = cam.eye.z;
-                    rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
-                    rh.ray.tnear = cam.near * scale;
-                    rh.ray.tfar = cam.far * scale;
-                    rh.ray.time = 0.0f;
-                    rh.ray.mask = ~0u;
-                    rh.ray.id = 0;
-                    rh.ray.flags = 0;
-                    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-                    rtcIntersect1(scene, &ctx, &rh);
-                    local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-                }
+            if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+            trace(scene, cam, ctx, x0, y0, x1, y1, local);
         });
         benchmark::DoNotOptimize(hits);
     }
     setCounters(state, double(sc.width) * double(sc.height), hits);
 }
 
+// (a) One rtcIntersect1 per pixel centre.
+void BM_Intersect1(benchmark::State& state) {
+    benchPrimaryRays(state, false, [](RTCScene scene, const Pinhole& cam, RTCIntersectContext& ctx, int x0, int y0,
+                                      int x1, int y1, uint64_t& local) {
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+                float scale;
+                glm::vec3 d = cam.dir(x, y, scale);
+                RTCRayHit rh;
+                rh.ray.org_x = cam.eye.x, rh.ray.org_y = cam.eye.y, rh.ray.org_z = cam.eye.z;
+                rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+                rh.ray.tnear = cam.near * scale;
+                rh.ray.tfar = cam.far * scale;
+                rh.ray.time = 0.0f;
+                rh.ray.mask = ~0u;
+                rh.ray.id = 0;
+                rh.ray.flags = 0;
+                rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                rtcIntersect1(scene, &ctx, &rh);
+                local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+            }
+    });
+}
+
 // (b) The same rays, a 4x4 pixel block per coherent rtcIntersect16.
 void BM_Intersect16(benchmark::State& state) {
-    const core::Scene& sc = benchScene();
-    RTCScene scene = bare().scene;
-    const Pinhole cam(sc);
-    uint64_t hits = 0;
-    for (auto _ : state) {
-        hits = forEachTile(cam, [&](int x0, int y0, int x1, int y1, uint64_t& local) {
-            RTCIntersectContext ctx;
-            rtcInitIntersectContext(&ctx);
-            ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-            for (int by = y0; by < y1; by += 4)
-                for (int bx = x0; bx < x1; bx += 4) {
-                    alignas(64) RTCRayHit16 rh;
-                    alignas(64) int valid[16];
-                    for (int k = 0; k < 16; ++k) {
-                        int x = bx + k % 4, y = by + k / 4;
-                        valid[k] = (x < x1 && y < y1) ? -1 : 0;
-                        float scale = 1;
-                        glm::vec3 d = valid[k] ? cam.dir(x, y, scale) : glm::vec3(0, 0, -1);
-                        rh.ray.org_x[k] = cam.eye.x, rh.ray.org_y[k] = cam.eye.y, rh.ray.org_z[k] = cam.eye.z;
-                        rh.ray.dir_x[k] = d.x, rh.ray.dir_y[k] = d.y, rh.ray.dir_z[k] = d.z;
-                        rh.ray.tnear[k] = cam.near * scale;
-                        rh.ray.tfar[k] = cam.far * scale;
-                        rh.ray.time[k] = 0.0f;
-                        rh.ray.mask[k] = ~0u;
-                        rh.ray.id[k] = unsigned(k);
-                        rh.ray.flags[k] = 0;
-                        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-                        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-                    }
-                    rtcIntersect16(valid, scene, &ctx, &rh);
-                    for (int k = 0; k < 16; ++k) local += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+    benchPrimaryRays(state, true, [](RTCScene scene, const Pinhole& cam, RTCIntersectContext& ctx, int x0, int y0,
+                                     int x1, int y1, uint64_t& local) {
+        for (int by = y0; by < y1; by += 4)
+            for (int bx = x0; bx < x1; bx += 4) {
+                alignas(64) RTCRayHit16 rh;
+                alignas(64) int valid[16];
+                for (int k = 0; k < 16; ++k) {
+                    int x = bx + k % 4, y = by + k / 4;
+                    valid[k] = (x < x1 && y < y1) ? -1 : 0;
+                    float scale = 1;
+                    glm::vec3 d = valid[k] ? cam.dir(x, y, scale) : glm::vec3(0, 0, -1);
+                    rh.ray.org_x[k] = cam.eye.x, rh.ray.org_y[k] = cam.eye.y, rh.ray.org_z[k] = cam.eye.z;
+                    rh.ray.dir_x[k] = d.x, rh.ray.dir_y[k] = d.y, rh.ray.dir_z[k] = d.z;
+                    rh.ray.tnear[k] = cam.near * scale;
+                    rh.ray.tfar[k] = cam.far * scale;
+                    rh.ray.time[k] = 0.0f;
+                    rh.ray.mask[k] = ~0u;
+                    rh.ray.id[k] = unsigned(k);
+                    rh.ray.flags[k] = 0;
+                    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+                    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
                 }
-        });
-        benchmark::DoNotOptimize(hits);
-    }
-    setCounters(state, double(sc.width) * double(sc.height), hits);
+                rtcIntersect16(valid, scene, &ctx, &rh);
+                for (int k = 0; k < 16; ++k) local += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+            }
+    });
 }
 
 // (c) The renderer at phong; the iteration time is its render phase without the frame's allocation
