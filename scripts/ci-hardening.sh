@@ -33,6 +33,13 @@ start_cpu=$(cpu)
 phase() { # name start-seconds start-cpu
   echo "ci-hardening: $1 took $(( $(date +%s) - $2 )) s wall, $(( $(cpu) - $3 )) s CPU ($jobs cores, load $(cut -d' ' -f1 /proc/loadavg))"
 }
+build_preset() { # name: configure and build that preset, timed
+  local t c
+  t=$(date +%s); c=$(cpu)
+  cmake --preset "$1" >/dev/null
+  cmake --build --preset "$1" -j "$jobs"
+  phase "$1 build" "$t" "$c"
+}
 
 # The sanitizer options, for the build too: gtest_discover_tests runs each test binary once after
 # linking it, and an ASan binary that reports a leak there would fail the build.
@@ -42,10 +49,7 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/test
 status=0
 
 if [ $do_asan = 1 ]; then
-  t=$(date +%s); c=$(cpu)
-  cmake --preset asan >/dev/null
-  cmake --build --preset asan -j "$jobs"
-  phase "asan build" "$t" "$c"
+  build_preset asan
   t=$(date +%s); c=$(cpu)
   # The same environment as the normal test run (no DISPLAY: the tests that need one start Xvfb).
   if ! ctest --preset asan -j "$jobs"; then status=1; fi
@@ -53,10 +57,7 @@ if [ $do_asan = 1 ]; then
 fi
 
 if [ $do_fuzz = 1 ]; then
-  t=$(date +%s); c=$(cpu)
-  cmake --preset fuzz >/dev/null
-  cmake --build --preset fuzz -j "$jobs"
-  phase "fuzz build" "$t" "$c"
+  build_preset fuzz
   t=$(date +%s); c=$(cpu)
   fuzz_budget=(--ci)
   [ -z "$fuzz_seconds" ] || fuzz_budget=(-t "$fuzz_seconds")
