@@ -12,4 +12,4 @@ add_executable(shadediff
   large_pages.cpp
 )
 target_include_directories(shadediff PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(shadediff PRIVATE shadediff_warnings pipeline core raytracer raster compare CLI11::CLI11 TBB::tbb)
+target_link_libraries(shadediff PRIVATE shadediff_warnings shadediff_quick pipeline core raytracer raster compare CLI11::CLI11 TBB::tbb)

@@ -14,7 +14,7 @@ add_library(pipeline STATIC
   src/scene_json.cpp
 )
 target_include_directories(pipeline PUBLIC include)
-target_link_libraries(pipeline PUBLIC core raytracer raster compare PRIVATE shadediff_warnings TBB::tbb nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF ZLIB::ZLIB)
+target_link_libraries(pipeline PUBLIC core raytracer raster compare PRIVATE shadediff_warnings shadediff_quick TBB::tbb nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF ZLIB::ZLIB)
 
 # The reports' style sheet and inspector script (pipeline/report/) become string constants in a
 # generated header, rebuilt when they change (report_text.cpp includes it).

@@ -20,7 +20,7 @@ function(shadediff_add_test file)
     set(libs pipeline compare raster raytracer core)
   endif()
   add_executable(${name} ${file})
-  target_link_libraries(${name} PRIVATE shadediff_warnings ${libs} GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE shadediff_warnings shadediff_quick ${libs} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     SHADEDIFF_TEST_DATA="${SHADEDIFF_TEST_DATA}"
     SHADEDIFF_SCENES="${SHADEDIFF_SCENES}"
