@@ -128,11 +128,7 @@ TEST(ExactSphere, SpotConeIsVisible) {
 
 // A sphere cut by the near plane shows its inside (far root), as GL clipping does.
 TEST(ExactSphere, NearPlaneCutShowsInside) {
-    core::Scene s = rtref::baseScene(32, 32);
-    s.lights.push_back(rtref::ambientLight({1, 1, 1}));
-    s.camera.eye = {0, 0, 1.5f};
-    s.camera.near = 1.0f; // the plane z = 0.5 cuts the unit sphere
-    s.objects.push_back(rtref::sphereObject(glm::mat4(1)));
+    core::Scene s = rtref::nearCutSphereScene();
     rt::RenderOptions opt;
     opt.progress = false;
     core::Frame f = rt::render(s, opt);

@@ -142,12 +142,7 @@ TEST(RayModes, BackFacesFlipInThePacketAndTheOneByOnePath) {
     s.lights.push_back(rtref::pointLight({0, 1, -4}));
     s.objects.push_back(triangleObject());
     for (bool textured : {false, true}) {
-        s.textures.clear();
-        s.materials[0].texture = -1;
-        if (textured) {
-            s.textures.push_back(core::makeChecker({2, 2}, glm::vec3(1), glm::vec3(1), {4, 4}));
-            s.materials[0].texture = 0;
-        }
+        rtref::useOneByOnePath(s, textured);
         for (bool twoSided : {true, false}) {
             SCOPED_TRACE(std::string(textured ? "one by one" : "packet") + (twoSided ? ", two-sided" : ", one-sided"));
             s.twoSided = twoSided;
@@ -160,19 +155,10 @@ TEST(RayModes, BackFacesFlipInThePacketAndTheOneByOnePath) {
 // The analytic one-by-one path (a textured sphere: core::orientNormal) and the packet path (an
 // untextured one) on a sphere cut by the near plane: its inside faces the viewer when two-sided.
 TEST(RayModes, AnInsideSeenThroughTheNearPlaneFlipsInBothSpherePaths) {
-    core::Scene s = rtref::baseScene(32, 32);
-    s.lights.push_back(rtref::ambientLight({1, 1, 1}));
-    s.camera.eye = {0, 0, 1.5f};
-    s.camera.near = 1.0f; // the plane z = 0.5 cuts the unit sphere
-    s.objects.push_back(rtref::sphereObject(glm::mat4(1)));
+    core::Scene s = rtref::nearCutSphereScene();
     const size_t centre = size_t(16) * 32 + 16;
     for (bool textured : {false, true}) {
-        s.textures.clear();
-        s.materials[0].texture = -1;
-        if (textured) {
-            s.textures.push_back(core::makeChecker({2, 2}, glm::vec3(1), glm::vec3(1), {4, 4}));
-            s.materials[0].texture = 0;
-        }
+        rtref::useOneByOnePath(s, textured);
         for (bool twoSided : {true, false}) {
             s.twoSided = twoSided;
             const core::Frame f = rt::render(s, mode(core::ShadingMode::Exact));

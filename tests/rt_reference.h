@@ -193,4 +193,25 @@ inline core::Light distantLight(glm::vec3 dir) {
     return l;
 }
 
+// The unit sphere, lit by an ambient light, seen from z = 1.5 with the near plane at z = 0.5: the
+// plane cuts it, so its inside faces the viewer (32 x 32).
+inline core::Scene nearCutSphereScene() {
+    core::Scene s = baseScene(32, 32);
+    s.lights.push_back(ambientLight({1, 1, 1}));
+    s.camera.eye = {0, 0, 1.5f};
+    s.camera.near = 1.0f;
+    s.objects.push_back(sphereObject(glm::mat4(1)));
+    return s;
+}
+
+// The ray caster shades untextured hits as packets in float and textured ones one by one in
+// double: material 0 with a white texture (T = 1 everywhere, the same image) takes the double path.
+inline void useOneByOnePath(core::Scene& s, bool oneByOne) {
+    s.textures.clear();
+    s.materials[0].texture = -1;
+    if (!oneByOne) return;
+    s.textures.push_back(core::makeChecker({2, 2}, glm::vec3(1), glm::vec3(1), {4, 4}));
+    s.materials[0].texture = 0;
+}
+
 } // namespace rtref

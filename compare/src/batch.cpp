@@ -18,17 +18,6 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-const char* typeName(const json& j) {
-    switch (j.type()) {
-    case json::value_t::null: return "null";
-    case json::value_t::boolean: return "a boolean";
-    case json::value_t::string: return "a string";
-    case json::value_t::array: return "an array";
-    case json::value_t::object: return "an object";
-    case json::value_t::discarded: return "nothing";
-    default: return "a number";
-    }
-}
 
 } // namespace
 
@@ -38,7 +27,7 @@ std::vector<BatchEntry> readBatch(const fs::path& file) {
     json root = core::parseJsonText(text, name);
     if (root.is_object() && root.size() == 1 && root.contains("comparisons")) root = root["comparisons"];
     if (!root.is_array())
-        core::fail(name + ": a batch file is an array of comparisons (or {\"comparisons\": [...]}), got " + typeName(root));
+        core::fail(name + ": a batch file is an array of comparisons (or {\"comparisons\": [...]}), got " + core::jsonTypeName(root));
     if (root.empty()) core::fail(name + ": the batch holds no comparison");
     const fs::path base = file.parent_path();
     std::vector<BatchEntry> entries;
@@ -46,7 +35,7 @@ std::vector<BatchEntry> readBatch(const fs::path& file) {
         const json& j = root[i];
         std::string label = "entry " + std::to_string(i + 1);
         auto bad = [&](const std::string& why) { core::fail(name + ": " + label + ": " + why); };
-        if (!j.is_object()) bad(std::string("expected an object, got ") + typeName(j));
+        if (!j.is_object()) bad(std::string("expected an object, got ") + core::jsonTypeName(j));
         if (j.contains("name") && j["name"].is_string()) label += " ('" + core::printableName(j["name"].get<std::string>()) + "')";
         static const std::vector<std::string> keys = {"name", "reference", "test", "fail_on", "warn_on",
                                                       "mask", "layer", "object", "mask_image"};
@@ -59,7 +48,7 @@ std::vector<BatchEntry> readBatch(const fs::path& file) {
                 return std::nullopt;
             }
             if (!j[key].is_string() || j[key].get<std::string>().empty())
-                bad(std::string("'") + key + "' must be a non-empty string, got " + typeName(j[key]));
+                bad(std::string("'") + key + "' must be a non-empty string, got " + core::jsonTypeName(j[key]));
             return j[key].get<std::string>();
         };
         BatchEntry e;
@@ -71,9 +60,9 @@ std::vector<BatchEntry> readBatch(const fs::path& file) {
         for (const char* key : {"fail_on", "warn_on"}) {
             if (!j.contains(key)) continue;
             const json& list = j[key].is_string() ? json::array({j[key]}) : j[key];
-            if (!list.is_array()) bad(std::string("'") + key + "' must be an array of conditions, got " + typeName(j[key]));
+            if (!list.is_array()) bad(std::string("'") + key + "' must be an array of conditions, got " + core::jsonTypeName(j[key]));
             for (const json& c : list) {
-                if (!c.is_string()) bad(std::string("'") + key + "' holds " + typeName(c) + ", not a condition string");
+                if (!c.is_string()) bad(std::string("'") + key + "' holds " + core::jsonTypeName(c) + ", not a condition string");
                 try {
                     e.conditions.push_back(parseCondition(c.get<std::string>(), key[0] == 'f', key));
                 } catch (const core::Error& err) {
@@ -94,7 +83,7 @@ std::vector<BatchEntry> readBatch(const fs::path& file) {
             const json& o = j["object"];
             auto item = [&](const json& v) {
                 if (!(v.is_string() || v.is_number_unsigned()))
-                    bad("'object' lists " + std::string(typeName(v)) + ": give ids or names");
+                    bad("'object' lists " + std::string(core::jsonTypeName(v)) + ": give ids or names");
                 if (v.is_string() && v.get<std::string>().find_first_not_of(" \t") == std::string::npos)
                     bad("'object' lists an empty name");
                 return v.is_string() ? v.get<std::string>() : std::to_string(v.get<uint64_t>());
@@ -115,7 +104,7 @@ std::vector<BatchEntry> readBatch(const fs::path& file) {
                 std::vector<std::string> items;
                 for (const json& v : o) items.push_back(item(v));
                 e.object = items;
-            } else bad(std::string("'object' must be an id, a name or a list of them, got ") + typeName(o));
+            } else bad(std::string("'object' must be an id, a name or a list of them, got ") + core::jsonTypeName(o));
         }
         if (auto m = str("mask_image", false)) e.maskImage = base / *m;
         entries.push_back(std::move(e));

@@ -5,27 +5,13 @@
 #include <cstdio>
 #include <sstream>
 
+#include "core/markup.h"
+
 namespace cmp {
 
 namespace {
 
-std::string escape(const std::string& s) {
-    std::string out;
-    for (unsigned char c : s) {
-        switch (c) {
-        case '<': out += "&lt;"; break;
-        case '>': out += "&gt;"; break;
-        case '&': out += "&amp;"; break;
-        case '"': out += "&quot;"; break;
-        case '\'': out += "&apos;"; break;
-        default:
-            // XML 1.0 allows no control character but tab, newline and carriage return.
-            if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') out += '?';
-            else out += char(c);
-        }
-    }
-    return out;
-}
+using core::escapeMarkup;
 
 std::string num(double v) {
     if (std::isnan(v)) return "nan";
@@ -50,13 +36,13 @@ std::string junitXml(const std::string& suite, const std::vector<JunitCase>& cas
     // One <testsuite> per comparison: JUnit puts <properties> (the metrics) on a suite, not a case.
     std::ostringstream x;
     x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-    x << "<testsuites name=\"" << escape(suite) << "\" tests=\"" << cases.size() << "\" failures=\"" << failures
+    x << "<testsuites name=\"" << escapeMarkup(suite) << "\" tests=\"" << cases.size() << "\" failures=\"" << failures
       << "\" errors=\"0\" skipped=\"" << skipped << "\">\n";
     for (const JunitCase& c : cases) {
         const Report& r = *c.report;
         const Judgement& j = *c.judgement;
         const bool failed = j.verdict == Verdict::Fail, none = j.verdict == Verdict::None;
-        x << "  <testsuite name=\"" << escape(suite + ": " + c.name) << "\" tests=\"1\" failures=\"" << int(failed)
+        x << "  <testsuite name=\"" << escapeMarkup(suite + ": " + c.name) << "\" tests=\"1\" failures=\"" << int(failed)
           << "\" errors=\"0\" skipped=\"" << int(none) << "\">\n";
         x << "    <properties>\n";
         for (Metric m : allMetrics())
@@ -65,18 +51,18 @@ std::string junitXml(const std::string& suite, const std::vector<JunitCase>& cas
         if (r.specular) x << "      <property name=\"specular_loss\" value=\"" << num(r.specular->loss) << "\"/>\n";
         x << "      <property name=\"verdict\" value=\"" << toString(j.verdict) << "\"/>\n";
         x << "    </properties>\n";
-        x << "    <testcase name=\"" << escape(c.name) << "\" classname=\"shadediff." << escape(suite) << "\">\n";
+        x << "    <testcase name=\"" << escapeMarkup(c.name) << "\" classname=\"shadediff." << escapeMarkup(suite) << "\">\n";
         std::string lines;
         for (const ConditionResult& cr : j.results) lines += conditionLine(cr) + "\n";
         if (failed) {
             std::string first;
             for (const ConditionResult& cr : j.results)
                 if (cr.triggered && cr.condition.fail && first.empty()) first = conditionLine(cr);
-            x << "      <failure message=\"" << escape(first) << "\" type=\"FAIL\">" << escape(lines) << "</failure>\n";
+            x << "      <failure message=\"" << escapeMarkup(first) << "\" type=\"FAIL\">" << escapeMarkup(lines) << "</failure>\n";
         } else if (none) {
             x << "      <skipped message=\"NOT JUDGED: no --fail-on/--warn-on condition\"/>\n";
         }
-        x << "      <system-out>" << escape(lines + "verdict " + toString(j.verdict) + "\n") << "</system-out>\n";
+        x << "      <system-out>" << escapeMarkup(lines + "verdict " + toString(j.verdict) + "\n") << "</system-out>\n";
         x << "    </testcase>\n  </testsuite>\n";
     }
     x << "</testsuites>\n";

@@ -1,6 +1,8 @@
 // The strict JSON reader of scene files (json_reader.h).
 #include "json_reader.h"
 
+#include "core/json_text.h"
+
 #include <cstdio>
 #include <set>
 
@@ -23,19 +25,7 @@ std::string jsonPointerChild(const std::string& path, std::string_view key) {
 }
 std::string jsonPointerChild(const std::string& path, size_t index) { return path + "/" + std::to_string(index); }
 
-const char* typeName(const Json& j) {
-    switch (j.type()) {
-    case Json::value_t::null: return "null";
-    case Json::value_t::boolean: return "a boolean";
-    case Json::value_t::string: return "a string";
-    case Json::value_t::array: return "an array";
-    case Json::value_t::object: return "an object";
-    case Json::value_t::number_integer:
-    case Json::value_t::number_unsigned:
-    case Json::value_t::number_float: return "a number";
-    default: return "an unsupported value";
-    }
-}
+const char* typeName(const Json& j) { return core::jsonTypeName(j); }
 
 std::string squote(std::string_view s) {
     std::string out(1, '\'');

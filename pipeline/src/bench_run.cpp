@@ -148,6 +148,13 @@ void setJobCells(BenchRow& row, const BenchJob& job) {
     for (size_t p = 0; p < job.parameters.size(); ++p) row.set(job.parameters[p].first, job.parameters[p].second);
 }
 
+// Every row of a job carries the job's whole time (job_s), from t0 to now.
+std::vector<BenchRow> withJobSeconds(std::vector<BenchRow> rows, std::chrono::steady_clock::time_point t0) {
+    const double total = secondsSince(t0);
+    for (BenchRow& r : rows) r.set("job_s", total);
+    return rows;
+}
+
 double luminance(const glm::vec4& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
 
 // A texture job (docs/bench.md "Texture suite"): the reference is the ray caster at 256 spp with
@@ -295,9 +302,7 @@ std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, i
             rows.push_back(std::move(row));
         }
     }
-    double total = secondsSince(t0);
-    for (auto& r : rows) r.set("job_s", total);
-    return rows;
+    return withJobSeconds(std::move(rows), t0);
 }
 
 } // namespace
@@ -381,9 +386,7 @@ std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int
         row.set("raster_ms", ms);
         rows.push_back(std::move(row));
     }
-    double total = secondsSince(t0);
-    for (auto& r : rows) r.set("job_s", total);
-    return rows;
+    return withJobSeconds(std::move(rows), t0);
 }
 
 BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {

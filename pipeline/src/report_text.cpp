@@ -11,26 +11,13 @@
 #include <zlib.h>
 
 #include "core/error.h"
+#include "core/markup.h"
 #include "core/output_file.h"
 #include "report_assets.h" // generated from pipeline/report/ (pipeline/CMakeLists.txt)
 
 namespace pipeline::report {
 
-std::string htmlEscape(const std::string& s) {
-    std::string out;
-    out.reserve(s.size());
-    for (char c : s) {
-        switch (c) {
-        case '<': out += "&lt;"; break;
-        case '>': out += "&gt;"; break;
-        case '&': out += "&amp;"; break;
-        case '"': out += "&quot;"; break;
-        case '\'': out += "&#39;"; break;
-        default: out += c;
-        }
-    }
-    return out;
-}
+std::string htmlEscape(const std::string& s) { return core::escapeMarkup(s); }
 
 std::string fmt(const char* format, double v) {
     char buf[64];
