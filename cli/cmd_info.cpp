@@ -46,9 +46,10 @@ void printScene(const core::Scene& s) {
 
     size_t counts[core::kLightTypeCount] = {};
     for (const core::Light& l : s.lights) counts[core::lightTypeIndex(l.type)]++;
-    std::printf("lights: %zu (ambient %zu, point %zu, spot %zu, distant %zu)\n", s.lights.size(),
-                counts[core::lightTypeIndex(core::LightType::Ambient)], counts[core::lightTypeIndex(core::LightType::Point)],
-                counts[core::lightTypeIndex(core::LightType::Spot)], counts[core::lightTypeIndex(core::LightType::Distant)]);
+    std::string byType;
+    for (const auto& entry : core::kLightTypeNames)
+        byType += (byType.empty() ? "" : ", ") + std::string(entry.name) + " " + std::to_string(counts[core::lightTypeIndex(entry.value)]);
+    std::printf("lights: %zu (%s)\n", s.lights.size(), byType.c_str());
     for (size_t i = 0; i < s.lights.size(); ++i) {
         const core::Light& l = s.lights[i];
         switch (l.type) {

@@ -289,13 +289,24 @@ Material parseMaterial(const Ctx& ctx, const std::string& name, const Json& j, c
 
 Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
     if (!j.is_object()) ctx.error(path, std::string("expected an object, got ") + typeName(j));
-    if (!j.contains("type")) ctx.error(path, "missing key 'type' (ambient, point, spot or distant)");
+    if (!j.contains("type")) {
+        std::string names;
+        for (const auto& entry : kLightTypeNames)
+            names += (names.empty() ? "" : &entry == std::end(kLightTypeNames) - 1 ? " or " : ", ") + std::string(entry.name);
+        ctx.error(path, "missing key 'type' (" + names + ")");
+    }
     std::string type = ctx.choice(j.at("type"), jsonPointerChild(path, "type"), namesOf(kLightTypeNames));
+    // The keys each type takes. No default: a type added to LightType fails to build until it says.
     std::vector<std::string> keys = {"type", "color", "intensity"};
-    if (type != "ambient") keys.insert(keys.end(), {"diffuse", "specular"});
-    if (type == "point" || type == "spot") keys.insert(keys.end(), {"position", "attenuation"});
-    if (type == "spot" || type == "distant") keys.push_back("direction");
-    if (type == "spot") keys.insert(keys.end(), {"inner_angle", "outer_angle", "exponent"});
+    switch (*valueOf(kLightTypeNames, type)) {
+    case LightType::Ambient: break;
+    case LightType::Point: keys.insert(keys.end(), {"diffuse", "specular", "position", "attenuation"}); break;
+    case LightType::Spot:
+        keys.insert(keys.end(), {"diffuse", "specular", "position", "attenuation", "direction", "inner_angle",
+                                 "outer_angle", "exponent"});
+        break;
+    case LightType::Distant: keys.insert(keys.end(), {"diffuse", "specular", "direction"}); break;
+    }
     JsonObject o(ctx, j, path, keys);
 
     Light l;

@@ -412,7 +412,11 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     const Render* referenceRender = nullptr;
     for (const Render& r : result.renders)
         if (r.name == "reference" && !r.image) referenceRender = &r;
-    if (result.objectNames.size() > 1 && referenceRender) {
+    // Each object is a whole-image comparison: up to kMaxObjectRows objects, or a scene of
+    // thousands would take minutes and gigabytes here; the page says where the rest are.
+    constexpr size_t kMaxObjectRows = 64;
+    const bool tooManyObjects = result.objectNames.size() > kMaxObjectRows;
+    if (result.objectNames.size() > 1 && !tooManyObjects && referenceRender) {
         cmp::CompareOptions o = modeCompareOptions(options.highlightThreshold, false);
         o.metrics = {cmp::Metric::Mae, cmp::Metric::Rmse, cmp::Metric::Psnr, cmp::Metric::MaxAbs};
         o.objectNames = result.objectNames;
@@ -510,7 +514,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
           << "): the phong, gouraud and flat images come from the ray caster.</p>\n";
     h << "<nav class=\"toc\" id=\"toc\"><b>Contents</b><ol><li><a href=\"#summary\">Summary</a></li>"
          "<li><a href=\"#metrics\">Metrics</a></li><li><a href=\"#glossary\">What the metrics mean</a></li>";
-    if (!objectRows.empty()) h << "<li><a href=\"#objects\">Per object</a></li>";
+    if (!objectRows.empty() || tooManyObjects) h << "<li><a href=\"#objects\">Per object</a></li>";
     h << "<li><a href=\"#inspector\">Inspector</a></li>";
     for (const DiffEntry* e : ordered)
         h << "<li><a href=\"#" << anchor(entryBase(*e)) << "\">" << htmlEscape(e->test) << " against "
@@ -554,6 +558,11 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
     h << " (a mesh's <code>exact</code> is per-pixel Phong on its interpolated normals).</p>\n";
     if (result.rasterAvailable) h << "<p class=\"dim\">GL driver: <code>" << htmlEscape(result.glDriver) << "</code></p>\n";
 
+    if (tooManyObjects)
+        h << "<h2 id=\"objects\">Per object</h2>\n<p>The scene has " << result.objectNames.size()
+          << " objects: per-object rows are written for up to " << kMaxObjectRows
+          << " (each is a comparison of the whole image). <code>shadediff compare --per-object --mask interior "
+             "reference.exr TEST.exr</code> gives them all.</p>\n";
     if (!objectRows.empty()) {
         h << "<h2 id=\"objects\">Per object</h2>\n<p class=\"dim\">Each test against the reference on one object's "
              "pixels of the interior mask (as <code>shadediff compare --per-object</code>); its highlights are those of "

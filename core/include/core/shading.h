@@ -35,6 +35,9 @@ static_assert([] {
         if (lightTypeIndex(kLightTypeNames[i].value) != i) return false;
     return true;
 }(), "kLightTypeNames must list every LightType once, in lightTypeIndex order");
+// The enum's values count from 0 and lightTypeIndex handles each: the value after the table's last
+// entry must be no type, so a type added to the enum (and to the switch) and not to the table fails.
+static_assert(lightTypeIndex(LightType(kLightTypeCount)) == -1, "kLightTypeNames lacks a LightType");
 enum class SpecularModel { Phong, BlinnPhong };
 inline constexpr EnumName<SpecularModel> kSpecularModelNames[] = {{SpecularModel::Phong, "phong"},
                                                                   {SpecularModel::BlinnPhong, "blinn-phong"}};
