@@ -193,13 +193,15 @@ TEST(PacketShade, MatchesTheDoubleClosedFormLaneByLane) {
 // material with a white texture: T = 1 exactly) on a sphere of radius r seen from 3r, at every
 // scale the scene loader accepts: Embree's barycentrics vanish on triangles this small (an area
 // below 1e-18), and the packet must not shade such a hit as if it were at a vertex; nor may a
-// shadow ray's offset outgrow the scene.
+// shadow ray's offset outgrow the scene. Up to 3e11 (eye at 9e11, inside the loader's 1e12): a
+// face's cross product there (~1e20) squares past FLT_MAX, which once lost every face normal
+// (shadow acne on the one-by-one path, a NaN shadow-ray origin and Embree's abort on the packet).
 TEST(PacketShade, AgreesWithTheDoublePathAtEveryScale) {
-    for (float r : {1.0f, 1e-4f, 1e-8f, 1e-9f}) {
+    for (float r : {1.0f, 1e-4f, 1e-8f, 1e-9f, 1e6f, 1e10f, 1e11f, 3e11f}) {
         core::Scene plain = rtref::baseScene(19, 11);
         plain.camera.eye = {0, 0, 3 * r};
         plain.camera.near = std::max(1e-9f, 0.1f * r);
-        plain.camera.far = 100 * r;
+        plain.camera.far = std::min(100 * r, 1e12f);
         plain.lights.push_back(rtref::ambientLight({0.1f, 0.1f, 0.1f}));
         plain.lights.push_back(rtref::pointLight({r, r, 3 * r}, {1, 0, 0}));
         plain.objects.push_back(rtref::sphereObject(glm::scale(glm::mat4(1), glm::vec3(r))));
@@ -226,17 +228,27 @@ TEST(PacketShade, AgreesWithTheDoublePathAtEveryScale) {
             }
             EXPECT_GT(covered, 60) << "r = " << r;
             EXPECT_LE(worst, 1e-4) << "r = " << r << ", mode " << core::toString(m);
-            if (m != core::ShadingMode::Phong) continue;
             // Nothing stands between the convex sphere's lit side and the light, so shadow rays
-            // (their offset relative to the scene, in both paths) change nothing at any scale.
+            // (their offset relative to the scene, in both paths) change nothing at any scale but
+            // at the terminator: a pixel whose smooth normal still sees the light while its face
+            // does not is rightly shadowed by the mesh (a change of under 0.03 at 1e6 and 3e11).
+            // Acne darkens hundreds of lit pixels by up to their whole value.
             opt.shadows = true;
             const core::Frame packetShadowed = rt::render(plain, opt), oneShadowed = rt::render(textured, opt);
-            double change = 0;
-            for (size_t i = 0; i < packet.color.size(); ++i)
-                for (int c = 0; c < 3; ++c)
-                    change = std::max({change, double(std::abs(packetShadowed.color[i][c] - packet.color[i][c])),
-                                       double(std::abs(oneShadowed.color[i][c] - one.color[i][c]))});
-            EXPECT_LE(change, 1e-5) << "shadow rays at r = " << r;
+            for (const auto& [shadowed, unshadowed] : {std::pair{&packetShadowed, &packet}, std::pair{&oneShadowed, &one}}) {
+                double change = 0;
+                int changed = 0;
+                for (size_t i = 0; i < packet.color.size(); ++i) {
+                    double d = 0;
+                    for (int c = 0; c < 3; ++c)
+                        d = std::max(d, double(std::abs(shadowed->color[i][c] - unshadowed->color[i][c])));
+                    changed += d > 1e-5;
+                    change = std::max(change, d);
+                }
+                const char* path = shadowed == &packetShadowed ? "packet" : "one-by-one";
+                EXPECT_LE(changed, 1) << path << " shadow rays at r = " << r << ", mode " << core::toString(m);
+                EXPECT_LE(change, 0.03) << path << " shadow rays at r = " << r << ", mode " << core::toString(m);
+            }
         }
     }
 }

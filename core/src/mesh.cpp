@@ -15,12 +15,14 @@ glm::vec3 faceNormal(const Mesh& mesh, const glm::uvec3& t) {
     const glm::vec3& p0 = mesh.positions[t.x];
     const glm::vec3& p1 = mesh.positions[t.y];
     const glm::vec3& p2 = mesh.positions[t.z];
-    glm::vec3 ng = glm::cross(p1 - p0, p2 - p0);
-    float len = glm::length(ng);
+    // In double: at scene scale 1e11 the cross product is ~1e20 and its squared length overflows
+    // float, which made every face of a big sphere "degenerate" (no normal, shadow acne).
+    const glm::dvec3 ng = glm::cross(glm::dvec3(p1) - glm::dvec3(p0), glm::dvec3(p2) - glm::dvec3(p0));
+    const double len = glm::length(ng);
     // A zero or non-finite length means a degenerate triangle: it covers no pixel, so any normal
     // would do; (0, 0, 0) keeps it out of the smooth sums.
     if (!(len > 0) || !std::isfinite(len)) return glm::vec3(0);
-    return ng / len;
+    return glm::vec3(ng / len);
 }
 
 // Hash of a position by its bits, with -0 folded onto +0 so that equal positions share a key.

@@ -108,7 +108,9 @@ void traceShadows(const Context& ctx, const glm::dvec3& P, const glm::vec3& ng, 
                   uint8_t* visible, uint64_t& shadowRays) {
     const std::vector<core::Light>& lights = ctx.scene.lights;
     glm::vec3 pf(P);
-    glm::vec3 ngUnit = glm::length(ng) > 0 ? glm::normalize(ng) : glm::vec3(0);
+    // Normalized in double: a float |ng|^2 overflows for faces of a scene near 1e11 (ng ~ 1e20).
+    const glm::dvec3 ngd(ng);
+    glm::vec3 ngUnit = glm::length(ngd) > 0 ? glm::vec3(glm::normalize(ngd)) : glm::vec3(0);
     RTCIntersectContext ictx;
     rtcInitIntersectContext(&ictx);
     for (size_t i = 0; i < lights.size(); ++i) {
@@ -577,8 +579,11 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
             }
             const float b0 = 1.0f - b1 - b2;
             P = b0 * p0 + b1 * p1 + b2 * p2;
-            ng = m.faceNormals.size() > prim ? m.faceNormals[prim] : glm::cross(p1 - p0, p2 - p0);
-            ng = glm::normalize(ng);
+            // Face normals are unit (core::computeFaceNormals); the fallback is normalized in double,
+            // since a float |ng|^2 overflows for faces of a scene near 1e11 (a NaN shadow-ray origin).
+            ng = m.faceNormals.size() > prim
+                     ? m.faceNormals[prim]
+                     : glm::vec3(glm::normalize(glm::cross(glm::dvec3(p1 - p0), glm::dvec3(p2 - p0))));
             N = flat || m.normals.empty()
                     ? ng
                     : glm::normalize(b0 * m.normals[tri.x] + b1 * m.normals[tri.y] + b2 * m.normals[tri.z]);
