@@ -235,7 +235,8 @@ TEST(PacketShade, AgreesWithTheDoublePathAtEveryScale) {
             // Acne darkens hundreds of lit pixels by up to their whole value.
             opt.shadows = true;
             const core::Frame packetShadowed = rt::render(plain, opt), oneShadowed = rt::render(textured, opt);
-            for (const auto& [shadowed, unshadowed] : {std::pair{&packetShadowed, &packet}, std::pair{&oneShadowed, &one}}) {
+            for (const auto& [shadowed, unshadowed] :
+                 {std::pair{&packetShadowed, &packet}, std::pair{&oneShadowed, &one}}) {
                 double change = 0;
                 int changed = 0;
                 for (size_t i = 0; i < packet.color.size(); ++i) {
