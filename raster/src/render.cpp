@@ -1,6 +1,7 @@
 // gl::render: one context, one upload, one frame, one readback, each timed.
 #include "gl/render.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -14,6 +15,47 @@ namespace {
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string number(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+    return buf;
+}
+
+// The farthest view depth a D32F depth buffer keeps apart from its clear value, as a multiple of
+// near. glm::perspective puts a surface at view depth d at window depth
+// far / (far - near) (1 - near / d), about 1 - near / d; the vertex shader forms it in float, whose
+// steps just below 1 are 2^-24, and the rounding of clip z (relative 2^-24 of d) is as large. So
+// once d passes about 2^24 near (1.7e7 near) the depth rounds to 1.0, the clear value, fails
+// GL_LESS and the surface is not drawn at all (measured: at near 1e-9 nothing beyond 0.017).
+// 2^20 leaves a margin of 16 float steps below 1: a surface there is drawn, and depths still
+// separate surfaces about d / 16 apart (one step is d^2 2^-24 / near world units).
+constexpr double kDepthRangeOverNear = double(1 << 20);
+
+// Fails (exit 2) when some object reaches farther from the eye than the depth buffer resolves for
+// the scene's near plane, rather than drawing an image with that geometry silently missing. The
+// reach is the largest view depth of the corners of each object's world bounding box, at most far
+// (both renderers clip there).
+void checkDepthRange(const core::Scene& scene) {
+    const core::Camera& c = scene.camera;
+    const glm::dvec3 eye(c.eye), forward(glm::normalize(glm::dvec3(c.target) - eye));
+    double reach = 0;
+    for (const core::Object& o : scene.objects) {
+        const core::Bounds b = core::meshBounds(o.mesh);
+        if (b.empty()) continue;
+        for (int i = 0; i < 8; ++i) {
+            glm::dvec3 p(i & 1 ? b.hi.x : b.lo.x, i & 2 ? b.hi.y : b.lo.y, i & 4 ? b.hi.z : b.lo.z);
+            reach = std::max(reach, glm::dot(p - eye, forward));
+        }
+    }
+    reach = std::min(reach, double(c.far));
+    const double limit = double(c.near) * kDepthRangeOverNear;
+    if (reach <= limit) return;
+    const std::string where = scene.file.empty() ? std::string("camera near") : scene.file.string() + ": /camera/near";
+    core::fail(where + " " + number(c.near) + ": the rasterizer's 32-bit float depth buffer cannot separate depths beyond " +
+               number(limit) + " from the far plane, and the scene reaches " + number(reach) + "; raise near to at least " +
+               number(reach / kDepthRangeOverNear * 1.01));
 }
 
 } // namespace
@@ -31,6 +73,7 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
         core::fail("shading mode 'exact' is ray-only; the rasterizer takes phong, gouraud or flat");
     core::checkMsaa(options.msaa);
     core::checkImageSize(scene.width, scene.height);
+    checkDepthRange(scene);
 
     auto t0 = std::chrono::steady_clock::now();
     Context context(options.backend, options.device);
