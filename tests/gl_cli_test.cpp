@@ -276,3 +276,37 @@ TEST(GlCli, ViewScreenshotIsWrittenAtomically) {
 }
 
 } // namespace
+
+// The depth buffer resolves view depths up to 2^20 near (raster/src/render.cpp, docs/scene-format.md):
+// a sphere reaching depth 4 renders with near 4e-6 (limit 4.19) exactly as with near 0.1, and with
+// near 3.5e-6 (limit 3.67) raster refuses in one line naming near and the near it needs, where it
+// used to draw the background with exit 0.
+TEST(GlCli, NearTooSmallForTheDepthBufferIsOneLineAndJustInsideRenders) {
+    gltest::TempDir dir("gl_cli_near");
+    auto sceneWithNear = [&](const std::string& near) {
+        auto file = dir / ("near_" + near + ".json");
+        std::ofstream(file) << R"({ "image": { "width": 16, "height": 12 },
+  "camera": { "eye": [0, 0, 3], "target": [0, 0, 0], "near": )" + near + R"(, "far": 10 },
+  "lights": [ { "type": "point", "position": [1, 1, 3], "color": [1, 1, 1] } ],
+  "objects": [ { "shape": "sphere", "radius": 1 } ] })";
+        return file;
+    };
+    std::string out;
+    ASSERT_EQ(raster("env -u DISPLAY ", sceneWithNear("0.1"), "-o " + q(dir / "usual.exr"), &out), 0) << out;
+    ASSERT_EQ(raster("env -u DISPLAY ", sceneWithNear("4e-6"), "-o " + q(dir / "inside.exr"), &out), 0) << out;
+    core::Image usual = core::readImage(dir / "usual.exr"), inside = core::readImage(dir / "inside.exr");
+    const int id = usual.channelIndex("object.id");
+    ASSERT_GE(id, 0);
+    int covered = 0;
+    for (int y = 0; y < usual.height; ++y)
+        for (int x = 0; x < usual.width; ++x) {
+            covered += usual.at(x, y, id) > 0;
+            EXPECT_EQ(inside.at(x, y, id), usual.at(x, y, id)) << x << "," << y;
+        }
+    EXPECT_GT(covered, 50);
+    EXPECT_EQ(raster("env -u DISPLAY ", sceneWithNear("3.5e-6"), "-o " + q(dir / "beyond.exr"), &out), 2) << out;
+    EXPECT_EQ(lineCount(out), 1u) << out;
+    EXPECT_NE(out.find("/camera/near 3.5e-06: the rasterizer's 32-bit float depth buffer cannot separate depths beyond 3.67"), std::string::npos) << out;
+    EXPECT_NE(out.find("raise near to at least 3.85e-06"), std::string::npos) << out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "beyond.exr"));
+}
