@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/limits.h"
 #include "gl/context.h"
 #include "gl/renderer.h"
@@ -15,12 +16,6 @@ namespace {
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-std::string number(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.3g", v);
-    return buf;
 }
 
 // The farthest view depth a D32F depth buffer keeps apart from its clear value, as a multiple of
@@ -53,9 +48,9 @@ void checkDepthRange(const core::Scene& scene) {
     const double limit = double(c.near) * kDepthRangeOverNear;
     if (reach <= limit) return;
     const std::string where = scene.file.empty() ? std::string("camera near") : scene.file.string() + ": /camera/near";
-    core::fail(where + " " + number(c.near) + ": the rasterizer's 32-bit float depth buffer cannot separate depths beyond " +
-               number(limit) + " from the far plane, and the scene reaches " + number(reach) + "; raise near to at least " +
-               number(reach / kDepthRangeOverNear * 1.01));
+    core::fail(where + " " + core::fmt("%.3g", c.near) + ": the rasterizer's 32-bit float depth buffer cannot separate depths beyond " +
+               core::fmt("%.3g", limit) + " from the far plane, and the scene reaches " + core::fmt("%.3g", reach) + "; raise near to at least " +
+               core::fmt("%.3g", reach / kDepthRangeOverNear * 1.01));
 }
 
 } // namespace
