@@ -19,12 +19,6 @@ namespace pipeline::report {
 
 std::string htmlEscape(const std::string& s) { return core::escapeMarkup(s); }
 
-std::string fmt(const char* format, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, format, v);
-    return buf;
-}
-
 std::string jsString(const std::string& s) {
     std::string out(1, '"');
     for (size_t i = 0; i < s.size(); ++i) {

@@ -5,12 +5,14 @@
 #include <string>
 #include <vector>
 
+#include "core/format.h"
+
 namespace pipeline::report {
 
 // &, <, >, " and ' as entities: safe in text and in single- or double-quoted attributes.
 std::string htmlEscape(const std::string& s);
-// printf of one number ("%.4f").
-std::string fmt(const char* format, double v);
+// printf of one number ("%.4f"): the project's one formatter.
+using core::fmt;
 // A string as a JSON/JavaScript string literal (quotes included; '<' and '>' written as \u003c and
 // \u003e, so no "</script>" or "<!--" in it can end or bend the script that holds it).
 std::string jsString(const std::string& s);
