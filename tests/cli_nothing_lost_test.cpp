@@ -86,10 +86,10 @@ struct Limits {
 // Starts `shadediff ray scene -o output ...` with stderr to in/stderr.txt.
 // One sample per pixel unless asked: most tests need a long encode, not a long render (under the
 // sanitizers 16 samples of 2048^2 pixels took minutes).
-pid_t startRay(const Folders& f, const fs::path& output, const Limits& limits = {}, int spp = 1) {
+pid_t startRay(const Folders& f, const fs::path& output, const Limits& limits = {}, int spp = 1, int size = kSize) {
     testproc::Options o;
     o.args = {SHADEDIFF_EXE, "ray", (f.in / "scene.json").string(), "-o", output.string(),
-              "--width", std::to_string(kSize), "--height", std::to_string(kSize),
+              "--width", std::to_string(size), "--height", std::to_string(size),
               "--spp", std::to_string(spp)};
     o.log = (f.in / "stderr.txt").string();
     o.redirect = testproc::Redirect::StderrOnly;
@@ -281,9 +281,12 @@ TEST(NothingLost, SignalDuringWriteRemovesTheTemporary) {
     for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
         SCOPED_TRACE(strsignal(sig));
         Folders f;
-        const fs::path target = f.out / "image.exr"; // a float EXR of 1024^2 x 23 layers: a long encode
+        // A float EXR of 1024^2 x 23 layers, a long encode (512^2 under the sanitizers, where the
+        // render before it is the slow part and the encode, in uninstrumented OpenEXR, still takes
+        // many times the 1 ms this test polls at).
+        const fs::path target = f.out / "image.exr";
         writeFile(target, kOldBytes);
-        pid_t pid = startRay(f, target);
+        pid_t pid = startRay(f, target, {}, 1, testutil::kSanitized ? 512 : kSize);
         int status = 0;
         bool sawTemp = waitUntil(pid, status, [&] { return !f.others("image.exr").empty(); });
         if (sawTemp) {
@@ -316,8 +319,12 @@ TEST(NothingLost, InterruptedDiffLeavesNoFolder) {
         Folders f;
         const fs::path report = f.out / "report";
         testproc::Options o;
+        // Rendering is caught at 64 samples of 512^2; writing and the full disk need only a report
+        // worth writing, smaller under the sanitizers (every stage there is several times slower).
+        const bool killInRender = c.sig && !c.whenStaging;
+        const std::string side = killInRender || !testutil::kSanitized ? "512" : "192";
         o.args = {SHADEDIFF_EXE, "diff", (f.in / "scene.json").string(), "--out", report.string(),
-                  "--width", "512", "--height", "512", "--spp", c.sig && !c.whenStaging ? "64" : "1"};
+                  "--width", side, "--height", side, "--spp", killInRender ? "64" : "1"};
         o.log = (f.in / "stderr.txt").string();
         o.redirect = testproc::Redirect::StderrOnly;
         if (!c.sig) o.limits = {{RLIMIT_FSIZE, 16 * 1024}};

@@ -148,11 +148,7 @@ std::vector<float> channel(const core::Image& im, const std::string& name) {
     return out;
 }
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
+using testutil::kSanitized;
 
 // Everything this test checks on one scene; failures collected as text (workers run in threads).
 std::vector<std::string> checkScene(const fs::path& scene, const fs::path& dir, const std::string& display) {
@@ -215,6 +211,8 @@ std::vector<std::string> checkScene(const fs::path& scene, const fs::path& dir, 
             // they check is our memory, which the EGL runs cover in every mode; the Release pass
             // compares EGL and GLFW in every mode.
             if (!isEgl && kSanitized && std::string(mode) != "phong") continue;
+            // and EGL skips gouraud (flat and phong keep the coverage and depth check below).
+            if (isEgl && kSanitized && std::string(mode) == "gouraud") continue;
             const fs::path file = dir / (std::string(mode) + "-" + backend + ".exr");
             std::string env = isEgl ? "env -u DISPLAY " : "env DISPLAY=" + display + " ";
             std::string cmd = env + q(kExe) + " raster " + q(scene) + " -o " + q(file) + " --shading " +
@@ -282,7 +280,7 @@ TEST(CliScenes, EverySceneLoadsRaysAndRastersInEveryModeAndBackend) {
     for (const std::string& f : fails)
         ADD_FAILURE() << f;
     std::cout << "checked " << scenes.size() << " scenes: info, ray, raster flat/gouraud/phong x egl/glfw"
-              << (kSanitized ? " (glfw: phong only, under the sanitizers)" : "") << "\n";
+              << (kSanitized ? " (under the sanitizers: egl flat/phong, glfw phong)" : "") << "\n";
 }
 
 } // namespace

@@ -305,7 +305,8 @@ TEST_F(CmpCli, UnreadablePairGivesTheSameAnswerEveryRun) {
     fs::path png = write("real.png", 8, 8, 0.0f);
     fs::copy_file(png, dir / "png_named.exr");
     std::string first;
-    for (int i = 0; i < 12; ++i) {
+    const int runs = testutil::kSanitized ? 4 : 12; // each run is a process: several times dearer there
+    for (int i = 0; i < runs; ++i) {
         Result r = run(q(dir / "first.exr") + " " + q(dir / "png_named.exr"));
         EXPECT_EQ(r.code, 2) << r.err;
         EXPECT_EQ(lines(r.err), 1u) << r.err;
@@ -316,7 +317,7 @@ TEST_F(CmpCli, UnreadablePairGivesTheSameAnswerEveryRun) {
     // Two PNGs named .exr, decoded at once: OpenImageIO's fallback to the PNG reader used to fail
     // on some runs ("is not an OpenEXR file", exit 2) and succeed on others.
     fs::copy_file(write("other.png", 8, 8, 0.1f), dir / "other_named.exr");
-    for (int i = 0; i < 12; ++i)
+    for (int i = 0; i < runs; ++i)
         EXPECT_EQ(run(q(dir / "png_named.exr") + " " + q(dir / "other_named.exr") + " --quiet").code, 0) << "run " << i;
 }
 

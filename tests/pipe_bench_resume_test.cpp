@@ -246,7 +246,7 @@ TEST_F(BenchResume, KilledAfterThreeJobsResumesWithoutRepeatingThem) {
 TEST_F(BenchResume, KilledFromOutsideAtARandomMomentResumes) {
     std::random_device rd;
     std::mt19937 rng(rd());
-    for (int round = 0; round < 2; ++round) {
+    for (int round = 0; round < (testutil::kSanitized ? 1 : 2); ++round) {
         fs::path out = f_.root / ("outside" + std::to_string(round));
         // Kill once some job files are stored (1 to 5 of them), then after a random part of half a
         // job's time, so that the kill lands anywhere in a render or a write, with 2 jobs at once,

@@ -20,6 +20,15 @@
 
 namespace testutil {
 
+// True in a build with AddressSanitizer (CI's second pass of the suite, docs/hardening.md): tests
+// that repeat a check or render big images to catch a race or a moment use fewer rounds and
+// smaller images there, where what is checked is memory and every process costs several times more.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 // A fresh empty folder under the system temp folder, removed by the destructor (also when an
 // assertion ends the test early). Usable as its path.
 struct TempDir {
