@@ -10,6 +10,7 @@
 #include "core/image.h"
 #include "core/scene.h"
 #include "pipeline/diff.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 
@@ -29,10 +30,10 @@ pipeline::DiffOptions options() {
     return o;
 }
 
+// This test process's folder, removed when the process exits.
 fs::path work() {
-    fs::path d = fs::temp_directory_path() / ("shadediff-diff-external-" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
+    static const testutil::TempDir dir("diff-external");
+    return dir.path;
 }
 
 } // namespace

@@ -31,6 +31,7 @@
 #include "gl/render.h"
 #include "pipeline/scene_export.h"
 #include "rt/render.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
@@ -47,8 +48,10 @@ std::vector<fs::path> allScenes() {
     return out;
 }
 
+// A folder of this test process's, all removed when the process exits.
 fs::path workDir(const std::string& name) {
-    fs::path d = fs::temp_directory_path() / ("shadediff-export-" + std::to_string(::getpid())) / name;
+    static const testutil::TempDir root("export");
+    fs::path d = root.path / name;
     fs::create_directories(d);
     return d;
 }
