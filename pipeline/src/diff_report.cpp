@@ -152,34 +152,6 @@ std::string diffSummary(const DiffResult& result) {
 
 namespace {
 
-// Whether a frame's colour is what the inspector derives from the half-float layers it stores:
-// ambient + diffuse + specular + emission on every object pixel, one background colour on every
-// background pixel, to 2^-11 of the value plus 2^-25 (a stored half's rounding) at every pixel.
-// Then the colour planes are left out of the data (they were 40% of it); `background` gets the colour.
-bool colourFromLayers(const core::Frame& f, glm::vec3& background) {
-    const size_t n = f.pixelCount();
-    for (const auto* layer : {&f.ambient, &f.diffuse, &f.specular, &f.emission})
-        if (layer->size() != n) return false;
-    if (f.object.size() != n || f.color.size() != n) return false;
-    bool seen = false;
-    const auto half = [](float v) { return double(glm::unpackHalf1x16(glm::packHalf1x16(v))); };
-    for (size_t i = 0; i < n; ++i) {
-        const glm::vec3 c(f.color[i]);
-        if (f.object[i] == 0) {
-            if (!seen) background = c;
-            seen = true;
-            if (c != background) return false;
-            continue;
-        }
-        for (int k = 0; k < 3; ++k) {
-            const double sum = half(f.ambient[i][k]) + half(f.diffuse[i][k]) + half(f.specular[i][k]) + half(f.emission[i][k]);
-            if (!(std::fabs(sum - double(c[k])) <= std::ldexp(std::fabs(double(c[k])), -11) + std::ldexp(1.0, -25))) return false;
-        }
-    }
-    if (!seen) background = glm::vec3(0);
-    return true;
-}
-
 // The planes the inspector shows for one render: colour (unless `derived`: colourFromLayers) and
 // the four component layers (RGB), depth and object id; an external image has its colour only (linear).
 std::vector<report::Plane> renderPlanes(const Render& r, bool derived) {
@@ -200,30 +172,7 @@ std::vector<report::Plane> renderPlanes(const Render& r, bool derived) {
         }
         return planes;
     }
-    const core::Frame& f = r.frame;
-    const size_t n = f.pixelCount();
-    for (int c = 0; c < 3 && !derived; ++c) {
-        report::Plane p{std::string("color.") + rgb[c], std::vector<float>(n), false};
-        for (size_t i = 0; i < n; ++i) p.values[i] = f.color[i][c];
-        planes.push_back(std::move(p));
-    }
-    const std::pair<const char*, const std::vector<glm::vec3>*> layers[] = {
-        {"ambient", &f.ambient}, {"diffuse", &f.diffuse}, {"specular", &f.specular}, {"emission", &f.emission}};
-    for (const auto& [name, layer] : layers) {
-        if (layer->size() != n) continue;
-        for (int c = 0; c < 3; ++c) {
-            report::Plane p{std::string(name) + "." + rgb[c], std::vector<float>(n), false};
-            for (size_t i = 0; i < n; ++i) p.values[i] = (*layer)[i][c];
-            planes.push_back(std::move(p));
-        }
-    }
-    if (f.depth.size() == n) planes.push_back({"depth", f.depth, false});
-    if (f.object.size() == n) {
-        report::Plane p{"object", std::vector<float>(n), true};
-        for (size_t i = 0; i < n; ++i) p.values[i] = float(f.object[i]);
-        planes.push_back(std::move(p));
-    }
-    return planes;
+    return report::framePlanes(r.frame, derived);
 }
 
 float luminance(const cmp::RgbImage& im, size_t i) {
@@ -334,7 +283,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
             core::writeFrame(r.frame, dir / (r.name + ".exr"), std::nullopt, result.objectNames);
         }
         glm::vec3 background(0);
-        const bool derived = !r.image && colourFromLayers(r.frame, background);
+        const bool derived = !r.image && report::colourFromLayers(r.frame, background);
         if (derived) derivedColour[r.name] = background;
         report::writePlanes(dir / (r.name + ".data.js"), r.name, w, hh, renderPlanes(r, derived));
         renders.push_back({{"name", r.name},
@@ -587,29 +536,14 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         }
         h << "</table></div>\n";
     }
-    h << "<h2 id=\"inspector\">Inspector</h2>\n<div id=\"sd-inspector\"><div class=\"controls\">"
-         "<label>A <select id=\"sd-a\"></select></label><label>B <select id=\"sd-b\"></select></label>"
-         "<span><button data-mode=\"flicker\">flicker</button><button data-mode=\"swipe\">swipe</button>"
-         "<button data-mode=\"side\">side by side</button></span>"
-         "<button id=\"sd-flip\" title=\"key f or space\">A/B (f)</button>"
-         "<label><input type=\"checkbox\" id=\"sd-timed\"> timed (0.5 s)</label>"
-         "<label id=\"sd-swipe-label\" class=\"hidden\">swipe line (A left, B right) <input type=\"range\" id=\"sd-swipe\" "
-         "min=\"0\" max=\"1000\" value=\"500\" aria-label=\"swipe line position: A left of it, B right of it\"></label>"
-         "<label>exposure <input type=\"range\" id=\"sd-exposure\" min=\"-8\" max=\"8\" step=\"0.5\" value=\"0\"> "
-         "<span id=\"sd-exposure-label\">+0 EV</span></label>"
-         "<span><button id=\"sd-zoom-out\">&minus;</button><button id=\"sd-zoom-in\">+</button>"
-         "<button id=\"sd-one\">1:1</button><button id=\"sd-fit\">fit</button></span> <span id=\"sd-zoom\" class=\"dim\"></span>"
-         "</div>\n<div class=\"stage\" id=\"sd-stage\"><canvas id=\"sd-cv-a\" width=\"800\" height=\"600\"></canvas>"
-         "<canvas id=\"sd-cv-b\" width=\"400\" height=\"300\" class=\"hidden\"></canvas></div>\n"
-         "<p class=\"dim\"><span id=\"sd-shown\"></span>. Wheel: zoom at the cursor; drag: pan; hover: values. "
-         "<span id=\"sd-coord\"></span></p><table id=\"sd-readout\"></table>\n"
+    h << report::inspectorPanel(
          "<p class=\"dim\">Values are linear, as in the EXR files, stored here as half floats rounded to nearest: "
          "off by at most 0.05% (2<sup>&minus;11</sup>) of the value, or 3&times;10<sup>&minus;8</sup> (2<sup>&minus;25</sup>), "
          "whichever is larger (below 6.1&times;10<sup>&minus;5</sup> halves are subnormal, 6&times;10<sup>&minus;8</sup> "
          "apart); from 65520 on they read inf (the largest half is 65504). A colour that is the sum of the four layers "
          "(checked at every pixel when this report was written) is summed here from them. FLIP values are kept to 0.4%; "
          "the signed and lost-energy maps are computed here from the two renders' layers. "
-         "Maps use the fixed scales of the colour bars below. Clicking any picture opens it here.</p></div>\n";
+         "Maps use the fixed scales of the colour bars below. Clicking any picture opens it here.</p>");
 
     for (const DiffEntry* ep : ordered) {
         const DiffEntry& e = *ep;

@@ -11,6 +11,7 @@
 #include <zlib.h>
 
 #include "core/error.h"
+#include "core/image.h"
 #include "core/markup.h"
 #include "core/output_file.h"
 #include "report_assets.h" // generated from pipeline/report/ (pipeline/CMakeLists.txt)
@@ -62,6 +63,26 @@ std::string withContents(const std::string& html) {
 std::string themeStyle() { return std::string("<style>\n") + kReportCss + "</style>\n"; }
 std::string inspectorScript() { return std::string("<script>\n") + kReportJs + "</script>\n"; }
 
+std::string inspectorPanel(const std::string& noteHtml) {
+    return std::string("<h2 id=\"inspector\">Inspector</h2>\n<div id=\"sd-inspector\"><div class=\"controls\">"
+         "<label>A <select id=\"sd-a\"></select></label><label>B <select id=\"sd-b\"></select></label>"
+         "<span><button data-mode=\"flicker\">flicker</button><button data-mode=\"swipe\">swipe</button>"
+         "<button data-mode=\"side\">side by side</button></span>"
+         "<button id=\"sd-flip\" title=\"key f or space\">A/B (f)</button>"
+         "<label><input type=\"checkbox\" id=\"sd-timed\"> timed (0.5 s)</label>"
+         "<label id=\"sd-swipe-label\" class=\"hidden\">swipe line (A left, B right) <input type=\"range\" id=\"sd-swipe\" "
+         "min=\"0\" max=\"1000\" value=\"500\" aria-label=\"swipe line position: A left of it, B right of it\"></label>"
+         "<label>exposure <input type=\"range\" id=\"sd-exposure\" min=\"-8\" max=\"8\" step=\"0.5\" value=\"0\"> "
+         "<span id=\"sd-exposure-label\">+0 EV</span></label>"
+         "<span><button id=\"sd-zoom-out\">&minus;</button><button id=\"sd-zoom-in\">+</button>"
+         "<button id=\"sd-one\">1:1</button><button id=\"sd-fit\">fit</button></span> <span id=\"sd-zoom\" class=\"dim\"></span>"
+         "</div>\n<div class=\"stage\" id=\"sd-stage\"><canvas id=\"sd-cv-a\" width=\"800\" height=\"600\"></canvas>"
+         "<canvas id=\"sd-cv-b\" width=\"400\" height=\"300\" class=\"hidden\"></canvas></div>\n"
+         "<p class=\"dim\"><span id=\"sd-shown\"></span>. Wheel: zoom at the cursor; drag: pan; hover: values. "
+         "<span id=\"sd-coord\"></span></p><table id=\"sd-readout\"></table>\n") +
+           noteHtml + "</div>\n";
+}
+
 namespace {
 
 // Bytes as the text of a JavaScript string literal in a file the page loads with charset
@@ -93,8 +114,7 @@ uint16_t encodeValue(float v, const Plane& plane) {
 
 } // namespace
 
-void writePlanes(const std::filesystem::path& file, const std::string& id, int width, int height,
-                 const std::vector<Plane>& planes) {
+std::string planesScript(const std::string& id, int width, int height, const std::vector<Plane>& planes) {
     std::string js = "SD.put(";
     js += jsString(id);
     js += ",";
@@ -136,7 +156,7 @@ void writePlanes(const std::filesystem::path& file, const std::string& id, int w
             uLongf packedSize = compressBound(uLong(raw.size()));
             std::vector<unsigned char> packed(packedSize);
             if (compress2(packed.data(), &packedSize, raw.data(), uLong(raw.size()), 6) != Z_OK)
-                core::failEnvironment(file.string() + ": could not compress the inspector's data (out of memory?)");
+                core::failEnvironment(id + ": could not compress the inspector's data (out of memory?)");
             js += y0 ? ",\"" : "\"";
             appendBytes(js, packed.data(), packedSize);
             js += '"';
@@ -144,7 +164,64 @@ void writePlanes(const std::filesystem::path& file, const std::string& id, int w
         js += "]";
     }
     js += "]);\n";
-    core::writeTextFile(file, js);
+    return js;
+}
+
+void writePlanes(const std::filesystem::path& file, const std::string& id, int width, int height,
+                 const std::vector<Plane>& planes) {
+    core::writeTextFile(file, planesScript(id, width, height, planes));
+}
+
+bool colourFromLayers(const core::Frame& f, glm::vec3& background) {
+    const size_t n = f.pixelCount();
+    for (const auto* layer : {&f.ambient, &f.diffuse, &f.specular, &f.emission})
+        if (layer->size() != n) return false;
+    if (f.object.size() != n || f.color.size() != n) return false;
+    bool seen = false;
+    const auto half = [](float v) { return double(glm::unpackHalf1x16(glm::packHalf1x16(v))); };
+    for (size_t i = 0; i < n; ++i) {
+        const glm::vec3 c(f.color[i]);
+        if (f.object[i] == 0) {
+            if (!seen) background = c;
+            seen = true;
+            if (c != background) return false;
+            continue;
+        }
+        for (int k = 0; k < 3; ++k) {
+            const double sum = half(f.ambient[i][k]) + half(f.diffuse[i][k]) + half(f.specular[i][k]) + half(f.emission[i][k]);
+            if (!(std::fabs(sum - double(c[k])) <= std::ldexp(std::fabs(double(c[k])), -11) + std::ldexp(1.0, -25))) return false;
+        }
+    }
+    if (!seen) background = glm::vec3(0);
+    return true;
+}
+
+std::vector<Plane> framePlanes(const core::Frame& f, bool derived) {
+    std::vector<Plane> planes;
+    const char* rgb[3] = {"R", "G", "B"};
+    const size_t n = f.pixelCount();
+    for (int c = 0; c < 3 && !derived; ++c) {
+        Plane p{std::string("color.") + rgb[c], std::vector<float>(n), false};
+        for (size_t i = 0; i < n; ++i) p.values[i] = f.color[i][c];
+        planes.push_back(std::move(p));
+    }
+    const std::pair<const char*, const std::vector<glm::vec3>*> layers[] = {
+        {"ambient", &f.ambient}, {"diffuse", &f.diffuse}, {"specular", &f.specular}, {"emission", &f.emission}};
+    for (const auto& [name, layer] : layers) {
+        if (layer->size() != n) continue;
+        for (int c = 0; c < 3; ++c) {
+            Plane p{std::string(name) + "." + rgb[c], std::vector<float>(n), false};
+            for (size_t i = 0; i < n; ++i) p.values[i] = (*layer)[i][c];
+            planes.push_back(std::move(p));
+        }
+    }
+    if (f.depth.size() == n) planes.push_back({"depth", f.depth, false});
+    if (f.object.size() == n) {
+        Plane p{"object", std::vector<float>(n), true};
+        for (size_t i = 0; i < n; ++i) p.values[i] = float(f.object[i]);
+        planes.push_back(std::move(p));
+    }
+    return planes;
 }
 
 } // namespace pipeline::report

@@ -5,7 +5,13 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec3.hpp>
+
 #include "core/format.h"
+
+namespace core {
+struct Frame;
+}
 
 namespace pipeline::report {
 
@@ -24,6 +30,9 @@ std::string withContents(const std::string& html);
 // The shared style sheet and the inspector script, as <style> and <script> elements.
 std::string themeStyle();
 std::string inspectorScript();
+// The inspector's panel (its controls, canvases and readout) under <h2 id="inspector">, with
+// `noteHtml` (markup) under the readout; the page then calls SD.init(meta) (pipeline/report/report.js).
+std::string inspectorPanel(const std::string& noteHtml);
 
 // One float plane of an image (width * height values, row 0 = top) for the inspector.
 struct Plane {
@@ -46,5 +55,16 @@ inline constexpr int kBandRows = 64;
 // band under the cursor. Errors: exit 3 as writeTextFile.
 void writePlanes(const std::filesystem::path& file, const std::string& id, int width, int height,
                  const std::vector<Plane>& planes);
+// The text of that SD.put(...) call and its line end: a file may hold several (the bench's per job).
+std::string planesScript(const std::string& id, int width, int height, const std::vector<Plane>& planes);
+
+// Whether a frame's colour is what the inspector derives from the half-float layers it stores:
+// ambient + diffuse + specular + emission on every object pixel, one background colour on every
+// background pixel, to 2^-11 of the value plus 2^-25 (a stored half's rounding) at every pixel.
+// Then the colour planes are left out of the data (they were 40% of it); `background` gets the colour.
+bool colourFromLayers(const core::Frame& f, glm::vec3& background);
+// The planes the inspector shows for a rendered frame: colour (unless `derived`: colourFromLayers),
+// the four component layers (RGB), depth and object id.
+std::vector<Plane> framePlanes(const core::Frame& f, bool derived);
 
 } // namespace pipeline::report
