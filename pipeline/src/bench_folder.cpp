@@ -1,5 +1,5 @@
-// A bench results folder: creating it, its manifest, reading its rows back and merging folders
-// (the job files themselves: bench_store.cpp).
+// A bench results folder: creating it, its manifest, each job's images, reading its rows back and
+// merging folders (the job files themselves: bench_store.cpp).
 #include <algorithm>
 #include <map>
 #include <set>
@@ -11,9 +11,11 @@
 
 #include "bench_store.h"
 #include "core/error.h"
+#include "core/image.h"
 #include "core/input_file.h"
 #include "core/output_file.h"
 #include "pipeline/bench.h"
+#include "report_text.h"
 
 namespace pipeline {
 
@@ -43,6 +45,77 @@ void writeManifest(const fs::path& out, const std::string& suite, const std::vec
     doc["jobs"] = ordered_json::array();
     for (const auto& j : all) doc["jobs"].push_back(j.id);
     writeTextAtomically(out / "manifest.json", doc.dump(1) + "\n");
+}
+
+void writeJobImages(const fs::path& out, const std::string& id, const std::vector<JobImage>& images,
+                    const std::vector<std::string>& objectNames) {
+    if (images.empty()) return;
+    const fs::path dir = out / kImagesFolder / id;
+    ensureFolder(dir);
+    ordered_json doc;
+    doc["format"] = kImagesFormat;
+    doc["width"] = images[0].frame->width;
+    doc["height"] = images[0].frame->height;
+    doc["objects"] = objectNames;
+    doc["renders"] = ordered_json::array();
+    std::string data;
+    for (const JobImage& im : images) {
+        const core::Frame& f = *im.frame;
+        core::writeFrame(f, dir / (im.name + ".png"));
+        glm::vec3 background(0);
+        const bool derived = report::colourFromLayers(f, background);
+        data += report::planesScript(id + "/" + im.name, f.width, f.height, report::framePlanes(f, derived));
+        ordered_json r = {{"name", im.name}};
+        if (derived) r["background"] = {background.x, background.y, background.z};
+        doc["renders"].push_back(r);
+    }
+    writeTextAtomically(dir / "data.js", data);
+    writeTextAtomically(dir / "images.json", doc.dump(1) + "\n"); // last: it lists the others
+}
+
+std::optional<StoredImages> readJobImages(const fs::path& out, const std::string& id) {
+    const fs::path file = out / kImagesFolder / id / "images.json";
+    std::error_code ec;
+    if (!fs::exists(fs::symlink_status(file, ec))) return std::nullopt;
+    const std::string text = core::readInputFile(file, "bench images list");
+    StoredImages s;
+    try {
+        const ordered_json doc = ordered_json::parse(text);
+        if (doc.value("format", "") != kImagesFormat) throw std::runtime_error("format");
+        s.width = doc.at("width").get<int>();
+        s.height = doc.at("height").get<int>();
+        s.objects = doc.at("objects").get<std::vector<std::string>>();
+        for (const ordered_json& r : doc.at("renders")) {
+            StoredImages::Render one{r.at("name").get<std::string>(), std::nullopt};
+            // A name is a file name in this folder: nothing that could reach outside it.
+            if (one.name.empty() || one.name.find_first_of("/\\") != std::string::npos || one.name[0] == '.')
+                throw std::runtime_error("name");
+            if (r.contains("background")) {
+                const auto b = r.at("background").get<std::vector<float>>();
+                if (b.size() != 3) throw std::runtime_error("background");
+                one.background = glm::vec3(b[0], b[1], b[2]);
+            }
+            s.renders.push_back(std::move(one));
+        }
+        if (s.width <= 0 || s.height <= 0) throw std::runtime_error("size");
+    } catch (const std::exception&) {
+        core::fail(file.string() + ": not a bench images list of this version (format " + std::string(kImagesFormat) +
+                   ", as shadediff writes it)");
+    }
+    return s;
+}
+
+void copyJobImages(const fs::path& from, const fs::path& out, const std::string& id) {
+    const std::optional<StoredImages> s = readJobImages(from, id);
+    if (!s) return;
+    const fs::path src = from / kImagesFolder / id, dst = out / kImagesFolder / id;
+    std::error_code ec;
+    if (fs::is_directory(out, ec)) ensureFolder(dst); // a new folder is staged whole (mergeBench)
+    std::vector<std::string> files;
+    for (const auto& r : s->renders) files.push_back(r.name + ".png");
+    files.push_back("data.js");
+    files.push_back("images.json"); // last, as when the job wrote them
+    for (const std::string& f : files) writeTextAtomically(dst / f, core::readInputFile(src / f, "bench image"));
 }
 
 } // namespace store
@@ -90,6 +163,8 @@ size_t mergeBench(const std::vector<fs::path>& dirs, const fs::path& out) {
     manifest["jobs"] = ordered_json::array();
     for (const auto& id : expected) manifest["jobs"].push_back(id);
     for (auto& j : merged) {
+        // The images of the folder the job file came from (dir/jobs/ID.json: dir is two levels up).
+        copyJobImages(j.file.parent_path().parent_path(), out, j.id);
         writeTextAtomically(out / "jobs" / j.file.filename(), core::readInputFile(j.file, "bench job file"));
         for (auto& r : j.rows) rows.push_back(std::move(r));
     }

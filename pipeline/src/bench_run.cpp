@@ -20,6 +20,7 @@
 #include "cmp/compare.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/image_metadata.h"
 #include "core/input_file.h"
 #include "core/output_file.h"
 #include "core/progress.h"
@@ -161,7 +162,7 @@ double luminance(const glm::vec4& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.07
 // every texture's min and mag filter nearest on level 0 (the box-filtered texture itself); each min
 // filter (mag linear) is rendered once by the rasterizer (or the ray caster with GL's quad
 // derivatives) and compared per band of distance over the interior pixels of the plane.
-std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, int threads) {
+std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, int threads, const fs::path& imagesOut) {
     auto t0 = std::chrono::steady_clock::now();
     std::string display = job.sceneFile.string() + " [job " + job.id + "]";
     core::Scene scene = core::loadSceneFromText(job.sceneText, display, job.sceneFile.parent_path(), job.files.get());
@@ -211,6 +212,7 @@ std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, i
     }
 
     std::vector<BenchRow> rows;
+    std::vector<std::pair<std::string, core::Frame>> tests; // each filter's render, for the job's images
     for (core::Filter filter : {core::Filter::Nearest, core::Filter::Linear, core::Filter::NearestMipmapNearest,
                                 core::Filter::LinearMipmapNearest, core::Filter::NearestMipmapLinear,
                                 core::Filter::LinearMipmapLinear}) {
@@ -301,14 +303,20 @@ std::vector<BenchRow> runTextureJob(const BenchJob& job, bool rasterAvailable, i
             row.set("raster_ms", ms);
             rows.push_back(std::move(row));
         }
+        if (!imagesOut.empty()) tests.emplace_back(core::filterName(filter), std::move(test));
+    }
+    if (!imagesOut.empty()) {
+        std::vector<JobImage> images = {{"reference", &ref}};
+        for (const auto& [name, frame] : tests) images.push_back({name, &frame});
+        writeJobImages(imagesOut, job.id, images, core::objectNames(scene));
     }
     return withJobSeconds(std::move(rows), t0);
 }
 
 } // namespace
 
-std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int threads) {
-    if (job.kind == kTextureSweep) return runTextureJob(job, rasterAvailable, threads);
+std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int threads, const fs::path& imagesOut) {
+    if (job.kind == kTextureSweep) return runTextureJob(job, rasterAvailable, threads, imagesOut);
     auto t0 = std::chrono::steady_clock::now();
     std::string display = job.sceneFile.string() + " [job " + job.id + "]";
     core::Scene scene = core::loadSceneFromText(job.sceneText, display, job.sceneFile.parent_path(), job.files.get());
@@ -320,6 +328,11 @@ std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int
     modes.threads = threads;
     modes.modes = {core::ShadingMode::Flat, core::ShadingMode::Gouraud, core::ShadingMode::Phong};
     const std::vector<Render> renders = renderModes(scene, modes);
+    if (!imagesOut.empty()) {
+        std::vector<JobImage> images;
+        for (const Render& r : renders) images.push_back({r.name, &r.frame});
+        writeJobImages(imagesOut, job.id, images, core::objectNames(scene));
+    }
     const cmp::CompareOptions co = modeCompareOptions(cmp::AnalysisOptions{}.threshold, false);
     std::vector<ModeComparison> comparisons = compareModes(renders, co);
     const Render& ref = renders.front();
@@ -440,7 +453,7 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
                 if (i >= todo.size()) return;
                 try {
                     const BenchJob& job = *todo[i];
-                    std::vector<BenchRow> rows = runBenchJob(job, raster, threads);
+                    std::vector<BenchRow> rows = runBenchJob(job, raster, threads, options.out);
                     writeTextAtomically(options.out / "jobs" / (job.id + ".json"), jobFileText(job, rows));
                     ++ran;
                     progress.advance();

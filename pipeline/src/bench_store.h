@@ -7,9 +7,14 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
 #include "pipeline/bench.h"
+
+namespace core {
+struct Frame;
+}
 
 namespace pipeline::store {
 
@@ -38,5 +43,33 @@ void writeTextAtomically(const std::filesystem::path& file, const std::string& t
 void ensureFolder(const std::filesystem::path& dir);
 void writeManifest(const std::filesystem::path& out, const std::string& suite, const std::vector<BenchJob>& all,
                    Shard shard);
+
+// A job's images (bench_folder.cpp; docs/bench.md, "Images"): DIR/images/<id>/ holds NAME.png of
+// each render (sRGB, the suite's image size), data.js (the report inspector's planes of every render,
+// one SD.put each, id "<id>/NAME": report_text.h) and images.json, written last, which lists them.
+// A job writes its images before its job file, so a stored job's images are complete; a job run again
+// after an interruption writes the same files again.
+struct JobImage {
+    std::string name;                   // "reference", "raster-gouraud", ... or a texture filter
+    const core::Frame* frame = nullptr;
+};
+struct StoredImages {
+    int width = 0, height = 0;
+    std::vector<std::string> objects;   // object names, id - 1
+    struct Render {
+        std::string name;
+        std::optional<glm::vec3> background; // set where the page sums the colour from the layers
+    };
+    std::vector<Render> renders;        // in the job's order
+};
+inline constexpr const char* kImagesFolder = "images";
+inline constexpr const char* kImagesFormat = "shadediff-bench-images-1";
+void writeJobImages(const std::filesystem::path& out, const std::string& id, const std::vector<JobImage>& images,
+                    const std::vector<std::string>& objectNames);
+// The images stored for job `id` under `out` (nothing when there are none: a job stored by an
+// older shadediff); exit 2 naming images.json when it is not one shadediff wrote.
+std::optional<StoredImages> readJobImages(const std::filesystem::path& out, const std::string& id);
+// Copies job `id`'s images from folder `from` to `out` (nothing when it has none).
+void copyJobImages(const std::filesystem::path& from, const std::filesystem::path& out, const std::string& id);
 
 } // namespace pipeline::store

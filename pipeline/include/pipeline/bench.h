@@ -135,8 +135,10 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options);
 
 // Runs one job and returns its rows: a shading job's flat, gouraud, phong; a texture job's one row
 // per min filter x distance band (and per filter over all bands). rasterAvailable false: ray twins
-// (for texture jobs the ray caster with GL's quad derivatives).
-std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int threads);
+// (for texture jobs the ray caster with GL's quad derivatives). With `imagesOut` (a results folder)
+// the job's renders go to imagesOut/images/<id>/ first (docs/bench.md, "Images").
+std::vector<BenchRow> runBenchJob(const BenchJob& job, bool rasterAvailable, int threads,
+                                  const std::filesystem::path& imagesOut = {});
 
 // Reads every DIR/jobs/*.json (later folders win on equal ids), writes them under `out`/jobs and
 // the report files to `out`. Returns the number of jobs merged. Exit 2 when a folder holds no jobs.
