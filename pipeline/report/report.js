@@ -26,15 +26,17 @@ const SD = (() => {
   const srgb = v => 255 * (v <= 0.0031308 ? 12.92 * v : 1.055 * Math.pow(v, 1 / 2.4) - 0.055);
 
   function put(id, w, h, band, names, ints, bins) { raw[id] = {w, h, band, names, ints, bins}; }
+  // Each data file loads once, though several images may share it (a bench job's renders).
+  const scripts = {};
   function script(file) {
-    return new Promise((resolve, reject) => {
+    return scripts[file] || (scripts[file] = new Promise((resolve, reject) => {
       const s = document.createElement("script");
       s.charset = "x-user-defined"; // byte b reads as code point b or 0xF700 + b: the low byte is b
       s.src = file;
       s.onload = resolve;
       s.onerror = () => reject(new Error(file + " did not load"));
       document.head.appendChild(s);
-    });
+    }));
   }
   async function inflate(text) {
     const bytes = new Uint8Array(text.length);
@@ -267,8 +269,9 @@ const SD = (() => {
     const keys = [...new Set([...Object.keys(va), ...Object.keys(vb)])];
     // Names and labels come from the scene (OBJ file names): text, never markup.
     const esc = t => String(t).replace(/[&<>"']/g, c => "&#" + c.charCodeAt(0) + ";");
-    const name = id => id === 0 ? "background" : esc(meta.objects[id - 1] || "object " + id) + " (id " + id + ")";
-    const cell = (vals, k) => !vals ? "" : k === "object" ? name(vals[0]) : vals.map(fmt).join(" ");
+    // A view's own object names (the bench's jobs differ), else the page's.
+    const name = (v, id) => id === 0 ? "background" : esc((v.objects || meta.objects)[id - 1] || "object " + id) + " (id " + id + ")";
+    const cell = (vals, k, v) => !vals ? "" : k === "object" ? name(v, vals[0]) : vals.map(fmt).join(" ");
     let html = "<tr><th>x " + x + ", y " + y + "</th><th>A: " + esc(st.a.label) + "</th><th>B: " + esc(st.b.label) + "</th><th>B - A</th></tr>";
     for (const k of keys) {
       const a = va[k], b = vb[k];

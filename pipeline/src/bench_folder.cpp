@@ -74,6 +74,10 @@ void writeJobImages(const fs::path& out, const std::string& id, const std::vecto
 }
 
 std::optional<StoredImages> readJobImages(const fs::path& out, const std::string& id) {
+    // Ids are "<sweep>-<hash>" ([a-z0-9_-]); one from a hand-edited job file that could name a
+    // path outside the folder has no images.
+    if (id.empty() || id.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
+        return std::nullopt;
     const fs::path file = out / kImagesFolder / id / "images.json";
     std::error_code ec;
     if (!fs::exists(fs::symlink_status(file, ec))) return std::nullopt;

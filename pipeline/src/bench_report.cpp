@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_store.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "pipeline/bench.h"
@@ -61,6 +62,7 @@ void writeText(const fs::path& file, const std::string& text) { core::writeTextF
 struct Series {
     std::string label;
     std::vector<std::pair<double, double>> points; // (x, y), drawn in x order
+    std::vector<std::string> links;                // per point: the anchor of its images ("" none), or empty
     std::string color;
     bool dashed = false;
     bool markers = true;
@@ -178,8 +180,15 @@ std::string svgChart(const std::string& title, const Axis& x, const Axis& y, con
     s << "<clipPath id='c" << id << "'><rect x='" << ml << "' y='" << mt << "' width='" << pw << "' height='" << ph
       << "'/></clipPath>\n<g clip-path='url(#c" << id << ")'>\n";
     for (const auto& se : series) {
-        std::vector<std::pair<double, double>> pts = se.points;
-        std::sort(pts.begin(), pts.end());
+        std::vector<size_t> order(se.points.size());
+        for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+        std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return se.points[a] < se.points[b]; });
+        std::vector<std::pair<double, double>> pts;
+        std::vector<std::string> links;
+        for (size_t i : order) {
+            pts.push_back(se.points[i]);
+            links.push_back(i < se.links.size() ? se.links[i] : "");
+        }
         // A log axis has no negative values: a negative one (a test brighter than the reference
         // for specular_loss) is drawn at its magnitude with a hollow marker.
         auto at = [&](double b) { return y.log ? std::abs(b) : b; };
@@ -190,11 +199,15 @@ std::string svgChart(const std::string& title, const Axis& x, const Axis& y, con
             s << "'/>\n";
         }
         if (se.markers)
-            for (auto [a, b] : pts) {
+            for (size_t i = 0; i < pts.size(); ++i) {
+                const auto [a, b] = pts[i];
                 bool hollow = y.log && b < 0;
+                // A point whose job has images links to them (the section "Images behind the points").
+                if (!links[i].empty()) s << "<a href='#" << links[i] << "'>";
                 s << "<circle cx='" << report::fmt("%.1f", px(a)) << "' cy='" << report::fmt("%.1f", py(at(b))) << "' r='"
                   << (hollow ? "3" : "2.6") << "' fill='" << (hollow ? "white" : se.color) << "' stroke='" << se.color
-                  << "'><title>" << report::htmlEscape(se.label) << ": " << report::fmt("%.4g", a) << ", " << report::fmt("%.4g", b) << "</title></circle>\n";
+                  << "'><title>" << report::htmlEscape(se.label) << ": " << report::fmt("%.4g", a) << ", " << report::fmt("%.4g", b)
+                  << (links[i].empty() ? "" : " (click: its images)") << "</title></circle>" << (links[i].empty() ? "" : "</a>") << "\n";
             }
     }
     s << "</g>\n";
@@ -402,6 +415,78 @@ void writeTextureSection(std::ostringstream& h, const std::vector<BenchRow>& row
         h << "</div>\n";
     }
 }
+// "shininess 64, segments 16, 512 triangles": a job's sweep point, from its first row.
+std::string jobLabel(const BenchRow& r) {
+    std::string label;
+    for (const auto& [c, role] : parameterRoles(r)) label += (label.empty() ? "" : ", ") + c + " " + r.text(c);
+    if (r.number("triangles")) label += (label.empty() ? "" : ", ") + r.text("triangles") + " triangles";
+    return label.empty() ? r.text("job") : label;
+}
+
+// The anchor of a job's row of thumbnails (ids with images are [A-Za-z0-9_-]: readJobImages).
+std::string jobAnchor(const std::string& id) { return "job-" + id; }
+
+// The images behind the points: the inspector, then per sweep one row per job that has images (its
+// sweep point, then each render as a thumbnail that opens in the inspector as B with the job's
+// reference as A). Every job of the report's image size (the first job's) is in the inspector.
+void writeImagesSection(std::ostringstream& h, const std::vector<BenchRow>& rows,
+                        const std::map<std::string, store::StoredImages>& images) {
+    std::vector<const BenchRow*> jobs;
+    std::set<std::string> seen;
+    for (const BenchRow& r : rows)
+        if (images.count(r.text("job")) && seen.insert(r.text("job")).second) jobs.push_back(&r);
+    if (jobs.empty()) return;
+    const store::StoredImages& first = images.at(jobs[0]->text("job"));
+    const int w = first.width, hh = first.height;
+    ordered_json sources = ordered_json::object(), views = ordered_json::array();
+    std::string initial, tables, sweep;
+    size_t outside = 0; // jobs of another image size (a merge of different suites): thumbnails only
+    for (const BenchRow* r : jobs) {
+        const std::string id = r->text("job"), label = jobLabel(*r);
+        const store::StoredImages& im = images.at(id);
+        if (r->text("sweep") != sweep) {
+            if (!sweep.empty()) tables += "</table></div>\n";
+            sweep = r->text("sweep");
+            tables += "<h3>" + report::htmlEscape(sweep) + "</h3>\n<div class='scroll'><table class='thumbs'>\n";
+        }
+        const bool inspectable = im.width == w && im.height == hh;
+        if (!inspectable) ++outside;
+        tables += "<tr id='" + jobAnchor(id) + "'><td class='l'>" + report::htmlEscape(label) + "</td>";
+        const std::string folder = std::string(store::kImagesFolder) + "/" + id + "/";
+        for (const store::StoredImages::Render& rd : im.renders) {
+            const std::string view = id + "/" + rd.name;
+            tables += "<td><figure";
+            if (inspectable)
+                tables += " data-inspect='" + report::htmlEscape(view) + "' data-inspect-a='" + report::htmlEscape(id + "/" + im.renders[0].name) + "'";
+            tables += "><img src='" + report::htmlEscape(folder + rd.name + ".png") + "' alt='" +
+                      report::htmlEscape(label + ": " + rd.name) + "' width='128' height='" + std::to_string(128 * im.height / im.width) +
+                      "' loading='lazy' decoding='async'><figcaption>" + report::htmlEscape(rd.name) + "</figcaption></figure></td>";
+            if (!inspectable) continue;
+            sources[view] = folder + "data.js";
+            ordered_json v = {{"id", view}, {"label", sweep + ", " + label + ": " + rd.name}, {"kind", "render"},
+                              {"source", view}, {"png", folder + rd.name + ".png"}, {"objects", im.objects}};
+            if (rd.background) v["background"] = {rd.background->x, rd.background->y, rd.background->z};
+            views.push_back(v);
+            if (initial.empty() && rd.name.find("gouraud") != std::string::npos) initial = view;
+        }
+        tables += "</tr>\n";
+    }
+    tables += "</table></div>\n";
+    h << "<h2>Images behind the points</h2>\n<p class='note'>Every render of each job, at the bench's image size ("
+      << w << "x" << hh << ", the size the metrics were taken at: the inspector shows the pixels that were compared, "
+         "not a finer rendering), from <code>images/</code> beside this page. Click a point of a plot for its job's "
+         "row, a thumbnail to open it in the inspector as B with its job's reference as A.";
+    if (outside) h << " " << outside << " jobs of another image size have thumbnails only.";
+    h << "</p>\n";
+    h << report::inspectorPanel(
+        "<p class='dim'>Values are linear, stored as half floats rounded to nearest: off by at most 0.05% "
+        "(2<sup>&minus;11</sup>) of the value or 3&times;10<sup>&minus;8</sup>, whichever is larger; a colour that is "
+        "the sum of the four layers (checked at every pixel when the job stored it) is summed here from them.</p>");
+    h << tables;
+    const ordered_json meta = {{"width", w}, {"height", hh}, {"objects", ordered_json::array()}, {"sources", sources},
+                               {"views", views}, {"initial", initial.empty() ? views[0]["id"] : ordered_json(initial)}};
+    h << report::inspectorScript() << "<script>SD.init(" << report::jsonForScript(meta.dump()) << ");</script>\n";
+}
 } // namespace
 
 void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, const std::string& title) {
@@ -453,6 +538,13 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
         byPanel[k].push_back(&r);
     }
 
+    // The jobs' stored images (none for jobs stored by an older shadediff).
+    std::map<std::string, store::StoredImages> images;
+    for (const auto& r : rows)
+        if (!images.count(r.text("job")))
+            if (auto im = store::readJobImages(dir, r.text("job"))) images[r.text("job")] = std::move(*im);
+    auto linkOf = [&](const BenchRow& r) { return images.count(r.text("job")) ? jobAnchor(r.text("job")) : std::string(); };
+
     std::ostringstream h;
     h << "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>shadediff bench: " << report::htmlEscape(title)
       << "</title>\n" << report::themeStyle()
@@ -491,8 +583,9 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
         h << ". Shading errors are against the ray caster's <code>exact</code> reference (mask <code>interior</code>) "
              "unless marked <em>vs ray phong</em> (the same mesh, so only shading differs)";
     h << ". Data: <a href='results.csv'>results.csv</a>, <a href='results.json'>results.json</a>.</p>\n";
-    auto finish = [&] { // the texture section last, then the three files go in place together
+    auto finish = [&] { // the texture section, the images, then the three files go in place together
         writeTextureSection(h, rows);
+        writeImagesSection(h, rows, images);
         h << "</body></html>\n";
         writeText(dir / "report.html", report::withContents(h.str()));
         together.commit();
@@ -571,6 +664,7 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
                     Series& s = series[seriesOrder(*r)];
                     s.label = seriesKey(*r);
                     s.points.emplace_back(*x, *y);
+                    s.links.push_back(linkOf(*r));
                 }
                 std::vector<Series> list;
                 int c = 0;
@@ -609,6 +703,7 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
             m.label = seriesKey(*r);
             m.line = false;
             m.points.emplace_back(*d, *loss);
+            m.links.push_back(linkOf(*r));
             Series& p = predicted[f];
             p.label = "prediction";
             p.markers = false;

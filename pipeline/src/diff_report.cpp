@@ -606,11 +606,9 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
             r.name);
     h << "</div>\n<p>Machine-readable: <a href=\"report.json\">report.json</a>. Every image has an EXR with all AOV "
          "layers beside it.</p>\n";
-    std::string metaText = meta.dump();
     // Inside <script>, no '<' may stay: "</script>" would end it and "<!--<script" bend the parser
-    // (both valid in an OBJ file name). In JSON a '<' can only stand in a string, where \u003c is it.
-    for (size_t at = metaText.find('<'); at != std::string::npos; at = metaText.find('<', at + 6)) metaText.replace(at, 1, "\\u003c");
-    h << report::inspectorScript() << "<script>SD.init(" << metaText << ");</script>\n</body></html>\n";
+    // (both valid in an OBJ file name).
+    h << report::inspectorScript() << "<script>SD.init(" << report::jsonForScript(meta.dump()) << ");</script>\n</body></html>\n";
     writeText(dir / "report.html", h.str());
     report.commit();
 }

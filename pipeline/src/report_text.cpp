@@ -41,18 +41,27 @@ std::string jsString(const std::string& s) {
     return out;
 }
 
+std::string jsonForScript(std::string json) {
+    for (size_t at = json.find('<'); at != std::string::npos; at = json.find('<', at + 6)) json.replace(at, 1, "\\u003c");
+    return json;
+}
+
 std::string withContents(const std::string& html) {
     std::string body, links;
     size_t from = 0, first = std::string::npos;
     int n = 0;
-    for (size_t at = html.find("<h2>"); at != std::string::npos; at = html.find("<h2>", at + 4)) {
-        const size_t end = html.find("</h2>", at);
-        if (end == std::string::npos) break;
-        const std::string id = "s-" + std::to_string(++n);
+    for (size_t at = html.find("<h2"); at != std::string::npos; at = html.find("<h2", at + 3)) {
+        const size_t open = html.find('>', at), end = html.find("</h2>", at);
+        if (open == std::string::npos || end == std::string::npos) break;
+        std::string id;
+        const std::string attrs = html.substr(at + 3, open - at - 3);
+        if (attrs.empty()) id = "s-" + std::to_string(++n);
+        else if (attrs.rfind(" id=\"", 0) == 0 && attrs.back() == '"') id = attrs.substr(5, attrs.size() - 6);
+        else continue; // another tag starting "<h2" or other attributes: no entry
         if (first == std::string::npos) first = body.size() + (at - from);
         body += html.substr(from, at - from) + "<h2 id=\"" + id + "\">";
-        from = at + 4;
-        links += "<li><a href=\"#" + id + "\">" + html.substr(at + 4, end - at - 4) + "</a></li>";
+        from = open + 1;
+        links += "<li><a href=\"#" + id + "\">" + html.substr(open + 1, end - open - 1) + "</a></li>";
     }
     body += html.substr(from);
     if (first == std::string::npos) return html;

@@ -22,9 +22,12 @@ using core::fmt;
 // A string as a JSON/JavaScript string literal (quotes included; '<' and '>' written as \u003c and
 // \u003e, so no "</script>" or "<!--" in it can end or bend the script that holds it).
 std::string jsString(const std::string& s);
+// JSON text for inside a <script>: every '<' written \u003c (no "</script>" or "<!--" in it; in
+// JSON a '<' can only stand in a string, where \u003c is the same character).
+std::string jsonForScript(std::string json);
 
 // The page with a contents list before its first <h2>: every plain "<h2>" gets id "s-N" and a
-// link (the bench report; the diff report writes its own, with its own anchors).
+// link, an <h2 id="X"> a link to #X (the bench report; the diff report writes its own).
 std::string withContents(const std::string& html);
 
 // The shared style sheet and the inspector script, as <style> and <script> elements.
