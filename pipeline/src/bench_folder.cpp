@@ -109,9 +109,9 @@ std::optional<StoredImages> readJobImages(const fs::path& out, const std::string
     return s;
 }
 
-void copyJobImages(const fs::path& from, const fs::path& out, const std::string& id) {
-    const std::optional<StoredImages> s = readJobImages(from, id);
-    if (!s) return;
+std::optional<StoredImages> copyJobImages(const fs::path& from, const fs::path& out, const std::string& id) {
+    std::optional<StoredImages> s = readJobImages(from, id);
+    if (!s) return s;
     const fs::path src = from / kImagesFolder / id, dst = out / kImagesFolder / id;
     std::error_code ec;
     if (fs::is_directory(out, ec)) ensureFolder(dst); // a new folder is staged whole (mergeBench)
@@ -120,6 +120,7 @@ void copyJobImages(const fs::path& from, const fs::path& out, const std::string&
     files.push_back("data.js");
     files.push_back("images.json"); // last, as when the job wrote them
     for (const std::string& f : files) writeTextAtomically(dst / f, core::readInputFile(src / f, "bench image"));
+    return s;
 }
 
 } // namespace store
@@ -159,6 +160,7 @@ size_t mergeBench(const std::vector<fs::path>& dirs, const fs::path& out) {
         return a.index != b.index ? a.index < b.index : a.id < b.id;
     });
     std::vector<BenchRow> rows;
+    std::map<std::string, StoredImages> images;
     ordered_json manifest;
     manifest["format"] = "shadediff-bench-manifest-1";
     manifest["suite"] = suite;
@@ -168,7 +170,7 @@ size_t mergeBench(const std::vector<fs::path>& dirs, const fs::path& out) {
     for (const auto& id : expected) manifest["jobs"].push_back(id);
     for (auto& j : merged) {
         // The images of the folder the job file came from (dir/jobs/ID.json: dir is two levels up).
-        copyJobImages(j.file.parent_path().parent_path(), out, j.id);
+        if (auto im = copyJobImages(j.file.parent_path().parent_path(), out, j.id)) images[j.id] = std::move(*im);
         writeTextAtomically(out / "jobs" / j.file.filename(), core::readInputFile(j.file, "bench job file"));
         for (auto& r : j.rows) rows.push_back(std::move(r));
     }
@@ -179,7 +181,7 @@ size_t mergeBench(const std::vector<fs::path>& dirs, const fs::path& out) {
     if (missing)
         std::fprintf(stderr, "bench merge: %zu of %zu jobs of the suite are in no folder (shards not run yet?)\n",
                      missing, expected.size());
-    writeBenchReport(rows, out, suite.empty() ? "bench" : suite);
+    writeBenchReport(rows, out, suite.empty() ? "bench" : suite, images);
     together.commit();
     return merged.size();
 }

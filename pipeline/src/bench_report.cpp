@@ -490,6 +490,16 @@ void writeImagesSection(std::ostringstream& h, const std::vector<BenchRow>& rows
 } // namespace
 
 void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, const std::string& title) {
+    // The jobs' stored images (none for jobs stored by an older shadediff).
+    std::map<std::string, store::StoredImages> images;
+    for (const auto& r : rows)
+        if (!images.count(r.text("job")))
+            if (auto im = store::readJobImages(dir, r.text("job"))) images[r.text("job")] = std::move(*im);
+    store::writeBenchReport(rows, dir, title, images);
+}
+
+void store::writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, const std::string& title,
+                             const std::map<std::string, StoredImages>& images) {
     // The three files are put in place together: the folder holds the old report or the new one.
     core::OutputTransaction together;
     std::vector<std::string> cols = columnsOf(rows);
@@ -538,11 +548,6 @@ void writeBenchReport(const std::vector<BenchRow>& rows, const fs::path& dir, co
         byPanel[k].push_back(&r);
     }
 
-    // The jobs' stored images (none for jobs stored by an older shadediff).
-    std::map<std::string, store::StoredImages> images;
-    for (const auto& r : rows)
-        if (!images.count(r.text("job")))
-            if (auto im = store::readJobImages(dir, r.text("job"))) images[r.text("job")] = std::move(*im);
     auto linkOf = [&](const BenchRow& r) { return images.count(r.text("job")) ? jobAnchor(r.text("job")) : std::string(); };
 
     std::ostringstream h;

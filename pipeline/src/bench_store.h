@@ -3,6 +3,7 @@
 // reading DIR/manifest.json. Kept apart from the rendering so that fuzz/fuzz_bench.cpp can feed
 // these readers without linking a renderer.
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -69,7 +70,12 @@ void writeJobImages(const std::filesystem::path& out, const std::string& id, con
 // The images stored for job `id` under `out` (nothing when there are none: a job stored by an
 // older shadediff); exit 2 naming images.json when it is not one shadediff wrote.
 std::optional<StoredImages> readJobImages(const std::filesystem::path& out, const std::string& id);
-// Copies job `id`'s images from folder `from` to `out` (nothing when it has none).
-void copyJobImages(const std::filesystem::path& from, const std::filesystem::path& out, const std::string& id);
+// Copies job `id`'s images from folder `from` to `out` and returns their list (nothing when it has none).
+std::optional<StoredImages> copyJobImages(const std::filesystem::path& from, const std::filesystem::path& out,
+                                          const std::string& id);
+// writeBenchReport (pipeline/bench.h) with the jobs' images given (by id), not read from `dir`:
+// for a merge, whose images are staged until the report is written.
+void writeBenchReport(const std::vector<BenchRow>& rows, const std::filesystem::path& dir, const std::string& title,
+                      const std::map<std::string, StoredImages>& images);
 
 } // namespace pipeline::store
