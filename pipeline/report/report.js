@@ -276,7 +276,7 @@ const SD = (() => {
     for (const k of keys) {
       const a = va[k], b = vb[k];
       const d = a && b && k !== "object" && a.length === b.length ? b.map((v, j) => v - a[j]) : null;
-      html += "<tr><td>" + esc(k) + "</td><td id='ro-a-" + k + "'>" + cell(a, k) + "</td><td id='ro-b-" + k + "'>" + cell(b, k) +
+      html += "<tr><td>" + esc(k) + "</td><td id='ro-a-" + k + "'>" + cell(a, k, st.a) + "</td><td id='ro-b-" + k + "'>" + cell(b, k, st.b) +
               "</td><td id='ro-d-" + k + "'>" + (d ? d.map(fmt).join(" ") : k === "object" && a && b ? (a[0] === b[0] ? "same" : "differs") : "") + "</td></tr>";
     }
     el.readout.innerHTML = html;

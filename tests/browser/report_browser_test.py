@@ -5,8 +5,12 @@ that hovering shows the EXR's values, and that flicker, swipe, zoom and exposure
 pixels shown, and that the page's structure holds (unique ids, a direction on every metrics heading,
 interior coverage red only where both images trace the same geometry, a labelled swipe slider, no
 sideways scrolling at 1200 px). Screenshots go to OUT/screenshots. Usage: report_browser_test.py EXE SCENES OUT
-(with the shadediff module on PYTHONPATH). The bench report (tiny-bench.json, two jobs) is checked
-for a clean load, its contents links, its plots and the shared theme."""
+(with the shadediff module on PYTHONPATH). The bench report (tiny-bench.json, two jobs, run as two
+shards and merged) is checked for a clean load, its contents links, its plots and the shared theme,
+its thumbnails (every job's renders, the merged folder's images those of the shards), and its
+inspector: hovering shows the values of `diff`'s EXRs of the same scene at the same size, flicker
+and swipe show the job's PNGs."""
+import filecmp
 import io
 import json
 import math
@@ -321,14 +325,94 @@ def diff_report_checks(driver, report, shots):
     no_sideways_scroll_checks(driver)
 
 
-def bench_report_checks(driver, report, shots):
-    """The bench report: shared theme, contents, plots; it has no pictures or inspector yet."""
-    open_report(driver, report / "report.html", shots, "bench", inspector=False)
+def drawn_matches(driver, shot, png, x, y):
+    """The canvas shot shows image pixel (x, y) as the PNG's pixel (to 2 of 255)."""
+    cx, cy = screen_of(driver, x, y)
+    return int(np.abs(shot[int(cy), int(cx)] - png[y, x]).max()) <= 2
+
+
+def bench_report_checks(driver, report, shards, diff, shots):
+    """The bench report (merged from two shards): shared theme, contents, plots, every job's renders
+    as thumbnails, and the inspector on them, checked against `diff`'s EXRs of the coarse job's scene."""
+    open_report(driver, report / "report.html", shots, "bench")
     svgs = driver.execute_script("return document.querySelectorAll('svg').length")
     check(svgs >= 2, f"bench: {svgs} plots drawn")
     background = driver.execute_script("return getComputedStyle(document.body).backgroundColor")
     diff_background = "rgb(22, 24, 28)"  # the theme's --bg, as in the diff report
     check(background == diff_background, f"bench: the diff report's theme ({background})")
+    rows = json.loads((report / "results.json").read_text())["rows"]
+    jobs = sorted({r["job"]: r["triangles"] for r in rows}.items(), key=lambda j: j[1])
+    renders = ["reference", "ray-phong", "raster-flat", "raster-gouraud", "raster-phong"]
+    figures = driver.execute_script("return [...document.querySelectorAll('figure[data-inspect]')].map(f => f.dataset.inspect)")
+    want = [f"{j}/{r}" for j, _ in jobs for r in renders]
+    check(sorted(figures) == sorted(want), f"bench: a thumbnail of every render of every job ({len(figures)} of {len(want)})")
+    # The merged folder holds each job's images as its shard stored them.
+    differ = [f"{j}/{f.name}" for j, _ in jobs for f in (report / "images" / j).iterdir()
+              if not any((s / "images" / j / f.name).exists() and filecmp.cmp(f, s / "images" / j / f.name, shallow=False)
+                         for s in shards)]
+    check(not differ and all((report / "images" / j / "images.json").exists() for j, _ in jobs),
+          f"bench: the merged images are the shards' (differing: {differ[:3]})")
+    dangling = driver.execute_script(
+        "const a = [...document.querySelectorAll('svg a')].map(a => a.getAttribute('href'));"
+        "return [a.length, a.filter(h => !document.getElementById(h.slice(1)))]")
+    check(dangling[0] >= 2 * len(jobs) and not dangling[1],
+          f"bench: {dangling[0]} plot points link to their job's thumbnails (dangling: {dangling[1][:3]})")
+
+    # The coarse job (8 x 4 segments): its Gouraud thumbnail opens in the inspector against its reference.
+    job = jobs[0][0]
+    thumb = driver.find_element(By.CSS_SELECTOR, f"figure[data-inspect='{job}/raster-gouraud'] img")
+    driver.execute_script("arguments[0].scrollIntoView()", thumb)
+    thumb.click()
+    deadline = time.time() + 5
+    while time.time() < deadline and driver.execute_script("return [SD.state.a.id, SD.state.b.id]") != [
+            f"{job}/reference", f"{job}/raster-gouraud"]:
+        time.sleep(0.05)
+    check(driver.execute_script("return [SD.state.a.id, SD.state.b.id]") == [f"{job}/reference", f"{job}/raster-gouraud"],
+          "bench: clicking a thumbnail opens it as B with its job's reference as A")
+    ref = shadediff.read_image(str(diff / "reference.exr"))
+    test = shadediff.read_image(str(diff / "raster-gouraud.exr"))
+    height, width = ref["color"].shape[:2]
+    canvas = driver.find_element(By.ID, "sd-cv-a")
+    spec = ref["specular"].sum(axis=2)
+    sy, sx = np.unravel_index(np.argmax(spec), spec.shape)
+    for x, y in ((int(sx), int(sy)), (0, 0), (width // 3, height // 2)):
+        ok = hover(driver, canvas, x, y)
+        check(ok, f"bench: hovering shows pixel ({x}, {y})")
+        if not ok:
+            continue
+        cells = readout(driver)
+        for layer in ("color", "ambient", "diffuse", "specular", "emission"):
+            for side, exr, name in (("a", ref, "reference"), ("b", test, "raster-gouraud")):
+                want = [float(v) for v in exr[layer][y, x, :3]]
+                shown = [float(v) for v in cells[f"ro-{side}-{layer}"].split()]
+                check(close(shown, want), f"bench: ({x}, {y}) {name} {layer} shown {shown} = diff's EXR {want}")
+        depth = float(ref["depth"][y, x].reshape(-1)[0])
+        check(close([float(cells["ro-a-depth"])], [depth]), f"bench: ({x}, {y}) depth {depth}")
+        object_id = int(ref["object"].reshape(height, width)[y, x])
+        check(cells["ro-a-object"] == (f"sphere (id {object_id})" if object_id else "background"),
+              f"bench: ({x}, {y}) object {cells['ro-a-object']}")
+
+    # Flicker and swipe show the job's PNGs, at a pixel where they differ.
+    ref_png = np.asarray(Image.open(report / "images" / job / "reference.png").convert("RGB")).astype(int)
+    gou_png = np.asarray(Image.open(report / "images" / job / "raster-gouraud.png").convert("RGB")).astype(int)
+    differing = np.argwhere(np.abs(ref_png - gou_png).sum(axis=2) > 30)
+    check(len(differing) > 0, "bench: the coarse job's reference and Gouraud differ somewhere")
+    py, px = (int(v) for v in differing[len(differing) // 2])
+    driver.execute_script("document.getElementById('inspector').scrollIntoView()")
+    a = canvas_shot(driver, canvas, shots, "bench-flicker-a")
+    ActionChains(driver).send_keys("f").perform()
+    b = canvas_shot(driver, canvas, shots, "bench-flicker-b")
+    check(drawn_matches(driver, a, ref_png, px, py) and drawn_matches(driver, b, gou_png, px, py)
+          and not drawn_matches(driver, b, ref_png, px, py),
+          f"bench: flicker shows the reference, then key f Gouraud, at ({px}, {py})")
+    driver.find_element(By.CSS_SELECTOR, "[data-mode=swipe]").click()
+    for pos, png in ((990, ref_png), (10, gou_png)):
+        driver.execute_script("const s = document.getElementById('sd-swipe'); s.value = arguments[0];"
+                              "s.dispatchEvent(new Event('input'));", pos)
+        shot = canvas_shot(driver, canvas, shots, f"bench-swipe-{pos}")
+        check(drawn_matches(driver, shot, png, px, py), f"bench: swipe at {pos / 10}% shows {'A' if pos > 500 else 'B'} at ({px}, {py})")
+    errors = [e for e in driver.get_log("browser") if e["level"] in ("SEVERE", "WARNING")]
+    check(not errors, "bench: no console errors after the interactions " + repr(errors[:3]))
 
 
 def main():
@@ -336,17 +420,30 @@ def main():
     shots = out / "screenshots"
     shots.mkdir(parents=True, exist_ok=True)
     report = out / "diff"
-    for folder in (report, out / "bench"):  # bench keeps stored jobs: start from nothing
+    bench, shards, bench_diff = out / "bench", [out / "bench-shard-1", out / "bench-shard-2"], out / "bench-diff"
+    for folder in (report, bench, *shards, bench_diff):  # bench keeps stored jobs: start from nothing
         shutil.rmtree(folder, ignore_errors=True)
     subprocess.run([exe, "diff", str(scenes / "default.json"), "--width", "160", "--height", "120",
                     "--out", str(report)], check=True, stdout=subprocess.DEVNULL)
-    bench = out / "bench"
-    subprocess.run([exe, "bench", str(pathlib.Path(__file__).parent / "tiny-bench.json"), "--out", str(bench)],
+    # The two-job bench as two shards and their merge; `diff` of its coarse job's scene at its size
+    # gives the values the bench's inspector must show.
+    suite = pathlib.Path(__file__).parent / "tiny-bench.json"
+    for k, shard in enumerate(shards, 1):
+        subprocess.run([exe, "bench", str(suite), "--shard", f"{k}/2", "--out", str(shard)],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run([exe, "bench", "merge", *map(str, shards), "--out", str(bench)],
                    check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    sphere = pathlib.Path(__file__).resolve().parents[2] / "bench" / "scenes" / "sphere.json"
+    scene = json.loads("\n".join(l for l in sphere.read_text().splitlines() if not l.lstrip().startswith("//")))
+    scene["objects"][0]["segments"], scene["objects"][0]["rings"] = 8, 4  # tiny-bench.json's first value
+    bench_diff.mkdir(parents=True)
+    (bench_diff / "sphere-8x4.json").write_text(json.dumps(scene))
+    subprocess.run([exe, "diff", str(bench_diff / "sphere-8x4.json"), "--width", "64", "--height", "48",
+                    "--out", str(bench_diff / "out")], check=True, stdout=subprocess.DEVNULL)
     driver = browser()
     try:
         diff_report_checks(driver, report, shots)
-        bench_report_checks(driver, bench, shots)
+        bench_report_checks(driver, bench, shards, bench_diff / "out", shots)
     finally:
         driver.quit()
     print(f"screenshots in {shots}")
