@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Load-to-interactive of a diff report in headless Chromium, and its folder's size against its PNGs.
+"""Load-to-interactive of a diff or bench report in headless Chromium, and its folder's size against its PNGs.
 
   /usr/bin/python3 bench/report_load.py REPORT_DIR [ROUNDS]
 
@@ -48,11 +48,12 @@ def main():
             print(f"load to interactive: {times[-1]:.3f} s, hover values of both images ready: {hovers[-1]:.3f} s", flush=True)
     finally:
         driver.quit()
-    size = lambda pattern: sum(f.stat().st_size for f in folder.glob(pattern))
+    # Every file under the folder (a bench report's pictures are in images/<job>/).
+    size = lambda pattern: sum(f.stat().st_size for f in folder.rglob(pattern) if f.is_file())
     png, exr, total = size("*.png"), size("*.exr"), size("*")
     print(f"median {statistics.median(times):.3f} s over {rounds} rounds (min {min(times):.3f}, max {max(times):.3f}); "
           f"hover values ready: median {statistics.median(hovers):.3f} s")
-    print(f"PNG {png / 1e6:.2f} MB, data scripts {size('*.data.js') / 1e6:.2f} MB, EXR {exr / 1e6:.2f} MB, "
+    print(f"PNG {png / 1e6:.2f} MB, data scripts {size('*data.js') / 1e6:.2f} MB, EXR {exr / 1e6:.2f} MB, "
           f"all {total / 1e6:.2f} MB: folder / PNG {total / png:.2f}, without the EXRs {(total - exr) / png:.2f}")
 
 
