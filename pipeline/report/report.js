@@ -52,7 +52,9 @@ const SD = (() => {
       if (!raw[id]) await script(meta.sources[id]);
       const d = raw[id], ints = {}, bands = {}, pending = {};
       d.names.forEach((name, p) => { ints[name] = !!d.ints[p]; });
-      const band = (name, b) => bands[name + "#" + b] || (bands[name + "#" + b] = (async () => {
+      // A plane stored as an earlier plane's index has that plane's values.
+      const real = name => { const p = d.names.indexOf(name); return typeof d.bins[p] === "number" ? d.names[d.bins[p]] : name; };
+      const band = (name, b) => (name = real(name), bands[name + "#" + b] || (bands[name + "#" + b] = (async () => {
         const p = d.names.indexOf(name), rows = Math.min(d.band, d.h - b * d.band), n = rows * d.w;
         const bytes = await inflate(d.bins[p][b]), out = new Uint16Array(n);
         d.bins[p][b] = null;
@@ -64,10 +66,10 @@ const SD = (() => {
           }
         }
         return out;
-      })());
+      })()));
       const plane = name => pending[name] || (pending[name] = (async () => {
         if (!d.names.includes(name)) return null;
-        const parts = await Promise.all(d.bins[d.names.indexOf(name)].map((_, b) => band(name, b)));
+        const parts = await Promise.all(d.bins[d.names.indexOf(real(name))].map((_, b) => band(name, b)));
         const out = new Uint16Array(d.w * d.h);
         parts.forEach((part, b) => out.set(part, b * d.band * d.w));
         return out;

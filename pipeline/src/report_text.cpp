@@ -143,10 +143,24 @@ std::string planesScript(const std::string& id, int width, int height, const std
         js += planes[p].integer ? "1" : "0";
     }
     js += "],[";
+    // Each plane's stored values; a plane whose values equal an earlier one's (specular R, G and B
+    // under white lights, the zero emission layers) is written as that plane's index.
+    std::vector<std::vector<uint16_t>> encoded(planes.size());
+    for (size_t p = 0; p < planes.size(); ++p) {
+        encoded[p].resize(planes[p].values.size());
+        for (size_t i = 0; i < encoded[p].size(); ++i) encoded[p][i] = encodeValue(planes[p].values[i], planes[p]);
+    }
     // Each band of kBandRows rows of each plane deflated on its own: the page inflates only the
     // planes it draws, and for a hover only the band under the cursor.
     for (size_t p = 0; p < planes.size(); ++p) {
-        js += p ? ",[" : "[";
+        if (p) js += ",";
+        size_t same = 0;
+        while (same < p && !(planes[same].integer == planes[p].integer && encoded[same] == encoded[p])) ++same;
+        if (same < p) {
+            js += std::to_string(same);
+            continue;
+        }
+        js += "[";
         for (int y0 = 0; y0 < height; y0 += kBandRows) {
             const size_t first = size_t(y0) * size_t(width);
             const size_t count = size_t(std::min(kBandRows, height - y0)) * size_t(width);
@@ -156,7 +170,7 @@ std::string planesScript(const std::string& id, int width, int height, const std
             uint16_t prev = 0;
             for (size_t i = 0; i < count; ++i) {
                 if (i % size_t(width) == 0) prev = 0; // each row starts from 0: rows decode alike
-                const uint16_t v = encodeValue(planes[p].values[first + i], planes[p]);
+                const uint16_t v = encoded[p][first + i];
                 const uint16_t d = uint16_t(v - prev);
                 prev = v;
                 hi[i] = static_cast<unsigned char>(d >> 8);

@@ -50,7 +50,8 @@ inline constexpr int kBandRows = 64;
 
 // Writes FILE (a .js the page loads with <script src charset="x-user-defined">, which file://
 // allows where fetch() is refused): `SD.put(id, width, height, bandRows, [names], [integer flags],
-// [["bytes", ...], ...])`. Each plane is stored as IEEE half floats (integers: uint16), differenced
+// [["bytes", ...] or the index of an earlier plane of the same values, ...])`. Each plane is stored
+// as IEEE half floats (integers: uint16), differenced
 // along the row, and cut into bands of bandRows rows; each band is split into high and low byte
 // halves and deflated (zlib) on its own; its bytes are the string's characters (x-user-defined
 // gives byte b back as code point b or 0xF700 + b; only '"', '\\', line ends and '<' are escaped).
