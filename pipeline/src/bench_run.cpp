@@ -412,6 +412,7 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
         core::checkNotOverwritingInput(options.out / f);
     ensureFolder(options.out);
     ensureFolder(options.out / "jobs");
+    ensureFolder(options.out / kImagesFolder); // before the workers, which each add their job's folder
     writeManifest(options.out, suite.name, all, options.shard);
 
     BenchSummary summary;
