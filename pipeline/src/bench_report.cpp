@@ -474,7 +474,7 @@ void writeImagesSection(std::ostringstream& h, const std::vector<BenchRow>& rows
     tables += "</table></div>\n";
     h << "<h2>Images behind the points</h2>\n<p class='note'>Every render of each job, at the bench's image size ("
       << w << "x" << hh << ", the size the metrics were taken at: the inspector shows the pixels that were compared, "
-         "not a finer rendering), from <code>images/</code> beside this page. Click a point of a plot for its job's "
+         "not a finer rendering), from <code>images/</code> beside this page. Click a point of a shading plot for its job's "
          "row, a thumbnail to open it in the inspector as B with its job's reference as A.";
     if (outside) h << " " << outside << " jobs of another image size have thumbnails only.";
     h << "</p>\n";
