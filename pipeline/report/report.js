@@ -26,15 +26,17 @@ const SD = (() => {
   const srgb = v => 255 * (v <= 0.0031308 ? 12.92 * v : 1.055 * Math.pow(v, 1 / 2.4) - 0.055);
 
   function put(id, w, h, band, names, ints, bins) { raw[id] = {w, h, band, names, ints, bins}; }
+  // Each data file loads once, though several images may share it (a bench job's renders).
+  const scripts = {};
   function script(file) {
-    return new Promise((resolve, reject) => {
+    return scripts[file] || (scripts[file] = new Promise((resolve, reject) => {
       const s = document.createElement("script");
       s.charset = "x-user-defined"; // byte b reads as code point b or 0xF700 + b: the low byte is b
       s.src = file;
       s.onload = resolve;
       s.onerror = () => reject(new Error(file + " did not load"));
       document.head.appendChild(s);
-    });
+    }));
   }
   async function inflate(text) {
     const bytes = new Uint8Array(text.length);
@@ -50,7 +52,9 @@ const SD = (() => {
       if (!raw[id]) await script(meta.sources[id]);
       const d = raw[id], ints = {}, bands = {}, pending = {};
       d.names.forEach((name, p) => { ints[name] = !!d.ints[p]; });
-      const band = (name, b) => bands[name + "#" + b] || (bands[name + "#" + b] = (async () => {
+      // A plane stored as an earlier plane's index has that plane's values.
+      const real = name => { const p = d.names.indexOf(name); return typeof d.bins[p] === "number" ? d.names[d.bins[p]] : name; };
+      const band = (name, b) => (name = real(name), bands[name + "#" + b] || (bands[name + "#" + b] = (async () => {
         const p = d.names.indexOf(name), rows = Math.min(d.band, d.h - b * d.band), n = rows * d.w;
         const bytes = await inflate(d.bins[p][b]), out = new Uint16Array(n);
         d.bins[p][b] = null;
@@ -62,10 +66,10 @@ const SD = (() => {
           }
         }
         return out;
-      })());
+      })()));
       const plane = name => pending[name] || (pending[name] = (async () => {
         if (!d.names.includes(name)) return null;
-        const parts = await Promise.all(d.bins[d.names.indexOf(name)].map((_, b) => band(name, b)));
+        const parts = await Promise.all(d.bins[d.names.indexOf(real(name))].map((_, b) => band(name, b)));
         const out = new Uint16Array(d.w * d.h);
         parts.forEach((part, b) => out.set(part, b * d.band * d.w));
         return out;
@@ -267,13 +271,14 @@ const SD = (() => {
     const keys = [...new Set([...Object.keys(va), ...Object.keys(vb)])];
     // Names and labels come from the scene (OBJ file names): text, never markup.
     const esc = t => String(t).replace(/[&<>"']/g, c => "&#" + c.charCodeAt(0) + ";");
-    const name = id => id === 0 ? "background" : esc(meta.objects[id - 1] || "object " + id) + " (id " + id + ")";
-    const cell = (vals, k) => !vals ? "" : k === "object" ? name(vals[0]) : vals.map(fmt).join(" ");
+    // A view's own object names (the bench's jobs differ), else the page's.
+    const name = (v, id) => id === 0 ? "background" : esc((v.objects || meta.objects)[id - 1] || "object " + id) + " (id " + id + ")";
+    const cell = (vals, k, v) => !vals ? "" : k === "object" ? name(v, vals[0]) : vals.map(fmt).join(" ");
     let html = "<tr><th>x " + x + ", y " + y + "</th><th>A: " + esc(st.a.label) + "</th><th>B: " + esc(st.b.label) + "</th><th>B - A</th></tr>";
     for (const k of keys) {
       const a = va[k], b = vb[k];
       const d = a && b && k !== "object" && a.length === b.length ? b.map((v, j) => v - a[j]) : null;
-      html += "<tr><td>" + esc(k) + "</td><td id='ro-a-" + k + "'>" + cell(a, k) + "</td><td id='ro-b-" + k + "'>" + cell(b, k) +
+      html += "<tr><td>" + esc(k) + "</td><td id='ro-a-" + k + "'>" + cell(a, k, st.a) + "</td><td id='ro-b-" + k + "'>" + cell(b, k, st.b) +
               "</td><td id='ro-d-" + k + "'>" + (d ? d.map(fmt).join(" ") : k === "object" && a && b ? (a[0] === b[0] ? "same" : "differs") : "") + "</td></tr>";
     }
     el.readout.innerHTML = html;
