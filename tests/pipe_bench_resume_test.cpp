@@ -140,6 +140,9 @@ struct Watcher {
                     std::error_code ec;
                     if (!fs::exists(file, ec)) continue;
                     std::string why = checkJobFile(file);
+                    // A job's images are complete before its job file appears (images.json last).
+                    if (why.empty() && !fs::exists(out / "images" / file.stem() / "images.json", ec))
+                        why = "stored before its images/" + file.stem().string() + "/images.json";
                     ++reads;
                     if (!why.empty() && problems.size() < 10) problems.push_back(name + ": " + why);
                 }
@@ -166,6 +169,27 @@ std::vector<std::string> results(const fs::path& out) {
     return lines;
 }
 
+// Every file under images/ (the renders behind the report's thumbnails), by its path in there.
+std::map<std::string, std::string> imageFiles(const fs::path& out) {
+    std::map<std::string, std::string> files;
+    std::error_code ec;
+    if (!fs::is_directory(out / "images", ec)) return files;
+    for (const auto& e : fs::recursive_directory_iterator(out / "images"))
+        if (e.is_regular_file()) files[fs::relative(e.path(), out / "images").string()] = readFile(e.path());
+    return files;
+}
+
+// The files of images/ in which two folders differ (missing on one side, or other bytes).
+std::string imagesDiffer(const fs::path& a, const fs::path& b) {
+    const auto x = imageFiles(a), y = imageFiles(b);
+    std::string out;
+    for (const auto& [name, bytes] : x)
+        if (!y.count(name) || y.at(name) != bytes) out += " " + name + (y.count(name) ? " (other bytes)" : " (extra)");
+    for (const auto& [name, bytes] : y)
+        if (!x.count(name)) out += " " + name + " (missing)";
+    return out;
+}
+
 // results.json as written, without the timing columns.
 nlohmann::json resultsJson(const fs::path& out) {
     auto doc = nlohmann::json::parse(readFile(out / "results.json"));
@@ -182,6 +206,9 @@ class BenchResume : public testing::Test {
         ASSERT_EQ(run(benchArgs(f_, baseline_), f_.root / "baseline.log"), 0) << readFile(f_.root / "baseline.log");
         jobSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / kJobs;
         ASSERT_EQ(jobFiles(baseline_).size(), kJobs);
+        const auto images = imageFiles(baseline_);
+        for (const auto& [name, stamp] : jobFiles(baseline_))
+            ASSERT_TRUE(images.count(fs::path(name).stem().string() + "/images.json")) << name << " has no images";
         expected_ = results(baseline_);
         ASSERT_EQ(expected_.size(), 3 * kJobs);
     }
@@ -236,6 +263,7 @@ TEST_F(BenchResume, KilledAfterThreeJobsResumesWithoutRepeatingThem) {
     EXPECT_GT(watch.reads.load(), 0u);
     EXPECT_EQ(results(out), expected_);
     EXPECT_EQ(resultsJson(out), resultsJson(baseline_));
+    EXPECT_EQ(imagesDiffer(out, baseline_), "") << "images/ differs from an uninterrupted run's";
 
     // A third run finds everything stored and renders nothing.
     ASSERT_EQ(run(benchArgs(f_, out), f_.root / "again.log"), 0);
@@ -290,6 +318,7 @@ TEST_F(BenchResume, KilledFromOutsideAtARandomMomentResumes) {
         EXPECT_TRUE(problems.empty()) << problems.front();
         EXPECT_EQ(results(out), expected_);
         EXPECT_EQ(resultsJson(out), resultsJson(baseline_));
+        EXPECT_EQ(imagesDiffer(out, baseline_), "") << "images/ differs from an uninterrupted run's";
     }
 }
 
@@ -315,6 +344,7 @@ TEST_F(BenchResume, ShardsMergedEqualTheWholeRun) {
     EXPECT_NE(readFile(f_.root / "merge.log").find("10 jobs from 3 folders"), std::string::npos);
     EXPECT_EQ(results(merged), expected_);
     EXPECT_EQ(resultsJson(merged), resultsJson(baseline_));
+    EXPECT_EQ(imagesDiffer(merged, baseline_), "") << "images/ differs from an uninterrupted run's";
     EXPECT_TRUE(fs::is_regular_file(merged / "report.html"));
 
     // Two shards only: the merge says what is missing and reports what it has.
@@ -335,6 +365,7 @@ TEST_F(BenchResume, TwoJobsAtOnceGiveTheSameResults) {
     EXPECT_TRUE(problems.empty()) << problems.front();
     EXPECT_EQ(results(out), expected_);
     EXPECT_EQ(resultsJson(out), resultsJson(baseline_));
+    EXPECT_EQ(imagesDiffer(out, baseline_), "") << "images/ differs from an uninterrupted run's";
 }
 
 TEST(BenchUsage, BadShardAndJobsAreUsageErrors) {

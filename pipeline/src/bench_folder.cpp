@@ -51,6 +51,10 @@ void writeJobImages(const fs::path& out, const std::string& id, const std::vecto
                     const std::vector<std::string>& objectNames) {
     if (images.empty()) return;
     const fs::path dir = out / kImagesFolder / id;
+    // A job runs only when it is not stored, so what its folder holds is an earlier run's cut short
+    // (SIGKILL leaves that run's temporaries): the job's images start from an empty folder.
+    std::error_code ec;
+    fs::remove_all(dir, ec);
     ensureFolder(dir);
     ordered_json doc;
     doc["format"] = kImagesFormat;
