@@ -2,34 +2,13 @@
 // with shadediff's own lighting on a scene with "specular_model": "blinn-phong".
 //   shadediff diff scenes/spot.json --out out --shader mine=examples/shaders/blinn-phong.glsl
 Components userShade(vec3 P, vec3 N, vec3 V, vec2 uv, Material m) {
-    Components c;
-    c.ambient = vec3(0.0);
-    c.diffuse = vec3(0.0);
-    c.specular = vec3(0.0);
-    c.emission = m.ke;
+    Components c = Components(vec3(0.0), vec3(0.0), vec3(0.0), m.ke);
     for (int i = 0; i < lightCount(); ++i) {
-        Light l = sceneLight(i);
-        if (l.type == kAmbientLight) {
-            c.ambient += m.ka * l.diffuse;
-            continue;
-        }
-        vec3 L;
-        float factor = 1.0;
-        if (l.type == kDistantLight) {
-            L = -l.direction;
-        } else {
-            vec3 d = l.position - P;
-            float dist = length(d);
-            L = dist > 0.0 ? d / dist : vec3(0.0);
-            factor = 1.0 / (l.attenuation.x + l.attenuation.y * dist + l.attenuation.z * dist * dist);
-            if (l.type == kSpotLight) factor *= spotFactor(dot(-L, l.direction), l.cosInner, l.cosOuter, l.exponent);
-        }
-        float nDotL = dot(N, L);
-        vec3 H = normalize(L + V);
-        float base = dot(N, H);
-        float s = (nDotL > 0.0 && base > 0.0) ? pow(base, m.shininess) : 0.0;
-        c.diffuse += factor * (m.kd * l.diffuse * max(nDotL, 0.0));
-        c.specular += factor * (m.ks * l.specular * s);
+        LightAt l = lightAt(i, P); // its direction L, factor (attenuation x spot) and colours
+        c.diffuse += l.factor * (m.kd * l.diffuse * max(dot(N, l.L), 0.0));
+        float s = dot(N, l.L) > 0.0 ? specularLobe(dot(N, normalize(l.L + V)), m.shininess) : 0.0;
+        c.specular += l.factor * (m.ks * l.specular * s);
+        c.ambient += m.ka * l.ambient;
     }
     return c;
 }

@@ -1,35 +1,15 @@
-// Student bug 3: attenuation forgotten. Point and spot lights act as if kc = 1, kl = kq = 0:
-// with attenuation in the scene, diffuse and specular are too bright everywhere a light reaches
-// (negative losses), growing with the distance to the light. Compare with phong.glsl.
+// Student bug 3: the light's factor forgotten. Point lights act as if kc = 1, kl = kq = 0 (and
+// spot lights lose their cone as well): with attenuation in the scene, diffuse and specular are
+// too bright everywhere a light reaches (negative losses), growing with the distance to the
+// light. Compare with phong.glsl.
 Components userShade(vec3 P, vec3 N, vec3 V, vec2 uv, Material m) {
-    Components c;
-    c.ambient = vec3(0.0);
-    c.diffuse = vec3(0.0);
-    c.specular = vec3(0.0);
-    c.emission = m.ke;
+    Components c = Components(vec3(0.0), vec3(0.0), vec3(0.0), m.ke);
     for (int i = 0; i < lightCount(); ++i) {
-        Light l = sceneLight(i);
-        if (l.type == kAmbientLight) {
-            c.ambient += m.ka * l.diffuse;
-            continue;
-        }
-        vec3 L;
-        float factor = 1.0;
-        if (l.type == kDistantLight) {
-            L = -l.direction;
-        } else {
-            vec3 d = l.position - P;
-            float dist = length(d);
-            L = dist > 0.0 ? d / dist : vec3(0.0);
-            // BUG: no attenuation factor
-            if (l.type == kSpotLight) factor *= spotFactor(dot(-L, l.direction), l.cosInner, l.cosOuter, l.exponent);
-        }
-        float nDotL = dot(N, L);
-        vec3 R = 2.0 * nDotL * N - L;
-        float base = dot(R, V);
-        float s = (nDotL > 0.0 && base > 0.0) ? pow(base, m.shininess) : 0.0;
-        c.diffuse += factor * (m.kd * l.diffuse * max(nDotL, 0.0));
-        c.specular += factor * (m.ks * l.specular * s);
+        LightAt l = lightAt(i, P); // its direction L, factor (attenuation x spot) and colours
+        c.diffuse += m.kd * l.diffuse * max(dot(N, l.L), 0.0); // BUG: no l.factor
+        float s = dot(N, l.L) > 0.0 ? specularLobe(dot(reflect(-l.L, N), V), m.shininess) : 0.0;
+        c.specular += m.ks * l.specular * s; // BUG: no l.factor
+        c.ambient += m.ka * l.ambient;
     }
     return c;
 }

@@ -33,6 +33,35 @@ float spotFactor(float c, float cosInner, float cosOuter, float exponent) {
     return spot;
 }
 
+// The direction L from P to light i (unit) and the light's attenuation x spot factor there;
+// as core::lightFactor: a distant light 1, an ambient light 0 with L = 0.
+float lightFactor(int i, vec3 P, out vec3 L) {
+    int base0 = i * kLightTexels;
+    vec4 head = texelFetch(uLights, base0);
+    int type = int(head.x);
+    vec3 direction = texelFetch(uLights, base0 + 2).xyz;
+    if (type == 0) {
+        L = vec3(0.0);
+        return 0.0;
+    }
+    if (type == 3) {
+        L = -direction;
+        return 1.0;
+    }
+    vec3 d = texelFetch(uLights, base0 + 1).xyz - P;
+    float dist = length(d);
+    L = dist > 0.0 ? d / dist : vec3(0.0);
+    vec3 k = texelFetch(uLights, base0 + 5).xyz;
+    float att = 1.0 / (k.x + k.y * dist + k.z * dist * dist);
+    return type == 1 ? att : att * spotFactor(dot(-L, direction), head.y, head.z, head.w);
+}
+
+// The highlight's falloff base^shininess where base > 0, else 0: never pow(0, 0) and never
+// pow(negative, f). Phong's base is R.V, Blinn-Phong's N.H.
+float specularLobe(float base, float shininess) {
+    return base > 0.0 ? pow(base, shininess) : 0.0;
+}
+
 // I = ke + sum(ka Ia) + sum(att * spot * (diffuse + specular)) at P (world space) with unit
 // normal N (after the two-sided flip) and V = normalize(eye - P); ka, kd already textured.
 Components shade(vec3 P, vec3 N, vec3 V, vec3 ka, vec3 kd, vec3 ks, vec3 ke, float shininess) {
@@ -43,26 +72,12 @@ Components shade(vec3 P, vec3 N, vec3 V, vec3 ka, vec3 kd, vec3 ks, vec3 ke, flo
     o.emission = ke;
     for (int i = 0; i < uLightCount; ++i) {
         int base0 = i * kLightTexels;
-        vec4 head = texelFetch(uLights, base0);
-        int type = int(head.x);
-        if (type == 0) {
+        if (int(texelFetch(uLights, base0).x) == 0) {
             o.ambient += ka * texelFetch(uLights, base0 + 3).xyz;
             continue;
         }
-        vec3 direction = texelFetch(uLights, base0 + 2).xyz;
         vec3 L;
-        float factor;
-        if (type == 3) {
-            L = -direction;
-            factor = 1.0;
-        } else {
-            vec3 d = texelFetch(uLights, base0 + 1).xyz - P;
-            float dist = length(d);
-            L = dist > 0.0 ? d / dist : vec3(0.0);
-            vec3 k = texelFetch(uLights, base0 + 5).xyz;
-            float att = 1.0 / (k.x + k.y * dist + k.z * dist * dist);
-            factor = type == 1 ? att : att * spotFactor(dot(-L, direction), head.y, head.z, head.w);
-        }
+        float factor = lightFactor(i, P, L);
         if (factor == 0.0) continue; // outside the cone: contributes exactly 0
         vec3 lightDiffuse = texelFetch(uLights, base0 + 3).xyz;
         vec3 lightSpecular = texelFetch(uLights, base0 + 4).xyz;
@@ -76,8 +91,8 @@ Components shade(vec3 P, vec3 N, vec3 V, vec3 ka, vec3 kd, vec3 ks, vec3 ke, flo
             vec3 h = normalize(L + V);
             base = dot(N, h);
         }
-        // Never pow(0, 0) and never pow(negative, f): no highlight on the unlit side.
-        float s = (nDotL > 0.0 && base > 0.0) ? pow(base, shininess) : 0.0;
+        // No highlight on the unlit side.
+        float s = nDotL > 0.0 ? specularLobe(base, shininess) : 0.0;
         vec3 specular = ks * lightSpecular * s;
         o.diffuse += factor * diffuse;
         o.specular += factor * specular;

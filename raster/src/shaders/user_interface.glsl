@@ -32,7 +32,8 @@ struct Light {
 };
 
 // Light i of lightCount() (the scene's order); spotFactor(c, cosInner, cosOuter, exponent) of
-// shading.glsl is the cone factor for c = dot(-L, direction).
+// shading.glsl is the cone factor for c = dot(-L, direction), specularLobe(base, shininess) the
+// highlight's base^shininess (0 where base <= 0).
 int lightCount() { return uLightCount; }
 Light sceneLight(int i) {
     int b = i * kLightTexels;
@@ -48,6 +49,26 @@ Light sceneLight(int i) {
     l.specular = texelFetch(uLights, b + 4).xyz;
     l.attenuation = texelFetch(uLights, b + 5).xyz;
     return l;
+}
+
+// Light i as it arrives at P, from the same code as our own lighting (lightFactor of
+// shading.glsl): what is left to a user's shader is the reflection model.
+struct LightAt {
+    vec3 L;         // the unit direction from P to the light (0 for an ambient light)
+    float factor;   // attenuation x spot factor at P: 1 for a distant light, 0 for an ambient one
+    vec3 ambient;   // an ambient light's Ia; 0 for the others
+    vec3 diffuse;   // Id; 0 for an ambient light
+    vec3 specular;  // Is; 0 for an ambient light
+};
+LightAt lightAt(int i, vec3 P) {
+    Light l = sceneLight(i);
+    bool ambient = l.type == kAmbientLight;
+    LightAt a;
+    a.factor = lightFactor(i, P, a.L);
+    a.ambient = ambient ? l.diffuse : vec3(0.0);
+    a.diffuse = ambient ? vec3(0.0) : l.diffuse;
+    a.specular = ambient ? vec3(0.0) : l.specular;
+    return a;
 }
 
 Components userShade(vec3 P, vec3 N, vec3 V, vec2 uv, Material m);
