@@ -9,14 +9,21 @@ namespace gl::detail {
 
 namespace {
 
-// A shader's or program's info log on one line (newlines made spaces).
-template <class Get> std::string oneLineLog(Get get, GLuint object) {
-    std::string log(4096, '\0');
+// `object` when GL's `status` on it holds; else 0, with its info log on one line (newlines made
+// spaces) in `log` and the object deleted. A shader and a program are checked alike, through
+// parallel calls: glGetShaderiv, glGetShaderInfoLog, glDeleteShader and their glGetProgram twins.
+template <class Query, class GetLog, class Delete>
+GLuint keepIfOk(GLuint object, GLenum status, Query query, GetLog getLog, Delete del, std::string& log) {
+    GLint ok = 0;
+    query(object, status, &ok);
+    if (ok) return object;
+    log.assign(4096, '\0');
     GLsizei len = 0;
-    get(object, GLsizei(log.size()), &len, log.data());
+    getLog(object, GLsizei(log.size()), &len, log.data());
     log.resize(size_t(len));
     std::replace(log.begin(), log.end(), '\n', ' ');
-    return log;
+    del(object);
+    return 0;
 }
 
 } // namespace
@@ -26,12 +33,7 @@ GLuint tryCompile(GLenum stage, const std::string& source, std::string& log) {
     const char* text = source.c_str();
     glShaderSource(shader, 1, &text, nullptr);
     glCompileShader(shader);
-    GLint ok = 0;
-    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-    if (ok) return shader;
-    log = oneLineLog(glGetShaderInfoLog, shader);
-    glDeleteShader(shader);
-    return 0;
+    return keepIfOk(shader, GL_COMPILE_STATUS, glGetShaderiv, glGetShaderInfoLog, glDeleteShader, log);
 }
 
 GLuint tryLink(GLuint vertex, GLuint fragment, std::string& log) {
@@ -41,12 +43,7 @@ GLuint tryLink(GLuint vertex, GLuint fragment, std::string& log) {
     glLinkProgram(program);
     glDeleteShader(vertex);
     glDeleteShader(fragment);
-    GLint ok = 0;
-    glGetProgramiv(program, GL_LINK_STATUS, &ok);
-    if (ok) return program;
-    log = oneLineLog(glGetProgramInfoLog, program);
-    glDeleteProgram(program);
-    return 0;
+    return keepIfOk(program, GL_LINK_STATUS, glGetProgramiv, glGetProgramInfoLog, glDeleteProgram, log);
 }
 
 GLuint compileShader(GLenum stage, const std::string& source, const std::string& what) {
