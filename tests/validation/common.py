@@ -1,4 +1,6 @@
-"""Shared helpers of the validation scripts: run shadediff, write images python and OpenImageIO both read."""
+"""Shared helpers of the validation scripts: their options, run shadediff, write images python and OpenImageIO
+both read."""
+import argparse
 import json
 import os
 import subprocess
@@ -7,6 +9,14 @@ import sys
 import numpy as np
 import tifffile
 from PIL import Image
+
+
+def required_options(*names):
+    """The script's command line: each of `names` an option --NAME that must be given (a path)."""
+    ap = argparse.ArgumentParser()
+    for name in names:
+        ap.add_argument('--' + name, required=True)
+    return ap.parse_args()
 
 
 def run(args, check=True):

@@ -3,7 +3,6 @@ against numpy on generated pairs, and hdr_flip against the known answers of NVID
 (tests/data/hdr-flip/answers.json) for every tone mapper; and --junit output parsed and held to
 the JUnit XML schema's required structure.
 Usage: /usr/bin/python3 validate_conditions.py --shadediff EXE --data DIR --workdir DIR"""
-import argparse
 import json
 import os
 import xml.etree.ElementTree as ET
@@ -14,11 +13,7 @@ import common
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument('--shadediff', required=True)
-    ap.add_argument('--data', required=True)
-    ap.add_argument('--workdir', required=True)
-    a = ap.parse_args()
+    a = common.required_options('shadediff', 'data', 'workdir')
     os.makedirs(a.workdir, exist_ok=True)
     chk = common.Checker()
 

@@ -6,7 +6,6 @@
 - flip: identical images give 0; flat greys give the paper's redistributed HyAB distance; and a
   textured pair agrees with flip_numpy.py (2-D filters, written from the paper) within 1e-4.
 Usage: /usr/bin/python3 validate_metrics.py --shadediff EXE --workdir DIR"""
-import argparse
 import os
 import shutil
 
@@ -42,10 +41,7 @@ def skimage_ssim(a, b):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument('--shadediff', required=True)
-    ap.add_argument('--workdir', required=True)
-    args = ap.parse_args()
+    args = common.required_options('shadediff', 'workdir')
     exe, wd = args.shadediff, args.workdir
     shutil.rmtree(wd, ignore_errors=True)
     os.makedirs(wd)

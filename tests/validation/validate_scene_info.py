@@ -3,7 +3,6 @@
 repository (docs/schema/scene-info-v1.schema.json), with python3-jsonschema, plus facts the schema
 cannot state: the matrices are glm's lookAt and perspective (recomputed here with numpy), the counts
 add up, and a document with a wrong field is refused (so the check can fail)."""
-import argparse
 import copy
 import json
 import pathlib
@@ -12,6 +11,8 @@ import sys
 
 import jsonschema
 import numpy as np
+
+import common
 
 
 def look_at(eye, target, up):
@@ -42,11 +43,7 @@ def column_major(a):
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--shadediff", required=True)
-    ap.add_argument("--schema", required=True)
-    ap.add_argument("--scenes", required=True)
-    args = ap.parse_args()
+    args = common.required_options('shadediff', 'schema', 'scenes')
     schema = json.loads(pathlib.Path(args.schema).read_text())
     validator = jsonschema.Draft202012Validator(schema)
     scenes = sorted(pathlib.Path(args.scenes).glob("*.json"))
