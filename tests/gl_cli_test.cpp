@@ -37,9 +37,15 @@ int raster(const std::string& env, const std::filesystem::path& scene, const std
     return gltest::runCommand(env + q(kExe) + " raster " + q(scene) + " " + args, out);
 }
 
-TEST(GlCli, RasterWritesExrAndPngWithEgl) {
-    gltest::TempDir dir("gl_cli_out");
-    auto scene = writeScene(dir);
+// Each test in its own fresh folder (named after the test, so that tests run in parallel and leave
+// nothing behind) with the scene written in it.
+class GlCli : public ::testing::Test {
+protected:
+    gltest::TempDir dir{std::string("gl_cli_") + ::testing::UnitTest::GetInstance()->current_test_info()->name()};
+    std::filesystem::path scene = writeScene(dir);
+};
+
+TEST_F(GlCli, RasterWritesExrAndPngWithEgl) {
     std::string out;
     ASSERT_EQ(raster("env -u DISPLAY ", scene, "-o " + q(dir / "a.exr") + " --verbose --stats", &out), 0) << out;
     EXPECT_NE(out.find("egl"), std::string::npos) << out;
@@ -59,9 +65,7 @@ TEST(GlCli, RasterWritesExrAndPngWithEgl) {
     EXPECT_EQ(png.height, 24);
 }
 
-TEST(GlCli, GlfwUnderXvfbMatchesEgl) {
-    gltest::TempDir dir("gl_cli_xvfb");
-    auto scene = writeScene(dir);
+TEST_F(GlCli, GlfwUnderXvfbMatchesEgl) {
     std::string out;
     // auto with a DISPLAY: GLFW.
     ASSERT_EQ(raster("xvfb-run -a ", scene, "-o " + q(dir / "auto.exr") + " --verbose", &out), 0) << out;
@@ -77,9 +81,7 @@ TEST(GlCli, GlfwUnderXvfbMatchesEgl) {
     EXPECT_EQ(a.pixels, b.pixels);
 }
 
-TEST(GlCli, ViewOpensAWindowAndSavesAScreenshot) {
-    gltest::TempDir dir("gl_cli_view");
-    auto scene = writeScene(dir);
+TEST_F(GlCli, ViewOpensAWindowAndSavesAScreenshot) {
     std::string out;
     ASSERT_EQ(gltest::runCommand("xvfb-run -a -s '-screen 0 640x480x24' " + q(kExe) + " view " + q(scene) +
                                      " --frames 5 --screenshot " + q(dir / "shot.png") + " --verbose --no-hud",
@@ -98,18 +100,14 @@ TEST(GlCli, ViewOpensAWindowAndSavesAScreenshot) {
     EXPECT_GT(centre - corner, 0.2f);
 }
 
-TEST(GlCli, ViewWithoutDisplayIsExit3) {
-    gltest::TempDir dir("gl_cli_view3");
-    auto scene = writeScene(dir);
+TEST_F(GlCli, ViewWithoutDisplayIsExit3) {
     std::string out;
     EXPECT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " view " + q(scene) + " --frames 1", &out), 3) << out;
     EXPECT_EQ(lineCount(out), 1u) << out;
     EXPECT_NE(out.find("xvfb-run"), std::string::npos) << out;
 }
 
-TEST(GlCli, BadInputIsOneLineAndLeavesNoFile) {
-    gltest::TempDir dir("gl_cli_bad");
-    auto scene = writeScene(dir);
+TEST_F(GlCli, BadInputIsOneLineAndLeavesNoFile) {
     struct Case {
         std::string args;
         int exit;
@@ -142,9 +140,7 @@ TEST(GlCli, BadInputIsOneLineAndLeavesNoFile) {
 
 // EGL devices: the list names each device and its driver; an index or a name picks one (what
 // --verbose then names); a bad index or name is exit 2 in one line, and so is --device with GLFW.
-TEST(GlCli, EglDevicesAreListedAndPicked) {
-    gltest::TempDir dir("gl_cli_device");
-    auto scene = writeScene(dir);
+TEST_F(GlCli, EglDevicesAreListedAndPicked) {
     std::string out;
     ASSERT_EQ(gltest::runCommand("env -u DISPLAY " + q(kExe) + " raster --list-devices", &out), 0) << out;
     // Here: Mesa's one software device.
@@ -182,9 +178,7 @@ TEST(GlCli, EglDevicesAreListedAndPicked) {
 
 // A render target the driver cannot allocate (16384 x 16384: llvmpipe refuses a texture over
 // 1 GiB, without allocating it) is exit 3 naming GL_OUT_OF_MEMORY and the size.
-TEST(GlCli, RenderTargetsTooLargeAreOutOfMemoryNotIncomplete) {
-    gltest::TempDir dir("gl_cli_oom");
-    auto scene = writeScene(dir);
+TEST_F(GlCli, RenderTargetsTooLargeAreOutOfMemoryNotIncomplete) {
     std::string out;
     EXPECT_EQ(raster("env -u DISPLAY ", scene, "-o " + q(dir / "big.exr") + " --width 16384 --height 16384", &out), 3)
         << out;
@@ -197,9 +191,7 @@ TEST(GlCli, RenderTargetsTooLargeAreOutOfMemoryNotIncomplete) {
 
 // A broken driver path: libEGL's own warnings stay off stderr, which holds our one line (exit 3);
 // with EGL_LOG_LEVEL set by the user, libEGL speaks again.
-TEST(GlCli, BrokenDriverPathIsOneLine) {
-    gltest::TempDir dir("gl_cli_drivers");
-    auto scene = writeScene(dir);
+TEST_F(GlCli, BrokenDriverPathIsOneLine) {
     for (const char* env : {"LIBGL_DRIVERS_PATH=/nonexistent", "LIBGL_DRIVERS_PATH=/nonexistent GALLIUM_DRIVER=softpipe"}) {
         for (const char* args : {"--backend egl", "--backend auto", "--device 0"}) {
             std::string out;
@@ -224,8 +216,7 @@ TEST(GlCli, BrokenDriverPathIsOneLine) {
 
 // view --screenshot never writes over a file the scene read (a texture here), directly or
 // through a link: exit 2 naming it, before any window opens (no display needed to refuse).
-TEST(GlCli, ViewScreenshotNeverOverwritesAnInput) {
-    gltest::TempDir dir("gl_cli_view_inputs");
+TEST_F(GlCli, ViewScreenshotNeverOverwritesAnInput) {
     std::filesystem::copy_file(std::filesystem::path(SHADEDIFF_SCENES) / "textures" / "crate.png", dir / "tex.png");
     auto scene = dir / "scene.json";
     std::ofstream(scene) << R"({
@@ -255,9 +246,7 @@ TEST(GlCli, ViewScreenshotNeverOverwritesAnInput) {
 // Screenshots are written to a temporary file renamed into place: a link at the screenshot path
 // (to a file the scene did not read) is replaced by the image, the file it pointed to is
 // untouched, and no temporary file is left.
-TEST(GlCli, ViewScreenshotIsWrittenAtomically) {
-    gltest::TempDir dir("gl_cli_view_atomic");
-    auto scene = writeScene(dir);
+TEST_F(GlCli, ViewScreenshotIsWrittenAtomically) {
     std::ofstream(dir / "other.txt") << "not an image";
     std::filesystem::create_symlink(dir / "other.txt", dir / "shot.png");
     std::string out;
@@ -281,8 +270,7 @@ TEST(GlCli, ViewScreenshotIsWrittenAtomically) {
 // a sphere reaching depth 4 renders with near 4e-6 (limit 4.19) exactly as with near 0.1, and with
 // near 3.5e-6 (limit 3.67) raster refuses in one line naming near and the near it needs, where it
 // used to draw the background with exit 0.
-TEST(GlCli, NearTooSmallForTheDepthBufferIsOneLineAndJustInsideRenders) {
-    gltest::TempDir dir("gl_cli_near");
+TEST_F(GlCli, NearTooSmallForTheDepthBufferIsOneLineAndJustInsideRenders) {
     auto sceneWithNear = [&](const std::string& near) {
         auto file = dir / ("near_" + near + ".json");
         std::ofstream(file) << R"({ "image": { "width": 16, "height": 12 },
