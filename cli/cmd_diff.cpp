@@ -52,7 +52,7 @@ int runDiffCommand(const DiffArgs& a) {
     core::checkSpp(a.spp, "--spp");
     cmp::checkHighlightThreshold(a.highlightThreshold, "--highlight-threshold");
     o.spp = a.spp;
-    o.backend = gl::parseBackend(a.backend);
+    o.backend = gl::parseBackend(a.backend, "--backend");
     o.againstRayPhong = !a.noRayPhong;
     o.highlightThreshold = a.highlightThreshold;
     o.tests = parseExternalTests(a.tests);

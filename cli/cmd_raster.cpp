@@ -62,7 +62,7 @@ int runRaster(const RasterArgs& a) {
     options.shading = core::parseShadingMode(a.shading);
     if (options.shading == core::ShadingMode::Exact)
         core::fail("--shading exact is ray-only; raster takes phong, gouraud or flat");
-    options.backend = gl::parseBackend(a.backend);
+    options.backend = gl::parseBackend(a.backend, "--backend");
     if (!a.shader.empty()) {
         options.shaderFile = a.shader;
         options.shaderSource = core::readInputFile(a.shader, "shader file");

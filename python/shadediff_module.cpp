@@ -305,7 +305,7 @@ PyImage raster(const py::object& sceneObj, const std::string& shading, const py:
     options.shading = core::parseShadingMode(shading);
     if (options.shading == core::ShadingMode::Exact)
         core::fail("shading 'exact' is ray-only; raster takes phong, gouraud or flat");
-    options.backend = gl::parseBackend(backend);
+    options.backend = gl::parseBackend(backend, "backend");
     options.device = device;
     const long long msaa = intArg(msaaArg, "msaa");
     core::checkMsaa(msaa, "msaa");

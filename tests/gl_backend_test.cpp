@@ -83,12 +83,16 @@ TEST(GlBackend, ParseBackend) {
     EXPECT_EQ(gl::parseBackend("auto"), gl::Backend::Auto);
     EXPECT_EQ(gl::parseBackend("egl"), gl::Backend::Egl);
     EXPECT_EQ(gl::parseBackend("glfw"), gl::Backend::Glfw);
-    try {
-        gl::parseBackend("vulkan");
-        FAIL();
-    } catch (const core::Error& e) {
-        EXPECT_EQ(e.exitCode(), core::kExitBadInput);
-        EXPECT_NE(std::string(e.what()).find("auto, egl, glfw"), std::string::npos);
+    // The message names the setting as the caller spells it (--backend on the command line,
+    // backend in Python), as core/limits.h's checks do.
+    for (const char* what : {"--backend", "backend"}) {
+        try {
+            gl::parseBackend("vulkan", what);
+            FAIL() << what;
+        } catch (const core::Error& e) {
+            EXPECT_EQ(e.exitCode(), core::kExitBadInput);
+            EXPECT_EQ(std::string(e.what()), std::string(what) + ": unknown backend 'vulkan' (allowed: auto, egl, glfw)");
+        }
     }
 }
 

@@ -55,11 +55,11 @@ void checkDepthRange(const core::Scene& scene) {
 
 } // namespace
 
-Backend parseBackend(const std::string& name) {
+Backend parseBackend(const std::string& name, std::string_view what) {
     if (name == "auto") return Backend::Auto;
     if (name == "egl") return Backend::Egl;
     if (name == "glfw") return Backend::Glfw;
-    core::fail("--backend: unknown backend '" + name + "' (allowed: auto, egl, glfw)");
+    core::fail(std::string(what) + ": unknown backend '" + name + "' (allowed: auto, egl, glfw)");
 }
 
 core::Frame render(const core::Scene& scene, const RenderOptions& options, RenderStats* stats) {

@@ -2,6 +2,7 @@
 // The OpenGL 3.3 core rasterizer: draws core's world-space meshes with the flat, Gouraud or Phong
 // shader into float render targets (one per AOV) and reads them back.
 #include <string>
+#include <string_view>
 
 #include "core/image.h"
 #include "core/scene.h"
@@ -9,7 +10,9 @@
 namespace gl {
 
 enum class Backend { Auto, Egl, Glfw };
-Backend parseBackend(const std::string& name); // "auto" | "egl" | "glfw"; throws core::Error
+// "auto" | "egl" | "glfw"; else core::Error "WHAT: unknown backend 'x' (allowed: ...)", WHAT the setting
+// as the caller spells it: "--backend" on the command line, "backend" in Python (as core/limits.h).
+Backend parseBackend(const std::string& name, std::string_view what = "backend");
 
 struct RenderOptions {
     core::ShadingMode shading = core::ShadingMode::Phong; // Exact is refused (exit 2)
