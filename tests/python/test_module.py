@@ -143,6 +143,10 @@ def test_render_settings_name_the_keyword_in_the_cli_words(cli, scenes, tmp_path
         with pytest.raises(shadediff.InputError) as e:
             getattr(shadediff, command)(scene, **{kw: value})
         assert "--" + str(e.value) == cli_message(r) and str(e.value).startswith(f"{kw} {value}: must be "), kw
+    r = cli("raster", scene, "-o", tmp_path / "o.png", "--backend", "vulkan")
+    with pytest.raises(shadediff.InputError) as e:
+        shadediff.raster(scene, backend="vulkan")
+    assert r.returncode == 2 and "--" + str(e.value) == cli_message(r), r.stderr
     s = shadediff.load_scene(scene)
     with pytest.raises(shadediff.InputError, match="^height 0: must be from 1 to 16384$"):
         s.resized(W, 0)
