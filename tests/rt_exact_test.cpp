@@ -13,6 +13,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "core/camera.h"
+#include "core/shading.h"
 #include "rt/packet_shade.h"
 #include "rt/ray_tables.h"
 #include "rt/render.h"
@@ -27,6 +28,19 @@ struct ExactCase {
     core::LightType light;
     core::SpecularModel model;
 };
+
+// `s` with a white 2 x 2 texture on material 0: the same image, but the ray caster shades a textured
+// hit one by one where it shades an untextured one 16 at once.
+core::Scene withWhiteTexture(core::Scene s) {
+    core::Texture white;
+    white.name = "white";
+    white.width = white.height = 2;
+    white.texels.assign(4, glm::vec4(1));
+    white.minFilter = white.magFilter = core::Filter::Nearest;
+    s.textures.push_back(white);
+    s.materials[0].texture = 0;
+    return s;
+}
 
 core::Scene caseScene(const ExactCase& c, const glm::mat4& worldFromObject) {
     core::Scene s = rtref::baseScene(96, 80);
@@ -205,14 +219,7 @@ TEST(PacketShade, AgreesWithTheDoublePathAtEveryScale) {
         plain.lights.push_back(rtref::ambientLight({0.1f, 0.1f, 0.1f}));
         plain.lights.push_back(rtref::pointLight({r, r, 3 * r}, {1, 0, 0}));
         plain.objects.push_back(rtref::sphereObject(glm::scale(glm::mat4(1), glm::vec3(r))));
-        core::Scene textured = plain;
-        core::Texture white;
-        white.name = "white";
-        white.width = white.height = 2;
-        white.texels.assign(4, glm::vec4(1));
-        white.minFilter = white.magFilter = core::Filter::Nearest;
-        textured.textures.push_back(white);
-        textured.materials[0].texture = 0;
+        core::Scene textured = withWhiteTexture(plain);
         for (core::ShadingMode m : {core::ShadingMode::Phong, core::ShadingMode::Flat, core::ShadingMode::Exact}) {
             rt::RenderOptions opt;
             opt.shading = m;
@@ -327,3 +334,70 @@ TEST(PrimaryRays, PixelCameraIsCameraRayAndTablesAreWithinTheirBound) {
 }
 
 } // namespace
+
+namespace {
+
+// Light `type` from (-3, 3, 0), or travelling that way, towards (1.5, 0, 0): past a sphere at
+// (0, 1, 0), so that its shadow falls on the plane y = 0 at (1.5, 0, 0), beside the sphere as the
+// camera above sees it. The switch has no default: a type added to the enum must be placed here.
+core::Light lightOfType(core::LightType type) {
+    core::Light l;
+    l.type = type;
+    l.diffuse = l.specular = glm::vec3(0.8f);
+    switch (type) {
+    case core::LightType::Ambient: l.color = glm::vec3(0.2f); break;
+    case core::LightType::Point: l.position = {-3, 3, 0}; break;
+    case core::LightType::Spot:
+        l.position = {-3, 3, 0};
+        l.direction = glm::vec3(4.5f, -3, 0);
+        l.innerAngle = 30;
+        l.outerAngle = 40;
+        break;
+    case core::LightType::Distant: l.direction = glm::vec3(4.5f, -3, 0); break;
+    }
+    core::finalizeLight(l);
+    return l;
+}
+
+} // namespace
+
+// `--shadows` over every type of core::kLightTypeNames, in both shading paths (an untextured scene
+// shades 16 hits at once, a textured one one by one): a point of the plane that the type's light
+// reaches without shadows and the sphere hides from it with them is darker (its diffuse at most a
+// tenth), and no point is brighter. An ambient light has no direction (the model): it casts no
+// shadow, and shadow rays change nothing.
+TEST(RtShadows, EveryLightTypeWithADirectionCastsTheSphereShadow) {
+    for (const auto& [type, name] : core::kLightTypeNames) {
+        core::Scene plain = rtref::baseScene(32, 24);
+        plain.camera.eye = {0, 6, 0};
+        plain.camera.up = {0, 0, -1};
+        plain.objects.push_back(rtref::sphereObject(glm::translate(glm::mat4(1), glm::vec3(0, 1, 0)) *
+                                                    glm::scale(glm::mat4(1), glm::vec3(0.5f))));
+        core::Object plane;
+        plane.shape = core::Shape::Plane;
+        plane.mesh = core::makePlane({8, 8}, {1, 1});
+        plane.mesh.materials.assign(plane.mesh.triangleCount(), 0);
+        plain.objects.push_back(plane);
+        plain.lights = {lightOfType(type)};
+        core::Scene textured = withWhiteTexture(plain);
+        for (const core::Scene* s : {&plain, &textured}) {
+            rt::RenderOptions opt;
+            opt.progress = false;
+            const core::Frame lit = rt::render(*s, opt);
+            opt.shadows = true;
+            const core::Frame shadowed = rt::render(*s, opt);
+            const char* path = s == &plain ? "packets" : "one by one";
+            int darkened = 0;
+            for (size_t i = 0; i < lit.pixelCount(); ++i) {
+                EXPECT_LE(shadowed.color[i].r, lit.color[i].r) << name << ", " << path << ", pixel " << i;
+                darkened += lit.diffuse[i].r > 0.05f && shadowed.diffuse[i].r <= 0.1f * lit.diffuse[i].r;
+            }
+            if (type == core::LightType::Ambient) {
+                EXPECT_EQ(darkened, 0) << path;
+                EXPECT_EQ(shadowed.color, lit.color) << path;
+            } else {
+                EXPECT_GT(darkened, 20) << name << ", " << path; // the shadow: dozens of pixels at 32 x 24
+            }
+        }
+    }
+}
