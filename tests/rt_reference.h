@@ -124,18 +124,14 @@ inline std::optional<TriHit> hitTriangle(const DRay& r, glm::dvec3 p0, glm::dvec
     return TriHit{t, b0, b1, b2};
 }
 
-// A scene with the camera on +Z looking at the origin, no lights, one material (index 0).
+// A scene with the camera on +Z looking at the origin (core::Camera's default: eye (0, 0, 5), up +Y,
+// near 0.1, far 100) with a 40 degree field of view, no lights, one material (index 0).
 inline core::Scene baseScene(int w, int h) {
     core::Scene s;
     s.width = w;
     s.height = h;
     s.background = {0.1f, 0.2f, 0.3f};
-    s.camera.eye = {0, 0, 5};
-    s.camera.target = {0, 0, 0};
-    s.camera.up = {0, 1, 0};
     s.camera.fovy = 40;
-    s.camera.near = 0.1f;
-    s.camera.far = 100;
     core::Material m;
     m.name = "test";
     m.ambient = {0.3f, 0.2f, 0.1f};
