@@ -212,6 +212,16 @@ class BenchResume : public testing::Test {
         expected_ = results(baseline_);
         ASSERT_EQ(expected_.size(), 3 * kJobs);
     }
+    // The results, results.json (timings aside) and every file of images/ of an uninterrupted run.
+    void expectLikeTheBaseline(const fs::path& out) const {
+        EXPECT_EQ(results(out), expected_);
+        EXPECT_EQ(resultsJson(out), resultsJson(baseline_));
+        EXPECT_EQ(imagesDiffer(out, baseline_), "") << "images/ differs from an uninterrupted run's";
+    }
+    static void expectNoIncompleteFile(Watcher& watch) {
+        auto problems = watch.finish();
+        EXPECT_TRUE(problems.empty()) << problems.front();
+    }
     Folder f_;
     fs::path baseline_;
     double jobSeconds_ = 0; // the baseline's wall time per job (start-up included: an overestimate)
@@ -258,12 +268,9 @@ TEST_F(BenchResume, KilledAfterThreeJobsResumesWithoutRepeatingThem) {
         ASSERT_TRUE(after.count(name)) << name;
         EXPECT_TRUE(after[name] == stamp) << name << " was written again";
     }
-    auto problems = watch.finish();
-    EXPECT_TRUE(problems.empty()) << problems.front();
+    expectNoIncompleteFile(watch);
     EXPECT_GT(watch.reads.load(), 0u);
-    EXPECT_EQ(results(out), expected_);
-    EXPECT_EQ(resultsJson(out), resultsJson(baseline_));
-    EXPECT_EQ(imagesDiffer(out, baseline_), "") << "images/ differs from an uninterrupted run's";
+    expectLikeTheBaseline(out);
 
     // A third run finds everything stored and renders nothing.
     ASSERT_EQ(run(benchArgs(f_, out), f_.root / "again.log"), 0);
@@ -314,11 +321,8 @@ TEST_F(BenchResume, KilledFromOutsideAtARandomMomentResumes) {
         EXPECT_NE(log.find(ranNow), std::string::npos) << log;
         auto after = jobFiles(out);
         for (const auto& [name, stamp] : before) EXPECT_TRUE(after[name] == stamp) << name << " was written again";
-        auto problems = watch.finish();
-        EXPECT_TRUE(problems.empty()) << problems.front();
-        EXPECT_EQ(results(out), expected_);
-        EXPECT_EQ(resultsJson(out), resultsJson(baseline_));
-        EXPECT_EQ(imagesDiffer(out, baseline_), "") << "images/ differs from an uninterrupted run's";
+        expectNoIncompleteFile(watch);
+        expectLikeTheBaseline(out);
     }
 }
 
@@ -342,9 +346,7 @@ TEST_F(BenchResume, ShardsMergedEqualTheWholeRun) {
     args.insert(args.end(), {"--out", merged.string()});
     ASSERT_EQ(run(args, f_.root / "merge.log"), 0) << readFile(f_.root / "merge.log");
     EXPECT_NE(readFile(f_.root / "merge.log").find("10 jobs from 3 folders"), std::string::npos);
-    EXPECT_EQ(results(merged), expected_);
-    EXPECT_EQ(resultsJson(merged), resultsJson(baseline_));
-    EXPECT_EQ(imagesDiffer(merged, baseline_), "") << "images/ differs from an uninterrupted run's";
+    expectLikeTheBaseline(merged);
     EXPECT_TRUE(fs::is_regular_file(merged / "report.html"));
 
     // Two shards only: the merge says what is missing and reports what it has.
@@ -361,11 +363,8 @@ TEST_F(BenchResume, TwoJobsAtOnceGiveTheSameResults) {
     Watcher watch(out);
     ASSERT_EQ(run(benchArgs(f_, out, {"--jobs", "2"}), f_.root / "parallel.log"), 0)
         << readFile(f_.root / "parallel.log");
-    auto problems = watch.finish();
-    EXPECT_TRUE(problems.empty()) << problems.front();
-    EXPECT_EQ(results(out), expected_);
-    EXPECT_EQ(resultsJson(out), resultsJson(baseline_));
-    EXPECT_EQ(imagesDiffer(out, baseline_), "") << "images/ differs from an uninterrupted run's";
+    expectNoIncompleteFile(watch);
+    expectLikeTheBaseline(out);
 }
 
 TEST(BenchUsage, BadShardAndJobsAreUsageErrors) {

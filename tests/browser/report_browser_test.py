@@ -117,6 +117,39 @@ def srgb8(v):
     return 255 * (12.92 * v if v <= 0.0031308 else 1.055 * v ** (1 / 2.4) - 0.055)
 
 
+def check_hover_values(driver, canvas, who, ref, test, test_name, probes, difference=False, object_name=None):
+    """Hovers each probe pixel of image A and checks the readout against the EXRs: every layer of
+    both images (and their difference when shown), A's depth and object (named, when given)."""
+    height, width = ref["color"].shape[:2]
+    obj = ref["object"].reshape(height, width)
+    for x, y in probes:
+        ok = hover(driver, canvas, x, y)
+        check(ok, f"{who}: hovering shows pixel ({x}, {y})")
+        if not ok:
+            continue
+        cells = readout(driver)
+        for layer in ("color", "ambient", "diffuse", "specular", "emission"):
+            want = {side: [float(v) for v in exr[layer][y, x, :3]] for side, exr in (("a", ref), ("b", test))}
+            for side, name in (("a", "reference"), ("b", test_name)):
+                shown = [float(v) for v in cells[f"ro-{side}-{layer}"].split()]
+                check(close(shown, want[side]), f"{who}: ({x}, {y}) {name} {layer} shown {shown} = EXR {want[side]}")
+            if difference:
+                shown_d = [float(v) for v in cells["ro-d-" + layer].split()]
+                check(close(shown_d, [b - a for a, b in zip(want["a"], want["b"])], 2e-3),
+                      f"{who}: ({x}, {y}) {layer} difference shown {shown_d}")
+        depth = float(ref["depth"][y, x].reshape(-1)[0])
+        check(close([float(cells["ro-a-depth"])], [depth]), f"{who}: ({x}, {y}) depth {depth}")
+        object_id = int(obj[y, x])
+        shown = cells["ro-a-object"]
+        if not object_id:
+            ok = shown == "background"
+        elif object_name:
+            ok = shown == f"{object_name} (id {object_id})"
+        else:
+            ok = shown.endswith(f"(id {object_id})")
+        check(ok, f"{who}: ({x}, {y}) object {object_id} shown as {shown!r}")
+
+
 def page_structure_checks(driver, report):
     """Ids are unique, every metrics heading says which way is better, and interior coverage
     pixels are a red alarm only where both images trace the same geometry (report.json's numbers)."""
@@ -189,29 +222,8 @@ def diff_report_checks(driver, report, shots):
     # Pixels to probe: the brightest specular pixel, a background corner, and a few others.
     spec = ref["specular"].sum(axis=2)
     sy, sx = np.unravel_index(np.argmax(spec), spec.shape)
-    obj = ref["object"].reshape(height, width)
     probes = [(int(sx), int(sy)), (0, 0), (width // 3, 2 * height // 3)]
-    for x, y in probes:
-        ok = hover(driver, canvas, x, y)
-        check(ok, f"diff: hovering shows pixel ({x}, {y})")
-        if not ok:
-            continue
-        cells = readout(driver)
-        for layer in ("color", "ambient", "diffuse", "specular", "emission"):
-            want = [float(v) for v in ref[layer][y, x, :3]]
-            shown = [float(v) for v in cells["ro-a-" + layer].split()]
-            check(close(shown, want), f"diff: ({x}, {y}) reference {layer} shown {shown} = EXR {want}")
-            want_b = [float(v) for v in test[layer][y, x, :3]]
-            shown_b = [float(v) for v in cells["ro-b-" + layer].split()]
-            check(close(shown_b, want_b), f"diff: ({x}, {y}) raster-gouraud {layer} shown {shown_b} = EXR {want_b}")
-            shown_d = [float(v) for v in cells["ro-d-" + layer].split()]
-            check(close(shown_d, [b - a for a, b in zip(want, want_b)], 2e-3),
-                  f"diff: ({x}, {y}) {layer} difference shown {shown_d}")
-        depth = float(ref["depth"][y, x].reshape(-1)[0])
-        check(close([float(cells["ro-a-depth"])], [depth]), f"diff: ({x}, {y}) depth {depth}")
-        object_id = int(obj[y, x])
-        check(cells["ro-a-object"].endswith(f"(id {object_id})") if object_id else
-              cells["ro-a-object"] == "background", f"diff: ({x}, {y}) object {object_id}")
+    check_hover_values(driver, canvas, "diff", ref, test, "raster-gouraud", probes, difference=True)
 
     # What is drawn: image pixel (x, y) of A, at its screen position, is reference.png's pixel.
     ref_png = np.asarray(Image.open(report / "reference.png").convert("RGB")).astype(int)
@@ -375,22 +387,8 @@ def bench_report_checks(driver, report, shards, diff, shots):
     canvas = driver.find_element(By.ID, "sd-cv-a")
     spec = ref["specular"].sum(axis=2)
     sy, sx = np.unravel_index(np.argmax(spec), spec.shape)
-    for x, y in ((int(sx), int(sy)), (0, 0), (width // 3, height // 2)):
-        ok = hover(driver, canvas, x, y)
-        check(ok, f"bench: hovering shows pixel ({x}, {y})")
-        if not ok:
-            continue
-        cells = readout(driver)
-        for layer in ("color", "ambient", "diffuse", "specular", "emission"):
-            for side, exr, name in (("a", ref, "reference"), ("b", test, "raster-gouraud")):
-                want = [float(v) for v in exr[layer][y, x, :3]]
-                shown = [float(v) for v in cells[f"ro-{side}-{layer}"].split()]
-                check(close(shown, want), f"bench: ({x}, {y}) {name} {layer} shown {shown} = diff's EXR {want}")
-        depth = float(ref["depth"][y, x].reshape(-1)[0])
-        check(close([float(cells["ro-a-depth"])], [depth]), f"bench: ({x}, {y}) depth {depth}")
-        object_id = int(ref["object"].reshape(height, width)[y, x])
-        check(cells["ro-a-object"] == (f"sphere (id {object_id})" if object_id else "background"),
-              f"bench: ({x}, {y}) object {cells['ro-a-object']}")
+    check_hover_values(driver, canvas, "bench", ref, test, "raster-gouraud",
+                       ((int(sx), int(sy)), (0, 0), (width // 3, height // 2)), object_name="sphere")
 
     # Flicker and swipe show the job's PNGs, at a pixel where they differ.
     ref_png = np.asarray(Image.open(report / "images" / job / "reference.png").convert("RGB")).astype(int)
