@@ -67,11 +67,14 @@ add_subdirectory(raster)
 add_subdirectory(compare)
 add_subdirectory(pipeline)
 add_subdirectory(cli)
-# `cmake --install build --prefix P` puts P/bin/shadediff (the Python module: python/CMakeLists.txt); the
+# `cmake --install build --prefix P` puts P/bin/shadediff, P/lib/shadediff/libshadediff_{core,image}.so (the Python module: python/CMakeLists.txt); the
 # default bench suite and the scenes it reads go to P/share/shadediff, where `bench` looks for them
 # (pipeline/src/bench_suite.cpp, defaultSuiteFile). bench/scenes/texture-photo.json reads
 # ../../scenes/textures, so the two folders keep their places relative to each other.
+# The shared core and its image module go to P/lib/shadediff (core loads the module from its own
+# folder; the executable and the Python module find core there by a relative RPATH).
 install(TARGETS shadediff RUNTIME DESTINATION bin)
+install(TARGETS shadediff_core shadediff_image LIBRARY DESTINATION lib/shadediff)
 install(FILES bench/accuracy.json DESTINATION share/shadediff/bench)
 install(DIRECTORY bench/scenes DESTINATION share/shadediff/bench)
 install(DIRECTORY scenes/ DESTINATION share/shadediff/scenes PATTERN tools EXCLUDE)

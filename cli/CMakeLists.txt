@@ -13,3 +13,5 @@ add_executable(shadediff
 )
 target_include_directories(shadediff PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(shadediff PRIVATE shadediff_warnings shadediff_quick pipeline core raytracer raster compare CLI11::CLI11 TBB::tbb)
+# Installed as P/bin/shadediff beside P/lib/shadediff/libshadediff_core.so (the root CMakeLists.txt).
+set_target_properties(shadediff PROPERTIES INSTALL_RPATH "$ORIGIN/../lib/shadediff")

@@ -1,9 +1,14 @@
 # core: scene model and loading, shapes, OBJ, textures and sampler, camera, shading model, image I/O.
-add_library(core STATIC
+# Two libraries in one folder (SHADEDIFF_LIB_DIR, installed to lib/shadediff): libshadediff_core.so,
+# without OpenImageIO, and the image module libshadediff_image.so, every use of OpenImageIO, which
+# core loads on the first image read or write (src/image_module.h): a process that reads no image
+# never pays for loading OpenImageIO's ~250 libraries (docs/architecture.md, "Libraries").
+set(SHADEDIFF_LIB_DIR ${PROJECT_BINARY_DIR}/lib CACHE INTERNAL "libshadediff_core.so and the image module")
+add_library(shadediff_core SHARED
   src/camera.cpp
   src/error.cpp
   src/image.cpp
-  src/image_open.cpp
+  src/image_module.cpp
   src/input_file.cpp
   src/json_reader.cpp
   src/json_text.cpp
@@ -17,10 +22,30 @@ add_library(core STATIC
   src/shapes.cpp
   src/texture.cpp
 )
-target_include_directories(core PUBLIC include)
-target_link_libraries(core
+target_include_directories(shadediff_core PUBLIC include)
+target_link_libraries(shadediff_core
   PUBLIC glm::glm
   PUBLIC nlohmann_json::nlohmann_json # core/json_text.h returns a json
   PUBLIC shadediff_sanitize # SHADEDIFF_SANITIZE reaches everything built on core
-  PRIVATE shadediff_warnings tinyobjloader::tinyobjloader
-          OpenImageIO::OpenImageIO)
+  PRIVATE shadediff_warnings tinyobjloader::tinyobjloader ${CMAKE_DL_LIBS})
+# Calls inside core (shading, per pixel) bind directly, not through the PLT: nothing interposes them.
+target_compile_options(shadediff_core PRIVATE -fno-semantic-interposition)
+target_compile_definitions(shadediff_core PRIVATE SHADEDIFF_IMAGE_MODULE="$<TARGET_FILE_NAME:shadediff_image>")
+
+add_library(shadediff_image MODULE
+  src/image_codec.cpp
+  src/image_open.cpp
+  src/texture_read.cpp
+)
+target_link_libraries(shadediff_image PRIVATE shadediff_core shadediff_warnings OpenImageIO::OpenImageIO)
+set_target_properties(shadediff_core shadediff_image PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${SHADEDIFF_LIB_DIR}
+  CXX_VISIBILITY_PRESET default
+  INSTALL_RPATH "$ORIGIN")
+# The module exports its one entry point (shadediff_image_module) and nothing else.
+set_target_properties(shadediff_image PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
+# What everything else links: the shared core, and the module built whenever anything built on core is.
+add_library(core INTERFACE)
+target_link_libraries(core INTERFACE shadediff_core)
+add_dependencies(core shadediff_image)

@@ -7,8 +7,8 @@ endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
-# The libraries go into a shared object: position-independent code.
-set_target_properties(core raytracer raster compare pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The static libraries go into a shared object: position-independent code (core is shared already).
+set_target_properties(raytracer raster compare pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # NO_EXTRAS: no LTO or strip step (the libraries are not LTO objects; the link stays quick).
 pybind11_add_module(shadediff_python MODULE NO_EXTRAS shadediff_module.cpp)
@@ -27,3 +27,11 @@ endif()
 set(SHADEDIFF_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/${_sd_site}"
   CACHE STRING "Where `cmake --install` puts the Python module (relative: under the prefix)")
 install(TARGETS shadediff_python LIBRARY DESTINATION ${SHADEDIFF_PYTHON_INSTALL_DIR})
+# The installed module finds libshadediff_core.so in P/lib/shadediff by a path relative to its own
+# folder (an absolute SHADEDIFF_PYTHON_INSTALL_DIR: relative to it under CMAKE_INSTALL_PREFIX as configured).
+if(IS_ABSOLUTE "${SHADEDIFF_PYTHON_INSTALL_DIR}")
+  file(RELATIVE_PATH _sd_core_rel "${SHADEDIFF_PYTHON_INSTALL_DIR}" "${CMAKE_INSTALL_PREFIX}/lib/shadediff")
+else()
+  file(RELATIVE_PATH _sd_core_rel "/prefix/${SHADEDIFF_PYTHON_INSTALL_DIR}" "/prefix/lib/shadediff")
+endif()
+set_target_properties(shadediff_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_sd_core_rel}")

@@ -57,3 +57,6 @@ target_link_libraries(gl_view_test PRIVATE compare) # the HUD font, to check its
 
 # The export test reads glTF back with tinygltf (docs/external.md).
 target_link_libraries(pipe_scene_export_test PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+
+# The missing-image-module test copies libshadediff_core.so alone into a folder of its own.
+target_compile_definitions(rt_cli_test PRIVATE SHADEDIFF_CORE_LIBRARY="$<TARGET_FILE:shadediff_core>")

@@ -153,4 +153,28 @@ TEST_F(RayCli, UnknownShadingMode) {
     expectFailure("\"" + scene_.string() + "\" -o \"" + (dir_ / "o.exr").string() + "\" --shading smooth", 2, "smooth");
 }
 
+// The image module (OpenImageIO) is loaded on the first image read or write, from the folder of
+// libshadediff_core.so. With a copy of core alone found first (LD_LIBRARY_PATH over the RUNPATH),
+// what reads no image still runs, and writing the render is one exit-3 line naming the module's path.
+TEST_F(RayCli, MissingImageModuleIsAnEnvironmentError) {
+    const fs::path lib = dir_ / "lib", core = SHADEDIFF_CORE_LIBRARY;
+    fs::create_directories(lib);
+    fs::copy_file(core, lib / core.filename());
+    const char* old = std::getenv("LD_LIBRARY_PATH");
+    const std::string saved = old ? old : "";
+    ::setenv("LD_LIBRARY_PATH", lib.c_str(), 1);
+    const std::string out = (dir_ / "o.exr").string();
+    Result help = run("--help"); // `ray --help` reads no image
+    Result r = run("\"" + scene_.string() + "\" -o \"" + out + "\"");
+    if (old) ::setenv("LD_LIBRARY_PATH", saved.c_str(), 1);
+    else ::unsetenv("LD_LIBRARY_PATH");
+    EXPECT_EQ(help.code, 0) << help.err;
+    EXPECT_EQ(r.code, 3) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("shadediff: error: " + out + ": cannot load the image module " +
+                         (lib / "libshadediff_image.so").string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("cannot open shared object file"), std::string::npos) << r.err; // dlerror()'s words
+    EXPECT_FALSE(fs::exists(out));
+}
+
 } // namespace
