@@ -1,9 +1,8 @@
 # core: scene model and loading, shapes, OBJ, textures and sampler, camera, shading model, image I/O.
-# Two libraries in one folder (SHADEDIFF_LIB_DIR, installed to lib/shadediff): libshadediff_core.so,
+# Two libraries in one folder (build/lib, installed to lib/shadediff): libshadediff_core.so,
 # without OpenImageIO, and the image module libshadediff_image.so, every use of OpenImageIO, which
 # core loads on the first image read or write (src/image_module.h): a process that reads no image
 # never pays for loading OpenImageIO's ~250 libraries (docs/architecture.md, "Libraries").
-set(SHADEDIFF_LIB_DIR ${PROJECT_BINARY_DIR}/lib CACHE INTERNAL "libshadediff_core.so and the image module")
 add_library(shadediff_core SHARED
   src/camera.cpp
   src/error.cpp
@@ -39,7 +38,7 @@ add_library(shadediff_image MODULE
 )
 target_link_libraries(shadediff_image PRIVATE shadediff_core shadediff_warnings OpenImageIO::OpenImageIO)
 set_target_properties(shadediff_core shadediff_image PROPERTIES
-  LIBRARY_OUTPUT_DIRECTORY ${SHADEDIFF_LIB_DIR}
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib # core loads the module from its own folder
   CXX_VISIBILITY_PRESET default
   INSTALL_RPATH "$ORIGIN")
 # The module exports its one entry point (shadediff_image_module) and nothing else.
