@@ -74,7 +74,9 @@ add_subdirectory(cli)
 # The shared core and its image module go to P/lib/shadediff (core loads the module from its own
 # folder; the executable and the Python module find core there by a relative RPATH).
 install(TARGETS shadediff RUNTIME DESTINATION bin)
-install(TARGETS shadediff_core shadediff_image LIBRARY DESTINATION lib/shadediff)
+if(NOT SHADEDIFF_FUZZ) # fuzzing builds link core and the image code statically (core/CMakeLists.txt)
+  install(TARGETS shadediff_core shadediff_image LIBRARY DESTINATION lib/shadediff)
+endif()
 install(FILES bench/accuracy.json DESTINATION share/shadediff/bench)
 install(DIRECTORY bench/scenes DESTINATION share/shadediff/bench)
 install(DIRECTORY scenes/ DESTINATION share/shadediff/scenes PATTERN tools EXCLUDE)

@@ -10,6 +10,10 @@
 
 namespace core::detail {
 
+#ifdef SHADEDIFF_IMAGE_LINKED
+// Fuzzing builds link the image code into core (core/CMakeLists.txt): there is nothing to load.
+const ImageModule& imageModule(const std::filesystem::path&) { return *shadediff_image_module(); }
+#else
 namespace {
 
 // An address inside libshadediff_core.so: dladdr names the file it was loaded from.
@@ -66,5 +70,6 @@ const ImageModule& imageModule(const std::filesystem::path& file) {
     if (!loaded.table) failEnvironment(file.string() + ": " + loaded.error);
     return *loaded.table;
 }
+#endif
 
 } // namespace core::detail
