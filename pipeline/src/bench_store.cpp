@@ -39,7 +39,9 @@ std::optional<StoredJob> readJobFile(const fs::path& file) {
     } catch (const std::exception&) {
         core::fail(file.string() + ": not a bench job file (invalid JSON)");
     }
-    if (!doc.is_object() || doc.value("format", "") != kJobFormat || !doc.contains("id") || !doc.contains("rows") ||
+    // The format is compared as JSON: a number there ({"format": 6}) is another file, not an exception.
+    if (!doc.is_object() || !doc.contains("format") || doc["format"] != kJobFormat || !doc.contains("id") ||
+        !doc.contains("rows") ||
         !doc["rows"].is_array())
         core::fail(file.string() + ": not a bench job file of this version (format " + std::string(kJobFormat) + ")");
     // A hand-edited file can hold any JSON in these places: each is checked, and the message names
