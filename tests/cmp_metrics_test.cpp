@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 #include <optional>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
@@ -346,6 +347,31 @@ TEST(CmpAnalysis, HighlightsLossAndMisses) {
     EXPECT_NEAR(an.lostEnergy[size_t(3 * w + 3)], 0.5, 1e-6);
     EXPECT_NEAR(an.lostEnergy[size_t(6 * w + 13)], 0.5, 1e-6);
     EXPECT_EQ(an.lostEnergy[0], 0.0f);
+}
+
+TEST(CmpAnalysis, HighlightsCountTheVerticesInsideThem) {
+    // Two 3x3 highlights at x 2..4, y 2..4 and x 12..14, y 5..7. Vertices: 2 + 1 inside the first,
+    // 5 at (0, 0) and 7 at (5, 3), just right of the first (outside both), none in the second.
+    int w = 20, h = 10;
+    auto ref = constant(w, h, 0, 0, 0), test = ref;
+    for (auto [x0, y0, v] : {std::tuple{2, 2, 1.0f}, std::tuple{12, 5, 0.5f}})
+        for (int y = y0; y < y0 + 3; ++y)
+            for (int x = x0; x < x0 + 3; ++x) ref.r[size_t(y * w + x)] = ref.g[size_t(y * w + x)] = ref.b[size_t(y * w + x)] = v;
+    cmp::AnalysisOptions opt;
+    opt.vertexCounts.assign(size_t(w * h), 0);
+    opt.vertexCounts[size_t(3 * w + 3)] = 2;
+    opt.vertexCounts[size_t(4 * w + 2)] = 1;
+    opt.vertexCounts[0] = 5;
+    opt.vertexCounts[size_t(3 * w + 5)] = 7;
+    cmp::LayerAnalysis an = cmp::analyzeLayer(ref, test, cmp::Mask{}, "specular", opt);
+    ASSERT_EQ(an.highlights.size(), 2u);
+    EXPECT_EQ(an.highlights[0].vertices, 3);
+    EXPECT_EQ(an.highlights[1].vertices, 0);
+    // Without counts the number is unknown, not 0.
+    cmp::LayerAnalysis unknown = cmp::analyzeLayer(ref, test, cmp::Mask{}, "specular");
+    ASSERT_EQ(unknown.highlights.size(), 2u);
+    EXPECT_EQ(unknown.highlights[0].vertices, -1);
+    EXPECT_EQ(unknown.highlights[1].vertices, -1);
 }
 
 TEST(CmpAnalysis, ThresholdSelectsHighlightPixels) {

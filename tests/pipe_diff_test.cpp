@@ -7,8 +7,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -74,6 +77,78 @@ TEST(PipeDiff, ShininessGouraudLossGrowsWithTheExponent) {
     EXPECT_LT(hs.front().energyLost, 0.05);
 }
 
+// One shiny sphere of `segments` x `rings` at 96 x 96 whose highlight is centred at longitude and
+// latitude 22.5 degrees, midway between the vertices of an 8 x 4 tessellation (45 degrees apart).
+core::Scene highlightSphere(int segments, int rings) {
+    // The light reflected about the normal n = (sin 22.5 cos 22.5, sin 22.5, cos^2 22.5) reaches the
+    // eye on +z: l = 2 (n . z) n - z; the light travels along -l.
+    const double a = 22.5 * 3.14159265358979 / 180;
+    const double nx = std::cos(a) * std::sin(a), ny = std::sin(a), nz = std::cos(a) * std::cos(a);
+    const double lx = 2 * nz * nx, ly = 2 * nz * ny, lz = 2 * nz * nz - 1;
+    const std::string text =
+        R"({"image": {"width": 96, "height": 96}, "camera": {"eye": [0, 0, 4], "target": [0, 0, 0], "fovy": 40},
+            "materials": {"shiny": {"diffuse": [0.3, 0.3, 0.3], "specular": [0.8, 0.8, 0.8], "shininess": 64}},
+            "lights": [{"type": "ambient", "color": [0.1, 0.1, 0.1]},
+                       {"type": "distant", "direction": [)" +
+        std::to_string(-lx) + ", " + std::to_string(-ly) + ", " + std::to_string(-lz) +
+        R"(], "color": [1, 1, 1]}],
+            "objects": [{"shape": "sphere", "radius": 1, "segments": )" +
+        std::to_string(segments) + R"(, "rings": )" + std::to_string(rings) + R"(, "material": "shiny"}]})";
+    return core::loadSceneFromText(text, "sphere.json", fs::temp_directory_path());
+}
+
+TEST(PipeDiff, GouraudHighlightsCountTheVisibleVerticesInsideThem) {
+    for (int fine = 0; fine < 2; ++fine) {
+        core::Scene scene = fine ? highlightSphere(128, 64) : highlightSphere(8, 4);
+        pipeline::DiffOptions o;
+        o.progress = false;
+        pipeline::DiffResult r = pipeline::computeDiff(scene, "sphere.json", o);
+        ASSERT_TRUE(r.rasterAvailable) << "no OpenGL 3.3 context (Mesa llvmpipe via EGL is enough): " << r.fallbackReason;
+
+        // The visible vertices: every distinct position facing the eye clearly (cosine > 0.5, where
+        // the depth within half a pixel stays inside the 2% gap) is counted, none facing away (those
+        // project onto the sphere's own pixels at another depth).
+        const std::vector<uint32_t> counts = pipeline::visibleVertexCounts(scene, r.renders.front().frame);
+        std::vector<glm::vec3> points = scene.objects[0].mesh.positions.toVector();
+        std::sort(points.begin(), points.end(), [](const glm::vec3& p, const glm::vec3& q) {
+            return p.x != q.x ? p.x < q.x : p.y != q.y ? p.y < q.y : p.z < q.z;
+        });
+        points.erase(std::unique(points.begin(), points.end()), points.end());
+        size_t facing = 0, clearly = 0;
+        for (const glm::vec3& p : points) {
+            const double c = glm::dot(glm::normalize(p), glm::normalize(scene.camera.eye - p));
+            facing += c > 0 ? 1 : 0;
+            clearly += c > 0.5 ? 1 : 0;
+        }
+        size_t total = 0;
+        for (uint32_t c : counts) total += c;
+        EXPECT_GE(total, clearly) << "fine " << fine;
+        EXPECT_LE(total, facing) << "fine " << fine;
+        EXPECT_GT(clearly, 0u);
+
+        const auto& gouraud = entry(r, "raster-gouraud", "reference");
+        ASSERT_TRUE(gouraud.report.specular);
+        ASSERT_FALSE(gouraud.report.specular->highlights.empty());
+        const cmp::Highlight& h = gouraud.report.specular->highlights.front();
+        if (fine) {
+            EXPECT_GT(h.vertices, 0) << "a 128 x 64 sphere has vertices inside its highlight";
+            EXPECT_LE(h.vertices, (long long)(2 * h.area)) << "at most a vertex or two a pixel at this density";
+        } else {
+            EXPECT_EQ(h.vertices, 0) << "the highlight lies between the 8 x 4 sphere's vertices";
+            EXPECT_TRUE(h.missed) << "so Gouraud, interpolating from the vertices, misses it";
+        }
+        // The same counts against ray-phong; tests not shaded per vertex get none (unknown).
+        const auto& rayPhong = entry(r, "raster-gouraud", "ray-phong");
+        ASSERT_TRUE(rayPhong.report.specular && !rayPhong.report.specular->highlights.empty());
+        EXPECT_GE(rayPhong.report.specular->highlights.front().vertices, 0);
+        for (const char* test : {"raster-phong", "raster-flat"}) {
+            const auto& other = entry(r, test, "reference");
+            ASSERT_TRUE(other.report.specular);
+            for (const cmp::Highlight& hl : other.report.specular->highlights) EXPECT_EQ(hl.vertices, -1) << test;
+        }
+    }
+}
+
 TEST(PipeDiff, RasterPhongMatchesRayPhong) {
     // Same mesh, same barycentrics, same model: equal up to float rounding, coverage aside.
     for (const char* name : {"default.json", "shininess.json"}) {
@@ -106,6 +181,19 @@ TEST(PipeDiff, WritesTheReportFiles) {
     nlohmann::json j = nlohmann::json::parse(in);
     EXPECT_EQ(j["comparisons"].size(), r.entries.size());
     EXPECT_EQ(j["comparisons"][0]["mask"], "interior");
+    // No vertex of the plane's two triangles is inside the spot: Gouraud's highlight says so, in
+    // report.json, on its ring and in the summary; Phong's highlights carry no count.
+    for (const auto& c : j["comparisons"]) {
+        if (c["reference"] != "reference") continue;
+        ASSERT_FALSE(c["specular"]["highlights"].empty()) << c["test"];
+        const auto& first = c["specular"]["highlights"][0];
+        if (c["test"] == "raster-gouraud") EXPECT_EQ(first.value("vertices", -1), 0);
+        else EXPECT_FALSE(first.contains("vertices")) << c["test"];
+    }
+    const std::string html = core::readInputFile(o.out / "report.html", "report");
+    EXPECT_NE(html.find("energy lost, no vertex inside this highlight</title>"), std::string::npos);
+    EXPECT_NE(html.find("\">no vertex</text>"), std::string::npos) << "the ring's caption, brief on a 64-pixel picture";
+    EXPECT_NE(html.find("misses 1 of them; no vertex lies inside it"), std::string::npos);
     std::string table = pipeline::diffSummary(r);
     EXPECT_NE(table.find("raster-gouraud"), std::string::npos);
     fs::remove_all(o.out);

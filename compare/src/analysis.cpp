@@ -51,6 +51,8 @@ int labelComponents(const std::vector<uint8_t>& on, int width, int height, std::
 LayerAnalysis analyzeLayer(const RgbImage& ref, const RgbImage& test, const Mask& mask,
                            const std::string& layerName, const AnalysisOptions& options) {
     SD_CHECK(ref.width == test.width && ref.height == test.height);
+    const std::vector<uint32_t>& vertexCounts = options.vertexCounts;
+    SD_CHECK(vertexCounts.empty() || vertexCounts.size() == ref.pixelCount());
     LayerAnalysis out;
     out.layer = layerName;
     out.threshold = options.threshold;
@@ -89,6 +91,8 @@ LayerAnalysis analyzeLayer(const RgbImage& ref, const RgbImage& test, const Mask
     std::vector<int> labels;
     int count = labelComponents(on, ref.width, ref.height, labels);
     std::vector<Highlight> hs(static_cast<size_t>(count));
+    if (!vertexCounts.empty())
+        for (Highlight& h : hs) h.vertices = 0;
     std::vector<double> wx(static_cast<size_t>(count), 0.0), wy(static_cast<size_t>(count), 0.0);
     for (size_t i = 0; i < n; ++i) {
         if (!labels[i]) continue;
@@ -102,6 +106,7 @@ LayerAnalysis analyzeLayer(const RgbImage& ref, const RgbImage& test, const Mask
         h.testEnergy += lt[i];
         wx[k] += lr[i] * x;
         wy[k] += lr[i] * y;
+        if (!vertexCounts.empty()) h.vertices += vertexCounts[i];
     }
     for (size_t k = 0; k < hs.size(); ++k) {
         Highlight& h = hs[k];
@@ -118,6 +123,8 @@ LayerAnalysis analyzeLayer(const RgbImage& ref, const RgbImage& test, const Mask
     return out;
 }
 
+bool surfacesApart(double a, double b) { return std::abs(a - b) > kSurfaceGap * std::max(std::abs(a), std::abs(b)); }
+
 namespace {
 
 std::optional<std::vector<float>> depths(const core::Image& image) {
@@ -129,10 +136,7 @@ std::optional<std::vector<float>> depths(const core::Image& image) {
     return d;
 }
 
-// Two view depths of one object are different surfaces when they differ by more than kSurfaceGap.
-bool apart(float a, float b) {
-    return double(std::abs(a - b)) > kSurfaceGap * std::max(std::abs(double(a)), std::abs(double(b)));
-}
+bool apart(float a, float b) { return surfacesApart(a, b); }
 
 // Whether the surface seen at pixel (x, y) continues to (x + dx, y + dy): the inverse view depth,
 // which is affine in screen space across a plane, extrapolated from the pixel behind (x - dx,

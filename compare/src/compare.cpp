@@ -488,13 +488,15 @@ nlohmann::ordered_json analysisJson(const LayerAnalysis& an) {
     j["loss"] = number(an.loss);
     j["highlights_missed"] = an.highlightsMissed;
     nlohmann::ordered_json hs = nlohmann::ordered_json::array();
-    for (const Highlight& h : an.highlights)
+    for (const Highlight& h : an.highlights) {
         hs.push_back({{"centroid", {number(h.centroidX), number(h.centroidY)}},
                       {"area", h.area},
                       {"reference_peak", number(h.refPeak)},
                       {"test_peak", number(h.testPeak)},
                       {"energy_lost", number(h.energyLost)},
                       {"missed", h.missed}});
+        if (h.vertices >= 0) hs.back()["vertices"] = h.vertices; // only where the mesh was counted
+    }
     j["highlights"] = hs;
     return j;
 }

@@ -2,6 +2,7 @@
 #include "pipeline/diff.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <chrono>
 #include <cmath>
@@ -185,7 +186,10 @@ DiffResult renderAndCompare(const core::Scene& scene, const std::string& sceneNa
     for (size_t i = 1; i < result.renders.size(); ++i)
         compareSteps += 1 + (rayPhong && result.renders[i].name != "ray-phong" ? 1 : 0);
     if (progress) bar = std::make_unique<core::Progress>("diff: comparing", compareSteps);
-    for (ModeComparison& c : compareModes(result.renders, modeCompareOptions(options.highlightThreshold, true), bar.get())) {
+    // The reference's visible vertices, for the highlights of the per-vertex (Gouraud) tests.
+    const std::vector<uint32_t> vertexCounts = visibleVertexCounts(scene, result.renders.front().frame);
+    for (ModeComparison& c :
+         compareModes(result.renders, modeCompareOptions(options.highlightThreshold, true), bar.get(), &vertexCounts)) {
         DiffEntry e;
         e.test = result.renders[c.test].name;
         e.against = result.renders[c.against].name;
@@ -198,7 +202,52 @@ DiffResult renderAndCompare(const core::Scene& scene, const std::string& sceneNa
     return result;
 }
 
+// A mesh's vertex positions, each once: a sphere's poles, the seam column of a sphere, torus or
+// cylinder, and a flat-shaded mesh repeat them (the seam's to within rounding, 1e-16 apart), so
+// positions on one grid cell of 1e-6 of the mesh's size (or of its distance from the origin, when
+// that is larger) count once (the first kept).
+std::vector<glm::vec3> distinctPositions(const core::Mesh& mesh) {
+    const core::Bounds b = core::meshBounds(mesh);
+    if (b.empty()) return {};
+    const glm::vec3 far = glm::max(glm::abs(b.lo), glm::abs(b.hi));
+    const double size = std::max({double(glm::length(b.hi - b.lo)), double(far.x), double(far.y), double(far.z)});
+    const double cell = size > 0 ? 1e-6 * size : 1.0;
+    std::vector<std::pair<std::array<long long, 3>, size_t>> keyed;
+    keyed.reserve(mesh.positions.size());
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+        const glm::vec3& p = mesh.positions[i];
+        keyed.push_back({{std::llround(p.x / cell), std::llround(p.y / cell), std::llround(p.z / cell)}, i});
+    }
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<glm::vec3> out;
+    for (size_t k = 0; k < keyed.size(); ++k)
+        if (k == 0 || keyed[k].first != keyed[k - 1].first) out.push_back(mesh.positions[keyed[k].second]);
+    return out;
+}
+
 } // namespace
+
+std::vector<uint32_t> visibleVertexCounts(const core::Scene& scene, const core::Frame& reference) {
+    const int w = reference.width, h = reference.height;
+    std::vector<uint32_t> counts(reference.pixelCount(), 0);
+    SD_CHECK(reference.object.size() == counts.size() && reference.depth.size() == counts.size());
+    // The rasterizer's own matrices (raster/src/renderer.cpp): the points it draws the vertices at.
+    const glm::mat4 clipFromWorld = scene.camera.clipFromView(float(w) / float(h)) * scene.camera.viewFromWorld();
+    for (size_t o = 0; o < scene.objects.size(); ++o) {
+        for (const glm::vec3& p : distinctPositions(scene.objects[o].mesh)) {
+            const glm::vec4 c = clipFromWorld * glm::vec4(p, 1.0f);
+            if (!(c.w > 0)) continue; // behind the eye
+            // Continuous pixel position, x right, y down (core::ndcFromPixel inverted).
+            const double px = (double(c.x) / c.w + 1) * 0.5 * w, py = (1 - double(c.y) / c.w) * 0.5 * h;
+            if (!(px >= 0 && px < w && py >= 0 && py < h)) continue;
+            const size_t i = size_t(py) * size_t(w) + size_t(px);
+            // c.w is the vertex's view depth (docs/shading-model.md: depth = w_clip).
+            if (reference.object[i] != o + 1 || cmp::surfacesApart(c.w, reference.depth[i])) continue;
+            ++counts[i];
+        }
+    }
+    return counts;
+}
 
 DiffResult computeDiff(const core::Scene& scene, const std::string& sceneName, const DiffOptions& options) {
     checkExternalNames(options);

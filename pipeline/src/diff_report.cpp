@@ -204,6 +204,30 @@ int interest(const DiffEntry& e) {
 
 std::string percent(double v) { return std::isfinite(v) ? fmt("%.1f%%", 100 * v) : "an untrusted (NaN) share"; }
 
+// A highlight's caption from the mesh vertices inside it ("" when they were not counted: tests whose
+// shading is not per vertex); `brief` for a ring with no room for the whole caption.
+std::string vertexCaption(const cmp::Highlight& hl, bool brief = false) {
+    if (hl.vertices < 0) return "";
+    if (hl.vertices == 0) return brief ? "no vertex" : "no vertex inside this highlight";
+    return std::to_string(hl.vertices) + (hl.vertices == 1 ? " vertex" : " vertices") + (brief ? "" : " inside");
+}
+
+// What the vertex counts say about the missed highlights (Gouraud): "" when they were not counted.
+std::string missedVertexClause(const cmp::LayerAnalysis& an) {
+    int missed = 0, empty = 0;
+    for (const cmp::Highlight& hl : an.highlights) {
+        if (!hl.missed) continue;
+        if (hl.vertices < 0) return "";
+        ++missed;
+        empty += hl.vertices == 0 ? 1 : 0;
+    }
+    if (missed == 0) return "";
+    if (empty == missed)
+        return missed == 1 ? "; no vertex lies inside it" : missed == 2 ? "; no vertex lies inside either" : "; no vertex lies inside any of them";
+    if (empty == 0) return missed == 1 ? "; mesh vertices lie inside it" : "; mesh vertices lie inside each of them";
+    return "; no vertex lies inside " + std::to_string(empty) + " of them";
+}
+
 // One sentence from the numbers of one comparison.
 // `expected`: its interior coverage pixels may be a coarse mesh against the analytic reference.
 std::string sentence(const DiffEntry& e, bool expected) {
@@ -215,7 +239,8 @@ std::string sentence(const DiffEntry& e, bool expected) {
         const double loss = r.specular->loss;
         s += (loss >= 0 ? "loses " + percent(loss) : "adds " + percent(-loss)) + " of the specular energy over the reference's " +
              std::to_string(r.specular->highlights.size()) + " highlight" + (r.specular->highlights.size() == 1 ? "" : "s");
-        s += r.specular->highlightsMissed ? " and misses " + std::to_string(r.specular->highlightsMissed) + " of them"
+        s += r.specular->highlightsMissed ? " and misses " + std::to_string(r.specular->highlightsMissed) + " of them" +
+                                                missedVertexClause(*r.specular)
                                           : " and finds every one";
     }
     if (r.diffuse && !r.diffuse->noHighlight && std::isfinite(r.diffuse->loss) && std::fabs(r.diffuse->loss) >= 0.001)
@@ -550,19 +575,37 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         const std::string base = entryBase(e);
         h << "<h2 id=\"" << anchor(base) << "\">" << htmlEscape(e.test) << " against " << htmlEscape(e.against) << "</h2>\n";
         h << "<p>" << sentence(e, meshAgainstAnalytic(result, e)) << "</p>\n<div class=\"row\">\n";
-        // The test image with the reference's highlights ringed: green found, red missed.
+        // The test image with the reference's highlights ringed: green found, red missed; for a
+        // per-vertex test each ring captioned with the mesh vertices inside it.
         std::string marks;
+        const bool counted = e.report.specular && !e.report.specular->highlights.empty() &&
+                             e.report.specular->highlights.front().vertices >= 0;
         if (e.report.specular && !e.report.specular->highlights.empty()) {
             marks = "<svg viewBox=\"0 0 " + std::to_string(w) + " " + std::to_string(hh) + "\" preserveAspectRatio=\"none\">";
+            // Captions about 11 screen pixels high: the pictures are shown at most 400 pixels wide.
+            const double font = 11.0 * w / std::min(w, 400);
             size_t k = 0;
             for (const cmp::Highlight& hl : e.report.specular->highlights) {
                 if (++k > 20) break;
                 const double r = std::max(3.0, std::sqrt(double(hl.area) / 3.14159265358979) + 2);
-                marks += "<circle cx=\"" + fmt("%.1f", hl.centroidX + 0.5) + "\" cy=\"" + fmt("%.1f", hl.centroidY + 0.5) +
+                const double cx = hl.centroidX + 0.5, cy = hl.centroidY + 0.5;
+                const std::string caption = vertexCaption(hl);
+                marks += "<circle cx=\"" + fmt("%.1f", cx) + "\" cy=\"" + fmt("%.1f", cy) +
                          "\" r=\"" + fmt("%.1f", r) + "\" fill=\"none\" stroke-width=\"" + fmt("%.2f", std::max(1.0, w / 400.0)) +
                          "\" class=\"" + (hl.missed ? "missed" : "found") + "\"><title>highlight " + std::to_string(k) +
-                         (hl.missed ? ": missed" : ": found") + ", " + fmt("%.1f%%", 100 * hl.energyLost) +
-                         " energy lost</title></circle>";
+                         (hl.missed ? ": missed" : ": found") + ", " + fmt("%.1f%%", 100 * hl.energyLost) + " energy lost" +
+                         (caption.empty() ? "" : ", " + caption) + "</title></circle>";
+                // The caption beside the ring, on the side with more room; the brief one ("no
+                // vertex") where the whole one would run out of the picture (about 0.55 em a letter).
+                if (!caption.empty()) {
+                    const bool right = cx < 0.5 * w;
+                    const double tx = right ? cx + r + 0.3 * font : cx - r - 0.3 * font;
+                    const double ty = std::max(font, std::min(cy + 0.35 * font, hh - 0.3 * font));
+                    const bool fits = 0.55 * font * double(caption.size()) <= (right ? w - tx : tx);
+                    marks += "<text class=\"caption\" x=\"" + fmt("%.1f", tx) + "\" y=\"" + fmt("%.1f", ty) +
+                             "\" font-size=\"" + fmt("%.1f", font) + "\" text-anchor=\"" + (right ? "start" : "end") +
+                             "\">" + (fits ? caption : vertexCaption(hl, true)) + "</text>";
+                }
             }
             marks += "</svg>";
         }
@@ -571,7 +614,8 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
             h << "<figure data-inspect=\"" << htmlEscape(r.name) << "\"><div class=\"marked\"><img src=\""
               << htmlEscape(r.name + ".png") << "\" alt=\"" << htmlEscape(r.name) << "\" width=\"" << std::min(w, 400)
               << "\" loading=\"lazy\" decoding=\"async\">" << marks << "</div><figcaption>" << htmlEscape(r.name)
-              << (marks.empty() ? "" : ": rings mark the reference's highlights, green found, red missed") << "</figcaption></figure>\n";
+              << (marks.empty() ? "" : ": rings mark the reference's highlights, green found, red missed")
+              << (counted ? "; each says how many mesh vertices lie inside it" : "") << "</figcaption></figure>\n";
         }
         h << "</div>\n<div class=\"row\">\n";
         img(e.heatmapFile, "FLIP error (0..1)", base + ":flip", e.against);
@@ -585,14 +629,16 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         if (e.report.diffuse) bar("magma", "0", fmt("%.3g", diffuseScale), "linear diffuse luminance lost (same scale on every pair)");
         if (e.report.specular && !e.report.specular->highlights.empty()) {
             h << "<table><tr><th>highlight</th><th>centroid x</th><th>centroid y</th><th>area (px)</th>"
-                 "<th>reference peak</th><th>test peak</th><th>energy lost</th><th>missed</th></tr>\n";
+                 "<th>reference peak</th><th>test peak</th><th>energy lost</th><th>missed</th>"
+              << (counted ? "<th>vertices inside</th>" : "") << "</tr>\n";
             size_t k = 0;
             for (const cmp::Highlight& hl : e.report.specular->highlights) {
                 if (++k > 20) break;
                 h << "<tr><td>" << k << "</td><td>" << fmt("%.1f", hl.centroidX) << "</td><td>"
                   << fmt("%.1f", hl.centroidY) << "</td><td>" << hl.area << "</td><td>" << fmt("%.4f", hl.refPeak)
                   << "</td><td>" << fmt("%.4f", hl.testPeak) << "</td><td>" << fmt("%.1f%%", 100 * hl.energyLost)
-                  << "</td><td>" << (hl.missed ? "yes" : "no") << "</td></tr>\n";
+                  << "</td><td>" << (hl.missed ? "yes" : "no") << "</td>"
+                  << (counted ? "<td>" + std::to_string(hl.vertices) + "</td>" : "") << "</tr>\n";
             }
             h << "</table>\n";
         }

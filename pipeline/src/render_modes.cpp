@@ -109,7 +109,7 @@ cmp::Report compareRenders(const Render& ref, const Render& test, const cmp::Com
 }
 
 std::vector<ModeComparison> compareModes(const std::vector<Render>& renders, const cmp::CompareOptions& options,
-                                         core::Progress* bar) {
+                                         core::Progress* bar, const std::vector<uint32_t>* vertexCounts) {
     std::vector<ModeComparison> out;
     if (renders.empty()) return out;
     std::optional<size_t> rayPhong;
@@ -118,8 +118,11 @@ std::vector<ModeComparison> compareModes(const std::vector<Render>& renders, con
     for (size_t i = 1; i < renders.size(); ++i) {
         std::vector<size_t> against = {0};
         if (rayPhong && *rayPhong != i) against.push_back(*rayPhong);
+        const bool perVertex = renders[i].renderer != "external" && renders[i].shading == core::ShadingMode::Gouraud;
+        cmp::CompareOptions o = options;
+        if (perVertex && vertexCounts) o.analysis.vertexCounts = *vertexCounts;
         for (size_t a : against) {
-            out.push_back({i, a, compareRenders(renders[a], renders[i], options)});
+            out.push_back({i, a, compareRenders(renders[a], renders[i], o)});
             if (bar) bar->advance();
         }
     }

@@ -3,6 +3,7 @@
 // and how much of their energy the test keeps. Luminance is Rec. 709 (0.2126, 0.7152, 0.0722) of
 // the layer's linear RGB.
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -21,12 +22,18 @@ struct Highlight {
     double testEnergy = 0;   // sum of test luminance over the same pixels
     double energyLost = 0;   // 1 - testEnergy / refEnergy (negative when the test is brighter)
     bool missed = false;     // testPeak < 0.5 * refPeak
+    // Mesh vertices inside the highlight: the sum of AnalysisOptions::vertexCounts over its pixels
+    // (-1: unknown, no counts given).
+    long long vertices = -1;
 };
 
 struct AnalysisOptions {
     double threshold = 0.1;  // highlight pixels: reference luminance >= threshold * its maximum
     size_t minArea = 1;      // smaller components are ignored (still counted in `loss`)
     double floor = 0;        // absolute: a maximum below it is float noise, no highlight (loss 0)
+    // Optional: how many mesh vertices each pixel holds (width * height, row 0 at the top; empty =
+    // unknown). Given, every highlight counts the vertices inside it (Highlight::vertices).
+    std::vector<uint32_t> vertexCounts;
 };
 
 // compareImages sets AnalysisOptions::floor to this fraction of the layer's maximum over the whole
@@ -60,6 +67,10 @@ struct LayerAnalysis {
 // Anywhere else it is interior: one side sees another object or a farther surface where the other
 // shows no outline nearby, as through a hole in a mesh.
 inline constexpr double kSurfaceGap = 0.02;
+
+// Whether two view depths of one object are different surfaces: they differ by more than
+// kSurfaceGap of the larger.
+bool surfacesApart(double a, double b);
 
 struct CoveragePixel {
     int x = 0, y = 0;                    // pixel, row 0 at the top

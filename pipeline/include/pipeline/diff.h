@@ -2,6 +2,7 @@
 // The `diff` job: the ray-traced reference (`exact`) against the rasterizer's phong, gouraud and
 // flat images (the ray caster's twins when no GL context can be made), each compared with
 // cmp::compareImages, with report.html, report.json, images and maps written to one folder.
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -73,6 +74,14 @@ DiffResult runDiff(const core::Scene& scene, const std::string& sceneName, const
 // The job without its files (options.out unused): the checks, renders (the render-modes core,
 // pipeline/render_modes.h), comparisons and judgement.
 DiffResult computeDiff(const core::Scene& scene, const std::string& sceneName, const DiffOptions& options);
+
+// How many of the scene's mesh vertices each pixel of `reference` sees (width * height, row 0 at
+// the top): the distinct vertex positions of every object's mesh (the triangles the rasterizer
+// draws, analytic shapes tessellated), projected with the camera's clip-from-world matrix, each
+// counted at the pixel it falls in when it is visible there: the reference shows that object at
+// that pixel (object.id), at a view depth that is not cmp::surfacesApart from the vertex's.
+// computeDiff gives it to the highlight analysis of the per-vertex tests (Gouraud).
+std::vector<uint32_t> visibleVertexCounts(const core::Scene& scene, const core::Frame& reference);
 
 // The stdout summary table (one row per entry).
 std::string diffSummary(const DiffResult& result);

@@ -89,8 +89,11 @@ struct ModeComparison {
 };
 
 // Every render after the first against the first (the reference) and against the one named
-// "ray-phong" (when there is one and it is not the test itself), in render order.
+// "ray-phong" (when there is one and it is not the test itself), in render order. `vertexCounts`
+// (width * height, when given): cmp::AnalysisOptions::vertexCounts of the per-vertex tests (our
+// Gouraud renders), so their highlights count the vertices inside them.
 std::vector<ModeComparison> compareModes(const std::vector<Render>& renders, const cmp::CompareOptions& options,
-                                         core::Progress* bar = nullptr);
+                                         core::Progress* bar = nullptr,
+                                         const std::vector<uint32_t>* vertexCounts = nullptr);
 
 } // namespace pipeline
