@@ -229,6 +229,8 @@ TEST(PipeDiff, FallsBackToTheRayTwinsWithoutGl) {
     const auto& g = entry(r, "ray-gouraud", "reference");
     ASSERT_TRUE(g.report.specular);
     EXPECT_GT(g.report.specular->loss, 0.9); // the ray caster's Gouraud twin loses the spot too
+    ASSERT_FALSE(g.report.specular->highlights.empty());
+    EXPECT_EQ(g.report.specular->highlights.front().vertices, 0) << "the twin is per vertex too: its highlights are counted";
     EXPECT_NE(pipeline::diffSummary(r).find("no GL context"), std::string::npos);
 }
 

@@ -595,16 +595,16 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
                          "\" class=\"" + (hl.missed ? "missed" : "found") + "\"><title>highlight " + std::to_string(k) +
                          (hl.missed ? ": missed" : ": found") + ", " + fmt("%.1f%%", 100 * hl.energyLost) + " energy lost" +
                          (caption.empty() ? "" : ", " + caption) + "</title></circle>";
-                // The caption beside the ring, on the side with more room; the brief one ("no
-                // vertex") where the whole one would run out of the picture (about 0.55 em a letter).
+                // The caption centred under the ring (over it when there is no room below), moved
+                // sideways to stay in the picture; the brief one ("no vertex") where the whole one is
+                // wider than the picture (about 0.55 em a letter).
                 if (!caption.empty()) {
-                    const bool right = cx < 0.5 * w;
-                    const double tx = right ? cx + r + 0.3 * font : cx - r - 0.3 * font;
-                    const double ty = std::max(font, std::min(cy + 0.35 * font, hh - 0.3 * font));
-                    const bool fits = 0.55 * font * double(caption.size()) <= (right ? w - tx : tx);
+                    const std::string text = 0.55 * font * double(caption.size()) <= w ? caption : vertexCaption(hl, true);
+                    const double half = 0.275 * font * double(text.size());
+                    const double tx = std::max(half, std::min(cx, w - half));
+                    const double below = cy + r + font, ty = below <= hh - 0.2 * font ? below : std::max(font, cy - r - 0.3 * font);
                     marks += "<text class=\"caption\" x=\"" + fmt("%.1f", tx) + "\" y=\"" + fmt("%.1f", ty) +
-                             "\" font-size=\"" + fmt("%.1f", font) + "\" text-anchor=\"" + (right ? "start" : "end") +
-                             "\">" + (fits ? caption : vertexCaption(hl, true)) + "</text>";
+                             "\" font-size=\"" + fmt("%.1f", font) + "\" text-anchor=\"middle\">" + text + "</text>";
                 }
             }
             marks += "</svg>";
