@@ -7,6 +7,8 @@
 
 #include "cmp/analysis.h"
 #include "cmp/compare.h"
+#include "core/image.h"
+#include "test_support.h"
 
 namespace {
 
@@ -123,6 +125,23 @@ TEST(CoverageSplit, CompareReportsIt) {
     std::string text = cmp::summary(r);
     EXPECT_NE(text.find("interior mismatch 1 ("), std::string::npos) << text;
     EXPECT_NE(text.find("note       1 interior coverage pixels"), std::string::npos) << text;
+}
+
+// From files (compare's path, which reads only the channels it uses): the same split as in memory,
+// the depth layer included (the command line once left depth.Z unread and counted no farther surface).
+TEST(CoverageSplit, FromFilesIsTheSplitOfTheImages) {
+    core::Image ref = disc(20, 10), test = disc(20, 10);
+    setPixel(ref, 20, 15, 0, 0);
+    setPixel(test, 14, 19, 1, 7.0f); // the same object 40% farther
+    testutil::TempDir dir("coverage_files");
+    core::writeImage(ref, dir / "ref.exr");
+    core::writeImage(test, dir / "test.exr");
+    cmp::Report r = cmp::compareFiles(dir / "ref.exr", dir / "test.exr", cmp::CompareOptions{});
+    const cmp::CoverageSplit c = cmp::splitCoverage(ref, test);
+    EXPECT_TRUE(r.coverage.fromDepth);
+    EXPECT_EQ(r.coverage.interior, c.interior);
+    EXPECT_EQ(r.coverage.interiorDepth, 1u);
+    EXPECT_EQ(c.interiorDepth, 1u);
 }
 
 } // namespace

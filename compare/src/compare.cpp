@@ -709,8 +709,9 @@ std::string summary(const Report& report, const Judgement* judgement) {
     out << "mask       " << toString(report.mask) << ": " << report.metrics.pixels << " pixels, ";
     if (report.coverage.fromObjectIds)
         out << "coverage mismatch " << report.coverageMismatch << " (object ids differ; " << report.coverage.silhouette
-            << " of them in the silhouette band), interior mismatch " << report.coverage.interior
-            << " (another object or a surface > 2% farther, away from any outline)\n";
+            << " of them in the silhouette band), interior mismatch " << report.coverage.interior << " ("
+            << report.coverage.interior - report.coverage.interiorDepth << " another object, "
+            << report.coverage.interiorDepth << " the same object's surface > 2% farther; away from any outline)\n";
     else
         out << "coverage not measured (it needs an object.id layer in both images)\n";
     if (!report.objects.empty()) out << "objects    " << objectLabel(report) << " (pixels of the reference's object.id)\n";

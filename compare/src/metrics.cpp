@@ -158,7 +158,9 @@ std::vector<int> channelsUsed(const std::vector<std::string>& names, const std::
             if (names[i].rfind(layer + ".", 0) == 0) used.push_back(int(i));
     add("specular");
     add("diffuse");
-    if (int c = findChannel(names, "object.id"); c >= 0) used.push_back(c);
+    // The coverage split reads object ids and, where both files have it, depth (farther surfaces).
+    for (const char* layer : {"object.id", "depth.Z"})
+        if (int c = findChannel(names, layer); c >= 0) used.push_back(c);
     // Enough for layerProblem to tell what is wrong with a file that has none of these.
     if (used.empty()) {
         std::vector<int> plain = plainChannels(names);

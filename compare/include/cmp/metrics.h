@@ -45,7 +45,7 @@ bool hasLayer(const core::Image& image, const std::string& layer);
 // a two-channel layer (compare takes 1 channel as grey or 3 as RGB, never one of two unsaid).
 std::string layerProblem(const core::Image& image, const std::string& layer);
 // The channels of a file (by name) that a comparison of `layer` uses: that layer, specular, diffuse
-// and object.id, or what layerProblem needs to explain their absence (core::readImage's selector).
+// object.id and depth.Z, or what layerProblem needs to explain their absence (core::readImage's selector).
 std::vector<int> channelsUsed(const std::vector<std::string>& names, const std::string& layer);
 
 // The exact sRGB decode (IEC 61966-2-1), per value: core::srgbToLinear (core/texture.h, beside its
