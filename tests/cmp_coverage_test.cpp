@@ -144,4 +144,22 @@ TEST(CoverageSplit, FromFilesIsTheSplitOfTheImages) {
     EXPECT_EQ(c.interiorDepth, 1u);
 }
 
+// A test that misses the whole object equals the reference over the interior mask (which leaves the
+// object's pixels out) but is never called identical.
+TEST(CoverageSplit, AMissingObjectIsNeverIdentical) {
+    core::Image ref = disc(20, 10), test = disc(20, 0); // the test sees background only
+    cmp::CompareOptions o;
+    o.mask = cmp::MaskMode::Interior;
+    cmp::Report r = cmp::compareImages(ref, test, "ref", "test", o);
+    ASSERT_TRUE(r.metrics.mae.has_value());
+    EXPECT_EQ(*r.metrics.mae, 0.0); // equal where both see the background
+    EXPECT_GT(r.coverageMismatch, 300u);
+    EXPECT_FALSE(r.metrics.identical);
+    EXPECT_EQ(nlohmann::json::parse(cmp::toJson(r))["identical"], false);
+    EXPECT_NE(cmp::summary(r).find("inf dB (equal over the mask, coverage differs)"), std::string::npos)
+        << cmp::summary(r);
+    // The same images with nothing missing are identical.
+    EXPECT_TRUE(cmp::compareImages(ref, ref, "ref", "ref", o).metrics.identical);
+}
+
 } // namespace

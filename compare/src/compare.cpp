@@ -290,6 +290,9 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
     bool reuseFlip = options.keepMaps && mapMetric == Metric::Flip && contains(mo.metrics, Metric::Flip);
     if (reuseFlip) mo.metrics.erase(std::find(mo.metrics.begin(), mo.metrics.end(), Metric::Flip));
     rep.metrics = computeMetrics(a, b, mask, mo);
+    // Identical means the same pixels and the same coverage: a test missing a whole object is equal to
+    // the reference over the interior mask (the object's pixels are left out of it), never identical.
+    if (rep.coverageMismatch > 0 || rep.coverage.interiorDepth > 0) rep.metrics.identical = false;
     if (options.keepMaps) {
         rep.errorMap = errorMap(a, b, mapMetric, mo);
         rep.mapMetric = mapMetric;
@@ -723,7 +726,8 @@ std::string summary(const Report& report, const Judgement* judgement) {
         name.resize(11, ' ');
         std::string value;
         if (std::isnan(*v)) value = "nan (NaN or inf in the inputs)";
-        else if (metric == Metric::Psnr && std::isinf(*v)) value = "inf dB (identical)";
+        else if (metric == Metric::Psnr && std::isinf(*v))
+            value = report.metrics.identical ? "inf dB (identical)" : "inf dB (equal over the mask, coverage differs)";
         else if (metric == Metric::Psnr) value = fmt("%.4f dB", *v);
         else value = fmt("%.6f", *v);
         out << name << value << "\n";
