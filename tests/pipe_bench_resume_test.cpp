@@ -356,6 +356,34 @@ TEST_F(BenchResume, ShardsMergedEqualTheWholeRun) {
               std::string::npos)
         << readFile(f_.root / "partial.log");
     EXPECT_EQ(results(partial).size(), 3 * 7u);
+
+    // A symbolic link among a shard's images, or where the output keeps them, is refused (exit 2,
+    // one line) rather than followed: the merge would copy or overwrite whatever it points at.
+    const fs::path secret = f_.root / "secret.txt";
+    std::ofstream(secret) << "not an image\n";
+    const fs::path shard1 = dirs[0];
+    fs::path image;
+    for (const auto& e : fs::recursive_directory_iterator(shard1 / "images"))
+        if (e.path().extension() == ".png") image = e.path();
+    ASSERT_FALSE(image.empty());
+    fs::remove(image);
+    fs::create_symlink(secret, image);
+    const fs::path linked = f_.root / "linked";
+    EXPECT_EQ(run({"bench", "merge", dirs[0], dirs[1], dirs[2], "--out", linked.string()}, f_.root / "link.log"), 2);
+    std::string err = readFile(f_.root / "link.log");
+    EXPECT_NE(err.find(image.string() + ": a symbolic link where bench keeps its own images"), std::string::npos) << err;
+    EXPECT_EQ(testutil::lineCount(err), 1u) << err;
+    EXPECT_FALSE(fs::exists(linked)) << "a refused merge left its folder";
+    fs::remove(image);
+    fs::copy_file(merged / "images" / fs::relative(image, shard1 / "images"), image);
+    // The output's images/ a link to another folder: nothing is written there.
+    const fs::path elsewhere = f_.root / "elsewhere";
+    fs::create_directories(elsewhere);
+    fs::remove_all(partial / "images");
+    fs::create_directory_symlink(elsewhere, partial / "images");
+    EXPECT_EQ(run({"bench", "merge", dirs[0], dirs[1], dirs[2], "--out", partial.string()}, f_.root / "link2.log"), 2)
+        << readFile(f_.root / "link2.log");
+    EXPECT_TRUE(fs::is_empty(elsewhere)) << "the merge wrote through the link";
 }
 
 TEST_F(BenchResume, TwoJobsAtOnceGiveTheSameResults) {

@@ -47,9 +47,23 @@ void writeManifest(const fs::path& out, const std::string& suite, const std::vec
     writeTextAtomically(out / "manifest.json", doc.dump(1) + "\n");
 }
 
+// bench reads and writes its images only in real folders and files of its own: a symbolic link
+// there (images/, images/<id>/ or a file in it) would read or write whatever it points at (a merge
+// copied /etc/passwd that way), so it is refused, exit 2.
+void refuseLinks(const fs::path& root, const std::string& id, const std::vector<std::string>& files = {}) {
+    std::vector<fs::path> paths = {root / kImagesFolder, root / kImagesFolder / id};
+    for (const std::string& f : files) paths.push_back(root / kImagesFolder / id / f);
+    for (const fs::path& p : paths) {
+        std::error_code ec;
+        if (fs::is_symlink(fs::symlink_status(p, ec)))
+            core::fail(p.string() + ": a symbolic link where bench keeps its own images (it follows none)");
+    }
+}
+
 void writeJobImages(const fs::path& out, const std::string& id, const std::vector<JobImage>& images,
                     const std::vector<std::string>& objectNames) {
     if (images.empty()) return;
+    refuseLinks(out, id);
     const fs::path dir = out / kImagesFolder / id;
     // A job runs only when it is not stored, so what its folder holds is an earlier run's cut short
     // (SIGKILL leaves that run's temporaries): the job's images start from an empty folder.
@@ -82,6 +96,7 @@ std::optional<StoredImages> readJobImages(const fs::path& out, const std::string
     // path outside the folder has no images.
     if (id.empty() || id.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") != std::string::npos)
         return std::nullopt;
+    refuseLinks(out, id, {"images.json"});
     const fs::path file = out / kImagesFolder / id / "images.json";
     std::error_code ec;
     if (!fs::exists(fs::symlink_status(file, ec))) return std::nullopt;
@@ -117,12 +132,14 @@ std::optional<StoredImages> copyJobImages(const fs::path& from, const fs::path& 
     std::optional<StoredImages> s = readJobImages(from, id);
     if (!s) return s;
     const fs::path src = from / kImagesFolder / id, dst = out / kImagesFolder / id;
+    refuseLinks(out, id);
     std::error_code ec;
     if (fs::is_directory(out, ec)) ensureFolder(dst); // a new folder is staged whole (mergeBench)
     std::vector<std::string> files;
     for (const auto& r : s->renders) files.push_back(r.name + ".png");
     files.push_back("data.js");
     files.push_back("images.json"); // last, as when the job wrote them
+    refuseLinks(from, id, files);
     for (const std::string& f : files) writeTextAtomically(dst / f, core::readInputFile(src / f, "bench image"));
     return s;
 }
