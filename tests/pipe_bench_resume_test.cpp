@@ -384,6 +384,14 @@ TEST_F(BenchResume, ShardsMergedEqualTheWholeRun) {
     EXPECT_EQ(run({"bench", "merge", dirs[0], dirs[1], dirs[2], "--out", partial.string()}, f_.root / "link2.log"), 2)
         << readFile(f_.root / "link2.log");
     EXPECT_TRUE(fs::is_empty(elsewhere)) << "the merge wrote through the link";
+    // A job whose images are gone is merged with its rows, and the merge says it has no thumbnail.
+    fs::remove_all(fs::directory_iterator(fs::path(dirs[2]) / "images")->path());
+    const fs::path noImages = f_.root / "no-images";
+    ASSERT_EQ(run({"bench", "merge", dirs[0], dirs[1], dirs[2], "--out", noImages.string()}, f_.root / "noim.log"), 0)
+        << readFile(f_.root / "noim.log");
+    EXPECT_NE(readFile(f_.root / "noim.log").find("1 of 10 jobs have no images/<id>/images.json"), std::string::npos)
+        << readFile(f_.root / "noim.log");
+    EXPECT_EQ(results(noImages), expected_);
 }
 
 TEST_F(BenchResume, TwoJobsAtOnceGiveTheSameResults) {

@@ -99,7 +99,11 @@ std::optional<StoredImages> readJobImages(const fs::path& out, const std::string
     refuseLinks(out, id, {"images.json"});
     const fs::path file = out / kImagesFolder / id / "images.json";
     std::error_code ec;
-    if (!fs::exists(fs::symlink_status(file, ec))) return std::nullopt;
+    const fs::file_status status = fs::symlink_status(file, ec);
+    // Absent is "no images"; a folder on the way that cannot be searched is an error, not absence.
+    if (ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory)
+        core::fail(file.string() + ": cannot read the bench images list: " + ec.message());
+    if (!fs::exists(status)) return std::nullopt;
     const std::string text = core::readInputFile(file, "bench images list");
     StoredImages s;
     try {
@@ -202,6 +206,11 @@ size_t mergeBench(const std::vector<fs::path>& dirs, const fs::path& out) {
     if (missing)
         std::fprintf(stderr, "bench merge: %zu of %zu jobs of the suite are in no folder (shards not run yet?)\n",
                      missing, expected.size());
+    // A job stored without images (a folder from before bench kept them, or whose images were
+    // removed) is merged with its rows; the report shows no thumbnail for it, and this says so.
+    if (images.size() < merged.size())
+        std::fprintf(stderr, "bench merge: %zu of %zu jobs have no images/<id>/images.json in their folder: "
+                     "the report has no thumbnails for them\n", merged.size() - images.size(), merged.size());
     writeBenchReport(rows, out, suite.empty() ? "bench" : suite, images);
     together.commit();
     return merged.size();
