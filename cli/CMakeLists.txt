@@ -14,4 +14,8 @@ add_executable(shadediff
 target_include_directories(shadediff PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(shadediff PRIVATE shadediff_warnings shadediff_quick pipeline core raytracer raster compare CLI11::CLI11 TBB::tbb)
 # Installed as P/bin/shadediff beside P/lib/shadediff/libshadediff_core.so (the root CMakeLists.txt).
-set_target_properties(shadediff PROPERTIES INSTALL_RPATH "$ORIGIN/../lib/shadediff")
+# One RPATH for the build tree (build/cli/../lib) and the install: CMake then never rewrites it at
+# install time, and never pads the build one with empty entries (":", which the loader reads as
+# the current folder) to make room for that rewrite.
+set_target_properties(shadediff PROPERTIES INSTALL_RPATH "$ORIGIN/../lib/shadediff;$ORIGIN/../lib"
+  BUILD_WITH_INSTALL_RPATH ON)

@@ -58,7 +58,7 @@ add_library(shadediff_image MODULE
 target_link_libraries(shadediff_image PRIVATE shadediff_core shadediff_warnings OpenImageIO::OpenImageIO)
 set_target_properties(shadediff_core shadediff_image PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib # core loads the module from its own folder
-  INSTALL_RPATH "$ORIGIN")
+  INSTALL_RPATH "$ORIGIN" BUILD_WITH_INSTALL_RPATH ON) # one RPATH in both trees (cli/CMakeLists.txt)
 # The module exports its one entry point (shadediff_image_module) and nothing else.
 set_target_properties(shadediff_image PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 

@@ -34,4 +34,6 @@ if(IS_ABSOLUTE "${SHADEDIFF_PYTHON_INSTALL_DIR}")
 else()
   file(RELATIVE_PATH _sd_core_rel "/prefix/${SHADEDIFF_PYTHON_INSTALL_DIR}" "/prefix/lib/shadediff")
 endif()
-set_target_properties(shadediff_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_sd_core_rel}")
+# Built into build/cli beside the executable: one RPATH for both trees, as the CLI's (cli/CMakeLists.txt).
+set_target_properties(shadediff_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_sd_core_rel};$ORIGIN/../lib"
+  BUILD_WITH_INSTALL_RPATH ON)
