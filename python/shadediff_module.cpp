@@ -386,6 +386,10 @@ py::dict compare(const py::object& refObj, const py::object& testObj, const std:
 
 PYBIND11_MODULE(shadediff, m) {
     m.doc() = "shadediff: the Embree reference, the OpenGL rasterizer and the comparator (docs/python.md)";
+    // numpy and pybind11's view of it are set up here, once, under the import's lock: set up lazily,
+    // by the first call that returns an array, two threads calling at once deadlocked.
+    py::module_::import("numpy");
+    (void)py::dtype::of<float>();
 
     // The exception classes: str(e) is the one-line message, e.exit_code the command line's exit code.
     py::dict ns;

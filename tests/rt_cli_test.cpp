@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -166,6 +167,13 @@ TEST_F(RayCli, MissingImageModuleIsAnEnvironmentError) {
     const std::string out = (dir_ / "o.exr").string();
     Result help = run("--help"); // `ray --help` reads no image
     Result r = run("\"" + scene_.string() + "\" -o \"" + out + "\"");
+    // A truncated module (the loader would map it and die of SIGBUS past its end): one line, exit 3.
+    {
+        std::ifstream in(core.parent_path() / "libshadediff_image.so", std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        std::ofstream(lib / "libshadediff_image.so", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    }
+    Result cut = run("\"" + scene_.string() + "\" -o \"" + out + "\"");
     if (old) ::setenv("LD_LIBRARY_PATH", saved.c_str(), 1);
     else ::unsetenv("LD_LIBRARY_PATH");
     EXPECT_EQ(help.code, 0) << help.err;
@@ -174,6 +182,9 @@ TEST_F(RayCli, MissingImageModuleIsAnEnvironmentError) {
     EXPECT_NE(r.err.find("shadediff: error: " + out + ": cannot load the image module " +
                          (lib / "libshadediff_image.so").string()), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("cannot open shared object file"), std::string::npos) << r.err; // dlerror()'s words
+    EXPECT_EQ(cut.code, 3) << cut.err;
+    EXPECT_EQ(std::count(cut.err.begin(), cut.err.end(), '\n'), 1) << cut.err;
+    EXPECT_NE(cut.err.find("libshadediff_image.so (OpenImageIO): it is truncated"), std::string::npos) << cut.err;
     EXPECT_FALSE(fs::exists(out));
 }
 
