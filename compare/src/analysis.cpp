@@ -136,8 +136,6 @@ std::optional<std::vector<float>> depths(const core::Image& image) {
     return d;
 }
 
-bool apart(float a, float b) { return surfacesApart(a, b); }
-
 // Whether the surface seen at pixel (x, y) continues to (x + dx, y + dy): the inverse view depth,
 // which is affine in screen space across a plane, extrapolated from the pixel behind (x - dx,
 // y - dy) of the same object predicts the neighbour's within kSurfaceGap. Without that pixel: no.
@@ -169,7 +167,7 @@ std::vector<uint8_t> edges(const std::vector<uint32_t>& ids, const std::vector<f
                     if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
                     size_t j = size_t(ny) * size_t(width) + size_t(nx);
                     edge = ids[j] != ids[i] ||
-                           (depth && ids[i] != 0 && apart((*depth)[i], (*depth)[j]) &&
+                           (depth && ids[i] != 0 && surfacesApart((*depth)[i], (*depth)[j]) &&
                             !continues(ids, *depth, width, height, x, y, dx, dy) &&
                             !continues(ids, *depth, width, height, nx, ny, -dx, -dy));
                 }
@@ -207,7 +205,7 @@ CoverageSplit splitCoverage(const core::Image& ref, const core::Image& test) {
             size_t i = size_t(y) * size_t(w) + size_t(x);
             uint32_t a = (*ia)[i], b = (*ib)[i];
             bool otherObject = a != b;
-            bool fartherSurface = !otherObject && a != 0 && out.fromDepth && apart((*pa)[i], (*pb)[i]);
+            bool fartherSurface = !otherObject && a != 0 && out.fromDepth && surfacesApart((*pa)[i], (*pb)[i]);
             if (!otherObject && !fartherSurface) continue;
             if (edgeNear(ea, x, y, w, h) && edgeNear(eb, x, y, w, h)) {
                 out.silhouette += otherObject ? 1 : 0; // a depth step at an outline is no mismatch
