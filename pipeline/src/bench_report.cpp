@@ -479,9 +479,9 @@ void writeImagesSection(std::ostringstream& h, const std::vector<BenchRow>& rows
     if (outside) h << " " << outside << " jobs of another image size have thumbnails only.";
     h << "</p>\n";
     h << report::inspectorPanel(
-        "<p class='dim'>Values are linear, stored as half floats rounded to nearest: off by at most 0.05% "
-        "(2<sup>&minus;11</sup>) of the value or 3&times;10<sup>&minus;8</sup>, whichever is larger; a colour that is "
-        "the sum of the four layers (checked at every pixel when the job stored it) is summed here from them.</p>");
+        "<p class='dim'>Values are linear, " + report::halfFloatPrecisionHtml() +
+        " A colour that is the sum of the four layers (checked at every pixel when the job stored it) is summed here "
+        "from them.</p>");
     h << tables;
     const ordered_json meta = {{"width", w}, {"height", hh}, {"objects", ordered_json::array()}, {"sources", sources},
                                {"views", views}, {"initial", initial.empty() ? views[0]["id"] : ordered_json(initial)}};

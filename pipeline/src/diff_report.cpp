@@ -564,10 +564,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         h << "</table></div>\n";
     }
     h << report::inspectorPanel(
-         "<p class=\"dim\">Values are linear, as in the EXR files, stored here as half floats rounded to nearest: "
-         "off by at most 0.05% (2<sup>&minus;11</sup>) of the value, or 3&times;10<sup>&minus;8</sup> (2<sup>&minus;25</sup>), "
-         "whichever is larger (below 6.1&times;10<sup>&minus;5</sup> halves are subnormal, 6&times;10<sup>&minus;8</sup> "
-         "apart); from 65520 on they read inf (the largest half is 65504). A colour that is the sum of the four layers "
+         "<p class=\"dim\">Values are linear, as in the EXR files, " + report::halfFloatPrecisionHtml() + " A colour that is the sum of the four layers "
          "(checked at every pixel when this report was written) is summed here from them. FLIP values are kept to 0.4%; "
          "the signed and lost-energy maps are computed here from the two renders' layers. "
          "Maps use the fixed scales of the colour bars below. Clicking any picture opens it here.</p>");

@@ -92,6 +92,13 @@ std::string inspectorPanel(const std::string& noteHtml) {
            noteHtml + "</div>\n";
 }
 
+std::string halfFloatPrecisionHtml() {
+    return "stored as half floats rounded to nearest: off by at most 0.05% (2<sup>&minus;11</sup>) of the value, or "
+           "3&times;10<sup>&minus;8</sup> (2<sup>&minus;25</sup>), whichever is larger (below 6.1&times;10<sup>&minus;5</sup> "
+           "halves are subnormal, 6&times;10<sup>&minus;8</sup> apart); from 65520 on they read inf (the largest half is "
+           "65504).";
+}
+
 namespace {
 
 // Bytes as the text of a JavaScript string literal in a file the page loads with charset

@@ -36,6 +36,9 @@ std::string inspectorScript();
 // The inspector's panel (its controls, canvases and readout) under <h2 id="inspector">, with
 // `noteHtml` (markup) under the readout; the page then calls SD.init(meta) (pipeline/report/report.js).
 std::string inspectorPanel(const std::string& noteHtml);
+// The inspector's precision, one sentence for every report that stores half floats (framePlanes):
+// how far a value read on the page may be from the stored one, and where halves read inf.
+std::string halfFloatPrecisionHtml();
 
 // One float plane of an image (width * height values, row 0 = top) for the inspector.
 struct Plane {
