@@ -16,6 +16,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
+#include "core/enum_parse.h"
 #include "core/error.h"
 #include "core/limits.h"
 #include "core/input_file.h"
@@ -289,12 +290,7 @@ Material parseMaterial(const Ctx& ctx, const std::string& name, const Json& j, c
 
 Light parseLight(const Ctx& ctx, const Json& j, const std::string& path) {
     if (!j.is_object()) ctx.error(path, std::string("expected an object, got ") + typeName(j));
-    if (!j.contains("type")) {
-        std::string names;
-        for (const auto& entry : kLightTypeNames)
-            names += (names.empty() ? "" : &entry == std::end(kLightTypeNames) - 1 ? " or " : ", ") + std::string(entry.name);
-        ctx.error(path, "missing key 'type' (" + names + ")");
-    }
+    if (!j.contains("type")) ctx.error(path, "missing key 'type' (" + joinedNames(kLightTypeNames, " or ") + ")");
     std::string type = ctx.choice(j.at("type"), jsonPointerChild(path, "type"), namesOf(kLightTypeNames));
     // The keys each type takes. No default: a type added to LightType fails to build until it says.
     std::vector<std::string> keys = {"type", "color", "intensity"};

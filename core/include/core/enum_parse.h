@@ -10,10 +10,12 @@
 
 namespace core {
 
-// The names in table order joined by ", ".
-template <class E, std::size_t N> std::string joinedNames(const EnumName<E> (&table)[N]) {
+// The names in table order joined by ", ", the last two by `last` (", " or " or ").
+template <class E, std::size_t N>
+std::string joinedNames(const EnumName<E> (&table)[N], std::string_view last = ", ") {
     std::string out;
-    for (const EnumName<E>& e : table) out += (out.empty() ? "" : ", ") + std::string(e.name);
+    for (std::size_t i = 0; i < N; ++i)
+        out += (i == 0 ? "" : i + 1 == N ? std::string(last) : std::string(", ")) + std::string(table[i].name);
     return out;
 }
 
