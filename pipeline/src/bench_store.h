@@ -49,7 +49,7 @@ void writeManifest(const std::filesystem::path& out, const std::string& suite, c
 // each render (sRGB, the suite's image size), data.js (the report inspector's planes of every render,
 // one SD.put each, id "<id>/NAME": report_text.h) and images.json, written last, which lists them.
 // A job writes its images before its job file, so a stored job's images are complete; a job run again
-// after an interruption writes the same files again.
+// after an interruption empties its folder first and writes the same files again.
 struct JobImage {
     std::string name;                   // "reference", "raster-gouraud", ... or a texture filter
     const core::Frame* frame = nullptr;
