@@ -53,7 +53,10 @@ int run(const std::string& command, const fs::path& log, std::string* output) {
 }
 
 // An Xvfb server for the GLFW runs, on a display number it picks itself (-displayfd), stopped by
-// the destructor (by its pid: only the process this test started).
+// the destructor (by its pid: only the process this test started). -noreset: by default Xvfb resets
+// when its last client disconnects and drops a client that connects during the reset; with two
+// workers sharing the server that happens (9 of 1200 connections from four parallel xdpyinfo
+// loops failed without the flag, none with it).
 struct Xvfb {
     pid_t pid = -1;
     std::string display; // ":N", empty when it could not start
@@ -75,7 +78,7 @@ struct Xvfb {
             }
             std::string fd = std::to_string(fds[1]);
             execlp("Xvfb", "Xvfb", "-displayfd", fd.c_str(), "-screen", "0", "640x480x24", "-nolisten", "tcp",
-                   static_cast<char*>(nullptr));
+                   "-noreset", static_cast<char*>(nullptr));
             _exit(127);
         }
         close(fds[1]);
@@ -98,6 +101,17 @@ struct Xvfb {
             return;
         }
         display = ":" + number;
+    }
+    // Whether the server is still running, for a failure message: a GLFW run that could not open
+    // the display then says whether the server had gone.
+    std::string state() {
+        if (pid <= 0) return "the test's Xvfb is not running";
+        int status = 0;
+        if (waitpid(pid, &status, WNOHANG) == pid) {
+            pid = -1;
+            return "the test's Xvfb on " + display + " has exited";
+        }
+        return "the test's Xvfb on " + display + " is still running";
     }
     ~Xvfb() {
         if (pid > 0) {
@@ -278,7 +292,7 @@ TEST(CliScenes, EverySceneLoadsRaysAndRastersInEveryModeAndBackend) {
     fs::remove_all(root);
 
     for (const std::string& f : fails)
-        ADD_FAILURE() << f;
+        ADD_FAILURE() << f << (f.find(" glfw ") != std::string::npos ? "\n(" + xvfb.state() + ")" : "");
     std::cout << "checked " << scenes.size() << " scenes: info, ray, raster flat/gouraud/phong x egl/glfw"
               << (kSanitized ? " (under the sanitizers: egl flat/phong, glfw phong)" : "") << "\n";
 }
