@@ -3,6 +3,7 @@
 add_library(raytracer STATIC
   src/analytic.cpp
   src/embree_scene.cpp
+  src/packet_hits.cpp
   src/packet_shade.cpp
   src/render.cpp
 )
@@ -11,4 +12,7 @@ target_link_libraries(raytracer PUBLIC core embree PRIVATE shadediff_warnings TB
 # packet_shade.cpp's generic vectors (16 floats) pass between functions inlined into one another
 # (GCC's -Wpsabi note concerns calls that never happen), and its lane-by-lane square roots
 # vectorize only without errno.
+# packet_hits.cpp without FMA contraction: its AVX-512 and AVX2 builds round as the one-by-one
+# operations do (the same rays and surface points on every CPU).
 set_source_files_properties(src/packet_shade.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")
+set_source_files_properties(src/packet_hits.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi;-ffp-contract=off")

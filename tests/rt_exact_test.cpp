@@ -1,8 +1,9 @@
 // `exact` on analytic spheres against the closed form computed here in double precision:
 // ray-ellipsoid intersection and the shading model written again from the spec; the float packet
-// model (rt/packet_shade.h) against the same closed form point by point, and the packet path
-// against the double one-by-one path at scene scales 1 .. 1e-9; the ray caster's camera rays
-// against core::cameraRay.
+// model (rt/packet_shade.h) against the same closed form point by point, the packet's mesh hits
+// (rt/packet_hits.h) against their interpolation in double, and the packet path against the double
+// one-by-one path at scene scales 1 .. 1e-9; the ray caster's camera rays (and a packet's set-up of
+// them) against core::cameraRay.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +15,8 @@
 
 #include "core/camera.h"
 #include "core/shading.h"
+#include "core/mesh.h"
+#include "rt/packet_hits.h"
 #include "rt/packet_shade.h"
 #include "rt/ray_tables.h"
 #include "rt/render.h"
@@ -155,7 +158,8 @@ TEST(ExactSphere, NearPlaneCutShowsInside) {
 }
 
 // The packet model against the double closed form at random points, every light type (a spot with
-// and without its exponent), both specular models, shininess from 1 to 200, and shadow masks that
+// and without its exponent), both specular models, shininess from 1 to 200 (per lane, through the
+// polynomial pow, and one whole number for the packet, through squaring), and shadow masks that
 // hide lights lane by lane.
 TEST(PacketShade, MatchesTheDoubleClosedFormLaneByLane) {
     std::mt19937 rng(7);
@@ -175,7 +179,8 @@ TEST(PacketShade, MatchesTheDoubleClosedFormLaneByLane) {
                 p.normal.set(k, glm::normalize(glm::vec3(unit(rng), unit(rng), 0.5f + colour(rng))));
                 p.toEye.set(k, glm::normalize(glm::vec3(0, 0, 5) - P));
                 for (rt::Lanes3* c : {&p.ka, &p.kd, &p.ks, &p.ke}) c->set(k, {colour(rng), colour(rng), colour(rng)});
-                p.shininess[k] = shin(rng);
+                // Odd rounds: one whole shininess in every lane (shaded by squaring), else any.
+                p.shininess[k] = round % 2 ? float(1 + 7 * (round / 2)) : shin(rng);
                 for (size_t i = 0; i < lights.size(); ++i) visible[i * rt::kLanes + size_t(k)] = (round + k + int(i)) % 5 ? -1 : 0;
             }
             for (bool masked : {false, true}) {
@@ -331,6 +336,125 @@ TEST(PrimaryRays, PixelCameraIsCameraRayAndTablesAreWithinTheirBound) {
     EXPECT_LE(worstDir, 1e-6);
     EXPECT_LE(worstT, 1e-6);
     EXPECT_GT(worstDir, 0.0); // float terms are not the double path (else this bound says nothing)
+}
+
+// The packet's ray set-up is RayTables::fromTerms bit for bit in every lane, with the fields
+// rtcIntersect16 needs before a trace, and masks the lanes outside the image.
+TEST(PrimaryRays, PacketRaysAreTheTablesRaysBitForBit) {
+    core::Camera cam;
+    cam.eye = {3.1f, -2.2f, 7.5f};
+    cam.target = {0.3f, 0.4f, -1};
+    cam.up = {0.2f, 1, 0.1f};
+    cam.fovy = 70;
+    const int w = 37, h = 23; // blocks cut by both edges
+    const rt::PixelCamera pc(cam, w, h);
+    const rt::RayTables tables(pc, 2);
+    int blocks = 0;
+    for (int s = 0; s <= 2; ++s)
+        for (int by = 0; by < h; by += 4)
+            for (int bx = 0; bx < w; bx += 4) {
+                alignas(64) RTCRayHit16 rh;
+                alignas(64) int32_t valid[rt::kLanes];
+                const int columnsIn = std::min(4, w - bx), rowsIn = std::min(4, h - by);
+                const int n = rt::packetRays(tables.column(s) + bx, tables.row(s) + by, tables.eye, tables.near,
+                                             tables.far, columnsIn, rowsIn, rh, valid);
+                ASSERT_EQ(n, columnsIn * rowsIn);
+                for (int k = 0; k < rt::kLanes; ++k) {
+                    const int x = bx + k % 4, y = by + k / 4;
+                    ASSERT_EQ(valid[k], x < w && y < h ? -1 : 0) << "lane " << k;
+                    const core::Ray want = tables.ray(x, y, s, s); // the tables run 3 past the image
+                    ASSERT_EQ(rh.ray.dir_x[k], want.dir.x);
+                    ASSERT_EQ(rh.ray.dir_y[k], want.dir.y);
+                    ASSERT_EQ(rh.ray.dir_z[k], want.dir.z);
+                    ASSERT_EQ(rh.ray.tnear[k], want.tNear);
+                    ASSERT_EQ(rh.ray.tfar[k], want.tFar);
+                    ASSERT_EQ(glm::vec3(rh.ray.org_x[k], rh.ray.org_y[k], rh.ray.org_z[k]), want.origin);
+                    ASSERT_EQ(rh.ray.time[k], 0.0f);
+                    ASSERT_EQ(rh.ray.mask[k], ~0u);
+                    ASSERT_EQ(rh.ray.id[k], unsigned(k));
+                    ASSERT_EQ(rh.ray.flags[k], 0u);
+                    ASSERT_EQ(rh.hit.geomID[k], RTC_INVALID_GEOMETRY_ID);
+                    ASSERT_EQ(rh.hit.instID[0][k], RTC_INVALID_GEOMETRY_ID);
+                }
+                ++blocks;
+            }
+    EXPECT_EQ(blocks, 3 * 6 * 10);
+}
+
+// rt::meshSurface against the interpolation written here in double, lane by lane, on random
+// triangles of a random mesh: P, the unit interpolated normal (and the face normal when flat or
+// without vertex normals), V, the view depth and uv; the two-sided flip; the lanes not asked for
+// keep what they held; a mesh without face normals gets them in double.
+TEST(PacketHits, MeshSurfaceIsTheInterpolationAtEveryLaneAskedFor) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f), bary(0.0f, 1.0f);
+    core::Mesh m;
+    for (int i = 0; i < 40; ++i) {
+        m.positions.push_back({unit(rng), unit(rng), unit(rng)});
+        m.normals.push_back(glm::normalize(glm::vec3(unit(rng), unit(rng), 1.5f)));
+        m.uvs.push_back({bary(rng), bary(rng)});
+    }
+    for (uint32_t i = 0; i < 30; ++i) m.triangles.push_back({i, i + 3, i + 7});
+    core::computeFaceNormals(m);
+    int checked = 0, flipped = 0;
+    for (int variant = 0; variant < 8; ++variant) {
+        rt::MeshHitSettings s;
+        s.eye = {0.3f, -0.2f, 4};
+        s.forward = glm::normalize(glm::vec3(-0.1f, 0.05f, -1));
+        s.smooth = variant & 1;
+        s.twoSided = variant & 2;
+        s.uv = true;
+        core::Mesh mesh = m;
+        if (variant & 4) mesh.faceNormals.clear();
+        rt::PacketSurface out;
+        const float sentinel = 123.0f;
+        for (float* f : {out.position.x, out.normal.x, out.toEye.x, out.faceNormal.x})
+            std::fill(f, f + 3 * rt::kLanes, sentinel);
+        for (float* f : {out.depth, out.u, out.v}) std::fill(f, f + rt::kLanes, sentinel);
+        alignas(64) int32_t lanes[rt::kLanes];
+        alignas(64) uint32_t prim[rt::kLanes];
+        alignas(64) float b1[rt::kLanes], b2[rt::kLanes];
+        for (int k = 0; k < rt::kLanes; ++k) {
+            lanes[k] = (k + variant) % 3 ? -1 : 0;
+            prim[k] = uint32_t(rng() % 30);
+            b1[k] = 0.5f * bary(rng);
+            b2[k] = 0.5f * bary(rng);
+        }
+        rt::meshSurface(mesh, s, lanes, prim, b1, b2, out);
+        for (int k = 0; k < rt::kLanes; ++k) {
+            if (!lanes[k]) {
+                EXPECT_EQ(out.position.get(k), glm::vec3(sentinel)) << "lane " << k << " not asked for";
+                EXPECT_EQ(out.depth[k], sentinel);
+                EXPECT_EQ(out.u[k], sentinel);
+                continue;
+            }
+            const glm::uvec3 t = m.triangles[prim[k]];
+            const double c1 = b1[k], c2 = b2[k], c0 = 1.0 - c1 - c2;
+            auto at = [&](const auto& a) { return c0 * glm::dvec3(a[t.x]) + c1 * glm::dvec3(a[t.y]) + c2 * glm::dvec3(a[t.z]); };
+            const glm::dvec3 P = at(m.positions);
+            const glm::dvec3 ng = glm::normalize(glm::cross(glm::dvec3(m.positions[t.y]) - glm::dvec3(m.positions[t.x]),
+                                                            glm::dvec3(m.positions[t.z]) - glm::dvec3(m.positions[t.x])));
+            const glm::dvec3 V = glm::normalize(glm::dvec3(s.eye) - P);
+            glm::dvec3 N = s.smooth ? glm::normalize(at(m.normals)) : ng;
+            if (s.twoSided && glm::dot(ng, V) < 0) {
+                N = -N;
+                ++flipped;
+            }
+            const glm::dvec2 uv = c0 * glm::dvec2(m.uvs[t.x]) + c1 * glm::dvec2(m.uvs[t.y]) + c2 * glm::dvec2(m.uvs[t.z]);
+            for (int c = 0; c < 3; ++c) {
+                EXPECT_NEAR(out.position.get(k)[c], P[c], 1e-6) << "lane " << k;
+                EXPECT_NEAR(out.faceNormal.get(k)[c], ng[c], 1e-6);
+                EXPECT_NEAR(out.normal.get(k)[c], N[c], 1e-6);
+                EXPECT_NEAR(out.toEye.get(k)[c], V[c], 1e-6);
+            }
+            EXPECT_NEAR(out.depth[k], glm::dot(P - glm::dvec3(s.eye), glm::dvec3(s.forward)), 1e-5);
+            EXPECT_NEAR(out.u[k], uv.x, 1e-6);
+            EXPECT_NEAR(out.v[k], uv.y, 1e-6);
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, 60);
+    EXPECT_GT(flipped, 0); // the flip is exercised
 }
 
 } // namespace

@@ -6,44 +6,13 @@
 #include <cstring>
 #include <limits>
 #include "core/vector_clones.h"
+#include "vector16.h"
 
 namespace rt {
 
 namespace {
 
-using F16 = float __attribute__((vector_size(64)));
-using I16 = int32_t __attribute__((vector_size(64)));
-static_assert(sizeof(F16) == kLanes * sizeof(float));
-
-[[gnu::always_inline]] inline F16 load(const float* p) {
-    F16 v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-}
-[[gnu::always_inline]] inline void store(float* p, F16 v) { std::memcpy(p, &v, sizeof v); }
-[[gnu::always_inline]] inline F16 splat(float s) { return F16{} + s; }
-[[gnu::always_inline]] inline F16 sqrtv(F16 v) { // lane by lane: the vectorizer makes it one sqrtps
-    F16 r;
-    for (int i = 0; i < kLanes; ++i) r[i] = std::sqrt(v[i]);
-    return r;
-}
-template <class To, class From>
-[[gnu::always_inline]] inline To bits(From v) {
-    To r;
-    std::memcpy(&r, &v, sizeof r);
-    return r;
-}
-
-struct V3 {
-    F16 x, y, z;
-};
-[[gnu::always_inline]] inline V3 load3(const Lanes3& l) { return {load(l.x), load(l.y), load(l.z)}; }
-[[gnu::always_inline]] inline void store3(Lanes3& l, const V3& v) {
-    store(l.x, v.x);
-    store(l.y, v.y);
-    store(l.z, v.z);
-}
-[[gnu::always_inline]] inline F16 dot(const V3& a, const V3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+using namespace vec;
 
 // log2 of x > 0 (normal): the exponent, and the mantissa m in [sqrt(1/2), sqrt(2)) by the series
 // ln m = 2 atanh(s), s = (m - 1) / (m + 1), |s| < 0.172, to s^11 (error < 1e-9).
@@ -77,6 +46,29 @@ struct V3 {
     return e == splat(0.0f) ? splat(1.0f) : (base > splat(0.0f) ? r : splat(0.0f));
 }
 
+// pow(base, n) for one whole exponent n of every lane, by repeated squaring: one rounding per
+// multiply (about log2 n + the set bits of n of them) instead of powv's polynomial.
+[[gnu::always_inline]] inline F16 powIntv(F16 base, unsigned n) {
+    F16 r = splat(1.0f);
+    for (; n != 0; n >>= 1) {
+        if (n & 1u) r *= base;
+        base *= base;
+    }
+    return r;
+}
+
+// The exponent as a whole number when it is one in [0, kMaxIntExponent], else -1 (powv then).
+constexpr float kMaxIntExponent = 4096.0f;
+inline int wholeExponent(float e) {
+    return e >= 0.0f && e <= kMaxIntExponent && e == std::floor(e) ? int(e) : -1;
+}
+
+// pow(base, e) for base >= 0 as powv, by squaring where e is one whole number in every lane.
+[[gnu::always_inline]] inline F16 powAny(F16 base, F16 e, int whole) {
+    if (whole < 0) return powv(base, e);
+    return whole == 0 ? splat(1.0f) : powIntv(base, unsigned(whole));
+}
+
 // core::lightFactor for a point, spot or distant light. A switch without default, so that a light
 // type added to the enum fails the build here too (-Werror=switch) instead of being shaded as a spot.
 [[gnu::always_inline]] inline F16 lightv(const core::Light& light, const V3& P, V3& L, F16& dist) {
@@ -106,7 +98,8 @@ struct V3 {
     const float span = light.cosInner - light.cosOuter;
     F16 spot = c >= splat(light.cosInner) ? splat(1.0f) : (c - light.cosOuter) / (span != 0.0f ? span : 1.0f);
     spot = c < splat(light.cosOuter) ? splat(0.0f) : spot;
-    if (light.exponent > 0) spot *= powv(c > splat(0.0f) ? c : splat(0.0f), splat(light.exponent));
+    if (light.exponent > 0)
+        spot *= powAny(c > splat(0.0f) ? c : splat(0.0f), splat(light.exponent), wholeExponent(light.exponent));
     return att * spot;
 }
 
@@ -115,6 +108,9 @@ SD_VECTOR_CLONES void shadeLanes(std::span<const core::Light> lights, core::Spec
     const V3 P = load3(p.position), N = load3(p.normal), V = load3(p.toEye);
     const V3 ka = load3(p.ka), kd = load3(p.kd), ks = load3(p.ks);
     const F16 shininess = load(p.shininess);
+    int whole = wholeExponent(p.shininess[0]); // one whole shininess in every lane: powIntv
+    for (int k = 1; k < kLanes && whole >= 0; ++k)
+        if (p.shininess[k] != p.shininess[0]) whole = -1;
     V3 ambient{}, diffuse{}, specular{};
     for (size_t i = 0; i < lights.size(); ++i) {
         const core::Light& light = lights[i];
@@ -145,7 +141,7 @@ SD_VECTOR_CLONES void shadeLanes(std::span<const core::Light> lights, core::Spec
         }
         // Never pow(0, 0) and never pow(negative, f): no highlight on the unlit side.
         const I16 highlight = (nDotL > splat(0.0f)) & (base > splat(0.0f));
-        const F16 s = highlight ? powv(highlight ? base : splat(1.0f), shininess) : splat(0.0f);
+        const F16 s = highlight ? powAny(highlight ? base : splat(1.0f), shininess, whole) : splat(0.0f);
         const F16 fd = factor * lit, fs = factor * s;
         diffuse.x += kd.x * light.diffuse.x * fd;
         diffuse.y += kd.y * light.diffuse.y * fd;

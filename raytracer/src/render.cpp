@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -27,6 +28,7 @@
 #include "core/texture.h"
 #include "rt/analytic.h"
 #include "rt/embree_scene.h"
+#include "rt/packet_hits.h"
 #include "rt/packet_shade.h"
 #include "rt/ray_tables.h"
 
@@ -484,151 +486,153 @@ void tracePacketShadows(const Context& ctx, const PacketPoints& p, const Lanes3&
 // coherent packet and shades every lane. Lanes outside the image are masked off.
 void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSamples& out, uint64_t& rays,
                  uint64_t& shadowRays) {
-    const glm::vec3* columns = ctx.rays.column(si) + bx;
-    const glm::vec3* rowTerms = ctx.rays.row(sj) + by;
     const float ox = RayTables::offset(si, ctx.rays.strata), oy = RayTables::offset(sj, ctx.rays.strata);
-    alignas(64) RTCRayHit16 rh;
-    alignas(64) int valid[kLanes];
-    alignas(64) float tNear[kLanes], tFar[kLanes];
     const int w = ctx.scene.width, h = ctx.scene.height;
     const glm::vec3 eye = ctx.rays.eye;
-    for (int k = 0; k < kLanes; ++k) {
-        const int cx = k % kBlock, ry = k / kBlock;
-        valid[k] = (bx + cx < w && by + ry < h) ? -1 : 0;
-        const core::Ray r = ctx.rays.fromTerms(columns[cx], rowTerms[ry]);
-        rh.ray.org_x[k] = eye.x;
-        rh.ray.org_y[k] = eye.y;
-        rh.ray.org_z[k] = eye.z;
-        rh.ray.dir_x[k] = r.dir.x;
-        rh.ray.dir_y[k] = r.dir.y;
-        rh.ray.dir_z[k] = r.dir.z;
-        rh.ray.tnear[k] = tNear[k] = r.tNear;
-        rh.ray.tfar[k] = tFar[k] = r.tFar;
-        rh.ray.time[k] = 0.0f;
-        rh.ray.mask[k] = ~0u;
-        rh.ray.id[k] = unsigned(k);
-        rh.ray.flags[k] = 0;
-        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-        rays += valid[k] ? 1 : 0;
-    }
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int32_t valid[kLanes];
+    rays += uint64_t(packetRays(ctx.rays.column(si) + bx, ctx.rays.row(sj) + by, eye, ctx.rays.near, ctx.rays.far,
+                                std::min(kBlock, w - bx), std::min(kBlock, h - by), rh, valid));
+    alignas(64) float tFar[kLanes]; // before the trace shortens it to the hit
+    std::memcpy(tFar, rh.ray.tfar, sizeof tFar);
     RTCIntersectContext ictx;
     rtcInitIntersectContext(&ictx);
     ictx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT; // primary rays of a 4x4 block are coherent
     rtcIntersect16(valid, ctx.embree.handle(), &ictx, &rh);
 
-    // Hit reconstruction of the packet's lanes, in float (analytic spheres: the double root).
-    PacketPoints p;
-    Lanes3 ngUnit;
-    alignas(64) int32_t packet[kLanes];
+    int hits = 0;
+    for (int k = 0; k < kLanes; ++k) hits += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID ? 1 : 0;
+    if (hits == 0) { // what renderBlock reads of lanes without a hit: no hit, and zeros for the layers
+        if (ctx.options.allLayers) out = PacketSamples{};
+        else std::memset(out.hit, 0, sizeof out.hit);
+        return;
+    }
+
+    // Which lanes go through the packet: analytic spheres reconstructed here (the double root),
+    // triangle hits by rt::meshSurface below; the others shaded one by one.
+    out = PacketSamples{}; // every lane: no hit
+    PacketPoints p{};      // lanes not shaded hold zeros
+    PacketSurface surf{};
+    alignas(64) int32_t packet[kLanes] = {}, onMesh[kLanes] = {};
+    alignas(64) float b1[kLanes], b2[kLanes];
     int packetLanes = 0;
     const bool twoSided = ctx.scene.twoSided, flat = ctx.options.shading == core::ShadingMode::Flat;
     const glm::vec3 forward(ctx.forward);
+    // The geometry of the lane before (most lanes of a packet hit the same one): its object, and its
+    // material when the mesh has no per-triangle materials.
+    unsigned lastGeom = RTC_INVALID_GEOMETRY_ID;
+    const GeometryInfo* g = nullptr;
+    const core::Object* obj = nullptr;
+    const core::Material* objectMaterial = nullptr;
+    bool objectInPacket = false;
     for (int k = 0; k < kLanes; ++k) {
-        packet[k] = 0;
         const unsigned geomID = rh.hit.geomID[k];
-        if (!valid[k] || geomID == RTC_INVALID_GEOMETRY_ID) {
-            out.set(k, Sample{});
-            continue;
+        if (!valid[k] || geomID == RTC_INVALID_GEOMETRY_ID) continue;
+        if (geomID != lastGeom) {
+            lastGeom = geomID;
+            g = &ctx.embree.geometry(geomID);
+            obj = &ctx.scene.objects[size_t(g->object)];
+            objectMaterial = obj->mesh.materials.empty() ? &materialOf(ctx, *obj, 0) : nullptr;
+            objectInPacket = objectMaterial && packetShaded(ctx, *g, *objectMaterial);
         }
-        const GeometryInfo& g = ctx.embree.geometry(geomID);
-        const core::Object& obj = ctx.scene.objects[size_t(g.object)];
         const unsigned prim = rh.hit.primID[k];
-        const core::Material& mat = materialOf(ctx, obj, prim);
+        const core::Material& mat = objectMaterial ? *objectMaterial : materialOf(ctx, *obj, prim);
         const glm::vec3 d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
-        if (!packetShaded(ctx, g, mat)) {
-            core::Ray ray;
-            ray.origin = eye;
-            ray.dir = d;
-            ray.tNear = tNear[k];
-            ray.tFar = tFar[k];
+        core::Ray ray;
+        ray.origin = eye;
+        ray.dir = d;
+        ray.tNear = rh.ray.tnear[k];
+        ray.tFar = tFar[k];
+        if (!(objectMaterial ? objectInPacket : packetShaded(ctx, *g, mat))) {
             out.set(k, shadeHit(ctx, ray, float(bx + k % kBlock) + ox, float(by + k / kBlock) + oy, geomID, prim,
                                 rh.hit.u[k], rh.hit.v[k], rh.ray.tfar[k], shadowRays));
             continue;
         }
         packet[k] = -1;
         ++packetLanes;
-        glm::vec3 P, ng, N;
-        glm::vec2 uv(0);
-        if (g.kind == GeometryKind::Sphere) {
-            core::Ray ray;
-            ray.origin = eye;
-            ray.dir = d;
-            ray.tNear = tNear[k];
-            ray.tFar = tFar[k];
+        if (g->kind == GeometryKind::Sphere) {
             const glm::dvec3 o(eye), dd(d);
-            const AnalyticHit hit = analyticSurface(g, o, dd, ray, rh.ray.tfar[k]);
-            P = glm::vec3(o + hit.t * dd);
-            ng = glm::vec3(worldNormal(g, hit.nObject));
-            N = ng;
-            if (ctx.options.allLayers) uv = analyticUv(g, hit.pObject, hit.part);
+            const AnalyticHit hit = analyticSurface(*g, o, dd, ray, rh.ray.tfar[k]);
+            const glm::vec3 P(o + hit.t * dd), ng(worldNormal(*g, hit.nObject));
+            const glm::vec3 V = glm::normalize(eye - P);
+            glm::vec2 uv(0);
+            if (ctx.options.allLayers) uv = analyticUv(*g, hit.pObject, hit.part);
+            surf.position.set(k, P);
+            surf.normal.set(k, twoSided && glm::dot(ng, V) < 0.0f ? -ng : ng); // core::orientNormal
+            surf.toEye.set(k, V);
+            surf.faceNormal.set(k, ng);
+            surf.depth[k] = glm::dot(P - eye, forward);
+            surf.u[k] = uv.x;
+            surf.v[k] = uv.y;
         } else {
-            const core::Mesh& m = obj.mesh;
-            const glm::uvec3 tri = m.triangles[prim];
-            const glm::vec3 p0 = m.positions[tri.x], p1 = m.positions[tri.y], p2 = m.positions[tri.z];
-            float b1 = rh.hit.u[k], b2 = rh.hit.v[k];
+            onMesh[k] = -1;
+            b1[k] = rh.hit.u[k];
+            b2[k] = rh.hit.v[k];
             // Embree's watertight intersector returns u = v = 0 (a hit at p0) when its barycentric
             // denominator, an area in world units squared, is below 1e-18: tiny triangles (scenes
             // near 1e-8) and grazing hits. Such a lane (or a true hit at p0) takes the double
             // barycentrics of the one-by-one path.
-            double t, c1, c2;
-            if (b1 == 0.0f && b2 == 0.0f &&
-                planeHit(glm::dvec3(eye), glm::dvec3(d), glm::dvec3(p0), glm::dvec3(p1), glm::dvec3(p2), t, c1, c2)) {
-                b1 = float(c1);
-                b2 = float(c2);
+            if (b1[k] == 0.0f && b2[k] == 0.0f) {
+                const core::Mesh& m = obj->mesh;
+                const glm::uvec3 tri = m.triangles[prim];
+                double t, c1, c2;
+                if (planeHit(glm::dvec3(eye), glm::dvec3(d), glm::dvec3(m.positions[tri.x]), glm::dvec3(m.positions[tri.y]),
+                             glm::dvec3(m.positions[tri.z]), t, c1, c2)) {
+                    b1[k] = float(c1);
+                    b2[k] = float(c2);
+                }
             }
-            const float b0 = 1.0f - b1 - b2;
-            P = b0 * p0 + b1 * p1 + b2 * p2;
-            // Face normals are unit (core::computeFaceNormals); the fallback is normalized in double,
-            // since a float |ng|^2 overflows for faces of a scene near 1e11 (a NaN shadow-ray origin).
-            ng = m.faceNormals.size() > prim
-                     ? m.faceNormals[prim]
-                     : glm::vec3(glm::normalize(glm::cross(glm::dvec3(p1 - p0), glm::dvec3(p2 - p0))));
-            N = flat || m.normals.empty()
-                    ? ng
-                    : glm::normalize(b0 * m.normals[tri.x] + b1 * m.normals[tri.y] + b2 * m.normals[tri.z]);
-            if (ctx.options.allLayers && !m.uvs.empty()) uv = b0 * m.uvs[tri.x] + b1 * m.uvs[tri.y] + b2 * m.uvs[tri.z];
         }
-        const glm::vec3 V = glm::normalize(eye - P);
-        if (twoSided && glm::dot(ng, V) < 0.0f) N = -N; // core::orientNormal
-        p.position.set(k, P);
-        p.normal.set(k, N);
-        p.toEye.set(k, V);
         p.ka.set(k, mat.ambient);
         p.kd.set(k, mat.diffuse);
         p.ks.set(k, mat.specular);
         p.ke.set(k, mat.emission);
         p.shininess[k] = mat.shininess;
-        ngUnit.set(k, ng);
-        out.normal.set(k, N);
-        out.depth[k] = glm::dot(P - eye, forward);
-        out.u[k] = uv.x;
-        out.v[k] = uv.y;
-        out.object[k] = uint32_t(g.object) + 1;
+        out.object[k] = uint32_t(g->object) + 1;
         out.hit[k] = -1;
     }
     if (packetLanes == 0) return;
+    // The triangle hits, one call per mesh among them (a packet mostly meets one).
+    MeshHitSettings settings;
+    settings.eye = eye;
+    settings.forward = forward;
+    settings.smooth = !flat;
+    settings.twoSided = twoSided;
+    settings.uv = ctx.options.allLayers;
     for (int k = 0; k < kLanes; ++k) {
-        if (packet[k]) continue; // lanes shaded above or missed: finite inputs, results not kept
-        for (Lanes3* l : {&p.position, &p.normal, &p.toEye, &p.ka, &p.kd, &p.ks, &p.ke}) l->set(k, glm::vec3(0));
-        p.shininess[k] = 0;
+        if (!onMesh[k]) continue;
+        const unsigned geomID = rh.hit.geomID[k];
+        alignas(64) int32_t lanes[kLanes];
+        for (int j = 0; j < kLanes; ++j) {
+            lanes[j] = onMesh[j] && rh.hit.geomID[j] == geomID ? -1 : 0;
+            onMesh[j] &= ~lanes[j];
+        }
+        meshSurface(ctx.scene.objects[size_t(ctx.embree.geometry(geomID).object)].mesh, settings, lanes,
+                    rh.hit.primID, b1, b2, surf);
     }
+    p.position = surf.position;
+    p.normal = surf.normal;
+    p.toEye = surf.toEye;
+    // Lanes not shaded take a shaded lane's shininess, so that one whole shininess is seen as such.
+    int first = 0;
+    while (!packet[first]) ++first;
+    for (int k = 0; k < kLanes; ++k)
+        if (!packet[k]) p.shininess[k] = p.shininess[first];
     const int32_t* visible = nullptr;
     if (ctx.options.shadows) {
         thread_local std::vector<int32_t> visibleRows; // sized once per thread, not per packet
         visibleRows.resize(ctx.scene.lights.size() * kLanes);
-        tracePacketShadows(ctx, p, ngUnit, packet, visibleRows.data(), shadowRays);
+        tracePacketShadows(ctx, p, surf.faceNormal, packet, visibleRows.data(), shadowRays);
         visible = visibleRows.data();
     }
     PacketComponents c;
     shadePacket(ctx.scene.lights, ctx.scene.specularModel, p, visible, c);
-    for (int k = 0; k < kLanes; ++k) {
-        if (!packet[k]) continue;
-        out.c.ambient.set(k, c.ambient.get(k));
-        out.c.diffuse.set(k, c.diffuse.get(k));
-        out.c.specular.set(k, c.specular.get(k));
-        out.c.emission.set(k, c.emission.get(k));
-    }
+    static_assert(sizeof(PacketComponents) == 12 * sizeof(float) * kLanes);
+    selectLanes(packet, c.ambient.x, out.c.ambient.x, 12); // lanes shaded one by one keep theirs
+    selectLanes(packet, surf.normal.x, out.normal.x, 3);
+    selectLanes(packet, surf.depth, out.depth, 1);
+    selectLanes(packet, surf.u, out.u, 1);
+    selectLanes(packet, surf.v, out.v, 1);
 }
 
 void renderBlock(const Context& ctx, core::Frame& frame, int bx, int by, uint64_t& rays, uint64_t& shadowRays) {

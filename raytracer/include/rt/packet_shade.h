@@ -30,8 +30,10 @@ struct PacketComponents {
     Lanes3 ambient, diffuse, specular, emission;
 };
 
-// core::shade at every lane. visible: nullptr (every light reaches every lane), or one row of
-// kLanes per light (0: light i is hidden from lane k; ambient rows are not read).
+// core::shade at every lane. Its pow is by repeated squaring where the exponent (a spot's, or the
+// shininess when every lane has the same) is a whole number up to 4096, else powPacket's
+// polynomial. visible: nullptr (every light reaches every lane), or one row of kLanes per light
+// (0: light i is hidden from lane k; ambient rows are not read).
 void shadePacket(std::span<const core::Light> lights, core::SpecularModel model, const PacketPoints& p,
                  const int32_t* visible, PacketComponents& out);
 
@@ -42,7 +44,7 @@ void lightPacket(const core::Light& light, const Lanes3& position, Lanes3& toLig
 
 // pow(base, e) lane by lane for base >= 0 (0 where base == 0 and e > 0, 1 where e == 0), relative
 // error below 2e-7 (1 + |e log2(base)|) for |e log2(base)| <= 64: the polynomial form the packet
-// uses where core::shade calls std::pow.
+// uses where core::shade calls std::pow with an exponent that is not one whole number.
 void powPacket(const float* base, const float* exponent, float* out);
 
 } // namespace rt

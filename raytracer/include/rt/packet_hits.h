@@ -1,0 +1,50 @@
+#pragma once
+// A primary packet's rays and its triangle hits in float, lane by lane in generic vectors: the
+// set-up of the 16 rays of a 4x4 pixel block from the ray tables, and the surface point of every
+// lane that hit one triangle mesh (the ray caster's hot path around the traversal; the one-by-one
+// path of render.cpp stays the form they answer to).
+#include <cstdint>
+
+#include <embree3/rtcore.h>
+
+#include "core/scene.h"
+#include "rt/packet_shade.h"
+
+namespace rt {
+
+// The 16 rays of the 4x4 block whose column terms start at `columns` and row terms at `rows`
+// (rt::RayTables): lane k is column k % 4 and row k / 4, with RayTables::fromTerms's direction,
+// tNear and tFar bit for bit; every other field as rtcIntersect16 wants it before a trace (origin
+// `eye`, no hit). valid[k] is -1 for the lanes inside the image (column < columnsIn and row <
+// rowsIn), else 0. Returns the number of valid lanes.
+int packetRays(const glm::vec3* columns, const glm::vec3* rows, const glm::vec3& eye, float near, float far,
+               int columnsIn, int rowsIn, RTCRayHit16& rh, int32_t* valid);
+
+// A packet's surface points, structure of arrays.
+struct PacketSurface {
+    Lanes3 position, normal, toEye; // P, N (unit, after the two-sided flip), V (unit, towards the eye)
+    Lanes3 faceNormal;              // ng, unit, not flipped
+    alignas(64) float depth[kLanes]; // view depth: (P - eye) . forward
+    alignas(64) float u[kLanes], v[kLanes]; // texture coordinates (0 without them or unless asked)
+};
+
+// What a mesh hit's surface point depends on besides the hit.
+struct MeshHitSettings {
+    glm::vec3 eye{0}, forward{0}; // the camera; forward unit
+    bool smooth = true;           // interpolate the vertex normals (else, as `flat` or without them, ng)
+    bool twoSided = false;        // core::orientNormal: N faces the eye
+    bool uv = false;              // interpolate the texture coordinates
+};
+
+// The surface points of the lanes k with lanes[k] != 0, hits of triangle prim[k] of `mesh` at
+// Embree's barycentrics (b1[k], b2[k]), written into those lanes of `out` (the others are left as
+// they are): P = b0 p0 + b1 p1 + b2 p2, ng the unit face normal (core::computeFaceNormals, or in
+// double where the mesh has none), N the normalized interpolated vertex normal, V, depth, uv.
+void meshSurface(const core::Mesh& mesh, const MeshHitSettings& settings, const int32_t* lanes, const uint32_t* prim,
+                 const float* b1, const float* b2, PacketSurface& out);
+
+// to[i * kLanes + k] = from[i * kLanes + k] for i < arrays at the lanes k with lanes[k] != 0: a
+// packet's results (consecutive arrays of kLanes floats, such as a Lanes3) kept lane by lane.
+void selectLanes(const int32_t* lanes, const float* from, float* to, int arrays);
+
+} // namespace rt

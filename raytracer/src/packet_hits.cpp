@@ -1,0 +1,146 @@
+// A primary packet's ray set-up and its triangle hits' surface points in 16-lane float generic
+// vectors, built for AVX-512, AVX2 and the x86-64 baseline (the loader picking one for the CPU),
+// without contraction into FMA, so that every build gives the one-by-one operations' results.
+#include "rt/packet_hits.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "core/vector_clones.h"
+#include "vector16.h"
+
+namespace rt {
+
+namespace {
+
+using namespace vec;
+
+// Lane k of a 4x4 block: a[k % 4] (by column) and a[k / 4] (by row).
+template <class V, class T>
+[[gnu::always_inline]] inline V byColumn(T a, T b, T c, T d) {
+    return V{a, b, c, d, a, b, c, d, a, b, c, d, a, b, c, d};
+}
+template <class V, class T>
+[[gnu::always_inline]] inline V byRow(T a, T b, T c, T d) {
+    return V{a, a, a, a, b, b, b, b, c, c, c, c, d, d, d, d};
+}
+
+SD_VECTOR_CLONES int raysLanes(const glm::vec3* columns, const glm::vec3* rows, const glm::vec3& eye, float near,
+                               float far, int columnsIn, int rowsIn, RTCRayHit16& rh, int32_t* valid) {
+    const glm::vec3 *c = columns, *r = rows;
+    const V3 d{byColumn<F16>(c[0].x, c[1].x, c[2].x, c[3].x) + byRow<F16>(r[0].x, r[1].x, r[2].x, r[3].x),
+               byColumn<F16>(c[0].y, c[1].y, c[2].y, c[3].y) + byRow<F16>(r[0].y, r[1].y, r[2].y, r[3].y),
+               byColumn<F16>(c[0].z, c[1].z, c[2].z, c[3].z) + byRow<F16>(r[0].z, r[1].z, r[2].z, r[3].z)};
+    const I16 in = (byColumn<I16>(0, 1, 2, 3) < columnsIn) & (byRow<I16>(0, 1, 2, 3) < rowsIn);
+    const I16 id{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+    const int count = std::min(columnsIn, 4) * std::min(rowsIn, 4);
+    const F16 len = sqrtv(dot(d, d));
+    const F16 inv = 1.0f / len;
+    store(rh.ray.dir_x, d.x * inv);
+    store(rh.ray.dir_y, d.y * inv);
+    store(rh.ray.dir_z, d.z * inv);
+    store(rh.ray.tnear, near * len);
+    store(rh.ray.tfar, far * len);
+    store(rh.ray.org_x, splat(eye.x));
+    store(rh.ray.org_y, splat(eye.y));
+    store(rh.ray.org_z, splat(eye.z));
+    store(rh.ray.time, splat(0.0f));
+    const I16 none = I16{} + int32_t(RTC_INVALID_GEOMETRY_ID), zero = I16{};
+    std::memcpy(rh.ray.mask, &none, sizeof none); // ~0u: every geometry
+    std::memcpy(rh.ray.id, &id, sizeof id);
+    std::memcpy(rh.ray.flags, &zero, sizeof zero);
+    std::memcpy(rh.hit.geomID, &none, sizeof none);
+    std::memcpy(rh.hit.instID[0], &none, sizeof none);
+    std::memcpy(valid, &in, sizeof in);
+    return count;
+}
+
+SD_VECTOR_CLONES void meshLanes(const core::Mesh& m, const MeshHitSettings& s, const int32_t* lanes,
+                                const uint32_t* prim, const float* b1In, const float* b2In, PacketSurface& out) {
+    // Gather the three corners of each lane's triangle (lanes not asked for read triangle 0), as
+    // loops over the lanes that the AVX-512 and AVX2 builds make gathers.
+    alignas(64) float q[3][3][kLanes], n[3][3][kLanes], t[3][2][kLanes], g[3][kLanes];
+    alignas(64) uint32_t face[kLanes], corner[3][kLanes];
+    const bool smooth = s.smooth && !m.normals.empty(), uv = s.uv && !m.uvs.empty();
+    for (int k = 0; k < kLanes; ++k) face[k] = lanes[k] ? prim[k] : 0;
+    const uint32_t* triangles = &m.triangles[0].x;
+    for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < kLanes; ++k) corner[c][k] = triangles[size_t(face[k]) * 3 + size_t(c)];
+    auto gather = [](const float* base, const uint32_t* index, size_t stride, float (&out)[kLanes]) {
+        for (int k = 0; k < kLanes; ++k) out[k] = base[size_t(index[k]) * stride];
+    };
+    for (int c = 0; c < 3; ++c)
+        for (int a = 0; a < 3; ++a) {
+            gather(&m.positions[0].x + a, corner[c], 3, q[c][a]);
+            if (smooth) gather(&m.normals[0].x + a, corner[c], 3, n[c][a]);
+            if (uv && a < 2) gather(&m.uvs[0].x + a, corner[c], 2, t[c][a]);
+        }
+    if (m.faceNormals.size() == m.triangles.size()) {
+        // Unit (core::computeFaceNormals).
+        for (int a = 0; a < 3; ++a) gather(&m.faceNormals[0].x + a, face, 3, g[a]);
+    } else {
+        // Normalized in double, since a float |ng|^2 overflows for faces of a scene near 1e11.
+        for (int k = 0; k < kLanes; ++k) {
+            const glm::uvec3 tri = m.triangles[face[k]];
+            const glm::vec3 ng(glm::normalize(glm::cross(glm::dvec3(m.positions[tri.y] - m.positions[tri.x]),
+                                                         glm::dvec3(m.positions[tri.z] - m.positions[tri.x]))));
+            g[0][k] = ng.x, g[1][k] = ng.y, g[2][k] = ng.z;
+        }
+    }
+    auto lanes3 = [](const float (&a)[3][kLanes]) { return V3{load(a[0]), load(a[1]), load(a[2])}; };
+    const F16 b1 = load(b1In), b2 = load(b2In), b0 = 1.0f - b1 - b2;
+    auto blend = [&](const V3& a, const V3& b, const V3& c) { // b0 a + b1 b + b2 c, in glm's order
+        return V3{b0 * a.x + b1 * b.x + b2 * c.x, b0 * a.y + b1 * b.y + b2 * c.y, b0 * a.z + b1 * b.z + b2 * c.z};
+    };
+    auto normalize = [](const V3& v) { // glm::normalize: v * inversesqrt(dot(v, v))
+        const F16 inv = 1.0f / sqrtv(dot(v, v));
+        return V3{v.x * inv, v.y * inv, v.z * inv};
+    };
+    const V3 P = blend(lanes3(q[0]), lanes3(q[1]), lanes3(q[2]));
+    const V3 ng = lanes3(g);
+    V3 N = smooth ? normalize(blend(lanes3(n[0]), lanes3(n[1]), lanes3(n[2]))) : ng;
+    const V3 toEye{s.eye.x - P.x, s.eye.y - P.y, s.eye.z - P.z};
+    const V3 V = normalize(toEye);
+    if (s.twoSided) { // core::orientNormal
+        const I16 back = dot(ng, V) < splat(0.0f);
+        N = select(back, V3{-N.x, -N.y, -N.z}, N);
+    }
+    const V3 fromEye{P.x - s.eye.x, P.y - s.eye.y, P.z - s.eye.z};
+    const F16 depth = fromEye.x * s.forward.x + fromEye.y * s.forward.y + fromEye.z * s.forward.z;
+
+    const I16 mask = loadMask(lanes) != 0;
+    store3(out.position, select(mask, P, load3(out.position)));
+    store3(out.normal, select(mask, N, load3(out.normal)));
+    store3(out.toEye, select(mask, V, load3(out.toEye)));
+    store3(out.faceNormal, select(mask, ng, load3(out.faceNormal)));
+    store(out.depth, mask ? depth : load(out.depth));
+    if (uv) {
+        const F16 u = b0 * load(t[0][0]) + b1 * load(t[1][0]) + b2 * load(t[2][0]);
+        const F16 v = b0 * load(t[0][1]) + b1 * load(t[1][1]) + b2 * load(t[2][1]);
+        store(out.u, mask ? u : load(out.u));
+        store(out.v, mask ? v : load(out.v));
+    }
+}
+
+SD_VECTOR_CLONES void selectLanesV(const int32_t* lanes, const float* from, float* to, int arrays) {
+    const I16 mask = loadMask(lanes) != 0;
+    for (int i = 0; i < arrays; ++i) store(to + i * kLanes, mask ? load(from + i * kLanes) : load(to + i * kLanes));
+}
+
+} // namespace
+
+int packetRays(const glm::vec3* columns, const glm::vec3* rows, const glm::vec3& eye, float near, float far,
+               int columnsIn, int rowsIn, RTCRayHit16& rh, int32_t* valid) {
+    return raysLanes(columns, rows, eye, near, far, columnsIn, rowsIn, rh, valid);
+}
+
+void meshSurface(const core::Mesh& mesh, const MeshHitSettings& settings, const int32_t* lanes, const uint32_t* prim,
+                 const float* b1, const float* b2, PacketSurface& out) {
+    meshLanes(mesh, settings, lanes, prim, b1, b2, out);
+}
+
+void selectLanes(const int32_t* lanes, const float* from, float* to, int arrays) {
+    selectLanesV(lanes, from, to, arrays);
+}
+
+} // namespace rt
