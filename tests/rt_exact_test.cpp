@@ -338,7 +338,7 @@ TEST(PrimaryRays, PixelCameraIsCameraRayAndTablesAreWithinTheirBound) {
     EXPECT_GT(worstDir, 0.0); // float terms are not the double path (else this bound says nothing)
 }
 
-// The packet's ray set-up is RayTables::fromTerms bit for bit in every lane, with the fields
+// The packet's ray set-up is RayTables::ray bit for bit in every lane, with the fields
 // rtcIntersect16 needs before a trace, and masks the lanes outside the image.
 TEST(PrimaryRays, PacketRaysAreTheTablesRaysBitForBit) {
     core::Camera cam;
@@ -355,10 +355,8 @@ TEST(PrimaryRays, PacketRaysAreTheTablesRaysBitForBit) {
             for (int bx = 0; bx < w; bx += 4) {
                 alignas(64) RTCRayHit16 rh;
                 alignas(64) int32_t valid[rt::kLanes];
-                const int columnsIn = std::min(4, w - bx), rowsIn = std::min(4, h - by);
-                const int n = rt::packetRays(tables.column(s) + bx, tables.row(s) + by, tables.eye, tables.near,
-                                             tables.far, columnsIn, rowsIn, rh, valid);
-                ASSERT_EQ(n, columnsIn * rowsIn);
+                const int n = rt::packetRays(tables, bx, by, s, s, rh, valid);
+                ASSERT_EQ(n, std::min(4, w - bx) * std::min(4, h - by));
                 for (int k = 0; k < rt::kLanes; ++k) {
                     const int x = bx + k % 4, y = by + k / 4;
                     ASSERT_EQ(valid[k], x < w && y < h ? -1 : 0) << "lane " << k;

@@ -15,25 +15,26 @@ namespace {
 
 using namespace vec;
 
-// Lane k of a 4x4 block: a[k % 4] (by column) and a[k / 4] (by row).
-template <class V, class T>
-[[gnu::always_inline]] inline V byColumn(T a, T b, T c, T d) {
-    return V{a, b, c, d, a, b, c, d, a, b, c, d, a, b, c, d};
+// Lane k of a 4x4 block: four consecutive terms t[0..3] at t[k % 4] (by column) and t[k / 4] (by
+// row), as four broadcasts blended in registers (GCC assembled the wider shuffles and initializers
+// on the stack from narrower stores, and the wide load then waited for them).
+[[gnu::always_inline]] inline F16 fourWays(const float* t, const I16& which) {
+    return which == 0 ? splat(t[0]) : which == 1 ? splat(t[1]) : which == 2 ? splat(t[2]) : splat(t[3]);
 }
-template <class V, class T>
-[[gnu::always_inline]] inline V byRow(T a, T b, T c, T d) {
-    return V{a, a, a, a, b, b, b, b, c, c, c, c, d, d, d, d};
-}
+const I16 kColumnOfLane{0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
+const I16 kRowOfLane{0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
 
-SD_VECTOR_CLONES int raysLanes(const glm::vec3* columns, const glm::vec3* rows, const glm::vec3& eye, float near,
-                               float far, int columnsIn, int rowsIn, RTCRayHit16& rh, int32_t* valid) {
-    const glm::vec3 *c = columns, *r = rows;
-    const V3 d{byColumn<F16>(c[0].x, c[1].x, c[2].x, c[3].x) + byRow<F16>(r[0].x, r[1].x, r[2].x, r[3].x),
-               byColumn<F16>(c[0].y, c[1].y, c[2].y, c[3].y) + byRow<F16>(r[0].y, r[1].y, r[2].y, r[3].y),
-               byColumn<F16>(c[0].z, c[1].z, c[2].z, c[3].z) + byRow<F16>(r[0].z, r[1].z, r[2].z, r[3].z)};
-    const I16 in = (byColumn<I16>(0, 1, 2, 3) < columnsIn) & (byRow<I16>(0, 1, 2, 3) < rowsIn);
+SD_VECTOR_CLONES int raysLanes(const RayTables& tables, int bx, int by, int si, int sj, RTCRayHit16& rh,
+                               int32_t* valid) {
+    const V3 d{fourWays(tables.column(0, si) + bx, kColumnOfLane) + fourWays(tables.row(0, sj) + by, kRowOfLane),
+               fourWays(tables.column(1, si) + bx, kColumnOfLane) + fourWays(tables.row(1, sj) + by, kRowOfLane),
+               fourWays(tables.column(2, si) + bx, kColumnOfLane) + fourWays(tables.row(2, sj) + by, kRowOfLane)};
+    const int columnsIn = std::min(4, tables.width - bx), rowsIn = std::min(4, tables.height - by);
+    const I16 in = (kColumnOfLane < columnsIn) & (kRowOfLane < rowsIn);
     const I16 id{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
-    const int count = std::min(columnsIn, 4) * std::min(rowsIn, 4);
+    const int count = columnsIn * rowsIn;
+    const float near = tables.near, far = tables.far;
+    const glm::vec3 eye = tables.eye;
     const F16 len = sqrtv(dot(d, d));
     const F16 inv = 1.0f / len;
     store(rh.ray.dir_x, d.x * inv);
@@ -129,9 +130,8 @@ SD_VECTOR_CLONES void selectLanesV(const int32_t* lanes, const float* from, floa
 
 } // namespace
 
-int packetRays(const glm::vec3* columns, const glm::vec3* rows, const glm::vec3& eye, float near, float far,
-               int columnsIn, int rowsIn, RTCRayHit16& rh, int32_t* valid) {
-    return raysLanes(columns, rows, eye, near, far, columnsIn, rowsIn, rh, valid);
+int packetRays(const RayTables& tables, int bx, int by, int si, int sj, RTCRayHit16& rh, int32_t* valid) {
+    return raysLanes(tables, bx, by, si, sj, rh, valid);
 }
 
 void meshSurface(const core::Mesh& mesh, const MeshHitSettings& settings, const int32_t* lanes, const uint32_t* prim,

@@ -169,7 +169,23 @@ SD_VECTOR_CLONES void powLanes(const float* base, const float* exponent, float* 
     store(out, powv(load(base), load(exponent)));
 }
 
+SD_VECTOR_CLONES void colourLanes(const PacketComponents& c, const int32_t* hit, const glm::vec3& background,
+                                  glm::vec4* out) {
+    const V3 e = load3(c.emission), a = load3(c.ambient), d = load3(c.diffuse), s = load3(c.specular);
+    const I16 lit = loadMask(hit) != 0;
+    alignas(64) float r[kLanes], g[kLanes], b[kLanes], alpha[kLanes];
+    store(r, lit ? e.x + a.x + d.x + s.x : splat(background.x));
+    store(g, lit ? e.y + a.y + d.y + s.y : splat(background.y));
+    store(b, lit ? e.z + a.z + d.z + s.z : splat(background.z));
+    store(alpha, lit ? splat(1.0f) : splat(0.0f));
+    for (int k = 0; k < kLanes; ++k) out[k] = glm::vec4(r[k], g[k], b[k], alpha[k]);
+}
+
 } // namespace
+
+void packetColour(const PacketComponents& c, const int32_t* hit, const glm::vec3& background, glm::vec4* out) {
+    colourLanes(c, hit, background, out);
+}
 
 void shadePacket(std::span<const core::Light> lights, core::SpecularModel model, const PacketPoints& p,
                  const int32_t* visible, PacketComponents& out) {

@@ -143,8 +143,14 @@ void traceShadows(const Context& ctx, const glm::dvec3& P, const glm::vec3& ng, 
     }
 }
 
+// The index into Scene::materials of triangle `prim`'s material (the object's without per-triangle
+// ones); materialOf resolves it.
+int64_t materialIndex(const core::Object& obj, unsigned prim) {
+    return obj.mesh.materials.size() > prim ? int64_t(obj.mesh.materials[prim]) : int64_t(obj.material);
+}
+
 const core::Material& materialOf(const Context& ctx, const core::Object& obj, unsigned prim) {
-    int m = obj.mesh.materials.size() > prim ? int(obj.mesh.materials[prim]) : obj.material;
+    const int64_t m = materialIndex(obj, prim);
     if (m < 0 || size_t(m) >= ctx.scene.materials.size()) return ctx.defaultMaterial;
     return ctx.scene.materials[size_t(m)];
 }
@@ -487,12 +493,10 @@ void tracePacketShadows(const Context& ctx, const PacketPoints& p, const Lanes3&
 void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSamples& out, uint64_t& rays,
                  uint64_t& shadowRays) {
     const float ox = RayTables::offset(si, ctx.rays.strata), oy = RayTables::offset(sj, ctx.rays.strata);
-    const int w = ctx.scene.width, h = ctx.scene.height;
     const glm::vec3 eye = ctx.rays.eye;
     alignas(64) RTCRayHit16 rh;
     alignas(64) int32_t valid[kLanes];
-    rays += uint64_t(packetRays(ctx.rays.column(si) + bx, ctx.rays.row(sj) + by, eye, ctx.rays.near, ctx.rays.far,
-                                std::min(kBlock, w - bx), std::min(kBlock, h - by), rh, valid));
+    rays += uint64_t(packetRays(ctx.rays, bx, by, si, sj, rh, valid));
     alignas(64) float tFar[kLanes]; // before the trace shortens it to the hit
     std::memcpy(tFar, rh.ray.tfar, sizeof tFar);
     RTCIntersectContext ictx;
@@ -518,13 +522,14 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
     int packetLanes = 0;
     const bool twoSided = ctx.scene.twoSided, flat = ctx.options.shading == core::ShadingMode::Flat;
     const glm::vec3 forward(ctx.forward);
-    // The geometry of the lane before (most lanes of a packet hit the same one): its object, and its
-    // material when the mesh has no per-triangle materials.
+    // The geometry and the material of the lane before (most lanes of a packet hit the same ones),
+    // looked up again only when they change.
     unsigned lastGeom = RTC_INVALID_GEOMETRY_ID;
     const GeometryInfo* g = nullptr;
     const core::Object* obj = nullptr;
-    const core::Material* objectMaterial = nullptr;
-    bool objectInPacket = false;
+    int64_t lastMaterial = -2; // no index materialIndex gives
+    const core::Material* mat = nullptr;
+    bool inPacket = false;
     for (int k = 0; k < kLanes; ++k) {
         const unsigned geomID = rh.hit.geomID[k];
         if (!valid[k] || geomID == RTC_INVALID_GEOMETRY_ID) continue;
@@ -532,18 +537,21 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
             lastGeom = geomID;
             g = &ctx.embree.geometry(geomID);
             obj = &ctx.scene.objects[size_t(g->object)];
-            objectMaterial = obj->mesh.materials.empty() ? &materialOf(ctx, *obj, 0) : nullptr;
-            objectInPacket = objectMaterial && packetShaded(ctx, *g, *objectMaterial);
+            lastMaterial = -2;
         }
         const unsigned prim = rh.hit.primID[k];
-        const core::Material& mat = objectMaterial ? *objectMaterial : materialOf(ctx, *obj, prim);
+        if (const int64_t m = materialIndex(*obj, prim); m != lastMaterial) {
+            lastMaterial = m;
+            mat = &materialOf(ctx, *obj, prim);
+            inPacket = packetShaded(ctx, *g, *mat);
+        }
         const glm::vec3 d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
         core::Ray ray;
         ray.origin = eye;
         ray.dir = d;
         ray.tNear = rh.ray.tnear[k];
         ray.tFar = tFar[k];
-        if (!(objectMaterial ? objectInPacket : packetShaded(ctx, *g, mat))) {
+        if (!inPacket) {
             out.set(k, shadeHit(ctx, ray, float(bx + k % kBlock) + ox, float(by + k / kBlock) + oy, geomID, prim,
                                 rh.hit.u[k], rh.hit.v[k], rh.ray.tfar[k], shadowRays));
             continue;
@@ -583,11 +591,11 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
                 }
             }
         }
-        p.ka.set(k, mat.ambient);
-        p.kd.set(k, mat.diffuse);
-        p.ks.set(k, mat.specular);
-        p.ke.set(k, mat.emission);
-        p.shininess[k] = mat.shininess;
+        p.ka.set(k, mat->ambient);
+        p.kd.set(k, mat->diffuse);
+        p.ks.set(k, mat->specular);
+        p.ke.set(k, mat->emission);
+        p.shininess[k] = mat->shininess;
         out.object[k] = uint32_t(g->object) + 1;
         out.hit[k] = -1;
     }
@@ -641,7 +649,9 @@ void renderBlock(const Context& ctx, core::Frame& frame, int bx, int by, uint64_
     const glm::vec3 bg = ctx.scene.background;
     const int w = ctx.scene.width, h = ctx.scene.height;
     const int rowsIn = std::min(kBlock, h - by), columnsIn = std::min(kBlock, w - bx);
-    PacketSamples s;
+    // One per thread, zeros at first: a packet without hits sets only its `hit` lanes (and its layers
+    // when all are asked), and packetColour reads the rest through the hit mask.
+    thread_local PacketSamples s{};
     // The layers kept from one packet (the pixel-centre one): normal, depth, object, uv.
     auto writeCentre = [&](const PacketSamples& c) {
         for (int r = 0; r < rowsIn; ++r) {
@@ -660,13 +670,11 @@ void renderBlock(const Context& ctx, core::Frame& frame, int bx, int by, uint64_
         // sums below with one term and inv = 1 give exactly these values); only the colour unless
         // every layer is wanted.
         tracePacket(ctx, bx, by, 0, 0, s, rays, shadowRays);
+        glm::vec4 colour[kLanes];
+        packetColour(s.c, s.hit, bg, colour);
         for (int r = 0; r < rowsIn; ++r) {
             const size_t row = size_t(by + r) * size_t(w) + size_t(bx);
-            glm::vec4* color = frame.color.data() + row;
-            for (int q = 0; q < columnsIn; ++q) {
-                const int k = r * kBlock + q;
-                color[q] = s.hit[k] ? glm::vec4(s.total(k), 1.0f) : glm::vec4(bg, 0.0f);
-            }
+            std::memcpy(frame.color.data() + row, colour + r * kBlock, size_t(columnsIn) * sizeof(glm::vec4));
             if (!all) continue;
             for (int q = 0; q < columnsIn; ++q) {
                 const int k = r * kBlock + q;

@@ -9,16 +9,15 @@
 
 #include "core/scene.h"
 #include "rt/packet_shade.h"
+#include "rt/ray_tables.h"
 
 namespace rt {
 
-// The 16 rays of the 4x4 block whose column terms start at `columns` and row terms at `rows`
-// (rt::RayTables): lane k is column k % 4 and row k / 4, with RayTables::fromTerms's direction,
-// tNear and tFar bit for bit; every other field as rtcIntersect16 wants it before a trace (origin
-// `eye`, no hit). valid[k] is -1 for the lanes inside the image (column < columnsIn and row <
-// rowsIn), else 0. Returns the number of valid lanes.
-int packetRays(const glm::vec3* columns, const glm::vec3* rows, const glm::vec3& eye, float near, float far,
-               int columnsIn, int rowsIn, RTCRayHit16& rh, int32_t* valid);
+// The 16 rays of the 4x4 block at pixel (bx, by), stratum (si, sj) of `tables`: lane k is column
+// bx + k % 4 and row by + k / 4, with RayTables::ray's direction, tNear and tFar bit for bit;
+// every other field as rtcIntersect16 wants it before a trace (origin the eye, no hit). valid[k]
+// is -1 for the lanes inside the image, else 0. Returns the number of valid lanes.
+int packetRays(const RayTables& tables, int bx, int by, int si, int sj, RTCRayHit16& rh, int32_t* valid);
 
 // A packet's surface points, structure of arrays.
 struct PacketSurface {

@@ -37,6 +37,10 @@ struct PacketComponents {
 void shadePacket(std::span<const core::Light> lights, core::SpecularModel model, const PacketPoints& p,
                  const int32_t* visible, PacketComponents& out);
 
+// The pixel colour of every lane, in lane order: core::Components::total of `c` (in its order) with
+// alpha 1 where hit[k] != 0, else (background, 0).
+void packetColour(const PacketComponents& c, const int32_t* hit, const glm::vec3& background, glm::vec4* out);
+
 // core::lightFactor at every lane: the factor (attenuation times cone, 1 for distant lights) and
 // the unit direction towards the light (zero when P is the light's position); distance: from P to
 // a point or spot light's position (infinity for a distant light).

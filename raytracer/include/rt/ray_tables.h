@@ -55,32 +55,45 @@ struct PixelCamera {
 };
 
 // Column and row terms at each sub-pixel offset of `strata` x `strata` strata, and at the pixel
-// centre (offset index `strata`, the centre packet of an even grid). Tables run 3 entries past the
-// image, so a 4-wide pixel block at the edge reads defined terms for its lanes outside.
+// centre (offset index `strata`, the centre packet of an even grid), one array per component (a
+// packet's set-up loads four consecutive terms of one component as one vector). Tables run 3
+// entries past the image, so a 4-wide pixel block at the edge reads defined terms for its lanes
+// outside.
 struct RayTables {
     static constexpr int kSlack = 3;
     int width = 0, height = 0, strata = 1;
     glm::vec3 eye{0};
     float near = 0, far = 0;
-    std::vector<glm::vec3> columns; // [offset * (width + kSlack) + x]
-    std::vector<glm::vec3> rows;    // [offset * (height + kSlack) + y]
+    std::vector<float> columns[3]; // component c of the term at [offset * (width + kSlack) + x]
+    std::vector<float> rows[3];    // component c of the term at [offset * (height + kSlack) + y]
 
     RayTables(const PixelCamera& camera, int strataPerAxis)
         : width(camera.width), height(camera.height), strata(strataPerAxis), eye(camera.eyeF),
           near(float(camera.near)), far(float(camera.far)) {
         const size_t cw = size_t(width + kSlack), ch = size_t(height + kSlack);
-        columns.resize(size_t(strata + 1) * cw);
-        rows.resize(size_t(strata + 1) * ch);
+        for (int c = 0; c < 3; ++c) {
+            columns[c].resize(size_t(strata + 1) * cw);
+            rows[c].resize(size_t(strata + 1) * ch);
+        }
         for (int i = 0; i <= strata; ++i) {
             float o = offset(i, strata);
-            for (size_t x = 0; x < cw; ++x) columns[size_t(i) * cw + x] = glm::vec3(camera.columnTerm(float(x) + o));
-            for (size_t y = 0; y < ch; ++y) rows[size_t(i) * ch + y] = glm::vec3(camera.rowTerm(float(y) + o));
+            for (size_t x = 0; x < cw; ++x) {
+                const glm::vec3 t(camera.columnTerm(float(x) + o));
+                for (int c = 0; c < 3; ++c) columns[c][size_t(i) * cw + x] = t[c];
+            }
+            for (size_t y = 0; y < ch; ++y) {
+                const glm::vec3 t(camera.rowTerm(float(y) + o));
+                for (int c = 0; c < 3; ++c) rows[c][size_t(i) * ch + y] = t[c];
+            }
         }
     }
     // The sub-pixel offset of stratum i of `strata` (i == strata: the centre).
     static float offset(int i, int strata) { return i == strata ? 0.5f : (float(i) + 0.5f) / float(strata); }
-    const glm::vec3* column(int i) const { return columns.data() + size_t(i) * size_t(width + kSlack); }
-    const glm::vec3* row(int i) const { return rows.data() + size_t(i) * size_t(height + kSlack); }
+    // Component c of the column terms at offset i, from x = 0 (width + kSlack of them); of the rows.
+    const float* column(int c, int i) const { return columns[c].data() + size_t(i) * size_t(width + kSlack); }
+    const float* row(int c, int i) const { return rows[c].data() + size_t(i) * size_t(height + kSlack); }
+    glm::vec3 columnTerm(int i, int x) const { return {column(0, i)[x], column(1, i)[x], column(2, i)[x]}; }
+    glm::vec3 rowTerm(int j, int y) const { return {row(0, j)[y], row(1, j)[y], row(2, j)[y]}; }
     // The ray from a column and a row term (what a packet's set-up does per lane); tScale: the
     // length of the unnormalized direction (view depth z is t / tScale).
     core::Ray fromTerms(const glm::vec3& column, const glm::vec3& row) const {
@@ -94,7 +107,7 @@ struct RayTables {
         return r;
     }
     // The ray through pixel (x, y) at stratum (si, sj).
-    core::Ray ray(int x, int y, int si, int sj) const { return fromTerms(column(si)[x], row(sj)[y]); }
+    core::Ray ray(int x, int y, int si, int sj) const { return fromTerms(columnTerm(si, x), rowTerm(sj, y)); }
 };
 
 } // namespace rt
