@@ -429,6 +429,123 @@ TEST(NothingLost, BenchMergeIsAllOrNothing) {
     EXPECT_FALSE(fs::exists(f.out / "m2"));
 }
 
+namespace {
+
+// A results folder of `jobs` stored jobs, each with a one-render images/<id>/ (4 files a job):
+// enough files that a merge's staging folder outgrows the signal handler's table of paths.
+void writeShardWithImages(const fs::path& dir, int jobs) {
+    fs::create_directories(dir / "jobs");
+    std::string ids;
+    for (int i = 0; i < jobs; ++i) {
+        const std::string id = "ball-" + std::to_string(1000 + i);
+        writeFile(dir / "jobs" / (id + ".json"), R"({ "format": "shadediff-bench-job-1", "id": ")" + id + R"(", "index": )" +
+                                                     std::to_string(i) + R"(, "rows": [{ "sweep": "ball", "job": ")" + id +
+                                                     R"(", "mode": "phong", "rmse": 0.1 }] })");
+        const fs::path images = dir / "images" / id;
+        fs::create_directories(images);
+        writeFile(images / "images.json", R"({ "format": "shadediff-bench-images-1", "width": 8, "height": 6,
+          "objects": ["ball"], "renders": [{ "name": "reference" }] })");
+        writeFile(images / "reference.png", std::string(64, 'p'));
+        writeFile(images / "data.js", "// planes\n");
+        ids += std::string(ids.empty() ? "" : ", ") + "\"" + id + "\"";
+    }
+    writeFile(dir / "manifest.json", R"({ "format": "shadediff-bench-manifest-1", "suite": "s", "jobs": [)" + ids + "] }");
+}
+
+// Regular files under `dir`, recursively.
+size_t filesUnder(const fs::path& dir) {
+    size_t n = 0;
+    std::error_code ec;
+    for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+        if (it->is_regular_file(ec)) ++n;
+    return n;
+}
+
+} // namespace
+
+// `bench merge` stopped by SIGINT or SIGTERM once its staging folder holds more files than the
+// signal handler has slots (512) leaves no staging folder; one stopped by SIGKILL leaves it, and
+// the next merge into the same --out removes it, while staging folders it cannot prove abandoned
+// (no mark, another host's, a live process's) stay untouched.
+TEST(NothingLost, InterruptedBenchMergeLeavesNoStagingFolder) {
+    Folders f;
+    writeShardWithImages(f.in / "shard", 150);
+    const fs::path merged = f.out / "merged";
+    auto startMerge = [&] {
+        testproc::Options o;
+        o.args = {SHADEDIFF_EXE, "bench", "merge", (f.in / "shard").string(), "--out", merged.string()};
+        o.log = (f.in / "stderr.txt").string();
+        o.redirect = testproc::Redirect::StderrOnly;
+        return testproc::start(o);
+    };
+    std::string staging; // the SIGKILLed merge's
+    for (int sig : {SIGINT, SIGTERM, SIGKILL}) {
+        SCOPED_TRACE(strsignal(sig));
+        pid_t pid = startMerge();
+        int status = 0;
+        const size_t files = sig == SIGKILL ? 1 : 520; // past the 512 slots
+        bool ready = waitUntil(pid, status, [&] {
+            auto names = f.others("");
+            return names.size() == 1 && filesUnder(f.out / names[0]) >= files;
+        });
+        ASSERT_TRUE(ready) << "the merge ended before the signal: " << readFile(f.in / "stderr.txt");
+        kill(pid, sig);
+        status = testproc::wait(pid);
+        ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == sig) << "status " << status;
+        EXPECT_FALSE(fs::exists(merged));
+        if (sig != SIGKILL) {
+            EXPECT_TRUE(entries(f.out).empty()) << "left " << entries(f.out).front();
+        } else {
+            ASSERT_EQ(f.others("").size(), 1u);
+            staging = f.others("").front();
+        }
+    }
+    ASSERT_EQ(staging.rfind(".merged.tmp-", 0), 0u) << staging;
+    // Look-alikes the next merge cannot prove abandoned: no mark; another host's mark; the mark of a
+    // process that still runs (this test); a link to a folder. They are left as they are.
+    const std::string self = std::to_string(::getpid());
+    const std::string mark = readFile(f.out / staging / ".shadediff-staging");
+    const size_t line1 = mark.find('\n');
+    std::string live = mark.substr(0, line1 + 1);
+    {
+        std::istringstream in(mark.substr(line1 + 1));
+        std::string boot, ns;
+        std::getline(in, boot);
+        std::getline(in, ns);
+        std::ifstream stat("/proc/self/stat");
+        std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+        std::istringstream rest(text.substr(text.rfind(')') + 2));
+        std::string field, start;
+        for (int i = 3; i <= 22 && rest >> field; ++i) start = field;
+        live += boot + "\n" + ns + "\n" + self + "\n" + start + "\n";
+    }
+    const std::map<std::string, std::string> keep = {
+        {".merged.tmp-" + self + "-7", live},
+        {".merged.tmp-1-7", ""},
+        {".merged.tmp-" + staging.substr(12, staging.rfind('-') - 12) + "-8", "another-host" + mark.substr(line1)}};
+    for (const auto& [name, text] : keep) {
+        fs::create_directories(f.out / name);
+        writeFile(f.out / name / "kept.txt", "not the merge's\n");
+        if (!text.empty()) writeFile(f.out / name / ".shadediff-staging", text);
+    }
+    fs::create_directories(f.in / "target");
+    writeFile(f.in / "target" / ".shadediff-staging", mark);
+    fs::create_directory_symlink(f.in / "target", f.out / ".merged.tmp-2-7");
+
+    ASSERT_EQ(runShadediff(f, {"bench", "merge", (f.in / "shard").string(), "--out", merged.string()}), 0)
+        << readFile(f.in / "stderr.txt");
+    const std::string err = readFile(f.in / "stderr.txt");
+    EXPECT_NE(err.find("removed " + (f.out / staging).string() + ", the staging folder of an interrupted run"),
+              std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(fs::symlink_status(f.out / staging)));
+    for (const auto& [name, text] : keep) EXPECT_EQ(readFile(f.out / name / "kept.txt"), "not the merge's\n") << name;
+    EXPECT_TRUE(fs::is_symlink(f.out / ".merged.tmp-2-7"));
+    EXPECT_EQ(readFile(f.in / "target" / ".shadediff-staging"), mark);
+    EXPECT_TRUE(fs::is_regular_file(merged / "report.html"));
+    EXPECT_EQ(filesUnder(merged / "images"), 450u);
+    EXPECT_FALSE(fs::exists(merged / ".shadediff-staging")) << "the staging mark went into the output";
+}
+
 // The bench report's three files over a full disk: the old report stays, all three files of it.
 TEST(NothingLost, BenchReportIsKeptWhole) {
     Folders f;

@@ -2,16 +2,21 @@
 // that no output replaces an input (core/output_file.h).
 #include "core/output_file.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <limits.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <mutex>
+#include <sstream>
 
 #include "core/error.h"
 #include "core/input_file.h"
@@ -24,7 +29,9 @@ namespace {
 
 // ---- temporaries removed on a signal ----------------------------------------------------------
 // A fixed table, so that the handler touches no allocator: a slot is claimed (0 -> 1), its path
-// written, then published (1 -> 2 for a file, 3 for a folder); the handler acts on published slots.
+// written, then published (1 -> 2 for a file, 3 for a folder, 4 for a staging folder, removed with
+// all it holds: its files take no slots, so a folder of any number of files fits the table); the
+// handler acts on published slots.
 constexpr int kSlots = 512;
 struct Slot {
     std::atomic<int> state{0};
@@ -37,9 +44,56 @@ std::atomic<bool> gCommitting{false};
 std::atomic<int> gPendingSignal{0};
 const int kCleanSignals[] = {SIGINT, SIGTERM, SIGHUP};
 
+// Empties the folder open as `dir` (async-signal-safe: getdents64, unlinkat, openat, no allocator),
+// following no link: a link is removed, never what it points at. `depth` bounds the recursion.
+void emptyFolder(int dir, int depth) {
+    alignas(8) char buffer[2048];
+    for (int pass = 0; pass < 4; ++pass) { // again from the start: removals may shift the listing
+        bool removed = false;
+        ::lseek(dir, 0, SEEK_SET);
+        for (long n; (n = ::syscall(SYS_getdents64, dir, buffer, sizeof buffer)) > 0;) {
+            for (long at = 0; at < n;) {
+                struct Entry {
+                    ino64_t ino;
+                    off64_t off;
+                    unsigned short reclen;
+                    unsigned char type;
+                    char name[1];
+                };
+                const Entry* e = reinterpret_cast<const Entry*>(buffer + at);
+                at += e->reclen;
+                const char* name = e->name;
+                if (name[0] == '.' && (name[1] == 0 || (name[1] == '.' && name[2] == 0))) continue;
+                bool folder = e->type == DT_DIR;
+                if (e->type == DT_UNKNOWN) {
+                    struct stat st {};
+                    folder = ::fstatat(dir, name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISDIR(st.st_mode);
+                }
+                if (folder && depth > 0) {
+                    const int sub = ::openat(dir, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+                    if (sub >= 0) {
+                        emptyFolder(sub, depth - 1);
+                        ::close(sub);
+                    }
+                }
+                if (::unlinkat(dir, name, folder ? AT_REMOVEDIR : 0) == 0) removed = true;
+            }
+        }
+        if (!removed) return;
+    }
+}
+
 void removeTemporaries() {
     for (Slot& s : gSlots)
         if (s.state.load() == 2) ::unlink(s.path);
+    for (Slot& s : gSlots) {
+        if (s.state.load() != 4) continue;
+        const int dir = ::open(s.path, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+        if (dir < 0) continue;
+        emptyFolder(dir, 16);
+        ::close(dir);
+        ::rmdir(s.path);
+    }
     for (int pass = 0; pass < 4; ++pass) // nested folders: the innermost goes first
         for (Slot& s : gSlots)
             if (s.state.load() == 3) ::rmdir(s.path);
@@ -110,7 +164,10 @@ void checkFolderWritable(const fs::path& folder) {
 
 } // namespace
 
-int rememberTemporary(const fs::path& path, bool folder) {
+namespace {
+
+// Claims a slot for `path` published as `state` (2 file, 3 folder, 4 staging folder); -1 when full.
+int remember(const fs::path& path, int state) {
     installHandlers();
     const std::string& p = path.native();
     if (p.size() >= PATH_MAX) return -1;
@@ -118,11 +175,90 @@ int rememberTemporary(const fs::path& path, bool folder) {
         int expected = 0;
         if (!gSlots[i].state.compare_exchange_strong(expected, 1)) continue;
         std::memcpy(gSlots[i].path, p.c_str(), p.size() + 1);
-        gSlots[i].state.store(folder ? 3 : 2);
+        gSlots[i].state.store(state);
         return i;
     }
     return -1;
 }
+
+// ---- staging folders left by a process that is gone (SIGKILL, a power cut) ---------------------
+// A staging folder holds kStagingMark, naming the process that made it: host, boot, PID namespace,
+// PID and the PID's start time. A later transaction on the same folder removes a sibling staging
+// folder only when that process provably no longer runs: same host, and another boot, or the same
+// boot and namespace with that PID gone or started at another time. Anything else is left alone.
+constexpr const char* kStagingMark = ".shadediff-staging";
+
+std::string firstLine(const char* file) {
+    std::ifstream in(file);
+    std::string line;
+    std::getline(in, line);
+    return line;
+}
+
+// Field 22 of /proc/PID/stat: the process's start time in clock ticks after boot ("" when gone).
+std::string startTime(const std::string& pid) {
+    const std::string text = firstLine(("/proc/" + pid + "/stat").c_str());
+    const size_t close = text.rfind(')');
+    if (close == std::string::npos) return {};
+    std::istringstream rest(text.substr(close + 2));
+    std::string field;
+    for (int i = 3; i <= 22 && rest >> field; ++i)
+        if (i == 22) return field;
+    return {};
+}
+
+// host, boot, pid namespace, pid, start time; a field unknown is "" (and then nothing is provable).
+std::vector<std::string> processMark(const std::string& pid) {
+    char host[256] = {};
+    if (::gethostname(host, sizeof host - 1) != 0) host[0] = 0;
+    char ns[64] = {};
+    if (::readlink("/proc/self/ns/pid", ns, sizeof ns - 1) < 0) ns[0] = 0;
+    return {host, firstLine("/proc/sys/kernel/random/boot_id"), ns, pid, startTime(pid)};
+}
+
+bool abandoned(const fs::path& staging, const std::string& pid) {
+    struct stat st {};
+    if (::lstat(staging.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || st.st_uid != ::geteuid()) return false;
+    const fs::path mark = staging / kStagingMark;
+    if (::lstat(mark.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_size > 4096) return false;
+    std::ifstream in(mark);
+    std::vector<std::string> theirs;
+    for (std::string line; std::getline(in, line);) theirs.push_back(line);
+    if (theirs.size() != 5 || theirs[3] != pid) return false; // the PID its name carries
+    const std::vector<std::string> ours = processMark(theirs[3]);
+    const std::string& host = ours[0];
+    if (host.empty() || ours[1].empty() || theirs[0] != host) return false;
+    if (theirs[1] != ours[1]) return true; // the host has booted since: every process of then is gone
+    if (ours[2].empty() || theirs[2] != ours[2] || theirs[4].empty()) return false;
+    return ours[4] != theirs[4]; // the PID gone ("") or now another process
+}
+
+// Removes the abandoned staging folders of `folder` (named .NAME.tmp-PID-N beside it).
+void removeAbandonedStaging(const fs::path& folder) {
+    std::string prefix(1, '.'); // built by += : GCC 12 warns falsely (-Wrestrict) about "." + string
+    prefix += folder.filename().string();
+    prefix += ".tmp-";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(folder.parent_path(), ec)) {
+        const std::string name = e.path().filename().string();
+        if (name.rfind(prefix, 0) != 0) continue;
+        const std::string rest = name.substr(prefix.size());
+        const size_t dash = rest.find('-');
+        if (dash == 0 || dash == std::string::npos || dash + 1 == rest.size() ||
+            rest.find_first_not_of("0123456789-") != std::string::npos || rest.find('-', dash + 1) != std::string::npos)
+            continue;
+        if (!abandoned(e.path(), rest.substr(0, dash))) continue;
+        std::error_code rm;
+        fs::remove_all(e.path(), rm); // removes links inside, never what they point at
+        if (!rm)
+            std::fprintf(stderr, "shadediff: removed %s, the staging folder of an interrupted run (process %s)\n",
+                         e.path().string().c_str(), rest.substr(0, dash).c_str());
+    }
+}
+
+} // namespace
+
+int rememberTemporary(const fs::path& path, bool folder) { return remember(path, folder ? 3 : 2); }
 
 void forgetTemporary(int slot) {
     if (slot >= 0 && slot < kSlots) gSlots[slot].state.store(0);
@@ -224,7 +360,8 @@ void writeAtomically(const fs::path& file, const std::function<void(const fs::pa
         checkNotOverwritingInput(file);
         tmp = folder / temporaryName(file);
     }
-    const int slot = rememberTemporary(tmp);
+    // A file inside a staged folder takes no slot: a signal removes the staging folder whole.
+    const int slot = staged ? -1 : rememberTemporary(tmp);
     try {
         write(tmp);
         std::error_code ec;
@@ -277,6 +414,7 @@ OutputTransaction::OutputTransaction(const fs::path& folder) : OutputTransaction
     }
     folder_ = fs::absolute(folder, ec).lexically_normal();
     if (folder_.filename().empty()) folder_ = folder_.parent_path();
+    removeAbandonedStaging(folder_);
     fs::path parent = folder_.parent_path();
     std::vector<fs::path> missing;
     for (fs::path p = parent; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
@@ -289,16 +427,31 @@ OutputTransaction::OutputTransaction(const fs::path& folder) : OutputTransaction
         createdParents_.push_back(*it);
     }
     checkFolderWritable(parent);
-    staging_ = parent / temporaryName(folder_);
-    // Remembered before it exists: a signal between mkdir and remembering would leave it behind.
-    const int slot = rememberTemporary(staging_, true);
-    if (::mkdir(staging_.c_str(), 0755) != 0) {
+    for (int attempt = 0;; ++attempt) {
+        staging_ = parent / temporaryName(folder_);
+        // Remembered before it exists: a signal between mkdir and remembering would leave it behind.
+        const int slot = remember(staging_, 4);
+        if (::mkdir(staging_.c_str(), 0755) == 0) {
+            folderSlots_.push_back(slot);
+            break;
+        }
         const int err = errno;
         forgetTemporary(slot);
         staging_.clear();
-        failEnvironment(folder.string() + ": cannot create the output folder: " + std::strerror(err));
+        // EEXIST: one left by a killed process of the same PID (a container's PIDs repeat), not ours.
+        if (err != EEXIST || attempt == 100)
+            failEnvironment(folder.string() + ": cannot create the output folder: " + std::strerror(err));
     }
-    folderSlots_.push_back(slot);
+    std::string mark;
+    for (const std::string& field : processMark(std::to_string(::getpid()))) mark += field + "\n";
+    // Inside the staging folder (removed with it), and unlinked again before commit renames it.
+    const fs::path markFile = staging_ / kStagingMark;
+    const int fd = ::open(markFile.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0) failEnvironment(folder.string() + ": cannot create the output folder: " + std::strerror(errno));
+    const bool written = ::write(fd, mark.data(), mark.size()) == ssize_t(mark.size());
+    const int err = errno;
+    ::close(fd);
+    if (!written) failEnvironment(folder.string() + ": cannot create the output folder: " + std::strerror(err));
 }
 
 fs::path OutputTransaction::stagedPath(const fs::path& file) {
@@ -309,14 +462,9 @@ fs::path OutputTransaction::stagedPath(const fs::path& file) {
     if (rel.empty() || *rel.begin() == "..") return {};
     fs::path dir = staging_;
     for (auto it = rel.begin(); std::next(it) != rel.end(); ++it) { // subfolders (jobs/)
-        dir /= *it;
-        const int slot = rememberTemporary(dir, true); // before it exists, as the staging folder
-        if (::mkdir(dir.c_str(), 0755) == 0) {
-            folderSlots_.push_back(slot);
-            continue;
-        }
+        dir /= *it; // no slot: a signal removes the staging folder with all it holds
+        if (::mkdir(dir.c_str(), 0755) == 0) continue;
         const int err = errno;
-        forgetTemporary(slot);
         if (err != EEXIST) failEnvironment(dir.string() + ": cannot create the folder: " + std::strerror(err));
     }
     return staging_ / rel;
@@ -342,6 +490,7 @@ void OutputTransaction::commit() {
             error = p.target.string() + ": cannot rename the temporary file into place: " + std::strerror(errno);
     }
     if (!staging_.empty() && error.empty()) {
+        ::unlink((staging_ / kStagingMark).c_str()); // the process's mark, not an output
         if (::rename(staging_.c_str(), folder_.c_str()) != 0)
             error = folder_.string() + ": cannot rename the staged folder into place: " + std::strerror(errno);
         else
