@@ -276,6 +276,29 @@ TEST_F(BenchResume, KilledAfterThreeJobsResumesWithoutRepeatingThem) {
     ASSERT_EQ(run(benchArgs(f_, out), f_.root / "again.log"), 0);
     EXPECT_NE(readFile(f_.root / "again.log").find("0 run now, 10 already stored"), std::string::npos);
     EXPECT_TRUE(jobFiles(out) == after);
+
+    // A stored job whose images lost a PNG, and one whose data.js is empty, run again (one line
+    // says so) and their images come back byte for byte; the other eight are kept as they were.
+    auto it = after.begin();
+    const std::string lostPng = fs::path(it->first).stem().string(), emptied = fs::path((++it)->first).stem().string();
+    ASSERT_TRUE(fs::remove(out / "images" / lostPng / "raster-flat.png"));
+    std::ofstream(out / "images" / emptied / "data.js", std::ios::trunc).flush();
+    ASSERT_EQ(run(benchArgs(f_, out), f_.root / "images.log"), 0) << readFile(f_.root / "images.log");
+    log = readFile(f_.root / "images.log");
+    const std::string line = "bench: running again 2 stored jobs whose images are incomplete (";
+    const size_t at = log.find(line);
+    ASSERT_NE(at, std::string::npos) << log;
+    const std::string named = log.substr(at + line.size(), log.find('\n', at) - at - line.size());
+    EXPECT_TRUE(named == (out / "images" / lostPng / "raster-flat.png").string() + " is missing, ...)" ||
+                named == (out / "images" / emptied / "data.js").string() + " is unreadable, ...)")
+        << named;
+    EXPECT_NE(log.find("2 run now, 8 already stored"), std::string::npos) << log;
+    const auto rewritten = jobFiles(out);
+    for (const auto& [name, stamp] : after)
+        if (name != lostPng + ".json" && name != emptied + ".json") {
+            EXPECT_TRUE(rewritten.at(name) == stamp) << name;
+        }
+    expectLikeTheBaseline(out);
 }
 
 TEST_F(BenchResume, KilledFromOutsideAtARandomMomentResumes) {

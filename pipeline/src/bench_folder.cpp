@@ -1,5 +1,8 @@
 // A bench results folder: creating it, its manifest, each job's images, reading its rows back and
 // merging folders (the job files themselves: bench_store.cpp).
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <map>
 #include <set>
@@ -130,6 +133,29 @@ std::optional<StoredImages> readJobImages(const fs::path& out, const std::string
                    ", as shadediff writes it)");
     }
     return s;
+}
+
+std::string incompleteJobImages(const fs::path& out, const std::string& id) {
+    const fs::path dir = out / kImagesFolder / id;
+    std::optional<StoredImages> s;
+    refuseLinks(out, id, {"images.json"}); // a link stays exit 2, as everywhere bench keeps images
+    try {
+        s = readJobImages(out, id);
+    } catch (const core::Error&) {
+        return (dir / "images.json").string() + " is not one shadediff wrote";
+    }
+    if (!s) return (dir / "images.json").string() + " is missing";
+    std::vector<std::string> files = {"data.js"};
+    for (const auto& r : s->renders) files.push_back(r.name + ".png");
+    refuseLinks(out, id, files);
+    for (const std::string& f : files) {
+        const fs::path file = dir / f;
+        struct stat st {};
+        if (::stat(file.c_str(), &st) != 0) return file.string() + " is missing";
+        if (!S_ISREG(st.st_mode) || st.st_size == 0 || ::access(file.c_str(), R_OK) != 0)
+            return file.string() + " is unreadable";
+    }
+    return {};
 }
 
 std::optional<StoredImages> copyJobImages(const fs::path& from, const fs::path& out, const std::string& id) {

@@ -419,11 +419,25 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
     summary.total = mine.size();
     std::set<std::string> done;
     for (const auto& s : readStoredJobs(options.out)) done.insert(s.id);
+    // A stored job whose images are not all there (a PNG deleted, images.json damaged) runs again:
+    // its rows come back the same and its images complete, as an uninterrupted run's.
     std::vector<const BenchJob*> todo;
+    std::set<std::string> rerun; // stored, but run again for their images
+    size_t incomplete = 0;
+    std::string firstIncomplete;
     for (const auto& j : mine) {
-        if (done.count(j.id)) ++summary.alreadyDone;
-        else todo.push_back(&j);
+        std::string why;
+        if (done.count(j.id) && (why = incompleteJobImages(options.out, j.id)).empty()) {
+            ++summary.alreadyDone;
+            continue;
+        }
+        if (!why.empty() && incomplete++ == 0) firstIncomplete = why;
+        if (!why.empty()) rerun.insert(j.id);
+        todo.push_back(&j);
     }
+    if (incomplete)
+        std::fprintf(stderr, "bench: running again %zu stored job%s whose images are incomplete (%s%s)\n", incomplete,
+                     incomplete == 1 ? "" : "s", firstIncomplete.c_str(), incomplete == 1 ? "" : ", ...");
 
     bool raster = false;
     if (!todo.empty()) {
@@ -454,6 +468,14 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
                 if (i >= todo.size()) return;
                 try {
                     const BenchJob& job = *todo[i];
+                    // No longer stored until it is again (a kill now leaves it to the next resume);
+                    // removed, not replaced: the job file was read, and no output replaces an input.
+                    if (rerun.count(job.id)) {
+                        std::error_code ec;
+                        fs::remove(options.out / "jobs" / (job.id + ".json"), ec);
+                        if (ec) core::failEnvironment((options.out / "jobs" / (job.id + ".json")).string() +
+                                                      ": cannot remove it to run the job again: " + ec.message());
+                    }
                     std::vector<BenchRow> rows = runBenchJob(job, raster, threads, options.out);
                     writeTextAtomically(options.out / "jobs" / (job.id + ".json"), jobFileText(job, rows));
                     ++ran;

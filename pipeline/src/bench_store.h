@@ -70,6 +70,10 @@ void writeJobImages(const std::filesystem::path& out, const std::string& id, con
 // The images stored for job `id` under `out` (nothing when there are none: a job stored by an
 // older shadediff); exit 2 naming images.json when it is not one shadediff wrote.
 std::optional<StoredImages> readJobImages(const std::filesystem::path& out, const std::string& id);
+// What is wrong with the images stored for job `id` under `out` ("" when images.json lists them and
+// each is a readable, non-empty file): images.json missing or not shadediff's, a file missing or
+// unreadable; the line names the file. A link among them is exit 2 (refuseLinks).
+std::string incompleteJobImages(const std::filesystem::path& out, const std::string& id);
 // Copies job `id`'s images from folder `from` to `out` and returns their list (nothing when it has none).
 std::optional<StoredImages> copyJobImages(const std::filesystem::path& from, const std::filesystem::path& out,
                                           const std::string& id);
