@@ -212,6 +212,19 @@ TEST_F(GlCli, BrokenDriverPathIsOneLine) {
               3)
         << out;
     EXPECT_NE(out.find("libEGL warning"), std::string::npos) << "the user's EGL_LOG_LEVEL is kept: " << out;
+
+    // `diff --shader` without GL: one line naming the shader (no ray-twin notice before it), exit 3,
+    // before any render, and no report folder.
+    const std::string shader = std::string(SHADEDIFF_SOURCE_DIR) + "/examples/shaders/phong.glsl";
+    EXPECT_EQ(gltest::runCommand("env -u DISPLAY -u EGL_LOG_LEVEL LIBGL_DRIVERS_PATH=/nonexistent " + q(kExe) + " diff " +
+                                     q(scene) + " --shader mine=" + q(shader) + " --out " + q(dir / "report") +
+                                     " --width 32 --height 24",
+                                 &out),
+              3)
+        << out;
+    EXPECT_EQ(lineCount(out), 1u) << out;
+    EXPECT_EQ(out.rfind("shadediff: error: --shader mine: a user shader needs an OpenGL 3.3 context (", 0), 0u) << out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "report"));
 }
 
 // view --screenshot never writes over a file the scene read (a texture here), directly or

@@ -149,7 +149,11 @@ DiffResult renderAndCompare(const core::Scene& scene, const std::string& sceneNa
     result.height = scene.height;
     result.objectNames = core::objectNames(scene);
     for (const core::Object& obj : scene.objects) result.referenceGeometry.push_back(rt::toString(rt::referenceGeometry(obj)));
-    const RasterChoice raster = chooseRaster(options.backend, false, "diff");
+    // A user shader has no ray twin: without GL the diff fails now, in one line, before any render.
+    const RasterChoice raster = chooseRaster(options.backend, false, "diff", options.shaders.empty());
+    if (!raster.available && !options.shaders.empty())
+        core::failEnvironment("--shader " + options.shaders.front().name + ": a user shader needs an OpenGL 3.3 context (" +
+                              raster.fallbackReason + ")");
     result.rasterAvailable = raster.available;
     result.fallbackReason = raster.fallbackReason;
     result.glDriver = raster.glDriver;
@@ -170,12 +174,7 @@ DiffResult renderAndCompare(const core::Scene& scene, const std::string& sceneNa
 
     say(progress, "reference: ray exact, " + std::to_string(options.spp) + " spp");
     result.renders = renderModes(scene, modes);
-    for (const ExternalTest& t : options.shaders) {
-        if (!result.rasterAvailable)
-            core::failEnvironment("--shader " + t.name + ": a user shader needs an OpenGL 3.3 context (" +
-                                  result.fallbackReason + ")");
-        result.renders.push_back(renderWithShader(scene, t, options.backend));
-    }
+    for (const ExternalTest& t : options.shaders) result.renders.push_back(renderWithShader(scene, t, options.backend));
     for (Render& t : external) result.renders.push_back(std::move(t));
     if (bar) bar->finish();
     bar.reset();

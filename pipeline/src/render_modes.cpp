@@ -14,7 +14,7 @@ std::mutex& glMutex() {
     return m;
 }
 
-RasterChoice chooseRaster(gl::Backend backend, bool forceRayTwins, const std::string& who) {
+RasterChoice chooseRaster(gl::Backend backend, bool forceRayTwins, const std::string& who, bool announce) {
     RasterChoice c;
     std::string why;
     if (forceRayTwins) {
@@ -30,8 +30,9 @@ RasterChoice chooseRaster(gl::Backend backend, bool forceRayTwins, const std::st
     if (!c.available) {
         c.glDriver.clear();
         c.fallbackReason = why.empty() ? "no OpenGL 3.3 context could be made" : why;
-        std::fprintf(stderr, "%s: no OpenGL context (%s): using the ray caster's phong/gouraud/flat twins\n",
-                     who.c_str(), c.fallbackReason.c_str());
+        if (announce)
+            std::fprintf(stderr, "%s: no OpenGL context (%s): using the ray caster's phong/gouraud/flat twins\n",
+                         who.c_str(), c.fallbackReason.c_str());
     }
     return c;
 }

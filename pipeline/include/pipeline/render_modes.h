@@ -41,8 +41,9 @@ struct RasterChoice {
 };
 
 // Tries a GL 3.3 context on `backend` (not when forceRayTwins). Without one it says so in one line
-// on stderr, "<who>: no OpenGL context (<why>): using the ray caster's phong/gouraud/flat twins".
-RasterChoice chooseRaster(gl::Backend backend, bool forceRayTwins, const std::string& who);
+// on stderr, "<who>: no OpenGL context (<why>): using the ray caster's phong/gouraud/flat twins",
+// unless !announce (a caller that cannot fall back, and fails with its own one line instead).
+RasterChoice chooseRaster(gl::Backend backend, bool forceRayTwins, const std::string& who, bool announce = true);
 
 // The name of a render: "<renderer>-<mode>" ("raster-gouraud", "ray-phong").
 std::string renderName(const std::string& renderer, core::ShadingMode shading);
