@@ -65,7 +65,7 @@ int runRaster(const RasterArgs& a) {
     options.backend = gl::parseBackend(a.backend, "--backend");
     if (!a.shader.empty()) {
         options.shaderFile = a.shader;
-        options.shaderSource = core::readInputFile(a.shader, "shader file");
+        options.shaderSource = gl::readUserShader(a.shader);
     }
     if (a.device) {
         if (a.device->find_first_not_of(" \t") == std::string::npos)

@@ -89,7 +89,7 @@ Render readExternal(const ExternalTest& t, int width, int height) {
 }
 
 // `diff --shader NAME=FILE.glsl`: our rasterizer's phong mode with the user's lighting function.
-Render renderWithShader(const core::Scene& scene, const ExternalTest& t, gl::Backend backend) {
+Render renderWithShader(const core::Scene& scene, const ExternalTest& t, const std::string& source, gl::Backend backend) {
     Render r;
     r.name = t.name;
     r.renderer = "raster";
@@ -99,7 +99,7 @@ Render renderWithShader(const core::Scene& scene, const ExternalTest& t, gl::Bac
     o.shading = core::ShadingMode::Phong;
     o.backend = backend;
     o.shaderFile = t.file.string();
-    o.shaderSource = core::readInputFile(t.file, "shader file");
+    o.shaderSource = source;
     auto start = std::chrono::steady_clock::now();
     r.frame = gl::render(scene, o);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -149,7 +149,10 @@ DiffResult renderAndCompare(const core::Scene& scene, const std::string& sceneNa
     result.height = scene.height;
     result.objectNames = core::objectNames(scene);
     for (const core::Object& obj : scene.objects) result.referenceGeometry.push_back(rt::toString(rt::referenceGeometry(obj)));
-    // A user shader has no ray twin: without GL the diff fails now, in one line, before any render.
+    // The shaders' files are read (and a bad one refused, exit 2) before GL is tried; a user shader
+    // has no ray twin: without GL the diff fails now, in one line, before any render.
+    std::vector<std::string> shaderSources;
+    for (const ExternalTest& t : options.shaders) shaderSources.push_back(gl::readUserShader(t.file.string()));
     const RasterChoice raster = chooseRaster(options.backend, false, "diff", options.shaders.empty());
     if (!raster.available && !options.shaders.empty())
         core::failEnvironment("--shader " + options.shaders.front().name + ": a user shader needs an OpenGL 3.3 context (" +
@@ -174,7 +177,8 @@ DiffResult renderAndCompare(const core::Scene& scene, const std::string& sceneNa
 
     say(progress, "reference: ray exact, " + std::to_string(options.spp) + " spp");
     result.renders = renderModes(scene, modes);
-    for (const ExternalTest& t : options.shaders) result.renders.push_back(renderWithShader(scene, t, options.backend));
+    for (size_t i = 0; i < options.shaders.size(); ++i)
+        result.renders.push_back(renderWithShader(scene, options.shaders[i], shaderSources[i], options.backend));
     for (Render& t : external) result.renders.push_back(std::move(t));
     if (bar) bar->finish();
     bar.reset();

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/format.h"
+#include "core/input_file.h"
 #include "core/limits.h"
 #include "gl/context.h"
 #include "gl/renderer.h"
@@ -62,10 +63,23 @@ Backend parseBackend(const std::string& name, std::string_view what) {
     core::fail(std::string(what) + ": unknown backend '" + name + "' (allowed: auto, egl, glfw)");
 }
 
+void checkUserShaderText(const std::string& file, const std::string& source) {
+    if (source.rfind("\xEF\xBB\xBF", 0) == 0)
+        core::fail(file + ": starts with a UTF-8 byte-order mark, which GLSL does not allow; save it as UTF-8 "
+                          "without BOM (or remove the first 3 bytes: sed -i '1s/^\\xEF\\xBB\\xBF//' FILE)");
+}
+
+std::string readUserShader(const std::string& file) {
+    std::string source = core::readInputFile(file, "shader file");
+    checkUserShaderText(file, source);
+    return source;
+}
+
 core::Frame render(const core::Scene& scene, const RenderOptions& options, RenderStats* stats) {
     // Bad options are exit 2 before any context is tried (exit 3 would hide them).
     if (options.shading == core::ShadingMode::Exact)
         core::fail("shading mode 'exact' is ray-only; the rasterizer takes phong, gouraud or flat");
+    if (!options.shaderFile.empty()) checkUserShaderText(options.shaderFile, options.shaderSource);
     core::checkMsaa(options.msaa);
     core::checkImageSize(scene.width, scene.height);
     checkDepthRange(scene);

@@ -26,6 +26,13 @@ struct RenderOptions {
     std::string shaderSource;
 };
 
+// A user shader's text as read from `file` (core::readInputFile, "shader file"), checked by
+// checkUserShaderText: what `--shader` and Python's shader= load.
+std::string readUserShader(const std::string& file);
+// Refuses (exit 2, one line naming `file`) what GLSL cannot take and the compiler would misreport:
+// a UTF-8 byte-order mark at the start (the compiler's log says "userShade not defined").
+void checkUserShaderText(const std::string& file, const std::string& source);
+
 struct RenderStats {
     std::string backend;        // "egl" or "glfw"
     std::string attempt;        // which EGL platform or device, or GLFW, in words
