@@ -14,6 +14,7 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cmp/compare.h"
 #include "core/error.h"
 #include "core/input_file.h"
 #include "core/scene.h"
@@ -197,6 +198,46 @@ TEST(PipeDiff, WritesTheReportFiles) {
     std::string table = pipeline::diffSummary(r);
     EXPECT_NE(table.find("raster-gouraud"), std::string::npos);
     fs::remove_all(o.out);
+}
+
+// A sphere of 6 x 3 quads against the analytic sphere: every test against the reference has interior
+// coverage pixels. The report says once what they are and that a coarse mesh gives them (not in each
+// summary sentence, table cell, note paragraph and pair section), and lists each comparison once.
+TEST(PipeDiff, TheReportExplainsInteriorCoverageOnce) {
+    const fs::path dir = fs::temp_directory_path() / ("pipe_diff_interior_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::string text = core::readInputFile(fs::path(SHADEDIFF_SCENES) / "default.json", "scene");
+    const std::string fine = "\"segments\": 16, \"rings\": 8", coarse = "\"segments\": 6, \"rings\": 3";
+    ASSERT_NE(text.find(fine), std::string::npos) << "scenes/default.json's sphere changed";
+    text.replace(text.find(fine), fine.size(), coarse);
+    std::ofstream(dir / "coarse.json") << text;
+    core::Scene scene = core::loadScene(dir / "coarse.json");
+    core::setImageSize(scene, 48, 36);
+    pipeline::DiffOptions o;
+    o.out = dir / "report";
+    o.progress = false;
+    pipeline::DiffResult r = pipeline::runDiff(scene, "coarse.json", o);
+    const std::string html = core::readInputFile(o.out / "report.html", "report");
+    auto count = [&](const std::string& what) {
+        size_t n = 0;
+        for (size_t at = html.find(what); at != std::string::npos; at = html.find(what, at + 1)) ++n;
+        return n;
+    };
+    size_t againstReference = 0;
+    for (const auto& e : r.entries) {
+        if (e.against != "reference") continue;
+        EXPECT_GT(e.report.coverage.interior, 0u) << e.test;
+        ++againstReference;
+        EXPECT_EQ(count(">" + e.test + " against reference: " + std::to_string(e.report.coverage.interior) +
+                        " interior coverage pixels"), 1u) << e.test;
+        EXPECT_EQ(count(cmp::interiorCoverageNote(e.report.coverage)), 0u) << e.test << ": compare's note repeats it";
+    }
+    EXPECT_EQ(againstReference, 4u);
+    EXPECT_EQ(count("<p class=\"note interior\">"), againstReference);
+    EXPECT_EQ(count("expected of a coarse mesh"), 1u);
+    EXPECT_EQ(count("silhouette sampling cannot explain"), 1u);
+    fs::remove_all(dir);
 }
 
 TEST(PipeDiff, UnwritableOutputIsAnEnvironmentError) {

@@ -177,6 +177,16 @@ CompareOptions::Hdr parseHdr(const std::string& text, const std::string& name) {
     core::fail(name + " '" + text + "': must be auto, on or off");
 }
 
+std::string interiorCoverageNote(const CoverageSplit& coverage) {
+    const CoveragePixel& p = coverage.examples.front();
+    return std::to_string(coverage.interior) +
+           " interior coverage pixels: one side sees another object or a farther surface of the "
+           "same one where the other shows no outline nearby (not silhouette sampling: a hole when both images "
+           "trace the same geometry; against an analytic reference a coarse mesh gives them too); "
+           "first at (" + std::to_string(p.x) + ", " + std::to_string(p.y) + "): object " +
+           std::to_string(p.refObject) + " in the reference, " + std::to_string(p.testObject) + " in the test";
+}
+
 Report compareImages(const core::Image& ref, const core::Image& test, const std::string& refName,
                      const std::string& testName, const CompareOptions& options) {
     if (ref.width != test.width || ref.height != test.height)
@@ -271,16 +281,7 @@ Report compareImages(const core::Image& ref, const core::Image& test, const std:
                             "' needs an object.id layer in both files: every pixel was compared");
     rep.coverageMismatch = mask.coverageMismatch;
     rep.coverage = splitCoverage(ref, test);
-    if (rep.coverage.interior > 0) {
-        const CoveragePixel& p = rep.coverage.examples.front();
-        rep.notes.push_back(std::to_string(rep.coverage.interior) +
-                            " interior coverage pixels: one side sees another object or a farther surface of the "
-                            "same one where the other shows no outline nearby (not silhouette sampling: a hole when both images "
-                            "trace the same geometry; against an analytic reference a coarse mesh gives them too); "
-                            "first at (" + std::to_string(p.x) + ", " + std::to_string(p.y) + "): object " +
-                            std::to_string(p.refObject) + " in the reference, " + std::to_string(p.testObject) +
-                            " in the test");
-    }
+    if (rep.coverage.interior > 0) rep.notes.push_back(interiorCoverageNote(rep.coverage));
 
     MetricOptions mo;
     mo.metrics = options.metrics;

@@ -228,9 +228,9 @@ std::string missedVertexClause(const cmp::LayerAnalysis& an) {
     return "; no vertex lies inside " + std::to_string(empty) + " of them";
 }
 
-// One sentence from the numbers of one comparison.
-// `expected`: its interior coverage pixels may be a coarse mesh against the analytic reference.
-std::string sentence(const DiffEntry& e, bool expected) {
+// One sentence from the numbers of one comparison (what its interior coverage pixels mean is said
+// once, above the pairs: writeDiffReport).
+std::string sentence(const DiffEntry& e) {
     const cmp::Report& r = e.report;
     std::string s = "<b>" + htmlEscape(e.test) + "</b> against " + htmlEscape(e.against) + ": ";
     if (!r.specular) s += "no specular layer to compare";
@@ -248,8 +248,7 @@ std::string sentence(const DiffEntry& e, bool expected) {
     if (r.metrics.flip) s += "; FLIP " + fmt("%.4f", *r.metrics.flip);
     if (r.metrics.psnr) s += ", PSNR " + (std::isinf(*r.metrics.psnr) ? std::string("inf") : fmt("%.1f", *r.metrics.psnr)) + " dB";
     if (r.coverage.interior)
-        s += "; <span class=\"note\">" + std::to_string(r.coverage.interior) + " interior coverage pixels" +
-             (expected ? " (expected of a coarse mesh against the analytic surface)" : "") + "</span>";
+        s += "; <span class=\"note\">" + std::to_string(r.coverage.interior) + " interior coverage pixels</span>";
     return s + ".";
 }
 
@@ -454,31 +453,36 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
       << (result.rasterAvailable ? "the OpenGL rasterizer." : "the ray caster's twins of the raster modes.") << "</p>\n";
     h << "<section id=\"summary\" class=\"summary\"><h2>Summary</h2>\n<ul>\n";
     for (const DiffEntry* e : ordered)
-        if (e->against == "reference") h << "<li>" << sentence(*e, meshAgainstAnalytic(result, *e)) << "</li>\n";
+        if (e->against == "reference") h << "<li>" << sentence(*e) << "</li>\n";
     h << "</ul>\n<p>Verdict: <b>"
       << (result.verdict == cmp::Verdict::None ? "not judged (no --fail-on/--warn-on condition)" : cmp::toString(result.verdict))
       << "</b>.</p></section>\n";
+    // What interior coverage pixels are and when they are expected, said once; then one line per
+    // comparison that has them. Against the analytic reference a coarse mesh gives them by design:
+    // a note pointing to the comparison of the same mesh, where they must be 0; two renders of one
+    // geometry: an alarm.
+    const bool anyInterior = std::any_of(result.entries.begin(), result.entries.end(),
+                                         [](const DiffEntry& e) { return e.report.coverage.interior > 0; });
+    if (anyInterior)
+        h << "<p class=\"note\">Interior coverage pixels: one image sees another object or a farther surface where "
+             "the other shows no outline nearby, which silhouette sampling cannot explain. Against the analytic "
+             "reference they are expected of a coarse mesh (the mesh and the true surface differ there by more than "
+             "the 2% depth gap): a note, and the comparison against ray-phong, which traces the same mesh, is where "
+             "the count must be 0. Between two renders of one geometry they are a hole: an alarm.</p>\n";
     for (const DiffEntry& e : result.entries) {
         const cmp::CoverageSplit& c = e.report.coverage;
         if (c.interior == 0) continue;
-        // Against the analytic reference a coarse mesh gives them by design: a note pointing to the
-        // comparison of the same mesh, where they must be 0. Two renders of one geometry: an alarm.
         const bool expected = meshAgainstAnalytic(result, e);
         h << "<p class=\"" << (expected ? "note interior" : "alarm interior") << "\">" << htmlEscape(e.test) << " against "
           << htmlEscape(e.against) << ": " << c.interior << " interior coverage pixels";
         if (c.interiorDepth) h << " (" << c.interiorDepth << " of them a farther surface of the same object)";
-        h << ": one image sees another object or a farther surface where the other shows no outline nearby; "
-             "silhouette sampling cannot explain them: ";
         if (expected) {
-            h << "expected of a coarse mesh against the analytic reference (the mesh and the true surface differ "
-                 "there by more than the 2% depth gap); the comparison against ray-phong, which traces the same mesh, "
-                 "is where this count must be 0";
             for (const DiffEntry& other : result.entries)
                 if (other.test == e.test && other.against == "ray-phong")
-                    h << " (<a href=\"#" << anchor(entryBase(other)) << "\">" << htmlEscape(other.test)
-                      << " against ray-phong</a>: " << other.report.coverage.interior << ")";
+                    h << "; <a href=\"#" << anchor(entryBase(other)) << "\">" << htmlEscape(other.test)
+                      << " against ray-phong</a>: " << other.report.coverage.interior;
         } else {
-            h << htmlEscape(interiorMeaning(result, e));
+            h << ": " << htmlEscape(interiorMeaning(result, e));
         }
         h << ". First at";
         for (size_t k = 0; k < c.examples.size() && k < 3; ++k)
@@ -517,7 +521,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
           << "</td><td>" << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverageMismatch) : "-")
           << "</td><td"
           << (!e.report.coverage.interior        ? ">"
-              : meshAgainstAnalytic(result, e) ? " class=\"note\" title=\"expected of a coarse mesh against the analytic surface\">"
+              : meshAgainstAnalytic(result, e) ? " class=\"note\" title=\"a mesh against the analytic surface: see the note above\">"
                                                : " class=\"alarm\" title=\"a hole: both images trace the same geometry\">")
           << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverage.interior) : "-") << "</td><td>"
           << m.pixels << "</td></tr>\n";
@@ -573,7 +577,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         const DiffEntry& e = *ep;
         const std::string base = entryBase(e);
         h << "<h2 id=\"" << anchor(base) << "\">" << htmlEscape(e.test) << " against " << htmlEscape(e.against) << "</h2>\n";
-        h << "<p>" << sentence(e, meshAgainstAnalytic(result, e)) << "</p>\n<div class=\"row\">\n";
+        h << "<p>" << sentence(e) << "</p>\n<div class=\"row\">\n";
         // The test image with the reference's highlights ringed: green found, red missed; for a
         // per-vertex test each ring captioned with the mesh vertices inside it.
         std::string marks;
@@ -641,7 +645,9 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
             }
             h << "</table>\n";
         }
-        for (const std::string& note : e.report.notes) h << "<p class=\"note\">" << htmlEscape(note) << "</p>\n";
+        for (const std::string& note : e.report.notes) // the interior coverage note is above the pairs
+            if (!e.report.coverage.interior || note != cmp::interiorCoverageNote(e.report.coverage))
+                h << "<p class=\"note\">" << htmlEscape(note) << "</p>\n";
     }
     h << "<h2 id=\"images\">All images</h2>\n<div class=\"row\">\n";
     for (const Render& r : result.renders)

@@ -129,6 +129,10 @@ std::vector<uint32_t> parseObjectList(const std::string& list, const std::vector
 std::vector<Report> compareEachObject(const core::Image& ref, const core::Image& test, const std::string& refName,
                                       const std::string& testName, const CompareOptions& options);
 
+// The note compareImages adds to Report::notes when coverage.interior > 0 (what the pixels are, the
+// first one): `diff`'s report says the same once, above its pairs, and leaves this note out there.
+std::string interiorCoverageNote(const CoverageSplit& coverage);
+
 struct Judgement; // cmp/condition.h
 
 // The --json document: reference, test, width, height, pixels, mask, metrics (psnr null with
