@@ -469,7 +469,7 @@ size_t filesUnder(const fs::path& dir) {
 // (no mark, another host's, a live process's) stay untouched.
 TEST(NothingLost, InterruptedBenchMergeLeavesNoStagingFolder) {
     Folders f;
-    writeShardWithImages(f.in / "shard", 150);
+    writeShardWithImages(f.in / "shard", 200); // 800 files: past the 520th, hundreds are still to write
     const fs::path merged = f.out / "merged";
     auto startMerge = [&] {
         testproc::Options o;
@@ -483,10 +483,12 @@ TEST(NothingLost, InterruptedBenchMergeLeavesNoStagingFolder) {
         SCOPED_TRACE(strsignal(sig));
         pid_t pid = startMerge();
         int status = 0;
-        const size_t files = sig == SIGKILL ? 1 : 520; // past the 512 slots
+        // Past the 512 slots: 130 jobs staged are 520 files (each job's 3 images, then its job file).
+        // SIGKILL once a job is staged: the staging folder's mark is written by then.
+        const size_t jobs = sig == SIGKILL ? 1 : 130;
         bool ready = waitUntil(pid, status, [&] {
             auto names = f.others("");
-            return names.size() == 1 && filesUnder(f.out / names[0]) >= files;
+            return names.size() == 1 && filesUnder(f.out / names[0] / "jobs") >= jobs;
         });
         ASSERT_TRUE(ready) << "the merge ended before the signal: " << readFile(f.in / "stderr.txt");
         kill(pid, sig);
@@ -506,6 +508,7 @@ TEST(NothingLost, InterruptedBenchMergeLeavesNoStagingFolder) {
     const std::string self = std::to_string(::getpid());
     const std::string mark = readFile(f.out / staging / ".shadediff-staging");
     const size_t line1 = mark.find('\n');
+    ASSERT_NE(line1, std::string::npos) << "the killed merge's staging folder has no mark";
     std::string live = mark.substr(0, line1 + 1);
     {
         std::istringstream in(mark.substr(line1 + 1));
@@ -542,7 +545,7 @@ TEST(NothingLost, InterruptedBenchMergeLeavesNoStagingFolder) {
     EXPECT_TRUE(fs::is_symlink(f.out / ".merged.tmp-2-7"));
     EXPECT_EQ(readFile(f.in / "target" / ".shadediff-staging"), mark);
     EXPECT_TRUE(fs::is_regular_file(merged / "report.html"));
-    EXPECT_EQ(filesUnder(merged / "images"), 450u);
+    EXPECT_EQ(filesUnder(merged / "images"), 600u);
     EXPECT_FALSE(fs::exists(merged / ".shadediff-staging")) << "the staging mark went into the output";
 }
 
