@@ -566,7 +566,7 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
             glm::vec2 uv(0);
             if (ctx.options.allLayers) uv = analyticUv(*g, hit.pObject, hit.part);
             surf.position.set(k, P);
-            surf.normal.set(k, twoSided && glm::dot(ng, V) < 0.0f ? -ng : ng); // core::orientNormal
+            surf.normal.set(k, core::orientNormal(ng, ng, V, twoSided));
             surf.toEye.set(k, V);
             surf.faceNormal.set(k, ng);
             surf.depth[k] = glm::dot(P - eye, forward);
