@@ -6,7 +6,8 @@
 //   (c) BM_RenderPhong    rt::render at --shading phong, render phase only (BVH build excluded),
 //                         /0 colour only (as for a PNG), /1 every AOV (as for an EXR)
 //   (e) BM_RenderExactAnalytic  rt::render at --shading exact on bench/tools/primary_scene.json
-//                         (core's `sphere`, which `exact` traces as the analytic sphere), colour only
+//                         (core's `sphere`, which `exact` traces as the analytic sphere; /1 and /2
+//                         a torus and a cylinder in its place), colour only
 // (a) and (b) run over the renderer's TBB tiles (16x16 pixels) and build their BVH once, on their
 // own device, with the renderer's settings (robust scene flag, default build quality, buffers shared
 // with core's mesh); a memory monitor on that device gives the BVH's bytes. Every figure is
@@ -27,6 +28,8 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -255,9 +258,25 @@ void BM_RenderPhong(benchmark::State& state) {
     state.counters["Mrays_whole"] = double(rays) * double(state.iterations()) / whole * 1e-6;
 }
 
-// (e) The analytic sphere of the procedural scene at `exact`, colour only, render phase.
+// (e) An analytic shape at `exact`, colour only, render phase: /shape:0 the procedural scene's
+// sphere, /1 a torus (major radius 0.8, minor 0.3) and /2 a capped cylinder (radius 0.7, height
+// 1.6) in its place, with the same camera, material and lights.
 void BM_RenderExactAnalytic(benchmark::State& state) {
-    static const core::Scene sc = core::loadScene(std::string(SHADEDIFF_SOURCE_DIR) + "/bench/tools/primary_scene.json");
+    static const std::string text = [] {
+        std::ifstream in(std::string(SHADEDIFF_SOURCE_DIR) + "/bench/tools/primary_scene.json");
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    }();
+    const std::string sphere = R"("shape": "sphere", "center": [0, 0, 0], "radius": 1, "segments": 1000, "rings": 501)";
+    const std::string shapes[3] = {sphere, R"("shape": "torus", "major_radius": 0.8, "minor_radius": 0.3)",
+                                   R"("shape": "cylinder", "radius": 0.7, "height": 1.6)"};
+    const size_t at = text.find(sphere);
+    if (at == std::string::npos) {
+        state.SkipWithError("bench/tools/primary_scene.json no longer has the sphere this benchmark replaces");
+        return;
+    }
+    std::string sceneText = text;
+    sceneText.replace(at, sphere.size(), shapes[state.range(0)]);
+    const core::Scene sc = core::loadSceneFromText(sceneText, "primary_scene.json", SHADEDIFF_SOURCE_DIR "/bench/tools");
     rt::RenderOptions options;
     options.shading = core::ShadingMode::Exact;
     options.progress = false;
@@ -298,7 +317,7 @@ BENCHMARK(BM_SceneBytes)->Iterations(1);
 BENCHMARK(BM_Intersect1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_Intersect16)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_RenderPhong)->ArgName("aovs")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseManualTime()->MinTime(1.0);
-BENCHMARK(BM_RenderExactAnalytic)->Unit(benchmark::kMillisecond)->UseManualTime()->MinTime(1.0);
+BENCHMARK(BM_RenderExactAnalytic)->ArgName("shape")->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseManualTime()->MinTime(1.0);
 
 } // namespace
 

@@ -18,7 +18,8 @@
 #    `-o x.exr` (every AOV).
 # 4. /usr/bin/time -v: peak resident memory of both, and of the viewer.
 # 5. ROUNDS rounds, each: rt_primary_bench once ((a) rtcIntersect1 loop, (b) coherent
-#    rtcIntersect16 loop, (c) rt::render phong render phase, colour / every AOV) and then (d)
+#    rtcIntersect16 loop, (c) rt::render phong render phase, colour / every AOV, (e) rt::render
+#    exact on the analytic sphere, torus and cylinder of bench/tools/primary_scene.json) and then (d)
 #    Embree's viewer --benchmark on the same OBJ, camera and size. The machine may be shared, so
 #    every ratio is taken within each round (measured back to back) and reported as the median of
 #    the per-round ratios with their spread (lowest and highest), beside the median of each figure;
@@ -107,7 +108,7 @@ rounds = int(os.environ["ROUNDS"])
 def med(xs):
     return statistics.median(xs) if xs else float("nan")
 
-rows = {"a": [], "b": [], "c": [], "c_aov": [], "e": [], "d": [], "whole": [], "base": []}
+rows = {"a": [], "b": [], "c": [], "c_aov": [], "e": [], "e_torus": [], "e_cylinder": [], "d": [], "whole": [], "base": []}
 sizes = {}
 for r in range(1, rounds + 1):
     data = json.load(open("bench_%d.json" % r))
@@ -118,9 +119,10 @@ for r in range(1, rounds + 1):
     rows["c"].append(find("BM_RenderPhong/aovs:0/")["Mrays"])
     rows["c_aov"].append(find("BM_RenderPhong/aovs:1/")["Mrays"])
     rows["whole"].append(find("BM_RenderPhong/aovs:0/").get("Mrays_whole", float("nan")))
-    exact = [b for b in data["benchmarks"] if b["name"].startswith("BM_RenderExactAnalytic")]
-    if exact:
-        rows["e"].append(exact[0]["Mrays"])
+    for key, shape in (("e", 0), ("e_torus", 1), ("e_cylinder", 2)):
+        exact = [b for b in data["benchmarks"] if b["name"].startswith("BM_RenderExactAnalytic/shape:%d/" % shape)]
+        if exact:
+            rows[key].append(exact[0]["Mrays"])
     if os.path.exists("base_%d.json" % r):
         base = json.load(open("base_%d.json" % r))
         rows["base"].append(next(b for b in base["benchmarks"] if b["name"].startswith("BM_RenderPhong/aovs:0/"))["Mrays"])
@@ -133,7 +135,8 @@ for r in range(1, rounds + 1):
 print("== throughput, Mrays/s (median of %d rounds; per-round figures in brackets)" % rounds)
 names = {"a": "(a) rtcIntersect1 loop", "b": "(b) rtcIntersect16 coherent loop",
          "c": "(c) rt::render phong, colour", "c_aov": "(c) rt::render phong, every AOV",
-         "e": "(e) rt::render exact, analytic sphere", "d": "(d) Embree viewer --benchmark",
+         "e": "(e) rt::render exact, analytic sphere", "e_torus": "(e) rt::render exact, analytic torus",
+         "e_cylinder": "(e) rt::render exact, analytic cylinder", "d": "(d) Embree viewer --benchmark",
          "whole": "(c) colour, frame allocation included", "base": "baseline (c) colour, as it counts"}
 for k, label in names.items():
     if not rows[k]:
@@ -154,7 +157,9 @@ print("== ratios: median of the per-round ratios [lowest .. highest]")
 report("target (c) colour >= 2.5 x (d) viewer:", "c", "d", 2.5)
 report("target (c) colour >= 0.8 x (b):", "c", "b", 0.8)
 report("target (c) every AOV >= 0.6 x (c) colour:", "c_aov", "c", 0.6)
-report("(e) exact / (c) phong, time per ray (<= 1.5):", "c", "e")
+report("(e) exact sphere / (c) phong, time per ray (<= 1.5):", "c", "e")
+report("(e) exact torus / (c) phong, time per ray (<= 1.5):", "c", "e_torus")
+report("(e) exact cylinder / (c) phong, time per ray (<= 1.5):", "c", "e_cylinder")
 report("(c) colour / baseline, both whole:", "whole", "base")
 report("(b) / (a):", "b", "a")
 if not sizes or not int(os.environ["PNG_KB"]):
