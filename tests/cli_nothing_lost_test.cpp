@@ -466,11 +466,12 @@ size_t filesUnder(const fs::path& dir) {
 // `bench merge` stopped by SIGINT or SIGTERM once its staging folder holds more files than the
 // signal handler has slots (512) leaves no staging folder; one stopped by SIGKILL leaves it, and
 // the next merge into the same --out removes it, while staging folders it cannot prove abandoned
-// (no mark, another host's, a live process's) stay untouched.
+// (no mark, another host's, another boot's, a live process's) stay untouched. The output's name
+// has a dot, so its staging folders' names end in its extension (.merged.v2.tmp-PID-N.v2).
 TEST(NothingLost, InterruptedBenchMergeLeavesNoStagingFolder) {
     Folders f;
     writeShardWithImages(f.in / "shard", 200); // 800 files: past the 520th, hundreds are still to write
-    const fs::path merged = f.out / "merged";
+    const fs::path merged = f.out / "merged.v2";
     auto startMerge = [&] {
         testproc::Options o;
         o.args = {SHADEDIFF_EXE, "bench", "merge", (f.in / "shard").string(), "--out", merged.string()};
@@ -502,9 +503,13 @@ TEST(NothingLost, InterruptedBenchMergeLeavesNoStagingFolder) {
             staging = f.others("").front();
         }
     }
-    ASSERT_EQ(staging.rfind(".merged.tmp-", 0), 0u) << staging;
-    // Look-alikes the next merge cannot prove abandoned: no mark; another host's mark; the mark of a
-    // process that still runs (this test); a link to a folder. They are left as they are.
+    const std::string prefix = ".merged.v2.tmp-";
+    ASSERT_EQ(staging.rfind(prefix, 0), 0u) << staging;
+    ASSERT_EQ(staging.substr(staging.size() - 3), ".v2") << staging;
+    const std::string deadPid = staging.substr(prefix.size(), staging.find('-', prefix.size()) - prefix.size());
+    // Look-alikes the next merge cannot prove abandoned: no mark; another host's mark; another
+    // boot's (another machine of the same name, on a shared file system); the mark of a process that
+    // still runs (this test); a link to a folder. They are left as they are.
     const std::string self = std::to_string(::getpid());
     const std::string mark = readFile(f.out / staging / ".shadediff-staging");
     const size_t line1 = mark.find('\n');
@@ -522,10 +527,12 @@ TEST(NothingLost, InterruptedBenchMergeLeavesNoStagingFolder) {
         for (int i = 3; i <= 22 && rest >> field; ++i) start = field;
         live += boot + "\n" + ns + "\n" + self + "\n" + start + "\n";
     }
+    const size_t line2 = mark.find('\n', line1 + 1);
     const std::map<std::string, std::string> keep = {
-        {".merged.tmp-" + self + "-7", live},
-        {".merged.tmp-1-7", ""},
-        {".merged.tmp-" + staging.substr(12, staging.rfind('-') - 12) + "-8", "another-host" + mark.substr(line1)}};
+        {prefix + self + "-7.v2", live},
+        {prefix + "1-7.v2", ""},
+        {prefix + deadPid + "-8.v2", "another-host" + mark.substr(line1)},
+        {prefix + deadPid + "-9.v2", mark.substr(0, line1 + 1) + "another-boot" + mark.substr(line2)}};
     for (const auto& [name, text] : keep) {
         fs::create_directories(f.out / name);
         writeFile(f.out / name / "kept.txt", "not the merge's\n");
@@ -533,7 +540,7 @@ TEST(NothingLost, InterruptedBenchMergeLeavesNoStagingFolder) {
     }
     fs::create_directories(f.in / "target");
     writeFile(f.in / "target" / ".shadediff-staging", mark);
-    fs::create_directory_symlink(f.in / "target", f.out / ".merged.tmp-2-7");
+    fs::create_directory_symlink(f.in / "target", f.out / (prefix + "2-7.v2"));
 
     ASSERT_EQ(runShadediff(f, {"bench", "merge", (f.in / "shard").string(), "--out", merged.string()}), 0)
         << readFile(f.in / "stderr.txt");
@@ -542,11 +549,48 @@ TEST(NothingLost, InterruptedBenchMergeLeavesNoStagingFolder) {
               std::string::npos) << err;
     EXPECT_FALSE(fs::exists(fs::symlink_status(f.out / staging)));
     for (const auto& [name, text] : keep) EXPECT_EQ(readFile(f.out / name / "kept.txt"), "not the merge's\n") << name;
-    EXPECT_TRUE(fs::is_symlink(f.out / ".merged.tmp-2-7"));
+    EXPECT_TRUE(fs::is_symlink(f.out / (prefix + "2-7.v2")));
     EXPECT_EQ(readFile(f.in / "target" / ".shadediff-staging"), mark);
     EXPECT_TRUE(fs::is_regular_file(merged / "report.html"));
     EXPECT_EQ(filesUnder(merged / "images"), 600u);
     EXPECT_FALSE(fs::exists(merged / ".shadediff-staging")) << "the staging mark went into the output";
+}
+
+// A staging folder of a process that is gone, which the next command was given an input from (a
+// user recovering what a killed run had staged), is kept: the clean-up never removes an input.
+TEST(NothingLost, AbandonedStagingFolderHoldingAnInputIsKept) {
+    Folders f;
+    // The mark of a process of this host, boot and PID namespace that is not running (PID 1's start
+    // time is not 1 tick after boot on any running system: the mark names a process gone).
+    auto line = [](const char* file) {
+        std::ifstream in(file);
+        std::string l;
+        std::getline(in, l);
+        return l;
+    };
+    char host[256] = {};
+    gethostname(host, sizeof host - 1);
+    char ns[64] = {};
+    ASSERT_GT(readlink("/proc/self/ns/pid", ns, sizeof ns - 1), 0);
+    const fs::path leftover = f.out / ".dd.tmp-1-0";
+    fs::create_directories(leftover);
+    writeFile(leftover / ".shadediff-staging", std::string(host) + "\n" + line("/proc/sys/kernel/random/boot_id") +
+                                                   "\n" + ns + "\n1\n1\n");
+    writeFile(leftover / "scene.json", kScene);
+    ASSERT_EQ(runShadediff(f, {"diff", (leftover / "scene.json").string(), "--out", (f.out / "dd").string(),
+                               "--width", "16", "--height", "12", "--no-ray-phong"}),
+              0)
+        << readFile(f.in / "stderr.txt");
+    EXPECT_EQ(readFile(leftover / "scene.json"), kScene) << "the input was removed with its folder";
+    EXPECT_TRUE(fs::exists(f.out / "dd" / "report.html"));
+    // The same leftover without the input in it is provably abandoned: the next diff removes it.
+    fs::remove(leftover / "scene.json");
+    fs::remove_all(f.out / "dd");
+    ASSERT_EQ(runShadediff(f, {"diff", (f.in / "scene.json").string(), "--out", (f.out / "dd").string(),
+                               "--width", "16", "--height", "12", "--no-ray-phong"}),
+              0)
+        << readFile(f.in / "stderr.txt");
+    EXPECT_FALSE(fs::exists(leftover)) << readFile(f.in / "stderr.txt");
 }
 
 // The bench report's three files over a full disk: the old report stays, all three files of it.

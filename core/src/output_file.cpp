@@ -181,11 +181,12 @@ int remember(const fs::path& path, int state) {
     return -1;
 }
 
-// ---- staging folders left by a process that is gone (SIGKILL, a power cut) ---------------------
+// ---- staging folders left by a process that is gone (SIGKILL) ----------------------------------
 // A staging folder holds kStagingMark, naming the process that made it: host, boot, PID namespace,
 // PID and the PID's start time. A later transaction on the same folder removes a sibling staging
-// folder only when that process provably no longer runs: same host, and another boot, or the same
-// boot and namespace with that PID gone or started at another time. Anything else is left alone.
+// folder only when that process provably no longer runs: the same host, boot and PID namespace,
+// and that PID gone or started at another time. Anything else is left alone: another boot id may
+// be another machine of the same name on a shared file system, not a reboot.
 constexpr const char* kStagingMark = ".shadediff-staging";
 
 std::string firstLine(const char* file) {
@@ -227,27 +228,41 @@ bool abandoned(const fs::path& staging, const std::string& pid) {
     if (theirs.size() != 5 || theirs[3] != pid) return false; // the PID its name carries
     const std::vector<std::string> ours = processMark(theirs[3]);
     const std::string& host = ours[0];
-    if (host.empty() || ours[1].empty() || theirs[0] != host) return false;
-    if (theirs[1] != ours[1]) return true; // the host has booted since: every process of then is gone
+    if (host.empty() || ours[1].empty() || theirs[0] != host || theirs[1] != ours[1]) return false;
     if (ours[2].empty() || theirs[2] != ours[2] || theirs[4].empty()) return false;
     return ours[4] != theirs[4]; // the PID gone ("") or now another process
 }
 
-// Removes the abandoned staging folders of `folder` (named .NAME.tmp-PID-N beside it).
+// Whether `folder` holds (at any depth, following no link) a file this process read as an input.
+bool holdsAnInput(const fs::path& folder) {
+    std::error_code ec;
+    for (fs::recursive_directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+        struct stat st {};
+        if (::lstat(it->path().c_str(), &st) == 0 && !inputWithIdentity(st.st_dev, st.st_ino).empty()) return true;
+    }
+    return ec.operator bool(); // a folder that cannot be walked whole is kept
+}
+
+// Removes the abandoned staging folders of `folder`: named as temporaryName names them beside it,
+// .NAME.tmp-PID-N followed by NAME's extension, and holding no input of this command (a leftover
+// may be what the user passed to recover from it).
 void removeAbandonedStaging(const fs::path& folder) {
     std::string prefix(1, '.'); // built by += : GCC 12 warns falsely (-Wrestrict) about "." + string
     prefix += folder.filename().string();
     prefix += ".tmp-";
+    const std::string extension = folder.extension().string();
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(folder.parent_path(), ec)) {
         const std::string name = e.path().filename().string();
-        if (name.rfind(prefix, 0) != 0) continue;
-        const std::string rest = name.substr(prefix.size());
+        if (name.size() <= prefix.size() + extension.size() || name.rfind(prefix, 0) != 0 ||
+            name.compare(name.size() - extension.size(), extension.size(), extension) != 0)
+            continue;
+        const std::string rest = name.substr(prefix.size(), name.size() - prefix.size() - extension.size());
         const size_t dash = rest.find('-');
         if (dash == 0 || dash == std::string::npos || dash + 1 == rest.size() ||
             rest.find_first_not_of("0123456789-") != std::string::npos || rest.find('-', dash + 1) != std::string::npos)
             continue;
-        if (!abandoned(e.path(), rest.substr(0, dash))) continue;
+        if (!abandoned(e.path(), rest.substr(0, dash)) || holdsAnInput(e.path())) continue;
         std::error_code rm;
         fs::remove_all(e.path(), rm); // removes links inside, never what they point at
         if (!rm)
@@ -414,7 +429,6 @@ OutputTransaction::OutputTransaction(const fs::path& folder) : OutputTransaction
     }
     folder_ = fs::absolute(folder, ec).lexically_normal();
     if (folder_.filename().empty()) folder_ = folder_.parent_path();
-    removeAbandonedStaging(folder_);
     fs::path parent = folder_.parent_path();
     std::vector<fs::path> missing;
     for (fs::path p = parent; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
@@ -429,14 +443,18 @@ OutputTransaction::OutputTransaction(const fs::path& folder) : OutputTransaction
     checkFolderWritable(parent);
     for (int attempt = 0;; ++attempt) {
         staging_ = parent / temporaryName(folder_);
-        // Remembered before it exists: a signal between mkdir and remembering would leave it behind.
-        const int slot = remember(staging_, 4);
-        if (::mkdir(staging_.c_str(), 0755) == 0) {
-            folderSlots_.push_back(slot);
-            break;
-        }
+        // Its slot is published once mkdir has made the folder ours (a slot naming a folder that
+        // already existed, another run's, would have a signal remove that one), the signals held
+        // back in this thread meanwhile.
+        sigset_t held, before;
+        sigemptyset(&held);
+        for (int sig : kCleanSignals) sigaddset(&held, sig);
+        ::pthread_sigmask(SIG_BLOCK, &held, &before);
+        const bool made = ::mkdir(staging_.c_str(), 0755) == 0;
         const int err = errno;
-        forgetTemporary(slot);
+        if (made) folderSlots_.push_back(remember(staging_, 4));
+        ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
+        if (made) break;
         staging_.clear();
         // EEXIST: one left by a killed process of the same PID (a container's PIDs repeat), not ours.
         if (err != EEXIST || attempt == 100)
@@ -502,6 +520,14 @@ void OutputTransaction::commit() {
         for (int s : folderSlots_) forgetTemporary(s);
     }
     gCommitting = false;
+    // Only now, every input read: a leftover holding one of them is kept. Best effort: the outputs
+    // are in place whatever happens here.
+    if (error.empty() && !folderSlots_.empty()) {
+        try {
+            removeAbandonedStaging(folder_);
+        } catch (const std::exception&) {
+        }
+    }
     if (int sig = gPendingSignal.exchange(0)) dieBy(sig);
     if (!error.empty()) failEnvironment(error);
 }
