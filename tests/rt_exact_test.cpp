@@ -159,8 +159,8 @@ TEST(ExactSphere, NearPlaneCutShowsInside) {
 
 // The packet model against the double closed form at random points, every light type (a spot with
 // and without its exponent), both specular models, shininess from 1 to 200 (per lane, through the
-// polynomial pow, and one whole number for the packet, through squaring), and shadow masks that
-// hide lights lane by lane.
+// polynomial pow, and whole numbers up to 64, through squaring), and shadow masks that hide lights
+// lane by lane.
 TEST(PacketShade, MatchesTheDoubleClosedFormLaneByLane) {
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> unit(-1.0f, 1.0f), colour(0.0f, 1.0f), shin(1.0f, 200.0f);
@@ -179,8 +179,8 @@ TEST(PacketShade, MatchesTheDoubleClosedFormLaneByLane) {
                 p.normal.set(k, glm::normalize(glm::vec3(unit(rng), unit(rng), 0.5f + colour(rng))));
                 p.toEye.set(k, glm::normalize(glm::vec3(0, 0, 5) - P));
                 for (rt::Lanes3* c : {&p.ka, &p.kd, &p.ks, &p.ke}) c->set(k, {colour(rng), colour(rng), colour(rng)});
-                // Odd rounds: one whole shininess in every lane (shaded by squaring), else any.
-                p.shininess[k] = round % 2 ? float(1 + 7 * (round / 2)) : shin(rng);
+                // Odd rounds: whole shininess up to 64 (shaded by squaring), else any.
+                p.shininess[k] = round % 2 ? float(1 + (round + 5 * k) % 64) : shin(rng);
                 for (size_t i = 0; i < lights.size(); ++i) visible[i * rt::kLanes + size_t(k)] = (round + k + int(i)) % 5 ? -1 : 0;
             }
             for (bool masked : {false, true}) {
@@ -266,11 +266,14 @@ TEST(PacketShade, AgreesWithTheDoublePathAtEveryScale) {
     }
 }
 
-// pow's polynomial form against std::pow in double over bases 0..1 and exponents 0..225: relative
-// error below 2e-7 (1 + |e log2(base)|), the float rounding of e log2(base) included.
+// The packet's pow against std::pow in double over bases 0..1 and exponents 0..225: by squaring
+// for whole exponents up to 64, relative error below 6e-8 e; by the polynomial otherwise, below
+// 2e-7 (1 + |e log2(base)|), the float rounding of e log2(base) included. A lane's result does not
+// depend on the other lanes' exponents.
 TEST(PacketShade, PowWithinItsBound) {
-    alignas(64) float base[rt::kLanes], exponent[rt::kLanes], out[rt::kLanes];
-    double worst = 0;
+    alignas(64) float base[rt::kLanes], exponent[rt::kLanes], out[rt::kLanes], alone[rt::kLanes];
+    double worstSquared = 0, worstPolynomial = 0;
+    int squared = 0;
     for (int i = 0; i <= 4000; ++i) {
         for (int k = 0; k < rt::kLanes; ++k) {
             base[k] = float(i) / 4000.0f * (1.0f - 0.01f * float(k)) + (k == 15 ? 1e-20f : 0.0f);
@@ -283,12 +286,31 @@ TEST(PacketShade, PowWithinItsBound) {
                 ASSERT_EQ(out[k], 0.0f);
                 continue;
             }
-            const double y = std::abs(double(exponent[k]) * std::log2(double(base[k])));
-            if (y > 64) continue; // below 2^-64
-            worst = std::max(worst, std::abs(double(out[k]) / want - 1.0) / (1.0 + y));
+            const double e = exponent[k], y = std::abs(e * std::log2(double(base[k])));
+            const double relative = std::abs(double(out[k]) / want - 1.0);
+            if (e == 0) {
+                ASSERT_EQ(out[k], 1.0f);
+            } else if (y > 64) { // below 2^-64
+                continue;
+            } else if (e == std::floor(e) && e <= 64) {
+                worstSquared = std::max(worstSquared, relative / e);
+                ++squared;
+            } else {
+                worstPolynomial = std::max(worstPolynomial, relative / (1.0 + y));
+            }
+        }
+        // Lane 3 (exponent 9 or 9.37..) alone among exponents that are all whole, or all not.
+        for (float other : {2.0f, 2.5f}) {
+            float e[rt::kLanes];
+            std::fill(e, e + rt::kLanes, other);
+            e[3] = exponent[3];
+            rt::powPacket(base, e, alone);
+            ASSERT_EQ(alone[3], out[3]) << "lane 3 depends on the others' exponents, i = " << i;
         }
     }
-    EXPECT_LE(worst, 2e-7);
+    EXPECT_LE(worstSquared, 6e-8);
+    EXPECT_LE(worstPolynomial, 2e-7);
+    EXPECT_GT(squared, 1000); // both forms are exercised
 }
 
 // PixelCamera is core::cameraRay bit for bit; RayTables (float column and row terms) is within

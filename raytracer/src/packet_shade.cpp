@@ -46,27 +46,23 @@ using namespace vec;
     return e == splat(0.0f) ? splat(1.0f) : (base > splat(0.0f) ? r : splat(0.0f));
 }
 
-// pow(base, n) for one whole exponent n of every lane, by repeated squaring: one rounding per
-// multiply (about log2 n + the set bits of n of them) instead of powv's polynomial.
-[[gnu::always_inline]] inline F16 powIntv(F16 base, unsigned n) {
-    F16 r = splat(1.0f);
-    for (; n != 0; n >>= 1) {
-        if (n & 1u) r *= base;
-        base *= base;
+// pow(base, e) for base >= 0 as powv, lane by lane: by repeated squaring where e is a whole number
+// up to kMaxSquared (one rounding per multiply; relative error below 6e-8 e, where the polynomial's
+// bound grows with e log2(base) instead), else powv. Each lane's result depends on its own base and
+// exponent only.
+constexpr int kMaxSquared = 64;
+[[gnu::always_inline]] inline F16 powAny(F16 base, F16 e) {
+    const I16 inRange = (e >= splat(0.0f)) & (e <= splat(float(kMaxSquared))); // false for NaN
+    const I16 n = __builtin_convertvector(inRange ? e : splat(0.0f), I16);
+    const I16 whole = inRange & (__builtin_convertvector(n, F16) == e);
+    F16 r = splat(1.0f), b = base;
+    for (int bit = 1; bit <= kMaxSquared; bit <<= 1) {
+        r = (n & bit) != 0 ? r * b : r;
+        b *= b;
     }
-    return r;
-}
-
-// The exponent as a whole number when it is one in [0, kMaxIntExponent], else -1 (powv then).
-constexpr float kMaxIntExponent = 4096.0f;
-inline int wholeExponent(float e) {
-    return e >= 0.0f && e <= kMaxIntExponent && e == std::floor(e) ? int(e) : -1;
-}
-
-// pow(base, e) for base >= 0 as powv, by squaring where e is one whole number in every lane.
-[[gnu::always_inline]] inline F16 powAny(F16 base, F16 e, int whole) {
-    if (whole < 0) return powv(base, e);
-    return whole == 0 ? splat(1.0f) : powIntv(base, unsigned(whole));
+    bool all = true;
+    for (int k = 0; k < kLanes; ++k) all = all && whole[k];
+    return all ? r : (whole ? r : powv(base, e));
 }
 
 // core::lightFactor for a point, spot or distant light. A switch without default, so that a light
@@ -99,7 +95,7 @@ inline int wholeExponent(float e) {
     F16 spot = c >= splat(light.cosInner) ? splat(1.0f) : (c - light.cosOuter) / (span != 0.0f ? span : 1.0f);
     spot = c < splat(light.cosOuter) ? splat(0.0f) : spot;
     if (light.exponent > 0)
-        spot *= powAny(c > splat(0.0f) ? c : splat(0.0f), splat(light.exponent), wholeExponent(light.exponent));
+        spot *= powAny(c > splat(0.0f) ? c : splat(0.0f), splat(light.exponent));
     return att * spot;
 }
 
@@ -108,9 +104,6 @@ SD_VECTOR_CLONES void shadeLanes(std::span<const core::Light> lights, core::Spec
     const V3 P = load3(p.position), N = load3(p.normal), V = load3(p.toEye);
     const V3 ka = load3(p.ka), kd = load3(p.kd), ks = load3(p.ks);
     const F16 shininess = load(p.shininess);
-    int whole = wholeExponent(p.shininess[0]); // one whole shininess in every lane: powIntv
-    for (int k = 1; k < kLanes && whole >= 0; ++k)
-        if (p.shininess[k] != p.shininess[0]) whole = -1;
     V3 ambient{}, diffuse{}, specular{};
     for (size_t i = 0; i < lights.size(); ++i) {
         const core::Light& light = lights[i];
@@ -141,7 +134,7 @@ SD_VECTOR_CLONES void shadeLanes(std::span<const core::Light> lights, core::Spec
         }
         // Never pow(0, 0) and never pow(negative, f): no highlight on the unlit side.
         const I16 highlight = (nDotL > splat(0.0f)) & (base > splat(0.0f));
-        const F16 s = highlight ? powAny(highlight ? base : splat(1.0f), shininess, whole) : splat(0.0f);
+        const F16 s = highlight ? powAny(highlight ? base : splat(1.0f), shininess) : splat(0.0f);
         const F16 fd = factor * lit, fs = factor * s;
         diffuse.x += kd.x * light.diffuse.x * fd;
         diffuse.y += kd.y * light.diffuse.y * fd;
@@ -166,7 +159,7 @@ SD_VECTOR_CLONES void lightLanes(const core::Light& light, const Lanes3& positio
 }
 
 SD_VECTOR_CLONES void powLanes(const float* base, const float* exponent, float* out) {
-    store(out, powv(load(base), load(exponent)));
+    store(out, powAny(load(base), load(exponent)));
 }
 
 SD_VECTOR_CLONES void colourLanes(const PacketComponents& c, const int32_t* hit, const glm::vec3& background,

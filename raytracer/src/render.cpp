@@ -621,11 +621,6 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
     p.position = surf.position;
     p.normal = surf.normal;
     p.toEye = surf.toEye;
-    // Lanes not shaded take a shaded lane's shininess, so that one whole shininess is seen as such.
-    int first = 0;
-    while (!packet[first]) ++first;
-    for (int k = 0; k < kLanes; ++k)
-        if (!packet[k]) p.shininess[k] = p.shininess[first];
     const int32_t* visible = nullptr;
     if (ctx.options.shadows) {
         thread_local std::vector<int32_t> visibleRows; // sized once per thread, not per packet

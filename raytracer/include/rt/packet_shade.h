@@ -30,9 +30,8 @@ struct PacketComponents {
     Lanes3 ambient, diffuse, specular, emission;
 };
 
-// core::shade at every lane. Its pow is by repeated squaring where the exponent (a spot's, or the
-// shininess when every lane has the same) is a whole number up to 4096, else powPacket's
-// polynomial. visible: nullptr (every light reaches every lane), or one row of kLanes per light
+// core::shade at every lane, its pow as powPacket's (a lane's result depends on that lane's inputs
+// only). visible: nullptr (every light reaches every lane), or one row of kLanes per light
 // (0: light i is hidden from lane k; ambient rows are not read).
 void shadePacket(std::span<const core::Light> lights, core::SpecularModel model, const PacketPoints& p,
                  const int32_t* visible, PacketComponents& out);
@@ -46,9 +45,10 @@ void packetColour(const PacketComponents& c, const int32_t* hit, const glm::vec3
 // a point or spot light's position (infinity for a distant light).
 void lightPacket(const core::Light& light, const Lanes3& position, Lanes3& toLight, float* factor, float* distance);
 
-// pow(base, e) lane by lane for base >= 0 (0 where base == 0 and e > 0, 1 where e == 0), relative
-// error below 2e-7 (1 + |e log2(base)|) for |e log2(base)| <= 64: the polynomial form the packet
-// uses where core::shade calls std::pow with an exponent that is not one whole number.
+// pow(base, e) lane by lane for base >= 0 (0 where base == 0 and e > 0, 1 where e == 0), as the
+// packet computes it where core::shade calls std::pow: for a whole e up to 64 by repeated squaring,
+// relative error below 6e-8 e; otherwise by a polynomial, relative error below
+// 2e-7 (1 + |e log2(base)|) for |e log2(base)| <= 64.
 void powPacket(const float* base, const float* exponent, float* out);
 
 } // namespace rt
