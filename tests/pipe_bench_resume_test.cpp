@@ -4,6 +4,7 @@
 // uninterrupted run; --shard K/N + `bench merge` and --jobs 2 give the same results too.
 // A small suite (10 jobs at 64 x 48) written into a fresh folder per test.
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -67,9 +68,11 @@ struct Folder {
     fs::path suite() const { return root / "suite.json"; }
 };
 
-// Starts the executable with `args`, stdout and stderr to `log`, `env` added to the environment.
+// Starts the executable with `args`, stdout and stderr to `log`, `env` added to the environment,
+// `limits` set in it.
 pid_t start(const std::vector<std::string>& args, const fs::path& log,
-            const std::vector<std::pair<std::string, std::string>>& env = {}) {
+            const std::vector<std::pair<std::string, std::string>>& env = {},
+            const std::vector<testproc::Limit>& limits = {}) {
     testproc::Options o;
     o.args = {SHADEDIFF_EXE};
     o.args.insert(o.args.end(), args.begin(), args.end());
@@ -77,6 +80,7 @@ pid_t start(const std::vector<std::string>& args, const fs::path& log,
     o.redirect = testproc::Redirect::StdoutAndStderr;
     o.env = {{"SHADEDIFF_NO_PROGRESS", "1"}};
     o.env.insert(o.env.end(), env.begin(), env.end());
+    o.limits = limits;
     return testproc::start(o);
 }
 
@@ -298,6 +302,41 @@ TEST_F(BenchResume, KilledAfterThreeJobsResumesWithoutRepeatingThem) {
         if (name != lostPng + ".json" && name != emptied + ".json") {
             EXPECT_TRUE(rewritten.at(name) == stamp) << name;
         }
+    expectLikeTheBaseline(out);
+
+    // A re-run that fails (here a file-size limit of 8 KiB that data.js passes: exit 3) loses
+    // nothing stored: the job file is put back as it was, so jobs/ still agrees with results.csv.
+    const fs::path jobFile = out / "jobs" / (lostPng + ".json");
+    const std::string storedText = readFile(jobFile);
+    ASSERT_TRUE(fs::remove(out / "images" / lostPng / "data.js"));
+    const fs::path fszLog = f_.root / "fsz.log";
+    EXPECT_EQ(testproc::exitCode(testproc::wait(start(benchArgs(f_, out), fszLog, {}, {{RLIMIT_FSIZE, 8 * 1024}}))), 3)
+        << readFile(fszLog);
+    EXPECT_NE(readFile(fszLog).find("File too large"), std::string::npos) << readFile(fszLog);
+    EXPECT_EQ(readFile(jobFile), storedText) << "the failed re-run lost the stored job";
+    EXPECT_FALSE(fs::exists(out / "jobs" / ("." + lostPng + ".json.rerun")));
+    EXPECT_EQ(jobFiles(out).size(), kJobs);
+
+    // Something else than a folder at images/<id> (a file here) is not bench's: one line names it,
+    // exit 2, and it is left as it was, as is the job file.
+    fs::remove_all(out / "images" / lostPng);
+    std::ofstream(out / "images" / lostPng) << "mine\n";
+    ASSERT_EQ(run(benchArgs(f_, out), f_.root / "file.log"), 2) << readFile(f_.root / "file.log");
+    EXPECT_EQ(readFile(f_.root / "file.log"), "shadediff: error: " + (out / "images" / lostPng).string() +
+                                                  ": is a file where bench keeps a job's images; bench did not "
+                                                  "write it and leaves it: move it away\n");
+    EXPECT_EQ(readFile(out / "images" / lostPng), "mine\n");
+    EXPECT_EQ(readFile(jobFile), storedText);
+
+    // Moved away, the job runs again; a job file left aside by a killed re-run (moved aside here
+    // by hand) is put back, not run again.
+    fs::remove(out / "images" / lostPng);
+    const std::string keptName = fs::path(std::next(after.begin(), 2)->first).stem().string() + ".json";
+    fs::rename(out / "jobs" / keptName, out / "jobs" / ("." + keptName + ".rerun"));
+    ASSERT_EQ(run(benchArgs(f_, out), f_.root / "moved.log"), 0) << readFile(f_.root / "moved.log");
+    EXPECT_NE(readFile(f_.root / "moved.log").find("1 run now, 9 already stored"), std::string::npos)
+        << readFile(f_.root / "moved.log");
+    EXPECT_TRUE(jobFiles(out).at(keptName).inode == after.at(keptName).inode) << keptName << " was not put back";
     expectLikeTheBaseline(out);
 }
 

@@ -52,14 +52,21 @@ void writeManifest(const fs::path& out, const std::string& suite, const std::vec
 
 // bench reads and writes its images only in real folders and files of its own: a symbolic link
 // there (images/, images/<id>/ or a file in it) would read or write whatever it points at (a merge
-// copied /etc/passwd that way), so it is refused, exit 2.
+// copied /etc/passwd that way), so it is refused, exit 2. So is anything but a folder at
+// images/<id> (a file, a FIFO): not one bench wrote, so bench neither reads it nor deletes it.
 void refuseLinks(const fs::path& root, const std::string& id, const std::vector<std::string>& files = {}) {
     std::vector<fs::path> paths = {root / kImagesFolder, root / kImagesFolder / id};
     for (const std::string& f : files) paths.push_back(root / kImagesFolder / id / f);
     for (const fs::path& p : paths) {
         std::error_code ec;
-        if (fs::is_symlink(fs::symlink_status(p, ec)))
+        const fs::file_status st = fs::symlink_status(p, ec);
+        if (fs::is_symlink(st))
             core::fail(p.string() + ": a symbolic link where bench keeps its own images (it follows none)");
+        if (p == paths[1] && fs::exists(st) && !fs::is_directory(st)) {
+            const char* what = fs::is_regular_file(st) ? "a file" : fs::is_fifo(st) ? "a FIFO" : "not a folder";
+            core::fail(p.string() + ": is " + what +
+                       " where bench keeps a job's images; bench did not write it and leaves it: move it away");
+        }
     }
 }
 
@@ -141,8 +148,8 @@ std::string incompleteJobImages(const fs::path& out, const std::string& id) {
     refuseLinks(out, id, {"images.json"}); // a link stays exit 2, as everywhere bench keeps images
     try {
         s = readJobImages(out, id);
-    } catch (const core::Error&) {
-        return (dir / "images.json").string() + " is not one shadediff wrote";
+    } catch (const core::Error& e) {
+        return e.what(); // the file and the real reason: damaged, not readable (permissions), ...
     }
     if (!s) return (dir / "images.json").string() + " is missing";
     std::vector<std::string> files = {"data.js"};

@@ -149,6 +149,28 @@ void setJobCells(BenchRow& row, const BenchJob& job) {
     for (size_t p = 0; p < job.parameters.size(); ++p) row.set(job.parameters[p].first, job.parameters[p].second);
 }
 
+// Where a stored job's file waits while the job runs again for its images: a hidden name, which no
+// reader of jobs/*.json takes for a job.
+fs::path asideJobFile(const fs::path& file) {
+    return file.parent_path() / ("." + file.filename().string() + ".rerun");
+}
+
+// A job file moved aside by a run that was killed before the job was stored again goes back
+// (its rows are the same; its images are checked as any stored job's); one left beside its
+// rewritten file is removed.
+void restoreAsideJobs(const fs::path& jobs, const std::vector<BenchJob>& mine) {
+    for (const BenchJob& j : mine) {
+        const fs::path file = jobs / (j.id + ".json"), aside = asideJobFile(file);
+        std::error_code ec;
+        if (!fs::is_regular_file(fs::symlink_status(aside, ec))) continue;
+        if (fs::exists(fs::symlink_status(file, ec)))
+            fs::remove(aside, ec);
+        else
+            fs::rename(aside, file, ec);
+        if (ec) core::failEnvironment(aside.string() + ": cannot put the stored job back: " + ec.message());
+    }
+}
+
 // Every row of a job carries the job's whole time (job_s), from t0 to now.
 std::vector<BenchRow> withJobSeconds(std::vector<BenchRow> rows, std::chrono::steady_clock::time_point t0) {
     const double total = secondsSince(t0);
@@ -417,6 +439,7 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
 
     BenchSummary summary;
     summary.total = mine.size();
+    restoreAsideJobs(options.out / "jobs", mine);
     std::set<std::string> done;
     for (const auto& s : readStoredJobs(options.out)) done.insert(s.id);
     // A stored job whose images are not all there (a PNG deleted, images.json damaged) runs again:
@@ -468,16 +491,27 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
                 if (i >= todo.size()) return;
                 try {
                     const BenchJob& job = *todo[i];
-                    // No longer stored until it is again (a kill now leaves it to the next resume);
-                    // removed, not replaced: the job file was read, and no output replaces an input.
-                    if (rerun.count(job.id)) {
+                    // No longer stored until it is again, but moved aside, not removed: a failed run
+                    // puts it back, and a kill leaves it to the next run to put back (restoreAsideJobs).
+                    // Not replaced in place: the job file was read, and no output replaces an input.
+                    const fs::path file = options.out / "jobs" / (job.id + ".json"), aside = asideJobFile(file);
+                    const bool again = rerun.count(job.id) > 0;
+                    if (again) {
                         std::error_code ec;
-                        fs::remove(options.out / "jobs" / (job.id + ".json"), ec);
-                        if (ec) core::failEnvironment((options.out / "jobs" / (job.id + ".json")).string() +
-                                                      ": cannot remove it to run the job again: " + ec.message());
+                        fs::rename(file, aside, ec);
+                        if (ec) core::failEnvironment(file.string() + ": cannot move it aside to run the job again: " +
+                                                      ec.message());
                     }
-                    std::vector<BenchRow> rows = runBenchJob(job, raster, threads, options.out);
-                    writeTextAtomically(options.out / "jobs" / (job.id + ".json"), jobFileText(job, rows));
+                    try {
+                        std::vector<BenchRow> rows = runBenchJob(job, raster, threads, options.out);
+                        writeTextAtomically(file, jobFileText(job, rows));
+                    } catch (...) {
+                        std::error_code ec;
+                        if (again) fs::rename(aside, file, ec);
+                        throw;
+                    }
+                    std::error_code ec;
+                    if (again) fs::remove(aside, ec);
                     ++ran;
                     progress.advance();
                 } catch (...) {
