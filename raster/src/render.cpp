@@ -64,9 +64,21 @@ Backend parseBackend(const std::string& name, std::string_view what) {
 }
 
 void checkUserShaderText(const std::string& file, const std::string& source) {
-    if (source.rfind("\xEF\xBB\xBF", 0) == 0)
-        core::fail(file + ": starts with a UTF-8 byte-order mark, which GLSL does not allow; save it as UTF-8 "
-                          "without BOM (or remove the first 3 bytes: sed -i '1s/^\\xEF\\xBB\\xBF//' FILE)");
+    // A byte-order mark anywhere (files joined by hand carry one inside), or its first two bytes
+    // without the third (EF BB then a byte that continues no UTF-8 character): Mesa silently drops
+    // the declaration after it, and the link error then names userShade.
+    for (size_t at = source.find("\xEF\xBB"); at != std::string::npos; at = source.find("\xEF\xBB", at + 1)) {
+        const bool whole = at + 2 < source.size() && source[at + 2] == '\xBF';
+        const bool partial = at + 2 >= source.size() || (static_cast<unsigned char>(source[at + 2]) & 0xC0) != 0x80;
+        if (!whole && !partial) continue; // EF BB 80..BE: a character (Arabic presentation forms), in a comment
+        const std::string what = whole ? "a UTF-8 byte-order mark" : "the first 2 bytes of a UTF-8 byte-order mark";
+        const std::string where =
+            at == 0 ? "starts with " + what
+                    : "holds " + what + " at byte offset " + std::to_string(at) + " (line " +
+                          std::to_string(1 + std::count(source.begin(), source.begin() + long(at), '\n')) + ")";
+        core::fail(file + ": " + where + ", which GLSL does not allow; save it as UTF-8 without BOM (or remove " +
+                   "the bytes: LC_ALL=C sed -i 's/\\xEF\\xBB\\xBF\\?//g' FILE)");
+    }
 }
 
 std::string readUserShader(const std::string& file) {

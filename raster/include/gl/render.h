@@ -30,7 +30,8 @@ struct RenderOptions {
 // checkUserShaderText: what `--shader` and Python's shader= load.
 std::string readUserShader(const std::string& file);
 // Refuses (exit 2, one line naming `file`) what GLSL cannot take and the compiler would misreport:
-// a UTF-8 byte-order mark at the start (the compiler's log says "userShade not defined").
+// a UTF-8 byte-order mark, or its first 2 bytes, anywhere in it (the compiler's log says
+// "userShade not defined").
 void checkUserShaderText(const std::string& file, const std::string& source);
 
 struct RenderStats {
