@@ -237,6 +237,13 @@ TEST(PipeDiff, TheReportExplainsInteriorCoverageOnce) {
     EXPECT_EQ(count("<p class=\"note interior\">"), againstReference);
     EXPECT_EQ(count("expected of a coarse mesh"), 1u);
     EXPECT_EQ(count("silhouette sampling cannot explain"), 1u);
+    // The terminal says it once too: one line for the four comparisons (the counts are the table's).
+    const std::string summary = pipeline::diffSummary(r);
+    size_t lines = 0;
+    for (size_t at = summary.find("WARNING:"); at != std::string::npos; at = summary.find("WARNING:", at + 1)) ++lines;
+    EXPECT_EQ(lines, 1u) << summary;
+    EXPECT_NE(summary.find("WARNING: interior coverage pixels in 4 comparisons ("), std::string::npos) << summary;
+    EXPECT_EQ(summary.find("a coarse tessellation"), summary.rfind("a coarse tessellation")) << summary;
     fs::remove_all(dir);
 }
 

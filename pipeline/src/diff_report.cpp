@@ -130,11 +130,19 @@ std::string diffSummary(const DiffResult& result) {
             << pad(e.report.coverage.fromObjectIds ? std::to_string(e.report.coverageMismatch) : "-", 12)
             << (e.report.coverage.fromObjectIds ? std::to_string(e.report.coverage.interior) : "-") << "\n";
     }
-    for (const DiffEntry& e : result.entries)
-        if (e.report.coverage.interior > 0)
-            out << "WARNING: " << e.test << " against " << e.against << ": " << e.report.coverage.interior
-                << " interior coverage pixels (another object or a farther surface away from any outline: "
-                << interiorMeaning(result, e) << ")\n";
+    // One line per meaning, not per comparison: the table's `interior` column holds the counts.
+    for (const bool analytic : {false, true}) {
+        std::vector<const DiffEntry*> named;
+        for (const DiffEntry& e : result.entries)
+            if (e.report.coverage.interior > 0 && meshAgainstAnalytic(result, e) == analytic) named.push_back(&e);
+        if (named.empty()) continue;
+        out << "WARNING: interior coverage pixels in " << named.size() << " comparison" << (named.size() == 1 ? "" : "s")
+            << " (";
+        for (size_t i = 0; i < named.size(); ++i)
+            out << (i ? ", " : "") << named[i]->test << " against " << named[i]->against;
+        out << "; another object or a farther surface away from any outline): " << interiorMeaning(result, *named[0])
+            << "\n";
+    }
     out << "reference geometry:";
     for (size_t i = 0; i < result.referenceGeometry.size(); ++i)
         out << (i ? ", " : " ") << "object " << i + 1 << " " << result.referenceGeometry[i];
