@@ -313,7 +313,7 @@ TEST_F(BenchResume, KilledAfterThreeJobsResumesWithoutRepeatingThem) {
     EXPECT_EQ(testproc::exitCode(testproc::wait(start(benchArgs(f_, out), fszLog, {}, {{RLIMIT_FSIZE, 8 * 1024}}))), 3)
         << readFile(fszLog);
     EXPECT_NE(readFile(fszLog).find("File too large"), std::string::npos) << readFile(fszLog);
-    EXPECT_EQ(readFile(jobFile), storedText) << "the failed re-run lost the stored job";
+    EXPECT_TRUE(readFile(jobFile) == storedText) << "the failed re-run lost or changed the stored job";
     EXPECT_FALSE(fs::exists(out / "jobs" / ("." + lostPng + ".json.rerun")));
     EXPECT_EQ(jobFiles(out).size(), kJobs);
 
@@ -326,7 +326,7 @@ TEST_F(BenchResume, KilledAfterThreeJobsResumesWithoutRepeatingThem) {
                                                   ": is a file where bench keeps a job's images; bench did not "
                                                   "write it and leaves it: move it away\n");
     EXPECT_EQ(readFile(out / "images" / lostPng), "mine\n");
-    EXPECT_EQ(readFile(jobFile), storedText);
+    EXPECT_TRUE(readFile(jobFile) == storedText) << "the refusal changed the stored job";
 
     // Moved away, the job runs again; a job file left aside by a killed re-run (moved aside here
     // by hand) is put back, not run again.
