@@ -52,7 +52,8 @@ Command addBenchCommand(CLI::App& root) {
         if (merge->parsed()) {
             std::vector<std::filesystem::path> dirs(args->mergeDirs.begin(), args->mergeDirs.end());
             size_t n = pipeline::mergeBench(dirs, args->mergeOut);
-            std::printf("bench merge: %zu jobs from %zu folders -> %s/report.html\n", n, dirs.size(),
+            std::printf("bench merge: %zu jobs from %zu folder%s -> %s/report.html\n", n, dirs.size(),
+                        dirs.size() == 1 ? "" : "s",
                         args->mergeOut.c_str());
             return core::kExitOk;
         }

@@ -177,7 +177,14 @@ std::optional<StoredImages> copyJobImages(const fs::path& from, const fs::path& 
     files.push_back("data.js");
     files.push_back("images.json"); // last, as when the job wrote them
     refuseLinks(from, id, files);
-    for (const std::string& f : files) writeTextAtomically(dst / f, core::readInputFile(src / f, "bench image"));
+    for (const std::string& f : files) {
+        std::error_code missing;
+        if (!fs::exists(fs::symlink_status(src / f, missing)))
+            core::fail((src / f).string() + ": bench image not found, though " + (src / "images.json").string() +
+                       " lists it; run the same `shadediff bench` into " + from.string() +
+                       " again (it re-renders a job whose images are incomplete), then merge");
+        writeTextAtomically(dst / f, core::readInputFile(src / f, "bench image"));
+    }
     return s;
 }
 
