@@ -492,7 +492,7 @@ void writeDiffReport(const DiffResult& resultIn, const DiffOptions& options) {
         } else {
             h << ": " << htmlEscape(interiorMeaning(result, e));
         }
-        h << ". First at";
+        h << ". First at pixel (x, y), from the image's top-left corner:";
         for (size_t k = 0; k < c.examples.size() && k < 3; ++k)
             h << (k ? "; " : " ") << "(" << c.examples[k].x << ", " << c.examples[k].y << ")";
         h << ".</p>\n";
