@@ -9,8 +9,6 @@
 
 namespace core {
 
-namespace {
-
 glm::vec3 faceNormal(const Mesh& mesh, const glm::uvec3& t) {
     const glm::vec3& p0 = mesh.positions[t.x];
     const glm::vec3& p1 = mesh.positions[t.y];
@@ -24,6 +22,8 @@ glm::vec3 faceNormal(const Mesh& mesh, const glm::uvec3& t) {
     if (!(len > 0) || !std::isfinite(len)) return glm::vec3(0);
     return glm::vec3(ng / len);
 }
+
+namespace {
 
 // Hash of a position by its bits, with -0 folded onto +0 so that equal positions share a key.
 struct PositionKey {

@@ -4,7 +4,6 @@
 #include "rt/packet_hits.h"
 
 #include <algorithm>
-#include <limits>
 
 #include "core/vector_clones.h"
 #include "vector16.h"
@@ -58,18 +57,17 @@ SD_VECTOR_CLONES int raysLanes(const RayTables& tables, int bx, int by, int si, 
 
 SD_VECTOR_CLONES void meshLanes(const core::Mesh& m, const MeshHitSettings& s, const int32_t* lanes,
                                 const uint32_t* prim, const float* b1In, const float* b2In, PacketSurface& out) {
-    // Gather the three corners of each lane's triangle (lanes not asked for read triangle 0), as
-    // loops over the lanes that the AVX-512 and AVX2 builds make gathers.
+    // Gather the three corners of each lane's triangle (lanes not asked for read triangle 0), lane by
+    // lane: scalar loads (GCC makes no gather instructions of these loops, and AVX-512 gathers
+    // measured no faster: the loads wait on memory).
     alignas(64) float q[3][3][kLanes], n[3][3][kLanes], t[3][2][kLanes], g[3][kLanes];
     alignas(64) uint32_t face[kLanes], corner[3][kLanes];
     const bool smooth = s.smooth && !m.normals.empty(), uv = s.uv && !m.uvs.empty();
     for (int k = 0; k < kLanes; ++k) face[k] = lanes[k] ? prim[k] : 0;
-    const uint32_t* triangles = &m.triangles[0].x;
-    for (int c = 0; c < 3; ++c)
-        for (int k = 0; k < kLanes; ++k) corner[c][k] = triangles[size_t(face[k]) * 3 + size_t(c)];
-    auto gather = [](const float* base, const uint32_t* index, size_t stride, float (&out)[kLanes]) {
+    auto gather = [](const auto* base, const uint32_t* index, size_t stride, auto (&out)[kLanes]) {
         for (int k = 0; k < kLanes; ++k) out[k] = base[size_t(index[k]) * stride];
     };
+    for (int c = 0; c < 3; ++c) gather(&m.triangles[0].x + c, face, 3, corner[c]);
     for (int c = 0; c < 3; ++c)
         for (int a = 0; a < 3; ++a) {
             gather(&m.positions[0].x + a, corner[c], 3, q[c][a]);
@@ -77,14 +75,10 @@ SD_VECTOR_CLONES void meshLanes(const core::Mesh& m, const MeshHitSettings& s, c
             if (uv && a < 2) gather(&m.uvs[0].x + a, corner[c], 2, t[c][a]);
         }
     if (m.faceNormals.size() == m.triangles.size()) {
-        // Unit (core::computeFaceNormals).
         for (int a = 0; a < 3; ++a) gather(&m.faceNormals[0].x + a, face, 3, g[a]);
     } else {
-        // Normalized in double, since a float |ng|^2 overflows for faces of a scene near 1e11.
         for (int k = 0; k < kLanes; ++k) {
-            const glm::uvec3 tri = m.triangles[face[k]];
-            const glm::vec3 ng(glm::normalize(glm::cross(glm::dvec3(m.positions[tri.y] - m.positions[tri.x]),
-                                                         glm::dvec3(m.positions[tri.z] - m.positions[tri.x]))));
+            const glm::vec3 ng = core::faceNormal(m, m.triangles[face[k]]);
             g[0][k] = ng.x, g[1][k] = ng.y, g[2][k] = ng.z;
         }
     }

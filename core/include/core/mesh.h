@@ -73,7 +73,12 @@ struct Mesh {
 // How vertex normals are obtained (scene key "normals").
 enum class NormalMode { File, Smooth, Flat };
 
-// Recomputes faceNormals from positions and triangles. Degenerate triangles get (0, 0, 0).
+// The unit normal of triangle t of `mesh`, normalize((p1 - p0) x (p2 - p0)) computed in double (a
+// float cross product's squared length overflows near scene scale 1e11); (0, 0, 0) for a
+// degenerate triangle.
+glm::vec3 faceNormal(const Mesh& mesh, const glm::uvec3& t);
+// Recomputes faceNormals from positions and triangles (faceNormal of each). Degenerate triangles
+// get (0, 0, 0).
 void computeFaceNormals(Mesh& mesh);
 // Replaces normals by the normalized sum of the unit face normals of the triangles sharing each
 // vertex *position* (vertices with equal positions get the same normal; the course's formula).
