@@ -446,7 +446,6 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
     // its rows come back the same and its images complete, as an uninterrupted run's.
     std::vector<const BenchJob*> todo;
     std::set<std::string> rerun; // stored, but run again for their images
-    size_t incomplete = 0;
     std::string firstIncomplete;
     for (const auto& j : mine) {
         std::string why;
@@ -454,13 +453,15 @@ BenchSummary runBench(const BenchSuite& suite, const BenchOptions& options) {
             ++summary.alreadyDone;
             continue;
         }
-        if (!why.empty() && incomplete++ == 0) firstIncomplete = why;
-        if (!why.empty()) rerun.insert(j.id);
+        if (!why.empty()) {
+            if (rerun.empty()) firstIncomplete = why;
+            rerun.insert(j.id);
+        }
         todo.push_back(&j);
     }
-    if (incomplete)
-        std::fprintf(stderr, "bench: running again %zu stored job%s whose images are incomplete (%s%s)\n", incomplete,
-                     incomplete == 1 ? "" : "s", firstIncomplete.c_str(), incomplete == 1 ? "" : ", ...");
+    if (!rerun.empty())
+        std::fprintf(stderr, "bench: running again %zu stored job%s whose images are incomplete (%s%s)\n", rerun.size(),
+                     rerun.size() == 1 ? "" : "s", firstIncomplete.c_str(), rerun.size() == 1 ? "" : ", ...");
 
     bool raster = false;
     if (!todo.empty()) {
