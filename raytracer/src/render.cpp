@@ -546,13 +546,16 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
             inPacket = packetShaded(ctx, *g, *mat);
         }
         const glm::vec3 d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
-        core::Ray ray;
-        ray.origin = eye;
-        ray.dir = d;
-        ray.tNear = rh.ray.tnear[k];
-        ray.tFar = tFar[k];
+        auto laneRay = [&] { // the one-by-one paths' form of the lane's ray (not needed for triangles)
+            core::Ray ray;
+            ray.origin = eye;
+            ray.dir = d;
+            ray.tNear = rh.ray.tnear[k];
+            ray.tFar = tFar[k];
+            return ray;
+        };
         if (!inPacket) {
-            out.set(k, shadeHit(ctx, ray, float(bx + k % kBlock) + ox, float(by + k / kBlock) + oy, geomID, prim,
+            out.set(k, shadeHit(ctx, laneRay(), float(bx + k % kBlock) + ox, float(by + k / kBlock) + oy, geomID, prim,
                                 rh.hit.u[k], rh.hit.v[k], rh.ray.tfar[k], shadowRays));
             continue;
         }
@@ -560,7 +563,7 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
         ++packetLanes;
         if (g->kind == GeometryKind::Sphere) {
             const glm::dvec3 o(eye), dd(d);
-            const AnalyticHit hit = analyticSurface(*g, o, dd, ray, rh.ray.tfar[k]);
+            const AnalyticHit hit = analyticSurface(*g, o, dd, laneRay(), rh.ray.tfar[k]);
             const glm::vec3 P(o + hit.t * dd), ng(worldNormal(*g, hit.nObject));
             const glm::vec3 V = glm::normalize(eye - P);
             glm::vec2 uv(0);
