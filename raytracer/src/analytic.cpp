@@ -25,11 +25,13 @@ double evalPoly(const double* c, int deg, double x) {
     return v;
 }
 
-// The root of p in [a, b], where p is monotone and p(a), p(b) have opposite signs: Newton steps,
-// replaced by bisection whenever one would leave the shrinking bracket. Converges to the last bits.
-double monotoneRoot(const double* c, int deg, double a, double b, double pa) {
+// The root of p in [a, b], where p is monotone and p(a), p(b) have opposite signs: Newton steps
+// from the secant's point, replaced by bisection whenever one would leave the shrinking bracket.
+// Converges to the last bits.
+double monotoneRoot(const double* c, int deg, double a, double b, double pa, double pb) {
     const bool negAtA = pa < 0;
-    double x = 0.5 * (a + b);
+    double x = a - pa * (b - a) / (pb - pa); // inside [a, b]: pa and pb have opposite signs
+    if (!(x > std::min(a, b) && x < std::max(a, b))) x = 0.5 * (a + b);
     for (int i = 0; i < 200; ++i) {
         double v, s;
         evalPoly(c, deg, x, v, s);
@@ -45,27 +47,14 @@ double monotoneRoot(const double* c, int deg, double a, double b, double pa) {
     return x;
 }
 
-// The real roots of p (degree deg) in [lo, hi] in ascending order, given the roots of p' inside
-// (lo, hi) in ascending order (between two of them p is monotone, so it has at most one root
-// there). Stops after maxRoots. A touching (double) root counts only where p reaches exactly 0.
-int rootsBetween(const double* c, int deg, const double* crit, int nCrit, double lo, double hi, double* out,
-                 int maxRoots) {
-    int n = 0;
-    double a = lo, pa = evalPoly(c, deg, lo);
-    for (int k = 0; k <= nCrit && n < maxRoots; ++k) {
-        double b = k < nCrit ? crit[k] : hi;
-        if (!(b > a)) continue;
-        double pb = evalPoly(c, deg, b);
-        if (pa == 0) {
-            if (n == 0 || out[n - 1] != a) out[n++] = a;
-        } else if (pb != 0 && (pa < 0) != (pb < 0)) {
-            out[n++] = monotoneRoot(c, deg, a, b, pa);
-        }
-        a = b;
-        pa = pb;
-    }
-    if (n < maxRoots && pa == 0 && (n == 0 || out[n - 1] != a)) out[n++] = a;
-    return n;
+// The smallest root of p (degree deg) in [a, b] where p is monotone, given p(a) and p(b); false
+// when there is none. A touching (double) root counts only where p reaches exactly 0.
+bool monotoneFirstRoot(const double* c, int deg, double a, double b, double pa, double pb, double& root) {
+    if (pa == 0) root = a;
+    else if (pb == 0) root = b;
+    else if ((pa < 0) != (pb < 0)) root = monotoneRoot(c, deg, a, b, pa, pb);
+    else return false;
+    return true;
 }
 
 // The roots of the quadratic c0 + c1 x + c2 x^2 inside (lo, hi), ascending, without the
@@ -88,6 +77,38 @@ int quadraticRootsInside(double c0, double c1, double c2, double lo, double hi, 
     for (int k = 0; k < n; ++k)
         if (r[k] > lo && r[k] < hi) out[m++] = r[k];
     return m;
+}
+
+// The smallest real root of the quartic f in [0, span], found lazily from the left: the roots of
+// f'' (a quadratic) split the interval into pieces where f' is monotone, so f' has at most one root
+// in each, and that root splits the piece where f is monotone, so f has at most one root in each
+// part. The parts are searched in order and the search stops at the first root, so the roots of f'
+// beyond it are never computed.
+bool firstQuarticRoot(const double f[5], double span, double& root) {
+    const double f1[4] = {f[1], 2 * f[2], 3 * f[3], 4 * f[4]}; // f'
+    double crit2[2];
+    const int n2 = quadraticRootsInside(2 * f[2], 6 * f[3], 12 * f[4], 0, span, crit2);
+    double a = 0, fa = evalPoly(f, 4, 0), f1a = evalPoly(f1, 3, 0);
+    for (int k = 0; k <= n2; ++k) {
+        const double b = k < n2 ? crit2[k] : span;
+        if (!(b > a)) continue;
+        const double fb = evalPoly(f, 4, b), f1b = evalPoly(f1, 3, b);
+        // f' is monotone on [a, b]: a root of it strictly inside splits [a, b] in two.
+        double c;
+        if (f1a != 0 && f1b != 0 && (f1a < 0) != (f1b < 0)) {
+            c = monotoneRoot(f1, 3, a, b, f1a, f1b);
+            if (c > a && c < b) {
+                const double fc = evalPoly(f, 4, c);
+                if (monotoneFirstRoot(f, 4, a, c, fa, fc, root)) return true;
+                if (monotoneFirstRoot(f, 4, c, b, fc, fb, root)) return true;
+                a = b, fa = fb, f1a = f1b;
+                continue;
+            }
+        }
+        if (monotoneFirstRoot(f, 4, a, b, fa, fb, root)) return true;
+        a = b, fa = fb, f1a = f1b;
+    }
+    return false;
 }
 
 } // namespace
@@ -113,6 +134,16 @@ bool intersectTorus(double R, double r, const glm::dvec3& oIn, const glm::dvec3&
     const double half = std::sqrt(disc), margin = 1e-9 * B + 1e-15 * std::abs(tc);
     double s0 = tc - half - margin, s1 = tc + half + margin;
     double lo = std::max(s0, tNear * len), hi = std::min(s1, tFar * len);
+    // The slab |y| <= r holds the whole torus: the chord is cut to it too (widened alike), which
+    // rejects most rays that miss at once and shortens the interval searched for the others.
+    if (d.y != 0) {
+        const double ya = (-r - oIn.y) / d.y, yb = (r - oIn.y) / d.y;
+        const double slabMargin = 1e-9 * B + 1e-15 * std::max(std::abs(ya), std::abs(yb));
+        lo = std::max(lo, std::min(ya, yb) - slabMargin);
+        hi = std::min(hi, std::max(ya, yb) + slabMargin);
+    } else if (std::abs(oIn.y) > r * (1 + 1e-9)) {
+        return false;
+    }
     if (!(lo <= hi)) return false;
 
     const glm::dvec3 o = (oIn + lo * d) / B;
@@ -126,18 +157,9 @@ bool intersectTorus(double R, double r, const glm::dvec3& oIn, const glm::dvec3&
     f[2] = 4 * a * a + 2 * k - 4 * R2 * (d.x * d.x + d.z * d.z);
     f[1] = 4 * a * k - 8 * R2 * (o.x * d.x + o.z * d.z);
     f[0] = k * k - 4 * R2 * (o.x * o.x + o.z * o.z);
-    double f1[4] = {f[1], 2 * f[2], 3 * f[3], 4 * f[4]}; // f'
-    // f'' is a quadratic: its roots split [0, span] where f' is monotone; f' roots split it where
-    // f is monotone.
-    double crit2[2], crit1[4], roots[4]; // room for every root (the compiler cannot see maxRoots)
-    int n2 = quadraticRootsInside(2 * f[2], 6 * f[3], 12 * f[4], 0, span, crit2);
-    int n1 = rootsBetween(f1, 3, crit2, n2, 0, span, crit1, 3);
-    // Roots of f' exactly at an end are not inside; rootsBetween wants the inner ones.
-    int m = 0;
-    for (int i = 0; i < n1; ++i)
-        if (crit1[i] > 0 && crit1[i] < span) crit1[m++] = crit1[i];
-    if (rootsBetween(f, 4, crit1, m, 0, span, roots, 1) == 0) return false;
-    tHit = (lo + roots[0] * B) / len;
+    double root;
+    if (!firstQuarticRoot(f, span, root)) return false;
+    tHit = (lo + root * B) / len;
     return tHit >= tNear && tHit <= tFar;
 }
 

@@ -96,12 +96,13 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
         AnalyticHit h;
         if (!intersectLane(g, ray, n, i, h)) continue;
         glm::dvec3 ng = g.normalFromObject * h.nObject; // world space, outward, unnormalized
-        RTCRayN_tfar(ray, n, i) = float(h.t);
+        const StoredRoot stored = storeRoot(h.t, h.part); // the texture uv is recomputed by the shader
+        RTCRayN_tfar(ray, n, i) = stored.t;
         RTCHitN_Ng_x(hit, n, i) = float(ng.x);
         RTCHitN_Ng_y(hit, n, i) = float(ng.y);
         RTCHitN_Ng_z(hit, n, i) = float(ng.z);
-        RTCHitN_u(hit, n, i) = 0.0f; // uv is recomputed analytically by the shader
-        RTCHitN_v(hit, n, i) = 0.0f;
+        RTCHitN_u(hit, n, i) = stored.u;
+        RTCHitN_v(hit, n, i) = stored.v;
         RTCHitN_primID(hit, n, i) = args->primID;
         RTCHitN_geomID(hit, n, i) = args->geomID;
         RTCHitN_instID(hit, n, i, 0) = args->context->instID[0];
@@ -166,31 +167,47 @@ GeometryKind referenceGeometry(const core::Object& object) {
 
 bool intersectAnalytic(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, double tNear,
                        double tFar, AnalyticHit& hit) {
+    double t = 0;
+    int part = 0;
     if (g.kind == GeometryKind::Sphere) {
-        if (!intersectSphere(g, orgWorld, dirWorld, tNear, tFar, hit.t)) return false;
-        hit.pObject = glm::dvec3(g.objectFromWorld * glm::dvec4(orgWorld + hit.t * dirWorld, 1.0)) - g.center;
+        if (!intersectSphere(g, orgWorld, dirWorld, tNear, tFar, t)) return false;
+    } else {
+        const glm::dvec3 o = glm::dvec3(g.objectFromWorld * glm::dvec4(orgWorld, 1.0));
+        const glm::dvec3 d = glm::dvec3(g.objectFromWorld * glm::dvec4(dirWorld, 0.0));
+        if (g.kind == GeometryKind::Torus) {
+            if (!intersectTorus(g.majorRadius, g.minorRadius, o, d, tNear, tFar, t)) return false;
+        } else if (g.kind == GeometryKind::Cylinder) {
+            CylinderPart p;
+            if (!intersectCylinder(g.radius, g.halfHeight, g.caps, o, d, tNear, tFar, t, p)) return false;
+            part = int(p);
+        } else {
+            return false;
+        }
+    }
+    hit = analyticHitAt(g, orgWorld, dirWorld, t, part);
+    return true;
+}
+
+AnalyticHit analyticHitAt(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, double t,
+                          int part) {
+    AnalyticHit hit;
+    hit.t = t;
+    hit.part = part;
+    hit.pObject = glm::dvec3(g.objectFromWorld * glm::dvec4(orgWorld + t * dirWorld, 1.0));
+    if (g.kind == GeometryKind::Sphere) {
+        hit.pObject -= g.center;
         hit.nObject = hit.pObject; // radius times the unit normal: worldNormal normalizes
-        hit.part = 0;
-        return true;
-    }
-    glm::dvec3 o = glm::dvec3(g.objectFromWorld * glm::dvec4(orgWorld, 1.0));
-    glm::dvec3 d = glm::dvec3(g.objectFromWorld * glm::dvec4(dirWorld, 0.0));
-    if (g.kind == GeometryKind::Torus) {
-        if (!intersectTorus(g.majorRadius, g.minorRadius, o, d, tNear, tFar, hit.t)) return false;
-        hit.pObject = o + hit.t * d;
+    } else if (g.kind == GeometryKind::Torus) {
         hit.nObject = torusNormal(g.majorRadius, hit.pObject);
-        hit.part = 0;
-        return true;
+    } else {
+        hit.nObject = cylinderNormal(CylinderPart(part), hit.pObject);
     }
-    if (g.kind == GeometryKind::Cylinder) {
-        CylinderPart part;
-        if (!intersectCylinder(g.radius, g.halfHeight, g.caps, o, d, tNear, tFar, hit.t, part)) return false;
-        hit.pObject = o + hit.t * d;
-        hit.nObject = cylinderNormal(part, hit.pObject);
-        hit.part = int(part);
-        return true;
-    }
-    return false;
+    return hit;
+}
+
+StoredRoot storeRoot(double t, int part) {
+    const float tf = float(t);
+    return {tf, float(t - double(tf)), float(part)};
 }
 
 glm::vec2 analyticUv(const GeometryInfo& g, const glm::dvec3& p, int part) {

@@ -210,26 +210,6 @@ glm::vec4 textureAt(const Context& ctx, const core::Texture& tex, glm::vec2 uv, 
     return core::sampleTextureGrad(tex, uv, dx, dy);
 }
 
-// The analytic surface the ray org + t dir hit (Embree's user geometry found it at tEmbree): the
-// double-precision root nearest Embree's float t, its object-space point, normal and part.
-AnalyticHit analyticSurface(const GeometryInfo& g, const glm::dvec3& o, const glm::dvec3& d, const core::Ray& ray,
-                            float tEmbree) {
-    AnalyticHit h;
-    if (intersectAnalytic(g, o, d, double(ray.tNear), double(ray.tFar) * (1 + 1e-6), h)) return h;
-    h.t = double(tEmbree); // not expected: Embree's callback found this root
-    h.pObject = glm::dvec3(g.objectFromWorld * glm::dvec4(o + h.t * d, 1.0)) - g.center;
-    const glm::dvec3& q = h.pObject;
-    h.nObject = q;
-    if (g.kind == GeometryKind::Torus) h.nObject = torusNormal(g.majorRadius, q);
-    if (g.kind == GeometryKind::Cylinder) {
-        bool onCap = g.caps && std::abs(q.y) >= g.halfHeight * (1 - 1e-6) &&
-                     q.x * q.x + q.z * q.z < g.radius * g.radius * (1 - 1e-6);
-        h.part = int(!onCap ? CylinderPart::Side : q.y > 0 ? CylinderPart::Top : CylinderPart::Bottom);
-        h.nObject = cylinderNormal(CylinderPart(h.part), q);
-    }
-    return h;
-}
-
 // The material at P with the texture colour T applied to ka and kd (the spec's ka', kd').
 core::SurfacePoint surfacePoint(const core::Material& mat, const glm::vec3& P, const glm::vec3& N, const glm::vec3& V,
                                 const glm::vec3& T) {
@@ -282,9 +262,9 @@ glm::vec3 analyticTexture(const Context& ctx, const GeometryInfo& g, const Analy
 
 // Exact mode on an analytic shape (one hit).
 Sample shadeAnalytic(const Context& ctx, const GeometryInfo& g, const core::Object& obj, const core::Ray& ray,
-                     float px, float py, unsigned primID, float tEmbree, uint64_t& shadowRays) {
+                     float px, float py, unsigned primID, float tEmbree, float u, float v, uint64_t& shadowRays) {
     const glm::dvec3 o(ray.origin), d(ray.dir);
-    const AnalyticHit h = analyticSurface(g, o, d, ray, tEmbree);
+    const AnalyticHit h = analyticHitAt(g, o, d, storedRoot(tEmbree, u), storedPart(v));
     const glm::dvec3 P = o + h.t * d;
     const glm::vec3 nTrue(worldNormal(g, h.nObject)); // world space, outward
     const glm::vec3 V(glm::normalize(ctx.eye - P));
@@ -395,12 +375,13 @@ Sample shadeTriangle(const Context& ctx, const core::Object& obj, const core::Ra
     return out;
 }
 
-// Shades one hit. tEmbree: Embree's hit distance; (px, py): the continuous pixel position of the ray.
+// Shades one hit. tEmbree, u, v: Embree's hit distance and barycentrics (an analytic shape's stored
+// root, rt::storedRoot); (px, py): the continuous pixel position of the ray.
 Sample shadeHit(const Context& ctx, const core::Ray& ray, float px, float py, unsigned geomID, unsigned primID,
                 float u, float v, float tEmbree, uint64_t& shadowRays) {
     const GeometryInfo& g = ctx.embree.geometry(geomID);
     const core::Object& obj = ctx.scene.objects[size_t(g.object)];
-    Sample out = g.analytic() ? shadeAnalytic(ctx, g, obj, ray, px, py, primID, tEmbree, shadowRays)
+    Sample out = g.analytic() ? shadeAnalytic(ctx, g, obj, ray, px, py, primID, tEmbree, u, v, shadowRays)
                               : shadeTriangle(ctx, obj, ray, px, py, primID, u, v, tEmbree, shadowRays);
     out.hit = true;
     out.object = uint32_t(g.object) + 1;
@@ -563,7 +544,8 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
         ++packetLanes;
         if (g->kind == GeometryKind::Sphere) {
             const glm::dvec3 o(eye), dd(d);
-            const AnalyticHit hit = analyticSurface(*g, o, dd, laneRay(), rh.ray.tfar[k]);
+            const AnalyticHit hit =
+                analyticHitAt(*g, o, dd, storedRoot(rh.ray.tfar[k], rh.hit.u[k]), storedPart(rh.hit.v[k]));
             const glm::vec3 P(o + hit.t * dd), ng(worldNormal(*g, hit.nObject));
             const glm::vec3 V = glm::normalize(eye - P);
             glm::vec2 uv(0);

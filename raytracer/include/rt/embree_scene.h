@@ -47,6 +47,20 @@ struct AnalyticHit {
 // [tNear, tFar] (spheres fall back to the far root when the near one is cut off, as GL clips).
 bool intersectAnalytic(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, double tNear,
                        double tFar, AnalyticHit& hit);
+// The hit at a known root t (and part) of the world ray org + t dir: its object-space point and
+// normal, as intersectAnalytic gives them.
+AnalyticHit analyticHitAt(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, double t,
+                          int part);
+// Embree keeps a hit's distance as a float. The intersection callback writes the float nearest the
+// double root as tfar, and what it leaves out (the root minus that float) in the hit's u, with the
+// part in v (analytic shapes have no barycentrics). storedRoot adds them back: the double root to
+// ~1e-14 relative, so shading never solves the shape a second time.
+struct StoredRoot {
+    float t, u, v;
+};
+StoredRoot storeRoot(double t, int part);
+inline double storedRoot(float t, float u) { return double(t) + double(u); }
+inline int storedPart(float v) { return int(v); }
 // The texture coordinates of the shape's (s, t) parameterization at (or nearest to) an object-space
 // point of the given part (core::sphereUv, torusUv, cylinderSideUv/CapUv).
 glm::vec2 analyticUv(const GeometryInfo& g, const glm::dvec3& pObject, int part);
