@@ -79,13 +79,15 @@ void analyticBounds(const RTCBoundsFunctionArguments* args) {
 }
 
 // Ray i of an N-ray packet against the analytic shape, within the ray's [tnear, tfar].
-bool intersectLane(const GeometryInfo& g, RTCRayN* ray, unsigned n, unsigned i, AnalyticHit& h) {
+bool intersectLane(const GeometryInfo& g, RTCRayN* ray, unsigned n, unsigned i, double& t, int& part) {
     glm::dvec3 o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
     glm::dvec3 d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i));
-    return intersectAnalytic(g, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), h);
+    return analyticRoot(g, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), t, part);
 }
 
-// Packet-capable (any N) intersection callback, so analytic shapes work with rtcIntersect16.
+// Packet-capable (any N) intersection callback, so analytic shapes work with rtcIntersect16. It
+// stores the double root (storeRoot) and leaves Ng zero: nothing reads an analytic hit's Ng, and
+// shading takes the double normal at the stored root.
 void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
     const auto& g = *static_cast<const GeometryInfo*>(args->geometryUserPtr);
     RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
@@ -93,14 +95,14 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
     const unsigned n = args->N;
     for (unsigned i = 0; i < n; ++i) {
         if (args->valid[i] != -1) continue;
-        AnalyticHit h;
-        if (!intersectLane(g, ray, n, i, h)) continue;
-        glm::dvec3 ng = g.normalFromObject * h.nObject; // world space, outward, unnormalized
-        const StoredRoot stored = storeRoot(h.t, h.part); // the texture uv is recomputed by the shader
+        double t;
+        int part;
+        if (!intersectLane(g, ray, n, i, t, part)) continue;
+        const StoredRoot stored = storeRoot(t, part);
         RTCRayN_tfar(ray, n, i) = stored.t;
-        RTCHitN_Ng_x(hit, n, i) = float(ng.x);
-        RTCHitN_Ng_y(hit, n, i) = float(ng.y);
-        RTCHitN_Ng_z(hit, n, i) = float(ng.z);
+        RTCHitN_Ng_x(hit, n, i) = 0.0f;
+        RTCHitN_Ng_y(hit, n, i) = 0.0f;
+        RTCHitN_Ng_z(hit, n, i) = 0.0f;
         RTCHitN_u(hit, n, i) = stored.u;
         RTCHitN_v(hit, n, i) = stored.v;
         RTCHitN_primID(hit, n, i) = args->primID;
@@ -115,8 +117,9 @@ void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
     const unsigned n = args->N;
     for (unsigned i = 0; i < n; ++i) {
         if (args->valid[i] != -1) continue;
-        AnalyticHit h;
-        if (intersectLane(g, ray, n, i, h))
+        double t;
+        int part;
+        if (intersectLane(g, ray, n, i, t, part))
             RTCRayN_tfar(ray, n, i) = -std::numeric_limits<float>::infinity(); // Embree's "occluded"
     }
 }
@@ -165,10 +168,9 @@ GeometryKind referenceGeometry(const core::Object& object) {
     return GeometryKind::Mesh;
 }
 
-bool intersectAnalytic(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, double tNear,
-                       double tFar, AnalyticHit& hit) {
-    double t = 0;
-    int part = 0;
+bool analyticRoot(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, double tNear,
+                  double tFar, double& t, int& part) {
+    part = 0;
     if (g.kind == GeometryKind::Sphere) {
         if (!intersectSphere(g, orgWorld, dirWorld, tNear, tFar, t)) return false;
     } else {
@@ -184,7 +186,6 @@ bool intersectAnalytic(const GeometryInfo& g, const glm::dvec3& orgWorld, const 
             return false;
         }
     }
-    hit = analyticHitAt(g, orgWorld, dirWorld, t, part);
     return true;
 }
 

@@ -1,7 +1,7 @@
 // The ray caster's integrator: coherent 16-wide primary packets over 4x4 pixel blocks in TBB
 // tiles, then the shading mode asked for at every hit (docs/shading-model.md): the common hits
-// (untextured triangles and analytic spheres at phong, flat and exact) shaded as one float packet
-// (rt/packet_shade.h), the others one by one.
+// (untextured triangles and analytic shapes at phong, flat and exact) shaded as one float packet
+// (rt/packet_shade.h), Gouraud and textured hits one by one.
 #include "rt/render.h"
 
 #include <algorithm>
@@ -414,11 +414,10 @@ struct PacketSamples {
     }
 };
 
-// Whether a hit goes through the packet path: the per-pixel modes on an untextured triangle mesh
-// or analytic sphere (Gouraud, textures, tori and cylinders are shaded one by one).
-bool packetShaded(const Context& ctx, const GeometryInfo& g, const core::Material& mat) {
-    return ctx.options.shading != core::ShadingMode::Gouraud && mat.texture < 0 &&
-           (g.kind == GeometryKind::Mesh || g.kind == GeometryKind::Sphere);
+// Whether a hit goes through the packet path: the per-pixel modes on an untextured surface
+// (Gouraud and textures are shaded one by one).
+bool packetShaded(const Context& ctx, const core::Material& mat) {
+    return ctx.options.shading != core::ShadingMode::Gouraud && mat.texture < 0;
 }
 
 // Shadow rays for the packet's lanes in `lanes`, one rtcOccluded16 per non-ambient light:
@@ -493,7 +492,7 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
         return;
     }
 
-    // Which lanes go through the packet: analytic spheres reconstructed here (the double root),
+    // Which lanes go through the packet: analytic shapes reconstructed here (the stored double root),
     // triangle hits by rt::meshSurface below; the others shaded one by one.
     out = PacketSamples{}; // every lane: no hit
     PacketPoints p{};      // lanes not shaded hold zeros
@@ -524,7 +523,7 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
         if (const int64_t m = materialIndex(*obj, prim); m != lastMaterial) {
             lastMaterial = m;
             mat = &materialOf(ctx, *obj, prim);
-            inPacket = packetShaded(ctx, *g, *mat);
+            inPacket = packetShaded(ctx, *mat);
         }
         const glm::vec3 d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
         auto laneRay = [&] { // the one-by-one paths' form of the lane's ray (not needed for triangles)
@@ -542,7 +541,7 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
         }
         packet[k] = -1;
         ++packetLanes;
-        if (g->kind == GeometryKind::Sphere) {
+        if (g->analytic()) {
             const glm::dvec3 o(eye), dd(d);
             const AnalyticHit hit =
                 analyticHitAt(*g, o, dd, storedRoot(rh.ray.tfar[k], rh.hit.u[k]), storedPart(rh.hit.v[k]));

@@ -43,12 +43,12 @@ struct AnalyticHit {
     glm::dvec3 nObject{0};           // outward normal, object space (unit; sphere: radius long)
     int part = 0;                    // cylinder: rt::CylinderPart (side, top, bottom); else 0
 };
-// Exact intersection of the world ray org + t dir with the analytic shape of `g`: the nearest t in
-// [tNear, tFar] (spheres fall back to the far root when the near one is cut off, as GL clips).
-bool intersectAnalytic(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, double tNear,
-                       double tFar, AnalyticHit& hit);
-// The hit at a known root t (and part) of the world ray org + t dir: its object-space point and
-// normal, as intersectAnalytic gives them.
+// Exact intersection of the world ray org + t dir with the analytic shape of `g`: the nearest root
+// t in [tNear, tFar] (spheres fall back to the far root when the near one is cut off, as GL clips)
+// and the part it lies on (a cylinder's rt::CylinderPart, else 0).
+bool analyticRoot(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, double tNear,
+                  double tFar, double& t, int& part);
+// The hit at a root t (and part) of the world ray org + t dir: its object-space point and normal.
 AnalyticHit analyticHitAt(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, double t,
                           int part);
 // Embree keeps a hit's distance as a float. The intersection callback writes the float nearest the
