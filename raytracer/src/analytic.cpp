@@ -25,10 +25,10 @@ double evalPoly(const double* c, int deg, double x) {
     return v;
 }
 
-// The root of p in [a, b], where p is monotone and p(a), p(b) have opposite signs: Newton steps
-// from the secant's point, replaced by bisection whenever one would leave the shrinking bracket.
-// Converges to the last bits.
-double monotoneRoot(const double* c, int deg, double a, double b, double pa, double pb) {
+// The root of p in [a, b], where p(a) and p(b) have opposite signs and p has no other root:
+// Newton steps from the secant's point, replaced by bisection whenever one would leave the shrinking
+// bracket, until a step or the bracket is below tol relative (1e-16: the last bits).
+double bracketedRoot(const double* c, int deg, double a, double b, double pa, double pb, double tol) {
     const bool negAtA = pa < 0;
     double x = a - pa * (b - a) / (pb - pa); // inside [a, b]: pa and pb have opposite signs
     if (!(x > std::min(a, b) && x < std::max(a, b))) x = 0.5 * (a + b);
@@ -41,18 +41,18 @@ double monotoneRoot(const double* c, int deg, double a, double b, double pa, dou
         double lo = std::min(a, b), hi = std::max(a, b);
         double next = s != 0 ? x - v / s : lo - 1;
         if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-        if (std::abs(next - x) <= 1e-16 * (1 + std::abs(x)) || hi - lo <= 1e-16 * (1 + std::abs(x))) return next;
+        if (std::abs(next - x) <= tol * (1 + std::abs(x)) || hi - lo <= tol * (1 + std::abs(x))) return next;
         x = next;
     }
     return x;
 }
 
-// The smallest root of p (degree deg) in [a, b] where p is monotone, given p(a) and p(b); false
-// when there is none. A touching (double) root counts only where p reaches exactly 0.
-bool monotoneFirstRoot(const double* c, int deg, double a, double b, double pa, double pb, double& root) {
+// The smallest root of p (degree deg) in [a, b] given p(a) and p(b) of opposite signs (or one of
+// them 0), where p has at most one root; false when they have the same sign.
+bool singleRoot(const double* c, int deg, double a, double b, double pa, double pb, double& root) {
     if (pa == 0) root = a;
     else if (pb == 0) root = b;
-    else if ((pa < 0) != (pb < 0)) root = monotoneRoot(c, deg, a, b, pa, pb);
+    else if ((pa < 0) != (pb < 0)) root = bracketedRoot(c, deg, a, b, pa, pb, 1e-16);
     else return false;
     return true;
 }
@@ -79,34 +79,34 @@ int quadraticRootsInside(double c0, double c1, double c2, double lo, double hi, 
     return m;
 }
 
-// The smallest real root of the quartic f in [0, span], found lazily from the left: the roots of
-// f'' (a quadratic) split the interval into pieces where f' is monotone, so f' has at most one root
-// in each, and that root splits the piece where f is monotone, so f has at most one root in each
-// part. The parts are searched in order and the search stops at the first root, so the roots of f'
-// beyond it are never computed.
+// The smallest real root of the quartic f in [0, span], searched from the left. The roots of f''
+// (a quadratic) split the interval into pieces where f' is monotone, so f is convex or concave on
+// each and has at most two roots there: with f of opposite signs at a piece's ends it has exactly
+// one, found at once; with the same sign, none or two, and the root of f' inside (the extremum,
+// at most one) splits the piece into two where f is monotone. The search stops at the first root,
+// so most pieces, and most extrema, are never looked at. A touching (double) root counts only where
+// f reaches exactly 0.
 bool firstQuarticRoot(const double f[5], double span, double& root) {
     const double f1[4] = {f[1], 2 * f[2], 3 * f[3], 4 * f[4]}; // f'
     double crit2[2];
     const int n2 = quadraticRootsInside(2 * f[2], 6 * f[3], 12 * f[4], 0, span, crit2);
-    double a = 0, fa = evalPoly(f, 4, 0), f1a = evalPoly(f1, 3, 0);
+    double a = 0, fa = evalPoly(f, 4, 0);
     for (int k = 0; k <= n2; ++k) {
         const double b = k < n2 ? crit2[k] : span;
         if (!(b > a)) continue;
-        const double fb = evalPoly(f, 4, b), f1b = evalPoly(f1, 3, b);
-        // f' is monotone on [a, b]: a root of it strictly inside splits [a, b] in two.
-        double c;
+        const double fb = evalPoly(f, 4, b);
+        if (singleRoot(f, 4, a, b, fa, fb, root)) return true;
+        // f has the same sign at both ends: a root only if the extremum inside crosses 0. The
+        // extremum needs no more than 1e-10: f is flat there, off by ~f'' 1e-20.
+        const double f1a = evalPoly(f1, 3, a), f1b = evalPoly(f1, 3, b);
         if (f1a != 0 && f1b != 0 && (f1a < 0) != (f1b < 0)) {
-            c = monotoneRoot(f1, 3, a, b, f1a, f1b);
+            const double c = bracketedRoot(f1, 3, a, b, f1a, f1b, 1e-10);
             if (c > a && c < b) {
                 const double fc = evalPoly(f, 4, c);
-                if (monotoneFirstRoot(f, 4, a, c, fa, fc, root)) return true;
-                if (monotoneFirstRoot(f, 4, c, b, fc, fb, root)) return true;
-                a = b, fa = fb, f1a = f1b;
-                continue;
+                if (singleRoot(f, 4, a, c, fa, fc, root)) return true;
             }
         }
-        if (monotoneFirstRoot(f, 4, a, b, fa, fb, root)) return true;
-        a = b, fa = fb, f1a = f1b;
+        a = b, fa = fb;
     }
     return false;
 }
