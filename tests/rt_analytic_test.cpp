@@ -13,6 +13,7 @@
 
 #include "core/shapes.h"
 #include "rt/analytic.h"
+#include "rt/embree_scene.h"
 #include "rt/render.h"
 #include "rt_reference.h"
 
@@ -463,6 +464,25 @@ TEST(AnalyticConvergence, MeshPhongApproachesExactTorusAndCylinder) {
         prevT = et;
         prevC = ec;
     }
+}
+
+// The double root the intersection callback hands to shading through Embree's float hit (tfar,
+// plus the rest in u, the part in v) comes back within 1e-14 relative, for roots from 1e-6 to
+// 1e6 and every cylinder part; a float tfar alone would be off by up to 6e-8.
+TEST(AnalyticStoredRoot, TheDoubleRootSurvivesEmbreesFloatHit) {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> e(-6, 6);
+    double worstStored = 0, worstFloat = 0;
+    for (int i = 0; i < 100000; ++i) {
+        const double t = std::pow(10.0, e(rng));
+        const int part = i % 3;
+        const rt::StoredRoot s = rt::storeRoot(t, part);
+        ASSERT_EQ(rt::storedPart(s.v), part);
+        worstStored = std::max(worstStored, std::abs(rt::storedRoot(s.t, s.u) - t) / t);
+        worstFloat = std::max(worstFloat, std::abs(double(s.t) - t) / t);
+    }
+    EXPECT_LE(worstStored, 1e-14);
+    EXPECT_GT(worstFloat, 1e-8); // what the stored rest recovers
 }
 
 } // namespace

@@ -1,7 +1,8 @@
 #pragma once
 // Exact ray intersection of the curved built-in shapes in their object space, in double precision:
-// the torus (a quartic, its real roots isolated between the critical points of the polynomial and
-// each found by safeguarded Newton) and the cylinder with or without its caps. The object-space ray
+// the torus (a quartic on the ray's chord of its bounding sphere and slab, its first real root
+// isolated from the left between the inflection points and extrema of the polynomial and found by
+// safeguarded Newton) and the cylinder with or without its caps. The object-space ray
 // is the world ray through objectFromWorld, so its t is the world ray's t.
 #include <glm/glm.hpp>
 
