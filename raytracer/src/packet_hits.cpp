@@ -58,28 +58,34 @@ SD_VECTOR_CLONES int raysLanes(const RayTables& tables, int bx, int by, int si, 
 SD_VECTOR_CLONES void meshLanes(const core::Mesh& m, const MeshHitSettings& s, const int32_t* lanes,
                                 const uint32_t* prim, const float* b1In, const float* b2In, PacketSurface& out) {
     // Gather the three corners of each lane's triangle (lanes not asked for read triangle 0), lane by
-    // lane: scalar loads (GCC makes no gather instructions of these loops, and AVX-512 gathers
-    // measured no faster: the loads wait on memory).
+    // lane, a corner's vector at a time: scalar loads (GCC makes no gather instructions of these
+    // loops, and AVX-512 gathers measured no faster: the loads wait on memory).
     alignas(64) float q[3][3][kLanes], n[3][3][kLanes], t[3][2][kLanes], g[3][kLanes];
-    alignas(64) uint32_t face[kLanes], corner[3][kLanes];
     const bool smooth = s.smooth && !m.normals.empty(), uv = s.uv && !m.uvs.empty();
-    for (int k = 0; k < kLanes; ++k) face[k] = lanes[k] ? prim[k] : 0;
-    auto gather = [](const auto* base, const uint32_t* index, size_t stride, auto (&out)[kLanes]) {
-        for (int k = 0; k < kLanes; ++k) out[k] = base[size_t(index[k]) * stride];
-    };
-    for (int c = 0; c < 3; ++c) gather(&m.triangles[0].x + c, face, 3, corner[c]);
-    for (int c = 0; c < 3; ++c)
-        for (int a = 0; a < 3; ++a) {
-            gather(&m.positions[0].x + a, corner[c], 3, q[c][a]);
-            if (smooth) gather(&m.normals[0].x + a, corner[c], 3, n[c][a]);
-            if (uv && a < 2) gather(&m.uvs[0].x + a, corner[c], 2, t[c][a]);
+    const bool needNg = !smooth || s.twoSided || s.faceNormal; // N, the flip or the caller reads it
+    const bool haveNg = m.faceNormals.size() == m.triangles.size();
+    for (int k = 0; k < kLanes; ++k) {
+        const uint32_t face = !lanes || lanes[k] ? prim[k] : 0;
+        const glm::uvec3 tri = m.triangles[face];
+        for (int c = 0; c < 3; ++c) {
+            const glm::vec3 p = m.positions[tri[c]];
+            q[c][0][k] = p.x, q[c][1][k] = p.y, q[c][2][k] = p.z;
         }
-    if (m.faceNormals.size() == m.triangles.size()) {
-        for (int a = 0; a < 3; ++a) gather(&m.faceNormals[0].x + a, face, 3, g[a]);
-    } else {
-        for (int k = 0; k < kLanes; ++k) {
-            const glm::vec3 ng = core::faceNormal(m, m.triangles[face[k]]);
+        if (smooth)
+            for (int c = 0; c < 3; ++c) {
+                const glm::vec3 v = m.normals[tri[c]];
+                n[c][0][k] = v.x, n[c][1][k] = v.y, n[c][2][k] = v.z;
+            }
+        if (uv)
+            for (int c = 0; c < 3; ++c) {
+                const glm::vec2 w = m.uvs[tri[c]];
+                t[c][0][k] = w.x, t[c][1][k] = w.y;
+            }
+        if (needNg) {
+            const glm::vec3 ng = haveNg ? m.faceNormals[face] : core::faceNormal(m, tri);
             g[0][k] = ng.x, g[1][k] = ng.y, g[2][k] = ng.z;
+        } else {
+            g[0][k] = g[1][k] = g[2][k] = 0.0f;
         }
     }
     auto lanes3 = [](const float (&a)[3][kLanes]) { return V3{load(a[0]), load(a[1]), load(a[2])}; };
@@ -103,23 +109,39 @@ SD_VECTOR_CLONES void meshLanes(const core::Mesh& m, const MeshHitSettings& s, c
     const V3 fromEye{P.x - s.eye.x, P.y - s.eye.y, P.z - s.eye.z};
     const F16 depth = fromEye.x * s.forward.x + fromEye.y * s.forward.y + fromEye.z * s.forward.z;
 
+    F16 u = splat(0.0f), v = splat(0.0f);
+    if (uv) {
+        u = b0 * load(t[0][0]) + b1 * load(t[1][0]) + b2 * load(t[2][0]);
+        v = b0 * load(t[0][1]) + b1 * load(t[1][1]) + b2 * load(t[2][1]);
+    }
+    if (!lanes) { // every lane: nothing of `out` to keep
+        store3(out.position, P);
+        store3(out.normal, N);
+        store3(out.toEye, V);
+        if (s.faceNormal) store3(out.faceNormal, ng);
+        store(out.depth, depth);
+        store(out.u, u);
+        store(out.v, v);
+        return;
+    }
     const I16 mask = loadMask(lanes) != 0;
     store3(out.position, select(mask, P, load3(out.position)));
     store3(out.normal, select(mask, N, load3(out.normal)));
     store3(out.toEye, select(mask, V, load3(out.toEye)));
-    store3(out.faceNormal, select(mask, ng, load3(out.faceNormal)));
+    if (s.faceNormal) store3(out.faceNormal, select(mask, ng, load3(out.faceNormal)));
     store(out.depth, mask ? depth : load(out.depth));
-    if (uv) {
-        const F16 u = b0 * load(t[0][0]) + b1 * load(t[1][0]) + b2 * load(t[2][0]);
-        const F16 v = b0 * load(t[0][1]) + b1 * load(t[1][1]) + b2 * load(t[2][1]);
-        store(out.u, mask ? u : load(out.u));
-        store(out.v, mask ? v : load(out.v));
-    }
+    store(out.u, mask ? u : load(out.u));
+    store(out.v, mask ? v : load(out.v));
 }
 
 SD_VECTOR_CLONES void selectLanesV(const int32_t* lanes, const float* from, float* to, int arrays) {
     const I16 mask = loadMask(lanes) != 0;
     for (int i = 0; i < arrays; ++i) store(to + i * kLanes, mask ? load(from + i * kLanes) : load(to + i * kLanes));
+}
+
+SD_VECTOR_CLONES void maskLanesV(const int32_t* lanes, const float* from, float* to, int arrays) {
+    const I16 mask = loadMask(lanes) != 0;
+    for (int i = 0; i < arrays; ++i) store(to + i * kLanes, mask ? load(from + i * kLanes) : splat(0.0f));
 }
 
 } // namespace
@@ -136,5 +158,7 @@ void meshSurface(const core::Mesh& mesh, const MeshHitSettings& settings, const 
 void selectLanes(const int32_t* lanes, const float* from, float* to, int arrays) {
     selectLanesV(lanes, from, to, arrays);
 }
+
+void maskLanes(const int32_t* lanes, const float* from, float* to, int arrays) { maskLanesV(lanes, from, to, arrays); }
 
 } // namespace rt

@@ -55,8 +55,10 @@ constexpr int kMaxSquared = 64;
     const I16 inRange = (e >= splat(0.0f)) & (e <= splat(float(kMaxSquared))); // false for NaN
     const I16 n = __builtin_convertvector(inRange ? e : splat(0.0f), I16);
     const I16 whole = inRange & (__builtin_convertvector(n, F16) == e);
+    int used = 0; // every lane's exponent's bits: no squaring past the highest (it changes no r)
+    for (int k = 0; k < kLanes; ++k) used |= n[k];
     F16 r = splat(1.0f), b = base;
-    for (int bit = 1; bit <= kMaxSquared; bit <<= 1) {
+    for (int bit = 1; bit <= used; bit <<= 1) {
         r = (n & bit) != 0 ? r * b : r;
         b *= b;
     }
@@ -187,6 +189,19 @@ void shadePacket(std::span<const core::Light> lights, core::SpecularModel model,
 
 void lightPacket(const core::Light& light, const Lanes3& position, Lanes3& toLight, float* factor, float* distance) {
     lightLanes(light, position, toLight, factor, distance);
+}
+
+void broadcastMaterial(const core::Material& mat, PacketPoints& p) {
+    auto fill = [](Lanes3& l, const glm::vec3& v) {
+        store(l.x, splat(v.x));
+        store(l.y, splat(v.y));
+        store(l.z, splat(v.z));
+    };
+    fill(p.ka, mat.ambient);
+    fill(p.kd, mat.diffuse);
+    fill(p.ks, mat.specular);
+    fill(p.ke, mat.emission);
+    store(p.shininess, splat(mat.shininess));
 }
 
 void powPacket(const float* base, const float* exponent, float* out) { powLanes(base, exponent, out); }

@@ -488,6 +488,88 @@ void tracePacketShadows(const Context& ctx, const PacketPoints& p, const Lanes3&
     }
 }
 
+// What rt::meshSurface needs of the render besides the hits.
+MeshHitSettings meshHitSettings(const Context& ctx) {
+    MeshHitSettings settings;
+    settings.eye = ctx.rays.eye;
+    settings.forward = glm::vec3(ctx.forward);
+    settings.smooth = ctx.options.shading != core::ShadingMode::Flat;
+    settings.twoSided = ctx.scene.twoSided;
+    settings.uv = ctx.options.allLayers;
+    settings.faceNormal = ctx.options.shadows; // the two-sided flip is meshSurface's own
+    return settings;
+}
+
+// Embree's barycentrics (b1, b2) of a hit of triangle `prim` of `m` by the ray from `eye` along `d`.
+// Its watertight intersector returns u = v = 0 (a hit at p0) when its barycentric denominator, an
+// area in world units squared, is below 1e-18: tiny triangles (scenes near 1e-8) and grazing hits.
+// Such a hit (or a true hit at p0) takes the double barycentrics of the one-by-one path.
+void meshBarycentrics(const core::Mesh& m, unsigned prim, const glm::vec3& eye, const glm::vec3& d, float& b1,
+                      float& b2) {
+    if (b1 != 0.0f || b2 != 0.0f) return;
+    const glm::uvec3 tri = m.triangles[prim];
+    double t, c1, c2;
+    if (planeHit(glm::dvec3(eye), glm::dvec3(d), glm::dvec3(m.positions[tri.x]), glm::dvec3(m.positions[tri.y]),
+                 glm::dvec3(m.positions[tri.z]), t, c1, c2)) {
+        b1 = float(c1);
+        b2 = float(c2);
+    }
+}
+
+// The common packet, every hit lane (hit[k] != 0) on one untextured mesh `obj` with one material,
+// shaded as a whole: the material broadcast, no per-lane look-up, no lane kept from another path,
+// nothing zeroed first (the lanes without a hit compute triangle 0 at p0 and are masked off).
+// Gives the lanes what the general path of tracePacket gives them, bit for bit. False (nothing
+// written) where the packet is not that case.
+bool shadeMeshPacket(const Context& ctx, const GeometryInfo& g, const core::Object& obj, const RTCRayHit16& rh,
+                     const int32_t* hit, PacketSamples& out, uint64_t& shadowRays) {
+    const core::Mesh& m = obj.mesh;
+    int first = 0;
+    while (!hit[first]) ++first;
+    const int64_t material = materialIndex(obj, rh.hit.primID[first]);
+    if (m.materials.size() > 0)
+        for (int k = first + 1; k < kLanes; ++k)
+            if (hit[k] && materialIndex(obj, rh.hit.primID[k]) != material) return false;
+    const core::Material& mat = materialOf(ctx, obj, rh.hit.primID[first]);
+    if (!packetShaded(ctx, g, mat)) return false;
+    alignas(64) uint32_t prim[kLanes];
+    alignas(64) float b1[kLanes], b2[kLanes];
+    const glm::vec3 eye = ctx.rays.eye;
+    for (int k = 0; k < kLanes; ++k) {
+        prim[k] = hit[k] ? rh.hit.primID[k] : 0;
+        b1[k] = hit[k] ? rh.hit.u[k] : 0.0f;
+        b2[k] = hit[k] ? rh.hit.v[k] : 0.0f;
+    }
+    for (int k = 0; k < kLanes; ++k)
+        if (hit[k] && b1[k] == 0.0f && b2[k] == 0.0f)
+            meshBarycentrics(m, prim[k], eye, glm::vec3(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]), b1[k], b2[k]);
+    PacketSurface surf;
+    meshSurface(m, meshHitSettings(ctx), nullptr, prim, b1, b2, surf);
+    PacketPoints p;
+    p.position = surf.position;
+    p.normal = surf.normal;
+    p.toEye = surf.toEye;
+    broadcastMaterial(mat, p);
+    const int32_t* visible = nullptr;
+    if (ctx.options.shadows) {
+        thread_local std::vector<int32_t> visibleRows; // sized once per thread, not per packet
+        visibleRows.resize(ctx.scene.lights.size() * kLanes);
+        tracePacketShadows(ctx, p, surf.faceNormal, hit, visibleRows.data(), shadowRays);
+        visible = visibleRows.data();
+    }
+    shadePacket(ctx.scene.lights, ctx.scene.specularModel, p, visible, out.c);
+    std::memcpy(out.hit, hit, sizeof out.hit);
+    if (!ctx.options.allLayers) return true; // renderBlock reads the colour through the hit mask
+    static_assert(sizeof(PacketComponents) == 12 * sizeof(float) * kLanes);
+    maskLanes(hit, out.c.ambient.x, out.c.ambient.x, 12); // zeros for the layers of lanes without a hit
+    maskLanes(hit, surf.normal.x, out.normal.x, 3);
+    maskLanes(hit, surf.depth, out.depth, 1);
+    maskLanes(hit, surf.u, out.u, 1);
+    maskLanes(hit, surf.v, out.v, 1);
+    for (int k = 0; k < kLanes; ++k) out.object[k] = hit[k] ? uint32_t(g.object) + 1 : 0;
+    return true;
+}
+
 // Traces the 16 rays of block (bx, by) at sub-pixel offsets (RayTables::offset) si, sj as one
 // coherent packet and shades every lane. Lanes outside the image are masked off.
 void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSamples& out, uint64_t& rays,
@@ -504,12 +586,27 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
     ictx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT; // primary rays of a 4x4 block are coherent
     rtcIntersect16(valid, ctx.embree.handle(), &ictx, &rh);
 
+    alignas(64) int32_t hit[kLanes];
     int hits = 0;
-    for (int k = 0; k < kLanes; ++k) hits += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID ? 1 : 0;
+    unsigned geometry = RTC_INVALID_GEOMETRY_ID; // the first hit's
+    bool oneGeometry = true;
+    for (int k = 0; k < kLanes; ++k) {
+        hit[k] = valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID ? -1 : 0;
+        if (!hit[k]) continue;
+        ++hits;
+        if (geometry == RTC_INVALID_GEOMETRY_ID) geometry = rh.hit.geomID[k];
+        oneGeometry = oneGeometry && rh.hit.geomID[k] == geometry;
+    }
     if (hits == 0) { // what renderBlock reads of lanes without a hit: no hit, and zeros for the layers
         if (ctx.options.allLayers) out = PacketSamples{};
         else std::memset(out.hit, 0, sizeof out.hit);
         return;
+    }
+    if (oneGeometry) {
+        const GeometryInfo& g = ctx.embree.geometry(geometry);
+        if (g.kind == GeometryKind::Mesh &&
+            shadeMeshPacket(ctx, g, ctx.scene.objects[size_t(g.object)], rh, hit, out, shadowRays))
+            return;
     }
 
     // Which lanes go through the packet: analytic spheres reconstructed here (the double root),
@@ -520,7 +617,7 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
     alignas(64) int32_t packet[kLanes] = {}, onMesh[kLanes] = {};
     alignas(64) float b1[kLanes], b2[kLanes];
     int packetLanes = 0;
-    const bool twoSided = ctx.scene.twoSided, flat = ctx.options.shading == core::ShadingMode::Flat;
+    const bool twoSided = ctx.scene.twoSided;
     const glm::vec3 forward(ctx.forward);
     // The geometry and the material of the lane before (most lanes of a packet hit the same ones),
     // looked up again only when they change.
@@ -579,20 +676,7 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
             onMesh[k] = -1;
             b1[k] = rh.hit.u[k];
             b2[k] = rh.hit.v[k];
-            // Embree's watertight intersector returns u = v = 0 (a hit at p0) when its barycentric
-            // denominator, an area in world units squared, is below 1e-18: tiny triangles (scenes
-            // near 1e-8) and grazing hits. Such a lane (or a true hit at p0) takes the double
-            // barycentrics of the one-by-one path.
-            if (b1[k] == 0.0f && b2[k] == 0.0f) {
-                const core::Mesh& m = obj->mesh;
-                const glm::uvec3 tri = m.triangles[prim];
-                double t, c1, c2;
-                if (planeHit(glm::dvec3(eye), glm::dvec3(d), glm::dvec3(m.positions[tri.x]), glm::dvec3(m.positions[tri.y]),
-                             glm::dvec3(m.positions[tri.z]), t, c1, c2)) {
-                    b1[k] = float(c1);
-                    b2[k] = float(c2);
-                }
-            }
+            meshBarycentrics(obj->mesh, prim, eye, d, b1[k], b2[k]);
         }
         p.ka.set(k, mat->ambient);
         p.kd.set(k, mat->diffuse);
@@ -604,12 +688,7 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
     }
     if (packetLanes == 0) return;
     // The triangle hits, one call per mesh among them (a packet mostly meets one).
-    MeshHitSettings settings;
-    settings.eye = eye;
-    settings.forward = forward;
-    settings.smooth = !flat;
-    settings.twoSided = twoSided;
-    settings.uv = ctx.options.allLayers;
+    const MeshHitSettings settings = meshHitSettings(ctx);
     for (int k = 0; k < kLanes; ++k) {
         if (!onMesh[k]) continue;
         const unsigned geomID = rh.hit.geomID[k];

@@ -22,7 +22,7 @@ int packetRays(const RayTables& tables, int bx, int by, int si, int sj, RTCRayHi
 // A packet's surface points, structure of arrays.
 struct PacketSurface {
     Lanes3 position, normal, toEye; // P, N (unit, after the two-sided flip), V (unit, towards the eye)
-    Lanes3 faceNormal;              // ng, unit, not flipped
+    Lanes3 faceNormal;              // ng, unit, not flipped (written only when MeshHitSettings::faceNormal)
     alignas(64) float depth[kLanes]; // view depth: (P - eye) . forward
     alignas(64) float u[kLanes], v[kLanes]; // texture coordinates (0 without them or unless asked)
 };
@@ -33,17 +33,25 @@ struct MeshHitSettings {
     bool smooth = true;           // interpolate the vertex normals (else, as `flat` or without them, ng)
     bool twoSided = false;        // core::orientNormal: N faces the eye
     bool uv = false;              // interpolate the texture coordinates
+    bool faceNormal = true;       // write PacketSurface::faceNormal (what the two-sided flip and the
+                                  // shadow rays read; flat or without vertex normals it is N anyway)
 };
 
 // The surface points of the lanes k with lanes[k] != 0, hits of triangle prim[k] of `mesh` at
 // Embree's barycentrics (b1[k], b2[k]), written into those lanes of `out` (the others are left as
 // they are): P = b0 p0 + b1 p1 + b2 p2, ng the unit face normal (core::computeFaceNormals, or in
-// double where the mesh has none), N the normalized interpolated vertex normal, V, depth, uv.
+// double where the mesh has none), N the normalized interpolated vertex normal, V, depth, uv (0
+// unless asked for and the mesh has them). lanes == nullptr: every lane, `out` written whole (no
+// lane of it read), so prim, b1 and b2 must name a triangle and finite barycentrics at every lane.
 void meshSurface(const core::Mesh& mesh, const MeshHitSettings& settings, const int32_t* lanes, const uint32_t* prim,
                  const float* b1, const float* b2, PacketSurface& out);
 
 // to[i * kLanes + k] = from[i * kLanes + k] for i < arrays at the lanes k with lanes[k] != 0: a
 // packet's results (consecutive arrays of kLanes floats, such as a Lanes3) kept lane by lane.
 void selectLanes(const int32_t* lanes, const float* from, float* to, int arrays);
+
+// to[i * kLanes + k] = lanes[k] != 0 ? from[i * kLanes + k] : 0 for i < arrays: a packet's results
+// with zeros at the other lanes (`to` not read).
+void maskLanes(const int32_t* lanes, const float* from, float* to, int arrays);
 
 } // namespace rt

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <span>
 
+#include "core/material.h"
 #include "core/shading.h"
 
 namespace rt {
@@ -24,6 +25,9 @@ struct PacketPoints {
     Lanes3 ka, kd, ks, ke;
     alignas(64) float shininess[kLanes];
 };
+
+// One material at every lane of `p` (ka, kd, ks, ke, shininess).
+void broadcastMaterial(const core::Material& mat, PacketPoints& p);
 
 // core::Components over a packet.
 struct PacketComponents {
