@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 
@@ -16,6 +17,7 @@
 #include "core/camera.h"
 #include "core/shading.h"
 #include "core/mesh.h"
+#include "rt/embree_scene.h"
 #include "rt/packet_hits.h"
 #include "rt/packet_shade.h"
 #include "rt/ray_tables.h"
@@ -475,6 +477,125 @@ TEST(PacketHits, MeshSurfaceIsTheInterpolationAtEveryLaneAskedFor) {
     }
     EXPECT_GT(checked, 60);
     EXPECT_GT(flipped, 0); // the flip is exercised
+}
+
+// Embree's geometric normal of a hit (the robust scene rt::EmbreeScene builds, over core's shared
+// buffers) is the mesh's face normal (core::computeFaceNormals) up to the intersector's rounding, on
+// the same side, at every scale and through a mirroring transform; rt::meshSurface's ng made from it
+// is that normal normalized, and the mesh's at a lane where Embree's is zero.
+TEST(PacketHits, EmbreeNgIsTheFaceNormal) {
+    for (float r : {1.0f, 1e-9f, 1e11f})
+        for (bool mirror : {false, true}) {
+            core::Scene scene = rtref::baseScene(4, 4);
+            scene.objects.push_back(
+                rtref::sphereObject(glm::scale(glm::mat4(1), glm::vec3(mirror ? -r : r, r, r)), 200, 101));
+            const core::Mesh& m = scene.objects[0].mesh;
+            const rt::EmbreeScene embree(scene, false, 1);
+            RTCIntersectContext ictx;
+            rtcInitIntersectContext(&ictx);
+            const glm::vec3 eye(0.3f * r, 0.2f * r, 3 * r);
+            double worst = 0;
+            int hits = 0, fallbacks = 0;
+            for (int packet = 0; packet < 64; ++packet) {
+                alignas(64) RTCRayHit16 rh;
+                alignas(64) int32_t valid[rt::kLanes], lanes[rt::kLanes];
+                for (int k = 0; k < rt::kLanes; ++k) {
+                    const int i = packet * rt::kLanes + k; // a 32 x 32 grid over the sphere's disc
+                    const glm::vec3 target(r * (-1.0f + (float(i % 32) + 0.5f) / 16.0f),
+                                           r * (-1.0f + (float(i / 32) + 0.5f) / 16.0f), 0.0f);
+                    const glm::vec3 d = glm::normalize(target - eye);
+                    rh.ray.org_x[k] = eye.x, rh.ray.org_y[k] = eye.y, rh.ray.org_z[k] = eye.z;
+                    rh.ray.dir_x[k] = d.x, rh.ray.dir_y[k] = d.y, rh.ray.dir_z[k] = d.z;
+                    rh.ray.tnear[k] = 0.0f;
+                    rh.ray.tfar[k] = 10 * r;
+                    rh.ray.time[k] = 0.0f;
+                    rh.ray.mask[k] = ~0u;
+                    rh.ray.id[k] = unsigned(k);
+                    rh.ray.flags[k] = 0;
+                    rh.hit.geomID[k] = rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+                    valid[k] = -1;
+                }
+                rtcIntersect16(valid, embree.handle(), &ictx, &rh);
+                for (int k = 0; k < rt::kLanes; ++k) {
+                    lanes[k] = rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID ? -1 : 0;
+                    if (!lanes[k]) rh.hit.primID[k] = 0, rh.hit.u[k] = rh.hit.v[k] = 0.0f;
+                }
+                const int zeroed = packet % rt::kLanes; // this lane's Embree normal zeroed: the mesh's instead
+                rh.hit.Ng_x[zeroed] = rh.hit.Ng_y[zeroed] = rh.hit.Ng_z[zeroed] = 0.0f;
+                rt::MeshHitSettings settings;
+                settings.eye = eye;
+                settings.forward = {0, 0, -1};
+                settings.faceNormal = true;
+                rt::PacketSurface out;
+                const float* hitNg[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+                rt::meshSurface(m, settings, lanes, rh.hit.primID, rh.hit.u, rh.hit.v, out, hitNg);
+                for (int k = 0; k < rt::kLanes; ++k) {
+                    if (!lanes[k]) continue;
+                    const glm::dvec3 face(m.faceNormals[rh.hit.primID[k]]);
+                    const glm::dvec3 ng = k == zeroed ? face : glm::dvec3(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
+                    const glm::dvec3 unit = ng / glm::length(ng); // in double: no overflow at 1e11
+                    worst = std::max(worst, glm::length(unit - face));
+                    ++hits;
+                    fallbacks += k == zeroed;
+                    for (int c = 0; c < 3; ++c)
+                        ASSERT_NEAR(out.faceNormal.get(k)[c], unit[c], 1e-6) << "lane " << k << " at r = " << r;
+                }
+            }
+            EXPECT_GT(hits, 600) << "r = " << r;
+            EXPECT_GT(fallbacks, 30);
+            // The same side (a flipped one is 2 away), and the direction within the rounding of the
+            // vertices relative to the ray origin (about 1e-5 here: 6e-8 times the eye's distance
+            // over the edge's length).
+            EXPECT_LT(worst, 1e-4) << "r = " << r << (mirror ? ", mirrored" : "");
+        }
+}
+
+// The packet whose hits are all on one mesh with one material (tracePacket's whole-packet path)
+// gives what the general packet path gives, bit for bit: the same sphere with every other triangle
+// on a copy of the material (the same values under another index) takes the general path. Every
+// layer, phong and flat, with and without shadow rays, one and four samples per pixel.
+TEST(PacketHits, OneMaterialPacketIsTheGeneralPathBitForBit) {
+    core::Scene one = rtref::baseScene(42, 30); // edge blocks with lanes outside the image
+    one.camera.eye = {0.4f, 0.3f, 2.6f};
+    one.lights.push_back(rtref::ambientLight({0.1f, 0.1f, 0.1f}));
+    one.lights.push_back(rtref::pointLight({2, 3, 3}));
+    one.objects.push_back(rtref::sphereObject(glm::mat4(1), 48, 24));
+    core::Scene mixed = one;
+    mixed.materials.push_back(mixed.materials[0]);
+    core::Mesh& mesh = mixed.objects[0].mesh;
+    mesh.materials.resize(mesh.triangles.size());
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) mesh.materials[t] = uint32_t(t % 2);
+    for (core::ShadingMode mode : {core::ShadingMode::Phong, core::ShadingMode::Flat})
+        for (bool shadows : {false, true})
+            for (int spp : {1, 4}) {
+                rt::RenderOptions opt;
+                opt.shading = mode;
+                opt.shadows = shadows;
+                opt.spp = spp;
+                opt.progress = false;
+                rt::RenderStats a, b;
+                const core::Frame whole = rt::render(one, opt, &a), general = rt::render(mixed, opt, &b);
+                const std::string at = std::string(core::toString(mode)) + (shadows ? " shadows" : "") + " spp " +
+                                       std::to_string(spp);
+                auto same = [&](const auto& x, const auto& y, const char* layer) {
+                    ASSERT_EQ(x.size(), y.size()) << layer;
+                    EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])), 0) << layer << ", " << at;
+                };
+                same(whole.color, general.color, "color");
+                same(whole.normal, general.normal, "normal");
+                same(whole.depth, general.depth, "depth");
+                same(whole.object, general.object, "object");
+                same(whole.uv, general.uv, "uv");
+                same(whole.ambient, general.ambient, "ambient");
+                same(whole.diffuse, general.diffuse, "diffuse");
+                same(whole.specular, general.specular, "specular");
+                same(whole.emission, general.emission, "emission");
+                EXPECT_EQ(a.shadowRays, b.shadowRays) << at;
+                int covered = 0;
+                for (const glm::vec4& c : whole.color) covered += c.a > 0;
+                EXPECT_GT(covered, 200) << at;
+                EXPECT_LT(covered, 42 * 30) << at; // background too
+            }
 }
 
 } // namespace

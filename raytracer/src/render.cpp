@@ -533,18 +533,22 @@ bool shadeMeshPacket(const Context& ctx, const GeometryInfo& g, const core::Obje
     const core::Material& mat = materialOf(ctx, obj, rh.hit.primID[first]);
     if (!packetShaded(ctx, g, mat)) return false;
     alignas(64) uint32_t prim[kLanes];
-    alignas(64) float b1[kLanes], b2[kLanes];
+    alignas(64) float b1[kLanes], b2[kLanes], ng[3][kLanes];
     const glm::vec3 eye = ctx.rays.eye;
     for (int k = 0; k < kLanes; ++k) {
         prim[k] = hit[k] ? rh.hit.primID[k] : 0;
         b1[k] = hit[k] ? rh.hit.u[k] : 0.0f;
         b2[k] = hit[k] ? rh.hit.v[k] : 0.0f;
+        ng[0][k] = hit[k] ? rh.hit.Ng_x[k] : 0.0f;
+        ng[1][k] = hit[k] ? rh.hit.Ng_y[k] : 0.0f;
+        ng[2][k] = hit[k] ? rh.hit.Ng_z[k] : 0.0f;
     }
     for (int k = 0; k < kLanes; ++k)
         if (hit[k] && b1[k] == 0.0f && b2[k] == 0.0f)
             meshBarycentrics(m, prim[k], eye, glm::vec3(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]), b1[k], b2[k]);
     PacketSurface surf;
-    meshSurface(m, meshHitSettings(ctx), nullptr, prim, b1, b2, surf);
+    const float* hitNg[3] = {ng[0], ng[1], ng[2]};
+    meshSurface(m, meshHitSettings(ctx), nullptr, prim, b1, b2, surf, hitNg);
     PacketPoints p;
     p.position = surf.position;
     p.normal = surf.normal;
@@ -697,8 +701,9 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
             lanes[j] = onMesh[j] && rh.hit.geomID[j] == geomID ? -1 : 0;
             onMesh[j] &= ~lanes[j];
         }
+        const float* hitNg[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
         meshSurface(ctx.scene.objects[size_t(ctx.embree.geometry(geomID).object)].mesh, settings, lanes,
-                    rh.hit.primID, b1, b2, surf);
+                    rh.hit.primID, b1, b2, surf, hitNg);
     }
     p.position = surf.position;
     p.normal = surf.normal;
@@ -751,7 +756,10 @@ void renderBlock(const Context& ctx, core::Frame& frame, int bx, int by, uint64_
         packetColour(s.c, s.hit, bg, colour);
         for (int r = 0; r < rowsIn; ++r) {
             const size_t row = size_t(by + r) * size_t(w) + size_t(bx);
-            std::memcpy(frame.color.data() + row, colour + r * kBlock, size_t(columnsIn) * sizeof(glm::vec4));
+            if (columnsIn == kBlock) // a whole row: a copy of known size, inlined (no call per row)
+                std::memcpy(frame.color.data() + row, colour + r * kBlock, kBlock * sizeof(glm::vec4));
+            else
+                std::memcpy(frame.color.data() + row, colour + r * kBlock, size_t(columnsIn) * sizeof(glm::vec4));
             if (!all) continue;
             for (int q = 0; q < columnsIn; ++q) {
                 const int k = r * kBlock + q;
