@@ -511,7 +511,7 @@ bool shadeMeshPacket(const Context& ctx, const GeometryInfo& g, const core::Obje
         for (int k = first + 1; k < kLanes; ++k)
             if (hit[k] && materialIndex(obj, rh.hit.primID[k]) != material) return false;
     const core::Material& mat = materialOf(ctx, obj, rh.hit.primID[first]);
-    if (!packetShaded(ctx, g, mat)) return false;
+    if (!packetShaded(ctx, mat)) return false;
     alignas(64) uint32_t prim[kLanes];
     alignas(64) float b1[kLanes], b2[kLanes], ng[3][kLanes];
     const glm::vec3 eye = ctx.rays.eye;
@@ -602,7 +602,6 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
     alignas(64) float b1[kLanes], b2[kLanes];
     int packetLanes = 0;
     const bool twoSided = ctx.scene.twoSided;
-    const glm::vec3 forward(ctx.forward);
     // The geometry and the material of the lane before (most lanes of a packet hit the same ones),
     // looked up again only when they change.
     unsigned lastGeom = RTC_INVALID_GEOMETRY_ID;
@@ -646,15 +645,18 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
             const glm::dvec3 o(eye), dd(d);
             const AnalyticHit hit =
                 analyticHitAt(*g, o, dd, storedRoot(rh.ray.tfar[k], rh.hit.u[k]), storedPart(rh.hit.v[k]));
-            const glm::vec3 P(o + hit.t * dd), ng(worldNormal(*g, hit.nObject));
-            const glm::vec3 V = glm::normalize(eye - P);
+            // The point in double for V and the depth, as one by one: its float rounding, up to
+            // 6e-8 of the distance from the world origin, would otherwise reach both.
+            const glm::dvec3 Pd = o + hit.t * dd;
+            const glm::vec3 P(Pd), ng(worldNormal(*g, hit.nObject));
+            const glm::vec3 V(glm::normalize(o - Pd));
             glm::vec2 uv(0);
             if (ctx.options.allLayers) uv = analyticUv(*g, hit.pObject, hit.part);
             surf.position.set(k, P);
             surf.normal.set(k, core::orientNormal(ng, ng, V, twoSided));
             surf.toEye.set(k, V);
             surf.faceNormal.set(k, ng);
-            surf.depth[k] = glm::dot(P - eye, forward);
+            surf.depth[k] = float(glm::dot(Pd - o, ctx.forward));
             surf.u[k] = uv.x;
             surf.v[k] = uv.y;
         } else {
