@@ -208,6 +208,53 @@ TEST(AnalyticTorus, MatchesClosedFormThroughNonUniformTransform) {
     RecordProperty("colour_error", std::to_string(t.colour));
 }
 
+// The torus and the cylinder 1e5 from the world origin (camera and lights moved with them): the
+// depth layer keeps the double point (a float point would stair-step it by ~1e-3 there). Colour is
+// not held: the shading model takes float positions, which are only 2^-24 of 1e5 precise.
+TEST(AnalyticShapes, DepthAndNormalHoldFarFromTheOrigin) {
+    const glm::vec3 offset(1e5f, -1e5f, 1e5f);
+    for (int shape = 0; shape < 2; ++shape) {
+        core::Scene s = litScene(64, 48);
+        s.camera.eye += offset;
+        s.camera.target += offset;
+        for (core::Light& l : s.lights) l.position += offset;
+        const glm::mat4 m = glm::translate(glm::mat4(1), offset) * (shape == 0 ? torusTransform() : cylinderTransform());
+        s.objects.push_back(shape == 0 ? torusObject(m, 24, 12) : cylinderObject(m, 12, 2, true));
+        core::Frame f = renderMode(s, core::ShadingMode::Exact);
+        const glm::dmat4 inv = glm::inverse(glm::dmat4(m));
+        const glm::dmat3 nrm = glm::transpose(glm::inverse(glm::dmat3(glm::dmat4(m))));
+        Tally t = checkPixels(s, f, [&](int, int, const DRay& ray) -> std::optional<Expected> {
+            glm::dvec3 o = glm::dvec3(inv * glm::dvec4(ray.o, 1)), d = glm::dvec3(inv * glm::dvec4(ray.d, 0));
+            glm::dvec3 nObj;
+            double th;
+            if (shape == 0) {
+                auto hit = traceTorus(1.0, 0.4, o, d, ray.tNear, ray.tFar);
+                if (!hit) return std::nullopt;
+                th = *hit;
+                glm::dvec3 p = o + th * d;
+                double rho = std::sqrt(p.x * p.x + p.z * p.z);
+                nObj = glm::normalize(p - glm::dvec3(p.x, 0, p.z) * (1.0 / rho));
+            } else {
+                auto hit = hitCylinder(0.8, 0.8, true, o, d, ray.tNear, ray.tFar);
+                if (!hit) return std::nullopt;
+                th = hit->t;
+                glm::dvec3 p = o + th * d;
+                double rho = std::sqrt(p.x * p.x + p.z * p.z);
+                if (hit->part == 0) nObj = glm::dvec3(p.x / rho, 0, p.z / rho);
+                else nObj = glm::dvec3(0, hit->part == 1 ? 1 : -1, 0);
+                if (std::abs(std::abs(p.y) - 0.8) < 0.03 && std::abs(rho - 0.8) < 0.03) return std::nullopt; // the rim
+            }
+            glm::dvec3 N = glm::normalize(nrm * nObj);
+            if (std::abs(glm::dot(N, ray.d)) < 0.25) return std::nullopt; // grazing
+            return Expected{ray.o + th * ray.d, N, glm::dvec2(0)}; // uv not held here
+        });
+        SCOPED_TRACE(shape == 0 ? "torus" : "cylinder");
+        EXPECT_GT(t.pixels, 200);
+        EXPECT_LE(t.depth, 1e-5);
+        EXPECT_LE(t.normal, 1e-4);
+    }
+}
+
 TEST(AnalyticCylinder, MatchesClosedFormWithAndWithoutCaps) {
     for (bool caps : {true, false}) {
         core::Scene s = litScene(96, 72);
