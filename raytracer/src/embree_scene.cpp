@@ -85,6 +85,40 @@ bool intersectLane(const GeometryInfo& g, RTCRayN* ray, unsigned n, unsigned i, 
     return analyticRoot(g, o, d, RTCRayN_tnear(ray, n, i), RTCRayN_tfar(ray, n, i), t, part);
 }
 
+// The lanes i0 .. i0 + 15 (those below n that `valid` marks) of an N-ray packet against the
+// analytic shape: found[k] = true, t[k] and part[k] for lane i0 + k where it is hit. A torus takes
+// its 16 lanes at once (rt::intersectTorus16, which gives what analyticRoot gives, bit for bit).
+void chunkRoots(const GeometryInfo& g, RTCRayN* ray, unsigned n, const int* valid, unsigned i0, bool* found,
+                double* t, int* part) {
+    const unsigned count = std::min(16u, n - i0);
+    if (g.kind != GeometryKind::Torus) {
+        for (unsigned k = 0; k < count; ++k)
+            found[k] = valid[i0 + k] == -1 && intersectLane(g, ray, n, i0 + k, t[k], part[k]);
+        return;
+    }
+    TorusRays16 rays{};
+    for (unsigned k = 0; k < count; ++k) {
+        const unsigned i = i0 + k;
+        if (valid[i] != -1) continue;
+        const glm::dvec4 o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i), 1.0);
+        const glm::dvec4 d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i), 0.0);
+        const glm::dvec3 oo(g.objectFromWorld * o), dd(g.objectFromWorld * d); // as analyticRoot
+        rays.ox[k] = oo.x, rays.oy[k] = oo.y, rays.oz[k] = oo.z;
+        rays.dx[k] = dd.x, rays.dy[k] = dd.y, rays.dz[k] = dd.z;
+        rays.tNear[k] = RTCRayN_tnear(ray, n, i);
+        rays.tFar[k] = RTCRayN_tfar(ray, n, i);
+        rays.active[k] = 1;
+    }
+    alignas(64) int32_t hit[16];
+    alignas(64) double tHit[16];
+    intersectTorus16(g.majorRadius, g.minorRadius, rays, hit, tHit);
+    for (unsigned k = 0; k < count; ++k) {
+        found[k] = hit[k] != 0;
+        t[k] = tHit[k];
+        part[k] = 0;
+    }
+}
+
 // Packet-capable (any N) intersection callback, so analytic shapes work with rtcIntersect16. It
 // stores the double root (storeRoot) and leaves Ng zero: nothing reads an analytic hit's Ng, and
 // shading takes the double normal at the stored root.
@@ -93,21 +127,25 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
     RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
     RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
     const unsigned n = args->N;
-    for (unsigned i = 0; i < n; ++i) {
-        if (args->valid[i] != -1) continue;
-        double t;
-        int part;
-        if (!intersectLane(g, ray, n, i, t, part)) continue;
-        const StoredRoot stored = storeRoot(t, part);
-        RTCRayN_tfar(ray, n, i) = stored.t;
-        RTCHitN_Ng_x(hit, n, i) = 0.0f;
-        RTCHitN_Ng_y(hit, n, i) = 0.0f;
-        RTCHitN_Ng_z(hit, n, i) = 0.0f;
-        RTCHitN_u(hit, n, i) = stored.u;
-        RTCHitN_v(hit, n, i) = stored.v;
-        RTCHitN_primID(hit, n, i) = args->primID;
-        RTCHitN_geomID(hit, n, i) = args->geomID;
-        RTCHitN_instID(hit, n, i, 0) = args->context->instID[0];
+    for (unsigned i0 = 0; i0 < n; i0 += 16) {
+        bool found[16];
+        double t[16];
+        int part[16];
+        chunkRoots(g, ray, n, args->valid, i0, found, t, part);
+        for (unsigned k = 0; k < std::min(16u, n - i0); ++k) {
+            if (!found[k]) continue;
+            const unsigned i = i0 + k;
+            const StoredRoot stored = storeRoot(t[k], part[k]);
+            RTCRayN_tfar(ray, n, i) = stored.t;
+            RTCHitN_Ng_x(hit, n, i) = 0.0f;
+            RTCHitN_Ng_y(hit, n, i) = 0.0f;
+            RTCHitN_Ng_z(hit, n, i) = 0.0f;
+            RTCHitN_u(hit, n, i) = stored.u;
+            RTCHitN_v(hit, n, i) = stored.v;
+            RTCHitN_primID(hit, n, i) = args->primID;
+            RTCHitN_geomID(hit, n, i) = args->geomID;
+            RTCHitN_instID(hit, n, i, 0) = args->context->instID[0];
+        }
     }
 }
 
@@ -115,12 +153,13 @@ void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
     const auto& g = *static_cast<const GeometryInfo*>(args->geometryUserPtr);
     RTCRayN* ray = args->ray;
     const unsigned n = args->N;
-    for (unsigned i = 0; i < n; ++i) {
-        if (args->valid[i] != -1) continue;
-        double t;
-        int part;
-        if (intersectLane(g, ray, n, i, t, part))
-            RTCRayN_tfar(ray, n, i) = -std::numeric_limits<float>::infinity(); // Embree's "occluded"
+    for (unsigned i0 = 0; i0 < n; i0 += 16) {
+        bool found[16];
+        double t[16];
+        int part[16];
+        chunkRoots(g, ray, n, args->valid, i0, found, t, part);
+        for (unsigned k = 0; k < std::min(16u, n - i0); ++k)
+            if (found[k]) RTCRayN_tfar(ray, n, i0 + k) = -std::numeric_limits<float>::infinity(); // "occluded"
     }
 }
 

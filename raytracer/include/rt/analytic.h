@@ -4,6 +4,8 @@
 // isolated from the left between the inflection points and extrema of the polynomial and found by
 // safeguarded Newton) and the cylinder with or without its caps. The object-space ray
 // is the world ray through objectFromWorld, so its t is the world ray's t.
+#include <cstdint>
+
 #include <glm/glm.hpp>
 
 namespace rt {
@@ -13,6 +15,15 @@ namespace rt {
 // the surface (a double root, the silhouette) may count as a miss; a ray that passes it never hits.
 bool intersectTorus(double majorRadius, double minorRadius, const glm::dvec3& o, const glm::dvec3& d, double tNear,
                     double tFar, double& tHit);
+// Up to 16 object-space rays for intersectTorus16, one array per component; lanes with active[k] == 0
+// are left out.
+struct TorusRays16 {
+    double ox[16], oy[16], oz[16], dx[16], dy[16], dz[16], tNear[16], tFar[16];
+    int32_t active[16];
+};
+// intersectTorus over the active lanes at once, in double vectors (built for AVX-512, AVX2 and the
+// x86-64 baseline): hit[k] = -1 and tHit[k] exactly where, and as, intersectTorus gives for lane k.
+void intersectTorus16(double majorRadius, double minorRadius, const TorusRays16& rays, int32_t* hit, double* tHit);
 // Outward unit normal of the torus at (or nearest to) object-space point p.
 glm::dvec3 torusNormal(double majorRadius, const glm::dvec3& p);
 
