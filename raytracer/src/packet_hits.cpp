@@ -4,7 +4,6 @@
 #include "rt/packet_hits.h"
 
 #include <algorithm>
-#include <limits>
 
 #include "core/vector_clones.h"
 #include "vector16.h"
@@ -57,8 +56,7 @@ SD_VECTOR_CLONES int raysLanes(const RayTables& tables, int bx, int by, int si, 
 }
 
 SD_VECTOR_CLONES void meshLanes(const core::Mesh& m, const MeshHitSettings& s, const int32_t* lanes,
-                                const uint32_t* prim, const float* b1In, const float* b2In, const float* const* hitNg,
-                                PacketSurface& out) {
+                                const uint32_t* prim, const float* b1In, const float* b2In, PacketSurface& out) {
     // Gather the three corners of each lane's triangle (lanes not asked for read triangle 0), lane by
     // lane, a corner's vector at a time: scalar loads (GCC makes no gather instructions of these
     // loops, and AVX-512 gathers measured no faster: the loads wait on memory).
@@ -66,7 +64,6 @@ SD_VECTOR_CLONES void meshLanes(const core::Mesh& m, const MeshHitSettings& s, c
     const bool smooth = s.smooth && !m.normals.empty(), uv = s.uv && !m.uvs.empty();
     const bool needNg = !smooth || s.twoSided || s.faceNormal; // N, the flip or the caller reads it
     const bool haveNg = m.faceNormals.size() == m.triangles.size();
-    const bool ngOfHit = hitNg && smooth; // flat, ng is N: the mesh's own
     for (int k = 0; k < kLanes; ++k) {
         const bool asked = !lanes || lanes[k];
         const uint32_t face = asked ? prim[k] : 0;
@@ -85,14 +82,7 @@ SD_VECTOR_CLONES void meshLanes(const core::Mesh& m, const MeshHitSettings& s, c
                 const glm::vec2 w = m.uvs[tri[c]];
                 t[c][0][k] = w.x, t[c][1][k] = w.y;
             }
-        if (ngOfHit) { // unnormalized; zero or not finite (not seen from Embree): the mesh's
-            const glm::vec3 h = asked ? glm::vec3(hitNg[0][k], hitNg[1][k], hitNg[2][k]) : glm::vec3(0);
-            const float big = std::max({std::abs(h.x), std::abs(h.y), std::abs(h.z)});
-            const glm::vec3 ng = !asked || (big > 0.0f && big <= std::numeric_limits<float>::max()) ? h
-                                 : haveNg                                                          ? m.faceNormals[face]
-                                                                                                   : core::faceNormal(m, tri);
-            g[0][k] = ng.x, g[1][k] = ng.y, g[2][k] = ng.z;
-        } else if (needNg) {
+        if (needNg) {
             const glm::vec3 ng = haveNg ? m.faceNormals[face] : core::faceNormal(m, tri);
             g[0][k] = ng.x, g[1][k] = ng.y, g[2][k] = ng.z;
         } else {
@@ -109,18 +99,7 @@ SD_VECTOR_CLONES void meshLanes(const core::Mesh& m, const MeshHitSettings& s, c
         return V3{v.x * inv, v.y * inv, v.z * inv};
     };
     const V3 P = blend(lanes3(q[0]), lanes3(q[1]), lanes3(q[2]));
-    V3 ng = lanes3(g);
-    if (ngOfHit) { // to unit length: first by the largest component (Embree's squared length of a
-                   // normal at scene scale 1e11 overflows float, at 1e-9 it is below float's normals)
-        const F16 ax = ng.x < 0.0f ? -ng.x : ng.x, ay = ng.y < 0.0f ? -ng.y : ng.y, az = ng.z < 0.0f ? -ng.z : ng.z;
-        F16 big = ax > ay ? ax : ay;
-        big = big > az ? big : az;
-        const F16 scale = 1.0f / (big > 0.0f ? big : splat(1.0f));
-        ng = V3{ng.x * scale, ng.y * scale, ng.z * scale};
-        const F16 dd = dot(ng, ng);
-        const F16 inv = dd > 0.0f ? 1.0f / sqrtv(dd) : splat(0.0f);
-        ng = V3{ng.x * inv, ng.y * inv, ng.z * inv};
-    }
+    const V3 ng = lanes3(g);
     V3 N = smooth ? normalize(blend(lanes3(n[0]), lanes3(n[1]), lanes3(n[2]))) : ng;
     const V3 toEye{s.eye.x - P.x, s.eye.y - P.y, s.eye.z - P.z};
     const V3 V = normalize(toEye);
@@ -173,8 +152,8 @@ int packetRays(const RayTables& tables, int bx, int by, int si, int sj, RTCRayHi
 }
 
 void meshSurface(const core::Mesh& mesh, const MeshHitSettings& settings, const int32_t* lanes, const uint32_t* prim,
-                 const float* b1, const float* b2, PacketSurface& out, const float* const* hitNg) {
-    meshLanes(mesh, settings, lanes, prim, b1, b2, hitNg, out);
+                 const float* b1, const float* b2, PacketSurface& out) {
+    meshLanes(mesh, settings, lanes, prim, b1, b2, out);
 }
 
 void selectLanes(const int32_t* lanes, const float* from, float* to, int arrays) {

@@ -513,22 +513,18 @@ bool shadeMeshPacket(const Context& ctx, const GeometryInfo& g, const core::Obje
     const core::Material& mat = materialOf(ctx, obj, rh.hit.primID[first]);
     if (!packetShaded(ctx, mat)) return false;
     alignas(64) uint32_t prim[kLanes];
-    alignas(64) float b1[kLanes], b2[kLanes], ng[3][kLanes];
+    alignas(64) float b1[kLanes], b2[kLanes];
     const glm::vec3 eye = ctx.rays.eye;
     for (int k = 0; k < kLanes; ++k) {
         prim[k] = hit[k] ? rh.hit.primID[k] : 0;
         b1[k] = hit[k] ? rh.hit.u[k] : 0.0f;
         b2[k] = hit[k] ? rh.hit.v[k] : 0.0f;
-        ng[0][k] = hit[k] ? rh.hit.Ng_x[k] : 0.0f;
-        ng[1][k] = hit[k] ? rh.hit.Ng_y[k] : 0.0f;
-        ng[2][k] = hit[k] ? rh.hit.Ng_z[k] : 0.0f;
     }
     for (int k = 0; k < kLanes; ++k)
         if (hit[k] && b1[k] == 0.0f && b2[k] == 0.0f)
             meshBarycentrics(m, prim[k], eye, glm::vec3(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]), b1[k], b2[k]);
     PacketSurface surf;
-    const float* hitNg[3] = {ng[0], ng[1], ng[2]};
-    meshSurface(m, meshHitSettings(ctx), nullptr, prim, b1, b2, surf, hitNg);
+    meshSurface(m, meshHitSettings(ctx), nullptr, prim, b1, b2, surf);
     PacketPoints p;
     p.position = surf.position;
     p.normal = surf.normal;
@@ -684,9 +680,8 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
             lanes[j] = onMesh[j] && rh.hit.geomID[j] == geomID ? -1 : 0;
             onMesh[j] &= ~lanes[j];
         }
-        const float* hitNg[3] = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
         meshSurface(ctx.scene.objects[size_t(ctx.embree.geometry(geomID).object)].mesh, settings, lanes,
-                    rh.hit.primID, b1, b2, surf, hitNg);
+                    rh.hit.primID, b1, b2, surf);
     }
     p.position = surf.position;
     p.normal = surf.normal;

@@ -43,12 +43,8 @@ struct MeshHitSettings {
 // double where the mesh has none), N the normalized interpolated vertex normal, V, depth, uv (0
 // unless asked for and the mesh has them). lanes == nullptr: every lane, `out` written whole (no
 // lane of it read), so prim, b1 and b2 must name a triangle and finite barycentrics at every lane.
-// hitNg: nullptr, or Embree's unnormalized geometric normals of these hits (RTCHit16's Ng_x, Ng_y,
-// Ng_z; read at the lanes asked for): then where N is interpolated, ng is Embree's normalized (no
-// face normal to fetch; the same side as the mesh's, in direction within its intersector's
-// rounding, PacketHits.EmbreeNgIsTheFaceNormal), and where Embree's is zero or not finite the mesh's.
 void meshSurface(const core::Mesh& mesh, const MeshHitSettings& settings, const int32_t* lanes, const uint32_t* prim,
-                 const float* b1, const float* b2, PacketSurface& out, const float* const* hitNg = nullptr);
+                 const float* b1, const float* b2, PacketSurface& out);
 
 // to[i * kLanes + k] = from[i * kLanes + k] for i < arrays at the lanes k with lanes[k] != 0: a
 // packet's results (consecutive arrays of kLanes floats, such as a Lanes3) kept lane by lane.
