@@ -468,6 +468,17 @@ void tracePacketShadows(const Context& ctx, const PacketPoints& p, const Lanes3&
     }
 }
 
+// What shadePacket takes as `visible` for the lanes in `lanes`: their shadow rays
+// (tracePacketShadows, into a buffer of the thread's) with --shadows, else nullptr.
+const int32_t* packetVisibility(const Context& ctx, const PacketPoints& p, const Lanes3& ngUnit, const int32_t* lanes,
+                                uint64_t& shadowRays) {
+    if (!ctx.options.shadows) return nullptr;
+    thread_local std::vector<int32_t> visibleRows; // sized once per thread, not per packet
+    visibleRows.resize(ctx.scene.lights.size() * kLanes);
+    tracePacketShadows(ctx, p, ngUnit, lanes, visibleRows.data(), shadowRays);
+    return visibleRows.data();
+}
+
 // What rt::meshSurface needs of the render besides the hits.
 MeshHitSettings meshHitSettings(const Context& ctx) {
     MeshHitSettings settings;
@@ -530,13 +541,7 @@ bool shadeMeshPacket(const Context& ctx, const GeometryInfo& g, const core::Obje
     p.normal = surf.normal;
     p.toEye = surf.toEye;
     broadcastMaterial(mat, p);
-    const int32_t* visible = nullptr;
-    if (ctx.options.shadows) {
-        thread_local std::vector<int32_t> visibleRows; // sized once per thread, not per packet
-        visibleRows.resize(ctx.scene.lights.size() * kLanes);
-        tracePacketShadows(ctx, p, surf.faceNormal, hit, visibleRows.data(), shadowRays);
-        visible = visibleRows.data();
-    }
+    const int32_t* visible = packetVisibility(ctx, p, surf.faceNormal, hit, shadowRays);
     shadePacket(ctx.scene.lights, ctx.scene.specularModel, p, visible, out.c);
     std::memcpy(out.hit, hit, sizeof out.hit);
     if (!ctx.options.allLayers) return true; // renderBlock reads the colour through the hit mask
@@ -686,13 +691,7 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
     p.position = surf.position;
     p.normal = surf.normal;
     p.toEye = surf.toEye;
-    const int32_t* visible = nullptr;
-    if (ctx.options.shadows) {
-        thread_local std::vector<int32_t> visibleRows; // sized once per thread, not per packet
-        visibleRows.resize(ctx.scene.lights.size() * kLanes);
-        tracePacketShadows(ctx, p, surf.faceNormal, packet, visibleRows.data(), shadowRays);
-        visible = visibleRows.data();
-    }
+    const int32_t* visible = packetVisibility(ctx, p, surf.faceNormal, packet, shadowRays);
     PacketComponents c;
     shadePacket(ctx.scene.lights, ctx.scene.specularModel, p, visible, c);
     static_assert(sizeof(PacketComponents) == 12 * sizeof(float) * kLanes);
