@@ -510,12 +510,15 @@ TEST(GlView, HudStatesWhatTheKeysDidNotChange) {
 }
 
 // Flicker: the HUD says which image is on screen, and it is that image: the "raster" frame is
-// `raster`'s image below the HUD, the "ref" frame 30 frames later is not.
+// `raster`'s image below the HUD, the "ref" frame 30 frames later is not. The second shot is
+// exactly 30 frames after the first (the first S's frame, then `wait 29` draws 29, then S), so
+// the two always fall in opposite halves of the flicker's 60-frame period; with `wait 30` they
+// were 31 apart and fell in the same half when the first was the last frame of a half.
 TEST(GlView, FlickerSaysWhichImageIsShown) {
     gltest::TempDir dir("gl_view_flicker");
     auto scene = writeScene(dir);
     std::string out;
-    ASSERT_EQ(view(scene, "--keys '2,C,C,sync,S,wait 30,S' --shot-dir " + q(dir.path), &out), 0) << out;
+    ASSERT_EQ(view(scene, "--keys '2,C,C,sync,S,wait 29,S' --shot-dir " + q(dir.path), &out), 0) << out;
     ASSERT_EQ(raster(scene, "--shading gouraud -o " + q(dir / "r.png"), &out), 0) << out;
     core::Image raster = core::readImage(dir / "r.png");
     int refShots = 0;
