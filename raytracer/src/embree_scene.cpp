@@ -78,6 +78,14 @@ void analyticBounds(const RTCBoundsFunctionArguments* args) {
     writeBounds(args->bounds_o, lo, hi);
 }
 
+// The world ray org + t dir in the shape's object space (the same t): analyticRoot's and the torus
+// packet's one transform.
+void toObject(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::dvec3& dirWorld, glm::dvec3& o,
+              glm::dvec3& d) {
+    o = glm::dvec3(g.objectFromWorld * glm::dvec4(orgWorld, 1.0));
+    d = glm::dvec3(g.objectFromWorld * glm::dvec4(dirWorld, 0.0));
+}
+
 // Ray i of an N-ray packet against the analytic shape, within the ray's [tnear, tfar].
 bool intersectLane(const GeometryInfo& g, RTCRayN* ray, unsigned n, unsigned i, double& t, int& part) {
     glm::dvec3 o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i));
@@ -100,9 +108,9 @@ void chunkRoots(const GeometryInfo& g, RTCRayN* ray, unsigned n, const int* vali
     for (unsigned k = 0; k < count; ++k) {
         const unsigned i = i0 + k;
         if (valid[i] != -1) continue;
-        const glm::dvec4 o(RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i), 1.0);
-        const glm::dvec4 d(RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i), 0.0);
-        const glm::dvec3 oo(g.objectFromWorld * o), dd(g.objectFromWorld * d); // as analyticRoot
+        glm::dvec3 oo, dd;
+        toObject(g, {RTCRayN_org_x(ray, n, i), RTCRayN_org_y(ray, n, i), RTCRayN_org_z(ray, n, i)},
+                 {RTCRayN_dir_x(ray, n, i), RTCRayN_dir_y(ray, n, i), RTCRayN_dir_z(ray, n, i)}, oo, dd);
         rays.ox[k] = oo.x, rays.oy[k] = oo.y, rays.oz[k] = oo.z;
         rays.dx[k] = dd.x, rays.dy[k] = dd.y, rays.dz[k] = dd.z;
         rays.tNear[k] = RTCRayN_tnear(ray, n, i);
@@ -213,8 +221,8 @@ bool analyticRoot(const GeometryInfo& g, const glm::dvec3& orgWorld, const glm::
     if (g.kind == GeometryKind::Sphere) {
         if (!intersectSphere(g, orgWorld, dirWorld, tNear, tFar, t)) return false;
     } else {
-        const glm::dvec3 o = glm::dvec3(g.objectFromWorld * glm::dvec4(orgWorld, 1.0));
-        const glm::dvec3 d = glm::dvec3(g.objectFromWorld * glm::dvec4(dirWorld, 0.0));
+        glm::dvec3 o, d;
+        toObject(g, orgWorld, dirWorld, o, d);
         if (g.kind == GeometryKind::Torus) {
             if (!intersectTorus(g.majorRadius, g.minorRadius, o, d, tNear, tFar, t)) return false;
         } else if (g.kind == GeometryKind::Cylinder) {
