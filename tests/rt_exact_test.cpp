@@ -527,6 +527,38 @@ TEST(PacketHits, OneMaterialPacketIsTheGeneralPathBitForBit) {
             }
 }
 
+// Shadow packets through each of Embree's builds up to the CPU's (SSE4.2, AVX2, AVX-512): its AVX2
+// build reads the lanes a packet's mask leaves out, and once aborted on what they held (a NaN
+// direction, a negative tnear) on every AVX2 CPU. Each build's frame is the default build's, up to
+// the traversal's own rounding at a few silhouette pixels.
+TEST(PacketWidths, ShadowPacketsOnEveryEmbreeBuild) {
+    core::Scene s = rtref::baseScene(42, 30); // edge blocks: lanes outside the image
+    s.camera.eye = {0.4f, 0.3f, 2.6f};
+    s.lights.push_back(rtref::pointLight({2, 3, 3}));
+    s.lights.push_back(rtref::distantLight({-1, -1, -1}));
+    s.objects.push_back(rtref::sphereObject(glm::mat4(1), 48, 24));
+    s.objects.push_back(rtref::sphereObject(glm::translate(glm::mat4(1), {0.9f, 0.6f, 0.6f}) *
+                                            glm::scale(glm::mat4(1), glm::vec3(0.3f))));
+    rt::RenderOptions opt;
+    opt.shading = core::ShadingMode::Phong;
+    opt.shadows = true;
+    opt.progress = false;
+    rt::RenderStats base;
+    const core::Frame want = rt::render(s, opt, &base);
+    EXPECT_GT(base.shadowRays, 0u);
+    for (const char* isa : {"sse4.2", "avx2", "avx512"}) {
+        opt.embreeMaxIsa = isa;
+        rt::RenderStats stats;
+        const core::Frame got = rt::render(s, opt, &stats);
+        ASSERT_EQ(got.color.size(), want.color.size());
+        size_t differ = 0;
+        for (size_t i = 0; i < got.color.size(); ++i)
+            differ += glm::any(glm::greaterThan(glm::abs(got.color[i] - want.color[i]), glm::vec4(1e-4f)));
+        EXPECT_LE(differ, got.color.size() / 100) << isa;
+        EXPECT_NEAR(double(stats.shadowRays), double(base.shadowRays), 0.01 * double(base.shadowRays)) << isa;
+    }
+}
+
 } // namespace
 
 namespace {

@@ -281,8 +281,9 @@ void embreeErrorCallback(void* user, RTCError code, const char* message) {
         self->firstError_ = std::string("Embree: ") + errorName(code) + (message ? std::string(": ") + message : "");
 }
 
-EmbreeScene::EmbreeScene(const core::Scene& scene, bool analytic, int threads) {
+EmbreeScene::EmbreeScene(const core::Scene& scene, bool analytic, int threads, const std::string& maxIsa) {
     std::string config = threads > 0 ? "threads=" + std::to_string(threads) : std::string();
+    if (!maxIsa.empty()) config += (config.empty() ? "max_isa=" : ",max_isa=") + maxIsa;
     device_ = rtcNewDevice(config.empty() ? nullptr : config.c_str());
     if (!device_)
         core::failEnvironment(std::string("Embree: could not create a device: ") +

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -435,7 +436,22 @@ void tracePacketShadows(const Context& ctx, const PacketPoints& p, const Lanes3&
         Lanes3 L;
         alignas(64) float factor[kLanes], dist[kLanes];
         lightPacket(lights[i], p.position, L, factor, dist);
+        // Every lane a harmless ray that ends before it starts (tfar -inf, no geometry in its mask):
+        // Embree's AVX2 build reads the lanes that `valid` leaves out too (its rtcOccluded16 asserts
+        // on their garbage: a NaN direction, a negative tnear).
         alignas(64) RTCRay16 ray;
+        std::fill(std::begin(ray.org_x), std::end(ray.org_x), 0.0f);
+        std::fill(std::begin(ray.org_y), std::end(ray.org_y), 0.0f);
+        std::fill(std::begin(ray.org_z), std::end(ray.org_z), 0.0f);
+        std::fill(std::begin(ray.dir_x), std::end(ray.dir_x), 0.0f);
+        std::fill(std::begin(ray.dir_y), std::end(ray.dir_y), 0.0f);
+        std::fill(std::begin(ray.dir_z), std::end(ray.dir_z), 1.0f);
+        std::fill(std::begin(ray.tnear), std::end(ray.tnear), 0.0f);
+        std::fill(std::begin(ray.tfar), std::end(ray.tfar), -std::numeric_limits<float>::infinity());
+        std::fill(std::begin(ray.time), std::end(ray.time), 0.0f);
+        std::fill(std::begin(ray.mask), std::end(ray.mask), 0u);
+        std::fill(std::begin(ray.id), std::end(ray.id), 0u);
+        std::fill(std::begin(ray.flags), std::end(ray.flags), 0u);
         alignas(64) int valid[kLanes];
         bool any = false;
         for (int k = 0; k < kLanes; ++k) {
@@ -809,7 +825,7 @@ core::Frame render(const core::Scene& scene, const RenderOptions& options, Rende
     using Clock = std::chrono::steady_clock;
     auto t0 = Clock::now();
     const bool analytic = options.shading == core::ShadingMode::Exact;
-    EmbreeScene embree(scene, analytic, options.threads);
+    EmbreeScene embree(scene, analytic, options.threads, options.embreeMaxIsa);
     auto t1 = Clock::now();
 
     const PixelCamera camera(scene.camera, scene.width, scene.height);

@@ -72,8 +72,10 @@ class EmbreeScene {
     // Builds the BVH over `scene` (which must outlive this object: its vertex and index arrays are
     // shared, not copied). analytic: spheres, tori and cylinders become exact user geometry (the
     // `exact` mode); otherwise every object traces its tessellation. threads: 0 = all hardware
-    // threads. Throws core::Error (exit 3) with Embree's message when Embree fails.
-    EmbreeScene(const core::Scene& scene, bool analytic, int threads = 0);
+    // threads. maxIsa: empty, or the widest instruction set Embree may use (its device setting
+    // max_isa: sse2, sse4.2, avx, avx2, avx512). Throws core::Error (exit 3) with Embree's message
+    // when Embree fails.
+    EmbreeScene(const core::Scene& scene, bool analytic, int threads = 0, const std::string& maxIsa = {});
     ~EmbreeScene();
     EmbreeScene(const EmbreeScene&) = delete;
     EmbreeScene& operator=(const EmbreeScene&) = delete;

@@ -4,6 +4,7 @@
 // rt/packet_shade.h), in the mode asked for.
 #include <atomic>
 #include <cstdint>
+#include <string>
 
 #include "core/image.h"
 #include "core/scene.h"
@@ -25,6 +26,9 @@ struct RenderOptions {
     bool allLayers = true; // false: only Frame::color is allocated and filled (PNG output, less memory)
     Lod lod = Lod::Analytic;
     const std::atomic<bool>* cancel = nullptr; // when it turns true the tiles left are skipped and render throws
+    // Empty: Embree traces with the CPU's widest instructions; else the widest it may use
+    // (EmbreeScene's maxIsa), for the tests of Embree's narrower builds on a wider CPU.
+    std::string embreeMaxIsa;
 };
 
 struct RenderStats {
