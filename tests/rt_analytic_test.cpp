@@ -14,6 +14,7 @@
 #include "core/shapes.h"
 #include "rt/analytic.h"
 #include "rt/embree_scene.h"
+#include "rt/packet_shade.h"
 #include "rt/render.h"
 #include "rt_reference.h"
 
@@ -414,55 +415,60 @@ TEST(AnalyticTorus, SixteenLanesAreTheOneRayFunctionBitForBit) {
     std::mt19937 rng(17);
     std::uniform_real_distribution<double> u(-1, 1);
     int hits = 0, lanes = 0;
-    for (int packet = 0; packet < 4000; ++packet) {
-        rt::TorusRays16 rays{};
-        for (int k = 0; k < 16; ++k) {
-            glm::dvec3 o, d;
-            const int family = (packet + k) % 6;
-            if (family == 0) { // from anywhere up to 1e4 away, at the torus
-                o = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng))) * std::pow(10.0, 4 * std::abs(u(rng)));
-                d = (glm::dvec3(1.4 * u(rng), 0.4 * u(rng), 1.4 * u(rng)) - o) * (0.5 + std::abs(u(rng)));
-            } else if (family == 1) { // from inside the bounding sphere, any direction
-                o = glm::dvec3(1.3 * u(rng), 0.5 * u(rng), 1.3 * u(rng));
-                d = glm::dvec3(u(rng), u(rng), u(rng));
-            } else if (family == 2) { // down through the hole or the tube
-                o = glm::dvec3(1.4 * u(rng), 5, 1.4 * u(rng));
-                d = glm::dvec3(0, -1, 0);
-            } else if (family == 3) { // horizontal, grazing the top of the tube
-                o = glm::dvec3(-5, r + 1e-6 * u(rng), 0.3 * u(rng));
-                d = glm::dvec3(1, 0, 0.1 * u(rng));
-            } else if (family == 4) { // degenerate directions
-                o = glm::dvec3(0, 0, 3);
-                d = k % 2 ? glm::dvec3(0) : glm::dvec3(std::nan(""), 0, -1);
-            } else { // a random ray, cut short
-                o = glm::dvec3(3 * u(rng), u(rng), 3 + u(rng));
-                d = glm::dvec3(0.3 * u(rng), 0.3 * u(rng), -1);
+    // Every build of the packet (rt::packetWidth: 8 lanes with AVX2, 4 with SSE2) the CPU runs.
+    for (int width : {4, 8}) {
+        rt::limitPacketWidth(width);
+        for (int packet = 0; packet < 4000; ++packet) {
+            rt::TorusRays16 rays{};
+            for (int k = 0; k < 16; ++k) {
+                glm::dvec3 o, d;
+                const int family = (packet + k) % 6;
+                if (family == 0) { // from anywhere up to 1e4 away, at the torus
+                    o = glm::normalize(glm::dvec3(u(rng), u(rng), u(rng))) * std::pow(10.0, 4 * std::abs(u(rng)));
+                    d = (glm::dvec3(1.4 * u(rng), 0.4 * u(rng), 1.4 * u(rng)) - o) * (0.5 + std::abs(u(rng)));
+                } else if (family == 1) { // from inside the bounding sphere, any direction
+                    o = glm::dvec3(1.3 * u(rng), 0.5 * u(rng), 1.3 * u(rng));
+                    d = glm::dvec3(u(rng), u(rng), u(rng));
+                } else if (family == 2) { // down through the hole or the tube
+                    o = glm::dvec3(1.4 * u(rng), 5, 1.4 * u(rng));
+                    d = glm::dvec3(0, -1, 0);
+                } else if (family == 3) { // horizontal, grazing the top of the tube
+                    o = glm::dvec3(-5, r + 1e-6 * u(rng), 0.3 * u(rng));
+                    d = glm::dvec3(1, 0, 0.1 * u(rng));
+                } else if (family == 4) { // degenerate directions
+                    o = glm::dvec3(0, 0, 3);
+                    d = k % 2 ? glm::dvec3(0) : glm::dvec3(std::nan(""), 0, -1);
+                } else { // a random ray, cut short
+                    o = glm::dvec3(3 * u(rng), u(rng), 3 + u(rng));
+                    d = glm::dvec3(0.3 * u(rng), 0.3 * u(rng), -1);
+                }
+                rays.ox[k] = o.x, rays.oy[k] = o.y, rays.oz[k] = o.z;
+                rays.dx[k] = d.x, rays.dy[k] = d.y, rays.dz[k] = d.z;
+                rays.tNear[k] = family == 5 ? 2.5 + u(rng) : 0.0;
+                rays.tFar[k] = family == 5 ? 3.5 + u(rng) : 1e30;
+                rays.active[k] = (packet * 7 + k) % 11 != 0; // some lanes left out
             }
-            rays.ox[k] = o.x, rays.oy[k] = o.y, rays.oz[k] = o.z;
-            rays.dx[k] = d.x, rays.dy[k] = d.y, rays.dz[k] = d.z;
-            rays.tNear[k] = family == 5 ? 2.5 + u(rng) : 0.0;
-            rays.tFar[k] = family == 5 ? 3.5 + u(rng) : 1e30;
-            rays.active[k] = (packet * 7 + k) % 11 != 0; // some lanes left out
-        }
-        alignas(64) int32_t hit[16];
-        alignas(64) double t[16];
-        rt::intersectTorus16(R, r, rays, hit, t);
-        for (int k = 0; k < 16; ++k) {
-            if (!rays.active[k]) {
-                EXPECT_EQ(hit[k], 0) << "a lane left out hit, packet " << packet << " lane " << k;
-                continue;
+            alignas(64) int32_t hit[16];
+            alignas(64) double t[16];
+            rt::intersectTorus16(R, r, rays, hit, t);
+            for (int k = 0; k < 16; ++k) {
+                if (!rays.active[k]) {
+                    EXPECT_EQ(hit[k], 0) << "a lane left out hit, " << width << " lanes, packet " << packet << " lane " << k;
+                    continue;
+                }
+                double tOne = 0;
+                const bool one = rt::intersectTorus(R, r, {rays.ox[k], rays.oy[k], rays.oz[k]},
+                                                    {rays.dx[k], rays.dy[k], rays.dz[k]}, rays.tNear[k], rays.tFar[k], tOne);
+                ASSERT_EQ(hit[k] != 0, one) << width << " lanes, packet " << packet << " lane " << k;
+                if (one) {
+                    ASSERT_EQ(t[k], tOne) << width << " lanes, packet " << packet << " lane " << k;
+                }
+                hits += one;
+                ++lanes;
             }
-            double tOne = 0;
-            const bool one = rt::intersectTorus(R, r, {rays.ox[k], rays.oy[k], rays.oz[k]},
-                                                {rays.dx[k], rays.dy[k], rays.dz[k]}, rays.tNear[k], rays.tFar[k], tOne);
-            ASSERT_EQ(hit[k] != 0, one) << "packet " << packet << " lane " << k;
-            if (one) {
-                ASSERT_EQ(t[k], tOne) << "packet " << packet << " lane " << k;
-            }
-            hits += one;
-            ++lanes;
         }
     }
+    rt::limitPacketWidth(0);
     EXPECT_GT(hits, lanes / 5);
     EXPECT_LT(hits, lanes * 4 / 5);
 }

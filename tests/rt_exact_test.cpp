@@ -527,6 +527,59 @@ TEST(PacketHits, OneMaterialPacketIsTheGeneralPathBitForBit) {
             }
 }
 
+// The packet kernels at every vector width this CPU has (8 lanes at once with AVX2, 4 with SSE2;
+// rt::limitPacketWidth picks the narrower one) give the same frame bit for bit,
+// every layer: phong, flat and exact (analytic spheres), with and without shadow rays, one sample
+// and four, blocks at the image's edge with lanes outside it, and packets that meet two objects.
+TEST(PacketWidths, EveryWidthRendersTheSameFrameBitForBit) {
+    core::Scene s = rtref::baseScene(42, 30);
+    s.camera.eye = {0.4f, 0.3f, 2.6f};
+    s.lights.push_back(rtref::ambientLight({0.1f, 0.1f, 0.1f}));
+    s.lights.push_back(rtref::pointLight({2, 3, 3}));
+    s.lights.push_back(rtref::spotLight({0.5f, 0.5f, 4}, {0, 0, 0}, 20, 40, 2));
+    s.lights.push_back(rtref::distantLight({-1, -1, -1}));
+    s.objects.push_back(rtref::sphereObject(glm::mat4(1), 48, 24));
+    s.objects.push_back(rtref::sphereObject(glm::translate(glm::mat4(1), {0.9f, 0.6f, 0.6f}) *
+                                            glm::scale(glm::mat4(1), glm::vec3(0.3f))));
+    const int widest = rt::packetWidth();
+    ASSERT_TRUE(widest == 4 || widest == 8) << widest;
+    int compared = 0;
+    for (core::ShadingMode mode : {core::ShadingMode::Phong, core::ShadingMode::Flat, core::ShadingMode::Exact})
+        for (bool shadows : {false, true})
+            for (int spp : {1, 4}) {
+                rt::RenderOptions opt;
+                opt.shading = mode;
+                opt.shadows = shadows;
+                opt.spp = spp;
+                opt.progress = false;
+                rt::limitPacketWidth(4);
+                ASSERT_EQ(rt::packetWidth(), 4);
+                const core::Frame narrow = rt::render(s, opt);
+                for (int width = 8; width <= widest; width *= 2) {
+                    rt::limitPacketWidth(width);
+                    ASSERT_EQ(rt::packetWidth(), width);
+                    const core::Frame wide = rt::render(s, opt);
+                    const std::string at = std::string(core::toString(mode)) + (shadows ? " shadows" : "") + " spp " +
+                                           std::to_string(spp) + ", " + std::to_string(width) + " lanes against 4";
+                    auto same = [&](const auto& x, const auto& y, const char* layer) {
+                        ASSERT_EQ(x.size(), y.size()) << layer;
+                        EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])), 0) << layer << ", " << at;
+                    };
+                    same(narrow.color, wide.color, "color");
+                    same(narrow.normal, wide.normal, "normal");
+                    same(narrow.depth, wide.depth, "depth");
+                    same(narrow.object, wide.object, "object");
+                    same(narrow.ambient, wide.ambient, "ambient");
+                    same(narrow.diffuse, wide.diffuse, "diffuse");
+                    same(narrow.specular, wide.specular, "specular");
+                    ++compared;
+                }
+            }
+    rt::limitPacketWidth(0);
+    EXPECT_EQ(rt::packetWidth(), widest);
+    EXPECT_EQ(compared, widest == 8 ? 12 : 0); // a CPU without AVX2 has one width only
+}
+
 // Shadow packets through each of Embree's builds up to the CPU's (SSE4.2, AVX2, AVX-512): its AVX2
 // build reads the lanes a packet's mask leaves out, and once aborted on what they held (a NaN
 // direction, a negative tnear) on every AVX2 CPU. Each build's frame is the default build's, up to

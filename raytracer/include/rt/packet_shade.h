@@ -12,6 +12,14 @@ namespace rt {
 
 constexpr int kLanes = 16; // one RTCRayHit16 packet: a 4x4 pixel block
 
+// The lanes one vector instruction of the packet kernels covers on this CPU: 8 (a CPU with AVX2,
+// AVX-512 included) or 4 (any other x86-64 CPU, and other architectures). Every width gives the
+// same lanes, bit for bit (the kernels are built without FMA contraction).
+int packetWidth();
+// Lowers packetWidth() to `lanes` (4) where the CPU has more, for the tests that hold the widths
+// against each other and for measurements; 0 (or a width the CPU lacks) goes back to the CPU's.
+void limitPacketWidth(int lanes);
+
 // Three float components over the lanes of a packet.
 struct alignas(64) Lanes3 {
     float x[kLanes], y[kLanes], z[kLanes];
