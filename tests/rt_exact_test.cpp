@@ -210,6 +210,47 @@ TEST(PacketShade, MatchesTheDoubleClosedFormLaneByLane) {
     EXPECT_GT(highlights, compared / 20); // the specular term is exercised, not only its zero
 }
 
+// shadePacket's `uniform` material gives every lane what the same material in each lane's arrays
+// gives, bit for bit (the whole-packet path hands its one material that way).
+TEST(PacketShade, OneUniformMaterialIsThatMaterialInEveryLane) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> unit(-1.0f, 1.0f), colour(0.0f, 1.0f);
+    const std::vector<core::Light> lights = {rtref::ambientLight({0.1f, 0.2f, 0.05f}), rtref::pointLight({2, 3, 4}),
+                                             rtref::spotLight({0.5f, 0.5f, 4}, {0, 0, 0}, 20, 40, 2),
+                                             rtref::distantLight({-1, -1, -1})};
+    for (float shininess : {1.0f, 32.0f, 77.5f}) {
+        core::Material mat;
+        mat.ambient = {colour(rng), colour(rng), colour(rng)};
+        mat.diffuse = {colour(rng), colour(rng), colour(rng)};
+        mat.specular = {colour(rng), colour(rng), colour(rng)};
+        mat.emission = {colour(rng), colour(rng), colour(rng)};
+        mat.shininess = shininess;
+        rt::PacketPoints p;
+        for (int k = 0; k < rt::kLanes; ++k) {
+            const glm::vec3 P(unit(rng), unit(rng), unit(rng));
+            p.position.set(k, P);
+            p.normal.set(k, glm::normalize(glm::vec3(unit(rng), unit(rng), 0.5f + colour(rng))));
+            p.toEye.set(k, glm::normalize(glm::vec3(0, 0, 5) - P));
+            p.ka.set(k, mat.ambient);
+            p.kd.set(k, mat.diffuse);
+            p.ks.set(k, mat.specular);
+            p.ke.set(k, mat.emission);
+            p.shininess[k] = mat.shininess;
+        }
+        rt::PacketComponents arrays, uniform;
+        rt::shadePacket(lights, core::SpecularModel::BlinnPhong, p, nullptr, arrays);
+        rt::PacketPoints geometryOnly = p; // the material arrays are not read: poison them
+        for (rt::Lanes3* c : {&geometryOnly.ka, &geometryOnly.kd, &geometryOnly.ks, &geometryOnly.ke})
+            for (int k = 0; k < rt::kLanes; ++k) c->set(k, glm::vec3(std::nanf("")));
+        std::fill(std::begin(geometryOnly.shininess), std::end(geometryOnly.shininess), std::nanf(""));
+        rt::shadePacket(lights, core::SpecularModel::BlinnPhong, geometryOnly, nullptr, uniform, &mat);
+        EXPECT_EQ(std::memcmp(&arrays, &uniform, sizeof arrays), 0) << "shininess " << shininess;
+        float specular = 0;
+        for (int k = 0; k < rt::kLanes; ++k) specular += uniform.specular.x[k];
+        EXPECT_GT(specular, 0.0f); // the highlight term is in the comparison
+    }
+}
+
 // The float packet path (untextured material) against the double one-by-one path (the same
 // material with a white texture: T = 1 exactly) on a sphere of radius r seen from 3r, at every
 // scale the scene loader accepts: Embree's barycentrics vanish on triangles this small (an area

@@ -2,7 +2,6 @@
 // at a time with AVX2, 4 otherwise), and the choice of that width.
 #include "rt/packet_shade.h"
 
-#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -102,12 +101,17 @@ struct Shade : vec::Lanes<N> {
         return att * spot;
     }
 
+    [[gnu::always_inline]] static V3 splat3(const glm::vec3& v) { return {splat(v.x), splat(v.y), splat(v.z)}; }
+
     // shadePacket.
     [[gnu::always_inline]] void operator()(std::span<const core::Light> lights, core::SpecularModel model,
-                                           const PacketPoints& p, const int32_t* visible, PacketComponents& out) const {
+                                           const PacketPoints& p, const int32_t* visible, PacketComponents& out,
+                                           const core::Material* uniform) const {
         const V3 P = load3(p.position), Nn = load3(p.normal), V = load3(p.toEye);
-        const V3 ka = load3(p.ka), kd = load3(p.kd), ks = load3(p.ks);
-        const F shininess = load(p.shininess);
+        const V3 ka = uniform ? splat3(uniform->ambient) : load3(p.ka);
+        const V3 kd = uniform ? splat3(uniform->diffuse) : load3(p.kd);
+        const V3 ks = uniform ? splat3(uniform->specular) : load3(p.ks);
+        const F shininess = uniform ? splat(uniform->shininess) : load(p.shininess);
         V3 ambient{}, diffuse{}, specular{};
         for (size_t i = 0; i < lights.size(); ++i) {
             const core::Light& light = lights[i];
@@ -146,7 +150,7 @@ struct Shade : vec::Lanes<N> {
         store3(out.ambient, ambient);
         store3(out.diffuse, diffuse);
         store3(out.specular, specular);
-        store3(out.emission, load3(p.ke));
+        store3(out.emission, uniform ? splat3(uniform->emission) : load3(p.ke));
     }
 
     // lightPacket.
@@ -164,21 +168,33 @@ struct Shade : vec::Lanes<N> {
         store(out, powAny(load(base), load(exponent)));
     }
 
-    // packetColour.
+    // packetColour: the sums, then the lanes' (r, g, b, a) written in lane order, four lanes at a
+    // time by a 4x4 transpose in registers.
     [[gnu::always_inline]] void operator()(const PacketComponents& c, const int32_t* hit, const glm::vec3& background,
                                            glm::vec4* out) const {
         const V3 e = load3(c.emission), a = load3(c.ambient), d = load3(c.diffuse), s = load3(c.specular);
         const I lit = loadMask(hit) != 0;
-        alignas(64) float r[N], g[N], b[N], alpha[N];
-        const F rv = lit ? e.x + a.x + d.x + s.x : splat(background.x);
-        const F gv = lit ? e.y + a.y + d.y + s.y : splat(background.y);
-        const F bv = lit ? e.z + a.z + d.z + s.z : splat(background.z);
-        const F av = lit ? splat(1.0f) : splat(0.0f);
-        std::memcpy(r, &rv, sizeof r);
-        std::memcpy(g, &gv, sizeof g);
-        std::memcpy(b, &bv, sizeof b);
-        std::memcpy(alpha, &av, sizeof alpha);
-        for (int k = 0; k < N; ++k) out[o + k] = glm::vec4(r[k], g[k], b[k], alpha[k]);
+        const F r = lit ? e.x + a.x + d.x + s.x : splat(background.x);
+        const F g = lit ? e.y + a.y + d.y + s.y : splat(background.y);
+        const F b = lit ? e.z + a.z + d.z + s.z : splat(background.z);
+        const F alpha = lit ? splat(1.0f) : splat(0.0f);
+        using F4 = typename vec::VectorTypes<4>::F;
+        auto write4 = [](F4 r4, F4 g4, F4 b4, F4 a4, glm::vec4* to) {
+            const F4 rg0 = __builtin_shufflevector(r4, g4, 0, 4, 1, 5), ba0 = __builtin_shufflevector(b4, a4, 0, 4, 1, 5);
+            const F4 rg1 = __builtin_shufflevector(r4, g4, 2, 6, 3, 7), ba1 = __builtin_shufflevector(b4, a4, 2, 6, 3, 7);
+            const F4 px[4] = {__builtin_shufflevector(rg0, ba0, 0, 1, 4, 5), __builtin_shufflevector(rg0, ba0, 2, 3, 6, 7),
+                              __builtin_shufflevector(rg1, ba1, 0, 1, 4, 5), __builtin_shufflevector(rg1, ba1, 2, 3, 6, 7)};
+            static_assert(sizeof px == 4 * sizeof(glm::vec4));
+            std::memcpy(to, px, sizeof px);
+        };
+        if constexpr (N == 4) {
+            write4(r, g, b, alpha, out + o);
+        } else {
+            auto low = [](F v) { return __builtin_shufflevector(v, v, 0, 1, 2, 3); };
+            auto high = [](F v) { return __builtin_shufflevector(v, v, 4, 5, 6, 7); };
+            write4(low(r), low(g), low(b), low(alpha), out + o);
+            write4(high(r), high(g), high(b), high(alpha), out + o + 4);
+        }
     }
 };
 
@@ -207,25 +223,12 @@ void packetColour(const PacketComponents& c, const int32_t* hit, const glm::vec3
 }
 
 void shadePacket(std::span<const core::Light> lights, core::SpecularModel model, const PacketPoints& p,
-                 const int32_t* visible, PacketComponents& out) {
-    vec::runLanes<Shade>(lights, model, p, visible, out);
+                 const int32_t* visible, PacketComponents& out, const core::Material* uniform) {
+    vec::runLanes<Shade>(lights, model, p, visible, out, uniform);
 }
 
 void lightPacket(const core::Light& light, const Lanes3& position, Lanes3& toLight, float* factor, float* distance) {
     vec::runLanes<Shade>(light, position, toLight, factor, distance);
-}
-
-void broadcastMaterial(const core::Material& mat, PacketPoints& p) {
-    auto fill = [](Lanes3& l, const glm::vec3& v) {
-        std::fill(l.x, l.x + kLanes, v.x);
-        std::fill(l.y, l.y + kLanes, v.y);
-        std::fill(l.z, l.z + kLanes, v.z);
-    };
-    fill(p.ka, mat.ambient);
-    fill(p.kd, mat.diffuse);
-    fill(p.ks, mat.specular);
-    fill(p.ke, mat.emission);
-    std::fill(p.shininess, p.shininess + kLanes, mat.shininess);
 }
 
 void powPacket(const float* base, const float* exponent, float* out) { vec::runLanes<Shade>(base, exponent, out); }

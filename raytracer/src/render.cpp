@@ -524,7 +524,8 @@ void meshBarycentrics(const core::Mesh& m, unsigned prim, const glm::vec3& eye, 
 }
 
 // The common packet, every hit lane (hit[k] != 0) on one untextured mesh `obj` with one material,
-// shaded as a whole: the material broadcast, no per-lane look-up, no lane kept from another path,
+// shaded as a whole: its material read once for every lane (shadePacket's `uniform`), no per-lane
+// look-up, no lane kept from another path,
 // nothing zeroed first (the lanes without a hit compute triangle 0 at p0 and are masked off).
 // Gives the lanes what the general path of tracePacket gives them, bit for bit. False (nothing
 // written) where the packet is not that case.
@@ -556,9 +557,8 @@ bool shadeMeshPacket(const Context& ctx, const GeometryInfo& g, const core::Obje
     p.position = surf.position;
     p.normal = surf.normal;
     p.toEye = surf.toEye;
-    broadcastMaterial(mat, p);
     const int32_t* visible = packetVisibility(ctx, p, surf.faceNormal, hit, shadowRays);
-    shadePacket(ctx.scene.lights, ctx.scene.specularModel, p, visible, out.c);
+    shadePacket(ctx.scene.lights, ctx.scene.specularModel, p, visible, out.c, &mat);
     std::memcpy(out.hit, hit, sizeof out.hit);
     if (!ctx.options.allLayers) return true; // renderBlock reads the colour through the hit mask
     static_assert(sizeof(PacketComponents) == 12 * sizeof(float) * kLanes);

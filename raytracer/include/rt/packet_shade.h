@@ -34,8 +34,6 @@ struct PacketPoints {
     alignas(64) float shininess[kLanes];
 };
 
-// One material at every lane of `p` (ka, kd, ks, ke, shininess).
-void broadcastMaterial(const core::Material& mat, PacketPoints& p);
 
 // core::Components over a packet.
 struct PacketComponents {
@@ -44,9 +42,11 @@ struct PacketComponents {
 
 // core::shade at every lane, its pow as powPacket's (a lane's result depends on that lane's inputs
 // only). visible: nullptr (every light reaches every lane), or one row of kLanes per light
-// (0: light i is hidden from lane k; ambient rows are not read).
+// (0: light i is hidden from lane k; ambient rows are not read). uniform: nullptr (each lane's
+// material is p's ka, kd, ks, ke and shininess), or the one material of every lane (those of p are
+// then not read).
 void shadePacket(std::span<const core::Light> lights, core::SpecularModel model, const PacketPoints& p,
-                 const int32_t* visible, PacketComponents& out);
+                 const int32_t* visible, PacketComponents& out, const core::Material* uniform = nullptr);
 
 // The pixel colour of every lane, in lane order: core::Components::total of `c` (in its order) with
 // alpha 1 where hit[k] != 0, else (background, 0).
