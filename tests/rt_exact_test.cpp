@@ -520,6 +520,23 @@ TEST(PacketHits, MeshSurfaceIsTheInterpolationAtEveryLaneAskedFor) {
     EXPECT_GT(flipped, 0); // the flip is exercised
 }
 
+// Every layer of `a` and `b` the same, bit for bit (`at`: which render, for the message).
+void expectSameFrame(const core::Frame& a, const core::Frame& b, const std::string& at) {
+    auto same = [&](const auto& x, const auto& y, const char* layer) {
+        ASSERT_EQ(x.size(), y.size()) << layer;
+        EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])), 0) << layer << ", " << at;
+    };
+    same(a.color, b.color, "color");
+    same(a.normal, b.normal, "normal");
+    same(a.depth, b.depth, "depth");
+    same(a.object, b.object, "object");
+    same(a.uv, b.uv, "uv");
+    same(a.ambient, b.ambient, "ambient");
+    same(a.diffuse, b.diffuse, "diffuse");
+    same(a.specular, b.specular, "specular");
+    same(a.emission, b.emission, "emission");
+}
+
 // The packet whose hits are all on one mesh with one material (tracePacket's whole-packet path)
 // gives what the general packet path gives, bit for bit: the same sphere with every other triangle
 // on a copy of the material (the same values under another index) takes the general path. Every
@@ -547,19 +564,7 @@ TEST(PacketHits, OneMaterialPacketIsTheGeneralPathBitForBit) {
                 const core::Frame whole = rt::render(one, opt, &a), general = rt::render(mixed, opt, &b);
                 const std::string at = std::string(core::toString(mode)) + (shadows ? " shadows" : "") + " spp " +
                                        std::to_string(spp);
-                auto same = [&](const auto& x, const auto& y, const char* layer) {
-                    ASSERT_EQ(x.size(), y.size()) << layer;
-                    EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])), 0) << layer << ", " << at;
-                };
-                same(whole.color, general.color, "color");
-                same(whole.normal, general.normal, "normal");
-                same(whole.depth, general.depth, "depth");
-                same(whole.object, general.object, "object");
-                same(whole.uv, general.uv, "uv");
-                same(whole.ambient, general.ambient, "ambient");
-                same(whole.diffuse, general.diffuse, "diffuse");
-                same(whole.specular, general.specular, "specular");
-                same(whole.emission, general.emission, "emission");
+                expectSameFrame(whole, general, at);
                 EXPECT_EQ(a.shadowRays, b.shadowRays) << at;
                 int covered = 0;
                 for (const glm::vec4& c : whole.color) covered += c.a > 0;
@@ -602,17 +607,7 @@ TEST(PacketWidths, EveryWidthRendersTheSameFrameBitForBit) {
                     const core::Frame wide = rt::render(s, opt);
                     const std::string at = std::string(core::toString(mode)) + (shadows ? " shadows" : "") + " spp " +
                                            std::to_string(spp) + ", " + std::to_string(width) + " lanes against 4";
-                    auto same = [&](const auto& x, const auto& y, const char* layer) {
-                        ASSERT_EQ(x.size(), y.size()) << layer;
-                        EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])), 0) << layer << ", " << at;
-                    };
-                    same(narrow.color, wide.color, "color");
-                    same(narrow.normal, wide.normal, "normal");
-                    same(narrow.depth, wide.depth, "depth");
-                    same(narrow.object, wide.object, "object");
-                    same(narrow.ambient, wide.ambient, "ambient");
-                    same(narrow.diffuse, wide.diffuse, "diffuse");
-                    same(narrow.specular, wide.specular, "specular");
+                    expectSameFrame(narrow, wide, at);
                     ++compared;
                 }
             }

@@ -213,7 +213,7 @@ int cpuWidth() {
 int packetWidth() {
     static const int cpu = cpuWidth();
     const int limit = gWidthLimit.load(std::memory_order_relaxed);
-    return limit > 0 && limit < cpu ? limit : cpu;
+    return (limit == 4 || limit == 8) && limit < cpu ? limit : cpu; // a build that exists, narrower than the CPU's
 }
 
 void limitPacketWidth(int lanes) { gWidthLimit.store(lanes, std::memory_order_relaxed); }

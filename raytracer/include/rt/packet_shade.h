@@ -17,7 +17,7 @@ constexpr int kLanes = 16; // one RTCRayHit16 packet: a 4x4 pixel block
 // same lanes, bit for bit (the kernels are built without FMA contraction).
 int packetWidth();
 // Lowers packetWidth() to `lanes` (4) where the CPU has more, for the tests that hold the widths
-// against each other and for measurements; 0 (or a width the CPU lacks) goes back to the CPU's.
+// against each other and for measurements; 0, or any other value, goes back to the CPU's width.
 void limitPacketWidth(int lanes);
 
 // Three float components over the lanes of a packet.
