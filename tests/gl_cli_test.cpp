@@ -31,8 +31,8 @@ std::filesystem::path writeScene(const gltest::TempDir& dir) {
     return file;
 }
 
-// `ENV shadediff raster SCENE ARGS`, ENV a command prefix such as "env -u DISPLAY " (EGL) or
-// "xvfb-run -a " (a display, GLFW); returns the exit status, the output in `out`.
+// `ENV shadediff raster SCENE ARGS`, ENV a command prefix such as "env -u DISPLAY " (EGL; under a
+// display, gltest::underXvfb); returns the exit status, the output in `out`.
 int raster(const std::string& env, const std::filesystem::path& scene, const std::string& args, std::string* out) {
     return gltest::runCommand(env + q(kExe) + " raster " + q(scene) + " " + args, out);
 }
@@ -68,9 +68,9 @@ TEST_F(GlCli, RasterWritesExrAndPngWithEgl) {
 TEST_F(GlCli, GlfwUnderXvfbMatchesEgl) {
     std::string out;
     // auto with a DISPLAY: GLFW.
-    ASSERT_EQ(raster("xvfb-run -a ", scene, "-o " + q(dir / "auto.exr") + " --verbose", &out), 0) << out;
+    ASSERT_EQ(gltest::runCommand(gltest::underXvfb(q(kExe) + " raster " + q(scene) + " -o " + q(dir / "auto.exr") + " --verbose"), &out), 0) << out;
     EXPECT_NE(out.find("raster: glfw"), std::string::npos) << out;
-    ASSERT_EQ(raster("xvfb-run -a ", scene, "-o " + q(dir / "glfw.exr") + " --backend glfw --verbose", &out), 0) << out;
+    ASSERT_EQ(gltest::runCommand(gltest::underXvfb(q(kExe) + " raster " + q(scene) + " -o " + q(dir / "glfw.exr") + " --backend glfw --verbose"), &out), 0) << out;
     EXPECT_NE(out.find("raster: glfw"), std::string::npos) << out;
     // auto without a DISPLAY: EGL.
     ASSERT_EQ(raster("env -u DISPLAY ", scene, "-o " + q(dir / "egl.exr") + " --verbose", &out), 0) << out;
@@ -83,8 +83,8 @@ TEST_F(GlCli, GlfwUnderXvfbMatchesEgl) {
 
 TEST_F(GlCli, ViewOpensAWindowAndSavesAScreenshot) {
     std::string out;
-    ASSERT_EQ(gltest::runCommand("xvfb-run -a -s '-screen 0 640x480x24' " + q(kExe) + " view " + q(scene) +
-                                     " --frames 5 --screenshot " + q(dir / "shot.png") + " --verbose --no-hud",
+    ASSERT_EQ(gltest::runCommand(gltest::underXvfb(q(kExe) + " view " + q(scene) + " --frames 5 --screenshot " +
+                                                   q(dir / "shot.png") + " --verbose --no-hud"),
                                  &out),
               0)
         << out;
@@ -263,8 +263,8 @@ TEST_F(GlCli, ViewScreenshotIsWrittenAtomically) {
     std::ofstream(dir / "other.txt") << "not an image";
     std::filesystem::create_symlink(dir / "other.txt", dir / "shot.png");
     std::string out;
-    ASSERT_EQ(gltest::runCommand("xvfb-run -a -s '-screen 0 640x480x24' " + q(kExe) + " view " + q(scene) +
-                                     " --frames 2 --screenshot " + q(dir / "shot.png"),
+    ASSERT_EQ(gltest::runCommand(gltest::underXvfb(q(kExe) + " view " + q(scene) + " --frames 2 --screenshot " +
+                                                   q(dir / "shot.png")),
                                  &out),
               0)
         << out;

@@ -250,6 +250,15 @@ inline int runCommand(const std::string& command, std::string* output = nullptr)
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// `command` as a shell command under its own Xvfb (xvfb-run -a, `serverArgs` for Xvfb), for
+// runCommand. The X authority is a file of the command's own (mktemp), so xvfb-run makes no
+// temporary folder: its removal of that folder once failed under a parallel ctest, and xvfb-run
+// then exited 5 in place of the command's status, with a line of its own in the output.
+inline std::string underXvfb(const std::string& command, const std::string& serverArgs = "-screen 0 640x480x24") {
+    return "f=$(mktemp) && { xvfb-run -a -f \"$f\" -s '" + serverArgs + "' " + command +
+           "; s=$?; rm -f \"$f\"; exit $s; }";
+}
+
 using testutil::TempDir;
 
 } // namespace gltest

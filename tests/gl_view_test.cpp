@@ -27,7 +27,6 @@ using testutil::lineCount;
 using testutil::q;
 
 const std::string kExe = SHADEDIFF_EXE;
-const std::string kXvfb = "xvfb-run -a -s '-screen 0 640x480x24' ";
 constexpr int kW = 240, kH = 160;
 // The HUD box's layout (raster/src/hud.h): 3 pixels of padding, 9 pixels a line, 6 a character.
 constexpr int kPad = 3, kLine = 9, kAdvance = 6;
@@ -51,7 +50,7 @@ std::filesystem::path writeScene(const gltest::TempDir& dir, const std::string& 
 
 // `shadediff view SCENE ARGS` under its own Xvfb; returns the exit status, the output in `out`.
 int view(const std::filesystem::path& scene, const std::string& args, std::string* out) {
-    return gltest::runCommand(kXvfb + q(kExe) + " view " + q(scene) + " " + args, out);
+    return gltest::runCommand(gltest::underXvfb(q(kExe) + " view " + q(scene) + " " + args), out);
 }
 
 // `shadediff raster SCENE ARGS` on EGL (no DISPLAY), to compare the viewer's screenshots with.
