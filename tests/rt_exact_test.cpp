@@ -573,20 +573,26 @@ TEST(PacketHits, OneMaterialPacketIsTheGeneralPathBitForBit) {
             }
 }
 
+// Two mesh spheres (packets that meet both) in a 42 x 30 image (blocks at its edge, with lanes
+// outside it), lit by `lights`.
+core::Scene twoSpheresAtTheEdges(const std::vector<core::Light>& lights) {
+    core::Scene s = rtref::baseScene(42, 30);
+    s.camera.eye = {0.4f, 0.3f, 2.6f};
+    s.lights = lights;
+    s.objects.push_back(rtref::sphereObject(glm::mat4(1), 48, 24));
+    s.objects.push_back(rtref::sphereObject(glm::translate(glm::mat4(1), {0.9f, 0.6f, 0.6f}) *
+                                            glm::scale(glm::mat4(1), glm::vec3(0.3f))));
+    return s;
+}
+
 // The packet kernels at every vector width this CPU has (8 lanes at once with AVX2, 4 with SSE2;
 // rt::limitPacketWidth picks the narrower one) give the same frame bit for bit,
 // every layer: phong, flat and exact (analytic spheres), with and without shadow rays, one sample
 // and four, blocks at the image's edge with lanes outside it, and packets that meet two objects.
 TEST(PacketWidths, EveryWidthRendersTheSameFrameBitForBit) {
-    core::Scene s = rtref::baseScene(42, 30);
-    s.camera.eye = {0.4f, 0.3f, 2.6f};
-    s.lights.push_back(rtref::ambientLight({0.1f, 0.1f, 0.1f}));
-    s.lights.push_back(rtref::pointLight({2, 3, 3}));
-    s.lights.push_back(rtref::spotLight({0.5f, 0.5f, 4}, {0, 0, 0}, 20, 40, 2));
-    s.lights.push_back(rtref::distantLight({-1, -1, -1}));
-    s.objects.push_back(rtref::sphereObject(glm::mat4(1), 48, 24));
-    s.objects.push_back(rtref::sphereObject(glm::translate(glm::mat4(1), {0.9f, 0.6f, 0.6f}) *
-                                            glm::scale(glm::mat4(1), glm::vec3(0.3f))));
+    const core::Scene s = twoSpheresAtTheEdges({rtref::ambientLight({0.1f, 0.1f, 0.1f}), rtref::pointLight({2, 3, 3}),
+                                                rtref::spotLight({0.5f, 0.5f, 4}, {0, 0, 0}, 20, 40, 2),
+                                                rtref::distantLight({-1, -1, -1})});
     const int widest = rt::packetWidth();
     ASSERT_TRUE(widest == 4 || widest == 8) << widest;
     int compared = 0;
@@ -621,13 +627,7 @@ TEST(PacketWidths, EveryWidthRendersTheSameFrameBitForBit) {
 // direction, a negative tnear) on every AVX2 CPU. Each build's frame is the default build's, up to
 // the traversal's own rounding at a few silhouette pixels.
 TEST(PacketWidths, ShadowPacketsOnEveryEmbreeBuild) {
-    core::Scene s = rtref::baseScene(42, 30); // edge blocks: lanes outside the image
-    s.camera.eye = {0.4f, 0.3f, 2.6f};
-    s.lights.push_back(rtref::pointLight({2, 3, 3}));
-    s.lights.push_back(rtref::distantLight({-1, -1, -1}));
-    s.objects.push_back(rtref::sphereObject(glm::mat4(1), 48, 24));
-    s.objects.push_back(rtref::sphereObject(glm::translate(glm::mat4(1), {0.9f, 0.6f, 0.6f}) *
-                                            glm::scale(glm::mat4(1), glm::vec3(0.3f))));
+    const core::Scene s = twoSpheresAtTheEdges({rtref::pointLight({2, 3, 3}), rtref::distantLight({-1, -1, -1})});
     rt::RenderOptions opt;
     opt.shading = core::ShadingMode::Phong;
     opt.shadows = true;

@@ -14,27 +14,13 @@ namespace rt {
 
 namespace {
 
-// The vectors of N doubles and of N int64 (masks: -1 true, 0 false per lane), spelled per N (as
-// packet_lanes.h's float ones).
-template <int N>
-struct DoubleTypes;
-template <>
-struct DoubleTypes<2> {
-    typedef double D __attribute__((vector_size(16)));
-    typedef int64_t M __attribute__((vector_size(16)));
-};
-template <>
-struct DoubleTypes<4> {
-    typedef double D __attribute__((vector_size(32)));
-    typedef int64_t M __attribute__((vector_size(32)));
-};
-
 // The torus over N rays at once (N doubles: half the float lanes of the width the CPU runs).
 template <int N>
 struct Torus {
     static constexpr int kN = N;
-    using D = typename DoubleTypes<N>::D;
-    using M = typename DoubleTypes<N>::M;
+    using D = typename vec::VectorOf<double, N>::type;
+    using M = typename vec::VectorOf<int64_t, N>::type; // -1 (true) or 0 per lane
+    static_assert(sizeof(D) == N * sizeof(double) && sizeof(M) == N * sizeof(int64_t));
 
     [[gnu::always_inline]] static D splat(double s) { return D{} + s; }
     [[gnu::always_inline]] static bool any(M m) {

@@ -27,19 +27,12 @@ template <class To, class From>
     return r;
 }
 
-// The vectors of N floats and of N int32 (masks: -1 true, 0 false per lane). Spelled per N: GCC
-// checks a template's body with a dependent vector_size typedef as a scalar.
-template <int N>
-struct VectorTypes;
-template <>
-struct VectorTypes<4> {
-    typedef float F __attribute__((vector_size(16)));
-    typedef int32_t I __attribute__((vector_size(16)));
-};
-template <>
-struct VectorTypes<8> {
-    typedef float F __attribute__((vector_size(32)));
-    typedef int32_t I __attribute__((vector_size(32)));
+// The vector of N values of T (float, double, or int32 and int64 for masks: -1 true, 0 false per
+// lane). A trait of its own: GCC checks a template's body that declares a dependent vector_size
+// typedef as if it were the scalar.
+template <class T, int N>
+struct VectorOf {
+    typedef T type __attribute__((vector_size(N * sizeof(T))));
 };
 
 // N lanes (4 or 8) of a packet, from lane `o` on: the vector types, and loads and stores of the
@@ -47,8 +40,9 @@ struct VectorTypes<8> {
 template <int N>
 struct Lanes {
     static_assert(kLanes % N == 0);
-    using F = typename VectorTypes<N>::F;
-    using I = typename VectorTypes<N>::I;
+    using F = typename VectorOf<float, N>::type;
+    using I = typename VectorOf<int32_t, N>::type;
+    static_assert(sizeof(F) == N * sizeof(float) && sizeof(I) == N * sizeof(int32_t));
     struct V3 {
         F x, y, z;
     };
@@ -87,7 +81,7 @@ struct Lanes {
     // The bitwise OR and AND of the N lanes, by halving in registers.
     template <class Op>
     [[gnu::always_inline]] static int32_t reduce(I v, Op op) {
-        typename VectorTypes<4>::I b;
+        typename VectorOf<int32_t, 4>::type b;
         if constexpr (N == 8) {
             b = op(__builtin_shufflevector(v, v, 0, 1, 2, 3), __builtin_shufflevector(v, v, 4, 5, 6, 7));
         } else {

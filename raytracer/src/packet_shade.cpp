@@ -178,7 +178,7 @@ struct Shade : vec::Lanes<N> {
         const F g = lit ? e.y + a.y + d.y + s.y : splat(background.y);
         const F b = lit ? e.z + a.z + d.z + s.z : splat(background.z);
         const F alpha = lit ? splat(1.0f) : splat(0.0f);
-        using F4 = typename vec::VectorTypes<4>::F;
+        using F4 = typename vec::VectorOf<float, 4>::type;
         auto write4 = [](F4 r4, F4 g4, F4 b4, F4 a4, glm::vec4* to) {
             const F4 rg0 = __builtin_shufflevector(r4, g4, 0, 4, 1, 5), ba0 = __builtin_shufflevector(b4, a4, 0, 4, 1, 5);
             const F4 rg1 = __builtin_shufflevector(r4, g4, 2, 6, 3, 7), ba1 = __builtin_shufflevector(b4, a4, 2, 6, 3, 7);

@@ -9,7 +9,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <iterator>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -421,6 +420,26 @@ bool packetShaded(const Context& ctx, const core::Material& mat) {
     return ctx.options.shading != core::ShadingMode::Gouraud && mat.texture < 0;
 }
 
+// The shadow packet every light's set-up starts from: at each lane a harmless ray that ends before
+// it starts (tfar -inf, no geometry in its mask), tnear 0, time 0, id k. A lit lane then sets its
+// origin, direction, tfar and mask. Embree's AVX2 build reads the lanes that `valid` leaves out too
+// (its rtcOccluded16 asserted on what they held as stack garbage: a NaN direction, a negative tnear).
+const RTCRay16 kInertShadowRays = [] {
+    RTCRay16 r;
+    for (int k = 0; k < kLanes; ++k) {
+        r.org_x[k] = r.org_y[k] = r.org_z[k] = 0.0f;
+        r.dir_x[k] = r.dir_y[k] = 0.0f;
+        r.dir_z[k] = 1.0f;
+        r.tnear[k] = 0.0f;
+        r.tfar[k] = -std::numeric_limits<float>::infinity();
+        r.time[k] = 0.0f;
+        r.mask[k] = 0u;
+        r.id[k] = unsigned(k);
+        r.flags[k] = 0u;
+    }
+    return r;
+}();
+
 // Shadow rays for the packet's lanes in `lanes`, one rtcOccluded16 per non-ambient light:
 // visible[i * kLanes + k] as traceShadows (lanes a light cannot reach stay 0 without a ray).
 void tracePacketShadows(const Context& ctx, const PacketPoints& p, const Lanes3& ngUnit, const int32_t* lanes,
@@ -436,22 +455,7 @@ void tracePacketShadows(const Context& ctx, const PacketPoints& p, const Lanes3&
         Lanes3 L;
         alignas(64) float factor[kLanes], dist[kLanes];
         lightPacket(lights[i], p.position, L, factor, dist);
-        // Every lane a harmless ray that ends before it starts (tfar -inf, no geometry in its mask):
-        // Embree's AVX2 build reads the lanes that `valid` leaves out too (its rtcOccluded16 asserts
-        // on their garbage: a NaN direction, a negative tnear).
-        alignas(64) RTCRay16 ray;
-        std::fill(std::begin(ray.org_x), std::end(ray.org_x), 0.0f);
-        std::fill(std::begin(ray.org_y), std::end(ray.org_y), 0.0f);
-        std::fill(std::begin(ray.org_z), std::end(ray.org_z), 0.0f);
-        std::fill(std::begin(ray.dir_x), std::end(ray.dir_x), 0.0f);
-        std::fill(std::begin(ray.dir_y), std::end(ray.dir_y), 0.0f);
-        std::fill(std::begin(ray.dir_z), std::end(ray.dir_z), 1.0f);
-        std::fill(std::begin(ray.tnear), std::end(ray.tnear), 0.0f);
-        std::fill(std::begin(ray.tfar), std::end(ray.tfar), -std::numeric_limits<float>::infinity());
-        std::fill(std::begin(ray.time), std::end(ray.time), 0.0f);
-        std::fill(std::begin(ray.mask), std::end(ray.mask), 0u);
-        std::fill(std::begin(ray.id), std::end(ray.id), 0u);
-        std::fill(std::begin(ray.flags), std::end(ray.flags), 0u);
+        alignas(64) RTCRay16 ray = kInertShadowRays;
         alignas(64) int valid[kLanes];
         bool any = false;
         for (int k = 0; k < kLanes; ++k) {
@@ -468,12 +472,8 @@ void tracePacketShadows(const Context& ctx, const PacketPoints& p, const Lanes3&
             const glm::vec3 o = p.position.get(k) + ng * (glm::dot(ng, l) >= 0.0f ? eps : -eps);
             ray.org_x[k] = o.x, ray.org_y[k] = o.y, ray.org_z[k] = o.z;
             ray.dir_x[k] = l.x, ray.dir_y[k] = l.y, ray.dir_z[k] = l.z;
-            ray.tnear[k] = 0.0f;
             ray.tfar[k] = tFar;
-            ray.time[k] = 0.0f;
             ray.mask[k] = ~0u;
-            ray.id[k] = unsigned(k);
-            ray.flags[k] = 0;
             valid[k] = -1;
             any = true;
         }

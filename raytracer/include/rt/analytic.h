@@ -21,8 +21,8 @@ struct TorusRays16 {
     double ox[16], oy[16], oz[16], dx[16], dy[16], dz[16], tNear[16], tFar[16];
     int32_t active[16];
 };
-// intersectTorus over the active lanes at once, in double vectors (built for AVX-512, AVX2 and the
-// x86-64 baseline): hit[k] = -1 and tHit[k] exactly where, and as, intersectTorus gives for lane k.
+// intersectTorus over the active lanes at once, in double vectors of the CPU's width
+// (rt::packetWidth): hit[k] = -1 and tHit[k] exactly where, and as, intersectTorus gives for lane k.
 void intersectTorus16(double majorRadius, double minorRadius, const TorusRays16& rays, int32_t* hit, double* tHit);
 // Outward unit normal of the torus at (or nearest to) object-space point p.
 glm::dvec3 torusNormal(double majorRadius, const glm::dvec3& p);

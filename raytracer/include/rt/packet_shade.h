@@ -34,7 +34,6 @@ struct PacketPoints {
     alignas(64) float shininess[kLanes];
 };
 
-
 // core::Components over a packet.
 struct PacketComponents {
     Lanes3 ambient, diffuse, specular, emission;
