@@ -309,6 +309,51 @@ TEST(PacketShade, AgreesWithTheDoublePathAtEveryScale) {
     }
 }
 
+// The same agreement seen from far away through a narrow field of view (a telephoto camera): the
+// packet's hit point is the corners' interpolation, whose float rounding is that of the scene's
+// coordinates, not of the distance from the eye (a point taken as eye + t dir was off by 2.5e-5 in
+// colour at 1e3 and darkened 50 to 170 lit pixels with acne once shadow rays started from it).
+TEST(PacketShade, AgreesWithTheDoublePathFromAFarEye) {
+    for (float d : {3.0f, 1e2f, 1e3f, 1e4f, 1e5f}) {
+        core::Scene plain = rtref::baseScene(41, 31);
+        plain.camera.eye = {0.1f, 0.2f, d};
+        plain.camera.fovy = glm::degrees(2.0f * std::atan(1.3f / d)); // the unit sphere fills the view
+        plain.camera.near = 0.5f * d;
+        plain.camera.far = 2 * d;
+        plain.lights.push_back(rtref::ambientLight({0.1f, 0.1f, 0.1f}));
+        plain.lights.push_back(rtref::pointLight({1, 1, 3}, {1, 0, 0}));
+        plain.objects.push_back(rtref::sphereObject(glm::mat4(1)));
+        const core::Scene textured = withWhiteTexture(plain);
+        for (core::ShadingMode m : {core::ShadingMode::Phong, core::ShadingMode::Flat}) {
+            const std::string at = "eye at " + std::to_string(d) + ", " + core::toString(m);
+            rt::RenderOptions opt;
+            opt.shading = m;
+            opt.progress = false;
+            const core::Frame packet = rt::render(plain, opt), one = rt::render(textured, opt);
+            opt.shadows = true;
+            const core::Frame packetShadowed = rt::render(plain, opt), oneShadowed = rt::render(textured, opt);
+            double worst = 0;
+            int covered = 0, packetChanged = 0, oneChanged = 0;
+            for (size_t i = 0; i < packet.color.size(); ++i) {
+                covered += packet.color[i].a > 0;
+                double byPacketShadows = 0, byOneShadows = 0;
+                for (int c = 0; c < 3; ++c) {
+                    worst = std::max(worst, double(std::abs(packet.color[i][c] - one.color[i][c])));
+                    byPacketShadows = std::max(byPacketShadows, double(std::abs(packetShadowed.color[i][c] - packet.color[i][c])));
+                    byOneShadows = std::max(byOneShadows, double(std::abs(oneShadowed.color[i][c] - one.color[i][c])));
+                }
+                packetChanged += byPacketShadows > 1e-5;
+                oneChanged += byOneShadows > 1e-5;
+            }
+            EXPECT_GT(covered, 400) << at;
+            EXPECT_LE(worst, 1e-5) << at; // measured: under 5e-6 at every distance
+            // Shadow rays change only the terminator's pixels (see above), as many as one by one.
+            EXPECT_LE(packetChanged, oneChanged + 1) << at;
+            EXPECT_LE(packetChanged, 5) << at;
+        }
+    }
+}
+
 // The packet's pow against std::pow in double over bases 0..1 and exponents 0..225: by squaring
 // for whole exponents up to 64, relative error below 6e-8 e; by the polynomial otherwise, below
 // 2e-7 (1 + |e log2(base)|), the float rounding of e log2(base) included. A lane's result does not
@@ -571,6 +616,30 @@ TEST(PacketHits, OneMaterialPacketIsTheGeneralPathBitForBit) {
                 EXPECT_GT(covered, 200) << at;
                 EXPECT_LT(covered, 42 * 30) << at; // background too
             }
+}
+
+// EmbreeScene marks a mesh as having one material (what lets a packet on it skip each lane's
+// material) only when materialIndex gives every triangle the same one: all the same, or no
+// per-triangle materials; not one different triangle, nor a list that misses triangles.
+TEST(PacketHits, OneMaterialMeshesAreTheOnesWithOneMaterialIndex) {
+    core::Scene s = rtref::baseScene(8, 8);
+    s.materials.push_back(s.materials[0]);
+    const core::Object sphere = rtref::sphereObject(glm::mat4(1), 16, 8);
+    const size_t n = sphere.mesh.triangles.size();
+    auto withMaterials = [&](std::vector<uint32_t> materials) {
+        core::Object o = sphere;
+        o.mesh.materials = std::move(materials);
+        return o;
+    };
+    std::vector<uint32_t> oneDifferent(n, 1);
+    oneDifferent[n / 2] = 0;
+    s.objects = {withMaterials(std::vector<uint32_t>(n, 1)), withMaterials({}), withMaterials(oneDifferent),
+                 withMaterials(std::vector<uint32_t>(n - 1, 1))};
+    const rt::EmbreeScene embree(s, false);
+    EXPECT_TRUE(embree.geometry(0).oneMaterial);
+    EXPECT_TRUE(embree.geometry(1).oneMaterial);
+    EXPECT_FALSE(embree.geometry(2).oneMaterial);
+    EXPECT_FALSE(embree.geometry(3).oneMaterial);
 }
 
 // Two mesh spheres (packets that meet both) in a 42 x 30 image (blocks at its edge, with lanes

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
 
@@ -339,6 +340,12 @@ EmbreeScene::EmbreeScene(const core::Scene& scene, bool analytic, int threads, c
             rtcSetGeometryOccludedFunction(geom, analyticOccluded);
         } else if (obj.mesh.triangleCount() > 0) {
             const core::Mesh& m = obj.mesh;
+            // Read once here, so that a packet on one mesh need not read each lane's material.
+            // (materialIndex: without per-triangle materials, every triangle has the object's.)
+            info.oneMaterial =
+                m.materials.empty() ||
+                (m.materials.size() == m.triangles.size() &&
+                 std::adjacent_find(m.materials.begin(), m.materials.end(), std::not_equal_to<>()) == m.materials.end());
             geometries_.push_back(info);
             geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
             // Shared, not copied: core::Positions keeps the padding Embree's 16-byte loads need.

@@ -535,7 +535,7 @@ bool shadeMeshPacket(const Context& ctx, const GeometryInfo& g, const core::Obje
     int first = 0;
     while (!hit[first]) ++first;
     const int64_t material = materialIndex(obj, rh.hit.primID[first]);
-    if (m.materials.size() > 0)
+    if (!g.oneMaterial)
         for (int k = first + 1; k < kLanes; ++k)
             if (hit[k] && materialIndex(obj, rh.hit.primID[k]) != material) return false;
     const core::Material& mat = materialOf(ctx, obj, rh.hit.primID[first]);

@@ -30,6 +30,7 @@ struct GeometryInfo {
     double majorRadius = 1, minorRadius = 0.25; // torus: object space
     double halfHeight = 1;           // cylinder: object space
     bool caps = true;                // cylinder
+    bool oneMaterial = true;         // meshes: every triangle has the material of triangle 0
     bool analytic() const { return kind != GeometryKind::Mesh; }
 };
 
