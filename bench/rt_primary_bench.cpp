@@ -5,6 +5,7 @@
 //                         RTC_INTERSECT_CONTEXT_FLAG_COHERENT), no shading
 //   (c) BM_RenderPhong    rt::render at --shading phong, render phase only (BVH build excluded),
 //                         /0 colour only (as for a PNG), /1 every AOV (as for an EXR)
+//   (c)/(b) BM_RenderOverBare  the two frame by frame, alternating: the median ratio of 15 pairs
 //   (e) BM_RenderExactAnalytic  rt::render at --shading exact on bench/tools/primary_scene.json
 //                         (core's `sphere`, which `exact` traces as the analytic sphere; /1 and /2
 //                         a torus and a cylinder in its place), colour only
@@ -24,6 +25,7 @@
 // (bench/rt_whole_process.sh runs exactly that, then the whole process and Embree's viewer.)
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -197,35 +199,36 @@ void BM_Intersect1(benchmark::State& state) {
     });
 }
 
-// (b) The same rays, a 4x4 pixel block per coherent rtcIntersect16.
-void BM_Intersect16(benchmark::State& state) {
-    benchPrimaryRays(state, true, [](RTCScene scene, const Pinhole& cam, RTCIntersectContext& ctx, int x0, int y0,
-                                     int x1, int y1, uint64_t& local) {
-        for (int by = y0; by < y1; by += 4)
-            for (int bx = x0; bx < x1; bx += 4) {
-                alignas(64) RTCRayHit16 rh;
-                alignas(64) int valid[16];
-                for (int k = 0; k < 16; ++k) {
-                    int x = bx + k % 4, y = by + k / 4;
-                    valid[k] = (x < x1 && y < y1) ? -1 : 0;
-                    float scale = 1;
-                    glm::vec3 d = valid[k] ? cam.dir(x, y, scale) : glm::vec3(0, 0, -1);
-                    rh.ray.org_x[k] = cam.eye.x, rh.ray.org_y[k] = cam.eye.y, rh.ray.org_z[k] = cam.eye.z;
-                    rh.ray.dir_x[k] = d.x, rh.ray.dir_y[k] = d.y, rh.ray.dir_z[k] = d.z;
-                    rh.ray.tnear[k] = cam.near * scale;
-                    rh.ray.tfar[k] = cam.far * scale;
-                    rh.ray.time[k] = 0.0f;
-                    rh.ray.mask[k] = ~0u;
-                    rh.ray.id[k] = unsigned(k);
-                    rh.ray.flags[k] = 0;
-                    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-                    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-                }
-                rtcIntersect16(valid, scene, &ctx, &rh);
-                for (int k = 0; k < 16; ++k) local += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+// (b)'s tile: the rays of pixels [x0, x1) x [y0, y1), a 4x4 pixel block per coherent rtcIntersect16.
+void traceCoherent16(RTCScene scene, const Pinhole& cam, RTCIntersectContext& ctx, int x0, int y0, int x1, int y1,
+                     uint64_t& local) {
+    for (int by = y0; by < y1; by += 4)
+        for (int bx = x0; bx < x1; bx += 4) {
+            alignas(64) RTCRayHit16 rh;
+            alignas(64) int valid[16];
+            for (int k = 0; k < 16; ++k) {
+                int x = bx + k % 4, y = by + k / 4;
+                valid[k] = (x < x1 && y < y1) ? -1 : 0;
+                float scale = 1;
+                glm::vec3 d = valid[k] ? cam.dir(x, y, scale) : glm::vec3(0, 0, -1);
+                rh.ray.org_x[k] = cam.eye.x, rh.ray.org_y[k] = cam.eye.y, rh.ray.org_z[k] = cam.eye.z;
+                rh.ray.dir_x[k] = d.x, rh.ray.dir_y[k] = d.y, rh.ray.dir_z[k] = d.z;
+                rh.ray.tnear[k] = cam.near * scale;
+                rh.ray.tfar[k] = cam.far * scale;
+                rh.ray.time[k] = 0.0f;
+                rh.ray.mask[k] = ~0u;
+                rh.ray.id[k] = unsigned(k);
+                rh.ray.flags[k] = 0;
+                rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+                rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
             }
-    });
+            rtcIntersect16(valid, scene, &ctx, &rh);
+            for (int k = 0; k < 16; ++k) local += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+        }
 }
+
+// (b) The same rays, a 4x4 pixel block per coherent rtcIntersect16.
+void BM_Intersect16(benchmark::State& state) { benchPrimaryRays(state, true, traceCoherent16); }
 
 // (c) The renderer at phong; the iteration time is its render phase without the frame's allocation
 // (stats.renderSeconds - stats.frameSeconds: tracing, shading and writing the pixels), so neither
@@ -256,6 +259,61 @@ void BM_RenderPhong(benchmark::State& state) {
     // Mrays over the whole render phase, the frame's allocation included (what renderSeconds was
     // before it was split out: the figure to hold against builds of earlier commits).
     state.counters["Mrays_whole"] = double(rays) * double(state.iterations()) / whole * 1e-6;
+}
+
+// (c) / (b) frame by frame: kPairs pairs of one (b) frame and one (c) render of colour only (its
+// render phase, as BM_RenderPhong times it), the order within a pair alternating; the counters are
+// the median of the pairs' throughput ratios (c) / (b) and the lowest and highest. Frames a fraction
+// of a second apart share the host's state, which on a shared machine drifts between the seconds
+// that BM_Intersect16 and BM_RenderPhong run apart: the ratio of this benchmark moves less than
+// theirs.
+void BM_RenderOverBare(benchmark::State& state) {
+    constexpr int kPairs = 15;
+    const core::Scene& sc = benchScene();
+    RTCScene scene = bare().scene;
+    const Pinhole cam(sc);
+    rt::RenderOptions options;
+    options.shading = core::ShadingMode::Phong;
+    options.progress = false;
+    options.allLayers = false;
+    std::vector<double> ratios;
+    for (auto _ : state) {
+        ratios.clear();
+        for (int i = 0; i < kPairs; ++i) {
+            double bareSeconds = 0, renderSeconds = 0, renderRays = 0;
+            auto bareFrame = [&] {
+                const auto t0 = std::chrono::steady_clock::now();
+                const uint64_t hits = forEachTile(cam, [&](int x0, int y0, int x1, int y1, uint64_t& local) {
+                    RTCIntersectContext ctx;
+                    rtcInitIntersectContext(&ctx);
+                    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+                    traceCoherent16(scene, cam, ctx, x0, y0, x1, y1, local);
+                });
+                benchmark::DoNotOptimize(hits);
+                bareSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            };
+            auto renderFrame = [&] {
+                rt::RenderStats stats;
+                const core::Frame frame = rt::render(sc, options, &stats);
+                benchmark::DoNotOptimize(frame.color.data());
+                renderSeconds = stats.renderSeconds - stats.frameSeconds;
+                renderRays = double(stats.rays);
+            };
+            if (i % 2) {
+                renderFrame();
+                bareFrame();
+            } else {
+                bareFrame();
+                renderFrame();
+            }
+            const double bareRays = double(sc.width) * double(sc.height);
+            ratios.push_back((renderRays / renderSeconds) / (bareRays / bareSeconds));
+        }
+    }
+    std::sort(ratios.begin(), ratios.end());
+    state.counters["c_over_b"] = ratios[ratios.size() / 2];
+    state.counters["c_over_b_lo"] = ratios.front();
+    state.counters["c_over_b_hi"] = ratios.back();
 }
 
 // (e) An analytic shape at `exact`, colour only, render phase: /shape:0 the procedural scene's
@@ -317,6 +375,7 @@ BENCHMARK(BM_SceneBytes)->Iterations(1);
 BENCHMARK(BM_Intersect1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_Intersect16)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 BENCHMARK(BM_RenderPhong)->ArgName("aovs")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseManualTime()->MinTime(1.0);
+BENCHMARK(BM_RenderOverBare)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RenderExactAnalytic)->ArgName("shape")->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseManualTime()->MinTime(1.0);
 
 } // namespace

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <set>
 #include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -487,6 +488,65 @@ TEST(PrimaryRays, PacketRaysAreTheTablesRaysBitForBit) {
                 ++blocks;
             }
     EXPECT_EQ(blocks, 3 * 6 * 10);
+}
+
+// rt::hitLanes and rt::wholePacketHits against their definitions lane by lane, at every width:
+// random packets of missed, invalid and hit lanes on one geometry or two, with barycentrics (0, 0)
+// at some hits and at some misses (which must not count).
+TEST(PacketHits, HitLanesAndWholePacketHitsAreTheirDefinitions) {
+    std::mt19937 rng(5);
+    const int widest = rt::packetWidth();
+    int oneGeometry = 0, twoGeometries = 0, none = 0, atP0 = 0;
+    for (int round = 0; round < 400; ++round) {
+        alignas(64) RTCHit16 h;
+        alignas(64) int32_t valid[rt::kLanes];
+        const unsigned second = round % 3 ? 2u : 7u; // the geometry some packets also meet
+        for (int k = 0; k < rt::kLanes; ++k) {
+            valid[k] = rng() % 8 ? -1 : 0;
+            const unsigned r = unsigned(rng() % 10);
+            h.geomID[k] = r < 3 ? RTC_INVALID_GEOMETRY_ID : (round % 4 == 0 && r == 9) ? second : 5u;
+            h.primID[k] = unsigned(rng() % 1000);
+            const bool zero = rng() % 12 == 0;
+            h.u[k] = zero ? 0.0f : float(rng() % 100) / 100.0f;
+            h.v[k] = zero ? 0.0f : float(rng() % 100) / 100.0f;
+        }
+        if (round % 50 == 0) std::fill(h.geomID, h.geomID + rt::kLanes, RTC_INVALID_GEOMETRY_ID);
+        int hits = 0;
+        std::set<unsigned> met;
+        bool hitAtP0 = false;
+        for (int k = 0; k < rt::kLanes; ++k)
+            if (valid[k] && h.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
+                ++hits;
+                met.insert(h.geomID[k]);
+                hitAtP0 = hitAtP0 || (h.u[k] == 0.0f && h.v[k] == 0.0f);
+            }
+        for (int width = 4; width <= widest; width *= 2) {
+            rt::limitPacketWidth(width);
+            alignas(64) int32_t hit[rt::kLanes];
+            unsigned geometry = 12345;
+            ASSERT_EQ(rt::hitLanes(valid, h, hit, geometry), hits) << "round " << round << ", width " << width;
+            EXPECT_EQ(geometry, met.size() == 1 ? *met.begin() : RTC_INVALID_GEOMETRY_ID) << "round " << round;
+            alignas(64) uint32_t prim[rt::kLanes];
+            alignas(64) float b1[rt::kLanes], b2[rt::kLanes];
+            EXPECT_EQ(rt::wholePacketHits(hit, h, prim, b1, b2), hitAtP0) << "round " << round;
+            for (int k = 0; k < rt::kLanes; ++k) {
+                const bool in = valid[k] && h.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+                ASSERT_EQ(hit[k], in ? -1 : 0) << "lane " << k;
+                EXPECT_EQ(prim[k], in ? h.primID[k] : 0u);
+                EXPECT_EQ(b1[k], in ? h.u[k] : 0.0f);
+                EXPECT_EQ(b2[k], in ? h.v[k] : 0.0f);
+            }
+        }
+        rt::limitPacketWidth(0);
+        oneGeometry += met.size() == 1;
+        twoGeometries += met.size() == 2;
+        none += met.empty();
+        atP0 += hitAtP0;
+    }
+    EXPECT_GT(oneGeometry, 50); // every case is exercised
+    EXPECT_GT(twoGeometries, 50);
+    EXPECT_GE(none, 8);
+    EXPECT_GT(atP0, 50);
 }
 
 // rt::meshSurface against the interpolation written here in double, lane by lane, on random

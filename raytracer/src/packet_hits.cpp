@@ -4,6 +4,7 @@
 #include "rt/packet_hits.h"
 
 #include <algorithm>
+#include <cstdint>
 
 #include "packet_lanes.h"
 
@@ -15,6 +16,13 @@ namespace {
 alignas(64) constexpr int32_t kColumnOfLane[kLanes]{0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3};
 alignas(64) constexpr int32_t kRowOfLane[kLanes]{0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3};
 alignas(64) constexpr int32_t kLaneId[kLanes]{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+
+// What hitLanes gathers over a packet's lanes: the number of hits and the least and greatest geomID
+// among them.
+struct HitTally {
+    int32_t hits = 0;
+    int32_t lowest = INT32_MAX, highest = -1;
+};
 
 // The kernels of this file over N lanes from lane o (vec::runLanes runs them over the packet).
 template <int N>
@@ -65,16 +73,28 @@ struct Hits : vec::Lanes<N> {
                                            PacketSurface& out) const {
         // Gather the three corners of each lane's triangle (lanes not asked for read triangle 0),
         // lane by lane, a corner's vector at a time: scalar loads (GCC makes no gather instructions of
-        // these loops, and AVX-512 gathers measured no faster: the loads wait on memory).
+        // these loops, and AVX-512 gathers measured no faster: the loads wait on memory). The
+        // triangles first, in a loop of their own, then their corners: each lane's corner loads wait
+        // for its triangle, and a loop of one lane at a time kept only two or three lanes' cache
+        // misses in flight.
         alignas(64) float q[3][3][N], n[3][3][N], t[3][2][N], g[3][N];
         const bool smooth = s.smooth && !m.normals.empty(), uv = s.uv && !m.uvs.empty();
         const bool needNg = !smooth || s.twoSided || s.faceNormal; // N, the flip or the caller reads it
         const bool haveNg = m.faceNormals.size() == m.triangles.size();
+        glm::uvec3 tris[N];
         for (int j = 0; j < N; ++j) {
             const int k = o + j;
-            const bool asked = !lanes || lanes[k];
-            const uint32_t face = asked ? prim[k] : 0;
-            const glm::uvec3 tri = m.triangles[face];
+            const uint32_t face = !lanes || lanes[k] ? prim[k] : 0;
+            tris[j] = m.triangles[face];
+            if (needNg) {
+                const glm::vec3 ng = haveNg ? m.faceNormals[face] : core::faceNormal(m, tris[j]);
+                g[0][j] = ng.x, g[1][j] = ng.y, g[2][j] = ng.z;
+            } else {
+                g[0][j] = g[1][j] = g[2][j] = 0.0f;
+            }
+        }
+        for (int j = 0; j < N; ++j) {
+            const glm::uvec3 tri = tris[j];
             for (int c = 0; c < 3; ++c) {
                 const glm::vec3 p = m.positions[tri[c]];
                 q[c][0][j] = p.x, q[c][1][j] = p.y, q[c][2][j] = p.z;
@@ -89,12 +109,6 @@ struct Hits : vec::Lanes<N> {
                     const glm::vec2 w = m.uvs[tri[c]];
                     t[c][0][j] = w.x, t[c][1][j] = w.y;
                 }
-            if (needNg) {
-                const glm::vec3 ng = haveNg ? m.faceNormals[face] : core::faceNormal(m, tri);
-                g[0][j] = ng.x, g[1][j] = ng.y, g[2][j] = ng.z;
-            } else {
-                g[0][j] = g[1][j] = g[2][j] = 0.0f;
-            }
         }
         auto local = [](const float (&a)[N]) { // the gathered arrays start at lane o
             F v;
@@ -147,6 +161,28 @@ struct Hits : vec::Lanes<N> {
         store(out.v, mask ? v : load(out.v));
     }
 
+    // hitLanes, one call per N lanes into `tally`.
+    [[gnu::always_inline]] void operator()(const int32_t* valid, const RTCHit16& h, int32_t* hitOut,
+                                           HitTally& tally) const {
+        const I geometry = loadMask(reinterpret_cast<const int32_t*>(h.geomID));
+        const I hit = (loadMask(valid) != 0) & (geometry != splatMask(int32_t(RTC_INVALID_GEOMETRY_ID)));
+        storeMask(hitOut, hit);
+        tally.hits -= sumLanes(hit); // -1 per hit
+        tally.lowest = std::min(tally.lowest, minLanes(hit ? geometry : splatMask(INT32_MAX)));
+        tally.highest = std::max(tally.highest, maxLanes(hit ? geometry : splatMask(-1)));
+    }
+
+    // wholePacketHits, one call per N lanes into `atP0`.
+    [[gnu::always_inline]] void operator()(const int32_t* hitIn, const RTCHit16& h, uint32_t* prim, float* b1,
+                                           float* b2, int32_t& atP0) const {
+        const I hit = loadMask(hitIn) != 0;
+        const F u = hit ? load(h.u) : splat(0.0f), v = hit ? load(h.v) : splat(0.0f);
+        storeMask(reinterpret_cast<int32_t*>(prim), hit ? loadMask(reinterpret_cast<const int32_t*>(h.primID)) : splatMask(0));
+        store(b1, u);
+        store(b2, v);
+        atP0 |= orLanes(hit & (u == 0.0f) & (v == 0.0f));
+    }
+
     // selectLanes (keep = true) and maskLanes (keep = false).
     [[gnu::always_inline]] void operator()(const int32_t* lanes, const float* from, float* to, int arrays,
                                            bool keep) const {
@@ -166,6 +202,19 @@ int packetRays(const RayTables& tables, int bx, int by, int si, int sj, RTCRayHi
 void meshSurface(const core::Mesh& mesh, const MeshHitSettings& settings, const int32_t* lanes, const uint32_t* prim,
                  const float* b1, const float* b2, PacketSurface& out) {
     vec::runLanes<Hits>(mesh, settings, lanes, prim, b1, b2, out);
+}
+
+int hitLanes(const int32_t* valid, const RTCHit16& h, int32_t* hit, unsigned& geometry) {
+    HitTally tally;
+    vec::runLanes<Hits>(valid, h, hit, tally);
+    geometry = tally.hits > 0 && tally.lowest == tally.highest ? unsigned(tally.lowest) : RTC_INVALID_GEOMETRY_ID;
+    return tally.hits;
+}
+
+bool wholePacketHits(const int32_t* hit, const RTCHit16& h, uint32_t* prim, float* b1, float* b2) {
+    int32_t atP0 = 0;
+    vec::runLanes<Hits>(hit, h, prim, b1, b2, atP0);
+    return atP0 != 0;
 }
 
 void selectLanes(const int32_t* lanes, const float* from, float* to, int arrays) {

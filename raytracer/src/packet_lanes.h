@@ -97,6 +97,16 @@ struct Lanes {
     [[gnu::always_inline]] static int32_t andLanes(I v) {
         return reduce(v, [](auto x, auto y) { return x & y; });
     }
+    // The sum, the least and the greatest of the N lanes.
+    [[gnu::always_inline]] static int32_t sumLanes(I v) {
+        return reduce(v, [](auto x, auto y) { return x + y; });
+    }
+    [[gnu::always_inline]] static int32_t minLanes(I v) {
+        return reduce(v, [](auto x, auto y) { return x < y ? x : y; });
+    }
+    [[gnu::always_inline]] static int32_t maxLanes(I v) {
+        return reduce(v, [](auto x, auto y) { return x > y ? x : y; });
+    }
 };
 
 // The names of Lanes<N> in a kernel derived from it (a dependent base's members are not found
@@ -107,7 +117,8 @@ struct Lanes {
     using typename Base::I;                                                                                      \
     using typename Base::V3;                                                                                     \
     using Base::o, Base::load, Base::loadMask, Base::store, Base::storeMask, Base::load3, Base::store3,           \
-        Base::splat, Base::splatMask, Base::sqrtv, Base::dot, Base::select, Base::orLanes, Base::andLanes
+        Base::splat, Base::splatMask, Base::sqrtv, Base::dot, Base::select, Base::orLanes, Base::andLanes,     \
+        Base::sumLanes, Base::minLanes, Base::maxLanes
 
 // Runs Kernel<N>{{o}}(args...) over the packet's lanes (o = 0, N, 2N ...) with N the width that
 // rt::packetWidth() gives, each width in a function built for its instruction set (the kernel's

@@ -543,14 +543,11 @@ bool shadeMeshPacket(const Context& ctx, const GeometryInfo& g, const core::Obje
     alignas(64) uint32_t prim[kLanes];
     alignas(64) float b1[kLanes], b2[kLanes];
     const glm::vec3 eye = ctx.rays.eye;
-    for (int k = 0; k < kLanes; ++k) {
-        prim[k] = hit[k] ? rh.hit.primID[k] : 0;
-        b1[k] = hit[k] ? rh.hit.u[k] : 0.0f;
-        b2[k] = hit[k] ? rh.hit.v[k] : 0.0f;
-    }
-    for (int k = 0; k < kLanes; ++k)
-        if (hit[k] && b1[k] == 0.0f && b2[k] == 0.0f)
-            meshBarycentrics(m, prim[k], eye, glm::vec3(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]), b1[k], b2[k]);
+    if (wholePacketHits(hit, rh.hit, prim, b1, b2))
+        for (int k = 0; k < kLanes; ++k)
+            if (hit[k] && b1[k] == 0.0f && b2[k] == 0.0f)
+                meshBarycentrics(m, prim[k], eye, glm::vec3(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]), b1[k],
+                                 b2[k]);
     PacketSurface surf;
     meshSurface(m, meshHitSettings(ctx), nullptr, prim, b1, b2, surf);
     PacketPoints p;
@@ -588,22 +585,13 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
     rtcIntersect16(valid, ctx.embree.handle(), &ictx, &rh);
 
     alignas(64) int32_t hit[kLanes];
-    int hits = 0;
-    unsigned geometry = RTC_INVALID_GEOMETRY_ID; // the first hit's
-    bool oneGeometry = true;
-    for (int k = 0; k < kLanes; ++k) {
-        hit[k] = valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID ? -1 : 0;
-        if (!hit[k]) continue;
-        ++hits;
-        if (geometry == RTC_INVALID_GEOMETRY_ID) geometry = rh.hit.geomID[k];
-        oneGeometry = oneGeometry && rh.hit.geomID[k] == geometry;
-    }
-    if (hits == 0) { // what renderBlock reads of lanes without a hit: no hit, and zeros for the layers
+    unsigned geometry; // the one every hit lane hit, if any
+    if (hitLanes(valid, rh.hit, hit, geometry) == 0) { // what renderBlock reads of lanes without a hit: no hit, and zeros for the layers
         if (ctx.options.allLayers) out = PacketSamples{};
         else std::memset(out.hit, 0, sizeof out.hit);
         return;
     }
-    if (oneGeometry) {
+    if (geometry != RTC_INVALID_GEOMETRY_ID) {
         const GeometryInfo& g = ctx.embree.geometry(geometry);
         if (g.kind == GeometryKind::Mesh &&
             shadeMeshPacket(ctx, g, ctx.scene.objects[size_t(g.object)], rh, hit, out, shadowRays))

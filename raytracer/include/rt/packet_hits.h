@@ -19,6 +19,16 @@ namespace rt {
 // is -1 for the lanes inside the image, else 0. Returns the number of valid lanes.
 int packetRays(const RayTables& tables, int bx, int by, int si, int sj, RTCRayHit16& rh, int32_t* valid);
 
+// The lanes of the traced packet `h` that hit a geometry: hit[k] = -1 where valid[k] != 0 and Embree
+// found one, else 0. Returns how many; `geometry` is the geomID that every one of them hit, or
+// RTC_INVALID_GEOMETRY_ID where they hit more than one (or none).
+int hitLanes(const int32_t* valid, const RTCHit16& h, int32_t* hit, unsigned& geometry);
+
+// A packet's triangle hits in the form meshSurface takes for every lane: Embree's primID, u and v
+// at the lanes with hit[k] != 0, triangle 0 at barycentrics (0, 0) at the others. Returns whether a
+// lane with a hit has u = v = 0 (see meshBarycentrics in render.cpp).
+bool wholePacketHits(const int32_t* hit, const RTCHit16& h, uint32_t* prim, float* b1, float* b2);
+
 // A packet's surface points, structure of arrays.
 struct PacketSurface {
     Lanes3 position, normal, toEye; // P, N (unit, after the two-sided flip), V (unit, towards the eye)
