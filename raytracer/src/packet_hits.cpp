@@ -81,35 +81,42 @@ struct Hits : vec::Lanes<N> {
         const bool smooth = s.smooth && !m.normals.empty(), uv = s.uv && !m.uvs.empty();
         const bool needNg = !smooth || s.twoSided || s.faceNormal; // N, the flip or the caller reads it
         const bool haveNg = m.faceNormals.size() == m.triangles.size();
-        glm::uvec3 tris[N];
+        // (References, not copies: GCC copied each glm::vec3 through the stack.)
+        uint32_t corner[3][N];
         for (int j = 0; j < N; ++j) {
             const int k = o + j;
             const uint32_t face = !lanes || lanes[k] ? prim[k] : 0;
-            tris[j] = m.triangles[face];
+            const glm::uvec3& tri = m.triangles[face];
+            corner[0][j] = tri.x, corner[1][j] = tri.y, corner[2][j] = tri.z;
             if (needNg) {
-                const glm::vec3 ng = haveNg ? m.faceNormals[face] : core::faceNormal(m, tris[j]);
-                g[0][j] = ng.x, g[1][j] = ng.y, g[2][j] = ng.z;
+                if (haveNg) {
+                    const glm::vec3& ng = m.faceNormals[face];
+                    g[0][j] = ng.x, g[1][j] = ng.y, g[2][j] = ng.z;
+                } else {
+                    const glm::vec3 ng = core::faceNormal(m, tri);
+                    g[0][j] = ng.x, g[1][j] = ng.y, g[2][j] = ng.z;
+                }
             } else {
                 g[0][j] = g[1][j] = g[2][j] = 0.0f;
             }
         }
-        for (int j = 0; j < N; ++j) {
-            const glm::uvec3 tri = tris[j];
-            for (int c = 0; c < 3; ++c) {
-                const glm::vec3 p = m.positions[tri[c]];
+        for (int c = 0; c < 3; ++c)
+            for (int j = 0; j < N; ++j) {
+                const glm::vec3& p = m.positions[corner[c][j]];
                 q[c][0][j] = p.x, q[c][1][j] = p.y, q[c][2][j] = p.z;
             }
-            if (smooth)
-                for (int c = 0; c < 3; ++c) {
-                    const glm::vec3 v = m.normals[tri[c]];
+        if (smooth)
+            for (int c = 0; c < 3; ++c)
+                for (int j = 0; j < N; ++j) {
+                    const glm::vec3& v = m.normals[corner[c][j]];
                     n[c][0][j] = v.x, n[c][1][j] = v.y, n[c][2][j] = v.z;
                 }
-            if (uv)
-                for (int c = 0; c < 3; ++c) {
-                    const glm::vec2 w = m.uvs[tri[c]];
+        if (uv)
+            for (int c = 0; c < 3; ++c)
+                for (int j = 0; j < N; ++j) {
+                    const glm::vec2& w = m.uvs[corner[c][j]];
                     t[c][0][j] = w.x, t[c][1][j] = w.y;
                 }
-        }
         auto local = [](const float (&a)[N]) { // the gathered arrays start at lane o
             F v;
             std::memcpy(&v, a, sizeof v);
