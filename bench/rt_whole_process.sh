@@ -18,7 +18,8 @@
 #    `-o x.exr` (every AOV).
 # 4. /usr/bin/time -v: peak resident memory of both, and of the viewer.
 # 5. ROUNDS rounds, each: rt_primary_bench once ((a) rtcIntersect1 loop, (b) coherent
-#    rtcIntersect16 loop, (c) rt::render phong render phase, colour / every AOV, (e) rt::render
+#    rtcIntersect16 loop, (c) rt::render phong render phase, colour / every AOV, (c) / (b) frame by
+#    frame (15 alternating pairs of one frame each: the steadier form of that ratio), (e) rt::render
 #    exact on the analytic sphere, torus and cylinder of bench/tools/primary_scene.json) and then (d)
 #    Embree's viewer --benchmark on the same OBJ, camera and size. The machine may be shared, so
 #    every ratio is taken within each round (measured back to back) and reported as the median of
@@ -109,6 +110,7 @@ def med(xs):
     return statistics.median(xs) if xs else float("nan")
 
 rows = {"a": [], "b": [], "c": [], "c_aov": [], "e": [], "e_torus": [], "e_cylinder": [], "d": [], "whole": [], "base": []}
+pairs = []  # per round: BM_RenderOverBare's median (c) / (b) of its frame pairs, lowest, highest
 sizes = {}
 for r in range(1, rounds + 1):
     data = json.load(open("bench_%d.json" % r))
@@ -126,6 +128,9 @@ for r in range(1, rounds + 1):
     if os.path.exists("base_%d.json" % r):
         base = json.load(open("base_%d.json" % r))
         rows["base"].append(next(b for b in base["benchmarks"] if b["name"].startswith("BM_RenderPhong/aovs:0/"))["Mrays"])
+    over = [b for b in data["benchmarks"] if b["name"].startswith("BM_RenderOverBare")]
+    if over:
+        pairs.append((over[0]["c_over_b"], over[0]["c_over_b_lo"], over[0]["c_over_b_hi"]))
     sizes = find("BM_SceneBytes")
     if os.path.exists("viewer_%d.txt" % r):
         m = re.search(r"BENCHMARK_RENDER_MRAYPS_AVG ([0-9.]+)", open("viewer_%d.txt" % r).read())
@@ -156,6 +161,11 @@ def report(label, num, den, target=None, invert=False):
 print("== ratios: median of the per-round ratios [lowest .. highest]")
 report("target (c) colour >= 2.5 x (d) viewer:", "c", "d", 2.5)
 report("target (c) colour >= 0.8 x (b):", "c", "b", 0.8)
+if pairs:
+    m = med([p[0] for p in pairs])
+    print("%-40s %5.2f x  [%.2f .. %.2f: the rounds' medians; single pairs %.2f .. %.2f]%s"
+          % ("target (c) colour >= 0.8 x (b), by frame:", m, min(p[0] for p in pairs), max(p[0] for p in pairs),
+             min(p[1] for p in pairs), max(p[2] for p in pairs), "  met" if m >= 0.8 else "  MISSED"))
 report("target (c) every AOV >= 0.6 x (c) colour:", "c_aov", "c", 0.6)
 report("(e) exact sphere / (c) phong, time per ray (<= 1.5):", "c", "e")
 report("(e) exact torus / (c) phong, time per ray (<= 1.5):", "c", "e_torus")
