@@ -1,5 +1,5 @@
 // The ray caster's primary-ray throughput against bare Embree loops, in one run, on one scene and
-// camera (issue 3 item 7; docs/performance.md, "Ray caster"):
+// camera (docs/performance.md, "Ray caster"):
 //   (a) BM_Intersect1     rtcIntersect1 per pixel centre, no shading
 //   (b) BM_Intersect16    the same rays as coherent 16-wide packets (4x4 pixel blocks,
 //                         RTC_INTERSECT_CONTEXT_FLAG_COHERENT), no shading

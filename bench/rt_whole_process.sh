@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The ray caster's benchmark (issue 3 item 7), one run on one scene and camera; figures go into
+# The ray caster's benchmark, one run on one scene and camera; figures go into
 # docs/performance.md, "Ray caster". Needs python3, hyperfine, GNU time (/usr/bin/time) and, for
 # (d), Embree's `viewer` (Debian embree-tools; run under xvfb-run when it wants a display).
 #
@@ -30,6 +30,8 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$(cd "${1:-$root/build}" && pwd)
 rounds=${2:-5}
+[[ $rounds =~ ^[1-9][0-9]*$ ]] || { echo "rt_whole_process.sh: error: ROUNDS: $rounds: not a positive whole number" >&2; exit 2; }
+((rounds >= 5)) || echo "rt_whole_process.sh: warning: $rounds rounds: the protocol asks for at least 5" >&2
 shadediff=$build/cli/shadediff
 bench=$build/bench/rt_primary_bench
 baseline=${RT_BENCH_BASELINE:-}
@@ -49,7 +51,8 @@ ray_png=("$shadediff" ray bench_scene.json -o x.png --shading phong)
 ray_exr=("$shadediff" ray bench_scene.json -o x.exr --shading phong)
 
 echo "== machine"
-echo "$(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), $(free -g | awk '/Mem:/ {print $2}') GB"
+has() { grep -qw "$1" /proc/cpuinfo && echo yes || echo no; }
+echo "$(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'), $(free -g | awk '/Mem:/ {print $2}') GB, AVX2: $(has avx2), AVX-512: $(has avx512f)"
 
 png_kb=0 exr_kb=0
 if [[ -z ${RT_BENCH_ROUNDS_ONLY:-} ]]; then
@@ -152,24 +155,25 @@ def ratio(num, den, invert=False):
     """The median of the per-round ratios num/den, with the lowest and the highest."""
     q = [(d / n if invert else n / d) for n, d in zip(rows[num], rows[den])]
     return med(q), min(q), max(q)
-def report(label, num, den, target=None, invert=False):
+def report(label, num, den, target=None, invert=False, at_most=False):
+    """target: the median must be at least this (at_most: at most)."""
     if not rows[num] or not rows[den]:
         return
     m, lo, hi = ratio(num, den, invert)
-    verdict = "" if target is None else ("  met" if m >= target else "  MISSED")
+    verdict = "" if target is None else ("  met" if (m <= target if at_most else m >= target) else "  MISSED")
     print("%-40s %5.2f x  [%.2f .. %.2f over %d rounds]%s" % (label, m, lo, hi, len(rows[num]), verdict))
 print("== ratios: median of the per-round ratios [lowest .. highest]")
 report("target (c) colour >= 2.5 x (d) viewer:", "c", "d", 2.5)
-report("target (c) colour >= 0.8 x (b):", "c", "b", 0.8)
+report("(c) colour / (b), separate benchmarks:", "c", "b")
 if pairs:
     m = med([p[0] for p in pairs])
     print("%-40s %5.2f x  [%.2f .. %.2f: the rounds' medians; single pairs %.2f .. %.2f]%s"
           % ("target (c) colour >= 0.8 x (b), by frame:", m, min(p[0] for p in pairs), max(p[0] for p in pairs),
              min(p[1] for p in pairs), max(p[2] for p in pairs), "  met" if m >= 0.8 else "  MISSED"))
 report("target (c) every AOV >= 0.6 x (c) colour:", "c_aov", "c", 0.6)
-report("(e) exact sphere / (c) phong, time per ray (<= 1.5):", "c", "e")
-report("(e) exact torus / (c) phong, time per ray (<= 1.5):", "c", "e_torus")
-report("(e) exact cylinder / (c) phong, time per ray (<= 1.5):", "c", "e_cylinder")
+report("target (e) exact sphere / (c) phong, time per ray <= 1.5:", "c", "e", 1.5, at_most=True)
+report("target (e) exact torus / (c) phong, time per ray <= 1.5:", "c", "e_torus", 1.5, at_most=True)
+report("target (e) exact cylinder / (c) phong, time per ray <= 1.5:", "c", "e_cylinder", 1.5, at_most=True)
 report("(c) colour / baseline, both whole:", "whole", "base")
 report("(b) / (a):", "b", "a")
 if not sizes or not int(os.environ["PNG_KB"]):
