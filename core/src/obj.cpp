@@ -118,16 +118,19 @@ struct Where {
     }
 };
 
-// A finite number that also fits a float (tinyobjloader stores floats).
+// A finite decimal number that also fits a float (tinyobjloader stores floats). strtod also reads
+// hexadecimal ("0x10", "0x1p3"), which tinyobjloader reads as 0: refused as not a number.
 double parseNumber(const Where& w, size_t line, std::string_view word, const char* keyword) {
     const std::string tok(word); // strtod needs the terminating NUL
     const char* s = tok.c_str();
     char* end = nullptr;
     errno = 0;
     double v = std::strtod(s, &end);
-    if (end == s || *end != '\0') w.error(line, std::string(keyword) + ": '" + tok + "' is not a number");
-    if (!std::isfinite(v) || std::fabs(v) > double(FLT_MAX))
-        w.error(line, std::string(keyword) + ": '" + tok + "' is not a finite number");
+    if (end == s || *end != '\0' || tok.find_first_of("xX") != std::string::npos)
+        w.error(line, std::string(keyword) + ": '" + tok + "' is not a number");
+    if (!std::isfinite(v)) w.error(line, std::string(keyword) + ": '" + tok + "' is not a finite number");
+    if (std::fabs(v) > double(FLT_MAX))
+        w.error(line, std::string(keyword) + ": '" + tok + "' does not fit a float (|v| <= 3.4e38)");
     return v;
 }
 
