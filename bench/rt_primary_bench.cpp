@@ -154,8 +154,20 @@ void setCounters(benchmark::State& state, double rays, uint64_t hits) {
     state.counters["hit%"] = 100.0 * double(hits) / rays;
 }
 
-// Times trace(scene, cam, ctx, x0, y0, x1, y1, hits) over every tile of the bench scene's pixels, on
-// Embree's scene without the renderer's data; ctx is fresh for each tile (flagged coherent when asked).
+// One frame of trace(scene, cam, ctx, x0, y0, x1, y1, hits) over every tile of the pixels, on
+// Embree's scene without the renderer's data; ctx is fresh for each tile (flagged coherent when
+// asked). Returns the hit count.
+template <class Trace>
+uint64_t bareFrame(RTCScene scene, const Pinhole& cam, bool coherent, Trace&& trace) {
+    return forEachTile(cam, [&](int x0, int y0, int x1, int y1, uint64_t& local) {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        trace(scene, cam, ctx, x0, y0, x1, y1, local);
+    });
+}
+
+// Times bareFrame over the bench scene's pixels.
 template <class Trace>
 void benchPrimaryRays(benchmark::State& state, bool coherent, Trace&& trace) {
     const core::Scene& sc = benchScene();
@@ -163,12 +175,7 @@ void benchPrimaryRays(benchmark::State& state, bool coherent, Trace&& trace) {
     const Pinhole cam(sc);
     uint64_t hits = 0;
     for (auto _ : state) {
-        hits = forEachTile(cam, [&](int x0, int y0, int x1, int y1, uint64_t& local) {
-            RTCIntersectContext ctx;
-            rtcInitIntersectContext(&ctx);
-            if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-            trace(scene, cam, ctx, x0, y0, x1, y1, local);
-        });
+        hits = bareFrame(scene, cam, coherent, trace);
         benchmark::DoNotOptimize(hits);
     }
     setCounters(state, double(sc.width) * double(sc.height), hits);
@@ -281,14 +288,9 @@ void BM_RenderOverBare(benchmark::State& state) {
         ratios.clear();
         for (int i = 0; i < kPairs; ++i) {
             double bareSeconds = 0, renderSeconds = 0, renderRays = 0;
-            auto bareFrame = [&] {
+            auto bareLoop = [&] {
                 const auto t0 = std::chrono::steady_clock::now();
-                const uint64_t hits = forEachTile(cam, [&](int x0, int y0, int x1, int y1, uint64_t& local) {
-                    RTCIntersectContext ctx;
-                    rtcInitIntersectContext(&ctx);
-                    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-                    traceCoherent16(scene, cam, ctx, x0, y0, x1, y1, local);
-                });
+                const uint64_t hits = bareFrame(scene, cam, true, traceCoherent16);
                 benchmark::DoNotOptimize(hits);
                 bareSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             };
@@ -301,9 +303,9 @@ void BM_RenderOverBare(benchmark::State& state) {
             };
             if (i % 2) {
                 renderFrame();
-                bareFrame();
+                bareLoop();
             } else {
-                bareFrame();
+                bareLoop();
                 renderFrame();
             }
             const double bareRays = double(sc.width) * double(sc.height);

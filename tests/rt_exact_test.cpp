@@ -252,6 +252,23 @@ TEST(PacketShade, OneUniformMaterialIsThatMaterialInEveryLane) {
     }
 }
 
+// How two renders' colours differ: the largest difference of a pixel's r, g or b, and how many
+// pixels differ by more than 1e-5.
+struct ColourDiff {
+    double largest = 0;
+    int changed = 0;
+};
+ColourDiff colourDiff(const core::Frame& a, const core::Frame& b) {
+    ColourDiff diff;
+    for (size_t i = 0; i < a.color.size(); ++i) {
+        double d = 0;
+        for (int c = 0; c < 3; ++c) d = std::max(d, double(std::abs(a.color[i][c] - b.color[i][c])));
+        diff.changed += d > 1e-5;
+        diff.largest = std::max(diff.largest, d);
+    }
+    return diff;
+}
+
 // The float packet path (untextured material) against the double one-by-one path (the same
 // material with a white texture: T = 1 exactly) on a sphere of radius r seen from 3r, at every
 // scale the scene loader accepts: Embree's barycentrics vanish on triangles this small (an area
@@ -274,16 +291,13 @@ TEST(PacketShade, AgreesWithTheDoublePathAtEveryScale) {
             opt.shading = m;
             opt.progress = false;
             const core::Frame packet = rt::render(plain, opt), one = rt::render(textured, opt);
-            double worst = 0;
             int covered = 0;
             for (size_t i = 0; i < packet.color.size(); ++i) {
                 ASSERT_EQ(packet.color[i].a, one.color[i].a) << "pixel " << i << " at r = " << r;
                 covered += packet.color[i].a > 0;
-                for (int c = 0; c < 3; ++c)
-                    worst = std::max(worst, double(std::abs(packet.color[i][c] - one.color[i][c])));
             }
             EXPECT_GT(covered, 60) << "r = " << r;
-            EXPECT_LE(worst, 1e-4) << "r = " << r << ", mode " << core::toString(m);
+            EXPECT_LE(colourDiff(packet, one).largest, 1e-4) << "r = " << r << ", mode " << core::toString(m);
             // Nothing stands between the convex sphere's lit side and the light, so shadow rays
             // (their offset relative to the scene, in both paths) change nothing at any scale but
             // at the terminator: a pixel whose smooth normal still sees the light while its face
@@ -293,18 +307,12 @@ TEST(PacketShade, AgreesWithTheDoublePathAtEveryScale) {
             const core::Frame packetShadowed = rt::render(plain, opt), oneShadowed = rt::render(textured, opt);
             for (const auto& [shadowed, unshadowed] :
                  {std::pair{&packetShadowed, &packet}, std::pair{&oneShadowed, &one}}) {
-                double change = 0;
-                int changed = 0;
-                for (size_t i = 0; i < packet.color.size(); ++i) {
-                    double d = 0;
-                    for (int c = 0; c < 3; ++c)
-                        d = std::max(d, double(std::abs(shadowed->color[i][c] - unshadowed->color[i][c])));
-                    changed += d > 1e-5;
-                    change = std::max(change, d);
-                }
+                const ColourDiff byShadows = colourDiff(*shadowed, *unshadowed);
                 const char* path = shadowed == &packetShadowed ? "packet" : "one-by-one";
-                EXPECT_LE(changed, 1) << path << " shadow rays at r = " << r << ", mode " << core::toString(m);
-                EXPECT_LE(change, 0.03) << path << " shadow rays at r = " << r << ", mode " << core::toString(m);
+                EXPECT_LE(byShadows.changed, 1)
+                    << path << " shadow rays at r = " << r << ", mode " << core::toString(m);
+                EXPECT_LE(byShadows.largest, 0.03)
+                    << path << " shadow rays at r = " << r << ", mode " << core::toString(m);
             }
         }
     }
@@ -333,21 +341,12 @@ TEST(PacketShade, AgreesWithTheDoublePathFromAFarEye) {
             const core::Frame packet = rt::render(plain, opt), one = rt::render(textured, opt);
             opt.shadows = true;
             const core::Frame packetShadowed = rt::render(plain, opt), oneShadowed = rt::render(textured, opt);
-            double worst = 0;
-            int covered = 0, packetChanged = 0, oneChanged = 0;
-            for (size_t i = 0; i < packet.color.size(); ++i) {
-                covered += packet.color[i].a > 0;
-                double byPacketShadows = 0, byOneShadows = 0;
-                for (int c = 0; c < 3; ++c) {
-                    worst = std::max(worst, double(std::abs(packet.color[i][c] - one.color[i][c])));
-                    byPacketShadows = std::max(byPacketShadows, double(std::abs(packetShadowed.color[i][c] - packet.color[i][c])));
-                    byOneShadows = std::max(byOneShadows, double(std::abs(oneShadowed.color[i][c] - one.color[i][c])));
-                }
-                packetChanged += byPacketShadows > 1e-5;
-                oneChanged += byOneShadows > 1e-5;
-            }
+            int covered = 0;
+            for (const glm::vec4& c : packet.color) covered += c.a > 0;
+            const int packetChanged = colourDiff(packetShadowed, packet).changed;
+            const int oneChanged = colourDiff(oneShadowed, one).changed;
             EXPECT_GT(covered, 400) << at;
-            EXPECT_LE(worst, 1e-5) << at; // measured: under 5e-6 at every distance
+            EXPECT_LE(colourDiff(packet, one).largest, 1e-5) << at; // measured: under 5e-6 at every distance
             // Shadow rays change only the terminator's pixels (see above), as many as one by one.
             EXPECT_LE(packetChanged, oneChanged + 1) << at;
             EXPECT_LE(packetChanged, 5) << at;

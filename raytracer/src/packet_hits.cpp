@@ -81,36 +81,23 @@ struct Hits : vec::Lanes<N> {
         const bool smooth = s.smooth && !m.normals.empty(), uv = s.uv && !m.uvs.empty();
         const bool needNg = !smooth || s.twoSided || s.faceNormal; // N, the flip or the caller reads it
         const bool haveNg = m.faceNormals.size() == m.triangles.size();
-        // (References, not copies: GCC copied each glm::vec3 through the stack.)
+        // Read through references, not copies (GCC copied each glm::vec3 through the stack).
+        auto put = [](float (&to)[3][N], int j, const glm::vec3& v) { to[0][j] = v.x, to[1][j] = v.y, to[2][j] = v.z; };
         uint32_t corner[3][N];
         for (int j = 0; j < N; ++j) {
             const int k = o + j;
             const uint32_t face = !lanes || lanes[k] ? prim[k] : 0;
             const glm::uvec3& tri = m.triangles[face];
             corner[0][j] = tri.x, corner[1][j] = tri.y, corner[2][j] = tri.z;
-            if (needNg) {
-                if (haveNg) {
-                    const glm::vec3& ng = m.faceNormals[face];
-                    g[0][j] = ng.x, g[1][j] = ng.y, g[2][j] = ng.z;
-                } else {
-                    const glm::vec3 ng = core::faceNormal(m, tri);
-                    g[0][j] = ng.x, g[1][j] = ng.y, g[2][j] = ng.z;
-                }
-            } else {
-                g[0][j] = g[1][j] = g[2][j] = 0.0f;
-            }
+            if (!needNg) put(g, j, glm::vec3(0.0f));
+            else if (haveNg) put(g, j, m.faceNormals[face]);
+            else put(g, j, core::faceNormal(m, tri));
         }
         for (int c = 0; c < 3; ++c)
-            for (int j = 0; j < N; ++j) {
-                const glm::vec3& p = m.positions[corner[c][j]];
-                q[c][0][j] = p.x, q[c][1][j] = p.y, q[c][2][j] = p.z;
-            }
+            for (int j = 0; j < N; ++j) put(q[c], j, m.positions[corner[c][j]]);
         if (smooth)
             for (int c = 0; c < 3; ++c)
-                for (int j = 0; j < N; ++j) {
-                    const glm::vec3& v = m.normals[corner[c][j]];
-                    n[c][0][j] = v.x, n[c][1][j] = v.y, n[c][2][j] = v.z;
-                }
+                for (int j = 0; j < N; ++j) put(n[c], j, m.normals[corner[c][j]]);
         if (uv)
             for (int c = 0; c < 3; ++c)
                 for (int j = 0; j < N; ++j) {

@@ -543,9 +543,9 @@ bool shadeMeshPacket(const Context& ctx, const GeometryInfo& g, const core::Obje
     alignas(64) uint32_t prim[kLanes];
     alignas(64) float b1[kLanes], b2[kLanes];
     const glm::vec3 eye = ctx.rays.eye;
-    if (wholePacketHits(hit, rh.hit, prim, b1, b2))
+    if (wholePacketHits(hit, rh.hit, prim, b1, b2)) // some hit lane at u = v = 0, which meshBarycentrics checks
         for (int k = 0; k < kLanes; ++k)
-            if (hit[k] && b1[k] == 0.0f && b2[k] == 0.0f)
+            if (hit[k])
                 meshBarycentrics(m, prim[k], eye, glm::vec3(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]), b1[k],
                                  b2[k]);
     PacketSurface surf;
@@ -586,7 +586,8 @@ void tracePacket(const Context& ctx, int bx, int by, int si, int sj, PacketSampl
 
     alignas(64) int32_t hit[kLanes];
     unsigned geometry; // the one every hit lane hit, if any
-    if (hitLanes(valid, rh.hit, hit, geometry) == 0) { // what renderBlock reads of lanes without a hit: no hit, and zeros for the layers
+    if (hitLanes(valid, rh.hit, hit, geometry) == 0) {
+        // What renderBlock reads of lanes without a hit: no hit, and zeros for the layers.
         if (ctx.options.allLayers) out = PacketSamples{};
         else std::memset(out.hit, 0, sizeof out.hit);
         return;
